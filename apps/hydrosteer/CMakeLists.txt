@@ -1,0 +1,5 @@
+add_executable(hydrosteer_cli main.cpp)
+set_target_properties(hydrosteer_cli PROPERTIES OUTPUT_NAME hydrosteer)
+target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer CLI11::CLI11
+                      hydrosteer_warnings hydrosteer_sanitizers)
+install(TARGETS hydrosteer_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

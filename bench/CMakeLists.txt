@@ -1,0 +1,1 @@
+# Google Benchmark suite; sources are added here as they land.

@@ -1,0 +1,81 @@
+#pragma once
+/// \file
+/// Self-describing parameter structs.
+///
+/// Every numeric parameter of hydrosteer is a plain `double` member of a plain struct, and each
+/// struct publishes one table of `FieldInfo` rows: the configuration key, the SI unit, the
+/// default, the admissible interval and a doc string that cites its source. That single table
+/// drives validation, the TOML loader's error messages, `--help` texts and the parameter tables
+/// in docs/ (in the spirit of Drake's declared parameters).
+///
+/// Validation happens once, at load or construction (`validate_fields`), never in a step.
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hydrosteer {
+
+/// An admissible interval for one parameter. Infinite ends mean "unbounded".
+struct Bounds {
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  bool lower_open = false;  ///< true: value must be strictly greater than `lower`
+  bool upper_open = false;  ///< true: value must be strictly less than `upper`
+
+  [[nodiscard]] constexpr bool contains(double value) const noexcept {
+    if (!(value == value)) return false;  // NaN is never admissible
+    const bool above = lower_open ? value > lower : value >= lower;
+    const bool below = upper_open ? value < upper : value <= upper;
+    return above && below;
+  }
+
+  /// "(0, inf)", "[0, 1]" and so on: used in error messages and docs.
+  [[nodiscard]] std::string describe() const;
+};
+
+/// Strictly positive: (0, inf).
+inline constexpr Bounds kPositive{0.0, std::numeric_limits<double>::infinity(), true, false};
+/// Non-negative: [0, inf).
+inline constexpr Bounds kNonNegative{0.0, std::numeric_limits<double>::infinity(), false, false};
+/// Any finite value.
+inline constexpr Bounds kFinite{};
+
+/// One row of a parameter table.
+template <class Struct>
+struct FieldInfo {
+  std::string_view key;   ///< configuration key, e.g. "supply_pressure_Pa"
+  std::string_view unit;  ///< SI unit, e.g. "Pa"; "1" for dimensionless
+  double Struct::*member;
+  double default_value;
+  Bounds bounds;
+  std::string_view doc;  ///< meaning and source of the default
+};
+
+/// One failed check, reported with the key that failed and what would be valid.
+struct FieldError {
+  std::string key;
+  double value;
+  std::string message;
+};
+
+/// Checks every field of `object` against its table; returns all failures (empty: valid).
+template <class Struct, std::size_t N>
+[[nodiscard]] std::vector<FieldError> validate_fields(
+    const Struct& object, const std::array<FieldInfo<Struct>, N>& table) {
+  std::vector<FieldError> errors;
+  for (const auto& row : table) {
+    const double value = object.*(row.member);
+    if (!row.bounds.contains(value)) {
+      errors.push_back({std::string(row.key), value,
+                        std::string(row.key) + " must lie in " + row.bounds.describe() + " " +
+                            std::string(row.unit)});
+    }
+  }
+  return errors;
+}
+
+}  // namespace hydrosteer

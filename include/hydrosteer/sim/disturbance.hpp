@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// External load force F_L(t) on the piston, with its time derivative (the design model's
+/// disturbance term d uses F_L'). Every kind can be windowed: applied only on [on_s, off_s).
+
+#include <cstdint>
+#include <limits>
+#include <variant>
+#include <vector>
+
+namespace hydrosteer::sim {
+
+struct ForceSample {
+  double force_N = 0.0;
+  double rate_N_per_s = 0.0;
+};
+
+struct NoForce {
+  [[nodiscard]] ForceSample evaluate(double) const noexcept { return {}; }
+};
+
+struct ConstantForce {
+  double force_N = 0.0;
+  [[nodiscard]] ForceSample evaluate(double) const noexcept { return {force_N, 0.0}; }
+};
+
+/// Band-limited random force: a sum of sines with seeded random frequencies (uniform in
+/// [min, max] Hz) and phases, scaled so that its peak over the window is `amplitude_N`.
+struct RandomForce {
+  struct Component {
+    double amplitude_N;
+    double frequency_Hz;
+    double phase_rad;
+  };
+  std::vector<Component> components;
+  [[nodiscard]] static RandomForce make(double amplitude_N, double min_frequency_Hz,
+                                        double max_frequency_Hz, int count, std::uint64_t seed,
+                                        double window_start_s, double window_end_s);
+  [[nodiscard]] ForceSample evaluate(double t_s) const noexcept;
+};
+
+/// Force sampled on a uniform grid (e.g. from CSV), linearly interpolated; the rate is the
+/// slope of the segment.
+struct SampledForce {
+  double start_s = 0.0;
+  double sample_period_s = 1.0e-3;
+  std::vector<double> forces_N;
+  [[nodiscard]] ForceSample evaluate(double t_s) const noexcept;
+};
+
+using ForceProfile = std::variant<NoForce, ConstantForce, RandomForce, SampledForce>;
+
+/// A force profile switched on at `on_s` and off at `off_s` (a step when the profile is
+/// constant). The rate ignores the switching instants' impulses (they are steps in F_L).
+struct Disturbance {
+  ForceProfile profile = NoForce{};
+  double on_s = -std::numeric_limits<double>::infinity();
+  double off_s = std::numeric_limits<double>::infinity();
+
+  [[nodiscard]] ForceSample evaluate(double t_s) const noexcept {
+    if (t_s < on_s || t_s >= off_s) return {};
+    return std::visit([t_s](const auto& p) noexcept { return p.evaluate(t_s); }, profile);
+  }
+};
+
+}  // namespace hydrosteer::sim

@@ -1,0 +1,87 @@
+#pragma once
+/// \file
+/// Sensors as on the paper's rig (Section 4.1) and the D/A output stage.
+///
+/// Position: MTS magnetostrictive sensor, 0.1 mm accuracy, 500 mm range. Pressures: two
+/// 0-20 MPa transducers, +-0.5 % of full scale. All pass a 16-bit A/D. The command leaves through
+/// a 12-bit D/A (PCI-6126 class) with saturation. Each effect can be switched off (ideal).
+/// Sampling order inside `sample`: truth -> delay -> noise -> low-pass -> quantisation.
+
+#include <array>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/plant_state.hpp"
+
+namespace hydrosteer::sim {
+
+/// One analogue channel: range, A/D, noise, delay and first-order low-pass.
+struct ChannelParameters {
+  double min_value = -0.25;           ///< lower end of the A/D range, SI unit of the channel
+  double max_value = 0.25;            ///< upper end of the A/D range
+  int adc_bits = 16;                  ///< 0 disables quantisation
+  double noise_std = 0.0;             ///< white noise standard deviation, SI unit of the channel
+  int delay_samples = 0;              ///< transport delay in control periods
+  double lowpass_cutoff_Hz = 0.0;     ///< 0 disables the filter
+};
+
+struct SensorParameters {
+  bool ideal = false;  ///< true: every channel passes truth unchanged
+  /// Position: +-0.25 m span of the 500 mm sensor, 16-bit A/D (7.6 um LSB); noise 0.03 mm
+  /// (1 sigma), inside the sensor's 0.1 mm accuracy.
+  ChannelParameters position{-0.25, 0.25, 16, 3.0e-5, 0, 0.0};
+  /// Pressures: 0-20 MPa, 16-bit A/D; noise 0.5 % FS / 3 = 33 kPa (1 sigma).
+  ChannelParameters pressure1{0.0, 20.0e6, 16, 3.3e4, 0, 0.0};
+  ChannelParameters pressure2{0.0, 20.0e6, 16, 3.3e4, 0, 0.0};
+  std::uint64_t seed = 1;
+};
+
+/// D/A converter and output range of the command.
+struct ActuatorParameters {
+  double min_voltage_V = -10.0;
+  double max_voltage_V = 10.0;
+  int dac_bits = 12;  ///< 0 disables quantisation
+};
+
+/// Stateful sensor chain. `configure` (the constructor) allocates the delay lines; `sample`
+/// allocates nothing and throws nothing.
+class Sensors {
+ public:
+  explicit Sensors(const SensorParameters& parameters, double control_period_s);
+
+  /// Re-seeds the noise and clears delay lines and filters (a replay starts from here).
+  void reset() noexcept;
+
+  /// Reads the sensors at time `t_s` for the true plant state; `true_acceleration` is filled
+  /// into the measurement's truth fields for ideal-state studies.
+  [[nodiscard]] control::Measurement sample(double t_s, const model::PlantState& state,
+                                            double true_acceleration_m_per_s2) noexcept;
+
+  [[nodiscard]] const SensorParameters& parameters() const noexcept { return parameters_; }
+
+ private:
+  struct Channel {
+    ChannelParameters p;
+    std::vector<double> delay_line;  // ring buffer, size delay_samples + 1
+    std::size_t head = 0;
+    double filter_state = 0.0;
+    bool filter_primed = false;
+    double filter_alpha = 1.0;
+  };
+  double process(Channel& channel, double truth) noexcept;
+
+  SensorParameters parameters_;
+  std::array<Channel, 3> channels_;
+  std::mt19937_64 generator_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+/// Quantises `value` to a `bits`-bit converter spanning [lo, hi] (mid-tread, clamped).
+[[nodiscard]] double quantise(double value, double lo, double hi, int bits) noexcept;
+
+/// D/A stage: saturation to the output range, then quantisation.
+[[nodiscard]] double actuate(double command_V, const ActuatorParameters& p) noexcept;
+
+}  // namespace hydrosteer::sim

@@ -1,0 +1,168 @@
+#pragma once
+/// \file
+/// The closed-loop simulator. It owns time: instant k is at t_k = k * T_c (never an accumulated
+/// sum), and the plant step is h = T_c / N for an integer number N of sub-steps.
+///
+/// Order of one control tick k (t_k = k T_c):
+///   1. sample the sensors on the true plant state x(t_k)           -> measurement
+///   2. evaluate the reference r(t_k) and its derivatives            -> reference
+///   3. update the controller (measurement, reference)                -> command
+///   4. pass the command through the D/A stage (saturate, quantise)   -> applied voltage u_k
+///   5. record tick k (state, reference, measurement, command, u_k, F_L(t_k), controller signals)
+///   6. hold u_k and integrate the plant over [t_k, t_k+1] in N sub-steps, the external force
+///      evaluated at every integrator stage; project the state (cavitation, spool travel)
+///      after each sub-step
+///   7. check the state: a non-finite or diverging state stops the run, reporting the time and
+///      the state; what was recorded so far is kept
+/// After the last period the final instant t_K = duration is sampled and recorded (1-5) too.
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "hydrosteer/control/controller.hpp"
+#include "hydrosteer/model/plant.hpp"
+#include "hydrosteer/sim/cvode_integrator.hpp"
+#include "hydrosteer/sim/disturbance.hpp"
+#include "hydrosteer/sim/integrators.hpp"
+#include "hydrosteer/sim/reference.hpp"
+#include "hydrosteer/sim/sensors.hpp"
+
+namespace hydrosteer::sim {
+
+struct SimulationSettings {
+  double duration_s = 6.0;
+  double control_period_s = 1.0e-3;  ///< T_c: 1 kHz as on the paper's xPC target
+  int plant_substeps = 4;            ///< N: plant step h = T_c / N
+  PlantIntegrator integrator = PlantIntegrator::kRk4;
+  double reference_relative_tolerance = 1.0e-10;  ///< CVODE only
+  double initial_position_m = 0.0;   ///< the piston starts at rest here, chambers at p_s/2
+};
+
+/// Everything that happened at one control instant, handed to the observer.
+struct TickRecord {
+  std::int64_t index;
+  double time_s;
+  const model::PlantState& state;
+  double acceleration_m_per_s2;
+  const control::ReferenceSample& reference;
+  const control::Measurement& measurement;
+  const control::Command& command;
+  double applied_voltage_V;
+  ForceSample disturbance;
+};
+
+/// Observer that records nothing (the fast path).
+struct NullObserver {
+  void on_tick(const TickRecord&, std::span<const double>) noexcept {}
+};
+
+enum class RunStatus { kCompleted, kNonFiniteState, kDiverged, kIntegratorFailure };
+
+struct RunResult {
+  RunStatus status = RunStatus::kCompleted;
+  std::int64_t ticks_recorded = 0;
+  double stop_time_s = 0.0;        ///< time of the last good instant, or of the failure
+  model::PlantState final_state;   ///< last state (the offending one when the run failed)
+  [[nodiscard]] bool ok() const noexcept { return status == RunStatus::kCompleted; }
+};
+
+[[nodiscard]] const char* to_string(RunStatus status) noexcept;
+
+/// Bounds beyond which a state counts as diverged (far outside anything physical).
+struct DivergenceLimits {
+  double max_abs_velocity_m_per_s = 50.0;
+  double max_abs_pressure_Pa = 1.0e9;
+};
+
+class Simulator {
+ public:
+  /// Validates the settings (throws std::invalid_argument). Copies the plant (it is small and
+  /// immutable), the reference and the disturbance.
+  Simulator(const model::Plant& plant, Reference reference, Disturbance disturbance,
+            const SensorParameters& sensors, const ActuatorParameters& actuator,
+            const SimulationSettings& settings);
+
+  [[nodiscard]] const SimulationSettings& settings() const noexcept { return settings_; }
+  [[nodiscard]] const model::Plant& plant() const noexcept { return plant_; }
+  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
+  [[nodiscard]] const Disturbance& disturbance() const noexcept { return disturbance_; }
+  /// Number of control periods K = round(duration / T_c); K + 1 instants are recorded.
+  [[nodiscard]] std::int64_t period_count() const noexcept { return periods_; }
+
+  /// Runs one closed-loop simulation from rest. The controller is reset first; sensors are
+  /// re-seeded, so two runs with the same inputs are bit-identical.
+  template <control::ControllerLike C, class Observer = NullObserver>
+  RunResult run(C& controller, Observer& observer);
+
+  template <control::ControllerLike C>
+  RunResult run(C& controller) {
+    NullObserver none;
+    return run(controller, none);
+  }
+
+  /// Advances the plant over one control period [t_k, t_k+1] with the held voltage.
+  /// Public so open-loop tools and tests can drive the plant exactly as the loop does.
+  [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
+                                   double voltage_V) noexcept;
+
+ private:
+  [[nodiscard]] RunStatus check(const model::PlantState& state) const noexcept;
+
+  model::Plant plant_;
+  Reference reference_;
+  Disturbance disturbance_;
+  Sensors sensors_;
+  ActuatorParameters actuator_;
+  SimulationSettings settings_;
+  DivergenceLimits limits_;
+  std::int64_t periods_;
+  double substep_s_;
+  std::unique_ptr<CvodeIntegrator> cvode_;
+};
+
+template <control::ControllerLike C, class Observer>
+RunResult Simulator::run(C& controller, Observer& observer) {
+  controller.reset();
+  sensors_.reset();
+  model::PlantState state = plant_.rest_state(settings_.initial_position_m);
+  plant_.constrain(state, model::PlantInput{0.0, 0.0});
+  RunResult result;
+  const double tc = settings_.control_period_s;
+  for (std::int64_t k = 0; k <= periods_; ++k) {
+    const double t = static_cast<double>(k) * tc;
+    const ForceSample force = disturbance_.evaluate(t);
+    // Acceleration with the spool as it stands: the input enters only via the spool, which the
+    // state already carries (static valve: set by `constrain` from the held command).
+    const double acceleration =
+        plant_.acceleration(state, model::PlantInput{0.0, force.force_N});
+    const control::Measurement measurement = sensors_.sample(t, state, acceleration);
+    const control::ReferenceSample reference = evaluate(reference_, t);
+    const control::Command command = controller.update(measurement, reference);
+    const double voltage = actuate(command.voltage_V, actuator_);
+    const auto signals = controller.signals();
+    observer.on_tick(TickRecord{k, t, state, acceleration, reference, measurement, command,
+                                voltage, force},
+                     std::span<const double>(signals));
+    result.ticks_recorded = k + 1;
+    result.stop_time_s = t;
+    result.final_state = state;
+    if (k == periods_) break;
+    if (!advance_plant(state, k, voltage)) {
+      result.status = RunStatus::kIntegratorFailure;
+      result.final_state = state;
+      return result;
+    }
+    const RunStatus status = check(state);
+    if (status != RunStatus::kCompleted) {
+      result.status = status;
+      result.stop_time_s = static_cast<double>(k + 1) * tc;
+      result.final_state = state;
+      return result;
+    }
+  }
+  return result;
+}
+
+}  // namespace hydrosteer::sim

@@ -1,0 +1,1 @@
+# analysis layer sources are added here as they land

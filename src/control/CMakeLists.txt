@@ -1,0 +1,1 @@
+target_sources(hydrosteer PRIVATE proportional.cpp)

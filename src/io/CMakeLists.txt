@@ -1,0 +1,1 @@
+# io layer sources are added here as they land

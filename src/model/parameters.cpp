@@ -1,0 +1,87 @@
+#include "hydrosteer/model/parameters.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hydrosteer/model/cylinder.hpp"
+
+namespace hydrosteer {
+
+std::string Bounds::describe() const {
+  const auto end = [](double value) {
+    if (value == std::numeric_limits<double>::infinity()) return std::string("inf");
+    if (value == -std::numeric_limits<double>::infinity()) return std::string("-inf");
+    return fmt::format("{:g}", value);
+  };
+  return fmt::format("{}{}, {}{}", lower_open ? '(' : '[', end(lower), end(upper),
+                     upper_open ? ')' : ']');
+}
+
+}  // namespace hydrosteer
+
+namespace hydrosteer::model {
+
+namespace {
+template <class Struct, std::size_t N>
+void append_prefixed(std::vector<FieldError>& out, std::string_view section, const Struct& s,
+                     const std::array<FieldInfo<Struct>, N>& table) {
+  for (auto& error : validate_fields(s, table)) {
+    error.key = std::string(section) + "." + error.key;
+    error.message = std::string(section) + "." + error.message;
+    out.push_back(std::move(error));
+  }
+}
+}  // namespace
+
+std::vector<FieldError> validate(const PlantParameters& p) {
+  std::vector<FieldError> errors;
+  append_prefixed(errors, "fluid", p.fluid, kFluidFields);
+  append_prefixed(errors, "cylinder", p.cylinder, kCylinderFields);
+  append_prefixed(errors, "load", p.load, kLoadFields);
+  append_prefixed(errors, "valve", p.valve, kValveFields);
+  if (!errors.empty()) return errors;  // cross-field rules assume each field is sane
+
+  if (p.fluid.return_pressure_Pa >= p.fluid.supply_pressure_Pa) {
+    errors.push_back({"fluid.return_pressure_Pa", p.fluid.return_pressure_Pa,
+                      fmt::format("fluid.return_pressure_Pa must be below supply_pressure_Pa "
+                                  "({:g} Pa)",
+                                  p.fluid.supply_pressure_Pa)});
+  }
+  if (p.fluid.cavitation_pressure_Pa >= p.fluid.return_pressure_Pa) {
+    errors.push_back({"fluid.cavitation_pressure_Pa", p.fluid.cavitation_pressure_Pa,
+                      "fluid.cavitation_pressure_Pa must be below return_pressure_Pa"});
+  }
+  const double dead = cylinder::dead_volume_m3(p.cylinder);
+  if (dead <= 0.0) {
+    errors.push_back(
+        {"cylinder.stroke_m", p.cylinder.stroke_m,
+         fmt::format("cylinder.stroke_m must be below total_volume_m3 / piston_area_m2 = {:g} m "
+                     "so each chamber keeps a dead volume at its end stop",
+                     p.cylinder.total_volume_m3 / p.cylinder.piston_area_m2)});
+  }
+  if (p.load.static_friction_N < p.load.coulomb_friction_N) {
+    errors.push_back({"load.static_friction_N", p.load.static_friction_N,
+                      fmt::format("load.static_friction_N must be >= coulomb_friction_N ({:g} N)",
+                                  p.load.coulomb_friction_N)});
+  }
+  return errors;
+}
+
+void require_valid(const PlantParameters& parameters) {
+  const auto errors = validate(parameters);
+  if (errors.empty()) return;
+  std::string message = "invalid plant parameters:";
+  for (const auto& e : errors) message += "\n  " + e.message + fmt::format(" (got {:g})", e.value);
+  throw std::invalid_argument(message);
+}
+
+std::string_view to_string(ValveDynamics dynamics) noexcept {
+  switch (dynamics) {
+    case ValveDynamics::kStatic: return "static";
+    case ValveDynamics::kSecondOrder: return "second_order";
+  }
+  return "unknown";
+}
+
+}  // namespace hydrosteer::model

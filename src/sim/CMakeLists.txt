@@ -1,0 +1,2 @@
+target_sources(hydrosteer PRIVATE reference.cpp disturbance.cpp sensors.cpp simulator.cpp
+                                  cvode_integrator.cpp)

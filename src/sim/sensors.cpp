@@ -1,0 +1,101 @@
+#include "hydrosteer/sim/sensors.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace hydrosteer::sim {
+
+double quantise(double value, double lo, double hi, int bits) noexcept {
+  if (value < lo) value = lo;
+  if (value > hi) value = hi;
+  if (bits <= 0) return value;
+  const double levels = std::ldexp(1.0, bits) - 1.0;
+  const double step = (hi - lo) / levels;
+  return lo + std::round((value - lo) / step) * step;
+}
+
+double actuate(double command_V, const ActuatorParameters& p) noexcept {
+  if (!(command_V == command_V)) command_V = 0.0;
+  return quantise(command_V, p.min_voltage_V, p.max_voltage_V, p.dac_bits);
+}
+
+Sensors::Sensors(const SensorParameters& parameters, double control_period_s)
+    : parameters_(parameters) {
+  if (!(control_period_s > 0.0)) throw std::invalid_argument("control period must be > 0 s");
+  const std::array<const ChannelParameters*, 3> sources{&parameters.position, &parameters.pressure1,
+                                                        &parameters.pressure2};
+  for (std::size_t i = 0; i < channels_.size(); ++i) {
+    const ChannelParameters& p = *sources[i];
+    if (!(p.max_value > p.min_value)) throw std::invalid_argument("sensor range must be non-empty");
+    if (p.adc_bits < 0 || p.adc_bits > 32) throw std::invalid_argument("adc_bits must be in [0, 32]");
+    if (!(p.noise_std >= 0.0)) throw std::invalid_argument("noise_std must be >= 0");
+    if (p.delay_samples < 0 || p.delay_samples > 10000) {
+      throw std::invalid_argument("delay_samples must be in [0, 10000]");
+    }
+    if (!(p.lowpass_cutoff_Hz >= 0.0)) throw std::invalid_argument("lowpass_cutoff_Hz must be >= 0");
+    Channel& c = channels_[i];
+    c.p = p;
+    c.delay_line.assign(static_cast<std::size_t>(p.delay_samples) + 1, 0.0);
+    // Exact discretisation of a first-order low-pass at the control period.
+    c.filter_alpha = p.lowpass_cutoff_Hz > 0.0
+                         ? 1.0 - std::exp(-2.0 * std::numbers::pi * p.lowpass_cutoff_Hz *
+                                          control_period_s)
+                         : 1.0;
+  }
+  reset();
+}
+
+void Sensors::reset() noexcept {
+  generator_.seed(parameters_.seed);
+  normal_.reset();
+  for (Channel& c : channels_) {
+    c.head = 0;
+    c.filter_primed = false;
+    c.filter_state = 0.0;
+    for (double& v : c.delay_line) v = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+double Sensors::process(Channel& c, double truth) noexcept {
+  // Delay: the line holds the last delay_samples + 1 values; before it fills, the oldest
+  // available value (the first sample) is returned.
+  double value = truth;
+  const std::size_t n = c.delay_line.size();
+  if (n > 1) {
+    c.delay_line[c.head] = truth;
+    const std::size_t oldest = (c.head + 1) % n;
+    value = c.delay_line[oldest] == c.delay_line[oldest] ? c.delay_line[oldest] : c.delay_line[0];
+    c.head = oldest;
+  }
+  if (c.p.noise_std > 0.0) value += c.p.noise_std * normal_(generator_);
+  if (c.filter_alpha < 1.0) {
+    if (!c.filter_primed) {
+      c.filter_state = value;
+      c.filter_primed = true;
+    }
+    c.filter_state += c.filter_alpha * (value - c.filter_state);
+    value = c.filter_state;
+  }
+  return quantise(value, c.p.min_value, c.p.max_value, c.p.adc_bits);
+}
+
+control::Measurement Sensors::sample(double t_s, const model::PlantState& state,
+                                     double true_acceleration_m_per_s2) noexcept {
+  control::Measurement m;
+  m.time_s = t_s;
+  m.true_velocity_m_per_s = state.velocity();
+  m.true_acceleration_m_per_s2 = true_acceleration_m_per_s2;
+  if (parameters_.ideal) {
+    m.position_m = state.position();
+    m.pressure1_Pa = state.pressure1();
+    m.pressure2_Pa = state.pressure2();
+    return m;
+  }
+  m.position_m = process(channels_[0], state.position());
+  m.pressure1_Pa = process(channels_[1], state.pressure1());
+  m.pressure2_Pa = process(channels_[2], state.pressure2());
+  return m;
+}
+
+}  // namespace hydrosteer::sim

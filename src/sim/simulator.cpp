@@ -1,0 +1,87 @@
+#include "hydrosteer/sim/simulator.hpp"
+
+#include <stdexcept>
+
+namespace hydrosteer::sim {
+
+const char* to_string(RunStatus status) noexcept {
+  switch (status) {
+    case RunStatus::kCompleted: return "completed";
+    case RunStatus::kNonFiniteState: return "non_finite_state";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kIntegratorFailure: return "integrator_failure";
+  }
+  return "unknown";
+}
+
+Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance disturbance,
+                     const SensorParameters& sensors, const ActuatorParameters& actuator,
+                     const SimulationSettings& settings)
+    : plant_(plant),
+      reference_(std::move(reference)),
+      disturbance_(std::move(disturbance)),
+      sensors_(sensors, settings.control_period_s),
+      actuator_(actuator),
+      settings_(settings) {
+  if (!(settings.duration_s > 0.0) || !std::isfinite(settings.duration_s)) {
+    throw std::invalid_argument("simulation.duration_s must be finite and > 0 s");
+  }
+  if (!(settings.control_period_s > 0.0) || settings.control_period_s > 1.0) {
+    throw std::invalid_argument("simulation.control_period_s must lie in (0, 1] s");
+  }
+  if (settings.plant_substeps < 1 || settings.plant_substeps > 10000) {
+    throw std::invalid_argument("simulation.plant_substeps must lie in [1, 10000]");
+  }
+  if (!(actuator.max_voltage_V > actuator.min_voltage_V)) {
+    throw std::invalid_argument("actuator voltage range must be non-empty");
+  }
+  const double periods = settings.duration_s / settings.control_period_s;
+  periods_ = static_cast<std::int64_t>(std::llround(periods));
+  if (std::abs(periods - static_cast<double>(periods_)) > 1e-6 * periods) {
+    throw std::invalid_argument(
+        "simulation.duration_s must be an integer multiple of control_period_s");
+  }
+  substep_s_ = settings.control_period_s / settings.plant_substeps;
+  if (settings.integrator == PlantIntegrator::kCvode) {
+    cvode_ = std::make_unique<CvodeIntegrator>(plant_, disturbance_,
+                                               settings.reference_relative_tolerance, 1.0);
+  }
+}
+
+bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
+  const double tc = settings_.control_period_s;
+  if (settings_.integrator == PlantIntegrator::kCvode) {
+    const bool ok = cvode_->advance(state, static_cast<double>(k) * tc,
+                                    static_cast<double>(k + 1) * tc, voltage_V);
+    plant_.constrain(state, model::PlantInput{voltage_V, 0.0});
+    return ok;
+  }
+  const auto rate = [this, voltage_V](double t, const model::PlantState& x) noexcept {
+    return plant_.derivative(x, model::PlantInput{voltage_V, disturbance_.evaluate(t).force_N});
+  };
+  const int n = settings_.plant_substeps;
+  const model::PlantInput held{voltage_V, 0.0};
+  plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
+  for (int j = 0; j < n; ++j) {
+    // Sub-step start time from integer indices: t = (k N + j) h, no accumulation.
+    const double t = static_cast<double>(k * n + j) * substep_s_;
+    state = settings_.integrator == PlantIntegrator::kEuler ? euler_step(rate, t, state, substep_s_)
+                                                            : rk4_step(rate, t, state, substep_s_);
+    plant_.constrain(state, held);
+  }
+  return true;
+}
+
+RunStatus Simulator::check(const model::PlantState& state) const noexcept {
+  for (int i = 0; i < model::PlantState::kSize; ++i) {
+    if (!std::isfinite(state[i])) return RunStatus::kNonFiniteState;
+  }
+  if (std::abs(state.velocity()) > limits_.max_abs_velocity_m_per_s ||
+      std::abs(state.pressure1()) > limits_.max_abs_pressure_Pa ||
+      std::abs(state.pressure2()) > limits_.max_abs_pressure_Pa) {
+    return RunStatus::kDiverged;
+  }
+  return RunStatus::kCompleted;
+}
+
+}  // namespace hydrosteer::sim

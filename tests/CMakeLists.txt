@@ -1,0 +1,19 @@
+include(GoogleTest)
+# Shared test support (allocation counter, helpers).
+add_library(hydrosteer_test_support STATIC support/allocation_counter.cpp)
+target_include_directories(hydrosteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hydrosteer_test_support PUBLIC hydrosteer::hydrosteer GTest::gtest
+                      PRIVATE hydrosteer_sanitizers)
+
+# One test executable per library layer: tests/<layer>/*_test.cpp listed in its CMakeLists.
+function(hydrosteer_add_test_suite name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hydrosteer::hydrosteer hydrosteer_test_support
+                        GTest::gtest_main hydrosteer_warnings hydrosteer_sanitizers)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "HYDROSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(sim)

@@ -1,0 +1,1 @@
+hydrosteer_add_test_suite(control_tests proportional_test.cpp)

@@ -1,0 +1,1 @@
+hydrosteer_add_test_suite(model_tests valve_test.cpp)

@@ -1,0 +1,1 @@
+hydrosteer_add_test_suite(sim_tests simulator_test.cpp)
