@@ -55,6 +55,39 @@ struct FieldInfo {
   std::string_view doc;  ///< meaning and source of the default
 };
 
+/// An integer-valued parameter (counts, bits, seeds), with inclusive bounds.
+template <class Struct, class Int = int>
+struct IntFieldInfo {
+  std::string_view key;
+  std::string_view unit;  ///< "1" for counts, "bit" for converter widths
+  Int Struct::*member;
+  Int default_value;
+  Int lower;
+  Int upper;
+  std::string_view doc;
+};
+
+/// A parameter that takes one of a few named values (an enum). `names[i]` is the spelling of
+/// the enum value whose underlying integer is `i`.
+template <class Struct, class Enum, std::size_t N>
+struct ChoiceFieldInfo {
+  std::string_view key;
+  Enum Struct::*member;
+  std::array<std::string_view, N> names;
+  std::string_view doc;
+};
+
+/// Description of a configurable struct, specialised next to each struct:
+///   template <> struct Describe<S> {
+///     static constexpr std::string_view section = "...";    // TOML table name
+///     static constexpr auto fields = std::array<FieldInfo<S>, N>{...};       // doubles
+///     static constexpr auto int_fields = std::array<IntFieldInfo<S>, M>{...};  // optional
+///     static constexpr auto choices = std::tuple{ChoiceFieldInfo<S, E, K>{...}, ...};  // optional
+///   };
+/// The io layer loads, validates and documents any struct that has one.
+template <class Struct>
+struct Describe;
+
 /// One failed check, reported with the key that failed and what would be valid.
 struct FieldError {
   std::string key;

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "hydrosteer/model/parameter_table.hpp"
@@ -149,6 +150,40 @@ inline constexpr std::array<FieldInfo<ValveParameters>, 7> kValveFields{{
     {"damping_ratio", "1", &ValveParameters::damping_ratio, 0.7, kPositive,
      "Spool damping ratio of the second-order valve; not in the paper: typical 0.7."},
 }};
+
+}  // namespace hydrosteer::model
+
+namespace hydrosteer {
+
+template <>
+struct Describe<model::FluidParameters> {
+  static constexpr std::string_view section = "fluid";
+  static constexpr const auto& fields = model::kFluidFields;
+};
+template <>
+struct Describe<model::CylinderParameters> {
+  static constexpr std::string_view section = "cylinder";
+  static constexpr const auto& fields = model::kCylinderFields;
+};
+template <>
+struct Describe<model::LoadParameters> {
+  static constexpr std::string_view section = "load";
+  static constexpr const auto& fields = model::kLoadFields;
+};
+template <>
+struct Describe<model::ValveParameters> {
+  static constexpr std::string_view section = "valve";
+  static constexpr const auto& fields = model::kValveFields;
+  static constexpr auto choices = std::tuple{
+      ChoiceFieldInfo<model::ValveParameters, model::ValveDynamics, 2>{
+          "dynamics", &model::ValveParameters::dynamics, {"static", "second_order"},
+          "Spool model: 'static' (paper eq. 3, x_v = k_xv u) or 'second_order' (lag with "
+          "natural_frequency_rad_per_s and damping_ratio)."}};
+};
+
+}  // namespace hydrosteer
+
+namespace hydrosteer::model {
 
 /// All violations of the tables and of the cross-field rules (empty: valid). The key of each
 /// error is prefixed with its section, e.g. "cylinder.stroke_m".

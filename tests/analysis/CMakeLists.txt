@@ -1,0 +1,1 @@
+# analysis tests are listed here as they land

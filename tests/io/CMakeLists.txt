@@ -1,0 +1,1 @@
+# io tests are listed here as they land
