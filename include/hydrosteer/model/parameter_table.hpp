@@ -77,12 +77,33 @@ struct ChoiceFieldInfo {
   std::string_view doc;
 };
 
+/// An on/off switch (e.g. "ideal sensors").
+template <class Struct>
+struct BoolFieldInfo {
+  std::string_view key;
+  bool Struct::*member;
+  bool default_value;
+  std::string_view doc;
+};
+
+/// A text parameter (file paths, column names). `must_be_non_empty` rejects "".
+template <class Struct>
+struct StringFieldInfo {
+  std::string_view key;
+  std::string Struct::*member;
+  bool must_be_non_empty;
+  std::string_view doc;
+};
+
 /// Description of a configurable struct, specialised next to each struct:
 ///   template <> struct Describe<S> {
 ///     static constexpr std::string_view section = "...";    // TOML table name
 ///     static constexpr auto fields = std::array<FieldInfo<S>, N>{...};       // doubles
 ///     static constexpr auto int_fields = std::array<IntFieldInfo<S>, M>{...};  // optional
 ///     static constexpr auto choices = std::tuple{ChoiceFieldInfo<S, E, K>{...}, ...};  // optional
+///     static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, B>{...};      // optional
+///     static constexpr auto string_fields = std::array<StringFieldInfo<S>, T>{...};  // optional
+/// `int_fields` may also be a std::tuple when its rows mix integer types (int and uint64 seeds).
 ///   };
 /// The io layer loads, validates and documents any struct that has one.
 template <class Struct>
