@@ -7,10 +7,12 @@
 #include <string_view>
 
 #include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/parameter_table.hpp"
 
 namespace hydrosteer::control {
 
 struct ProportionalGains {
+  static constexpr std::string_view kTypeName = "proportional";  ///< `type` in [controller]
   double proportional_V_per_m = 400.0;  ///< k_p, V/m
   double output_limit_V = 10.0;         ///< |u| <= limit, V
 };
@@ -34,3 +36,18 @@ class Proportional {
 };
 
 }  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+template <>
+struct Describe<control::ProportionalGains> {
+  static constexpr std::string_view section = "controller";
+  static constexpr auto fields = std::array<FieldInfo<control::ProportionalGains>, 2>{{
+      {"proportional_V_per_m", "V/m", &control::ProportionalGains::proportional_V_per_m, 400.0,
+       kNonNegative, "Proportional gain k_p of u = k_p (r - y)."},
+      {"output_limit_V", "V", &control::ProportionalGains::output_limit_V, 10.0, kPositive,
+       "Command limit |u| <= output_limit_V (the valve amplifier's range)."},
+  }};
+};
+
+}  // namespace hydrosteer
