@@ -1,1 +1,10 @@
-# Google Benchmark suite; sources are added here as they land.
+# Google Benchmark suite: `make bench` runs bin/hydrosteer_bench. Built with the same Release
+# flags as the library users link (no -march=native), so the figures are what users get.
+add_executable(hydrosteer_bench
+  support/allocation_meter.cpp
+  support/nominal.cpp
+  plant_bench.cpp
+  closed_loop_bench.cpp)
+target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer benchmark::benchmark
+                      benchmark::benchmark_main hydrosteer_warnings TBB::tbb)

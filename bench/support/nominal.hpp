@@ -1,0 +1,35 @@
+#pragma once
+/// \file
+/// The run every closed-loop benchmark measures: the paper's nominal tracking experiment
+/// (Section 4.2: a random sinusoid, 6 s, 1 kHz control on the xPC target) on the full plant with
+/// second-order spool dynamics, realistic sensors (noise, 16-bit A/D) and the 12-bit D/A.
+/// Options vary what a Monte-Carlo batch varies: mass, bulk modulus, the random-force seed.
+
+#include <cstdint>
+
+#include "hydrosteer/model/parameters.hpp"
+#include "hydrosteer/sim/simulator.hpp"
+
+namespace hydrosteer::bench {
+
+struct NominalOptions {
+  double duration_s = 6.0;
+  /// Plant sub-steps per control period; the library default is the step the physics tests
+  /// pin to the CVODE reference (position within 1 um).
+  int plant_substeps = sim::SimulationSettings{}.plant_substeps;
+  sim::PlantIntegrator integrator = sim::PlantIntegrator::kRk4;
+  double mass_scale = 1.0;           ///< multiplies LoadParameters::mass_kg
+  double bulk_modulus_scale = 1.0;   ///< multiplies FluidParameters::bulk_modulus_Pa
+  /// The paper's third experiment: a random force of 1000 N peak from 1.5 s to 4.5 s.
+  bool random_force = false;
+  std::uint64_t force_seed = 7;
+  std::uint64_t sensor_seed = 1;
+};
+
+/// Table-1 plant (corrected) with the second-order valve and the option's variations.
+[[nodiscard]] model::PlantParameters nominal_plant_parameters(const NominalOptions& options);
+
+/// Simulator for one nominal run (configure phase: allocates; the run does not).
+[[nodiscard]] sim::Simulator make_nominal_simulator(const NominalOptions& options = {});
+
+}  // namespace hydrosteer::bench
