@@ -1,1 +1,2 @@
 # analysis tests are listed here as they land
+hydrosteer_add_test_suite(analysis_tests batch_test.cpp)
