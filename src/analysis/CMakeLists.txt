@@ -1,2 +1,4 @@
 # analysis layer sources are added here as they land
+target_sources(hydrosteer PRIVATE feasibility.cpp)  # reference feasibility (physics)
+target_sources(hydrosteer PRIVATE metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp)  # experiments
 target_sources(hydrosteer PRIVATE batch.cpp)  # parallel reproducible batches (perf)

@@ -1,1 +1,1 @@
-target_sources(hydrosteer PRIVATE parameters.cpp plant.cpp design_model.cpp)
+target_sources(hydrosteer PRIVATE parameters.cpp plant.cpp design_model.cpp feasibility.cpp)

@@ -60,6 +60,20 @@ std::vector<FieldError> validate(const PlantParameters& p) {
                      "so each chamber keeps a dead volume at its end stop",
                      p.cylinder.total_volume_m3 / p.cylinder.piston_area_m2)});
   }
+  // The end stop must hold the stall force (p_s - p_r) A with a static penetration well inside
+  // the dead volume, or a saturated valve could push the piston "through" its chamber (volume
+  // <= 0). A quarter of the dead length leaves room for the impact overshoot as well.
+  const double stall_force = (p.fluid.supply_pressure_Pa - p.fluid.return_pressure_Pa) *
+                             p.cylinder.piston_area_m2;
+  const double dead_length = dead / p.cylinder.piston_area_m2;
+  if (dead > 0.0 && stall_force / p.load.end_stop_stiffness_N_per_m > 0.25 * dead_length) {
+    errors.push_back(
+        {"load.end_stop_stiffness_N_per_m", p.load.end_stop_stiffness_N_per_m,
+         fmt::format("load.end_stop_stiffness_N_per_m must be >= {:g} N/m so the stall force "
+                     "{:g} N compresses the stop by less than a quarter of the dead length "
+                     "{:g} m",
+                     4.0 * stall_force / dead_length, stall_force, dead_length)});
+  }
   if (p.load.static_friction_N < p.load.coulomb_friction_N) {
     errors.push_back({"load.static_friction_N", p.load.static_friction_N,
                       fmt::format("load.static_friction_N must be >= coulomb_friction_N ({:g} N)",

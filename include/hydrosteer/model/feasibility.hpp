@@ -3,11 +3,16 @@
 /// Consistency and feasibility of a parameter set and of a reference, checked before a run:
 /// a reference the actuator cannot follow is reported up front, not discovered as a bad result.
 /// This header covers the plant alone; analysis/feasibility.hpp checks a reference against it.
-/// (Implemented in src/model/feasibility.cpp; the figures are derived in docs/model.md.)
+/// (Implemented in src/model/feasibility.cpp; the figures are derived in docs/model.md,
+/// "Feasibility".)
 
 #include "hydrosteer/model/parameters.hpp"
 
 namespace hydrosteer::model {
+
+/// Total valve drop at which servo and proportional valves are rated (ISO 10770-1: 7 MPa,
+/// 3.5 MPa per metering edge). The DLHZO-TES-PS-040 class valve passes 40 L/min there.
+inline constexpr double kRatedValveDrop_Pa = 7.0e6;
 
 /// Figures of merit of the plant alone.
 struct PlantCapability {
@@ -15,13 +20,54 @@ struct PlantCapability {
   double no_load_flow_m3_per_s;          ///< at full opening, p_L = 0, supply p_s
   double max_no_load_velocity_m_per_s;   ///< no_load_flow / A
   double max_force_N;                    ///< (p_s - p_r) A, stall force
-  double hydraulic_natural_frequency_rad_per_s;  ///< sqrt(4 beta A^2 / (V_t m)), centred
-  double hydraulic_damping_ratio;        ///< from B and leakage, linearised at the centre
-  double max_amplitude_at_1Hz_m;         ///< largest 1 Hz sine amplitude the valve can follow
+  /// sqrt((4 beta A^2 / V_t + k_s) / m): piston centred, valve closed (k_s = 0 on the rig).
+  double hydraulic_natural_frequency_rad_per_s;
+  /// (B/m + 4 beta C_tp/V_t) / (2 omega_h): viscous damping and leakage linearised at the
+  /// centre (critically centred valve at null: flow-pressure coefficient K_c = 0).
+  double hydraulic_damping_ratio;
+  /// Largest 1 Hz sine amplitude the fully open valve can follow, including the load pressure
+  /// the motion itself needs (inertia, damping, stiffness) and the leakage it drives.
+  double max_amplitude_at_1Hz_m;
   double dead_volume_m3;                 ///< per chamber at its end stop
+  /// Stiffest eigenvalue magnitude of the pressure dynamics: a fully open edge in its laminar
+  /// region (drop ~ 0) feeding the centred chamber V_t/2, 1/s (`laminar_pressure_rate_per_s`).
+  double laminar_eigenvalue_centred_per_s;
+  /// The same for a chamber reduced to its dead volume (piston on the opposite end stop), 1/s.
+  double laminar_eigenvalue_at_end_stop_per_s;
+  /// Largest stable RK4 step for the centred chamber: kRk4RealStabilityLimit / eigenvalue, s.
+  double rk4_max_step_centred_s;
+  /// Largest stable RK4 step with the chamber at its dead volume, s.
+  double rk4_max_step_at_end_stop_s;
 };
 
-/// Capability figures of the parameter set.
+/// Where the stability region of classical RK4 crosses the negative real axis: the real root
+/// of z^3 + 4 z^2 + 12 z + 24 = 0 (|1 + z + z^2/2 + z^3/6 + z^4/24| = 1), i.e. h |lambda| <= 2.785.
+inline constexpr double kRk4RealStabilityLimit = 2.785293563;
+
+/// |d p_i' / d p_i| of a chamber of volume V fed by a fully open edge at zero pressure drop,
+/// the stiffest point of the plant, 1/s: (beta / V) (5/4 K_e x_max / sqrt(dp_t) + C_ip + C_ep),
+/// where 5/4 K_e x_max / sqrt(dp_t) is the laminar blend's slope at zero drop (valve.hpp).
+[[nodiscard]] double laminar_pressure_rate_per_s(const PlantParameters& parameters,
+                                                 double chamber_volume_m3) noexcept;
+
+/// Capability figures of the parameter set (expects a valid set, see `validate`).
 [[nodiscard]] PlantCapability assess_plant(const PlantParameters& parameters);
+
+/// Flow the fully open valve delivers to the load at load pressure p_L when it drives in
+/// `direction` (+1: supply to chamber 1, -1: supply to chamber 2), m^3/s:
+///   Q_max = K_v u_max sqrt(p_s - p_r - direction p_L)   (load-flow form of eq. 1),
+/// zero when the radicand is not positive (the load pressure stalls the actuator).
+[[nodiscard]] double available_load_flow_m3_per_s(const PlantParameters& parameters,
+                                                  double load_pressure_Pa,
+                                                  double direction) noexcept;
+
+/// Largest amplitude X of x = X sin(2 pi f t) the fully open valve can follow. Per unit
+/// amplitude the motion needs the flow q(t) = A v + C_tp P(t) at the load pressure
+/// P(t) = (m a + B v + k_s x)/A; at each phase the valve delivers it iff
+///   X^2 q^2 <= K^2 (p_s - p_r - sgn(q) X P),  K = K_v u_max,
+/// a quadratic in X solved in closed form; the answer is its minimum over the period (sampled
+/// at 0.1 degree), also capped by the stall force |X P| <= p_s - p_r. Friction is left out.
+[[nodiscard]] double max_sine_amplitude_m(const PlantParameters& parameters,
+                                          double frequency_Hz) noexcept;
 
 }  // namespace hydrosteer::model
