@@ -1,0 +1,73 @@
+#pragma once
+/// \file
+/// The paper's four experiments (Ji & Liu 2021, Section 4.2) as scenario values. The same
+/// scenarios are shipped as scenarios/paper_*.toml; a test checks each file loads to exactly
+/// the value built here. docs/experiments.md explains every choice.
+///
+/// Common to all four: 6 s runs (the span of the paper's Figures 6-11), 1 kHz control (the
+/// xPC target), the rig's sensors and D/A as Section 4.1 describes them (sim defaults), and
+/// the reference below.
+///
+/// Reference. The paper states "a random sinusoidal trajectory with an amplitude of 0.1 m and
+/// a frequency of 1.0 Hz". The valve cannot follow that: at 1 Hz the rated flow moves the piston
+/// about 30 mm at most (`hydrosteer check` and analysis::assess say so). Table 3 reports the
+/// only amplitude the paper actually measured, a peak signal of 0.0295 m. hydrosteer therefore
+/// uses a "random sinusoid" in the sense of a seeded multi-sine: 5 components between 0.2 and
+/// 1.0 Hz, scaled to a 29.5 mm peak over the run. Its peak velocity is well inside the valve's
+/// no-load flow, so every controller can, in principle, follow it. Any reference can be set in
+/// a scenario file instead.
+
+#include <array>
+#include <string>
+#include <string_view>
+
+#include "hydrosteer/sim/scenario.hpp"
+
+namespace hydrosteer::analysis {
+
+enum class PaperExperiment {
+  kNoDisturbance,         ///< 4.2.1
+  kUncertainParameters,   ///< 4.2.2: +20 kg on the slider, controllers keep nominal gains/model
+  kExternalDisturbance,   ///< 4.2.3: random force of 1000 N amplitude on [1.5 s, 4.5 s)
+  kPrototype,             ///< 4.2.4: synthesised cutting load, low-pass on the position
+};
+
+inline constexpr std::array<PaperExperiment, 4> kPaperExperiments{
+    PaperExperiment::kNoDisturbance, PaperExperiment::kUncertainParameters,
+    PaperExperiment::kExternalDisturbance, PaperExperiment::kPrototype};
+
+/// "paper_4_2_1_no_disturbance" etc.: the scenario's name and its file's stem.
+[[nodiscard]] std::string_view scenario_name(PaperExperiment experiment) noexcept;
+/// The paper's section number, "4.2.1" etc.
+[[nodiscard]] std::string_view paper_section(PaperExperiment experiment) noexcept;
+
+/// File name of the cutting-load record the prototype scenario reads (next to its TOML file).
+inline constexpr std::string_view kCuttingLoadFileName = "paper_4_2_4_cutting_load.csv";
+inline constexpr std::string_view kCuttingLoadColumn = "force_N";
+
+inline constexpr double kPaperDuration_s = 6.0;
+inline constexpr double kPaperControlPeriod_s = 1.0e-3;
+inline constexpr double kPaperReferencePeak_m = 0.0295;  ///< Table 3's max signal
+inline constexpr double kPaperAddedMass_kg = 20.0;       ///< Section 4.2.2
+inline constexpr double kPaperForceAmplitude_N = 1000.0; ///< Section 4.2.3
+inline constexpr double kPaperForceOn_s = 1.5;
+inline constexpr double kPaperForceOff_s = 4.5;
+/// Low-pass on the position measurement in the prototype test. The paper does not give its
+/// cut-off; 25 Hz is 25 times the reference's top frequency (2.3 degrees of lag at 1 Hz) and
+/// attenuates the sensor noise above the hydraulic resonance (about 120 Hz) by 14 dB.
+inline constexpr double kPrototypeLowpass_Hz = 25.0;
+
+/// The default reference of all four experiments (see the file comment).
+[[nodiscard]] sim::ReferenceSpec paper_reference();
+
+/// The nominal plant of the paper (Table 1 as corrected): what every controller is designed
+/// and tuned for, in all four experiments.
+[[nodiscard]] model::PlantParameters paper_nominal_plant();
+
+/// One experiment. `cutting_load_csv` is the path the prototype's CsvForceSpec points to
+/// (ignored by the other three).
+[[nodiscard]] sim::Scenario paper_scenario(PaperExperiment experiment,
+                                           std::string cutting_load_csv =
+                                               std::string(kCuttingLoadFileName));
+
+}  // namespace hydrosteer::analysis

@@ -1,0 +1,89 @@
+#include "hydrosteer/analysis/paper_scenarios.hpp"
+
+#include <utility>
+
+namespace hydrosteer::analysis {
+
+std::string_view scenario_name(PaperExperiment experiment) noexcept {
+  switch (experiment) {
+    case PaperExperiment::kNoDisturbance: return "paper_4_2_1_no_disturbance";
+    case PaperExperiment::kUncertainParameters: return "paper_4_2_2_uncertain_parameters";
+    case PaperExperiment::kExternalDisturbance: return "paper_4_2_3_external_disturbance";
+    case PaperExperiment::kPrototype: return "paper_4_2_4_prototype";
+  }
+  return "unknown";
+}
+
+std::string_view paper_section(PaperExperiment experiment) noexcept {
+  switch (experiment) {
+    case PaperExperiment::kNoDisturbance: return "4.2.1";
+    case PaperExperiment::kUncertainParameters: return "4.2.2";
+    case PaperExperiment::kExternalDisturbance: return "4.2.3";
+    case PaperExperiment::kPrototype: return "4.2.4";
+  }
+  return "?";
+}
+
+sim::ReferenceSpec paper_reference() {
+  sim::MultiSineSpec spec;
+  spec.peak_amplitude_m = kPaperReferencePeak_m;
+  spec.min_frequency_Hz = 0.2;
+  spec.max_frequency_Hz = 1.0;  // the paper's 1.0 Hz as the top of the band
+  spec.components = 5;
+  spec.seed = 1;
+  return spec;
+}
+
+model::PlantParameters paper_nominal_plant() { return model::PlantParameters{}; }
+
+sim::Scenario paper_scenario(PaperExperiment experiment, std::string cutting_load_csv) {
+  sim::Scenario s;
+  s.name = std::string(scenario_name(experiment));
+  s.plant = paper_nominal_plant();
+  s.simulation.duration_s = kPaperDuration_s;
+  s.simulation.control_period_s = kPaperControlPeriod_s;
+  s.reference = paper_reference();
+  switch (experiment) {
+    case PaperExperiment::kNoDisturbance:
+      s.description = "Ji & Liu 2021, 4.2.1: tracking with no disturbance (Figure 6, Table 2).";
+      break;
+    case PaperExperiment::kUncertainParameters:
+      s.description =
+          "Ji & Liu 2021, 4.2.2: 20 kg added to the slider (120 kg moving mass); the "
+          "controllers keep their gains and their nominal 100 kg model (Figure 8, Table 2).";
+      s.plant.load.mass_kg += kPaperAddedMass_kg;
+      break;
+    case PaperExperiment::kExternalDisturbance: {
+      s.description =
+          "Ji & Liu 2021, 4.2.3: random external force of 1000 N amplitude applied at 1.5 s "
+          "and removed at 4.5 s (Figure 9, Table 2).";
+      sim::RandomForceSpec force;
+      force.amplitude_N = kPaperForceAmplitude_N;
+      force.min_frequency_Hz = 0.5;
+      force.max_frequency_Hz = 5.0;
+      force.components = 8;
+      force.seed = 7;
+      s.disturbance.profile = force;
+      s.disturbance.on_s = kPaperForceOn_s;
+      s.disturbance.off_s = kPaperForceOff_s;
+      break;
+    }
+    case PaperExperiment::kPrototype: {
+      s.description =
+          "Ji & Liu 2021, 4.2.4: prototype test. A synthesised cutting-load record (drift, "
+          "rotation harmonics, random bursts; see docs/experiments.md) stands in for the "
+          "paper's ground-test data; the position measurement is low-pass filtered at 25 Hz "
+          "(Figure 11, Table 3, evaluated by NRMSE).";
+      sim::CsvForceSpec force;
+      force.path = std::move(cutting_load_csv);
+      force.column = std::string(kCuttingLoadColumn);
+      force.sample_period_s = kPaperControlPeriod_s;
+      s.disturbance.profile = force;
+      s.sensors.position.lowpass_cutoff_Hz = kPrototypeLowpass_Hz;
+      break;
+    }
+  }
+  return s;
+}
+
+}  // namespace hydrosteer::analysis

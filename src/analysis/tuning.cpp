@@ -1,0 +1,302 @@
+#include "hydrosteer/analysis/tuning.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <type_traits>
+
+#include "hydrosteer/control/controller_config.hpp"
+
+namespace hydrosteer::analysis {
+namespace {
+
+// --- coordinates ------------------------------------------------------------------------------
+
+double to_unit(const SearchDimension& d, double value) {
+  const double v = std::clamp(value, d.lower, d.upper);
+  return d.log_scale ? std::log(v / d.lower) / std::log(d.upper / d.lower)
+                     : (v - d.lower) / (d.upper - d.lower);
+}
+
+double from_unit(const SearchDimension& d, double unit) {
+  const double u = std::clamp(unit, 0.0, 1.0);
+  return d.log_scale ? d.lower * std::pow(d.upper / d.lower, u)
+                     : d.lower + u * (d.upper - d.lower);
+}
+
+double unit_uniform(std::mt19937_64& generator) {
+  constexpr double kTwoToMinus53 = 1.0 / 9007199254740992.0;
+  return static_cast<double>(generator() >> 11) * kTwoToMinus53;
+}
+
+/// Latin hypercube of `count` points in [0,1]^n: each dimension's strata permuted, the point
+/// uniform inside its stratum. Portable: its own Fisher-Yates on mt19937_64.
+std::vector<std::vector<double>> latin_hypercube(std::size_t count, std::size_t dims,
+                                                 std::uint64_t seed) {
+  std::mt19937_64 generator(seed);
+  std::vector<std::vector<double>> points(count, std::vector<double>(dims));
+  std::vector<std::size_t> strata(count);
+  for (std::size_t j = 0; j < dims; ++j) {
+    std::iota(strata.begin(), strata.end(), std::size_t{0});
+    for (std::size_t i = count; i > 1; --i) {
+      const auto pick = static_cast<std::size_t>(unit_uniform(generator) * static_cast<double>(i));
+      std::swap(strata[i - 1], strata[std::min(pick, i - 1)]);
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+      points[i][j] = (static_cast<double>(strata[i]) + unit_uniform(generator)) /
+                     static_cast<double>(count);
+    }
+  }
+  return points;
+}
+
+// --- the budgeted search ----------------------------------------------------------------------
+
+struct Search {
+  std::span<const SearchDimension> space;
+  const std::function<double(std::span<const double>)>* cost;
+  const TuningProgress* progress;
+  int budget;
+  SearchResult result;
+  std::vector<double> physical;
+
+  [[nodiscard]] bool exhausted() const { return result.evaluations >= budget; }
+
+  double evaluate_unit(const double* unit) {
+    for (std::size_t j = 0; j < space.size(); ++j) physical[j] = from_unit(space[j], unit[j]);
+    double c = kFailedRunCost_m;
+    try {
+      c = (*cost)(std::span<const double>(physical));
+    } catch (...) {
+      c = kFailedRunCost_m;  // invalid gains: as bad as a failed run; never leaves the search
+    }
+    if (!std::isfinite(c)) c = kFailedRunCost_m;
+    ++result.evaluations;
+    result.cost_history.push_back(c);
+    if (result.best_point.empty() || c < result.best_cost) {
+      result.best_cost = c;
+      result.best_point = physical;
+    }
+    if (*progress) (*progress)(result.evaluations, budget, result.best_cost);
+    return c;
+  }
+};
+
+double nlopt_objective(unsigned n, const double* x, double* gradient, void* data) {
+  (void)n;
+  (void)gradient;  // derivative-free method: never requested
+  auto& search = *static_cast<Search*>(data);
+  return search.evaluate_unit(x);
+}
+
+}  // namespace
+
+SearchResult minimise(std::span<const SearchDimension> space, std::span<const double> start,
+                      const std::function<double(std::span<const double>)>& cost,
+                      const TuningSettings& settings, const TuningProgress& progress) {
+  if (space.empty()) throw std::invalid_argument("tuning: the search space is empty");
+  if (start.size() != space.size()) {
+    throw std::invalid_argument("tuning: the start point has the wrong number of gains");
+  }
+  for (const auto& d : space) {
+    if (!(d.upper > d.lower) || (d.log_scale && !(d.lower > 0.0))) {
+      throw std::invalid_argument("tuning: bounds of '" + d.key +
+                                  "' must satisfy 0 < lower < upper (log) or lower < upper");
+    }
+  }
+  if (settings.evaluations < 2) throw std::invalid_argument("tuning: budget must be >= 2");
+  const std::size_t n = space.size();
+  Search search{space, &cost, &progress, settings.evaluations, {}, std::vector<double>(n)};
+
+  // Phase 1: the start point, then a Latin hypercube.
+  const int explore = std::clamp(
+      static_cast<int>(std::lround(settings.exploration_fraction * settings.evaluations)), 1,
+      settings.evaluations - 1);
+  struct Explored {
+    std::vector<double> unit;
+    double cost;
+  };
+  std::vector<Explored> explored;
+  std::vector<double> unit_start(n);
+  for (std::size_t j = 0; j < n; ++j) unit_start[j] = to_unit(space[j], start[j]);
+  explored.push_back({unit_start, search.evaluate_unit(unit_start.data())});
+  const auto lhs = latin_hypercube(static_cast<std::size_t>(explore - 1), n, settings.seed);
+  for (const auto& p : lhs) explored.push_back({p, search.evaluate_unit(p.data())});
+  std::stable_sort(explored.begin(), explored.end(),
+                   [](const Explored& a, const Explored& b) { return a.cost < b.cost; });
+
+  // Phase 2: Subplex from the best explored points in turn until the budget is spent.
+  std::mt19937_64 restart_generator(settings.seed ^ 0x9E3779B97F4A7C15ULL);
+  std::size_t next_start = 0;
+  std::vector<double> lower(n, 0.0);
+  std::vector<double> upper(n, 1.0);
+  while (!search.exhausted()) {
+    std::vector<double> x(n);
+    if (next_start < explored.size()) {
+      x = explored[next_start++].unit;
+    } else {
+      for (double& xi : x) xi = unit_uniform(restart_generator);
+    }
+    nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, static_cast<unsigned>(n));
+    nlopt_set_lower_bounds(opt, lower.data());
+    nlopt_set_upper_bounds(opt, upper.data());
+    nlopt_set_min_objective(opt, nlopt_objective, &search);
+    nlopt_set_maxeval(opt, search.budget - search.result.evaluations);
+    nlopt_set_xtol_abs1(opt, 1.0e-4);  // 0.01 % of a decade: finer is noise
+    nlopt_set_initial_step1(opt, 0.1);
+    double value = 0.0;
+    const nlopt_result status = nlopt_optimize(opt, x.data(), &value);
+    nlopt_destroy(opt);
+    if (status < 0 && status != NLOPT_ROUNDOFF_LIMITED) {
+      // Out of memory or an invalid argument: the remaining budget goes to random points so
+      // every controller still gets exactly its budget.
+      while (!search.exhausted()) {
+        for (double& xi : x) xi = unit_uniform(restart_generator);
+        search.evaluate_unit(x.data());
+      }
+    }
+  }
+  return search.result;
+}
+
+double tuning_cost(const RunOutcome& outcome) noexcept {
+  const auto& m = outcome.metrics.after_transient;
+  if (!outcome.result.ok() || !std::isfinite(m.rmse_m) || m.samples == 0) return kFailedRunCost_m;
+  const double excess_variation =
+      std::max(0.0, m.command_total_variation_V_per_s / kSmoothCommandVariation_V_per_s - 1.0);
+  const double c = m.rmse_m * (1.0 + kChatteringWeight * excess_variation +
+                               kSaturationWeight * m.saturated_fraction);
+  return std::min(c, kFailedRunCost_m);
+}
+
+// --- search spaces ----------------------------------------------------------------------------
+
+namespace {
+
+template <class Gains>
+struct SearchedGain {
+  const char* key;
+  double Gains::*member;
+  double lower;
+  double upper;
+  bool log_scale;
+};
+
+template <class Gains>
+struct Searched;
+
+/// Proportional: the valve loop's velocity gain spans decades; beyond ~5000 V/m the
+/// discrete loop at 1 kHz turns oscillatory.
+template <>
+struct Searched<control::ProportionalGains> {
+  static constexpr std::array<SearchedGain<control::ProportionalGains>, 1> gains{{
+      {"proportional_V_per_m", &control::ProportionalGains::proportional_V_per_m, 20.0, 5000.0,
+       true},
+  }};
+};
+
+/// PID: the three gains the paper's attenuation-curve tuning sets. K_d's lower bound is
+/// small rather than zero (log scale); the filter and anti-windup stay at their defaults.
+template <>
+struct Searched<control::PidGains> {
+  using G = control::PidGains;
+  static constexpr std::array<SearchedGain<G>, 3> gains{{
+      {"proportional_V_per_m", &G::proportional_V_per_m, 10.0, 5000.0, true},
+      {"integral_V_per_m_s", &G::integral_V_per_m_s, 1.0, 1.0e5, true},
+      {"derivative_V_s_per_m", &G::derivative_V_s_per_m, 1.0e-3, 20.0, true},
+  }};
+};
+
+/// ABC: the three feedback gains the paper prints, and the disturbance adaptation rate (the
+/// estimate that does the work under load); the other adaptation rates keep their defaults.
+template <>
+struct Searched<control::AbcGains> {
+  using G = control::AbcGains;
+  static constexpr std::array<SearchedGain<G>, 4> gains{{
+      {"k1_per_s", &G::k1_per_s, 5.0, 2000.0, true},
+      {"k2_per_s", &G::k2_per_s, 5.0, 2000.0, true},
+      {"k3_per_s", &G::k3_per_s, 5.0, 2000.0, true},
+      {"disturbance_adaptation_per_s2", &G::disturbance_adaptation_per_s2, 10.0, 1.0e6, true},
+  }};
+};
+
+/// ABSMC-DO: the backstepping, reaching-law, surface and observer gains the paper prints,
+/// except fal's exponent and linear width (structural choices of the observer).
+template <>
+struct Searched<control::AbsmcDoGains> {
+  using G = control::AbsmcDoGains;
+  static constexpr std::array<SearchedGain<G>, 8> gains{{
+      {"k1_per_s", &G::k1_per_s, 5.0, 2000.0, true},
+      {"k2_per_s", &G::k2_per_s, 5.0, 2000.0, true},
+      {"k3_per_s", &G::k3_per_s, 5.0, 2000.0, true},
+      {"switching_gain_m_per_s3", &G::switching_gain_m_per_s3, 1.0e-2, 100.0, true},
+      {"c1_per_s2", &G::c1_per_s2, 0.1, 1.0e4, true},
+      {"c2_per_s", &G::c2_per_s, 0.1, 500.0, true},
+      {"beta1_per_s", &G::beta1_per_s, 100.0, 2.0e4, true},
+      {"beta2", &G::beta2, 100.0, 1.0e6, true},
+  }};
+};
+
+template <class F>
+decltype(auto) visit_gains(const control::ControllerConfig& config, F&& f) {
+  return std::visit(
+      [&](const auto& g) -> decltype(auto) {
+        using G = std::decay_t<decltype(g)>;
+        return f(g, Searched<G>::gains);
+      },
+      config);
+}
+
+}  // namespace
+
+std::vector<SearchDimension> search_space(const control::ControllerConfig& config) {
+  return visit_gains(config, [](const auto&, const auto& table) {
+    std::vector<SearchDimension> space;
+    for (const auto& row : table) space.push_back({row.key, row.lower, row.upper, row.log_scale});
+    return space;
+  });
+}
+
+std::vector<double> point_of(const control::ControllerConfig& config) {
+  return visit_gains(config, [](const auto& gains, const auto& table) {
+    std::vector<double> point;
+    for (const auto& row : table) point.push_back(gains.*(row.member));
+    return point;
+  });
+}
+
+control::ControllerConfig with_point(const control::ControllerConfig& config,
+                                     std::span<const double> point) {
+  return visit_gains(config, [&](const auto& gains, const auto& table) {
+    if (point.size() != table.size()) {
+      throw std::invalid_argument("tuning: point has the wrong number of gains");
+    }
+    auto tuned = gains;
+    for (std::size_t i = 0; i < table.size(); ++i) tuned.*(table[i].member) = point[i];
+    return control::ControllerConfig{tuned};
+  });
+}
+
+TunedController tune(const Experiment& experiment, const control::ControllerConfig& start,
+                     const TuningSettings& settings, const RunOptions& options,
+                     const TuningProgress& progress) {
+  RunOptions quiet = options;
+  quiet.record_trace = false;
+  const auto space = search_space(start);
+  const auto cost = [&](std::span<const double> point) {
+    return tuning_cost(run(experiment, with_point(start, point), quiet));
+  };
+  TunedController tuned;
+  tuned.search = minimise(space, point_of(start), cost, settings, progress);
+  tuned.start_cost = tuned.search.cost_history.front();  // minimise evaluates the start first
+  tuned.gains = with_point(start, tuned.search.best_point);
+  return tuned;
+}
+
+}  // namespace hydrosteer::analysis

@@ -1,0 +1,149 @@
+#include "hydrosteer/analysis/experiment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hydrosteer/analysis/cutting_load.hpp"
+#include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/control/proportional.hpp"
+
+namespace hydrosteer::analysis {
+namespace {
+
+TEST(PaperScenarios, EachExperimentChangesOnlyWhatThePaperChanges) {
+  const auto nominal = paper_scenario(PaperExperiment::kNoDisturbance);
+  EXPECT_EQ(nominal.name, "paper_4_2_1_no_disturbance");
+  EXPECT_DOUBLE_EQ(nominal.simulation.duration_s, 6.0);
+  EXPECT_DOUBLE_EQ(nominal.simulation.control_period_s, 1.0e-3);
+  EXPECT_DOUBLE_EQ(nominal.plant.load.mass_kg, 100.0);
+  EXPECT_TRUE(std::holds_alternative<sim::NoForce>(nominal.disturbance.profile));
+  const auto& reference = std::get<sim::MultiSineSpec>(nominal.reference);
+  EXPECT_DOUBLE_EQ(reference.peak_amplitude_m, 0.0295);
+  EXPECT_DOUBLE_EQ(reference.max_frequency_Hz, 1.0);
+
+  const auto heavy = paper_scenario(PaperExperiment::kUncertainParameters);
+  EXPECT_DOUBLE_EQ(heavy.plant.load.mass_kg, 120.0);  // 100 kg + the 20 kg block
+
+  const auto forced = paper_scenario(PaperExperiment::kExternalDisturbance);
+  const auto& force = std::get<sim::RandomForceSpec>(forced.disturbance.profile);
+  EXPECT_DOUBLE_EQ(force.amplitude_N, 1000.0);
+  EXPECT_DOUBLE_EQ(forced.disturbance.on_s, 1.5);
+  EXPECT_DOUBLE_EQ(forced.disturbance.off_s, 4.5);
+
+  const auto prototype = paper_scenario(PaperExperiment::kPrototype, "some/dir/load.csv");
+  EXPECT_EQ(std::get<sim::CsvForceSpec>(prototype.disturbance.profile).path, "some/dir/load.csv");
+  EXPECT_DOUBLE_EQ(prototype.sensors.position.lowpass_cutoff_Hz, 25.0);
+  EXPECT_DOUBLE_EQ(nominal.sensors.position.lowpass_cutoff_Hz, 0.0);
+}
+
+TEST(PaperScenarios, TheExternalForceHasThePapersAmplitudeInsideItsWindowOnly) {
+  const auto scenario = paper_scenario(PaperExperiment::kExternalDisturbance);
+  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  double peak_inside = 0.0;
+  double peak_outside = 0.0;
+  for (int k = 0; k <= 6000; ++k) {
+    const double t = k * 1.0e-3;
+    const double f = std::abs(e.disturbance.evaluate(t).force_N);
+    (t >= 1.5 && t < 4.5 ? peak_inside : peak_outside) =
+        std::max(t >= 1.5 && t < 4.5 ? peak_inside : peak_outside, f);
+  }
+  EXPECT_NEAR(peak_inside, 1000.0, 5.0);
+  EXPECT_EQ(peak_outside, 0.0);
+}
+
+TEST(PaperScenarios, CsvInputsMustBeLoadedFirst) {
+  const auto scenario = paper_scenario(PaperExperiment::kPrototype);
+  EXPECT_THROW((void)make_experiment(scenario, paper_nominal_plant()), std::invalid_argument);
+  LoadedInputs inputs;
+  inputs.force = synthesise_cutting_load();
+  const Experiment e = make_experiment(scenario, paper_nominal_plant(), inputs);
+  EXPECT_TRUE(std::holds_alternative<sim::SampledForce>(e.disturbance.profile));
+}
+
+TEST(CuttingLoad, SeededDeterministicAndBoundedByItsComponents) {
+  const CuttingLoadSpec spec;
+  const auto a = synthesise_cutting_load(spec);
+  const auto b = synthesise_cutting_load(spec);
+  ASSERT_EQ(a.forces_N.size(), 6001u);
+  EXPECT_EQ(a.forces_N, b.forces_N);
+  CuttingLoadSpec other = spec;
+  other.seed = spec.seed + 1;
+  EXPECT_NE(synthesise_cutting_load(other).forces_N, a.forces_N);
+  // Bursts only add: the record never falls below mean - drift - sum of harmonics, and never
+  // exceeds it plus the largest possible overlap of bursts by more than the burst bound times
+  // the number that can overlap (here at most a few in 80 ms).
+  const double smooth_span = spec.drift_amplitude_N + spec.harmonic_amplitudes_N[0] +
+                             spec.harmonic_amplitudes_N[1] + spec.harmonic_amplitudes_N[2];
+  double lo = 1e9;
+  double hi = -1e9;
+  double sum = 0.0;
+  for (double f : a.forces_N) {
+    lo = std::min(lo, f);
+    hi = std::max(hi, f);
+    sum += f;
+  }
+  EXPECT_GE(lo, spec.mean_force_N - smooth_span);
+  EXPECT_GT(hi, spec.mean_force_N + spec.burst_min_N * 0.5);  // at least one burst happened
+  // No bursts: a pure drift + harmonics record averages near the mean force.
+  CuttingLoadSpec smooth = spec;
+  smooth.burst_rate_per_s = 0.0;
+  smooth.duration_s = 60.0;
+  smooth.drift_amplitude_N = 0.0;
+  const auto s = synthesise_cutting_load(smooth);
+  double smooth_sum = 0.0;
+  for (double f : s.forces_N) smooth_sum += f;
+  EXPECT_NEAR(smooth_sum / static_cast<double>(s.forces_N.size()), spec.mean_force_N, 2.0);
+  EXPECT_GT(sum / static_cast<double>(a.forces_N.size()), 0.0);
+}
+
+// At the centre, at rest, valve closed and chambers equal, the full plant's jerk is
+// (-B a - F')/m with a = -F/m, and the design model predicts theta3 a: the difference is
+// exactly the design model's own disturbance term d = -4 beta C_tp F/(m V_t) - F'/m (eq. 8).
+TEST(CompoundDisturbance, EqualsTheDesignModelsForceTermAtTheCentre) {
+  const model::PlantParameters p;
+  const model::Plant plant(p);
+  const auto design = model::DesignModel::from(p);
+  const std::array<std::string_view, 0> no_signals{};
+  sim::TraceRecorder trace(2, no_signals);
+  const model::PlantState rest = plant.rest_state(0.0);
+  const control::ReferenceSample reference;
+  const control::Measurement measurement;
+  const control::Command command;
+  const double force = 1000.0;
+  const double rate = -2.0e4;
+  const double a = plant.acceleration(rest, {0.0, force});
+  trace.on_tick({0, 0.0, rest, a, reference, measurement, command, 0.0, {force, 0.0}}, {});
+  trace.on_tick({1, 1e-3, rest, a, reference, measurement, command, 0.0, {force, rate}}, {});
+  const auto d = compound_disturbance(plant, design, trace);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_NEAR(d[0], design.disturbance(force, 0.0), 1e-6 * std::abs(design.disturbance(force, 0.0)));
+  EXPECT_NEAR(d[1], design.disturbance(force, rate), 1e-6 * std::abs(design.disturbance(force, rate)));
+  EXPECT_GT(std::abs(d[1] - d[0]), 100.0);  // the F'/m term is there (rate/m = 200 m/s^3)
+}
+
+TEST(Experiment, RunGivesMetricsTraceAndDisturbanceForEveryRow) {
+  auto scenario = paper_scenario(PaperExperiment::kNoDisturbance);
+  scenario.simulation.duration_s = 0.5;
+  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  RunOptions options;
+  options.transient_s = 0.1;
+  options.record_trace = true;
+  const RunOutcome out = run(e, control::ProportionalGains{400.0, 10.0}, options);
+  ASSERT_TRUE(out.result.ok());
+  ASSERT_TRUE(out.trace.has_value());
+  EXPECT_EQ(out.trace->rows(), 501u);
+  EXPECT_EQ(out.compound_disturbance_m_per_s3.size(), 501u);
+  EXPECT_EQ(out.metrics.whole_run.samples, 501);
+  EXPECT_EQ(out.metrics.after_transient.samples, 401);
+  // The metrics agree with the trace they came from.
+  const auto y = out.trace->column("position_m");
+  const auto r = out.trace->column("reference_position_m");
+  double peak = 0.0;
+  for (std::size_t k = 0; k < y.size(); ++k) peak = std::max(peak, std::abs(y[k] - r[k]));
+  EXPECT_DOUBLE_EQ(out.metrics.whole_run.peak_abs_error_m, peak);
+  EXPECT_GT(peak, 1e-5);
+}
+
+}  // namespace
+}  // namespace hydrosteer::analysis
