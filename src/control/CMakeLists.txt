@@ -1,1 +1,8 @@
-target_sources(hydrosteer PRIVATE proportional.cpp)
+target_sources(hydrosteer PRIVATE
+  proportional.cpp
+  pid.cpp
+  abc.cpp
+  absmc_do.cpp
+  state_estimator.cpp
+  stability_certificate.cpp
+  any_controller.cpp)

@@ -1,0 +1,145 @@
+#pragma once
+/// \file
+/// ABC: classical adaptive backstepping on the third-order model (paper eq. 8), the paper's
+/// second baseline. The paper gives only its gains (k1 = 100, k2 = 30, k3 = 50); the
+/// adaptation law below is hydrosteer's design (docs/controllers.md, "ABC").
+///
+/// Model with unknown parameters, x = [x1, x2, x3]:
+///   x3' = theta1 x1 + theta2 x2 + theta3 x3 + d + b w,   w = g_n(x, sgn u) u
+/// theta1 (load stiffness term) is kept at its nominal value; theta2, theta3, the lumped
+/// disturbance d and the input-gain multiplier b (b = 1 nominal) are estimated.
+/// Steps 1-2 as ABSMC-DO (backstepping_errors.hpp); step 3 with
+///   V3 = V2 + e3^2/2 + sum theta~_i^2/(2 gamma_i) + b~^2/(2 gamma_b):
+///   b^ w = -k3 e3 - e2 + a2' - theta1 x1 - theta2^ x2 - theta3^ x3 - d^
+///   theta2^' = Proj(gamma2 e3 x2),  theta3^' = Proj(gamma3 e3 x3),  d^' = Proj(gamma_d e3),
+///   b^' = Proj(gamma_b e3 w)
+/// gives V3' = -k1 e1^2 - k2 e2^2 - k3 e3^2 (+ a non-positive projection term).
+/// Projection boxes: theta2, theta3 in [r theta_n, theta_n / r] (both negative, r = the bound
+/// ratio), |d| <= d_max, b in [b_min, b_max] with b_min > 0 so the law is never singular.
+/// The estimates are integrated by explicit Euler at the control period and clamped (the
+/// discrete projection); sgn(u) = sgn(b^ w) as for ABSMC-DO.
+///
+/// Gain replacement (`set_gains`) keeps the estimates; the output jumps by the change of the
+/// static feedback terms (no integrator to re-initialise).
+
+#include <array>
+#include <string_view>
+#include <tuple>
+
+#include "hydrosteer/control/projection.hpp"
+#include "hydrosteer/control/state_estimator.hpp"
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/design_model.hpp"
+#include "hydrosteer/model/parameter_table.hpp"
+
+namespace hydrosteer::control {
+
+struct AbcGains {
+  static constexpr std::string_view kTypeName = "abc";
+  double k1_per_s = 100.0;
+  double k2_per_s = 30.0;
+  double k3_per_s = 50.0;
+  double theta2_adaptation_per_m2 = 1.0e6;        ///< gamma2, 1/m^2
+  double theta3_adaptation_s2_per_m2 = 1.0;       ///< gamma3, s^2/m^2
+  double disturbance_adaptation_per_s2 = 20.0;    ///< gamma_d, 1/s^2
+  double input_gain_adaptation_s4_per_m2 = 2.0e-6;  ///< gamma_b, s^4/m^2
+  double parameter_bound_ratio = 3.0;             ///< r >= 1: theta in [r theta_n, theta_n/r]
+  double max_abs_disturbance_m_per_s3 = 5000.0;   ///< d_max
+  double min_input_gain_ratio = 0.5;              ///< b_min
+  double max_input_gain_ratio = 2.0;              ///< b_max
+  double min_radicand_fraction = 0.05;
+  double differentiator_lipschitz_m_per_s2 = 10.0;
+  double observer_bandwidth_rad_per_s = 400.0;
+  double output_limit_V = 10.0;
+  StateAcquisition state_acquisition = StateAcquisition::kObserver;
+};
+
+class Abc {
+ public:
+  static constexpr std::array<std::string_view, 11> kSignalNames{
+      "e1_m", "e2_m_per_s", "e3_m_per_s2", "theta2_estimate_per_s2", "theta3_estimate_per_s",
+      "disturbance_estimate_m_per_s3", "input_gain_ratio_estimate", "velocity_estimate_m_per_s",
+      "acceleration_estimate_m_per_s2", "input_gain_m_per_s3_V", "unsaturated_V"};
+
+  Abc(const AbcGains& gains, const model::PlantParameters& nominal, double control_period_s,
+      const MeasurementRange& range = {});
+
+  void reset() noexcept;
+  [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
+  [[nodiscard]] std::array<double, 11> signals() const noexcept { return signals_; }
+
+  /// Replaces gains between updates (false if out of bounds or if a structural setting --
+  /// state acquisition, Lipschitz constant, projection boxes -- changes).
+  bool set_gains(const AbcGains& gains) noexcept;
+  [[nodiscard]] const AbcGains& gains() const noexcept { return gains_; }
+
+  struct Estimates {
+    double theta2_per_s2;
+    double theta3_per_s;
+    double disturbance_m_per_s3;
+    double input_gain_ratio;
+  };
+  [[nodiscard]] Estimates estimates() const noexcept { return estimates_; }
+  [[nodiscard]] const model::DesignModel& design_model() const noexcept { return model_; }
+  [[nodiscard]] ProjectionBox theta2_box() const noexcept { return theta2_box_; }
+  [[nodiscard]] ProjectionBox theta3_box() const noexcept { return theta3_box_; }
+  [[nodiscard]] ProjectionBox disturbance_box() const noexcept { return disturbance_box_; }
+  [[nodiscard]] ProjectionBox input_gain_box() const noexcept { return input_gain_box_; }
+
+ private:
+  [[nodiscard]] double nominal_gain(double sign_u, double load_pressure_Pa) const noexcept;
+  [[nodiscard]] Estimates nominal_estimates() const noexcept;
+
+  AbcGains gains_;
+  model::DesignModel model_;
+  double period_s_;
+  MeasurementRange range_;
+  StateEstimator estimator_;
+  ProjectionBox theta2_box_, theta3_box_, disturbance_box_, input_gain_box_;
+  Estimates estimates_{};
+  std::array<double, 11> signals_{};
+};
+
+}  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+template <>
+struct Describe<control::AbcGains> {
+  using G = control::AbcGains;
+  static constexpr std::string_view section = "controller";
+  static constexpr auto fields = std::array<FieldInfo<G>, 15>{{
+      {"k1_per_s", "1/s", &G::k1_per_s, 100.0, kPositive, "Backstepping gain k1 (paper: 100)."},
+      {"k2_per_s", "1/s", &G::k2_per_s, 30.0, kPositive, "Backstepping gain k2 (paper: 30)."},
+      {"k3_per_s", "1/s", &G::k3_per_s, 50.0, kPositive, "Backstepping gain k3 (paper: 50)."},
+      {"theta2_adaptation_per_m2", "1/m^2", &G::theta2_adaptation_per_m2, 1.0e6, kNonNegative,
+       "gamma2 of theta2^' = gamma2 e3 x2 (0 freezes the estimate)."},
+      {"theta3_adaptation_s2_per_m2", "s^2/m^2", &G::theta3_adaptation_s2_per_m2, 1.0,
+       kNonNegative, "gamma3 of theta3^' = gamma3 e3 x3."},
+      {"disturbance_adaptation_per_s2", "1/s^2", &G::disturbance_adaptation_per_s2, 20.0,
+       kNonNegative, "gamma_d of d^' = gamma_d e3."},
+      {"input_gain_adaptation_s4_per_m2", "s^4/m^2", &G::input_gain_adaptation_s4_per_m2,
+       2.0e-6, kNonNegative, "gamma_b of b^' = gamma_b e3 g_n u."},
+      {"parameter_bound_ratio", "1", &G::parameter_bound_ratio, 3.0, {1.0, 1.0e3},
+       "theta2^, theta3^ stay in [r theta_n, theta_n / r] (theta_n < 0, nominal)."},
+      {"max_abs_disturbance_m_per_s3", "m/s^3", &G::max_abs_disturbance_m_per_s3, 5000.0,
+       kNonNegative, "|d^| <= d_max."},
+      {"min_input_gain_ratio", "1", &G::min_input_gain_ratio, 0.5, kPositive,
+       "Lower bound b_min > 0 of the input-gain multiplier estimate (non-singular law)."},
+      {"max_input_gain_ratio", "1", &G::max_input_gain_ratio, 2.0, kPositive,
+       "Upper bound b_max of the input-gain multiplier estimate (>= b_min)."},
+      {"min_radicand_fraction", "1", &G::min_radicand_fraction, 0.05, {0.0, 1.0, true, false},
+       "Floor of (p_s - sgn(u) p_L) / p_s in g_n."},
+      {"differentiator_lipschitz_m_per_s2", "m/s^2", &G::differentiator_lipschitz_m_per_s2, 10.0,
+       kPositive, control::kLipschitzDoc},
+      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, 400.0,
+       kPositive, control::kObserverBandwidthDoc},
+      {"output_limit_V", "V", &G::output_limit_V, 10.0, kPositive,
+       "Command limit |u| <= output_limit_V."},
+  }};
+  static constexpr auto choices = std::tuple{ChoiceFieldInfo<G, control::StateAcquisition, 4>{
+      "state_acquisition", &G::state_acquisition, control::kStateAcquisitionNames,
+      control::kStateAcquisitionDoc}};
+};
+
+}  // namespace hydrosteer

@@ -1,0 +1,146 @@
+#pragma once
+/// \file
+/// ABSMC-DO: adaptive backstepping sliding-mode control with a disturbance observer, the
+/// paper's controller (Section 3), as corrected in docs/controllers.md:
+///   e1, e2, e3 and a1, a2 from eqs. (10), (11), (16)      (backstepping_errors.hpp)
+///   s  = c1 e1 + c2 e2 + e3                                 (18)
+///   s' = -eps sgn(s) - k3 s                                 (19), reaching law
+///   u  = (-eps sgn(s) - k3 s - c1 e1' - c2 e2' - f0 + a2' - z2) / g0     (21)/(29) corrected
+///   ESO (22)-(24) with the corrected second equation        (extended_state_observer.hpp)
+/// f0 = theta1 x1 + theta2 x2 + theta3 x3 and g0 = g(x, sgn u) of the nominal design model.
+///
+/// The algebraic loop g0(sgn u): g0 > 0, so sgn(u) = sgn(numerator) and g0 is evaluated with
+/// the sign of the numerator and the measured load pressure p1 - p2 -- no iteration needed.
+/// The radicand p_s - sgn(u) p_L is floored at `min_radicand_fraction * p_s` so a pressure
+/// reading near p_s cannot make g0 vanish (it would ask for an infinite voltage).
+///
+/// Gain replacement (`set_gains`) is applied between updates. It is not bumpless in general:
+/// the law has no integrator to re-initialise, so u jumps by the change of the static terms
+/// (k3 s, eps sgn s, ...); the observer states are kept, so z2 does not restart.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <tuple>
+
+#include "hydrosteer/control/extended_state_observer.hpp"
+#include "hydrosteer/control/state_estimator.hpp"
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/design_model.hpp"
+#include "hydrosteer/model/parameter_table.hpp"
+
+namespace hydrosteer::control {
+
+enum class SignFunction : std::uint8_t { kExact = 0, kBoundaryLayer = 1 };
+
+struct AbsmcDoGains {
+  static constexpr std::string_view kTypeName = "absmc-do";
+  double k1_per_s = 200.0;
+  double k2_per_s = 320.0;
+  double k3_per_s = 40.0;
+  double switching_gain_m_per_s3 = 0.5;  ///< eps
+  double c1_per_s2 = 1.0;
+  double c2_per_s = 2.0;
+  double beta1_per_s = 4000.0;
+  double beta2 = 8000.0;                 ///< (m/s^3)/(m/s^2)^a
+  double fal_exponent = 0.05;            ///< a
+  double fal_linear_width_m_per_s2 = 0.1;  ///< delta
+  double boundary_layer_width_m_per_s2 = 1.0;
+  double min_radicand_fraction = 0.05;
+  double differentiator_lipschitz_m_per_s2 = 10.0;
+  double observer_bandwidth_rad_per_s = 400.0;
+  double output_limit_V = 10.0;
+  int observer_substeps = 1;
+  SignFunction sign_function = SignFunction::kExact;
+  StateAcquisition state_acquisition = StateAcquisition::kObserver;
+
+  [[nodiscard]] ObserverGains observer() const noexcept {
+    return {beta1_per_s, beta2, fal_exponent, fal_linear_width_m_per_s2};
+  }
+};
+
+class AbsmcDo {
+ public:
+  static constexpr std::array<std::string_view, 11> kSignalNames{
+      "e1_m", "e2_m_per_s", "e3_m_per_s2", "s_m_per_s2", "z1_m_per_s2", "z2_m_per_s3",
+      "velocity_estimate_m_per_s", "acceleration_estimate_m_per_s2", "input_gain_m_per_s3_V",
+      "unsaturated_V", "switching_m_per_s3"};
+
+  /// Validates the gains and builds the nominal design model; throws std::invalid_argument.
+  AbsmcDo(const AbsmcDoGains& gains, const model::PlantParameters& nominal,
+          double control_period_s, const MeasurementRange& range = {});
+
+  void reset() noexcept;
+  [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
+  [[nodiscard]] std::array<double, 11> signals() const noexcept { return signals_; }
+
+  /// Replaces the gains between updates (false, old gains kept, if out of bounds or if the
+  /// sub-step count changes, which would change the observer's discretisation).
+  bool set_gains(const AbsmcDoGains& gains) noexcept;
+  [[nodiscard]] const AbsmcDoGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const model::DesignModel& design_model() const noexcept { return model_; }
+
+ private:
+  [[nodiscard]] double switching(double s) const noexcept;
+  [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa) const noexcept;
+
+  AbsmcDoGains gains_;
+  model::DesignModel model_;
+  double period_s_;
+  MeasurementRange range_;
+  StateEstimator estimator_;
+  ExtendedStateObserver observer_;
+  std::array<double, 11> signals_{};
+};
+
+}  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+template <>
+struct Describe<control::AbsmcDoGains> {
+  using G = control::AbsmcDoGains;
+  static constexpr std::string_view section = "controller";
+  static constexpr auto fields = std::array<FieldInfo<G>, 15>{{
+      {"k1_per_s", "1/s", &G::k1_per_s, 200.0, kPositive, "Backstepping gain k1 (eq. 11)."},
+      {"k2_per_s", "1/s", &G::k2_per_s, 320.0, kPositive, "Backstepping gain k2 (eq. 16)."},
+      {"k3_per_s", "1/s", &G::k3_per_s, 40.0, kPositive,
+       "Exponential reaching gain k3 of s' = -eps sgn(s) - k3 s (eq. 19)."},
+      {"switching_gain_m_per_s3", "m/s^3", &G::switching_gain_m_per_s3, 0.5, kNonNegative,
+       "Switching gain eps of the reaching law (eq. 19); must exceed |D - z2|."},
+      {"c1_per_s2", "1/s^2", &G::c1_per_s2, 1.0, kPositive,
+       "Sliding surface s = c1 e1 + c2 e2 + e3 (eq. 18); xi^2 + c2 xi + c1 Hurwitz."},
+      {"c2_per_s", "1/s", &G::c2_per_s, 2.0, kPositive, "Sliding surface coefficient c2."},
+      {"beta1_per_s", "1/s", &G::beta1_per_s, 4000.0, kPositive, "ESO gain beta1 (eq. 23)."},
+      {"beta2", "(m/s^3)/(m/s^2)^a", &G::beta2, 8000.0, kPositive,
+       "ESO gain beta2 of fal() (eq. 23, corrected: the paper prints beta1)."},
+      {"fal_exponent", "1", &G::fal_exponent, 0.05, {0.0, 1.0, true, true},
+       "Exponent a of fal (eq. 24), 0 < a < 1."},
+      {"fal_linear_width_m_per_s2", "m/s^2", &G::fal_linear_width_m_per_s2, 0.1, kPositive,
+       "Linear zone delta of fal (eq. 24)."},
+      {"boundary_layer_width_m_per_s2", "m/s^2", &G::boundary_layer_width_m_per_s2, 1.0,
+       kPositive, "Width of the boundary layer when sign_function = 'boundary_layer'."},
+      {"min_radicand_fraction", "1", &G::min_radicand_fraction, 0.05, {0.0, 1.0, true, false},
+       "Floor of (p_s - sgn(u) p_L) / p_s in g0, keeps 1/g0 finite."},
+      {"differentiator_lipschitz_m_per_s2", "m/s^2", &G::differentiator_lipschitz_m_per_s2, 10.0,
+       kPositive, control::kLipschitzDoc},
+      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, 400.0,
+       kPositive, control::kObserverBandwidthDoc},
+      {"output_limit_V", "V", &G::output_limit_V, 10.0, kPositive,
+       "Command limit |u| <= output_limit_V."},
+  }};
+  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
+      {"observer_substeps", "1", &G::observer_substeps, 1, 1, 64,
+       "Semi-implicit ESO sub-steps per control period (1 is stable for the paper's gains)."},
+  }};
+  static constexpr auto choices = std::tuple{
+      ChoiceFieldInfo<G, control::SignFunction, 2>{
+          "sign_function", &G::sign_function, {"exact", "boundary_layer"},
+          "sgn(s) in the reaching law: 'exact' (paper) or 'boundary_layer' (saturation with "
+          "boundary_layer_width_m_per_s2)."},
+      ChoiceFieldInfo<G, control::StateAcquisition, 4>{
+          "state_acquisition", &G::state_acquisition, control::kStateAcquisitionNames,
+          control::kStateAcquisitionDoc}};
+};
+
+}  // namespace hydrosteer

@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// First-order robust exact differentiator (Levant 1998, "Robust exact differentiation via
+/// sliding mode technique", Automatica 34(3); parameters from Levant 2003, Int. J. Control
+/// 76(9/10)):
+///   z0' = -lambda1 L^(1/2) |z0 - f|^(1/2) sgn(z0 - f) + z1
+///   z1' = w - lambda0 L sgn(z0 - f)
+/// z1 converges in finite time to f' when |f'' - w| <= L. `w` is an optional known part of f''
+/// (the force-balance acceleration in the "measured" state acquisition): then L only has to
+/// bound the error of that model, not the whole acceleration.
+///
+/// Discretisation: explicit Euler at the sampling period T. The differentiator is homogeneous,
+/// and Levant (2003, thm. 3) shows that its sampled form stays stable for every T with accuracy
+/// |z0 - f| <= mu0 L T^2 and |z1 - f'| <= mu1 L T; with measurement noise of magnitude eps the
+/// velocity error is O(sqrt(L eps)). No sub-steps are needed: the sampled sgn() is the
+/// intended behaviour, not an instability.
+
+#include <cmath>
+
+#include "hydrosteer/control/signal_math.hpp"
+
+namespace hydrosteer::control {
+
+class LevantDifferentiator {
+ public:
+  /// Levant (2003) recommends lambda1 = 1.5, lambda0 = 1.1 for the first-order differentiator.
+  static constexpr double kLambda1 = 1.5;
+  static constexpr double kLambda0 = 1.1;
+
+  LevantDifferentiator() = default;
+  LevantDifferentiator(double lipschitz, double period_s) noexcept
+      : lipschitz_(lipschitz), sqrt_lipschitz_(std::sqrt(lipschitz)), period_s_(period_s) {}
+
+  /// Starts at f with zero derivative on the next sample.
+  void reset() noexcept { primed_ = false; }
+
+  /// Consumes one sample f(t_k) and returns the derivative estimate z1 used at t_k.
+  double update(double f, double known_second_derivative = 0.0) noexcept {
+    if (!primed_) {
+      z0_ = f;
+      z1_ = 0.0;
+      primed_ = true;
+      return z1_;
+    }
+    const double sigma = z0_ - f;
+    const double z0_rate =
+        -kLambda1 * sqrt_lipschitz_ * std::sqrt(std::abs(sigma)) * sign(sigma) + z1_;
+    const double z1_rate = known_second_derivative - kLambda0 * lipschitz_ * sign(sigma);
+    z0_ += period_s_ * z0_rate;
+    z1_ += period_s_ * z1_rate;
+    return z1_;
+  }
+
+  [[nodiscard]] double value() const noexcept { return z0_; }
+  [[nodiscard]] double derivative() const noexcept { return z1_; }
+
+ private:
+  double lipschitz_ = 1.0;
+  double sqrt_lipschitz_ = 1.0;
+  double period_s_ = 1.0e-3;
+  double z0_ = 0.0;
+  double z1_ = 0.0;
+  bool primed_ = false;
+};
+
+}  // namespace hydrosteer::control

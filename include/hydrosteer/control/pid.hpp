@@ -1,0 +1,119 @@
+#pragma once
+/// \file
+/// PID position controller, the paper's baseline (Section 4.1), in parallel form:
+///   u = K_p e + I + D,   e = r - y,
+///   I' = K_i e (+ anti-windup term),   T_f D' + D = -K_d y'   (derivative on measurement)
+/// Derivative on the measurement avoids the derivative kick of reference steps; the
+/// first-order filter (time constant T_f) limits the gain on sensor noise to K_d / T_f.
+/// Discretisation at the control period T: the filter by backward Euler (stable for any T_f,
+/// T_f = 0 gives the plain backward difference), the integrator by forward Euler after the
+/// output is formed (the output at t_k uses I_k, no algebraic loop).
+///
+/// Anti-windup (explicit choice, Astrom & Hagglund, Advanced PID Control, sec. 3.5):
+///   none                 I' = K_i e
+///   conditional          integrate only unless the output is saturated and e pushes further
+///                        into saturation (conditional integration / clamping)
+///   back_calculation     I' = K_i e + (u_sat - u_raw) / T_t, tracking time constant T_t
+///
+/// Bumpless gain change (`set_gains`): the integrator is stored in volts and re-initialised so
+/// that the new gains reproduce the last applied output at the last sample. `preset_output`
+/// gives a bumpless start (manual-to-automatic transfer) from a known valve command.
+///
+/// Units: the paper prints kp = 0.0005, ki = 0.04, kd = 1.5 without units; docs/controllers.md
+/// discusses their possible meaning. hydrosteer's gains are SI: V/m, V/(m s), V s/m.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <tuple>
+
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/parameter_table.hpp"
+
+namespace hydrosteer::control {
+
+enum class AntiWindup : std::uint8_t { kNone = 0, kConditional = 1, kBackCalculation = 2 };
+
+struct PidGains {
+  static constexpr std::string_view kTypeName = "pid";
+  double proportional_V_per_m = 1500.0;          ///< K_p, V/m
+  double integral_V_per_m_s = 5.0e4;             ///< K_i, V/(m s)
+  double derivative_V_s_per_m = 0.0;             ///< K_d, V s/m
+  double derivative_filter_time_constant_s = 2.0e-3;  ///< T_f, s
+  double tracking_time_constant_s = 0.02;        ///< T_t of back-calculation, s
+  double output_limit_V = 10.0;                  ///< |u| <= limit, V
+  AntiWindup anti_windup = AntiWindup::kBackCalculation;
+};
+
+class Pid {
+ public:
+  static constexpr std::array<std::string_view, 6> kSignalNames{
+      "error_m", "proportional_V", "integral_V", "derivative_V", "filtered_velocity_m_per_s",
+      "unsaturated_V"};
+
+  /// Validates the gains (std::invalid_argument naming the field and its valid range).
+  Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range = {});
+
+  void reset() noexcept;
+  [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
+  [[nodiscard]] std::array<double, 6> signals() const noexcept {
+    return {error_m_, proportional_V_, integral_V_, derivative_V_, filtered_velocity_m_per_s_,
+            unsaturated_V_};
+  }
+
+  /// Replaces the gains between two updates without a bump in the output. Returns false (and
+  /// keeps the old gains) if `gains` is outside its table's bounds. noexcept, allocation-free.
+  bool set_gains(const PidGains& gains) noexcept;
+  /// The next update starts from `output_V` (the integrator absorbs the difference).
+  void preset_output(double output_V) noexcept;
+  [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
+
+ private:
+  PidGains gains_;
+  double period_s_;
+  MeasurementRange range_;
+  // state
+  bool primed_ = false;
+  bool preset_pending_ = false;
+  double preset_V_ = 0.0;
+  double previous_position_m_ = 0.0;
+  double filtered_velocity_m_per_s_ = 0.0;
+  double integral_V_ = 0.0;
+  double last_output_V_ = 0.0;
+  // signals
+  double error_m_ = 0.0;
+  double proportional_V_ = 0.0;
+  double derivative_V_ = 0.0;
+  double unsaturated_V_ = 0.0;
+};
+
+}  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+template <>
+struct Describe<control::PidGains> {
+  using G = control::PidGains;
+  static constexpr std::string_view section = "controller";
+  static constexpr auto fields = std::array<FieldInfo<G>, 6>{{
+      {"proportional_V_per_m", "V/m", &G::proportional_V_per_m, 1500.0, kNonNegative,
+       "Proportional gain K_p."},
+      {"integral_V_per_m_s", "V/(m*s)", &G::integral_V_per_m_s, 5.0e4, kNonNegative,
+       "Integral gain K_i (K_p / T_i)."},
+      {"derivative_V_s_per_m", "V*s/m", &G::derivative_V_s_per_m, 0.0, kNonNegative,
+       "Derivative gain K_d (K_p T_d), acting on the measured position."},
+      {"derivative_filter_time_constant_s", "s", &G::derivative_filter_time_constant_s, 2.0e-3,
+       kNonNegative, "Time constant T_f of the first-order derivative filter (0: unfiltered)."},
+      {"tracking_time_constant_s", "s", &G::tracking_time_constant_s, 0.02, kPositive,
+       "Tracking time constant T_t of back-calculation anti-windup."},
+      {"output_limit_V", "V", &G::output_limit_V, 10.0, kPositive,
+       "Command limit |u| <= output_limit_V."},
+  }};
+  static constexpr auto choices = std::tuple{
+      ChoiceFieldInfo<G, control::AntiWindup, 3>{
+          "anti_windup", &G::anti_windup, {"none", "conditional", "back_calculation"},
+          "Anti-windup: 'none', 'conditional' (conditional integration / clamping) or "
+          "'back_calculation' (tracking with tracking_time_constant_s)."}};
+};
+
+}  // namespace hydrosteer

@@ -1,0 +1,98 @@
+#pragma once
+/// \file
+/// State acquisition for the model-based controllers: x = [position, velocity, acceleration]
+/// from what the rig measures (position and two chamber pressures), or from the simulation's
+/// truth fields for studies. Selected per controller in its config.
+///
+///  - ideal:          x2, x3 from Measurement::true_* (simulation only; NaN on the rig, which
+///                    the controller then reports as a non-finite measurement).
+///  - differentiator: x2 from a robust exact differentiator on the position alone; x3 from the
+///                    force balance of the nominal model, a = (A p_L - B x2 - k_s x1) / m.
+///  - aided_differentiator: as differentiator, but the force-balance acceleration is fed
+///                    to the differentiator as the known part of x1'', so its Lipschitz bound
+///                    only covers the force-balance error (unknown load force / m, noise).
+///  - observer:       (default) kinematic observer (kinematic_observer.hpp) of position,
+///                    velocity and acceleration bias, driven by the force-balance acceleration;
+///                    x3 = force balance + bias estimate.
+/// The differentiators are sampled sliding-mode algorithms: their velocity chatters with an
+/// amplitude of about lambda0 L T, which the model-based laws multiply by |theta2|/g0 (about
+/// 37 V per m/s for the rig). tests/control and docs/controllers.md show that with L large
+/// enough to cover a 1000 N load step the loop is no longer usable; hence the observer default.
+/// The force balance ignores the external force F_L: under a load force the differentiator
+/// modes' acceleration estimate is offset by F_L/m; the observer's bias state removes it.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include "hydrosteer/control/backstepping_errors.hpp"
+#include "hydrosteer/control/kinematic_observer.hpp"
+#include "hydrosteer/control/levant_differentiator.hpp"
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/parameters.hpp"
+
+namespace hydrosteer::control {
+
+enum class StateAcquisition : std::uint8_t {
+  kIdeal = 0,
+  kDifferentiator = 1,
+  kAidedDifferentiator = 2,
+  kObserver = 3,
+};
+
+inline constexpr std::array<std::string_view, 4> kStateAcquisitionNames{
+    "ideal", "differentiator", "aided_differentiator", "observer"};
+
+/// Doc string shared by the controllers' config tables.
+inline constexpr std::string_view kStateAcquisitionDoc =
+    "How x2 (velocity) and x3 (acceleration) are obtained from position and the two "
+    "pressures: 'observer' (default: kinematic observer driven by the force-balance "
+    "acceleration, with a bias state), 'aided_differentiator' (robust exact differentiator on "
+    "position with the force-balance acceleration as its known drift), 'differentiator' "
+    "(differentiator on position alone); x3 from the force balance in all three; or 'ideal' "
+    "(simulation truth, for studies).";
+
+inline constexpr std::string_view kLipschitzDoc =
+    "Lipschitz constant L of the robust differentiator: a bound on |x1'' - w|, where w is the "
+    "force-balance acceleration in 'aided_differentiator' mode and 0 in 'differentiator' mode.";
+
+inline constexpr std::string_view kObserverBandwidthDoc =
+    "Bandwidth omega of the kinematic observer ('observer' mode): its three poles sit at "
+    "exp(-omega T).";
+
+class StateEstimator {
+ public:
+  /// Throws std::invalid_argument for a non-positive period or Lipschitz constant.
+  StateEstimator(StateAcquisition mode, double lipschitz_m_per_s2,
+                 double observer_bandwidth_rad_per_s, const model::PlantParameters& nominal,
+                 double control_period_s);
+
+  void reset() noexcept {
+    differentiator_.reset();
+    observer_.reset();
+  }
+
+  /// One sample; allocation-free. In ideal mode the result may be non-finite (rig data).
+  [[nodiscard]] StateEstimate update(const Measurement& m) noexcept;
+
+  /// Nominal force-balance acceleration (A p_L - B v - k_s x) / m, m/s^2.
+  [[nodiscard]] double force_balance_acceleration(double position_m, double velocity_m_per_s,
+                                                  double load_pressure_Pa) const noexcept {
+    return (area_m2_ * load_pressure_Pa - damping_N_s_per_m_ * velocity_m_per_s -
+            stiffness_N_per_m_ * position_m) *
+           inverse_mass_per_kg_;
+  }
+
+  [[nodiscard]] StateAcquisition mode() const noexcept { return mode_; }
+
+ private:
+  StateAcquisition mode_;
+  LevantDifferentiator differentiator_;
+  KinematicObserver observer_;
+  double area_m2_;
+  double damping_N_s_per_m_;
+  double stiffness_N_per_m_;
+  double inverse_mass_per_kg_;
+};
+
+}  // namespace hydrosteer::control

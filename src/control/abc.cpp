@@ -1,0 +1,130 @@
+#include "hydrosteer/control/abc.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "hydrosteer/control/backstepping_errors.hpp"
+#include "hydrosteer/control/controller.hpp"
+#include "hydrosteer/control/gain_validation.hpp"
+#include "hydrosteer/control/signal_math.hpp"
+
+namespace hydrosteer::control {
+
+static_assert(ControllerLike<Abc>);
+
+namespace {
+
+/// Box [r theta_n, theta_n / r] for a nominal value of either sign (r >= 1).
+ProjectionBox ratio_box(double nominal, double ratio) noexcept {
+  const double a = nominal * ratio;
+  const double b = nominal / ratio;
+  return a < b ? ProjectionBox{a, b} : ProjectionBox{b, a};
+}
+
+}  // namespace
+
+Abc::Abc(const AbcGains& gains, const model::PlantParameters& nominal, double control_period_s,
+         const MeasurementRange& range)
+    : gains_(gains),
+      model_(model::DesignModel::from(nominal)),
+      period_s_(control_period_s),
+      range_(range),
+      estimator_(gains.state_acquisition, gains.differentiator_lipschitz_m_per_s2,
+                 gains.observer_bandwidth_rad_per_s, nominal,
+                 control_period_s) {
+  require_gains_within_bounds(gains);
+  if (gains.max_input_gain_ratio < gains.min_input_gain_ratio) {
+    throw std::invalid_argument(
+        "abc gains: max_input_gain_ratio must be >= min_input_gain_ratio");
+  }
+  if (gains.min_input_gain_ratio > 1.0 || gains.max_input_gain_ratio < 1.0) {
+    throw std::invalid_argument(
+        "abc gains: [min_input_gain_ratio, max_input_gain_ratio] must contain 1 (the nominal)");
+  }
+  if (!(model_.nominal_input_gain() > 0.0) || !is_finite(model_.nominal_input_gain())) {
+    throw std::invalid_argument("abc: the nominal plant has no positive input gain");
+  }
+  theta2_box_ = ratio_box(model_.theta2_per_s2, gains.parameter_bound_ratio);
+  theta3_box_ = ratio_box(model_.theta3_per_s, gains.parameter_bound_ratio);
+  disturbance_box_ = {-gains.max_abs_disturbance_m_per_s3, gains.max_abs_disturbance_m_per_s3};
+  input_gain_box_ = {gains.min_input_gain_ratio, gains.max_input_gain_ratio};
+  reset();
+}
+
+Abc::Estimates Abc::nominal_estimates() const noexcept {
+  return {model_.theta2_per_s2, model_.theta3_per_s, 0.0, 1.0};
+}
+
+void Abc::reset() noexcept {
+  estimator_.reset();
+  estimates_ = nominal_estimates();
+  signals_.fill(0.0);
+}
+
+bool Abc::set_gains(const AbcGains& gains) noexcept {
+  if (!gains_within_bounds(gains) || gains.state_acquisition != gains_.state_acquisition ||
+      gains.differentiator_lipschitz_m_per_s2 != gains_.differentiator_lipschitz_m_per_s2 ||
+      gains.observer_bandwidth_rad_per_s != gains_.observer_bandwidth_rad_per_s ||
+      gains.parameter_bound_ratio != gains_.parameter_bound_ratio ||
+      gains.max_abs_disturbance_m_per_s3 != gains_.max_abs_disturbance_m_per_s3 ||
+      gains.min_input_gain_ratio != gains_.min_input_gain_ratio ||
+      gains.max_input_gain_ratio != gains_.max_input_gain_ratio) {
+    return false;
+  }
+  gains_ = gains;
+  return true;
+}
+
+double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept {
+  const double ps = model_.supply_pressure_Pa;
+  const double radicand = ps - sign_u * load_pressure_Pa;
+  const double floor = gains_.min_radicand_fraction * ps;
+  return model_.input_gain_coefficient * std::sqrt(radicand > floor ? radicand : floor);
+}
+
+Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
+  Command command;
+  command.fault = screen(m, r, range_);
+  if (command.fault != Fault::kNone) return command;
+
+  const StateEstimate x = estimator_.update(m);
+  if (!is_finite(x.velocity_m_per_s) || !is_finite(x.acceleration_m_per_s2)) {
+    command.fault = Fault::kNonFiniteMeasurement;
+    return command;
+  }
+  const BacksteppingErrors e = backstepping_errors(x, r, gains_.k1_per_s, gains_.k2_per_s);
+  Estimates& th = estimates_;
+  // Desired b^ w (step 3).
+  const double desired = -gains_.k3_per_s * e.e3 - e.e2 + e.da2 -
+                         model_.theta1_per_s3 * x.position_m - th.theta2_per_s2 * x.velocity_m_per_s -
+                         th.theta3_per_s * x.acceleration_m_per_s2 - th.disturbance_m_per_s3;
+  const double load_pressure_Pa = m.pressure1_Pa - m.pressure2_Pa;
+  const double gain = th.input_gain_ratio * nominal_gain(sign(desired), load_pressure_Pa);
+  const double unsaturated = desired / gain;
+  if (!is_finite(unsaturated)) {
+    reset();
+    command.fault = Fault::kNonFiniteComputation;
+    return command;
+  }
+  command.voltage_V = clamp_symmetric(unsaturated, gains_.output_limit_V);
+  command.saturated = command.voltage_V != unsaturated;
+
+  signals_ = {e.e1, e.e2, e.e3, th.theta2_per_s2, th.theta3_per_s, th.disturbance_m_per_s3,
+              th.input_gain_ratio, x.velocity_m_per_s, x.acceleration_m_per_s2, gain, unsaturated};
+
+  // Adaptation (Lyapunov step 3) with the input actually applied.
+  const double w = nominal_gain(sign(command.voltage_V), load_pressure_Pa) * command.voltage_V;
+  const double T = period_s_;
+  th.theta2_per_s2 = projected_step(
+      th.theta2_per_s2, gains_.theta2_adaptation_per_m2 * e.e3 * x.velocity_m_per_s, T, theta2_box_);
+  th.theta3_per_s = projected_step(
+      th.theta3_per_s, gains_.theta3_adaptation_s2_per_m2 * e.e3 * x.acceleration_m_per_s2, T,
+      theta3_box_);
+  th.disturbance_m_per_s3 = projected_step(
+      th.disturbance_m_per_s3, gains_.disturbance_adaptation_per_s2 * e.e3, T, disturbance_box_);
+  th.input_gain_ratio = projected_step(
+      th.input_gain_ratio, gains_.input_gain_adaptation_s4_per_m2 * e.e3 * w, T, input_gain_box_);
+  return command;
+}
+
+}  // namespace hydrosteer::control

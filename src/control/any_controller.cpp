@@ -1,0 +1,51 @@
+#include "hydrosteer/control/any_controller.hpp"
+
+namespace hydrosteer::control {
+
+namespace {
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+}  // namespace
+
+AnyController make_controller(const ControllerConfig& config,
+                              const model::PlantParameters& nominal, double control_period_s,
+                              const MeasurementRange& range) {
+  return std::visit(
+      Overloaded{
+          [&](const ProportionalGains& g) -> AnyController { return Proportional(g, range); },
+          [&](const PidGains& g) -> AnyController { return Pid(g, control_period_s, range); },
+          [&](const AbcGains& g) -> AnyController {
+            return Abc(g, nominal, control_period_s, range);
+          },
+          [&](const AbsmcDoGains& g) -> AnyController {
+            return AbsmcDo(g, nominal, control_period_s, range);
+          },
+      },
+      config);
+}
+
+std::span<const std::string_view> signal_names(const AnyController& controller) noexcept {
+  return std::visit(
+      [](const auto& c) noexcept {
+        using C = std::decay_t<decltype(c)>;
+        return std::span<const std::string_view>(C::kSignalNames);
+      },
+      controller);
+}
+
+std::string_view type_name(const AnyController& controller) noexcept {
+  return std::visit(
+      Overloaded{
+          [](const Proportional&) noexcept { return ProportionalGains::kTypeName; },
+          [](const Pid&) noexcept { return PidGains::kTypeName; },
+          [](const Abc&) noexcept { return AbcGains::kTypeName; },
+          [](const AbsmcDo&) noexcept { return AbsmcDoGains::kTypeName; },
+      },
+      controller);
+}
+
+}  // namespace hydrosteer::control

@@ -1,0 +1,112 @@
+#include "hydrosteer/control/pid.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "hydrosteer/control/controller.hpp"
+#include "hydrosteer/control/gain_validation.hpp"
+#include "hydrosteer/control/signal_math.hpp"
+
+namespace hydrosteer::control {
+
+static_assert(ControllerLike<Pid>);
+
+Pid::Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range)
+    : gains_(gains), period_s_(control_period_s), range_(range) {
+  require_gains_within_bounds(gains);
+  if (!(control_period_s > 0.0) || !is_finite(control_period_s)) {
+    throw std::invalid_argument("pid: control period must be finite and > 0 s");
+  }
+  if (gains.tracking_time_constant_s < control_period_s) {
+    // The sampled back-calculation I += T (u_sat - u_raw) / T_t overshoots for T_t < T.
+    throw std::invalid_argument(
+        "pid gains: tracking_time_constant_s must be >= the control period (" +
+        std::to_string(control_period_s) + " s)");
+  }
+}
+
+void Pid::reset() noexcept {
+  primed_ = false;
+  preset_pending_ = false;
+  previous_position_m_ = 0.0;
+  filtered_velocity_m_per_s_ = 0.0;
+  integral_V_ = 0.0;
+  last_output_V_ = 0.0;
+  error_m_ = proportional_V_ = derivative_V_ = unsaturated_V_ = 0.0;
+}
+
+bool Pid::set_gains(const PidGains& gains) noexcept {
+  if (!gains_within_bounds(gains) || gains.tracking_time_constant_s < period_s_) return false;
+  gains_ = gains;
+  if (primed_) {
+    // Bumpless: choose I so that the new gains give the last applied output at the last
+    // sample: u_last = K_p' e_last + I' - K_d' v_f.
+    const double derivative = -gains_.derivative_V_s_per_m * filtered_velocity_m_per_s_;
+    integral_V_ = last_output_V_ - gains_.proportional_V_per_m * error_m_ - derivative;
+  }
+  return true;
+}
+
+void Pid::preset_output(double output_V) noexcept {
+  if (!is_finite(output_V)) return;
+  preset_pending_ = true;
+  preset_V_ = clamp_symmetric(output_V, gains_.output_limit_V);
+}
+
+Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
+  Command command;
+  command.fault = screen(m, r, range_);
+  if (command.fault != Fault::kNone) return command;  // valve to null, state untouched
+
+  const double y = m.position_m;
+  const double tf = gains_.derivative_filter_time_constant_s;
+  if (primed_) {
+    // Backward Euler of T_f v_f' + v_f = y': v_f,k = (T_f v_f,k-1 + (y_k - y_k-1)) / (T_f + T).
+    filtered_velocity_m_per_s_ =
+        (tf * filtered_velocity_m_per_s_ + (y - previous_position_m_)) / (tf + period_s_);
+  } else {
+    filtered_velocity_m_per_s_ = 0.0;
+  }
+  previous_position_m_ = y;
+  primed_ = true;
+
+  error_m_ = r.position_m - y;
+  proportional_V_ = gains_.proportional_V_per_m * error_m_;
+  derivative_V_ = -gains_.derivative_V_s_per_m * filtered_velocity_m_per_s_;
+  if (preset_pending_) {
+    integral_V_ = preset_V_ - proportional_V_ - derivative_V_;
+    preset_pending_ = false;
+  }
+  unsaturated_V_ = proportional_V_ + integral_V_ + derivative_V_;
+  const double limit = gains_.output_limit_V;
+  double output = clamp_symmetric(unsaturated_V_, limit);
+  if (!is_finite(unsaturated_V_) || !is_finite(integral_V_)) {
+    reset();
+    command.fault = Fault::kNonFiniteComputation;
+    return command;
+  }
+  command.saturated = output != unsaturated_V_;
+
+  // Integrator update for the next sample.
+  const double increment = gains_.integral_V_per_m_s * error_m_;
+  switch (gains_.anti_windup) {
+    case AntiWindup::kNone:
+      integral_V_ += period_s_ * increment;
+      break;
+    case AntiWindup::kConditional:
+      // Stop integrating while saturated and the error drives further into the limit.
+      if (!(command.saturated && sign(increment) == sign(unsaturated_V_))) {
+        integral_V_ += period_s_ * increment;
+      }
+      break;
+    case AntiWindup::kBackCalculation:
+      integral_V_ += period_s_ * (increment +
+                                  (output - unsaturated_V_) / gains_.tracking_time_constant_s);
+      break;
+  }
+  last_output_V_ = output;
+  command.voltage_V = output;
+  return command;
+}
+
+}  // namespace hydrosteer::control
