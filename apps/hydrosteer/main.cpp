@@ -1,9 +1,26 @@
-// Placeholder entry point while the io layer lands; replaced by the subcommand wiring.
+// hydrosteer command line. This file only wires the subcommands: each lives in its own
+// cmd_<name>.cpp exposing register_<name>(CLI::App&). To add one, add its file to
+// CMakeLists.txt and one register line below (keep this a plain list).
 #include <CLI/CLI.hpp>
 
+#include "commands.hpp"
+
 int main(int argc, char** argv) {
-  CLI::App app{"hydrosteer: electro-hydraulic servo position control toolkit"};
-  app.require_subcommand(0, 1);
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  CLI::App app{"hydrosteer: electro-hydraulic servo position control toolkit (Ji & Liu 2021 DCM)"};
+  app.require_subcommand(1);
+  app.footer(hydrosteer::cli::kExitCodeHelp);
+
+  hydrosteer::cli::register_simulate(app);
+  hydrosteer::cli::register_check(app);  // before any `check <sub>` registration
+  hydrosteer::cli::register_params(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a subcommand's own result
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the parse error
+    return code == 0 ? 0 : hydrosteer::cli::kExitInvalidInput;
+  }
+  return hydrosteer::cli::kExitOk;
 }

@@ -1,1 +1,5 @@
-# io layer sources are added here as they land
+# io layer: TOML configuration, CSV input, trace/summary output (the only layer that touches files).
+target_sources(hydrosteer PRIVATE
+  error.cpp load_context.cpp config.cpp csv_reader.cpp atomic_file.cpp csv_writer.cpp
+  mat_writer.cpp summary.cpp run_outputs.cpp scenario_runner.cpp scenario_toml.cpp
+  parameter_docs.cpp simulate.cpp)

@@ -1,0 +1,34 @@
+#pragma once
+// The subcommands of the hydrosteer CLI. Each lives in its own cmd_<name>.cpp and registers
+// itself on the app; main.cpp only calls the register functions.
+//
+// Convention for every subcommand: print results to stdout and problems to stderr, and end by
+// `throw CLI::RuntimeError(code)` for a non-zero exit code (main turns it into the process's
+// exit status). Codes (documented in docs/cli.md):
+
+#include <CLI/CLI.hpp>
+
+namespace hydrosteer::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitRunFailed = 1;     ///< the run diverged / check found it infeasible
+inline constexpr int kExitInvalidInput = 2;  ///< bad arguments, config or data: nothing written
+
+/// Text for the subcommands' --help footers.
+inline constexpr const char* kExitCodeHelp =
+    "Exit codes: 0 ok; 1 the run failed (diverged or non-finite state: outputs are written, "
+    "summary.json says why) or, for check, the reference is infeasible; 2 invalid input "
+    "(arguments, config, CSV): nothing is written.";
+
+/// Ends a subcommand's callback with `code` (no-op for 0).
+inline void finish(int code) {
+  if (code != kExitOk) throw CLI::RuntimeError(code);
+}
+
+void register_simulate(CLI::App& app);
+/// Registers `check` (feasibility); other files add sub-subcommands to it, e.g. `check gains`,
+/// via app.get_subcommand("check"), so register_check must come first.
+void register_check(CLI::App& app);
+void register_params(CLI::App& app);
+
+}  // namespace hydrosteer::cli

@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// The JSON summary of a run (summary.json). Layout:
+///   {
+///     "format": "hydrosteer-summary-1",
+///     "scenario": {"name", "description", "open_loop"},
+///     "settings": {"plant": {"fluid": {...}, "cylinder": ..., "load": ..., "valve": ...},
+///                  "sensors": {...,"position": {...}, ...}, "actuator": {...},
+///                  "simulation": {...}, "reference": {"kind", ...},
+///                  "disturbance": {"kind", ..., "on_s", "off_s"},
+///                  "controller": {"type", ...gains} | "open_loop": {"kind", ...}},
+///     "run": {"status", "ok", "message", "stop_time_s", "rows", "controller"},
+///     "final_state": {"position_m", "velocity_m_per_s", "pressure1_Pa", "pressure2_Pa",
+///                     "spool_position_m", "spool_velocity_m_per_s"},
+///     "metrics": {"peak_abs_tracking_error_m", "rms_tracking_error_m",
+///                 "peak_abs_command_V", "rms_command_V"}
+///   }
+/// Keys of "settings" are exactly the TOML keys; a non-finite value (an omitted disturbance
+/// window end) is null. Tracking error e = position_m - reference_position_m (true position);
+/// the command is the controller's output command_V.
+
+#include <filesystem>
+#include <string>
+
+#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/sim/scenario.hpp"
+
+namespace hydrosteer::io {
+
+struct SimpleMetrics {
+  double peak_abs_tracking_error_m = 0.0;
+  double rms_tracking_error_m = 0.0;
+  double peak_abs_command_V = 0.0;
+  double rms_command_V = 0.0;
+};
+
+/// Metrics over every recorded row of the trace.
+[[nodiscard]] SimpleMetrics simple_metrics(const sim::TraceRecorder& trace);
+
+/// The summary as JSON text (pretty-printed, 2-space indent).
+[[nodiscard]] std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome);
+
+/// The settings part alone (every scenario field by its TOML key).
+[[nodiscard]] std::string settings_json(const sim::Scenario& scenario);
+
+/// Writes summary_json to `file`; throws io::OutputError.
+void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
+                        const RunOutcome& outcome);
+
+}  // namespace hydrosteer::io

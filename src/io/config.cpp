@@ -1,0 +1,313 @@
+#include "hydrosteer/io/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "hydrosteer/io/csv_reader.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/sim_describe.hpp"
+#include "hydrosteer/model/parameters.hpp"
+#include "table_loader.hpp"
+
+namespace hydrosteer::io {
+
+namespace {
+
+using detail::LoadContext;
+
+// Top-level tables of a scenario file, in the order docs/configuration.md presents them.
+const std::vector<std::string_view> kSections{"scenario", "plant",     "sensors",
+                                              "actuator", "simulation", "reference",
+                                              "disturbance", "controller", "open_loop"};
+const std::vector<std::string_view> kPlantSections{"fluid", "cylinder", "load", "valve"};
+const std::vector<std::string_view> kChannels{"position", "pressure1", "pressure2"};
+
+const toml::table& require_table(const toml::node& node, const LoadContext& ctx,
+                                 const std::string& path) {
+  const auto* table = node.as_table();
+  if (table == nullptr) {
+    ctx.fail(ctx.position(node), path,
+             fmt::format("expected a table ([{}]), got {}", path, detail::type_name(node)));
+  }
+  return *table;
+}
+
+/// Fails on any key of `table` that is not in `valid` (tables holding only sub-tables).
+void reject_unknown(const toml::table& table, const std::vector<std::string_view>& valid,
+                    const LoadContext& ctx, std::string_view prefix, std::string_view what) {
+  for (const auto& [key, node] : table) {
+    bool known = false;
+    for (const auto v : valid) known = known || v == key.str();
+    if (!known) {
+      ctx.fail(ctx.position(key), detail::join_path(prefix, key.str()),
+               detail::unknown_key_message(key.str(), valid, what));
+    }
+  }
+}
+
+void load_plant(const toml::table& table, model::PlantParameters& plant, LoadContext& ctx) {
+  reject_unknown(table, kPlantSections, ctx, "plant", "table");
+  const auto sub = [&](std::string_view name, auto& out) {
+    if (const toml::node* node = table.get(name)) {
+      const std::string path = "plant." + std::string(name);
+      ctx.remember(path, ctx.position(*node));
+      detail::load_table(require_table(*node, ctx, path), out, ctx, path);
+    }
+  };
+  sub("fluid", plant.fluid);
+  sub("cylinder", plant.cylinder);
+  sub("load", plant.load);
+  sub("valve", plant.valve);
+}
+
+void load_sensors(const toml::table& table, sim::SensorParameters& sensors, LoadContext& ctx) {
+  detail::load_table(table, sensors, ctx, "sensors", kChannels);
+  sim::ChannelParameters* channels[] = {&sensors.position, &sensors.pressure1,
+                                        &sensors.pressure2};
+  for (std::size_t i = 0; i < kChannels.size(); ++i) {
+    if (const toml::node* node = table.get(kChannels[i])) {
+      const std::string path = "sensors." + std::string(kChannels[i]);
+      ctx.remember(path, ctx.position(*node));
+      detail::load_table(require_table(*node, ctx, path), *channels[i], ctx, path);
+    }
+  }
+}
+
+/// Relative CSV paths are relative to the config file; the file must be readable and hold the
+/// column (checked now, so a bad CSV is an input error before any output exists).
+template <class Spec>
+void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadContext& ctx,
+                 const std::string& prefix) {
+  std::filesystem::path path(spec.path);
+  if (path.is_relative()) path = base_dir / path;
+  spec.path = path.lexically_normal().string();
+  try {
+    (void)read_csv_column(spec.path, spec.column);
+  } catch (const InputError& e) {
+    ctx.fail(ctx.locate(prefix + ".path"), prefix + ".path", e.what());
+  }
+}
+
+void resolve_reference_csv(sim::ReferenceSpec& spec, const std::filesystem::path& base_dir,
+                           const LoadContext& ctx, const std::string& prefix) {
+  if (auto* csv = std::get_if<sim::CsvReferenceSpec>(&spec)) resolve_csv(*csv, base_dir, ctx, prefix);
+}
+
+sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
+                            const std::filesystem::path& base_dir) {
+  sim::Scenario scenario;
+  reject_unknown(root, kSections, ctx, "", "table");
+  for (const auto& [key, node] : root) {
+    ctx.remember(std::string(key.str()), ctx.position(key));
+    (void)require_table(node, ctx, std::string(key.str()));
+  }
+  const auto section = [&](std::string_view name) -> const toml::table* {
+    const toml::node* node = root.get(name);
+    return node == nullptr ? nullptr : node->as_table();
+  };
+  if (const auto* t = section("scenario")) detail::load_table(*t, scenario, ctx, "scenario");
+  if (const auto* t = section("plant")) load_plant(*t, scenario.plant, ctx);
+  if (const auto* t = section("sensors")) load_sensors(*t, scenario.sensors, ctx);
+  if (const auto* t = section("actuator")) detail::load_table(*t, scenario.actuator, ctx, "actuator");
+  if (const auto* t = section("simulation")) {
+    detail::load_table(*t, scenario.simulation, ctx, "simulation");
+  }
+  if (const auto* t = section("reference")) {
+    detail::load_variant(*t, scenario.reference, ctx, "reference", "kind");
+    resolve_reference_csv(scenario.reference, base_dir, ctx, "reference");
+  }
+  if (const auto* t = section("disturbance")) {
+    const auto window_keys = detail::keys_of<sim::DisturbanceSpec>();
+    detail::load_variant(*t, scenario.disturbance.profile, ctx, "disturbance", "kind", window_keys);
+    detail::load_table(*t, scenario.disturbance, ctx, "disturbance", {}, false);
+    if (auto* csv = std::get_if<sim::CsvForceSpec>(&scenario.disturbance.profile)) {
+      resolve_csv(*csv, base_dir, ctx, "disturbance");
+    }
+  }
+  const auto* controller = section("controller");
+  const auto* open_loop = section("open_loop");
+  if (controller != nullptr && open_loop != nullptr) {
+    ctx.fail_at("open_loop",
+                "a scenario has either [controller] (closed loop) or [open_loop] (a voltage "
+                "profile), not both");
+  }
+  if (controller != nullptr) {
+    detail::load_variant(*controller, scenario.controller, ctx, "controller", "type");
+  }
+  if (open_loop != nullptr) {
+    scenario.open_loop = true;
+    detail::load_variant(*open_loop, scenario.open_loop_input.voltage, ctx, "open_loop", "kind");
+    resolve_reference_csv(scenario.open_loop_input.voltage, base_dir, ctx, "open_loop");
+  }
+  const auto errors = cross_field_errors(scenario);
+  if (!errors.empty()) {
+    std::string message = errors.front().message;
+    if (errors.size() > 1) message += fmt::format(" (and {} more)", errors.size() - 1);
+    ctx.fail_at(errors.front().key, message);
+  }
+  return scenario;
+}
+
+// --- cross-field rules ----------------------------------------------------------------------------
+
+void check_frequency_band(std::vector<FieldError>& errors, const std::string& prefix, double min_Hz,
+                          double max_Hz) {
+  if (max_Hz < min_Hz) {
+    errors.push_back({prefix + ".max_frequency_Hz", max_Hz,
+                      fmt::format("must be >= min_frequency_Hz ({:g} Hz)", min_Hz)});
+  }
+}
+
+void check_reference(std::vector<FieldError>& errors, const sim::ReferenceSpec& spec,
+                     const std::string& prefix) {
+  if (const auto* m = std::get_if<sim::MultiSineSpec>(&spec)) {
+    check_frequency_band(errors, prefix, m->min_frequency_Hz, m->max_frequency_Hz);
+  }
+}
+
+}  // namespace
+
+std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
+  std::vector<FieldError> errors;
+  for (auto e : model::validate(s.plant)) {
+    // model::validate prefixes the section in both key and message; the location carries the
+    // key, so the message keeps only what is wrong.
+    const std::string prefix = e.key + " ";
+    if (e.message.rfind(prefix, 0) == 0) e.message = e.message.substr(prefix.size());
+    e.key = "plant." + e.key;
+    errors.push_back(std::move(e));
+  }
+  const std::pair<const char*, const sim::ChannelParameters*> channels[] = {
+      {"position", &s.sensors.position},
+      {"pressure1", &s.sensors.pressure1},
+      {"pressure2", &s.sensors.pressure2}};
+  for (const auto& [name, channel] : channels) {
+    if (!(channel->max_value > channel->min_value)) {
+      errors.push_back({fmt::format("sensors.{}.max_value", name), channel->max_value,
+                        fmt::format("must exceed min_value ({:g})", channel->min_value)});
+    }
+  }
+  if (!(s.actuator.max_voltage_V > s.actuator.min_voltage_V)) {
+    errors.push_back({"actuator.max_voltage_V", s.actuator.max_voltage_V,
+                      fmt::format("must exceed min_voltage_V ({:g} V)", s.actuator.min_voltage_V)});
+  }
+  const auto& sim = s.simulation;
+  const double periods = sim.duration_s / sim.control_period_s;
+  // Same tolerance as the Simulator's own check (relative 1e-6 of the period count).
+  if (std::abs(periods - std::round(periods)) > 1.0e-6 * periods || std::round(periods) < 1.0) {
+    errors.push_back({"simulation.duration_s", sim.duration_s,
+                      fmt::format("must be a positive integer multiple of control_period_s "
+                                  "({:g} s)",
+                                  sim.control_period_s)});
+  }
+  const double half_stroke = 0.5 * s.plant.cylinder.stroke_m;
+  if (std::abs(sim.initial_position_m) > half_stroke) {
+    errors.push_back({"simulation.initial_position_m", sim.initial_position_m,
+                      fmt::format("must lie inside the stroke, [{:g}, {:g}] m", -half_stroke,
+                                  half_stroke)});
+  }
+  check_reference(errors, s.reference, "reference");
+  if (s.open_loop) check_reference(errors, s.open_loop_input.voltage, "open_loop");
+  if (const auto* r = std::get_if<sim::RandomForceSpec>(&s.disturbance.profile)) {
+    check_frequency_band(errors, "disturbance", r->min_frequency_Hz, r->max_frequency_Hz);
+  }
+  if (!(s.disturbance.off_s > s.disturbance.on_s)) {
+    errors.push_back({"disturbance.off_s", s.disturbance.off_s,
+                      fmt::format("must exceed on_s ({:g} s)", s.disturbance.on_s)});
+  }
+  return errors;
+}
+
+sim::Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
+                             const std::filesystem::path& base_dir) {
+  LoadContext ctx(source_name);
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
+                     fmt::format("TOML syntax error: {}", e.description()));
+  }
+  return load_document(root, ctx, base_dir);
+}
+
+sim::Scenario load_scenario(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) {
+    throw InputError({name}, "", "cannot read scenario file: no such file");
+  }
+  std::ifstream in(file);
+  if (!in || std::filesystem::is_directory(file, ec)) {
+    throw InputError({name}, "", "cannot read scenario file: not a readable file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), name, file.parent_path().empty() ? "." : file.parent_path());
+}
+
+std::vector<std::string_view> builtin_scenario_names() { return {"nominal", "open_loop"}; }
+
+sim::Scenario builtin_scenario(std::string_view name) {
+  sim::Scenario scenario;
+  if (name == "nominal") {
+    scenario.description =
+        "The paper's rig (Ji & Liu 2021, Table 1 as corrected) with every built-in default: "
+        "proportional controller tracking a 20 mm, 1 Hz sine for 6 s.";
+    return scenario;
+  }
+  if (name == "open_loop") {
+    scenario.name = "open_loop";
+    scenario.description =
+        "System identification: a 1 V, 1 Hz sine voltage into the valve, no controller.";
+    scenario.open_loop = true;
+    scenario.open_loop_input.voltage = sim::SineReference{1.0, 1.0, 0.0, 0.0};
+    return scenario;
+  }
+  std::string message = fmt::format("'{}' is neither a file nor a built-in scenario", name);
+  const auto names = builtin_scenario_names();
+  if (const auto near = detail::closest(name, names); !near.empty()) {
+    message += fmt::format("; did you mean '{}'?", near);
+  }
+  throw InputError({}, "", message + " built-in scenarios: " + detail::join(names));
+}
+
+sim::Scenario resolve_scenario(const std::string& file_or_name) {
+  std::error_code ec;
+  if (std::filesystem::exists(file_or_name, ec)) return load_scenario(file_or_name);
+  const bool looks_like_path = file_or_name.find('/') != std::string::npos ||
+                               file_or_name.find(".toml") != std::string::npos;
+  if (looks_like_path) return load_scenario(file_or_name);  // reports the missing file
+  return builtin_scenario(file_or_name);
+}
+
+std::vector<std::string_view> controller_type_names() {
+  return detail::alternative_names<control::ControllerConfig>();
+}
+
+void override_controller(sim::Scenario& scenario, std::string_view type_name) {
+  bool matched = false;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    const auto try_one = [&]<std::size_t K>(std::integral_constant<std::size_t, K>) {
+      using Alt = std::variant_alternative_t<K, control::ControllerConfig>;
+      if (matched || variant_name<Alt>() != type_name) return;
+      matched = true;
+      scenario.controller = Alt{};
+    };
+    (try_one(std::integral_constant<std::size_t, I>{}), ...);
+  }(std::make_index_sequence<std::variant_size_v<control::ControllerConfig>>{});
+  if (!matched) {
+    const auto names = controller_type_names();
+    std::string message = fmt::format("unknown controller '{}'", type_name);
+    if (const auto near = detail::closest(type_name, names); !near.empty()) {
+      message += fmt::format("; did you mean '{}'?", near);
+    }
+    throw InputError({"--controller"}, "", message + " valid: " + detail::join(names));
+  }
+  scenario.open_loop = false;
+}
+
+}  // namespace hydrosteer::io

@@ -1,0 +1,115 @@
+#include "load_context.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace hydrosteer::io::detail {
+
+namespace {
+SourcePosition from_region(const std::string& file, const toml::source_region& region) {
+  return {file, region.begin.line, region.begin.column};
+}
+}  // namespace
+
+SourcePosition LoadContext::position(const toml::node& node) const {
+  return from_region(file_, node.source());
+}
+
+SourcePosition LoadContext::position(const toml::key& key) const {
+  return from_region(file_, key.source());
+}
+
+void LoadContext::remember(const std::string& path, SourcePosition where) {
+  positions_.insert_or_assign(path, std::move(where));
+}
+
+SourcePosition LoadContext::locate(std::string_view path) const {
+  std::string_view probe = path;
+  while (!probe.empty()) {
+    if (const auto it = positions_.find(probe); it != positions_.end()) return it->second;
+    const auto dot = probe.rfind('.');
+    if (dot == std::string_view::npos) break;
+    probe = probe.substr(0, dot);
+  }
+  return {file_, 0, 0};
+}
+
+void LoadContext::fail(SourcePosition where, const std::string& key,
+                       const std::string& message) const {
+  throw InputError(std::move(where), key, message);
+}
+
+std::string_view type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a floating-point number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    case toml::node_type::none: break;
+  }
+  return "nothing";
+}
+
+namespace {
+// Levenshtein distance, case-insensitive (keys are short: the quadratic cost is irrelevant).
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  const auto lower = [](char c) {
+    return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  };
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      const std::size_t substitution = diagonal + (lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1);
+      row[j] = std::min({above + 1, row[j - 1] + 1, substitution});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+}  // namespace
+
+std::string_view closest(std::string_view key, std::span<const std::string_view> candidates) {
+  // A misspelling changes a few characters; beyond a third of the key it is another word.
+  const std::size_t allowed = std::clamp<std::size_t>(key.size() / 3, 1, 3);
+  std::string_view best;
+  std::size_t best_distance = allowed + 1;
+  for (const auto candidate : candidates) {
+    const std::size_t d = edit_distance(key, candidate);
+    if (d < best_distance) {
+      best = candidate;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+std::string join(std::span<const std::string_view> items) {
+  std::string text;
+  for (const auto item : items) {
+    if (!text.empty()) text += ", ";
+    text += item;
+  }
+  return text;
+}
+
+std::string unknown_key_message(std::string_view key, std::span<const std::string_view> valid,
+                                std::string_view what) {
+  std::string text = "unknown " + std::string(what);
+  if (const auto near = closest(key, valid); !near.empty()) {
+    text += "; did you mean '" + std::string(near) + "'?";
+  }
+  text += valid.empty() ? std::string(" (this table takes no keys)")
+                        : " valid: " + join(valid);
+  return text;
+}
+
+}  // namespace hydrosteer::io::detail

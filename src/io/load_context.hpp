@@ -1,0 +1,61 @@
+#pragma once
+// Private to the io layer: where each loaded key came from, so that errors found after loading
+// (cross-field rules) still point at file:line:column.
+
+#include <map>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "hydrosteer/io/error.hpp"
+
+namespace hydrosteer::io::detail {
+
+class LoadContext {
+ public:
+  explicit LoadContext(std::string file) : file_(std::move(file)) {}
+
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+
+  /// Position of a TOML node in this file.
+  [[nodiscard]] SourcePosition position(const toml::node& node) const;
+  [[nodiscard]] SourcePosition position(const toml::key& key) const;
+
+  /// Remembers where the dotted key `path` ("plant.cylinder.stroke_m") was written.
+  void remember(const std::string& path, SourcePosition where);
+
+  /// Best known position of `path`: the key itself, else its closest enclosing table, else the
+  /// file alone.
+  [[nodiscard]] SourcePosition locate(std::string_view path) const;
+
+  [[noreturn]] void fail(SourcePosition where, const std::string& key,
+                         const std::string& message) const;
+  [[noreturn]] void fail_at(std::string_view path, const std::string& message) const {
+    fail(locate(path), std::string(path), message);
+  }
+
+ private:
+  std::string file_;
+  std::map<std::string, SourcePosition, std::less<>> positions_;
+};
+
+/// "table", "string", "integer", ... for error messages.
+[[nodiscard]] std::string_view type_name(const toml::node& node);
+
+/// The candidate nearest to `key` by edit distance, if it is a plausible misspelling
+/// (distance at most a third of the key's length, at least 1, at most 3); empty otherwise.
+[[nodiscard]] std::string_view closest(std::string_view key,
+                                       std::span<const std::string_view> candidates);
+
+/// "unknown key; did you mean 'x'? valid keys: a, b, c".
+[[nodiscard]] std::string unknown_key_message(std::string_view key,
+                                              std::span<const std::string_view> valid,
+                                              std::string_view what = "key");
+
+/// "a, b, c".
+[[nodiscard]] std::string join(std::span<const std::string_view> items);
+
+}  // namespace hydrosteer::io::detail

@@ -1,0 +1,33 @@
+#include "hydrosteer/io/run_outputs.hpp"
+
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "hydrosteer/io/atomic_file.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/summary.hpp"
+
+namespace hydrosteer::io {
+
+std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
+                                                     const sim::Scenario& scenario,
+                                                     const RunOutcome& outcome,
+                                                     MatVersion mat_version) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) {
+    throw OutputError(fmt::format("cannot create directory {}: {}", directory.string(),
+                                  ec.message()));
+  }
+  const std::vector<std::filesystem::path> files{directory / "trace.csv", directory / "trace.mat",
+                                                 directory / "summary.json"};
+  AtomicFileSet set;
+  write_trace_csv(set.add(files[0]), outcome.trace);
+  write_trace_mat(set.add(files[1]), outcome.trace, mat_version);
+  write_summary_json(set.add(files[2]), scenario, outcome);
+  set.commit();
+  return files;
+}
+
+}  // namespace hydrosteer::io

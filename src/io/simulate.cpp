@@ -1,0 +1,48 @@
+#include "hydrosteer/io/simulate.hpp"
+
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "hydrosteer/io/config.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/run_outputs.hpp"
+#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/io/summary.hpp"
+
+namespace hydrosteer::io {
+
+SimulateReport simulate(const SimulateRequest& request) {
+  sim::Scenario scenario;
+  std::optional<RunOutcome> maybe_outcome;
+  try {
+    scenario = request.config.empty() ? builtin_scenario("nominal")
+                                      : resolve_scenario(request.config);
+    if (!request.controller.empty()) override_controller(scenario, request.controller);
+    maybe_outcome.emplace(run_scenario(scenario));
+  } catch (const InputError& e) {
+    return {2, fmt::format("error: {}\n", e.what())};
+  }
+  const RunOutcome& outcome = *maybe_outcome;
+  std::vector<std::filesystem::path> files;
+  try {
+    files = write_run_outputs(request.out_dir, scenario, outcome, request.mat_version);
+  } catch (const OutputError& e) {
+    return {2, fmt::format("error: {}\n", e.what())};
+  }
+  const SimpleMetrics m = simple_metrics(outcome.trace);
+  std::string text = fmt::format(
+      "scenario   {} ({})\n"
+      "run        {}: {}\n"
+      "samples    {} control instants, T_c = {:g} s\n"
+      "tracking   peak |e| = {:.4g} mm, RMS e = {:.4g} mm\n"
+      "command    peak |u| = {:.4g} V, RMS u = {:.4g} V\n",
+      scenario.name, scenario.open_loop ? "open loop" : "controller " + outcome.controller_name,
+      sim::to_string(outcome.result.status), outcome.message, outcome.trace.rows(),
+      scenario.simulation.control_period_s, 1e3 * m.peak_abs_tracking_error_m,
+      1e3 * m.rms_tracking_error_m, m.peak_abs_command_V, m.rms_command_V);
+  for (const auto& file : files) text += fmt::format("wrote      {}\n", file.string());
+  return {outcome.result.ok() ? 0 : 1, text};
+}
+
+}  // namespace hydrosteer::io

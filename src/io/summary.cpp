@@ -1,0 +1,109 @@
+#include "hydrosteer/io/summary.hpp"
+
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "describe_json.hpp"
+#include "hydrosteer/io/error.hpp"
+
+namespace hydrosteer::io {
+
+namespace {
+
+nlohmann::json settings(const sim::Scenario& s) {
+  nlohmann::json plant;
+  plant["fluid"] = detail::to_json(s.plant.fluid);
+  plant["cylinder"] = detail::to_json(s.plant.cylinder);
+  plant["load"] = detail::to_json(s.plant.load);
+  plant["valve"] = detail::to_json(s.plant.valve);
+  nlohmann::json sensors = detail::to_json(s.sensors);
+  sensors["position"] = detail::to_json(s.sensors.position);
+  sensors["pressure1"] = detail::to_json(s.sensors.pressure1);
+  sensors["pressure2"] = detail::to_json(s.sensors.pressure2);
+  nlohmann::json disturbance = detail::variant_to_json(s.disturbance.profile, "kind");
+  disturbance.update(detail::to_json(s.disturbance));
+  nlohmann::json out;
+  out["plant"] = plant;
+  out["sensors"] = sensors;
+  out["actuator"] = detail::to_json(s.actuator);
+  out["simulation"] = detail::to_json(s.simulation);
+  out["reference"] = detail::variant_to_json(s.reference, "kind");
+  out["disturbance"] = disturbance;
+  if (s.open_loop) {
+    out["open_loop"] = detail::variant_to_json(s.open_loop_input.voltage, "kind");
+  } else {
+    out["controller"] = detail::variant_to_json(s.controller, "type");
+  }
+  return out;
+}
+
+nlohmann::json finite_or_null(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
+}
+
+}  // namespace
+
+SimpleMetrics simple_metrics(const sim::TraceRecorder& trace) {
+  SimpleMetrics m;
+  const auto position = trace.column("position_m");
+  const auto reference = trace.column("reference_position_m");
+  const auto command = trace.column("command_V");
+  const std::size_t n = trace.rows();
+  if (n == 0) return m;
+  double error_squares = 0.0;
+  double command_squares = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double e = position[k] - reference[k];
+    m.peak_abs_tracking_error_m = std::max(m.peak_abs_tracking_error_m, std::abs(e));
+    m.peak_abs_command_V = std::max(m.peak_abs_command_V, std::abs(command[k]));
+    error_squares += e * e;
+    command_squares += command[k] * command[k];
+  }
+  m.rms_tracking_error_m = std::sqrt(error_squares / static_cast<double>(n));
+  m.rms_command_V = std::sqrt(command_squares / static_cast<double>(n));
+  return m;
+}
+
+std::string settings_json(const sim::Scenario& scenario) { return settings(scenario).dump(2); }
+
+std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome) {
+  const auto& r = outcome.result;
+  const auto& x = r.final_state;
+  const SimpleMetrics metrics = simple_metrics(outcome.trace);
+  nlohmann::json out;
+  out["format"] = "hydrosteer-summary-1";
+  out["scenario"] = {{"name", scenario.name},
+                     {"description", scenario.description},
+                     {"open_loop", scenario.open_loop}};
+  out["settings"] = settings(scenario);
+  out["run"] = {{"status", sim::to_string(r.status)},
+                {"ok", r.ok()},
+                {"message", outcome.message},
+                {"stop_time_s", r.stop_time_s},
+                {"rows", outcome.trace.rows()},
+                {"controller", outcome.controller_name}};
+  out["final_state"] = {{"position_m", finite_or_null(x.position())},
+                        {"velocity_m_per_s", finite_or_null(x.velocity())},
+                        {"pressure1_Pa", finite_or_null(x.pressure1())},
+                        {"pressure2_Pa", finite_or_null(x.pressure2())},
+                        {"spool_position_m", finite_or_null(x.spool_position())},
+                        {"spool_velocity_m_per_s", finite_or_null(x.spool_velocity())}};
+  out["metrics"] = {{"peak_abs_tracking_error_m", finite_or_null(metrics.peak_abs_tracking_error_m)},
+                    {"rms_tracking_error_m", finite_or_null(metrics.rms_tracking_error_m)},
+                    {"peak_abs_command_V", finite_or_null(metrics.peak_abs_command_V)},
+                    {"rms_command_V", finite_or_null(metrics.rms_command_V)}};
+  return out.dump(2) + "\n";
+}
+
+void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
+                        const RunOutcome& outcome) {
+  const std::string text = summary_json(scenario, outcome);
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) throw OutputError(fmt::format("cannot write {}", file.string()));
+}
+
+}  // namespace hydrosteer::io
