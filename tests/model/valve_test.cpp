@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "hydrosteer/model/design_model.hpp"
 #include "hydrosteer/model/plant.hpp"
 
 namespace hydrosteer::model {
@@ -29,6 +30,120 @@ TEST(Valve, LaminarRegionMatchesValueAndSlopeAtTransition) {
   const double slope_turbulent = 0.5 / std::sqrt(transition);
   EXPECT_NEAR(slope_below / slope_turbulent, 1.0, 1e-4);
   EXPECT_EQ(valve::edge_flow(gain, 0.0, transition), 0.0);
+}
+
+TEST(Valve, LaminarRegionIsMonotonicWithFiniteSlopeAtZeroDrop) {
+  const double transition = 1.0e5;
+  double previous = valve::edge_flow(1.0, -transition, transition);
+  for (int i = -999; i <= 1000; ++i) {
+    const double flow = valve::edge_flow(1.0, transition * i / 1000.0, transition);
+    EXPECT_GT(flow, previous) << i;
+    previous = flow;
+  }
+  // Slope at zero drop: 5/4 / sqrt(dp_t) (finite: the ODE stays Lipschitz).
+  const double h = 1.0;
+  const double slope = (valve::edge_flow(1.0, h, transition) - valve::edge_flow(1.0, -h, transition)) /
+                       (2.0 * h);
+  EXPECT_NEAR(slope * std::sqrt(transition), 1.25, 1e-9);
+}
+
+class PortFlows : public ::testing::Test {
+ protected:
+  PlantParameters p;
+  double gain = valve::edge_flow_gain(p.valve, p.fluid);
+  double dpt = p.valve.laminar_transition_pressure_Pa;
+  double ps = p.fluid.supply_pressure_Pa;
+};
+
+TEST_F(PortFlows, PositiveSpoolFeedsChamberOneFromSupplyAndDrainsChamberTwo) {
+  const double x = 2.0e-3, p1 = 9.0e6, p2 = 4.0e6;
+  const auto f = valve::port_flows(x, p1, p2, gain, p.fluid, dpt);
+  // P -> A: C_d w x sqrt(2 (p_s - p1) / rho); B -> T: C_d w x sqrt(2 p2 / rho).
+  const double k = p.valve.discharge_coefficient * p.valve.area_gradient_m * x;
+  EXPECT_NEAR(f.into_chamber1_m3_per_s, k * std::sqrt(2.0 * (ps - p1) / p.fluid.density_kg_per_m3), 1e-15);
+  EXPECT_NEAR(f.out_of_chamber2_m3_per_s, k * std::sqrt(2.0 * p2 / p.fluid.density_kg_per_m3), 1e-15);
+  EXPECT_GT(f.into_chamber1_m3_per_s, 0.0);
+  EXPECT_GT(f.out_of_chamber2_m3_per_s, 0.0);
+}
+
+TEST_F(PortFlows, NegativeSpoolFeedsChamberTwoFromSupplyAndDrainsChamberOne) {
+  const double x = -2.0e-3, p1 = 9.0e6, p2 = 4.0e6;
+  const auto f = valve::port_flows(x, p1, p2, gain, p.fluid, dpt);
+  const double k = p.valve.discharge_coefficient * p.valve.area_gradient_m * std::abs(x);
+  // A -> T: chamber 1 loses flow; P -> B: chamber 2 gains (out_of_chamber2 < 0).
+  EXPECT_NEAR(f.into_chamber1_m3_per_s, -k * std::sqrt(2.0 * p1 / p.fluid.density_kg_per_m3), 1e-15);
+  EXPECT_NEAR(f.out_of_chamber2_m3_per_s, -k * std::sqrt(2.0 * (ps - p2) / p.fluid.density_kg_per_m3),
+              1e-15);
+}
+
+TEST_F(PortFlows, SwappingChambersAndSpoolSignMirrorsTheFlows) {
+  for (double x : {1.0e-4, 3.0e-3, 7.0e-3}) {
+    for (auto [p1, p2] : {std::pair{9.0e6, 4.0e6}, std::pair{14.95e6, 0.02e6}, std::pair{2.0e6, 12.0e6}}) {
+      const auto f = valve::port_flows(x, p1, p2, gain, p.fluid, dpt);
+      const auto m = valve::port_flows(-x, p2, p1, gain, p.fluid, dpt);
+      EXPECT_DOUBLE_EQ(m.into_chamber1_m3_per_s, -f.out_of_chamber2_m3_per_s);
+      EXPECT_DOUBLE_EQ(m.out_of_chamber2_m3_per_s, -f.into_chamber1_m3_per_s);
+    }
+  }
+}
+
+TEST_F(PortFlows, ReverseDropsReverseTheEdgeFlows) {
+  // Chamber 1 above supply with the P -> A edge open: flow goes back to supply.
+  const auto f = valve::port_flows(2.0e-3, ps + 1.0e6, -0.05e6, gain, p.fluid, dpt);
+  EXPECT_LT(f.into_chamber1_m3_per_s, 0.0);
+  // Chamber 2 below tank with B -> T open: it sucks oil from the tank.
+  EXPECT_LT(f.out_of_chamber2_m3_per_s, 0.0);
+}
+
+TEST_F(PortFlows, ZeroLapClosesEveryEdgeAtNull) {
+  for (auto [p1, p2] : {std::pair{9.0e6, 4.0e6}, std::pair{0.0, 15.0e6}, std::pair{15.0e6, 0.0}}) {
+    const auto f = valve::port_flows(0.0, p1, p2, gain, p.fluid, dpt);
+    EXPECT_EQ(f.into_chamber1_m3_per_s, 0.0);
+    EXPECT_EQ(f.out_of_chamber2_m3_per_s, 0.0);
+  }
+  // Critically centred: the flow is proportional to the opening right from zero (no overlap
+  // dead band, no underlap leakage): halving a tiny opening halves the flow.
+  const auto small = valve::port_flows(2.0e-6, 9.0e6, 4.0e6, gain, p.fluid, dpt);
+  const auto half = valve::port_flows(1.0e-6, 9.0e6, 4.0e6, gain, p.fluid, dpt);
+  EXPECT_NEAR(half.into_chamber1_m3_per_s / small.into_chamber1_m3_per_s, 0.5, 1e-12);
+}
+
+TEST_F(PortFlows, LoadFlowAtSymmetricPressuresIsTheLoadFlowLawWithoutAHalf) {
+  // Paper eq. (1) prints Q_L = 1/2 C_d w x_v sqrt((p_s - sgn(x_v) p_L)/rho). With the per-edge
+  // law and p_1 + p_2 = p_s the load flow (Q_1 + Q_2)/2 is C_d w x_v sqrt((p_s - sgn p_L)/rho):
+  // no factor 1/2, and K_v (design model) is the same gain.
+  const double kv = load_flow_gain(p);
+  for (double u : {-8.0, -2.0, 3.0, 10.0}) {
+    for (double pl : {-6.0e6, 0.0, 4.0e6}) {
+      const double x = valve::spool_gain_m_per_V(p.valve) * u;
+      const auto f = valve::port_flows(x, 0.5 * (ps + pl), 0.5 * (ps - pl), gain, p.fluid, dpt);
+      const double load_flow = 0.5 * (f.into_chamber1_m3_per_s + f.out_of_chamber2_m3_per_s);
+      const double sign = u > 0.0 ? 1.0 : -1.0;
+      const double law = kv * u * std::sqrt(ps - sign * pl);
+      EXPECT_NEAR(load_flow / law, 1.0, 1e-12) << u << " " << pl;
+      EXPECT_DOUBLE_EQ(f.into_chamber1_m3_per_s, f.out_of_chamber2_m3_per_s);
+    }
+  }
+}
+
+TEST(ValveGain, RatedFlowOfTheDefaultValveIs40LitresPerMinuteAt7MPa) {
+  const PlantParameters p;
+  // 0.602 * 1.63e-3 m * 7.49e-3 m * sqrt(2 * 3.5e6 Pa / 850 kg/m^3) = 6.670e-4 m^3/s.
+  const double q = valve::rated_flow_m3_per_s(p.valve, p.fluid, 7.0e6);
+  EXPECT_NEAR(q * 60.0e3, 40.0, 0.05);
+}
+
+TEST(SpoolDynamics, SecondOrderSpoolSettlesAtGainTimesCommandAndSaturatesTheCommand) {
+  PlantParameters p;
+  p.valve.dynamics = ValveDynamics::kSecondOrder;
+  EXPECT_EQ(valve::saturate_command(25.0, p.valve), 10.0);
+  EXPECT_EQ(valve::saturate_command(-25.0, p.valve), -10.0);
+  EXPECT_EQ(valve::saturate_command(std::nan(""), p.valve), 0.0);
+  // At rest on target the spool acceleration is zero; off target it is w^2 (target - x).
+  const double target = valve::spool_gain_m_per_V(p.valve) * 4.0;
+  EXPECT_DOUBLE_EQ(valve::spool_acceleration(target, 0.0, 4.0, p.valve), 0.0);
+  EXPECT_NEAR(valve::spool_acceleration(0.0, 0.0, 4.0, p.valve), 150.0 * 150.0 * target, 1e-9);
+  EXPECT_NEAR(valve::spool_acceleration(0.0, 1.0, 0.0, p.valve), -2.0 * 0.7 * 150.0, 1e-12);
 }
 
 }  // namespace
