@@ -53,8 +53,8 @@ StateEstimate StateEstimator::update(const Measurement& m) noexcept {
       return x;
     }
     case StateAcquisition::kAidedDifferentiator: {
-      // The known part of x1'' uses the previous velocity estimate (the current one is what
-      // this step computes): one sample of lag inside an O(L T) accurate differentiator.
+      // The known part of x1'' uses the differentiator's current prediction of the velocity
+      // (z1 advanced to t_k at the previous sample).
       const double w = force_balance_acceleration(m.position_m, differentiator_.derivative(),
                                                   load_pressure_Pa);
       x.velocity_m_per_s = differentiator_.update(m.position_m, w);

@@ -1,1 +1,9 @@
-hydrosteer_add_test_suite(control_tests proportional_test.cpp)
+hydrosteer_add_test_suite(control_tests
+  proportional_test.cpp
+  robustness_test.cpp
+  signal_math_test.cpp
+  state_estimation_test.cpp
+  stability_certificate_test.cpp
+  gain_mailbox_test.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(control_tests PRIVATE Threads::Threads)

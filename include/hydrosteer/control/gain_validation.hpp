@@ -8,6 +8,8 @@
 #include <string>
 #include <string_view>
 
+#include <fmt/format.h>
+
 #include "hydrosteer/model/parameter_table.hpp"
 
 namespace hydrosteer::control {
@@ -26,13 +28,12 @@ template <class Gains>
   return true;
 }
 
-/// Throws std::invalid_argument("<controller>: k1_per_s = -1 must lie in (0, inf) 1/s; ...").
+/// Throws std::invalid_argument("absmc-do gains: k1_per_s must lie in (0, inf] 1/s (got -1); ...").
 template <class Gains>
 void require_gains_within_bounds(const Gains& gains) {
   std::string message;
   for (const auto& error : validate_fields(gains, Describe<Gains>::fields)) {
-    message += (message.empty() ? "" : "; ") + error.key + " = " + std::to_string(error.value) +
-               ": " + error.message;
+    message += (message.empty() ? "" : "; ") + error.message + fmt::format(" (got {:g})", error.value);
   }
   if constexpr (requires { Describe<Gains>::int_fields; }) {
     for (const auto& row : Describe<Gains>::int_fields) {

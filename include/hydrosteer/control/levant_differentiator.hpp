@@ -9,7 +9,8 @@
 /// (the force-balance acceleration in the "measured" state acquisition): then L only has to
 /// bound the error of that model, not the whole acceleration.
 ///
-/// Discretisation: explicit Euler at the sampling period T. The differentiator is homogeneous,
+/// Discretisation: explicit Euler at the sampling period T (plus the exact T^2/2 term of the
+/// held drift w). The differentiator is homogeneous,
 /// and Levant (2003, thm. 3) shows that its sampled form stays stable for every T with accuracy
 /// |z0 - f| <= mu0 L T^2 and |z1 - f'| <= mu1 L T; with measurement noise of magnitude eps the
 /// velocity error is O(sqrt(L eps)). No sub-steps are needed: the sampled sgn() is the
@@ -34,7 +35,9 @@ class LevantDifferentiator {
   /// Starts at f with zero derivative on the next sample.
   void reset() noexcept { primed_ = false; }
 
-  /// Consumes one sample f(t_k) and returns the derivative estimate z1 used at t_k.
+  /// Consumes one sample f(t_k) and returns the derivative estimate z1(t_k). The state is then
+  /// advanced to t_k+1 (z1(t_k) was formed from samples up to t_k-1: returning the advanced
+  /// z1(t_k+1) instead would lead the true derivative by one period, an error of |f''| T).
   double update(double f, double known_second_derivative = 0.0) noexcept {
     if (!primed_) {
       z0_ = f;
@@ -42,13 +45,16 @@ class LevantDifferentiator {
       primed_ = true;
       return z1_;
     }
+    const double estimate = z1_;
     const double sigma = z0_ - f;
     const double z0_rate =
         -kLambda1 * sqrt_lipschitz_ * std::sqrt(std::abs(sigma)) * sign(sigma) + z1_;
     const double z1_rate = known_second_derivative - kLambda0 * lipschitz_ * sign(sigma);
-    z0_ += period_s_ * z0_rate;
+    // The known drift w enters as a held acceleration (exact for w constant over the period:
+    // the T^2/2 term); explicit Euler alone would leave an O(w T) lag that L must not cover.
+    z0_ += period_s_ * z0_rate + 0.5 * period_s_ * period_s_ * known_second_derivative;
     z1_ += period_s_ * z1_rate;
-    return z1_;
+    return estimate;
   }
 
   [[nodiscard]] double value() const noexcept { return z0_; }
