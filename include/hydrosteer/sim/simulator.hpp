@@ -34,7 +34,11 @@ namespace hydrosteer::sim {
 struct SimulationSettings {
   double duration_s = 6.0;
   double control_period_s = 1.0e-3;  ///< T_c: 1 kHz as on the paper's xPC target
-  int plant_substeps = 4;            ///< N: plant step h = T_c / N
+  /// N: plant step h = T_c / N. 2 (h = 0.5 ms): 4 nm max position error against CVODE on the
+  /// 6 s closed-loop sine (1 sub-step: 70 nm, but RK4 is then unstable in the laminar region,
+  /// h > 0.875 ms; a piston stalled on an end stop with the valve open needs h < 62 us, N >= 17).
+  /// See docs/model.md, "Integration step", and tests/sim/integrator_test.cpp.
+  int plant_substeps = 2;
   PlantIntegrator integrator = PlantIntegrator::kRk4;
   double reference_relative_tolerance = 1.0e-10;  ///< CVODE only
   double initial_position_m = 0.0;   ///< the piston starts at rest here, chambers at p_s/2
