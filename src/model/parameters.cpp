@@ -14,8 +14,11 @@ std::string Bounds::describe() const {
     if (value == -std::numeric_limits<double>::infinity()) return std::string("-inf");
     return fmt::format("{:g}", value);
   };
-  return fmt::format("{}{}, {}{}", lower_open ? '(' : '[', end(lower), end(upper),
-                     upper_open ? ')' : ']');
+  // An infinite end is never attained: always an open bracket there.
+  const bool lower_excluded = lower_open || lower == -std::numeric_limits<double>::infinity();
+  const bool upper_excluded = upper_open || upper == std::numeric_limits<double>::infinity();
+  return fmt::format("{}{}, {}{}", lower_excluded ? '(' : '[', end(lower), end(upper),
+                     upper_excluded ? ')' : ']');
 }
 
 }  // namespace hydrosteer

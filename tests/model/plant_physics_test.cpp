@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -85,6 +86,8 @@ TEST_P(SteadyVelocity, MatchesTheOrificeLawWithLoadPressureAndLeakage) {
   ASSERT_LT(std::abs(x.position()), 0.5 * p.cylinder.stroke_m);
   EXPECT_LT(max_late_acceleration, 1.0e-3);  // steady: the transient has died out
   const double v = analytic_steady_velocity(p, c.voltage_V, c.force_N);
+  std::printf("steady velocity at %g V, %g N: simulated %.9f m/s, load-flow law %.9f m/s\n",
+              c.voltage_V, c.force_N, x.velocity(), v);
   // Without external leakage Q_1 = Q_2 in steady state, so p_s - p_1 = p_2 and the load-flow
   // law is exact (a = 0 and p' = 0 remove the chamber volumes): agreement to integration
   // accuracy. With the paper's factor 1/2 in eq. (1) the speed would be about half.
@@ -165,6 +168,9 @@ TEST_P(NaturalFrequency, SmallSignalOscillationMatchesTheHydraulicSpring) {
   const double stiffness =
       p.fluid.bulk_modulus_Pa * area * area * (1.0 / volumes.chamber1_m3 + 1.0 / volumes.chamber2_m3);
   const double predicted = std::sqrt(stiffness / p.load.mass_kg);
+  std::printf("natural frequency (m %g kg, V_t %g m^3, B %g N s/m, x %g m): measured %.3f rad/s, "
+              "spring formula %.3f rad/s\n",
+              c.mass_kg, c.total_volume_m3, c.damping, c.position_m, measured, predicted);
   EXPECT_NEAR(measured / predicted, 1.0, 0.03);
   // The check is much tighter than the 3 % the issue asks for: it is the linear spring.
   EXPECT_NEAR(measured / predicted, 1.0, 2.0e-3) << "measured " << measured << " rad/s";
@@ -201,6 +207,8 @@ TEST(NaturalFrequency, LogarithmicDecrementMatchesTheLinearisedDampingRatio) {
   const double n = static_cast<double>(peaks.size() - 1);
   const double decrement = std::log(peaks.front() / peaks.back()) / n;
   const double zeta = decrement / std::sqrt(4.0 * std::numbers::pi * std::numbers::pi + decrement * decrement);
+  std::printf("damping ratio: log decrement %.5f, linearised %.5f\n", zeta,
+              assess_plant(p).hydraulic_damping_ratio);
   // Leakage adds a slow real pole; the oscillatory pair's damping is what assess_plant reports.
   EXPECT_NEAR(zeta / assess_plant(p).hydraulic_damping_ratio, 1.0, 0.03) << "measured zeta " << zeta;
 }
