@@ -4,6 +4,11 @@ hydrosteer_add_test_suite(control_tests
   signal_math_test.cpp
   state_estimation_test.cpp
   stability_certificate_test.cpp
-  gain_mailbox_test.cpp)
+  gain_mailbox_test.cpp
+  closed_loop_test.cpp
+  pid_test.cpp
+  absmc_do_test.cpp
+  abc_test.cpp
+  decay_ratio_tuning_test.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(control_tests PRIVATE Threads::Threads)
