@@ -88,6 +88,28 @@ void Plant::constrain(PlantState& state, const PlantInput& input) const noexcept
   }
 }
 
+double Plant::pressure_stiffness_per_s(const PlantState& state,
+                                       const PlantInput& input) const noexcept {
+  const auto& p = parameters_;
+  const double spool = metering_spool_position(state, input);
+  const double conductance = edge_gain_ * std::abs(spool);
+  const double transition = p.valve.laminar_transition_pressure_Pa;
+  const double ps = p.fluid.supply_pressure_Pa;
+  const double pr = p.fluid.return_pressure_Pa;
+  // The edge open to each chamber: P->A and B->T for spool >= 0, A->T and P->B otherwise.
+  const double drop1 = spool >= 0.0 ? ps - state.pressure1() : state.pressure1() - pr;
+  const double drop2 = spool >= 0.0 ? state.pressure2() - pr : ps - state.pressure2();
+  const double leakage =
+      p.cylinder.internal_leakage_m3_per_s_Pa + p.cylinder.external_leakage_m3_per_s_Pa;
+  const cylinder::ChamberVolumes volumes = cylinder::chamber_volumes(state.position(), p.cylinder);
+  const double beta = p.fluid.bulk_modulus_Pa;
+  const double rate1 =
+      beta / volumes.chamber1_m3 * (valve::edge_flow_slope(conductance, drop1, transition) + leakage);
+  const double rate2 =
+      beta / volumes.chamber2_m3 * (valve::edge_flow_slope(conductance, drop2, transition) + leakage);
+  return rate1 > rate2 ? rate1 : rate2;
+}
+
 PlantState Plant::rest_state(double position_m) const noexcept {
   PlantState state;
   const double mid = 0.5 * (parameters_.fluid.supply_pressure_Pa +

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -167,3 +168,41 @@ TEST(ReferenceFeasibility, RejectsANonPositiveHorizon) {
 
 }  // namespace
 }  // namespace hydrosteer::analysis
+
+namespace hydrosteer::model {
+namespace {
+
+TEST(PlantStiffness, PressureStiffnessIsTheDiagonalOfTheJacobian) {
+  const PlantParameters p;
+  const Plant plant(p);
+  struct Case {
+    double x, p1, p2, u;
+  };
+  for (const Case c : {Case{0.0, 14.99e6, 0.01e6, 10.0}, Case{0.05, 9.0e6, 4.0e6, 3.0},
+                       Case{-0.079, 2.0e6, 0.02e6, -10.0}, Case{0.02, 7.5e6, 7.5e6, 0.0}}) {
+    PlantState s = plant.rest_state(c.x);
+    s.pressure1() = c.p1;
+    s.pressure2() = c.p2;
+    const PlantInput input{c.u, 0.0};
+    plant.constrain(s, input);
+    double worst = 0.0;
+    for (int i : {2, 3}) {
+      PlantState up = s, down = s;
+      const double dp = 1.0;
+      up[i] += dp;
+      down[i] -= dp;
+      worst = std::max(worst, std::abs((plant.derivative(up, input)[i] -
+                                        plant.derivative(down, input)[i]) / (2.0 * dp)));
+    }
+    EXPECT_NEAR(plant.pressure_stiffness_per_s(s, input) / worst, 1.0, 1e-5) << c.x << " " << c.u;
+  }
+  // At the laminar worst case it is the capability figure.
+  PlantState s = plant.rest_state(0.0);
+  s.pressure1() = p.fluid.supply_pressure_Pa;
+  s.pressure2() = p.fluid.return_pressure_Pa;
+  EXPECT_NEAR(plant.pressure_stiffness_per_s(s, PlantInput{10.0, 0.0}) /
+                  assess_plant(p).laminar_eigenvalue_centred_per_s, 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace hydrosteer::model

@@ -34,6 +34,14 @@ class Plant {
   /// Piston acceleration for this state and input, m/s^2 (the second entry of `derivative`).
   [[nodiscard]] double acceleration(const PlantState& state, const PlantInput& input) const noexcept;
 
+  /// Largest |d p_i' / d p_i| of the two chambers at this state and input, 1/s:
+  /// (beta / V_i) (slope of the open edge at its present drop + C_ip + C_ep). The pressure
+  /// dynamics are the stiffest part of the plant (docs/model.md, "Integration step"): RK4 with
+  /// step h is stable for them while h times this stays below model::kRk4RealStabilityLimit
+  /// (2.785), so a simulator can choose its sub-step count from it.
+  [[nodiscard]] double pressure_stiffness_per_s(const PlantState& state,
+                                                const PlantInput& input) const noexcept;
+
   /// Rest state at `position_m` with both chambers at half the supply pressure above return
   /// (the null-load pressure of a symmetric, critically centred valve).
   [[nodiscard]] PlantState rest_state(double position_m = 0.0) const noexcept;

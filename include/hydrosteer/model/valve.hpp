@@ -43,6 +43,16 @@ namespace hydrosteer::model::valve {
   return conductance * std::sqrt(transition_Pa) * (1.25 * r - 0.25 * r * r * r);
 }
 
+/// d(edge_flow)/d(dp), m^3/(s*Pa): C / (2 sqrt|dp|) when turbulent, the cubic's slope
+/// C sqrt(dp_t) (5/4 - 3/4 r^2) / dp_t in the laminar region (largest, 5/4 C / sqrt(dp_t), at 0).
+[[nodiscard]] inline double edge_flow_slope(double conductance, double dp,
+                                            double transition_Pa) noexcept {
+  const double magnitude = std::abs(dp);
+  if (magnitude >= transition_Pa) return 0.5 * conductance / std::sqrt(magnitude);
+  const double r = dp / transition_Pa;
+  return conductance * (1.25 - 0.75 * r * r) / std::sqrt(transition_Pa);
+}
+
 /// Port flows of the valve for a spool position.
 struct PortFlows {
   double into_chamber1_m3_per_s;    ///< Q_1: valve port A to chamber 1
