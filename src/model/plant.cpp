@@ -110,6 +110,19 @@ double Plant::pressure_stiffness_per_s(const PlantState& state,
   return rate1 > rate2 ? rate1 : rate2;
 }
 
+double Plant::pressure_stiffness_bound_per_s(const PlantState& state,
+                                             const PlantInput& input) const noexcept {
+  const auto& p = parameters_;
+  const double conductance = edge_gain_ * std::abs(metering_spool_position(state, input));
+  const double slope = valve::edge_flow_slope(conductance, 0.0, p.valve.laminar_transition_pressure_Pa);
+  const double leakage =
+      p.cylinder.internal_leakage_m3_per_s_Pa + p.cylinder.external_leakage_m3_per_s_Pa;
+  const cylinder::ChamberVolumes volumes = cylinder::chamber_volumes(state.position(), p.cylinder);
+  const double smallest = volumes.chamber1_m3 < volumes.chamber2_m3 ? volumes.chamber1_m3
+                                                                    : volumes.chamber2_m3;
+  return p.fluid.bulk_modulus_Pa / smallest * (slope + leakage);
+}
+
 PlantState Plant::rest_state(double position_m) const noexcept {
   PlantState state;
   const double mid = 0.5 * (parameters_.fluid.supply_pressure_Pa +

@@ -196,6 +196,25 @@ TEST(PlantStiffness, PressureStiffnessIsTheDiagonalOfTheJacobian) {
     }
     EXPECT_NEAR(plant.pressure_stiffness_per_s(s, input) / worst, 1.0, 1e-5) << c.x << " " << c.u;
   }
+  // The bound holds for every pressure pair at a position and opening, and is attained.
+  for (double x : {-0.079, 0.0, 0.03}) {
+    for (double u : {-10.0, 4.0}) {
+      PlantState t = plant.rest_state(x);
+      const PlantInput input{u, 0.0};
+      plant.constrain(t, input);
+      const double bound = plant.pressure_stiffness_bound_per_s(t, input);
+      double largest = 0.0;
+      for (double p1 : {-0.05e6, 0.0, 0.04e6, 3.0e6, 7.5e6, 14.97e6, 15.0e6}) {
+        for (double p2 : {-0.05e6, 0.0, 0.04e6, 3.0e6, 7.5e6, 14.97e6, 15.0e6}) {
+          t.pressure1() = p1;
+          t.pressure2() = p2;
+          largest = std::max(largest, plant.pressure_stiffness_per_s(t, input));
+          EXPECT_LE(plant.pressure_stiffness_per_s(t, input), bound * (1.0 + 1e-12));
+        }
+      }
+      EXPECT_NEAR(largest / bound, 1.0, 1e-9) << x << " " << u;
+    }
+  }
   // At the laminar worst case it is the capability figure.
   PlantState s = plant.rest_state(0.0);
   s.pressure1() = p.fluid.supply_pressure_Pa;

@@ -42,6 +42,14 @@ class Plant {
   [[nodiscard]] double pressure_stiffness_per_s(const PlantState& state,
                                                 const PlantInput& input) const noexcept;
 
+  /// Upper bound of `pressure_stiffness_per_s` over all chamber pressures for this piston
+  /// position and spool opening: the open edges at zero drop (their laminar slope is the
+  /// largest), 1/s. Unlike the value at the state it cannot be exceeded later in a control period
+  /// unless the piston or the spool moves, so `ceil(T_c * bound / 2.5)` sub-steps keep RK4
+  /// stable over the whole period (docs/model.md, "Known limits": adaptive sub-steps).
+  [[nodiscard]] double pressure_stiffness_bound_per_s(const PlantState& state,
+                                                      const PlantInput& input) const noexcept;
+
   /// Rest state at `position_m` with both chambers at half the supply pressure above return
   /// (the null-load pressure of a symmetric, critically centred valve).
   [[nodiscard]] PlantState rest_state(double position_m = 0.0) const noexcept;
