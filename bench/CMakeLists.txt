@@ -4,7 +4,11 @@ add_executable(hydrosteer_bench
   support/allocation_meter.cpp
   support/nominal.cpp
   plant_bench.cpp
-  closed_loop_bench.cpp)
+  controller_bench.cpp
+  closed_loop_bench.cpp
+  batch_bench.cpp
+  memory_bench.cpp
+  trace_bench.cpp)
 target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer benchmark::benchmark
                       benchmark::benchmark_main hydrosteer_warnings TBB::tbb)

@@ -1,19 +1,25 @@
 /// The closed loop: the paper's nominal 6 s run at 1 kHz (sensors, controller, D/A, plant,
-/// metrics observer), tracing off. The real-time factor is simulated seconds per wall second.
+/// metrics observer), tracing off. Counters:
+///   x_realtime    simulated seconds per wall-clock second (>= 3000 is the target)
+///   allocs/run    heap allocations inside Simulator::run (0: the run is allocation-free)
+///   dev_um        max |x - x_CVODE| over the run: the plant step's accuracy, um (<= 1 target)
+///   rms_err_mm    the run's tracking RMSE, so a broken loop cannot look fast
 
 #include <benchmark/benchmark.h>
 
 #include "hydrosteer/control/proportional.hpp"
 #include "support/allocation_meter.hpp"
 #include "support/nominal.hpp"
+#include "support/reference_deviation.hpp"
 #include "support/tracking_error.hpp"
 
 namespace hydrosteer::bench {
 namespace {
 
-template <class Controller>
-void closed_loop(benchmark::State& state, Controller controller, NominalOptions options) {
+template <class MakeController>
+void closed_loop(benchmark::State& state, MakeController make_controller, NominalOptions options) {
   sim::Simulator simulator = make_nominal_simulator(options);
+  auto controller = make_controller();
   TrackingErrorObserver metrics;
   std::size_t allocations = 0;
   for (auto _ : state) {
@@ -24,27 +30,39 @@ void closed_loop(benchmark::State& state, Controller controller, NominalOptions 
     if (!result.ok()) state.SkipWithError(sim::to_string(result.status));
     benchmark::DoNotOptimize(metrics);
   }
-  const double simulated_s = options.duration_s;
   state.counters["x_realtime"] = benchmark::Counter(
-      simulated_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+      options.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["allocs/run"] = benchmark::Counter(static_cast<double>(allocations),
                                                     benchmark::Counter::kAvgIterations);
-  state.counters["peak_err_mm"] = 1e3 * metrics.peak_abs_error_m;
   state.counters["rms_err_mm"] = 1e3 * metrics.rms_error_m();
-  state.counters["substeps"] = options.plant_substeps;
+  state.counters["dev_um"] = 1e6 * max_deviation_from_cvode_m(options, make_controller);
+}
+
+NominalOptions options_from(const benchmark::State& state) {
+  NominalOptions options;
+  options.plant_substeps = static_cast<int>(state.range(0));
+  options.valve = state.range(1) != 0 ? model::ValveDynamics::kSecondOrder
+                                      : model::ValveDynamics::kStatic;
+  options.random_force = state.range(2) != 0;
+  return options;
+}
+
+/// Argument grid: the library's default step and the coarsest step that still meets 1 um,
+/// each valve model, with and without the paper's random force.
+void closed_loop_arguments(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"substeps", "valve2", "force"});
+  for (const int substeps : {1, sim::SimulationSettings{}.plant_substeps}) {
+    for (const int valve2 : {0, 1}) {
+      for (const int force : {0, 1}) b->Args({substeps, valve2, force});
+    }
+  }
+  b->Unit(benchmark::kMillisecond);
 }
 
 void BM_ClosedLoop_Proportional(benchmark::State& state) {
-  NominalOptions options;
-  options.plant_substeps = static_cast<int>(state.range(0));
-  options.random_force = state.range(1) != 0;
-  closed_loop(state, control::Proportional{}, options);
+  closed_loop(state, [] { return control::Proportional{}; }, options_from(state));
 }
-BENCHMARK(BM_ClosedLoop_Proportional)
-    ->ArgNames({"substeps", "random_force"})
-    ->Args({sim::SimulationSettings{}.plant_substeps, 0})
-    ->Args({sim::SimulationSettings{}.plant_substeps, 1})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClosedLoop_Proportional)->Apply(closed_loop_arguments);
 
 }  // namespace
 }  // namespace hydrosteer::bench

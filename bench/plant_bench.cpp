@@ -57,9 +57,11 @@ void BM_PlantDerivative_StaticValve(benchmark::State& state) {
 }
 BENCHMARK(BM_PlantDerivative_StaticValve);
 
-/// One RK4 sub-step of the full plant (4 derivative evaluations) at the nominal step.
+/// One RK4 sub-step of the full plant (second-order valve; 4 derivative evaluations).
 void BM_Rk4SubStep(benchmark::State& state) {
-  const model::Plant plant{nominal_plant_parameters({})};
+  NominalOptions options;
+  options.valve = model::ValveDynamics::kSecondOrder;
+  const model::Plant plant{nominal_plant_parameters(options)};
   const double h = 1.0e-3 / sim::SimulationSettings{}.plant_substeps;
   model::PlantState x = moving_state();
   double voltage = 3.0;
@@ -78,9 +80,11 @@ void BM_Rk4SubStep(benchmark::State& state) {
 BENCHMARK(BM_Rk4SubStep);
 
 /// Simulator::advance_plant: one control period [t_k, t_k+1] of plant integration, with the
-/// option's number of sub-steps (argument), disturbance evaluated at every stage.
+/// option's number of sub-steps (argument), disturbance evaluated at every stage; second-order
+/// valve.
 void BM_AdvancePlantOnePeriod(benchmark::State& state) {
   NominalOptions options;
+  options.valve = model::ValveDynamics::kSecondOrder;
   options.plant_substeps = static_cast<int>(state.range(0));
   options.random_force = state.range(1) != 0;
   sim::Simulator simulator = make_nominal_simulator(options);

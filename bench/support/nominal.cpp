@@ -6,7 +6,7 @@ namespace hydrosteer::bench {
 
 model::PlantParameters nominal_plant_parameters(const NominalOptions& options) {
   model::PlantParameters p;
-  p.valve.dynamics = model::ValveDynamics::kSecondOrder;
+  p.valve.dynamics = options.valve;
   p.load.mass_kg *= options.mass_scale;
   p.fluid.bulk_modulus_Pa *= options.bulk_modulus_scale;
   return p;
@@ -14,10 +14,10 @@ model::PlantParameters nominal_plant_parameters(const NominalOptions& options) {
 
 sim::Simulator make_nominal_simulator(const NominalOptions& options) {
   const model::Plant plant{nominal_plant_parameters(options)};
-  // The paper's "random sinusoid": a 0.2-1 Hz multi-sine. Its 0.1 m amplitude saturates the
-  // valve (paper-notes 2); 20 mm peak is inside the plant's capability.
+  // The paper's "random sinusoid" as analysis::paper_reference() defines it: 5 components in
+  // 0.2-1 Hz, 29.5 mm peak (Table 3's measured signal; 0.1 m would saturate the valve).
   const sim::MultiSineReference reference =
-      sim::MultiSineReference::make(0.02, 0.2, 1.0, 5, 1, options.duration_s);
+      sim::MultiSineReference::make(0.0295, 0.2, 1.0, 5, 1, options.duration_s);
   sim::Disturbance disturbance;
   if (options.random_force) {
     const double on_s = 1.5;

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
 /// The run every closed-loop benchmark measures: the paper's nominal tracking experiment
-/// (Section 4.2: a random sinusoid, 6 s, 1 kHz control on the xPC target) on the full plant with
-/// second-order spool dynamics, realistic sensors (noise, 16-bit A/D) and the 12-bit D/A.
-/// Options vary what a Monte-Carlo batch varies: mass, bulk modulus, the random-force seed.
+/// (Section 4.2.1: a "random sinusoid" of 29.5 mm peak, 6 s, 1 kHz control on the xPC target,
+/// see analysis/paper_scenarios.hpp) on the full plant, with the rig's sensors (noise, 16-bit
+/// A/D) and the 12-bit D/A. Options vary what a Monte-Carlo batch varies: mass, bulk modulus,
+/// the random force (Section 4.2.3) and its seed; and the valve model.
 
 #include <cstdint>
 
@@ -18,6 +19,8 @@ struct NominalOptions {
   /// pin to the CVODE reference (position within 1 um).
   int plant_substeps = sim::SimulationSettings{}.plant_substeps;
   sim::PlantIntegrator integrator = sim::PlantIntegrator::kRk4;
+  /// The paper's model is the static valve (eq. 3); the second-order spool is the richer plant.
+  model::ValveDynamics valve = model::ValveDynamics::kStatic;
   double mass_scale = 1.0;           ///< multiplies LoadParameters::mass_kg
   double bulk_modulus_scale = 1.0;   ///< multiplies FluidParameters::bulk_modulus_Pa
   /// The paper's third experiment: a random force of 1000 N peak from 1.5 s to 4.5 s.
@@ -26,7 +29,7 @@ struct NominalOptions {
   std::uint64_t sensor_seed = 1;
 };
 
-/// Table-1 plant (corrected) with the second-order valve and the option's variations.
+/// Table-1 plant (corrected) with the option's valve model and variations.
 [[nodiscard]] model::PlantParameters nominal_plant_parameters(const NominalOptions& options);
 
 /// Simulator for one nominal run (configure phase: allocates; the run does not).
