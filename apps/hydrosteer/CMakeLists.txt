@@ -1,5 +1,6 @@
 # The hydrosteer CLI: main.cpp wires the subcommands, one cmd_*.cpp per subcommand.
-add_executable(hydrosteer_cli main.cpp cmd_simulate.cpp cmd_check.cpp cmd_params.cpp)
+add_executable(hydrosteer_cli main.cpp cmd_simulate.cpp cmd_check.cpp cmd_params.cpp
+               cmd_check_gains.cpp)
 set_target_properties(hydrosteer_cli PROPERTIES OUTPUT_NAME hydrosteer)
 target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer CLI11::CLI11
                       hydrosteer_warnings hydrosteer_sanitizers)

@@ -29,6 +29,7 @@ void register_simulate(CLI::App& app);
 /// Registers `check` (feasibility); other files add sub-subcommands to it, e.g. `check gains`,
 /// via app.get_subcommand("check"), so register_check must come first.
 void register_check(CLI::App& app);
+void register_check_gains(CLI::App& app);  // cmd_check_gains.cpp (control): `check gains`
 void register_params(CLI::App& app);
 
 }  // namespace hydrosteer::cli

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
 
   hydrosteer::cli::register_simulate(app);
   hydrosteer::cli::register_check(app);  // before any `check <sub>` registration
+  hydrosteer::cli::register_check_gains(app);
   hydrosteer::cli::register_params(app);
 
   try {

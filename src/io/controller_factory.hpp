@@ -19,6 +19,18 @@ template <>
 struct ControllerOf<control::ProportionalGains> {
   using type = control::Proportional;
 };
+template <>
+struct ControllerOf<control::PidGains> {
+  using type = control::Pid;
+};
+template <>
+struct ControllerOf<control::AbcGains> {
+  using type = control::Abc;
+};
+template <>
+struct ControllerOf<control::AbsmcDoGains> {
+  using type = control::AbsmcDo;
+};
 
 template <class Gains>
 inline constexpr bool kRunnable = requires { typename ControllerOf<Gains>::type; };
