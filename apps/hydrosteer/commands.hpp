@@ -31,5 +31,7 @@ void register_simulate(CLI::App& app);
 void register_check(CLI::App& app);
 void register_check_gains(CLI::App& app);  // cmd_check_gains.cpp (control): `check gains`
 void register_params(CLI::App& app);
+void register_tune(CLI::App& app);       // cmd_tune.cpp (experiments)
+void register_reproduce(CLI::App& app);  // cmd_reproduce.cpp (experiments)
 
 }  // namespace hydrosteer::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_check(app);  // before any `check <sub>` registration
   hydrosteer::cli::register_check_gains(app);
   hydrosteer::cli::register_params(app);
+  hydrosteer::cli::register_tune(app);
+  hydrosteer::cli::register_reproduce(app);
 
   try {
     app.parse(argc, argv);

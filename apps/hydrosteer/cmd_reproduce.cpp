@@ -1,0 +1,216 @@
+// `hydrosteer reproduce`: the paper's Section 4 on the simulated rig, end to end. Tunes the
+// three controllers with equal budgets (or reads --gains), runs every controller on every
+// experiment and the sensitivity study (analysis/reproduction.hpp), writes traces, metrics
+// and gains under DIR, then draws the figures and DIR/report.md with python/make_report.py.
+// The last line on stdout is the report's path.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "hydrosteer/analysis/cutting_load.hpp"
+#include "hydrosteer/analysis/reproduction.hpp"
+#include "hydrosteer/io/atomic_file.hpp"
+#include "hydrosteer/io/csv_reader.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/trace_writers.hpp"
+#include "progress_bar.hpp"
+
+#ifndef HYDROSTEER_PYTHON_DIR
+#define HYDROSTEER_PYTHON_DIR "python"
+#endif
+
+namespace hydrosteer::cli {
+
+namespace {
+
+struct ReproduceOptions {
+  std::string out = "out/reproduce";
+  std::string gains;
+  std::string cutting_load;
+  std::string python = "/usr/bin/python3";
+  std::string python_dir = HYDROSTEER_PYTHON_DIR;
+  int evaluations = 200;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  bool quick = false;
+  bool no_report = false;
+  bool quiet = false;
+};
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw io::InputError({file.string()}, "", "cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// Shortest round-trip form, as the io CSV writer does.
+std::string csv_number(double x) { return fmt::format("{}", x); }
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+void register_reproduce(CLI::App& app) {
+  auto o = std::make_shared<ReproduceOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "reproduce",
+      "Rerun the paper's experiments (4.2.1-4.2.4) with PID, ABC and ABSMC-DO: equal-budget "
+      "tuning on the nominal scenario, tuned and printed gains on every scenario, a "
+      "sensitivity study of unmodelled rig effects; writes traces (CSV, MAT), metrics.json, "
+      "gains_tuned.json, figures and DIR/report.md (docs/experiments.md).");
+  cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
+  cmd->add_option("--gains", o->gains,
+                  "Tuned gains (JSON from `hydrosteer tune`): skip tuning and use these");
+  cmd->add_option("--cutting-load", o->cutting_load,
+                  "CSV with a force_N column (1 kHz) replacing the synthesised prototype record");
+  cmd->add_option("--evaluations", o->evaluations, "Tuning budget per controller")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the tuning")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  cmd->add_flag("--quick", o->quick,
+                "Smoke test: 2 s runs and a budget of 6 evaluations (unless --evaluations)");
+  cmd->add_flag("--no-report", o->no_report, "Write the data only; do not run the plotting");
+  cmd->add_option("--python", o->python, "Python interpreter with numpy, scipy, matplotlib")
+      ->capture_default_str();
+  cmd->add_option("--python-dir", o->python_dir, "Directory holding make_report.py")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->footer(kExitCodeHelp);
+  cmd->callback([o, cmd] {
+    const std::filesystem::path dir(o->out);
+    analysis::ReproductionSettings settings;
+    settings.quick = o->quick;
+    settings.tuning.evaluations =
+        (o->quick && cmd->count("--evaluations") == 0) ? 6 : o->evaluations;
+    settings.tuning.seed = o->seed;
+    settings.threads = o->threads;
+    analysis::ReproductionInputs inputs;
+    try {
+      if (!o->gains.empty()) {
+        settings.given_gains = analysis::parse_gains_json(read_text(o->gains), o->gains);
+      }
+      if (o->cutting_load.empty()) {
+        inputs.cutting_load = analysis::synthesise_cutting_load();
+        inputs.cutting_load_path = (dir / "inputs" / analysis::kCuttingLoadFileName).string();
+      } else {
+        inputs.cutting_load.sample_period_s = analysis::kPaperControlPeriod_s;
+        inputs.cutting_load.forces_N =
+            io::read_csv_column(o->cutting_load, analysis::kCuttingLoadColumn);
+        inputs.cutting_load_path = o->cutting_load;
+      }
+    } catch (const std::exception& error) {
+      std::cerr << "hydrosteer reproduce: " << error.what() << "\n";
+      finish(kExitInvalidInput);
+    }
+
+    analysis::Reproduction result;
+    {
+      ProgressBar bar(!o->quiet);
+      try {
+        result = analysis::reproduce(settings, inputs, [&](const std::string& stage, int done,
+                                                           int total) {
+          bar.update(stage, done, total);
+        });
+      } catch (const std::invalid_argument& error) {
+        bar.finish();
+        std::cerr << "hydrosteer reproduce: " << error.what() << "\n";
+        finish(kExitInvalidInput);
+      }
+    }
+
+    // Files: traces of every run (CSV and MAT for tuned gains, MAT for the paper's gains),
+    // each run's true compound disturbance, metrics.json, gains_tuned.json, the cutting load.
+    const auto stem = [&](const analysis::ScenarioRun& run) {
+      const auto& c = result.controllers[run.controller];
+      std::string label = c.label;
+      for (char& ch : label) ch = ch == '-' ? '_' : static_cast<char>(std::tolower(ch));
+      return fmt::format("{}__{}__{}", result.experiments[run.scenario].scenario.name, label,
+                         c.gains_source);
+    };
+    try {
+      std::filesystem::create_directories(dir / "traces");
+      std::filesystem::create_directories(dir / "inputs");
+      io::AtomicFileSet files;
+      for (const auto& run : result.runs) {
+        if (!run.outcome.trace) continue;
+        const std::string name = stem(run);
+        const bool tuned = result.controllers[run.controller].gains_source == "tuned";
+        if (tuned) io::write_trace_csv(files.add(dir / "traces" / (name + ".csv")), *run.outcome.trace);
+        io::write_trace_mat(files.add(dir / "traces" / (name + ".mat")), *run.outcome.trace);
+        std::ofstream d(files.add(dir / "traces" / (name + "_compound_disturbance.csv")));
+        d << "time_s,compound_disturbance_m_per_s3\n";
+        const auto time = run.outcome.trace->column("time_s");
+        for (std::size_t k = 0; k < time.size(); ++k) {
+          d << csv_number(time[k]) << ',' << csv_number(run.outcome.compound_disturbance_m_per_s3[k])
+            << '\n';
+        }
+        if (!d) throw io::OutputError("cannot write " + name + "_compound_disturbance.csv");
+      }
+      {
+        std::ofstream m(files.add(dir / "metrics.json"));
+        m << analysis::reproduction_json(result, stem) << "\n";
+        if (!m) throw io::OutputError("cannot write metrics.json");
+      }
+      {
+        std::vector<control::ControllerConfig> tuned;
+        for (const auto& c : result.controllers) {
+          if (c.gains_source == "tuned") tuned.push_back(c.config);
+        }
+        std::ofstream g(files.add(dir / "gains_tuned.json"));
+        g << analysis::gains_json(tuned);
+        if (!g) throw io::OutputError("cannot write gains_tuned.json");
+      }
+      if (o->cutting_load.empty()) {
+        std::ofstream f(files.add(dir / "inputs" / analysis::kCuttingLoadFileName));
+        f << "time_s," << analysis::kCuttingLoadColumn << "\n";
+        const auto& load = inputs.cutting_load;
+        for (std::size_t k = 0; k < load.forces_N.size(); ++k) {
+          f << csv_number(static_cast<double>(k) * load.sample_period_s) << ','
+            << csv_number(load.forces_N[k]) << '\n';
+        }
+        if (!f) throw io::OutputError("cannot write the cutting load");
+      }
+      files.commit();
+    } catch (const std::exception& error) {
+      std::cerr << "hydrosteer reproduce: " << error.what() << "\n";
+      finish(kExitInvalidInput);
+    }
+
+    int failed = 0;
+    for (const auto& run : result.runs) failed += run.outcome.result.ok() ? 0 : 1;
+    if (failed > 0) {
+      std::cerr << fmt::format("hydrosteer reproduce: {} of {} runs did not complete (see "
+                               "metrics.json and the report)\n",
+                               failed, result.runs.size());
+    }
+    if (o->no_report) {
+      std::cout << (dir / "metrics.json").string() << "\n";
+      return;
+    }
+    const std::filesystem::path script = std::filesystem::path(o->python_dir) / "make_report.py";
+    const std::string command =
+        shell_quote(o->python) + " " + shell_quote(script.string()) + " " + shell_quote(dir.string());
+    if (std::system(command.c_str()) != 0) {  // NOLINT: the report is drawn by an external tool
+      std::cerr << "hydrosteer reproduce: the report script failed: " << command << "\n";
+      finish(kExitRunFailed);
+    }
+    std::cout << (dir / "report.md").string() << "\n";
+  });
+}
+
+}  // namespace hydrosteer::cli

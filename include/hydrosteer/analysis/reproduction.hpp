@@ -1,0 +1,127 @@
+#pragma once
+/// \file
+/// The paper's Section 4 rerun on the simulated rig: tune every controller with the same
+/// budget on the nominal scenario, run all controllers (tuned gains and the paper's printed
+/// gains) on all four experiments, and the sensitivity study of unmodelled rig effects.
+/// Everything here is computation; the app (`hydrosteer reproduce`) writes the files and
+/// draws the report. docs/experiments.md describes the protocol.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/feasibility.hpp"
+#include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/tuning.hpp"
+
+namespace hydrosteer::analysis {
+
+/// A controller of the comparison with the gains it runs.
+struct ComparedController {
+  std::string label;         ///< "PID", "ABC", "ABSMC-DO"
+  std::string gains_source;  ///< "tuned" or "paper"
+  control::ControllerConfig config;
+};
+
+/// The paper's printed gains (Section 4.1) as configurations. PID's kp = 0.0005, ki = 0.04,
+/// kd = 1.5 have no stated units: they are taken literally in SI (V/m, V/(m s), V s/m), which
+/// makes the loop almost open; the report says so. ABC (k1 100, k2 30, k3 50) and ABSMC-DO
+/// (k1 200, k2 320, k3 40, eps 0.5, c1 1, c2 2, beta1 4000, beta2 8000, a 0.05, delta 0.1)
+/// are the defaults of their gains structs.
+[[nodiscard]] std::vector<ComparedController> paper_gains();
+
+/// Where tuning starts: each controller's default gains (for PID the library default, since
+/// the paper's printed PID gains have no units).
+[[nodiscard]] std::vector<ComparedController> tuning_starts();
+
+/// An effect of the real rig the paper's model leaves out, switched on in a scenario (and,
+/// for state acquisition, in the controller's configuration).
+struct RigEffect {
+  std::string key;
+  std::string description;
+  std::function<void(sim::Scenario&, control::ControllerConfig&)> apply;
+};
+
+/// The seven effects of the sensitivity study, each with the magnitude docs/experiments.md
+/// justifies: sensors (A/D quantisation and noise), state estimation, servo-valve dynamics,
+/// friction, load stiffness, D/A quantisation, control rate.
+[[nodiscard]] std::vector<RigEffect> rig_effects();
+
+/// Switches every effect off: ideal sensors, ideal state, static valve, no friction, no load
+/// stiffness, no D/A quantisation, 1 kHz. The sensitivity study's baseline.
+void idealise(sim::Scenario& scenario, control::ControllerConfig& config);
+
+struct ReproductionSettings {
+  TuningSettings tuning;         ///< budget and seed, the same for every controller
+  double transient_s = 0.5;      ///< metrics also reported after this time
+  int threads = 0;               ///< 0: all hardware threads
+  bool quick = false;            ///< 2 s runs (smoke tests; the force window is cut at 2 s)
+  /// Tuned gains given by the user (--gains): skips tuning. One per paper controller.
+  std::optional<std::vector<control::ControllerConfig>> given_gains;
+};
+
+/// The records the runs need from files, loaded by the caller.
+struct ReproductionInputs {
+  sim::SampledForce cutting_load;  ///< the prototype's force record
+  std::string cutting_load_path;   ///< where it was read from (recorded in the scenario)
+};
+
+struct ScenarioRun {
+  std::size_t scenario;    ///< index into Reproduction::experiments
+  std::size_t controller;  ///< index into Reproduction::controllers
+  RunOutcome outcome;
+  /// Settling time of each adaptive/observer signal of the controller (name, seconds).
+  std::vector<std::pair<std::string, double>> settling_s;
+  /// ABSMC-DO: RMS of z2 - D (true compound disturbance) after the transient; NaN otherwise.
+  double observer_error_rms_m_per_s3 = 0.0;
+  /// max |D'| along the run (finite differences of the true D), m/s^4.
+  double disturbance_rate_bound_m_per_s4 = 0.0;
+};
+
+struct SensitivityRun {
+  std::size_t effect;      ///< 0: ideal baseline, 1..7: rig_effects()[i-1] alone, 8: all
+  std::size_t scenario;    ///< 0..2: the Table 2 experiments
+  std::size_t controller;  ///< 0..2: PID, ABC, ABSMC-DO (tuned gains)
+  sim::RunStatus status = sim::RunStatus::kCompleted;
+  TrackingMetrics metrics;  ///< whole run, like the paper's figures
+};
+
+struct Reproduction {
+  ReproductionSettings settings;
+  std::vector<Experiment> experiments;               ///< 4.2.1 .. 4.2.4
+  std::vector<FeasibilityReport> feasibility;        ///< per experiment
+  FeasibilityReport paper_reference_feasibility;     ///< the paper's literal 0.1 m, 1 Hz sine
+  std::vector<ComparedController> controllers;      ///< tuned PID, ABC, ABSMC-DO, then paper
+  std::vector<TunedController> tuning;               ///< per paper controller (empty if given)
+  std::vector<ScenarioRun> runs;                     ///< every scenario x controller, traced
+  std::vector<std::string> effect_names;             ///< "ideal", effects..., "all"
+  std::vector<std::string> effect_descriptions;
+  std::vector<SensitivityRun> sensitivity;
+};
+
+/// progress(stage, done, total): stage is "tuning PID" etc., "runs", "sensitivity".
+using ReproductionProgress = std::function<void(const std::string&, int, int)>;
+
+[[nodiscard]] Reproduction reproduce(const ReproductionSettings& settings,
+                                     const ReproductionInputs& inputs,
+                                     const ReproductionProgress& progress = {});
+
+/// Every metric, tuning result, certificate and table as one JSON document (deterministic:
+/// same inputs, same bytes). Trace file names are given per run by `trace_stem`.
+[[nodiscard]] std::string reproduction_json(
+    const Reproduction& reproduction,
+    const std::function<std::string(const ScenarioRun&)>& trace_stem);
+
+/// Tuned gains as a JSON document {"controllers": [...]} (one object per controller with its
+/// "type" and every gain), and back. `source` names the file in error messages.
+[[nodiscard]] std::string gains_json(const std::vector<control::ControllerConfig>& gains);
+[[nodiscard]] std::vector<control::ControllerConfig> parse_gains_json(const std::string& text,
+                                                                      const std::string& source);
+
+/// The compared controller's label for a configuration ("PID" for PidGains ...).
+[[nodiscard]] std::string controller_label(const control::ControllerConfig& config);
+
+}  // namespace hydrosteer::analysis

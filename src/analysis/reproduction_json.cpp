@@ -1,0 +1,234 @@
+// The reproduction as one JSON document, and the tuned-gains file format.
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "gains_json.hpp"
+#include "hydrosteer/analysis/paper_results.hpp"
+#include "hydrosteer/analysis/reproduction.hpp"
+#include "hydrosteer/control/stability_certificate.hpp"
+
+namespace hydrosteer::analysis {
+namespace {
+
+using nlohmann::json;
+
+/// JSON has no NaN or infinity: they become null.
+json number(double x) { return std::isfinite(x) ? json(x) : json(); }
+
+json metrics_json(const TrackingMetrics& m) {
+  return json{{"samples", m.samples},
+              {"start_s", number(m.start_s)},
+              {"end_s", number(m.end_s)},
+              {"peak_abs_error_m", number(m.peak_abs_error_m)},
+              {"rmse_m", number(m.rmse_m)},
+              {"max_abs_reference_m", number(m.max_abs_reference_m)},
+              {"nrmse", number(m.nrmse)},
+              {"iae_m_s", number(m.iae_m_s)},
+              {"peak_abs_command_V", number(m.peak_abs_command_V)},
+              {"rms_command_V", number(m.rms_command_V)},
+              {"command_total_variation_V_per_s", number(m.command_total_variation_V_per_s)},
+              {"command_increment_rms_V", number(m.command_increment_rms_V)},
+              {"saturated_fraction", number(m.saturated_fraction)}};
+}
+
+json feasibility_json(const FeasibilityReport& f) {
+  return json{{"feasible", f.feasible},
+              {"findings", f.findings},
+              {"peak_position_m", number(f.reference.peak_position_m)},
+              {"peak_velocity_m_per_s", number(f.reference.peak_velocity_m_per_s)},
+              {"valve_utilisation", number(f.reference.valve_utilisation)},
+              {"stroke_utilisation", number(f.reference.stroke_utilisation)},
+              {"max_amplitude_at_1Hz_m", number(f.plant.max_amplitude_at_1Hz_m)},
+              {"max_no_load_velocity_m_per_s", number(f.plant.max_no_load_velocity_m_per_s)}};
+}
+
+json certificate_json(const control::AbsmcDoGains& gains, double rho) {
+  const control::StabilityCertificate c = control::certify(gains, rho);
+  return json{{"eigenvalues", {number(c.eigenvalues[0]), number(c.eigenvalues[1]),
+                               number(c.eigenvalues[2])}},
+              {"positive_definite", c.positive_definite},
+              {"condition30", number(c.condition30)},
+              {"condition30_holds", c.condition30_holds},
+              {"disturbance_rate_bound_m_per_s4", number(rho)},
+              {"observer_error_bound_m_per_s3", number(c.observer.disturbance_error_m_per_s3)},
+              {"switching_gain_m_per_s3", number(gains.switching_gain_m_per_s3)},
+              {"switching_gain_sufficient", c.observer.switching_gain_sufficient},
+              {"max_covered_disturbance_rate_m_per_s4",
+               number(c.observer.max_covered_disturbance_rate_m_per_s4)},
+              {"passes", c.passes()}};
+}
+
+}  // namespace
+
+std::string reproduction_json(const Reproduction& r,
+                              const std::function<std::string(const ScenarioRun&)>& trace_stem) {
+  json doc;
+  doc["settings"] = json{{"tuning_evaluations", r.settings.tuning.evaluations},
+                         {"tuning_seed", r.settings.tuning.seed},
+                         {"exploration_fraction", r.settings.tuning.exploration_fraction},
+                         {"transient_s", r.settings.transient_s},
+                         {"quick", r.settings.quick},
+                         {"gains_given", r.settings.given_gains.has_value()},
+                         {"cost", {{"chattering_weight", kChatteringWeight},
+                                   {"smooth_command_variation_V_per_s",
+                                    kSmoothCommandVariation_V_per_s},
+                                   {"saturation_weight", kSaturationWeight},
+                                   {"failed_run_cost_m", kFailedRunCost_m}}}};
+  // The paper's numbers.
+  json table2 = json::array();
+  json table3 = json::array();
+  for (std::size_t c = 0; c < kPaperControllers.size(); ++c) {
+    json row = {{"controller", std::string(label(kPaperControllers[c]))}};
+    json cells = json::array();
+    for (const auto& cell : kPaperTable2[c]) {
+      cells.push_back({{"peak_abs_error_m", cell.peak_m}, {"rmse_m", cell.rmse_m}});
+    }
+    row["scenarios"] = cells;
+    table2.push_back(row);
+    table3.push_back({{"controller", std::string(label(kPaperControllers[c]))},
+                      {"max_signal_m", kPaperTable3[c].max_signal_m},
+                      {"rmse_m", kPaperTable3[c].rmse_m},
+                      {"nrmse", kPaperTable3[c].nrmse}});
+  }
+  doc["paper"] = json{{"table2", table2}, {"table3", table3}};
+
+  json scenarios = json::array();
+  for (std::size_t i = 0; i < r.experiments.size(); ++i) {
+    const auto& s = r.experiments[i].scenario;
+    scenarios.push_back({{"name", s.name},
+                         {"section", std::string(paper_section(kPaperExperiments[i]))},
+                         {"description", s.description},
+                         {"duration_s", s.simulation.duration_s},
+                         {"control_period_s", s.simulation.control_period_s},
+                         {"true_mass_kg", s.plant.load.mass_kg},
+                         {"design_mass_kg", r.experiments[i].design_plant.load.mass_kg},
+                         {"feasibility", feasibility_json(r.feasibility[i])}});
+  }
+  doc["scenarios"] = scenarios;
+  doc["paper_reference_feasibility"] = feasibility_json(r.paper_reference_feasibility);
+
+  json controllers = json::array();
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const auto& c = r.controllers[i];
+    json entry = {{"label", c.label},
+                  {"gains_source", c.gains_source},
+                  {"gains", detail::config_to_json(c.config)}};
+    if (c.gains_source == "tuned" && i < r.tuning.size()) {
+      const auto& t = r.tuning[i];
+      entry["tuning"] = {{"evaluations", t.search.evaluations},
+                         {"start_cost_m", number(t.start_cost)},
+                         {"best_cost_m", number(t.search.best_cost)},
+                         {"cost_history_m", t.search.cost_history}};
+      json space = json::array();
+      for (const auto& d : search_space(c.config)) {
+        space.push_back({{"key", d.key}, {"lower", d.lower}, {"upper", d.upper},
+                         {"log_scale", d.log_scale}});
+      }
+      entry["tuning"]["space"] = space;
+    }
+    controllers.push_back(entry);
+  }
+  doc["controllers"] = controllers;
+
+  json runs = json::array();
+  for (const auto& run : r.runs) {
+    const auto& c = r.controllers[run.controller];
+    json settling = json::object();
+    for (const auto& [name, t] : run.settling_s) settling[name] = number(t);
+    json entry = {{"scenario", r.experiments[run.scenario].scenario.name},
+                  {"scenario_index", run.scenario},
+                  {"controller", c.label},
+                  {"gains_source", c.gains_source},
+                  {"status", sim::to_string(run.outcome.result.status)},
+                  {"stop_time_s", number(run.outcome.result.stop_time_s)},
+                  {"whole_run", metrics_json(run.outcome.metrics.whole_run)},
+                  {"after_transient", metrics_json(run.outcome.metrics.after_transient)},
+                  {"settling_s", settling},
+                  {"observer_error_rms_m_per_s3", number(run.observer_error_rms_m_per_s3)},
+                  {"disturbance_rate_bound_m_per_s4",
+                   number(run.disturbance_rate_bound_m_per_s4)},
+                  {"trace", trace_stem(run)}};
+    if (const auto* g = std::get_if<control::AbsmcDoGains>(&c.config)) {
+      entry["certificate"] = certificate_json(*g, run.disturbance_rate_bound_m_per_s4);
+    }
+    runs.push_back(entry);
+  }
+  doc["runs"] = runs;
+
+  // Sensitivity table and each variant's distance from Table 2.
+  json effects = json::array();
+  for (std::size_t e = 0; e < r.effect_names.size(); ++e) {
+    std::vector<double> simulated;
+    std::vector<double> paper;
+    json cells = json::array();
+    for (const auto& s : r.sensitivity) {
+      if (s.effect != e) continue;
+      cells.push_back({{"scenario", r.experiments[s.scenario].scenario.name},
+                       {"controller", std::string(label(kPaperControllers[s.controller]))},
+                       {"status", sim::to_string(s.status)},
+                       {"peak_abs_error_m", number(s.metrics.peak_abs_error_m)},
+                       {"rmse_m", number(s.metrics.rmse_m)},
+                       {"command_total_variation_V_per_s",
+                        number(s.metrics.command_total_variation_V_per_s)}});
+      const bool ok = s.status == sim::RunStatus::kCompleted;
+      simulated.push_back(ok ? s.metrics.peak_abs_error_m : std::nan(""));
+      simulated.push_back(ok ? s.metrics.rmse_m : std::nan(""));
+      paper.push_back(kPaperTable2[s.controller][s.scenario].peak_m);
+      paper.push_back(kPaperTable2[s.controller][s.scenario].rmse_m);
+    }
+    effects.push_back({{"key", r.effect_names[e]},
+                       {"description", r.effect_descriptions[e]},
+                       {"distance_to_table2", number(log_ratio_distance(simulated, paper))},
+                       {"cells", cells}});
+  }
+  // The main comparison's own distance (tuned gains, scenarios as shipped).
+  std::vector<double> simulated;
+  std::vector<double> paper;
+  for (const auto& run : r.runs) {
+    if (run.scenario >= 3 || run.controller >= 3) continue;
+    const bool ok = run.outcome.result.ok();
+    simulated.push_back(ok ? run.outcome.metrics.whole_run.peak_abs_error_m : std::nan(""));
+    simulated.push_back(ok ? run.outcome.metrics.whole_run.rmse_m : std::nan(""));
+    paper.push_back(kPaperTable2[run.controller][run.scenario].peak_m);
+    paper.push_back(kPaperTable2[run.controller][run.scenario].rmse_m);
+  }
+  doc["sensitivity"] = {{"effects", effects},
+                        {"main_distance_to_table2", number(log_ratio_distance(simulated, paper))},
+                        {"distance_definition",
+                         "root mean square of ln(simulated / paper) over the 18 peak and RMSE "
+                         "cells of Table 2 (whole run); a failed run counts as ln(1000)"}};
+  return doc.dump(1);
+}
+
+std::string gains_json(const std::vector<control::ControllerConfig>& gains) {
+  json doc;
+  doc["controllers"] = json::array();
+  for (const auto& g : gains) doc["controllers"].push_back(detail::config_to_json(g));
+  return doc.dump(2) + "\n";
+}
+
+std::vector<control::ControllerConfig> parse_gains_json(const std::string& text,
+                                                        const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw std::invalid_argument(source + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!doc.is_object() || !doc.contains("controllers") || !doc["controllers"].is_array()) {
+    throw std::invalid_argument(source + ": expected {\"controllers\": [ ... ]}");
+  }
+  for (const auto& [key, value] : doc.items()) {
+    if (key != "controllers") throw std::invalid_argument(source + ": unknown key '" + key + "'");
+  }
+  std::vector<control::ControllerConfig> out;
+  std::size_t index = 0;
+  for (const auto& entry : doc["controllers"]) {
+    out.push_back(detail::config_from_json(
+        entry, source + ": controllers[" + std::to_string(index++) + "]"));
+  }
+  return out;
+}
+
+}  // namespace hydrosteer::analysis
