@@ -2,11 +2,17 @@
 /// metrics observer), tracing off. Counters:
 ///   x_realtime    simulated seconds per wall-clock second (>= 3000 is the target)
 ///   allocs/run    heap allocations inside Simulator::run (0: the run is allocation-free)
-///   dev_um        max |x - x_CVODE| over the run: the plant step's accuracy, um (<= 1 target)
+///   step_dev_um   max |x - x_CVODE| along the run's own commands: the plant step's
+///                 integration error, um (<= 1 is the target; see reference_deviation.hpp)
+///   loop_dev_um   max |x - x_CVODE| between the fast and the CVODE closed loops: the loop's
+///                 sensitivity (large for the sliding-mode law, whatever the step)
 ///   rms_err_mm    the run's tracking RMSE, so a broken loop cannot look fast
 
 #include <benchmark/benchmark.h>
 
+#include "hydrosteer/control/abc.hpp"
+#include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/pid.hpp"
 #include "hydrosteer/control/proportional.hpp"
 #include "support/allocation_meter.hpp"
 #include "support/nominal.hpp"
@@ -35,7 +41,9 @@ void closed_loop(benchmark::State& state, MakeController make_controller, Nomina
   state.counters["allocs/run"] = benchmark::Counter(static_cast<double>(allocations),
                                                     benchmark::Counter::kAvgIterations);
   state.counters["rms_err_mm"] = 1e3 * metrics.rms_error_m();
-  state.counters["dev_um"] = 1e6 * max_deviation_from_cvode_m(options, make_controller);
+  const ReferenceDeviation deviation = deviation_from_cvode(options, make_controller);
+  state.counters["step_dev_um"] = 1e6 * deviation.plant_step_m;
+  state.counters["loop_dev_um"] = 1e6 * deviation.loop_m;
 }
 
 NominalOptions options_from(const benchmark::State& state) {
@@ -59,10 +67,38 @@ void closed_loop_arguments(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond);
 }
 
+constexpr double kControlPeriod_s = 1.0e-3;
+
+/// The controllers are designed for the paper's nominal plant (they keep it when the plant
+/// changes, as in the paper's 4.2.2).
+model::PlantParameters design_plant() { return nominal_plant_parameters(NominalOptions{}); }
+
+void BM_ClosedLoop_AbsmcDo(benchmark::State& state) {
+  closed_loop(
+      state,
+      [] { return control::AbsmcDo(control::AbsmcDoGains{}, design_plant(), kControlPeriod_s); },
+      options_from(state));
+}
+BENCHMARK(BM_ClosedLoop_AbsmcDo)->Apply(closed_loop_arguments);
+
+void BM_ClosedLoop_Abc(benchmark::State& state) {
+  closed_loop(
+      state, [] { return control::Abc(control::AbcGains{}, design_plant(), kControlPeriod_s); },
+      options_from(state));
+}
+BENCHMARK(BM_ClosedLoop_Abc)->Args({1, 0, 0})->Unit(benchmark::kMillisecond);
+
+void BM_ClosedLoop_Pid(benchmark::State& state) {
+  closed_loop(
+      state, [] { return control::Pid(control::PidGains{}, kControlPeriod_s); },
+      options_from(state));
+}
+BENCHMARK(BM_ClosedLoop_Pid)->Args({1, 0, 0})->Unit(benchmark::kMillisecond);
+
 void BM_ClosedLoop_Proportional(benchmark::State& state) {
   closed_loop(state, [] { return control::Proportional{}; }, options_from(state));
 }
-BENCHMARK(BM_ClosedLoop_Proportional)->Apply(closed_loop_arguments);
+BENCHMARK(BM_ClosedLoop_Proportional)->Args({1, 0, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace hydrosteer::bench

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// The run every closed-loop benchmark measures: the paper's nominal tracking experiment
-/// (Section 4.2.1: a "random sinusoid" of 29.5 mm peak, 6 s, 1 kHz control on the xPC target,
-/// see analysis/paper_scenarios.hpp) on the full plant, with the rig's sensors (noise, 16-bit
-/// A/D) and the 12-bit D/A. Options vary what a Monte-Carlo batch varies: mass, bulk modulus,
+/// (analysis::paper_scenario, Section 4.2.1: a "random sinusoid" of 29.5 mm peak, 6 s, 1 kHz
+/// control as on the xPC target) on the full plant, with the rig's sensors (noise, 16-bit A/D)
+/// and the 12-bit D/A, built as io::run_scenario builds it. Options vary what a Monte-Carlo batch varies: mass, bulk modulus,
 /// the random force (Section 4.2.3) and its seed; and the valve model.
 
 #include <cstdint>
@@ -23,7 +23,7 @@ struct NominalOptions {
   model::ValveDynamics valve = model::ValveDynamics::kStatic;
   double mass_scale = 1.0;           ///< multiplies LoadParameters::mass_kg
   double bulk_modulus_scale = 1.0;   ///< multiplies FluidParameters::bulk_modulus_Pa
-  /// The paper's third experiment: a random force of 1000 N peak from 1.5 s to 4.5 s.
+  /// The paper's third experiment (4.2.3): a random force of 1000 N from 1.5 s to 4.5 s.
   bool random_force = false;
   std::uint64_t force_seed = 7;
   std::uint64_t sensor_seed = 1;
