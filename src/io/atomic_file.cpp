@@ -37,9 +37,10 @@ void AtomicFileSet::commit() {
     std::error_code ec;
     std::filesystem::rename(entries_[i].temporary, entries_[i].destination, ec);
     if (ec) {
-      for (std::size_t j = i; j < entries_.size(); ++j) {
+      // All or nothing: take back the files of this set already renamed into place.
+      for (std::size_t j = 0; j < entries_.size(); ++j) {
         std::error_code ignored;
-        std::filesystem::remove(entries_[j].temporary, ignored);
+        std::filesystem::remove(j < i ? entries_[j].destination : entries_[j].temporary, ignored);
       }
       committed_ = true;
       throw OutputError(fmt::format("cannot write {}: {}", entries_[i].destination.string(),

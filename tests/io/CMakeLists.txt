@@ -1,1 +1,25 @@
-# io tests are listed here as they land
+hydrosteer_add_test_suite(io_tests
+  trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
+  writers_test.cpp simulate_test.cpp docs_test.cpp)
+# The writer tests read the .mat files back with matio and parse JSON themselves.
+target_link_libraries(io_tests PRIVATE PkgConfig::MATIO nlohmann_json::nlohmann_json)
+target_compile_definitions(io_tests PRIVATE
+  HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+
+# End-to-end: the built binary, its exit codes and its outputs (docs/cli.md).
+if(TARGET hydrosteer_cli)
+  set(cli $<TARGET_FILE:hydrosteer_cli>)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  add_test(NAME cli.simulate_nominal_writes_outputs
+           COMMAND sh -c "rm -rf '${out}/nominal' && '${cli}' simulate --out '${out}/nominal' && test -s '${out}/nominal/trace.csv' && test -s '${out}/nominal/trace.mat' && test -s '${out}/nominal/summary.json'")
+  add_test(NAME cli.simulate_open_loop_writes_outputs
+           COMMAND sh -c "rm -rf '${out}/open_loop' && '${cli}' simulate --config '${PROJECT_SOURCE_DIR}/scenarios/open_loop.toml' --out '${out}/open_loop' && grep -q '\"open_loop\"' '${out}/open_loop/summary.json'")
+  add_test(NAME cli.malformed_config_exits_2_and_writes_nothing
+           COMMAND sh -c "rm -rf '${out}/bad'; '${cli}' simulate --config '${data}/misspelt_key.toml' --out '${out}/bad' 2>'${out}.err'; code=$?; grep -q 'misspelt_key.toml:3:1: plant.cylinder.strok_m' '${out}.err' && test $code -eq 2 && test ! -e '${out}/bad'")
+  add_test(NAME cli.check_default_is_infeasible_exit_1
+           COMMAND sh -c "'${cli}' check > '${out}.check'; code=$?; cat '${out}.check'; test $code -eq 1 && grep -q '0.1 m, 1 Hz' '${out}.check' && grep -q 'Conclusion: INFEASIBLE' '${out}.check'")
+  add_test(NAME cli.bad_argument_exits_2
+           COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
+  add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)
+endif()

@@ -20,8 +20,8 @@ class AtomicFileSet {
   /// Reserves the temporary path to write `destination`'s content to.
   [[nodiscard]] std::filesystem::path add(const std::filesystem::path& destination);
 
-  /// Renames every temporary onto its destination; throws io::OutputError on failure (already
-  /// renamed files stay, the rest are removed).
+  /// Renames every temporary onto its destination; throws io::OutputError on failure, after
+  /// removing the set's files renamed so far and the remaining temporaries (all or nothing).
   void commit();
 
   /// Removes the temporaries (also done by the destructor if not committed).

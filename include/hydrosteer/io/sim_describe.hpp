@@ -101,7 +101,7 @@ struct Describe<sim::SimulationSettings> {
        "Piston position at rest at t = 0 (chambers at p_s/2); must lie inside the stroke."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 1>{{
-      {"plant_substeps", "1", &S::plant_substeps, 4, 1, 10000,
+      {"plant_substeps", "1", &S::plant_substeps, S{}.plant_substeps, 1, 10000,
        "Plant integration steps N per control period (plant step h = T_c / N)."},
   }};
   static constexpr auto choices = std::tuple{

@@ -1,0 +1,254 @@
+// Every configurable field survives TOML: each field of every table (and of every `kind` and
+// controller `type`) is set to a non-default admissible value, written with scenario_to_toml,
+// read back with parse_scenario, and compared field by field through the same Describe<> rows.
+#include <cmath>
+#include <string>
+#include <tuple>
+#include <variant>
+
+#include <gtest/gtest.h>
+
+#include "hydrosteer/io/config.hpp"
+#include "hydrosteer/io/scenario_toml.hpp"
+#include "hydrosteer/io/sim_describe.hpp"
+#include "io_test_support.hpp"
+
+namespace hydrosteer::io {
+namespace {
+
+template <class Rows, class F>
+void each_row(const Rows& rows, F&& f) {
+  std::apply([&](const auto&... row) { (f(row), ...); }, rows);
+}
+
+template <class S, class F>
+void each_table(F&& f) {
+  using D = Describe<S>;
+  f(D::fields);
+  if constexpr (requires { D::int_fields; }) f(D::int_fields);
+  if constexpr (requires { D::choices; }) f(D::choices);
+  if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
+  if constexpr (requires { D::string_fields; }) f(D::string_fields);
+}
+
+/// A value other than `value` inside `bounds` (the first candidate that qualifies).
+double perturbed(double value, const Bounds& bounds) {
+  const double candidates[] = {value * 1.01, value * 0.99, value + 1e-3, value - 1e-3,
+                               0.5 * (bounds.lower + bounds.upper)};
+  for (const double c : candidates) {
+    if (std::isfinite(c) && c != value && bounds.contains(c)) return c;
+  }
+  ADD_FAILURE() << "no perturbation found for " << value << " in " << bounds.describe();
+  return value;
+}
+
+/// Sets every field of `object` to a different admissible value (strings: `text_for(key)`).
+template <class S, class TextFor>
+void perturb(S& object, TextFor text_for) {
+  each_table<S>([&](const auto& rows) {
+    each_row(rows, [&](const auto& row) {
+      auto& value = object.*(row.member);
+      using V = std::decay_t<decltype(value)>;
+      if constexpr (requires { row.names; }) {
+        value = static_cast<V>((static_cast<std::size_t>(value) + 1) % row.names.size());
+      } else if constexpr (std::is_same_v<V, double>) {
+        value = perturbed(value, row.bounds);
+      } else if constexpr (std::is_same_v<V, bool>) {
+        value = !value;
+      } else if constexpr (std::is_same_v<V, std::string>) {
+        value = text_for(row.key);
+      } else {
+        value = value < row.upper ? static_cast<V>(value + 1) : static_cast<V>(value - 1);
+      }
+    });
+  });
+}
+
+template <class S>
+void expect_equal(const S& expected, const S& actual, const std::string& where) {
+  each_table<S>([&](const auto& rows) {
+    each_row(rows, [&](const auto& row) {
+      EXPECT_TRUE(expected.*(row.member) == actual.*(row.member)) << where << "." << row.key;
+    });
+  });
+}
+
+const std::string kCsv = testing::io_data("reference.csv").string();
+
+std::string text_for(std::string_view key) {
+  if (key == "path") return kCsv;
+  if (key == "column") return "position_m";  // the column that file has
+  return "changed " + std::string(key);
+}
+
+/// A scenario with every field of the fixed tables perturbed, cross-field rules still met.
+sim::Scenario perturbed_scenario() {
+  sim::Scenario s;
+  perturb(s, text_for);
+  perturb(s.plant.fluid, text_for);
+  perturb(s.plant.cylinder, text_for);
+  perturb(s.plant.load, text_for);
+  perturb(s.plant.valve, text_for);
+  perturb(s.sensors, text_for);
+  perturb(s.sensors.position, text_for);
+  perturb(s.sensors.pressure1, text_for);
+  perturb(s.sensors.pressure2, text_for);
+  perturb(s.actuator, text_for);
+  perturb(s.simulation, text_for);
+  // Cross-field rules a field-by-field perturbation cannot know about:
+  s.simulation.duration_s = 100.0 * s.simulation.control_period_s;  // whole periods
+  s.disturbance.on_s = 1.0;   // a finite window (the default is "always")
+  s.disturbance.off_s = 2.0;
+  EXPECT_TRUE(cross_field_errors(s).empty()) << cross_field_errors(s).front().message;
+  return s;
+}
+
+sim::Scenario round_trip(const sim::Scenario& s) {
+  return parse_scenario(scenario_to_toml(s), "round_trip.toml");
+}
+
+void expect_fixed_tables_equal(const sim::Scenario& a, const sim::Scenario& b) {
+  expect_equal(a, b, "scenario");
+  expect_equal(a.plant.fluid, b.plant.fluid, "plant.fluid");
+  expect_equal(a.plant.cylinder, b.plant.cylinder, "plant.cylinder");
+  expect_equal(a.plant.load, b.plant.load, "plant.load");
+  expect_equal(a.plant.valve, b.plant.valve, "plant.valve");
+  expect_equal(a.sensors, b.sensors, "sensors");
+  expect_equal(a.sensors.position, b.sensors.position, "sensors.position");
+  expect_equal(a.sensors.pressure1, b.sensors.pressure1, "sensors.pressure1");
+  expect_equal(a.sensors.pressure2, b.sensors.pressure2, "sensors.pressure2");
+  expect_equal(a.actuator, b.actuator, "actuator");
+  expect_equal(a.simulation, b.simulation, "simulation");
+  expect_equal(a.disturbance, b.disturbance, "disturbance");
+}
+
+TEST(ConfigRoundTrip, EveryFixedTableFieldSurvives) {
+  const sim::Scenario s = perturbed_scenario();
+  const sim::Scenario back = round_trip(s);
+  expect_fixed_tables_equal(s, back);
+}
+
+/// Runs `check(index_constant)` for every alternative index of Variant.
+template <class Variant, class F>
+void each_alternative(F&& check) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (check(std::integral_constant<std::size_t, I>{}), ...);
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+}
+
+TEST(ConfigRoundTrip, EveryReferenceKindAndItsFieldsSurvive) {
+  each_alternative<sim::ReferenceSpec>([](auto index) {
+    using Alt = std::variant_alternative_t<decltype(index)::value, sim::ReferenceSpec>;
+    sim::Scenario s = perturbed_scenario();
+    Alt alt{};
+    perturb(alt, text_for);
+    if constexpr (std::is_same_v<Alt, sim::MultiSineSpec>) {
+      alt.max_frequency_Hz = 2.0 * alt.min_frequency_Hz + 1.0;  // keep the band ordered
+    }
+    s.reference = alt;
+    const sim::Scenario back = round_trip(s);
+    ASSERT_TRUE(std::holds_alternative<Alt>(back.reference)) << variant_name<Alt>();
+    expect_equal(alt, std::get<Alt>(back.reference), "reference." + std::string(variant_name<Alt>()));
+  });
+}
+
+TEST(ConfigRoundTrip, EveryDisturbanceKindAndItsFieldsSurvive) {
+  using Profile = decltype(sim::DisturbanceSpec{}.profile);
+  each_alternative<Profile>([](auto index) {
+    using Alt = std::variant_alternative_t<decltype(index)::value, Profile>;
+    sim::Scenario s = perturbed_scenario();
+    Alt alt{};
+    perturb(alt, text_for);
+    if constexpr (requires { alt.max_frequency_Hz; }) {
+      alt.max_frequency_Hz = 2.0 * alt.min_frequency_Hz + 1.0;
+    }
+    if constexpr (requires { alt.column; }) alt.column = "position_m";
+    s.disturbance.profile = alt;
+    const sim::Scenario back = round_trip(s);
+    ASSERT_TRUE(std::holds_alternative<Alt>(back.disturbance.profile)) << variant_name<Alt>();
+    expect_equal(alt, std::get<Alt>(back.disturbance.profile),
+                 "disturbance." + std::string(variant_name<Alt>()));
+    expect_equal(s.disturbance, back.disturbance, "disturbance window");
+  });
+}
+
+TEST(ConfigRoundTrip, EveryControllerTypeAndItsGainsSurvive) {
+  each_alternative<control::ControllerConfig>([](auto index) {
+    using Alt = std::variant_alternative_t<decltype(index)::value, control::ControllerConfig>;
+    sim::Scenario s = perturbed_scenario();
+    Alt gains{};
+    perturb(gains, text_for);
+    s.controller = gains;
+    const sim::Scenario back = round_trip(s);
+    ASSERT_TRUE(std::holds_alternative<Alt>(back.controller)) << variant_name<Alt>();
+    expect_equal(gains, std::get<Alt>(back.controller),
+                 "controller." + std::string(variant_name<Alt>()));
+  });
+}
+
+TEST(ConfigRoundTrip, OpenLoopProfileSurvives) {
+  sim::Scenario s = perturbed_scenario();
+  s.open_loop = true;
+  s.open_loop_input.voltage = sim::RampReference{0.5, 0.25, -1.0};
+  const sim::Scenario back = round_trip(s);
+  EXPECT_TRUE(back.open_loop);
+  ASSERT_TRUE(std::holds_alternative<sim::RampReference>(back.open_loop_input.voltage));
+  expect_equal(std::get<sim::RampReference>(s.open_loop_input.voltage),
+               std::get<sim::RampReference>(back.open_loop_input.voltage), "open_loop");
+}
+
+TEST(ConfigDefaults, AnEmptyFileIsTheBuiltinNominalScenario) {
+  sim::Scenario empty = parse_scenario("", "empty.toml");
+  const sim::Scenario nominal = builtin_scenario("nominal");
+  EXPECT_EQ(empty.name, nominal.name);
+  empty.description = nominal.description;  // the built-in one says what it is
+  expect_fixed_tables_equal(empty, nominal);
+  EXPECT_FALSE(empty.open_loop);
+  EXPECT_TRUE(std::holds_alternative<control::ProportionalGains>(empty.controller));
+}
+
+TEST(ConfigDefaults, DescribeTableDefaultsAreTheStructDefaults) {
+  // The docs print the instance defaults; the tables must not claim different ones.
+  const auto check = [](const auto& object, const std::string& where) {
+    using S = std::decay_t<decltype(object)>;
+    each_table<S>([&](const auto& rows) {
+      each_row(rows, [&](const auto& row) {
+        if constexpr (requires { row.default_value; }) {
+          EXPECT_TRUE(row.default_value == object.*(row.member)) << where << "." << row.key;
+        }
+      });
+    });
+  };
+  const sim::Scenario d;
+  check(d.plant.fluid, "plant.fluid");
+  check(d.plant.cylinder, "plant.cylinder");
+  check(d.plant.load, "plant.load");
+  check(d.plant.valve, "plant.valve");
+  check(d.sensors, "sensors");
+  check(sim::ChannelParameters{}, "sensors.<channel>");
+  check(d.actuator, "actuator");
+  check(d.simulation, "simulation");
+  check(sim::SineReference{}, "reference.sine");
+  check(sim::MultiSineSpec{}, "reference.multisine");
+  check(sim::SmoothStepReference{}, "reference.smooth_step");
+  check(sim::RampReference{}, "reference.ramp");
+  check(sim::CsvReferenceSpec{}, "reference.csv");
+  check(sim::ConstantForce{}, "disturbance.constant");
+  check(sim::RandomForceSpec{}, "disturbance.random");
+  check(sim::CsvForceSpec{}, "disturbance.csv");
+  check(control::ProportionalGains{}, "controller.proportional");
+}
+
+TEST(ConfigFiles, ShippedScenariosEqualTheBuiltins) {
+  for (const auto name : builtin_scenario_names()) {
+    const auto file = testing::source_dir() / "scenarios" / (std::string(name) + ".toml");
+    const sim::Scenario loaded = load_scenario(file);
+    const sim::Scenario builtin = builtin_scenario(name);
+    expect_fixed_tables_equal(loaded, builtin);
+    EXPECT_EQ(loaded.open_loop, builtin.open_loop) << name;
+    EXPECT_EQ(scenario_to_toml(loaded), scenario_to_toml(builtin)) << name;
+  }
+}
+
+}  // namespace
+}  // namespace hydrosteer::io

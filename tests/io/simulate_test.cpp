@@ -1,0 +1,62 @@
+// The simulate pipeline: exit codes, and no output at all for invalid input.
+#include "hydrosteer/io/simulate.hpp"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io_test_support.hpp"
+
+namespace hydrosteer::io {
+namespace {
+
+TEST(Simulate, InvalidConfigWritesNothingAndExitsWith2) {
+  testing::TempDir dir;
+  for (const char* file : {"misspelt_key.toml", "stroke_exceeds_volume.toml", "bad_csv_value.toml",
+                           "does_not_exist.toml"}) {
+    const auto out = dir.path() / file;
+    const SimulateReport report = simulate({testing::io_data(file).string(), out, ""});
+    EXPECT_EQ(report.exit_code, 2) << file;
+    EXPECT_NE(report.text.find(file), std::string::npos) << report.text;
+    EXPECT_FALSE(std::filesystem::exists(out)) << file;
+  }
+  EXPECT_EQ(dir.entries(), 0u);
+}
+
+TEST(Simulate, UnknownControllerOverrideWritesNothing) {
+  testing::TempDir dir;
+  const SimulateReport report = simulate({"", dir.path() / "out", "no-such-law"});
+  EXPECT_EQ(report.exit_code, 2);
+  EXPECT_EQ(dir.entries(), 0u);
+}
+
+TEST(Simulate, CsvReferenceScenarioRunsAndWritesTheThreeFiles) {
+  testing::TempDir dir;
+  const SimulateReport report =
+      simulate({testing::io_data("csv_reference_ok.toml").string(), dir.path(), ""});
+  ASSERT_EQ(report.exit_code, 0) << report.text;
+  for (const char* f : {"trace.csv", "trace.mat", "summary.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
+  }
+  EXPECT_EQ(dir.entries(), 3u);
+  std::ifstream in(dir.path() / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["settings"]["reference"]["kind"], "csv");
+  EXPECT_EQ(j["run"]["rows"], 201);  // 0.2 s at 1 kHz, both ends
+}
+
+TEST(Simulate, BuiltinOpenLoopRunsWithoutAController) {
+  testing::TempDir dir;
+  const SimulateReport report = simulate({"open_loop", dir.path(), ""});
+  ASSERT_EQ(report.exit_code, 0) << report.text;
+  std::ifstream in(dir.path() / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["run"]["controller"], "open_loop");
+  EXPECT_EQ(j["settings"]["open_loop"]["kind"], "sine");
+  // A 1 V peak command: the profile, not a controller, drives the valve.
+  EXPECT_NEAR(j["metrics"]["peak_abs_command_V"].get<double>(), 1.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace hydrosteer::io
