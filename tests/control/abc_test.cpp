@@ -12,7 +12,7 @@ TEST(Abc, EstimatesStayInTheirProjectionBoxesUnderAHardScenario) {
   // gains 100x the defaults so that the unprojected laws would leave any physical range.
   AbcGains gains;
   gains.theta2_adaptation_per_m2 *= 100.0;
-  gains.theta3_adaptation_s2_per_m2 *= 100.0;
+  gains.theta3_adaptation_s2_per_m2 = 100.0;
   gains.disturbance_adaptation_per_s2 *= 100.0;
   gains.input_gain_adaptation_s4_per_m2 *= 100.0;
   testing::RunOptions o;
@@ -41,10 +41,10 @@ TEST(Abc, EstimatesStayInTheirProjectionBoxesUnderAHardScenario) {
   EXPECT_TRUE(touched_a_face) << "the projection was never exercised: the test proves nothing";
 }
 
-TEST(Abc, AdaptationLearnsAConstantDisturbanceOnTheRig) {
-  // A constant valve-side offset is what the lumped d absorbs: add a 1000 N load step and
-  // check that d^ moves in the direction of the design model's d = -4 beta C_tp F/(m V_t)
-  // plus the force-balance bias the observer passes on, and the error stays bounded.
+TEST(Abc, StaysWithinThePaperPeakErrorUnderALoadStep) {
+  // A 1000 N load step at 2 s (paper 4.2.3 uses a random 1000 N force): the observer's bias
+  // state and d^ absorb it; the peak error must stay below the paper's ABC figure with +20 kg
+  // (3.7 mm; its external-force figure is 9.1 mm).
   testing::RunOptions o;
   o.disturbance.profile = sim::ConstantForce{1000.0};
   o.disturbance.on_s = 2.0;

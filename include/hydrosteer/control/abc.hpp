@@ -40,7 +40,7 @@ struct AbcGains {
   double k2_per_s = 30.0;
   double k3_per_s = 50.0;
   double theta2_adaptation_per_m2 = 1.0e6;        ///< gamma2, 1/m^2
-  double theta3_adaptation_s2_per_m2 = 1.0;       ///< gamma3, s^2/m^2
+  double theta3_adaptation_s2_per_m2 = 0.0;       ///< gamma3, s^2/m^2 (0: theta3 nominal)
   double disturbance_adaptation_per_s2 = 20.0;    ///< gamma_d, 1/s^2
   double input_gain_adaptation_s4_per_m2 = 2.0e-6;  ///< gamma_b, s^4/m^2
   double parameter_bound_ratio = 3.0;             ///< r >= 1: theta in [r theta_n, theta_n/r]
@@ -114,8 +114,10 @@ struct Describe<control::AbcGains> {
       {"k3_per_s", "1/s", &G::k3_per_s, 50.0, kPositive, "Backstepping gain k3 (paper: 50)."},
       {"theta2_adaptation_per_m2", "1/m^2", &G::theta2_adaptation_per_m2, 1.0e6, kNonNegative,
        "gamma2 of theta2^' = gamma2 e3 x2 (0 freezes the estimate)."},
-      {"theta3_adaptation_s2_per_m2", "s^2/m^2", &G::theta3_adaptation_s2_per_m2, 1.0,
-       kNonNegative, "gamma3 of theta3^' = gamma3 e3 x3."},
+      {"theta3_adaptation_s2_per_m2", "s^2/m^2", &G::theta3_adaptation_s2_per_m2, 0.0,
+       kNonNegative,
+       "gamma3 of theta3^' = gamma3 e3 x3. Default 0 (theta3 kept nominal): x3 and e3 share the "
+       "pressure noise, so e3 x3 has a positive mean that drives theta3^ to its bound."},
       {"disturbance_adaptation_per_s2", "1/s^2", &G::disturbance_adaptation_per_s2, 20.0,
        kNonNegative, "gamma_d of d^' = gamma_d e3."},
       {"input_gain_adaptation_s4_per_m2", "s^4/m^2", &G::input_gain_adaptation_s4_per_m2,
