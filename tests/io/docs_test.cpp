@@ -25,8 +25,21 @@ TEST(ConfigurationDocs, ParameterSectionEqualsTheGeneratedTables) {
   // The marker line, a blank line, then the generated text up to the end marker.
   const auto start = begin + kParametersBeginMarker.size() + 2;
   ASSERT_LE(start, end);
-  EXPECT_EQ(doc.substr(start, end - start), parameter_markdown())
-      << "regenerate: build/bin/hydrosteer params --markdown (see docs/configuration.md)";
+  // Compared line by line so a failure names the first stale line, not two whole documents.
+  std::istringstream documented(doc.substr(start, end - start));
+  std::istringstream generated(parameter_markdown());
+  std::string want;
+  std::string have;
+  int line = 0;
+  while (true) {
+    const bool more_generated = static_cast<bool>(std::getline(generated, want));
+    const bool more_documented = static_cast<bool>(std::getline(documented, have));
+    ++line;
+    if (!more_generated && !more_documented) break;
+    ASSERT_EQ(have, want) << "docs/configuration.md is stale at line " << line
+                          << " of the parameter section; regenerate it: "
+                             "scripts/update_parameter_docs.py (see docs/configuration.md)";
+  }
 }
 
 TEST(ConfigurationDocs, EveryKeyHasAUnitAndADoc) {
