@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <thread>
 
 #include "hydrosteer/control/pid.hpp"
@@ -69,6 +71,42 @@ TEST(GainMailbox, TwoThreadsNeverSeeATornOrOlderPayload) {
   EXPECT_EQ(last, kCount);  // the final value always arrives
   EXPECT_GT(received, 0U);
   EXPECT_EQ(allocations, 0U);
+}
+
+}  // namespace
+}  // namespace hydrosteer::rt
+
+namespace hydrosteer::rt {
+namespace {
+
+TEST(GainMailbox, RealTimeLoopPicksUpNewPidGainsWithoutABump) {
+  // The RT side polls once per period and hands fresh gains to the controller; the PID's
+  // bumpless re-initialisation keeps the output continuous across the switch.
+  control::Pid pid(control::PidGains{}, 1.0e-3);
+  GainMailbox<control::PidGains> box;
+  control::Measurement m;
+  m.pressure1_Pa = m.pressure2_Pa = 7.5e6;
+  control::ReferenceSample r;
+  r.position_m = 1.0e-3;
+  double previous = pid.update(m, r).voltage_V;
+  double largest_step = 0.0;
+  for (int k = 1; k < 400; ++k) {
+    if (k == 200) {
+      control::PidGains stiffer;
+      stiffer.proportional_V_per_m = 4000.0;
+      box.publish(stiffer);  // in a real system: from the non-RT thread
+    }
+    if (const control::PidGains* g = box.poll()) {
+      ASSERT_TRUE(pid.set_gains(*g));
+    }
+    m.position_m += 1.0e-7;  // slow creep towards the reference
+    const double u = pid.update(m, r).voltage_V;
+    largest_step = std::max(largest_step, std::abs(u - previous));
+    previous = u;
+  }
+  EXPECT_EQ(pid.gains().proportional_V_per_m, 4000.0);
+  // Without the re-initialisation the switch would jump by (4000 - 1500) * e ~ 2.5 V.
+  EXPECT_LT(largest_step, 0.1);
 }
 
 }  // namespace
