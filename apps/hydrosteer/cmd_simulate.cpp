@@ -41,7 +41,7 @@ void register_simulate(CLI::App& app) {
     const io::SimulateReport report = io::simulate(
         {options->config, options->out, options->controller,
          options->mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5});
-    (report.exit_code == kExitInvalidInput ? std::cerr : std::cout) << report.text;
+    (report.exit_code >= kExitInvalidInput ? std::cerr : std::cout) << report.text;
     finish(report.exit_code);
   });
 }

@@ -13,12 +13,14 @@ namespace hydrosteer::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitRunFailed = 1;     ///< the run diverged / check found it infeasible
 inline constexpr int kExitInvalidInput = 2;  ///< bad arguments, config or data: nothing written
+inline constexpr int kExitInternalError = 3;  ///< an unexpected exception: nothing written
 
 /// Text for the subcommands' --help footers.
 inline constexpr const char* kExitCodeHelp =
     "Exit codes: 0 ok; 1 the run failed (diverged or non-finite state: outputs are written, "
     "summary.json says why) or, for check, the reference is infeasible; 2 invalid input "
-    "(arguments, config, CSV): nothing is written.";
+    "(arguments, config, CSV): nothing is written; 3 internal error (unexpected exception): "
+    "nothing is written.";
 
 /// Ends a subcommand's callback with `code` (no-op for 0).
 inline void finish(int code) {

@@ -1,6 +1,9 @@
 // hydrosteer command line. This file only wires the subcommands: each lives in its own
 // cmd_<name>.cpp exposing register_<name>(CLI::App&). To add one, add its file to
 // CMakeLists.txt and one register line below (keep this a plain list).
+#include <exception>
+#include <iostream>
+
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
@@ -24,6 +27,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help or the parse error
     return code == 0 ? 0 : hydrosteer::cli::kExitInvalidInput;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return hydrosteer::cli::kExitInternalError;
   }
   return hydrosteer::cli::kExitOk;
 }

@@ -22,6 +22,8 @@ SimulateReport simulate(const SimulateRequest& request) {
     maybe_outcome.emplace(run_scenario(scenario));
   } catch (const InputError& e) {
     return {2, fmt::format("error: {}\n", e.what())};
+  } catch (const std::exception& e) {  // not the input's fault: nothing was written either
+    return {3, fmt::format("internal error: {}\n", e.what())};
   }
   const RunOutcome& outcome = *maybe_outcome;
   std::vector<std::filesystem::path> files;
@@ -29,6 +31,8 @@ SimulateReport simulate(const SimulateRequest& request) {
     files = write_run_outputs(request.out_dir, scenario, outcome, request.mat_version);
   } catch (const OutputError& e) {
     return {2, fmt::format("error: {}\n", e.what())};
+  } catch (const std::exception& e) {
+    return {3, fmt::format("internal error: {}\n", e.what())};
   }
   const SimpleMetrics m = simple_metrics(outcome.trace);
   std::string text = fmt::format(

@@ -20,7 +20,8 @@ struct SimulateRequest {
 };
 
 struct SimulateReport {
-  int exit_code = 0;   ///< 0 completed, 1 run failed (outputs written), 2 invalid input (none)
+  int exit_code = 0;  ///< 0 completed, 1 run failed (outputs written), 2 invalid input or
+                      ///< unwritable output, 3 unexpected exception (2 and 3: nothing written)
   std::string text;    ///< what to print: a short summary, or the error
 };
 
