@@ -1,4 +1,5 @@
-/// Many runs: Monte-Carlo batches of the nominal closed loop through analysis::run_batch.
+/// Many runs: Monte-Carlo batches of the nominal closed loop (ABSMC-DO, library default plant
+/// step) through analysis::run_batch.
 /// Each run draws +-10 % mass, +-10 % bulk modulus, and its sensor-noise seed from its own
 /// generator (run_seed(batch seed, index)); the paper's random force (4.2.3) is on, with a seed
 /// of its own, in every other run.
@@ -16,7 +17,7 @@
 #include <random>
 
 #include "hydrosteer/analysis/batch.hpp"
-#include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/control/absmc_do.hpp"
 #include "support/nominal.hpp"
 #include "support/tracking_error.hpp"
 
@@ -43,7 +44,9 @@ struct RunSummary {
 
 RunSummary run_one(const NominalOptions& options) {
   sim::Simulator simulator = make_nominal_simulator(options);
-  control::Proportional controller;
+  // ABSMC-DO designed for the nominal plant, whatever this run's plant is (paper 4.2.2).
+  control::AbsmcDo controller(control::AbsmcDoGains{}, nominal_plant_parameters(NominalOptions{}),
+                              1.0e-3);
   TrackingErrorObserver metrics;
   const sim::RunResult result = simulator.run(controller, metrics);
   return {metrics.peak_abs_error_m, metrics.rms_error_m(), result.final_state.position(),
@@ -75,6 +78,7 @@ BENCHMARK(BM_Batch)
     ->Args({10, 2})
     ->Args({100, 1})
     ->Args({100, 2})
+    ->Args({1000, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -116,6 +120,7 @@ BENCHMARK(BM_BatchParallelEfficiency)
     ->ArgName("runs")
     ->Arg(1000)
     ->Iterations(1)
+    ->Repetitions(3)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
 

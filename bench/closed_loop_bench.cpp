@@ -10,6 +10,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <map>
+#include <string>
+#include <typeinfo>
+
 #include "hydrosteer/control/abc.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
 #include "hydrosteer/control/pid.hpp"
@@ -41,7 +45,14 @@ void closed_loop(benchmark::State& state, MakeController make_controller, Nomina
   state.counters["allocs/run"] = benchmark::Counter(static_cast<double>(allocations),
                                                     benchmark::Counter::kAvgIterations);
   state.counters["rms_err_mm"] = 1e3 * metrics.rms_error_m();
-  const ReferenceDeviation deviation = deviation_from_cvode(options, make_controller);
+  // The CVODE comparison takes ~1 s; compute it once per configuration, not per repetition.
+  static std::map<std::string, ReferenceDeviation> cache;
+  const std::string key = std::string(typeid(controller).name()) + "/" +
+                          std::to_string(options.plant_substeps) + "/" +
+                          std::to_string(static_cast<int>(options.valve)) + "/" +
+                          std::to_string(static_cast<int>(options.random_force));
+  if (!cache.contains(key)) cache[key] = deviation_from_cvode(options, make_controller);
+  const ReferenceDeviation deviation = cache[key];
   state.counters["step_dev_um"] = 1e6 * deviation.plant_step_m;
   state.counters["loop_dev_um"] = 1e6 * deviation.loop_m;
 }

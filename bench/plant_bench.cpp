@@ -103,11 +103,10 @@ void BM_AdvancePlantOnePeriod(benchmark::State& state) {
 }
 BENCHMARK(BM_AdvancePlantOnePeriod)
     ->ArgNames({"substeps", "random_force"})
-    ->Args({sim::SimulationSettings{}.plant_substeps, 0})
-    ->Args({sim::SimulationSettings{}.plant_substeps, 1})
     ->Args({1, 0})
     ->Args({2, 0})
-    ->Args({8, 0});
+    ->Args({4, 0})
+    ->Args({sim::SimulationSettings{}.plant_substeps, 1});
 
 /// The three sensor channels of one tick (noise, 16-bit A/D).
 void BM_SensorsSample(benchmark::State& state) {

@@ -5,6 +5,8 @@
 ///                         trace), alternated inside one benchmark, so the difference is
 ///                         measured under the same machine load: trace_ns/tick is the cost
 ///                         of writing one row
+///   BM_TraceWrite/format  writing the recorded 6 s trace (6001 rows) to a file in /tmp:
+///                         CSV (shortest round-trip text) and MAT v5 (binary), separately
 ///   BM_RunMemory_Traced   the trace is allocated once, before the run (rows x columns x 8 B);
 ///                         the run itself allocates nothing (run_allocs = 0) whatever its length
 
@@ -12,9 +14,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <optional>
+#include <unistd.h>
 
 #include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/sim/trace.hpp"
 #include "support/allocation_meter.hpp"
 #include "support/nominal.hpp"
@@ -68,6 +73,33 @@ void BM_TraceCost(benchmark::State& state) {
   state.counters["run_allocs"] = static_cast<double>(run_allocs) / n;
 }
 BENCHMARK(BM_TraceCost)->Unit(benchmark::kMillisecond);
+
+void BM_TraceWrite(benchmark::State& state) {
+  const bool mat = state.range(0) != 0;
+  sim::Simulator simulator = make_nominal_simulator({});
+  control::Proportional controller;
+  sim::TraceRecorder trace = sim::TraceRecorder::for_run<control::Proportional>(simulator);
+  (void)simulator.run(controller, trace);
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() /
+      ("hydrosteer_bench_trace_" + std::to_string(::getpid()) + (mat ? ".mat" : ".csv"));
+  double elapsed_s = 0.0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    if (mat) {
+      io::write_trace_mat(file, trace);
+    } else {
+      io::write_trace_csv(file, trace);
+    }
+    elapsed_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const auto bytes = static_cast<double>(std::filesystem::file_size(file));
+  std::filesystem::remove(file);
+  state.counters["file_MB"] = bytes / 1.0e6;
+  state.counters["ns/row"] = 1e9 * elapsed_s /
+                            (static_cast<double>(trace.rows()) * static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_TraceWrite)->ArgName("mat")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_RunMemory_Traced(benchmark::State& state) {
   NominalOptions options;
