@@ -31,8 +31,10 @@ test-asan: deps
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
+# Medians of 5 repetitions (the machine is shared and noisy); bench/README.md explains each figure.
+BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_display_aggregates_only=true
 bench: build
-	$(BUILD_DIR)/bin/hydrosteer_bench --benchmark_counters_tabular=true
+	$(BUILD_DIR)/bin/hydrosteer_bench --benchmark_counters_tabular=true $(BENCH_FLAGS)
 
 reproduce: build
 	$(BUILD_DIR)/bin/hydrosteer simulate --out $(OUT)
