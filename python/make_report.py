@@ -121,13 +121,16 @@ class Report:
                              label="reference")
             axes[0].plot(t.time_s, 1e3 * t.position_m, STYLES[c], color=COLOURS[c], label=c)
         axes[0].set_ylabel("position (mm)")
-        axes[0].legend(ncol=4, loc="upper right")
+        axes[0].legend(ncol=4, loc="lower left", frameon=True, framealpha=0.9, edgecolor="none")
         axes[1].set_ylabel("tracking error $x_p - r$ (mm)")
         axes[1].set_xlabel("time (s)")
-        axes[1].legend(ncol=3, loc="upper right")
+        axes[1].legend(ncol=3, loc="lower right", frameon=True, framealpha=0.9,
+                       edgecolor="none")
         if force_window:
+            end = axes[1].get_xlim()[1]
             for ax in axes:
-                ax.axvspan(force_window[0], force_window[1], color="0.85", alpha=0.5, lw=0)
+                ax.axvspan(force_window[0], min(force_window[1], end), color="0.85", alpha=0.5,
+                           lw=0)
         axes[0].set_title(title)
         return save(fig, self.dir, name)
 
@@ -159,15 +162,26 @@ class Report:
                 continue
             t = load_trace(self.dir, r["trace"])
             td, d = load_disturbance(self.dir, r["trace"])
-            ax.plot(td, d, "k-", lw=1.2, label="true $D$ (from the plant state)")
+            ax.plot(td, d, "-", color="0.65", lw=0.5, label="true $D$ (from the plant state)")
+            # D contains (g - g0) u, which moves with every command step; its slow part is
+            # what an observer of bandwidth ~ beta can follow.
+            window = max(1, int(round(0.02 / (td[1] - td[0]))))
+            slow = np.convolve(d, np.ones(window) / window, mode="same")
+            ax.plot(td, slow, "k-", lw=1.0, label="true $D$, 20 ms moving average")
             ax.plot(t.time_s, t.controller_z2_m_per_s3, "--", color=COLOURS["ABSMC-DO"],
-                    label="observer estimate $z_2$")
+                    lw=1.0, label="$z_2$, tuned gains")
+            rp = self.run(scenario, "ABSMC-DO", "paper")
+            if rp is not None:
+                tp = load_trace(self.dir, rp["trace"])
+                ax.plot(tp.time_s, tp.controller_z2_m_per_s3, ":", color="#9467bd", lw=1.0,
+                        label="$z_2$, paper's gains")
             ax.set_ylabel("$D$ (m/s$^3$)")
-            ax.set_title(SCENARIO_TITLES[scenario])
+            ax.set_title("ABSMC-DO, " + SCENARIO_TITLES[scenario])
             lo, hi = np.percentile(d, [0.5, 99.5])
             pad = 0.3 * (hi - lo + 1e-9)
             ax.set_ylim(lo - pad, hi + pad)
-            ax.legend(loc="upper right")
+            ax.legend(loc="lower left", ncol=4, frameon=True, framealpha=0.9, edgecolor="none",
+                      fontsize=6)
         axes[1].set_xlabel("time (s)")
         fig.tight_layout()
         return save(fig, self.dir, "fig_observer_disturbance_estimate")
@@ -187,7 +201,7 @@ class Report:
                 force = (t.time_s, t.external_force_N)
             axes[0].plot(t.time_s, 1e3 * t.position_m, STYLES[c], color=COLOURS[c], label=c)
         axes[0].set_ylabel("position (mm)")
-        axes[0].legend(ncol=4, loc="upper right")
+        axes[0].legend(ncol=4, loc="lower left", frameon=True, framealpha=0.9, edgecolor="none")
         axes[0].set_title("Prototype test with synthesised cutting load (cf. paper Fig. 11)")
         if force is not None:
             axes[1].plot(force[0], 1e-3 * force[1], "k-")
@@ -345,6 +359,19 @@ class Report:
                    f"x excess command variation over "
                    f"{settings['cost']['smooth_command_variation_V_per_s']} V/s + "
                    f"{settings['cost']['saturation_weight']} x saturated fraction).")
+        for c in m["controllers"]:
+            if c["gains_source"] != "tuned" or "tuning" not in c:
+                continue
+            t = c["tuning"]
+            at_bound = [f"{d['key']} = {fmt(c['gains'][d['key']], 4)} "
+                        f"({'upper' if c['gains'][d['key']] >= d['upper'] * (1 - 1e-9) else 'lower'})"
+                        for d in t["space"]
+                        if c["gains"][d["key"]] >= d["upper"] * (1 - 1e-9)
+                        or c["gains"][d["key"]] <= d["lower"] * (1 + 1e-9)]
+            gains = ", ".join(f"{d['key']} = {fmt(c['gains'][d['key']], 4)}" for d in t["space"])
+            self.w(f"- {c['label']}: cost {mm(t['start_cost_m'])} mm at the start gains -> "
+                   f"{mm(t['best_cost_m'])} mm after {t['evaluations']} evaluations; {gains}"
+                   + (f"; **at a search bound: {', '.join(at_bound)}**" if at_bound else "") + ".")
         self.w("- Gains are then kept for all other scenarios, as in the paper; the controllers "
                "keep their nominal (100 kg) design model in 4.2.2.")
         self.w("- Errors are true piston position minus reference over the whole run "
@@ -448,7 +475,7 @@ class Report:
         for r in m["runs"]:
             if r["controller"] == "PID":
                 continue
-            settling = ", ".join(f"{k.split('_')[0]} {fmt(v)}" for k, v in r["settling_s"].items())
+            settling = ", ".join(f"{k} {fmt(v)}" for k, v in r["settling_s"].items())
             self.w(f"| {SCENARIO_TITLES[r['scenario']]} | {r['controller']} | {r['gains_source']} "
                    f"| {settling or 'n/a'} | {fmt(r['observer_error_rms_m_per_s3'])} | "
                    f"{fmt(r['whole_run']['command_total_variation_V_per_s'])} |")

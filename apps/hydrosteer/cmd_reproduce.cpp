@@ -18,6 +18,7 @@
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 #include "progress_bar.hpp"
 
@@ -35,12 +36,13 @@ struct ReproduceOptions {
   std::string cutting_load;
   std::string python = "/usr/bin/python3";
   std::string python_dir = HYDROSTEER_PYTHON_DIR;
-  int evaluations = 200;
+  int evaluations = 300;
   std::uint64_t seed = 1;
   int threads = 0;
   bool quick = false;
   bool no_report = false;
   bool quiet = false;
+  std::string export_scenarios;
 };
 
 std::string read_text(const std::filesystem::path& file) {
@@ -90,8 +92,38 @@ void register_reproduce(CLI::App& app) {
   cmd->add_option("--python-dir", o->python_dir, "Directory holding make_report.py")
       ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->add_option("--export-scenarios", o->export_scenarios,
+                  "Write the four paper scenarios as TOML (and the cutting-load CSV) into this "
+                  "directory and stop (how scenarios/paper_*.toml were made)");
   cmd->footer(kExitCodeHelp);
   cmd->callback([o, cmd] {
+    if (!o->export_scenarios.empty()) {
+      try {
+        const std::filesystem::path to(o->export_scenarios);
+        std::filesystem::create_directories(to);
+        io::AtomicFileSet files;
+        for (const auto e : analysis::kPaperExperiments) {
+          const sim::Scenario s = analysis::paper_scenario(e);
+          std::ofstream f(files.add(to / (s.name + ".toml")));
+          f << io::scenario_to_toml(s);
+          if (!f) throw io::OutputError("cannot write " + s.name + ".toml");
+        }
+        std::ofstream f(files.add(to / analysis::kCuttingLoadFileName));
+        const auto load = analysis::synthesise_cutting_load();
+        f << "time_s," << analysis::kCuttingLoadColumn << "\n";
+        for (std::size_t k = 0; k < load.forces_N.size(); ++k) {
+          f << csv_number(static_cast<double>(k) * load.sample_period_s) << ','
+            << csv_number(load.forces_N[k]) << '\n';
+        }
+        if (!f) throw io::OutputError("cannot write the cutting load");
+        files.commit();
+      } catch (const std::exception& error) {
+        std::cerr << "hydrosteer reproduce: " << error.what() << "\n";
+        finish(kExitInvalidInput);
+      }
+      std::cout << o->export_scenarios << "\n";
+      return;
+    }
     const std::filesystem::path dir(o->out);
     analysis::ReproductionSettings settings;
     settings.quick = o->quick;

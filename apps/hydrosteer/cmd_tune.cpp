@@ -22,7 +22,7 @@ namespace hydrosteer::cli {
 namespace {
 struct TuneOptions {
   std::string out = "out/tune/gains.json";
-  int evaluations = 200;
+  int evaluations = 300;
   std::uint64_t seed = 1;
   int threads = 0;
   double duration_s = analysis::kPaperDuration_s;

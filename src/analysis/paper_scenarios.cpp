@@ -43,6 +43,15 @@ sim::Scenario paper_scenario(PaperExperiment experiment, std::string cutting_loa
   s.simulation.duration_s = kPaperDuration_s;
   s.simulation.control_period_s = kPaperControlPeriod_s;
   s.reference = paper_reference();
+  // The paper's controller with its printed gains; the comparison replaces it per controller.
+  s.controller = control::AbsmcDoGains{};
+  // Start at rest on the reference, so the runs measure tracking, not a 1 mm initial offset.
+  const auto& r = std::get<sim::MultiSineSpec>(s.reference);
+  s.simulation.initial_position_m =
+      sim::MultiSineReference::make(r.peak_amplitude_m, r.min_frequency_Hz, r.max_frequency_Hz,
+                                    r.components, r.seed, s.simulation.duration_s)
+          .evaluate(0.0)
+          .position_m;
   switch (experiment) {
     case PaperExperiment::kNoDisturbance:
       s.description = "Ji & Liu 2021, 4.2.1: tracking with no disturbance (Figure 6, Table 2).";

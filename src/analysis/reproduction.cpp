@@ -145,6 +145,9 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
     if (settings.quick) s.simulation.duration_s = kQuickDuration_s;
     LoadedInputs loaded;
     if (e == PaperExperiment::kPrototype) loaded.force = inputs.cutting_load;
+    // Rest on the reference's start (a multi-sine's scaling depends on the run's length).
+    s.simulation.initial_position_m =
+        sim::evaluate(build_reference(s.reference, s.simulation.duration_s, {}), 0.0).position_m;
     out.experiments.push_back(make_experiment(s, paper_nominal_plant(), loaded));
     const Experiment& x = out.experiments.back();
     out.feasibility.push_back(
@@ -208,11 +211,24 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
         if (r.outcome.trace) {
           const auto& trace = *r.outcome.trace;
           const auto time = trace.column("time_s");
-          for (const auto& name : adaptive_signals(config)) {
-            r.settling_s.emplace_back(name,
-                                      settling_time(time, trace.column("controller_" + name)));
-          }
           const auto& d = r.outcome.compound_disturbance_m_per_s3;
+          if (std::holds_alternative<control::AbsmcDoGains>(config)) {
+            // The observer tracks a moving D: what settles is its error z2 - D, judged against
+            // a band of 5 % of D's range.
+            const auto z2 = trace.column("controller_z2_m_per_s3");
+            std::vector<double> error(d.size());
+            for (std::size_t k = 0; k < d.size(); ++k) error[k] = z2[k] - d[k];
+            const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
+            SettlingSpec spec;
+            spec.relative_band = 0.0;
+            spec.absolute_band = d.empty() ? 0.0 : 0.05 * (*hi - *lo);
+            r.settling_s.emplace_back("observer_error_z2_minus_D", settling_time(time, error, spec));
+          } else {
+            for (const auto& name : adaptive_signals(config)) {
+              r.settling_s.emplace_back(name,
+                                        settling_time(time, trace.column("controller_" + name)));
+            }
+          }
           r.disturbance_rate_bound_m_per_s4 =
               rate_bound(d, x.scenario.simulation.control_period_s);
           r.observer_error_rms_m_per_s3 = std::numeric_limits<double>::quiet_NaN();

@@ -208,7 +208,7 @@ struct Searched<control::PidGains> {
   using G = control::PidGains;
   static constexpr std::array<SearchedGain<G>, 3> gains{{
       {"proportional_V_per_m", &G::proportional_V_per_m, 10.0, 5000.0, true},
-      {"integral_V_per_m_s", &G::integral_V_per_m_s, 1.0, 1.0e5, true},
+      {"integral_V_per_m_s", &G::integral_V_per_m_s, 1.0, 1.0e6, true},
       {"derivative_V_s_per_m", &G::derivative_V_s_per_m, 1.0e-3, 20.0, true},
   }};
 };
@@ -239,7 +239,7 @@ struct Searched<control::AbsmcDoGains> {
       {"c1_per_s2", &G::c1_per_s2, 0.1, 1.0e4, true},
       {"c2_per_s", &G::c2_per_s, 0.1, 500.0, true},
       {"beta1_per_s", &G::beta1_per_s, 100.0, 2.0e4, true},
-      {"beta2", &G::beta2, 100.0, 1.0e6, true},
+      {"beta2", &G::beta2, 1.0, 1.0e6, true},
   }};
 };
 

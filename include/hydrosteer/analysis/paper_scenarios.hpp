@@ -6,7 +6,7 @@
 ///
 /// Common to all four: 6 s runs (the span of the paper's Figures 6-11), 1 kHz control (the
 /// xPC target), the rig's sensors and D/A as Section 4.1 describes them (sim defaults), and
-/// the reference below.
+/// the reference below; each run starts at rest at the reference's initial position.
 ///
 /// Reference. The paper states "a random sinusoidal trajectory with an amplitude of 0.1 m and
 /// a frequency of 1.0 Hz". The valve cannot follow that: at 1 Hz the rated flow moves the piston

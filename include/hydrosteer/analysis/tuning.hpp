@@ -37,7 +37,7 @@ struct SearchDimension {
 };
 
 struct TuningSettings {
-  int evaluations = 200;              ///< the budget: cost evaluations per controller
+  int evaluations = 300;              ///< the budget: cost evaluations per controller
   std::uint64_t seed = 1;             ///< seeds the Latin hypercube
   double exploration_fraction = 0.3;  ///< share of the budget spent on phase 1
 };
