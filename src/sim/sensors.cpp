@@ -10,9 +10,14 @@ double quantise(double value, double lo, double hi, int bits) noexcept {
   if (value < lo) value = lo;
   if (value > hi) value = hi;
   if (bits <= 0) return value;
-  const double levels = std::ldexp(1.0, bits) - 1.0;
-  const double step = (hi - lo) / levels;
-  return lo + std::round((value - lo) / step) * step;
+  // A converter of n bits has 2^n codes; code c stands for lo + c * LSB with LSB = span / 2^n
+  // (so the bipolar midpoint, 0 V on a +-10 V D/A, is code 2^(n-1) exactly, and the top code is
+  // one LSB below hi).
+  const double codes = std::ldexp(1.0, bits);
+  const double lsb = (hi - lo) / codes;
+  double code = std::round((value - lo) / lsb);
+  if (code > codes - 1.0) code = codes - 1.0;
+  return lo + code * lsb;
 }
 
 double actuate(double command_V, const ActuatorParameters& p) noexcept {

@@ -32,6 +32,11 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
   if (settings.plant_substeps < 1 || settings.plant_substeps > 10000) {
     throw std::invalid_argument("simulation.plant_substeps must lie in [1, 10000]");
   }
+  if (settings.adaptive_substeps && (settings.max_plant_substeps < settings.plant_substeps ||
+                                     settings.max_plant_substeps > 10000)) {
+    throw std::invalid_argument(
+        "simulation.max_plant_substeps must lie in [plant_substeps, 10000]");
+  }
   if (!(actuator.max_voltage_V > actuator.min_voltage_V)) {
     throw std::invalid_argument("actuator voltage range must be non-empty");
   }
@@ -41,7 +46,6 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
     throw std::invalid_argument(
         "simulation.duration_s must be an integer multiple of control_period_s");
   }
-  substep_s_ = settings.control_period_s / settings.plant_substeps;
   if (settings.integrator == PlantIntegrator::kCvode) {
     cvode_ = std::make_unique<CvodeIntegrator>(plant_, disturbance_,
                                                settings.reference_relative_tolerance, 1.0);
@@ -59,17 +63,31 @@ bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double v
   const auto rate = [this, voltage_V](double t, const model::PlantState& x) noexcept {
     return plant_.derivative(x, model::PlantInput{voltage_V, disturbance_.evaluate(t).force_N});
   };
-  const int n = settings_.plant_substeps;
   const model::PlantInput held{voltage_V, 0.0};
   plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
+  const int n = substeps_for(state, voltage_V);
+  const double h = tc / n;
   for (int j = 0; j < n; ++j) {
-    // Sub-step start time from integer indices: t = (k N + j) h, no accumulation.
-    const double t = static_cast<double>(k * n + j) * substep_s_;
-    state = settings_.integrator == PlantIntegrator::kEuler ? euler_step(rate, t, state, substep_s_)
-                                                            : rk4_step(rate, t, state, substep_s_);
+    // Sub-step start time from integer indices: t = t_k + j h, no accumulation.
+    const double t = static_cast<double>(k) * tc + static_cast<double>(j) * h;
+    state = settings_.integrator == PlantIntegrator::kEuler ? euler_step(rate, t, state, h)
+                                                            : rk4_step(rate, t, state, h);
     plant_.constrain(state, held);
   }
   return true;
+}
+
+int Simulator::substeps_for(const model::PlantState& state, double voltage_V) const noexcept {
+  const int n = settings_.plant_substeps;
+  if (!settings_.adaptive_substeps) return n;
+  // RK4's stability interval on the negative real axis is about 2.785; 2.5 leaves a margin.
+  constexpr double kStableStepTimesStiffness = 2.5;
+  const double stiffness =
+      plant_.pressure_stiffness_bound_per_s(state, model::PlantInput{voltage_V, 0.0});
+  const double needed = std::ceil(settings_.control_period_s * stiffness / kStableStepTimesStiffness);
+  if (!(needed > n)) return n;  // also catches NaN
+  return needed >= settings_.max_plant_substeps ? settings_.max_plant_substeps
+                                                : static_cast<int>(needed);
 }
 
 RunStatus Simulator::check(const model::PlantState& state) const noexcept {

@@ -122,6 +122,7 @@ Trace closed_loop(PlantIntegrator integrator, int substeps, double rtol) {
   SimulationSettings settings;
   settings.integrator = integrator;
   settings.plant_substeps = substeps;
+  settings.adaptive_substeps = false;  // measure the fixed sub-step count named in the output
   settings.reference_relative_tolerance = rtol;
   Simulator simulator(plant, SineReference{0.02, 1.0, 0.0, 0.0}, Disturbance{}, sensors, actuator,
                       settings);
@@ -171,6 +172,7 @@ std::vector<double> pressure_history(const model::PlantParameters& parameters, i
   sensors.ideal = true;
   SimulationSettings settings;
   settings.plant_substeps = substeps;
+  settings.adaptive_substeps = false;  // these tests show the fixed-step stability limits
   settings.integrator = integrator;
   Simulator simulator(plant, SineReference{}, Disturbance{}, sensors, ActuatorParameters{}, settings);
   std::vector<double> history;

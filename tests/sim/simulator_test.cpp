@@ -39,3 +39,59 @@ TEST(Simulator, ProportionalLoopTracksASlowSine) {
 
 }  // namespace
 }  // namespace hydrosteer::sim
+
+namespace hydrosteer::sim {
+namespace {
+
+/// Full opening held for 0.6 s from the centre: the piston runs onto the +stroke/2 stop at
+/// about 0.3 s and stays there with the valve open, where a drained chamber's laminar edge makes
+/// the pressure dynamics stiff (docs/model.md, "Integration step").
+model::PlantState drive_onto_stop(Simulator& sim, int* largest_substeps) {
+  model::PlantState x = sim.plant().rest_state();
+  for (std::int64_t k = 0; k < 600; ++k) {
+    if (largest_substeps != nullptr) {
+      *largest_substeps = std::max(*largest_substeps, sim.substeps_for(x, 10.0));
+    }
+    EXPECT_TRUE(sim.advance_plant(x, k, 10.0));
+  }
+  return x;
+}
+
+TEST(Simulator, AdaptiveSubstepsKeepTheStalledPistonOnTheReferenceSolution) {
+  const model::Plant plant{model::PlantParameters{}};
+  const auto make = [&](PlantIntegrator integrator, bool adaptive) {
+    SimulationSettings s;
+    s.integrator = integrator;
+    s.adaptive_substeps = adaptive;
+    return Simulator(plant, SineReference{}, Disturbance{}, SensorParameters{},
+                     ActuatorParameters{}, s);
+  };
+  Simulator reference = make(PlantIntegrator::kCvode, false);
+  Simulator adaptive = make(PlantIntegrator::kRk4, true);
+  Simulator fixed = make(PlantIntegrator::kRk4, false);
+  int largest = 0;
+  const auto x_ref = drive_onto_stop(reference, nullptr);
+  const auto x_adaptive = drive_onto_stop(adaptive, &largest);
+  const auto x_fixed = drive_onto_stop(fixed, nullptr);
+  ASSERT_GT(x_ref.position(), 0.5 * plant.parameters().cylinder.stroke_m);  // on the stop
+  // At the stop the adaptive rule raises the sub-steps well above the minimum of 2 ...
+  EXPECT_GE(largest, 10);
+  EXPECT_LE(largest, SimulationSettings{}.max_plant_substeps);
+  // ... and the drained chamber's pressure stays on the CVODE solution, which a fixed 2
+  // sub-steps miss by hundreds of kPa (a spurious RK4 fixed point).
+  EXPECT_LT(std::abs(x_adaptive.pressure2() - x_ref.pressure2()), 10.0e3);
+  EXPECT_GT(std::abs(x_fixed.pressure2() - x_ref.pressure2()), 100.0e3);
+}
+
+TEST(Simulator, AdaptiveSubstepsStayAtTheMinimumForACentredPiston) {
+  const model::Plant plant{model::PlantParameters{}};
+  Simulator sim(plant, SineReference{}, Disturbance{}, SensorParameters{}, ActuatorParameters{},
+                SimulationSettings{});
+  const model::PlantState centred = plant.rest_state();
+  for (double voltage : {-10.0, -1.0, 0.0, 1.0, 10.0}) {
+    EXPECT_EQ(sim.substeps_for(centred, voltage), SimulationSettings{}.plant_substeps);
+  }
+}
+
+}  // namespace
+}  // namespace hydrosteer::sim

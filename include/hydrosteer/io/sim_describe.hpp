@@ -100,9 +100,17 @@ struct Describe<sim::SimulationSettings> {
       {"initial_position_m", "m", &S::initial_position_m, 0.0, io::limits::kLength,
        "Piston position at rest at t = 0 (chambers at p_s/2); must lie inside the stroke."},
   }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 1>{{
+  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 2>{{
       {"plant_substeps", "1", &S::plant_substeps, S{}.plant_substeps, 1, 10000,
-       "Plant integration steps N per control period (plant step h = T_c / N)."},
+       "Plant integration steps N per control period (plant step h = T_c / N); the minimum when "
+       "adaptive_substeps is on."},
+      {"max_plant_substeps", "1", &S::max_plant_substeps, S{}.max_plant_substeps, 1, 10000,
+       "Upper bound of the adaptive sub-step count."},
+  }};
+  static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, 1>{{
+      {"adaptive_substeps", &S::adaptive_substeps, S{}.adaptive_substeps,
+       "Raise the sub-step count in periods whose pressure dynamics need it for RK4 stability "
+       "(piston near an end stop with the valve open); see docs/model.md."},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<S, sim::PlantIntegrator, 3>{

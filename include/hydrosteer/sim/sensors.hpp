@@ -78,7 +78,8 @@ class Sensors {
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
-/// Quantises `value` to a `bits`-bit converter spanning [lo, hi] (mid-tread, clamped).
+/// Quantises `value` to a `bits`-bit converter spanning [lo, hi]: 2^bits codes of LSB
+/// (hi - lo) / 2^bits from lo upwards (mid-tread for a symmetric range: 0 is a code), clamped.
 [[nodiscard]] double quantise(double value, double lo, double hi, int bits) noexcept;
 
 /// D/A stage: saturation to the output range, then quantisation.

@@ -9,9 +9,9 @@
 ///   3. update the controller (measurement, reference)                -> command
 ///   4. pass the command through the D/A stage (saturate, quantise)   -> applied voltage u_k
 ///   5. record tick k (state, reference, measurement, command, u_k, F_L(t_k), controller signals)
-///   6. hold u_k and integrate the plant over [t_k, t_k+1] in N sub-steps, the external force
-///      evaluated at every integrator stage; project the state (cavitation, spool travel)
-///      after each sub-step
+///   6. hold u_k and integrate the plant over [t_k, t_k+1] in N_k sub-steps (N, or more when the
+///      adaptive rule asks for it), the external force evaluated at every integrator stage;
+///      project the state (cavitation, spool travel) after each sub-step
 ///   7. check the state: a non-finite or diverging state stops the run, reporting the time and
 ///      the state; what was recorded so far is kept
 /// After the last period the final instant t_K = duration is sampled and recorded (1-5) too.
@@ -39,6 +39,13 @@ struct SimulationSettings {
   /// h > 0.875 ms; a piston stalled on an end stop with the valve open needs h < 62 us, N >= 17).
   /// See docs/model.md, "Integration step", and tests/sim/integrator_test.cpp.
   int plant_substeps = 2;
+  /// Raise N in a period whose linearised pressure dynamics need it for RK4 stability:
+  /// N_k = clamp(ceil(T_c * lambda_max / 2.5), plant_substeps, max_plant_substeps), with
+  /// lambda_max = Plant::pressure_stiffness_bound_per_s at t_k (open edges at zero drop). A centred
+  /// piston keeps N_k = plant_substeps; a piston stalled on an end stop with the valve open gets
+  /// about 18 (docs/model.md, "Integration step").
+  bool adaptive_substeps = true;
+  int max_plant_substeps = 64;  ///< upper bound of the adaptive N_k
   PlantIntegrator integrator = PlantIntegrator::kRk4;
   double reference_relative_tolerance = 1.0e-10;  ///< CVODE only
   double initial_position_m = 0.0;   ///< the piston starts at rest here, chambers at p_s/2
@@ -111,6 +118,9 @@ class Simulator {
   [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
                                    double voltage_V) noexcept;
 
+ /// Sub-steps used for the period starting in `state` with the held voltage (N_k above).
+  [[nodiscard]] int substeps_for(const model::PlantState& state, double voltage_V) const noexcept;
+
  private:
   [[nodiscard]] RunStatus check(const model::PlantState& state) const noexcept;
 
@@ -122,7 +132,6 @@ class Simulator {
   SimulationSettings settings_;
   DivergenceLimits limits_;
   std::int64_t periods_;
-  double substep_s_;
   std::unique_ptr<CvodeIntegrator> cvode_;
 };
 
