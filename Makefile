@@ -36,8 +36,13 @@ BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_display_aggregates_only=tru
 bench: build
 	$(BUILD_DIR)/bin/hydrosteer_bench --benchmark_counters_tabular=true $(BENCH_FLAGS)
 
-reproduce: build
-	$(BUILD_DIR)/bin/hydrosteer simulate --out $(OUT)
+# The paper's experiments (docs/experiments.md): builds only the CLI, runs `hydrosteer reproduce`
+# (equal-budget tuning, all controllers x scenarios, sensitivity study, figures) and prints the
+# report's path as the last line. REPRODUCE_FLAGS e.g. "--quick" or "--gains FILE".
+REPRODUCE_FLAGS ?=
+reproduce: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target hydrosteer_cli
+	@$(BUILD_DIR)/bin/hydrosteer reproduce --out $(OUT) $(REPRODUCE_FLAGS)
 
 clean:
 	rm -rf $(BUILD_DIR) $(ASAN_DIR)
