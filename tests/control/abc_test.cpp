@@ -9,7 +9,8 @@ namespace {
 
 TEST(Abc, EstimatesStayInTheirProjectionBoxesUnderAHardScenario) {
   // +20 kg (paper 4.2.2) and a 1000 N random load force (paper 4.2.3) at once, with adaptation
-  // gains 100x the defaults so that the unprojected laws would leave any physical range.
+  // gains 100x the defaults (theta3's, 0 by default, set to 100) so that the unprojected laws
+  // would leave any physical range.
   AbcGains gains;
   gains.theta2_adaptation_per_m2 *= 100.0;
   gains.theta3_adaptation_s2_per_m2 = 100.0;

@@ -7,7 +7,8 @@
 /// Model with unknown parameters, x = [x1, x2, x3]:
 ///   x3' = theta1 x1 + theta2 x2 + theta3 x3 + d + b w,   w = g_n(x, sgn u) u
 /// theta1 (load stiffness term) is kept at its nominal value; theta2, theta3, the lumped
-/// disturbance d and the input-gain multiplier b (b = 1 nominal) are estimated.
+/// disturbance d and the input-gain multiplier b (b = 1 nominal) are estimated (theta3's
+/// adaptation gain defaults to 0: its regressor x3 shares the pressure noise with e3).
 /// Steps 1-2 as ABSMC-DO (backstepping_errors.hpp); step 3 with
 ///   V3 = V2 + e3^2/2 + sum theta~_i^2/(2 gamma_i) + b~^2/(2 gamma_b):
 ///   b^ w = -k3 e3 - e2 + a2' - theta1 x1 - theta2^ x2 - theta3^ x3 - d^
