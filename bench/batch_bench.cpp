@@ -8,7 +8,10 @@
 ///   BM_BatchParallelEfficiency     serial and 2-thread batches of the same runs, timed
 ///                                  back-to-back in one benchmark, so the efficiency
 ///                                  t_serial / (2 t_parallel) is a ratio measured in one run;
-///                                  `identical` is 1 if every result matched bit for bit.
+///                                  `identical` is 1 if every result matched bit for bit;
+///                                  work_eff = serial CPU / parallel CPU (process CPU time,
+///                                  TBB workers included) and cores_got = parallel CPU / wall
+///                                  separate our overhead from the machine's other load.
 
 #include <benchmark/benchmark.h>
 
@@ -18,6 +21,7 @@
 
 #include "hydrosteer/analysis/batch.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
+#include "support/cpu_clock.hpp"
 #include "support/nominal.hpp"
 #include "support/tracking_error.hpp"
 
@@ -52,6 +56,21 @@ RunSummary run_one(const NominalOptions& options) {
   return {metrics.peak_abs_error_m, metrics.rms_error_m(), result.final_state.position(),
           result.ok()};
 }
+
+/// The configure phase of one batch run: scenario, plant, reference and force tables, sensors,
+/// controller (the multi-sine and random-force peak scans dominate).
+void BM_RunSetup(benchmark::State& state) {
+  analysis::SplitMix64 rng(1);
+  for (auto _ : state) {
+    NominalOptions options = draw_run(1, rng);
+    sim::Simulator simulator = make_nominal_simulator(options);
+    control::AbsmcDo controller(control::AbsmcDoGains{}, nominal_plant_parameters(NominalOptions{}),
+                                1.0e-3);
+    benchmark::DoNotOptimize(&simulator);
+    benchmark::DoNotOptimize(&controller);
+  }
+}
+BENCHMARK(BM_RunSetup)->Unit(benchmark::kMicrosecond);
 
 std::vector<RunSummary> batch(std::size_t runs, int threads) {
   return analysis::run_batch(runs, 2021, draw_run, run_one, {.threads = threads});
@@ -98,15 +117,22 @@ void BM_BatchParallelEfficiency(benchmark::State& state) {
   const auto runs = static_cast<std::size_t>(state.range(0));
   double serial_s = 0.0;
   double parallel_s = 0.0;
+  double serial_cpu_s = 0.0;
+  double parallel_cpu_s = 0.0;
   bool all_identical = true;
   for (auto _ : state) {
     const auto t0 = Clock::now();
+    const double c0 = process_cpu_s();
     const auto serial = batch(runs, 1);
     const auto t1 = Clock::now();
+    const double c1 = process_cpu_s();
     const auto parallel = batch(runs, 2);
     const auto t2 = Clock::now();
+    const double c2 = process_cpu_s();
     serial_s += std::chrono::duration<double>(t1 - t0).count();
     parallel_s += std::chrono::duration<double>(t2 - t1).count();
+    serial_cpu_s += c1 - c0;
+    parallel_cpu_s += c2 - c1;
     all_identical = all_identical && identical(serial, parallel);
   }
   const auto n = static_cast<double>(state.iterations());
@@ -115,6 +141,11 @@ void BM_BatchParallelEfficiency(benchmark::State& state) {
   state.counters["speedup"] = serial_s / parallel_s;
   state.counters["efficiency"] = serial_s / (2.0 * parallel_s);
   state.counters["identical"] = all_identical ? 1.0 : 0.0;
+  // Load-independent view: CPU work of the parallel batch against the serial one (1 = no
+  // parallel overhead), and how many cores the parallel batch actually got (2 on an idle
+  // machine; less when other processes hold the cores).
+  state.counters["work_eff"] = serial_cpu_s / parallel_cpu_s;
+  state.counters["cores_got"] = parallel_cpu_s / parallel_s;
 }
 BENCHMARK(BM_BatchParallelEfficiency)
     ->ArgName("runs")

@@ -2,16 +2,16 @@
 ///   setup_allocs, setup_peak_B   building the simulator and the controller (the configure phase)
 ///   run_allocs, run_peak_B       inside Simulator::run: both must be 0 for every duration, i.e.
 ///                                a run's memory does not grow with its length
-///   ns/tick                      cost per control instant: flat in the duration
+///   ns/tick                      CPU time per control instant: flat in the duration
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <optional>
 
 #include "hydrosteer/control/proportional.hpp"
 #include "support/allocation_meter.hpp"
+#include "support/cpu_clock.hpp"
 #include "support/nominal.hpp"
 #include "support/tracking_error.hpp"
 
@@ -41,10 +41,10 @@ void BM_RunMemory_TracingOff(benchmark::State& state) {
     }
     TrackingErrorObserver metrics;
     state.ResumeTiming();
-    const auto start = std::chrono::steady_clock::now();
+    const double start_s = thread_cpu_s();
     const AllocationMeter meter;
     const sim::RunResult result = simulator->run(*controller, metrics);
-    run_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    run_s += thread_cpu_s() - start_s;
     run_allocs = std::max(run_allocs, meter.allocations());
     run_peak = std::max(run_peak, meter.peak_live_bytes());
     ticks = result.ticks_recorded;

@@ -1,4 +1,4 @@
-/// Tracing: the cost of recording every control instant (sim::TraceRecorder, to memory), stated
+/// Tracing (all timings are CPU time of the benchmark thread): the cost of recording every control instant (sim::TraceRecorder, to memory), stated
 /// apart from the run, and the memory a traced run needs against its length.
 ///
 ///   BM_TraceCost          the nominal run untraced (metrics only) and traced (metrics + full
@@ -13,7 +13,6 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <unistd.h>
@@ -22,6 +21,7 @@
 #include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/sim/trace.hpp"
 #include "support/allocation_meter.hpp"
+#include "support/cpu_clock.hpp"
 #include "support/nominal.hpp"
 #include "support/tracking_error.hpp"
 
@@ -39,7 +39,6 @@ struct MetricsAndTrace {
 };
 
 void BM_TraceCost(benchmark::State& state) {
-  using Clock = std::chrono::steady_clock;
   sim::Simulator simulator = make_nominal_simulator({});
   control::Proportional controller;
   sim::TraceRecorder trace = sim::TraceRecorder::for_run<control::Proportional>(simulator);
@@ -49,18 +48,18 @@ void BM_TraceCost(benchmark::State& state) {
   double traced_s = 0.0;
   std::size_t run_allocs = 0;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    const double t0 = thread_cpu_s();
     metrics = {};
     (void)simulator.run(controller, metrics);
-    const auto t1 = Clock::now();
+    const double t1 = thread_cpu_s();
     metrics = {};
     trace.clear();
     const AllocationMeter meter;
     (void)simulator.run(controller, both);
     run_allocs += meter.allocations();
-    const auto t2 = Clock::now();
-    untraced_s += std::chrono::duration<double>(t1 - t0).count();
-    traced_s += std::chrono::duration<double>(t2 - t1).count();
+    const double t2 = thread_cpu_s();
+    untraced_s += t1 - t0;
+    traced_s += t2 - t1;
     benchmark::DoNotOptimize(trace.column(0).data());
   }
   const auto n = static_cast<double>(state.iterations());
@@ -85,13 +84,13 @@ void BM_TraceWrite(benchmark::State& state) {
       ("hydrosteer_bench_trace_" + std::to_string(::getpid()) + (mat ? ".mat" : ".csv"));
   double elapsed_s = 0.0;
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start_s = thread_cpu_s();
     if (mat) {
       io::write_trace_mat(file, trace);
     } else {
       io::write_trace_csv(file, trace);
     }
-    elapsed_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    elapsed_s += thread_cpu_s() - start_s;
   }
   const auto bytes = static_cast<double>(std::filesystem::file_size(file));
   std::filesystem::remove(file);
