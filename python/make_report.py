@@ -20,6 +20,9 @@ import numpy as np  # noqa: E402
 import scipy.io  # noqa: E402
 
 CONTROLLERS = ["PID", "ABC", "ABSMC-DO"]
+# Tables and statements use the metrics after the transient window (the start from rest on a
+# moving reference), the window the tuning cost uses too; metrics.json also has the whole run.
+WINDOW = "after_transient"
 COLOURS = {"PID": "#1f77b4", "ABC": "#2ca02c", "ABSMC-DO": "#d62728"}
 STYLES = {"PID": "-", "ABC": "--", "ABSMC-DO": "-."}
 TABLE2_SCENARIOS = [
@@ -270,7 +273,7 @@ class Report:
                 elif r["status"] != "completed":
                     sim_cells.append(f"failed ({r['status']} at {fmt(r['stop_time_s'])} s)")
                 else:
-                    w = r["whole_run"]
+                    w = r[WINDOW]
                     sim_cells.append(f"{mm(w['peak_abs_error_m'])} / {mm(w['rmse_m'])}")
             paper_cells = [f"{mm(p['peak_abs_error_m'])} / {mm(p['rmse_m'])}"
                            for p in paper[i]["scenarios"]]
@@ -286,7 +289,7 @@ class Report:
             for c in CONTROLLERS:
                 r = self.run(s, c, source)
                 ok = r is not None and r["status"] == "completed"
-                rmse[c] = r["whole_run"]["rmse_m"] if ok else math.inf
+                rmse[c] = r[WINDOW]["rmse_m"] if ok else math.inf
             order = sorted(CONTROLLERS, key=lambda c: rmse[c])
             total += 1
             best_ok = order[0] == "ABSMC-DO"
@@ -313,7 +316,7 @@ class Report:
                 if r is None or r["status"] != "completed":
                     cells.append(f"{SCENARIO_TITLES[s]} failed")
                     continue
-                ratio = r["whole_run"]["rmse_m"] / paper[i]["scenarios"][j]["rmse_m"]
+                ratio = r[WINDOW]["rmse_m"] / paper[i]["scenarios"][j]["rmse_m"]
                 ratios.append(ratio)
                 cells.append(f"{SCENARIO_TITLES[s]} x{ratio:.2g}")
             lines.append(f"- {c}: simulated RMSE / paper RMSE: " + ", ".join(cells) + ".")
@@ -374,9 +377,10 @@ class Report:
                    + (f"; **at a search bound: {', '.join(at_bound)}**" if at_bound else "") + ".")
         self.w("- Gains are then kept for all other scenarios, as in the paper; the controllers "
                "keep their nominal (100 kg) design model in 4.2.2.")
-        self.w("- Errors are true piston position minus reference over the whole run "
-               "(the paper's figures span the whole run); the JSON also has every metric after "
-               f"the {settings['transient_s']} s transient window.")
+        self.w("- Errors are true piston position minus reference, evaluated after the "
+               f"{settings['transient_s']} s transient window (the start from rest on a moving "
+               "reference; the window the tuning cost uses); metrics.json also has every "
+               "metric over the whole run, and the figures show the whole run.")
         self.w()
         self.w("### Feasibility of the reference")
         self.w()
@@ -442,7 +446,7 @@ class Report:
             if r is None or r["status"] != "completed":
                 self.w(f"| {c} | failed | | | {mm(p['rmse_m'])} | {100 * p['nrmse']:.2f} % |")
                 continue
-            w = r["whole_run"]
+            w = r[WINDOW]
             self.w(f"| {c} | {w['max_abs_reference_m']:.4f} | {mm(w['rmse_m'])} | "
                    f"{100 * w['nrmse']:.2f} % | {mm(p['rmse_m'])} | {100 * p['nrmse']:.2f} % |")
         self.w()
@@ -488,8 +492,8 @@ class Report:
                "the observer's steady error bound for the measured bound on |D'|):")
         self.w()
         self.w("| scenario | gains | eig(Q) | cond. (30) | rho = bound on abs(D') (m/s^4) | "
-               "observer bound on abs(z2 - D) | eps | passes |")
-        self.w("|---|---|---|---|---|---|---|---|")
+               "observer bound on abs(z2 - D) | eps | largest rho eps covers | passes |")
+        self.w("|---|---|---|---|---|---|---|---|---|")
         for r in m["runs"]:
             c = r.get("certificate")
             if not c:
@@ -499,7 +503,13 @@ class Report:
                    f"{fmt(c['condition30'], 4)} | {fmt(c['disturbance_rate_bound_m_per_s4'])} | "
                    f"{fmt(c['observer_error_bound_m_per_s3'])} | "
                    f"{fmt(c['switching_gain_m_per_s3'])} | "
+                   f"{fmt(c['max_covered_disturbance_rate_m_per_s4'])} | "
                    f"{'yes' if c['passes'] else 'no'} |")
+        self.w()
+        self.w("Q > 0 and condition (30) are properties of the gains alone; the robustness "
+               "condition eps > abs(z2 - D) also needs a bound rho on abs(D'), here the 99th "
+               "percentile of the true D's rate along each run. 'largest rho eps covers' is the "
+               "rate bound for which the configured eps would still suffice.")
         self.w()
 
         self.w("## Sensitivity study: unmodelled rig effects")
@@ -507,7 +517,7 @@ class Report:
         self.w("Baseline 'ideal' = the paper's model (ideal sensors and state, static valve, no "
                "friction or load stiffness, no D/A quantisation, 1 kHz); each effect is then "
                "switched on alone, and all together. Tuned gains throughout. Cells: RMSE (mm) "
-               "over the whole run; the last column is the distance to Table 2 "
+               "after the transient window; the last column is the distance to Table 2 "
                f"({m['sensitivity']['distance_definition']}).")
         self.w()
         header = "| effect | " + " | ".join(
@@ -549,6 +559,35 @@ class Report:
         self.w()
         self.w("## Why the simulation and the paper differ")
         self.w()
+        # How much each disturbance raises the error, simulated against printed.
+        paper = m["paper"]["table2"]
+        for i, c in enumerate(CONTROLLERS):
+            base = self.run(TABLE2_SCENARIOS[0], c)
+            if base is None or base["status"] != "completed":
+                continue
+            parts = []
+            for j in (1, 2):
+                r = self.run(TABLE2_SCENARIOS[j], c)
+                if r is None or r["status"] != "completed":
+                    continue
+                sim_growth = r[WINDOW]["rmse_m"] / base[WINDOW]["rmse_m"]
+                paper_growth = (paper[i]["scenarios"][j]["rmse_m"]
+                                / paper[i]["scenarios"][0]["rmse_m"])
+                parts.append(f"{SCENARIO_TITLES[TABLE2_SCENARIOS[j]]} x{sim_growth:.2f} "
+                             f"(paper x{paper_growth:.2f})")
+            self.w(f"- {c}: RMSE growth over no disturbance: " + ", ".join(parts) + ".")
+        s0 = m["scenarios"][0]
+        wh = s0["feasibility"]["hydraulic_natural_frequency_rad_per_s"]
+        if wh:
+            stiffness = s0["true_mass_kg"] * wh ** 2
+            self.w(f"- The simulated cylinder's oil column is stiff: m omega_h^2 = "
+                   f"{stiffness:.3g} N/m (omega_h = {wh:.0f} rad/s), so a 1000 N force "
+                   f"compresses it by only {1e6 * 1000.0 / stiffness:.0f} um before any "
+                   f"control acts, and 20 kg more mass lowers omega_h by "
+                   f"{100 * (1 - math.sqrt(100 / 120)):.0f} %. The paper's much larger growth "
+                   "under both disturbances points to a softer or slower rig than Table 1 "
+                   "describes (entrained air, hoses, valve bandwidth, a lower control rate), "
+                   "which the sensitivity study probes.")
         self.w(f"- The paper's errors are larger than the simulation's wherever the ratios above "
                f"are below 1; the sensitivity study shows which unmodelled effects close the gap "
                f"(the distance column), and the effect closest to Table 2 is "

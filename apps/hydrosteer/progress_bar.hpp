@@ -1,7 +1,10 @@
 #pragma once
 // A one-line progress bar on stderr for the long subcommands (tune, reproduce). Updates may
 // come from several worker threads: they are serialised by a mutex and redrawn only when the
-// shown percentage of a stage changes.
+// shown percentage of a stage changes. When stderr is not a terminal (a log file, CI), only
+// one line per finished stage is written.
+
+#include <unistd.h>
 
 #include <cstdio>
 #include <map>
@@ -12,7 +15,8 @@ namespace hydrosteer::cli {
 
 class ProgressBar {
  public:
-  explicit ProgressBar(bool enabled) : enabled_(enabled) {}
+  explicit ProgressBar(bool enabled)
+      : enabled_(enabled), terminal_(isatty(fileno(stderr)) == 1) {}
   ~ProgressBar() { finish(); }
   ProgressBar(const ProgressBar&) = delete;
   ProgressBar& operator=(const ProgressBar&) = delete;
@@ -20,6 +24,10 @@ class ProgressBar {
   void update(const std::string& stage, int done, int total) {
     if (!enabled_ || total <= 0) return;
     const std::lock_guard lock(mutex_);
+    if (!terminal_) {
+      if (done == total) std::fprintf(stderr, "%s: %d/%d done\n", stage.c_str(), done, total);
+      return;
+    }
     const int percent = 100 * done / total;
     auto& shown = percent_[stage];
     if (shown == percent + 1) return;  // stored +1 so 0 % is drawn once
@@ -43,6 +51,7 @@ class ProgressBar {
 
  private:
   bool enabled_;
+  bool terminal_;
   bool dirty_ = false;
   std::mutex mutex_;
   std::map<std::string, int> percent_;

@@ -284,7 +284,7 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
           const Experiment x = make_experiment(s, paper_nominal_plant());
           const RunOutcome o = run(x, config, metrics_only);
           r.status = o.result.status;
-          r.metrics = o.metrics.whole_run;
+          r.metrics = o.metrics.after_transient;
         } catch (const std::invalid_argument&) {
           r.status = sim::RunStatus::kIntegratorFailure;
         }

@@ -40,7 +40,10 @@ json feasibility_json(const FeasibilityReport& f) {
               {"valve_utilisation", number(f.reference.valve_utilisation)},
               {"stroke_utilisation", number(f.reference.stroke_utilisation)},
               {"max_amplitude_at_1Hz_m", number(f.plant.max_amplitude_at_1Hz_m)},
-              {"max_no_load_velocity_m_per_s", number(f.plant.max_no_load_velocity_m_per_s)}};
+              {"max_no_load_velocity_m_per_s", number(f.plant.max_no_load_velocity_m_per_s)},
+              {"hydraulic_natural_frequency_rad_per_s",
+               number(f.plant.hydraulic_natural_frequency_rad_per_s)},
+              {"max_force_N", number(f.plant.max_force_N)}};
 }
 
 json certificate_json(const control::AbsmcDoGains& gains, double rho) {
@@ -188,8 +191,8 @@ std::string reproduction_json(const Reproduction& r,
   for (const auto& run : r.runs) {
     if (run.scenario >= 3 || run.controller >= 3) continue;
     const bool ok = run.outcome.result.ok();
-    simulated.push_back(ok ? run.outcome.metrics.whole_run.peak_abs_error_m : std::nan(""));
-    simulated.push_back(ok ? run.outcome.metrics.whole_run.rmse_m : std::nan(""));
+    simulated.push_back(ok ? run.outcome.metrics.after_transient.peak_abs_error_m : std::nan(""));
+    simulated.push_back(ok ? run.outcome.metrics.after_transient.rmse_m : std::nan(""));
     paper.push_back(kPaperTable2[run.controller][run.scenario].peak_m);
     paper.push_back(kPaperTable2[run.controller][run.scenario].rmse_m);
   }
@@ -197,7 +200,7 @@ std::string reproduction_json(const Reproduction& r,
                         {"main_distance_to_table2", number(log_ratio_distance(simulated, paper))},
                         {"distance_definition",
                          "root mean square of ln(simulated / paper) over the 18 peak and RMSE "
-                         "cells of Table 2 (whole run); a failed run counts as ln(1000)"}};
+                         "cells of Table 2 (after the transient window); a failed run counts as ln(1000)"}};
   return doc.dump(1);
 }
 

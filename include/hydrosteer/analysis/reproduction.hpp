@@ -86,7 +86,7 @@ struct SensitivityRun {
   std::size_t scenario;    ///< 0..2: the Table 2 experiments
   std::size_t controller;  ///< 0..2: PID, ABC, ABSMC-DO (tuned gains)
   sim::RunStatus status = sim::RunStatus::kCompleted;
-  TrackingMetrics metrics;  ///< whole run, like the paper's figures
+  TrackingMetrics metrics;  ///< after the transient window, like Table 2's analogue
 };
 
 struct Reproduction {
