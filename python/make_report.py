@@ -83,7 +83,7 @@ def load_disturbance(out_dir, stem):
 
 
 def mm(x):
-    return "n/a" if x is None or not math.isfinite(x) else f"{1e3 * x:.2f}"
+    return "n/a" if x is None or not math.isfinite(x) else f"{1e3 * x:.3g}"
 
 
 def fmt(x, digits=3):
