@@ -58,13 +58,20 @@ TEST(Reproduction, QuickRunIsCompleteAndBitIdenticalAcrossThreadCounts) {
 }
 
 TEST(Reproduction, ChangingTheSeedChangesTheTuning) {
-  auto a = quick(0);
-  a.tuning.evaluations = 10;  // 3 of them Latin hypercube points, which the seed draws
-  auto b = a;
-  b.tuning.seed = 2;
-  const Reproduction ra = reproduce(a, inputs());
-  const Reproduction rb = reproduce(b, inputs());
-  EXPECT_NE(ra.tuning[0].search.cost_history, rb.tuning[0].search.cost_history);
+  // The seed draws the Latin hypercube points: a different seed explores different gains.
+  auto scenario = paper_scenario(PaperExperiment::kNoDisturbance);
+  scenario.simulation.duration_s = 1.0;
+  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  TuningSettings a;
+  a.evaluations = 10;  // 3 of them Latin hypercube points
+  TuningSettings b = a;
+  b.seed = 2;
+  const auto start = tuning_starts()[0].config;
+  const auto ta = tune(e, start, a);
+  const auto tb = tune(e, start, b);
+  EXPECT_EQ(ta.search.cost_history.front(), tb.search.cost_history.front());  // the start
+  EXPECT_NE(ta.search.cost_history, tb.search.cost_history);
+  EXPECT_EQ(tune(e, start, a).search.cost_history, ta.search.cost_history);  // replayable
 }
 
 TEST(GainsFile, RoundTripsEveryGainAndRejectsUnknownKeysAndTypes) {
