@@ -479,7 +479,12 @@ class Report:
         for r in m["runs"]:
             if r["controller"] == "PID":
                 continue
-            settling = ", ".join(f"{k} {fmt(v)}" for k, v in r["settling_s"].items())
+            # A last exit inside the final 0.5 s (the window that defines the final value)
+            # means the signal had not settled by the end of the run.
+            end = r["whole_run"]["end_s"] or 0.0
+            settling = ", ".join(
+                f"{k} {fmt(v)}" if v is not None and v < end - 0.5 else f"{k} not settled"
+                for k, v in r["settling_s"].items())
             self.w(f"| {SCENARIO_TITLES[r['scenario']]} | {r['controller']} | {r['gains_source']} "
                    f"| {settling or 'n/a'} | {fmt(r['observer_error_rms_m_per_s3'])} | "
                    f"{fmt(r['whole_run']['command_total_variation_V_per_s'])} |")
