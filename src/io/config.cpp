@@ -81,6 +81,10 @@ void load_sensors(const toml::table& table, sim::SensorParameters& sensors, Load
 template <class Spec>
 void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadContext& ctx,
                  const std::string& prefix) {
+  if (spec.path.empty()) {
+    ctx.fail_at(prefix + ".path", "kind = \"csv\" needs path = \"FILE.csv\" (relative to this "
+                                  "file) and column = \"HEADER NAME\"");
+  }
   std::filesystem::path path(spec.path);
   if (path.is_relative()) path = base_dir / path;
   spec.path = path.lexically_normal().string();
@@ -202,6 +206,10 @@ std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
                       fmt::format("must be a positive integer multiple of control_period_s "
                                   "({:g} s)",
                                   sim.control_period_s)});
+  }
+  if (sim.adaptive_substeps && sim.max_plant_substeps < sim.plant_substeps) {
+    errors.push_back({"simulation.max_plant_substeps", static_cast<double>(sim.max_plant_substeps),
+                      fmt::format("must be >= plant_substeps ({})", sim.plant_substeps)});
   }
   const double half_stroke = 0.5 * s.plant.cylinder.stroke_m;
   if (std::abs(sim.initial_position_m) > half_stroke) {
