@@ -103,7 +103,6 @@ BENCHMARK(BM_TraceWrite)->ArgName("mat")->Arg(0)->Arg(1)->Unit(benchmark::kMilli
 void BM_RunMemory_Traced(benchmark::State& state) {
   NominalOptions options;
   options.duration_s = static_cast<double>(state.range(0));
-  options.random_force = true;
   std::size_t setup_peak = 0;
   std::size_t trace_bytes = 0;
   std::size_t run_allocs = 0;
