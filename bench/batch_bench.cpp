@@ -146,6 +146,7 @@ void BM_BatchParallelEfficiency(benchmark::State& state) {
   // machine; less when other processes hold the cores).
   state.counters["work_eff"] = serial_cpu_s / parallel_cpu_s;
   state.counters["cores_got"] = parallel_cpu_s / parallel_s;
+  state.counters["serial_cores"] = serial_cpu_s / serial_s;  // 1 on an idle machine
 }
 BENCHMARK(BM_BatchParallelEfficiency)
     ->ArgName("runs")
