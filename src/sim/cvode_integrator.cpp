@@ -14,6 +14,7 @@ struct CvodeIntegrator::Impl {
   const model::Plant* plant;
   const Disturbance* disturbance;
   double command_V = 0.0;
+  double period_start_s = 0.0;  ///< t_k of the period being integrated
   SUNContext context = nullptr;
   N_Vector y = nullptr;
   N_Vector absolute_tolerance = nullptr;
@@ -29,7 +30,8 @@ struct CvodeIntegrator::Impl {
     const double* in = N_VGetArrayPointer(y);
     for (int i = 0; i < model::PlantState::kSize; ++i) x[i] = in[i];
     const model::PlantState rate = self->plant->derivative(
-        x, model::PlantInput{self->command_V, self->disturbance->evaluate(t).force_N});
+        x, model::PlantInput{self->command_V,
+                             self->disturbance->evaluate_in_step(t, self->period_start_s).force_N});
     double* out = N_VGetArrayPointer(ydot);
     for (int i = 0; i < model::PlantState::kSize; ++i) out[i] = rate[i];
     return 0;
@@ -87,6 +89,7 @@ bool CvodeIntegrator::advance(model::PlantState& state, double t0_s, double t1_s
                               double command_V) noexcept {
   Impl& s = *impl_;
   s.command_V = command_V;
+  s.period_start_s = t0_s;
   double* y = N_VGetArrayPointer(s.y);
   for (int i = 0; i < model::PlantState::kSize; ++i) y[i] = state[i];
   // The held command jumps at t0: restart the multistep history there.

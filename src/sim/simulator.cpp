@@ -60,8 +60,13 @@ bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double v
     plant_.constrain(state, model::PlantInput{voltage_V, 0.0});
     return ok;
   }
-  const auto rate = [this, voltage_V](double t, const model::PlantState& x) noexcept {
-    return plant_.derivative(x, model::PlantInput{voltage_V, disturbance_.evaluate(t).force_N});
+  double step_start = 0.0;
+  // Stages after the step's start see the force's left limit, so a force window that opens or
+  // closes on a step boundary acts on the steps inside it only (no first-order error).
+  const auto rate = [this, voltage_V, &step_start](double t,
+                                                   const model::PlantState& x) noexcept {
+    const double force = disturbance_.evaluate_in_step(t, step_start).force_N;
+    return plant_.derivative(x, model::PlantInput{voltage_V, force});
   };
   const model::PlantInput held{voltage_V, 0.0};
   plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
@@ -70,6 +75,7 @@ bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double v
   for (int j = 0; j < n; ++j) {
     // Sub-step start time from integer indices: t = t_k + j h, no accumulation.
     const double t = static_cast<double>(k) * tc + static_cast<double>(j) * h;
+    step_start = t;
     state = settings_.integrator == PlantIntegrator::kEuler ? euler_step(rate, t, state, h)
                                                             : rk4_step(rate, t, state, h);
     plant_.constrain(state, held);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "hydrosteer/control/proportional.hpp"
 
@@ -91,6 +92,61 @@ TEST(Simulator, AdaptiveSubstepsStayAtTheMinimumForACentredPiston) {
   for (double voltage : {-10.0, -1.0, 0.0, 1.0, 10.0}) {
     EXPECT_EQ(sim.substeps_for(centred, voltage), SimulationSettings{}.plant_substeps);
   }
+}
+
+}  // namespace
+}  // namespace hydrosteer::sim
+
+namespace hydrosteer::sim {
+namespace {
+
+/// Position after 0.3 s with the valve closed and a 1000 N force on [0.05 s, 0.25 s): the
+/// window opens and closes exactly on step boundaries, as the paper's 1.5 s / 4.5 s window does.
+double position_under_force_window(PlantIntegrator integrator, int substeps) {
+  const model::Plant plant{model::PlantParameters{}};
+  Disturbance window;
+  window.profile = ConstantForce{1000.0};
+  window.on_s = 0.05;
+  window.off_s = 0.25;
+  SimulationSettings s;
+  s.integrator = integrator;
+  s.plant_substeps = substeps;
+  s.adaptive_substeps = false;
+  Simulator sim(plant, SineReference{}, window, SensorParameters{}, ActuatorParameters{}, s);
+  model::PlantState x = plant.rest_state();
+  for (std::int64_t k = 0; k < 300; ++k) EXPECT_TRUE(sim.advance_plant(x, k, 0.0));
+  return x.position();
+}
+
+TEST(Simulator, ForceWindowOnStepBoundariesKeepsRk4FourthOrder) {
+  const double reference = position_under_force_window(PlantIntegrator::kCvode, 1);
+  const auto error = [&](int substeps) {
+    return std::abs(position_under_force_window(PlantIntegrator::kRk4, substeps) - reference);
+  };
+  const double e2 = error(2);
+  const double e4 = error(4);
+  const double e8 = error(8);
+  std::printf("force window: |x - x_cvode| = %.3g m (2 sub-steps), %.3g m (4), %.3g m (8)\n", e2,
+              e4, e8);
+  // If the last RK4 stage of the step that ends at on_s already saw the force, the error would
+  // be first order in h (ratio about 2 per halving); with the left limit it is fourth order
+  // (ratio about 16; 2 sub-steps, h omega_h = 0.38, is at the edge of the asymptotic range).
+  EXPECT_GT(e2 / e4, 8.0);
+  EXPECT_GT(e4 / e8, 8.0);
+  EXPECT_LT(e2, 1.0e-7);
+}
+
+TEST(Disturbance, LeftLimitIsOffAtTheOpeningAndOnAtTheClosingInstant) {
+  Disturbance window;
+  window.profile = ConstantForce{500.0};
+  window.on_s = 1.5;
+  window.off_s = 4.5;
+  EXPECT_EQ(window.evaluate(1.5).force_N, 500.0);
+  EXPECT_EQ(window.evaluate_left(1.5).force_N, 0.0);
+  EXPECT_EQ(window.evaluate(4.5).force_N, 0.0);
+  EXPECT_EQ(window.evaluate_left(4.5).force_N, 500.0);
+  EXPECT_EQ(window.evaluate_in_step(1.5, 1.499).force_N, 0.0);  // stage at a step's end
+  EXPECT_EQ(window.evaluate_in_step(1.5, 1.5).force_N, 500.0);  // stage at a step's start
 }
 
 }  // namespace

@@ -57,9 +57,23 @@ struct Disturbance {
   double on_s = -std::numeric_limits<double>::infinity();
   double off_s = std::numeric_limits<double>::infinity();
 
+  /// F_L(t), right-continuous at the switching instants: on at on_s, off at off_s.
   [[nodiscard]] ForceSample evaluate(double t_s) const noexcept {
     if (t_s < on_s || t_s >= off_s) return {};
     return std::visit([t_s](const auto& p) noexcept { return p.evaluate(t_s); }, profile);
+  }
+
+  /// The left limit F_L(t-): off at on_s, still on at off_s. An integration step [t0, t1] that
+  /// ends on a switching instant must see the force as it was inside the step, so the
+  /// integrators evaluate stages after t0 with this (see Simulator::advance_plant).
+  [[nodiscard]] ForceSample evaluate_left(double t_s) const noexcept {
+    if (t_s <= on_s || t_s > off_s) return {};
+    return std::visit([t_s](const auto& p) noexcept { return p.evaluate(t_s); }, profile);
+  }
+
+  /// The force an integrator stage at `t_s` sees inside a step that starts at `step_start_s`.
+  [[nodiscard]] ForceSample evaluate_in_step(double t_s, double step_start_s) const noexcept {
+    return t_s > step_start_s ? evaluate_left(t_s) : evaluate(t_s);
   }
 };
 
