@@ -183,10 +183,11 @@ class Report:
             lo, hi = np.percentile(d, [0.5, 99.5])
             pad = 0.3 * (hi - lo + 1e-9)
             ax.set_ylim(lo - pad, hi + pad)
-            ax.legend(loc="lower left", ncol=4, frameon=True, framealpha=0.9, edgecolor="none",
-                      fontsize=6)
         axes[1].set_xlabel("time (s)")
-        fig.tight_layout()
+        # One legend for both panels, below them: four entries do not fit inside a panel.
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=6)
+        fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
         return save(fig, self.dir, "fig_observer_disturbance_estimate")
 
     def prototype_figure(self):
