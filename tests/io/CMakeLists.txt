@@ -22,4 +22,10 @@ if(TARGET hydrosteer_cli)
   add_test(NAME cli.bad_argument_exits_2
            COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
   add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)
+  # The certificate of the paper's ABSMC-DO gains passes with the corrected Q's eigenvalues; a
+  # gain set with an indefinite Q fails with exit 1.
+  add_test(NAME cli.check_gains_paper_passes
+           COMMAND sh -c "'${cli}' check gains > '${out}.gains'; code=$?; cat '${out}.gains'; test $code -eq 0 && grep -q '22.8256  216.9191  520.2553' '${out}.gains' && grep -q 'Result: PASS' '${out}.gains'")
+  add_test(NAME cli.check_gains_indefinite_fails_exit_1
+           COMMAND sh -c "'${cli}' check gains --k1 1 --k2 0.01 --k3 0.1 --c1 3 --c2 0.01; test $? -eq 1")
 endif()
