@@ -76,10 +76,7 @@ bool Abc::set_gains(const AbcGains& gains) noexcept {
 }
 
 double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept {
-  const double ps = model_.supply_pressure_Pa;
-  const double radicand = ps - sign_u * load_pressure_Pa;
-  const double floor = gains_.min_radicand_fraction * ps;
-  return model_.input_gain_coefficient * std::sqrt(radicand > floor ? radicand : floor);
+  return model_.input_gain_floored(sign_u, load_pressure_Pa, gains_.min_radicand_fraction);
 }
 
 Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {

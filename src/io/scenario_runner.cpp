@@ -1,11 +1,13 @@
 #include "hydrosteer/io/scenario_runner.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "controller_factory.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/sim_describe.hpp"
@@ -58,44 +60,22 @@ RunOutcome run_with(sim::Simulator& simulator, C& controller, std::string name) 
 
 }  // namespace
 
+// The analysis layer builds references and disturbances from their specs without touching files;
+// io's part is only to read the CSV samples a spec names.
 sim::Reference build_reference(const sim::ReferenceSpec& spec, double horizon_s) {
-  return std::visit(
-      [&](const auto& s) -> sim::Reference {
-        using T = std::decay_t<decltype(s)>;
-        if constexpr (std::is_same_v<T, sim::MultiSineSpec>) {
-          return sim::MultiSineReference::make(s.peak_amplitude_m, s.min_frequency_Hz,
-                                               s.max_frequency_Hz, s.components, s.seed,
-                                               horizon_s);
-        } else if constexpr (std::is_same_v<T, sim::CsvReferenceSpec>) {
-          return sim::SampledReference{0.0, s.sample_period_s, read_csv_column(s.path, s.column)};
-        } else {
-          return s;
-        }
-      },
-      spec);
+  std::optional<sim::SampledReference> loaded;
+  if (const auto* csv = std::get_if<sim::CsvReferenceSpec>(&spec)) {
+    loaded = sim::SampledReference{0.0, csv->sample_period_s, read_csv_column(csv->path, csv->column)};
+  }
+  return analysis::build_reference(spec, horizon_s, loaded);
 }
 
 sim::Disturbance build_disturbance(const sim::DisturbanceSpec& spec, double horizon_s) {
-  sim::Disturbance disturbance;
-  disturbance.on_s = spec.on_s;
-  disturbance.off_s = spec.off_s;
-  disturbance.profile = std::visit(
-      [&](const auto& s) -> sim::ForceProfile {
-        using T = std::decay_t<decltype(s)>;
-        if constexpr (std::is_same_v<T, sim::RandomForceSpec>) {
-          // Scaled to its peak over the part of the window inside the run.
-          const double start = std::max(spec.on_s, 0.0);
-          const double end = std::min(spec.off_s, horizon_s);
-          return sim::RandomForce::make(s.amplitude_N, s.min_frequency_Hz, s.max_frequency_Hz,
-                                        s.components, s.seed, start, end);
-        } else if constexpr (std::is_same_v<T, sim::CsvForceSpec>) {
-          return sim::SampledForce{0.0, s.sample_period_s, read_csv_column(s.path, s.column)};
-        } else {
-          return s;
-        }
-      },
-      spec.profile);
-  return disturbance;
+  std::optional<sim::SampledForce> loaded;
+  if (const auto* csv = std::get_if<sim::CsvForceSpec>(&spec.profile)) {
+    loaded = sim::SampledForce{0.0, csv->sample_period_s, read_csv_column(csv->path, csv->column)};
+  }
+  return analysis::build_disturbance(spec, horizon_s, loaded);
 }
 
 RunOutcome run_scenario(const sim::Scenario& scenario) {

@@ -229,5 +229,17 @@ TEST(ParameterCorrections, SoftEndStopsAreRejected) {
   EXPECT_EQ(errors.front().key, "load.end_stop_stiffness_N_per_m");
 }
 
+TEST(DesignModel, FlooredInputGainEqualsGAwayFromSupplyAndIsBoundedNearIt) {
+  const DesignModel model = DesignModel::from(PlantParameters{});
+  // Far from the floor it is g(x) of eq. 8 for that sign of u.
+  EXPECT_DOUBLE_EQ(model.input_gain_floored(1.0, 3.0e6, 0.05), model.input_gain(1.0, 3.0e6));
+  EXPECT_DOUBLE_EQ(model.input_gain_floored(-1.0, 3.0e6, 0.05), model.input_gain(-1.0, 3.0e6));
+  // At p_L >= p_s the radicand would vanish; the floor keeps 1/g0 finite:
+  // g0 = c sqrt(0.05 p_s).
+  const double floored = model.input_gain_floored(1.0, 20.0e6, 0.05);
+  EXPECT_DOUBLE_EQ(floored, model.input_gain_coefficient * std::sqrt(0.05 * model.supply_pressure_Pa));
+  EXPECT_EQ(model.input_gain(1.0, 20.0e6), 0.0);
+}
+
 }  // namespace
 }  // namespace hydrosteer::model

@@ -47,6 +47,15 @@ struct DesignModel {
     return input_gain_coefficient * std::sqrt(radicand > 0.0 ? radicand : 0.0);
   }
 
+  /// g0 as a controller uses it: the radicand floored at `min_radicand_fraction * p_s`, so 1/g0
+  /// stays bounded when the measured load pressure nears the supply pressure.
+  [[nodiscard]] double input_gain_floored(double sign_u, double load_pressure_Pa,
+                                          double min_radicand_fraction) const noexcept {
+    const double radicand = supply_pressure_Pa - sign_u * load_pressure_Pa;
+    const double floor = min_radicand_fraction * supply_pressure_Pa;
+    return input_gain_coefficient * std::sqrt(radicand > floor ? radicand : floor);
+  }
+
   /// Input gain with the radicand at p_s (sgn(u) p_L = 0): the nominal g_0 at zero load.
   [[nodiscard]] double nominal_input_gain() const noexcept {
     return input_gain_coefficient * std::sqrt(supply_pressure_Pa);
