@@ -15,23 +15,8 @@
 
 namespace hydrosteer::analysis::detail {
 
-template <class Rows, class F>
-void for_each_row(const Rows& rows, F&& f) {
-  if constexpr (requires { std::tuple_size<Rows>::value; rows.size(); }) {
-    for (const auto& row : rows) f(row);
-  } else {
-    std::apply([&](const auto&... row) { (f(row), ...); }, rows);
-  }
-}
-
-template <class G, class F>
-void for_each_table(F&& f) {
-  using D = Describe<G>;
-  f(D::fields);
-  if constexpr (requires { D::int_fields; }) f(D::int_fields);
-  if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
-  if constexpr (requires { D::choices; }) f(D::choices);
-}
+using hydrosteer::for_each_row;  // model/parameter_table.hpp
+using hydrosteer::for_each_table;
 
 template <class G>
 nlohmann::json gains_to_json(const G& gains) {

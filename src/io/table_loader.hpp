@@ -23,22 +23,8 @@
 
 namespace hydrosteer::io::detail {
 
-/// Calls f(row) for every row of a std::array or std::tuple of table rows.
-template <class Rows, class F>
-void for_each_row(const Rows& rows, F&& f) {
-  std::apply([&](const auto&... row) { (f(row), ...); }, rows);
-}
-
-/// Calls f(rows) for each optional row container that Describe<S> has.
-template <class S, class F>
-void for_each_table(F&& f) {
-  using D = Describe<S>;
-  f(D::fields);
-  if constexpr (requires { D::int_fields; }) f(D::int_fields);
-  if constexpr (requires { D::choices; }) f(D::choices);
-  if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
-  if constexpr (requires { D::string_fields; }) f(D::string_fields);
-}
+using hydrosteer::for_each_row;    // model/parameter_table.hpp
+using hydrosteer::for_each_table;
 
 /// Every key S accepts, in table order.
 template <class S>

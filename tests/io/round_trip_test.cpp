@@ -16,21 +16,6 @@
 namespace hydrosteer::io {
 namespace {
 
-template <class Rows, class F>
-void each_row(const Rows& rows, F&& f) {
-  std::apply([&](const auto&... row) { (f(row), ...); }, rows);
-}
-
-template <class S, class F>
-void each_table(F&& f) {
-  using D = Describe<S>;
-  f(D::fields);
-  if constexpr (requires { D::int_fields; }) f(D::int_fields);
-  if constexpr (requires { D::choices; }) f(D::choices);
-  if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
-  if constexpr (requires { D::string_fields; }) f(D::string_fields);
-}
-
 /// A value other than `value` inside `bounds` (the first candidate that qualifies).
 double perturbed(double value, const Bounds& bounds) {
   const double candidates[] = {value * 1.01, value * 0.99, value + 1e-3, value - 1e-3,
@@ -45,8 +30,8 @@ double perturbed(double value, const Bounds& bounds) {
 /// Sets every field of `object` to a different admissible value (strings: `text_for(key)`).
 template <class S, class TextFor>
 void perturb(S& object, TextFor text_for) {
-  each_table<S>([&](const auto& rows) {
-    each_row(rows, [&](const auto& row) {
+  for_each_table<S>([&](const auto& rows) {
+    for_each_row(rows, [&](const auto& row) {
       auto& value = object.*(row.member);
       using V = std::decay_t<decltype(value)>;
       if constexpr (requires { row.names; }) {
@@ -66,8 +51,8 @@ void perturb(S& object, TextFor text_for) {
 
 template <class S>
 void expect_equal(const S& expected, const S& actual, const std::string& where) {
-  each_table<S>([&](const auto& rows) {
-    each_row(rows, [&](const auto& row) {
+  for_each_table<S>([&](const auto& rows) {
+    for_each_row(rows, [&](const auto& row) {
       EXPECT_TRUE(expected.*(row.member) == actual.*(row.member)) << where << "." << row.key;
     });
   });
@@ -211,8 +196,8 @@ TEST(ConfigDefaults, DescribeTableDefaultsAreTheStructDefaults) {
   // The docs print the instance defaults; the tables must not claim different ones.
   const auto check = [](const auto& object, const std::string& where) {
     using S = std::decay_t<decltype(object)>;
-    each_table<S>([&](const auto& rows) {
-      each_row(rows, [&](const auto& row) {
+    for_each_table<S>([&](const auto& rows) {
+      for_each_row(rows, [&](const auto& row) {
         if constexpr (requires { row.default_value; }) {
           EXPECT_TRUE(row.default_value == object.*(row.member)) << where << "." << row.key;
         }

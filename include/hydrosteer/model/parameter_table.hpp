@@ -15,6 +15,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 namespace hydrosteer {
@@ -108,6 +109,25 @@ struct StringFieldInfo {
 /// The io layer loads, validates and documents any struct that has one.
 template <class Struct>
 struct Describe;
+
+/// Calls f(row) for every row of a std::array or std::tuple of table rows.
+template <class Rows, class F>
+void for_each_row(const Rows& rows, F&& f) {
+  std::apply([&](const auto&... row) { (f(row), ...); }, rows);
+}
+
+/// Calls f(rows) for each row container Describe<S> has (fields, then the optional int_fields,
+/// choices, bool_fields and string_fields): the one walk every loader, writer and doc generator
+/// shares.
+template <class S, class F>
+void for_each_table(F&& f) {
+  using D = Describe<S>;
+  f(D::fields);
+  if constexpr (requires { D::int_fields; }) f(D::int_fields);
+  if constexpr (requires { D::choices; }) f(D::choices);
+  if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
+  if constexpr (requires { D::string_fields; }) f(D::string_fields);
+}
 
 /// One failed check, reported with the key that failed and what would be valid.
 struct FieldError {
