@@ -56,6 +56,15 @@ std::string read_text(const std::filesystem::path& file) {
 /// Shortest round-trip form, as the io CSV writer does.
 std::string csv_number(double x) { return fmt::format("{}", x); }
 
+/// The cutting-load record as the CSV that scenarios/paper_4_2_4_prototype.toml reads.
+void write_cutting_load_csv(std::ostream& out, const sim::SampledForce& load) {
+  out << "time_s," << analysis::kCuttingLoadColumn << "\n";
+  for (std::size_t k = 0; k < load.forces_N.size(); ++k) {
+    out << csv_number(static_cast<double>(k) * load.sample_period_s) << ','
+        << csv_number(load.forces_N[k]) << '\n';
+  }
+}
+
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -109,12 +118,7 @@ void register_reproduce(CLI::App& app) {
           if (!f) throw io::OutputError("cannot write " + s.name + ".toml");
         }
         std::ofstream f(files.add(to / analysis::kCuttingLoadFileName));
-        const auto load = analysis::synthesise_cutting_load();
-        f << "time_s," << analysis::kCuttingLoadColumn << "\n";
-        for (std::size_t k = 0; k < load.forces_N.size(); ++k) {
-          f << csv_number(static_cast<double>(k) * load.sample_period_s) << ','
-            << csv_number(load.forces_N[k]) << '\n';
-        }
+        write_cutting_load_csv(f, analysis::synthesise_cutting_load());
         if (!f) throw io::OutputError("cannot write the cutting load");
         files.commit();
       } catch (const std::exception& error) {
@@ -209,12 +213,7 @@ void register_reproduce(CLI::App& app) {
       }
       if (o->cutting_load.empty()) {
         std::ofstream f(files.add(dir / "inputs" / analysis::kCuttingLoadFileName));
-        f << "time_s," << analysis::kCuttingLoadColumn << "\n";
-        const auto& load = inputs.cutting_load;
-        for (std::size_t k = 0; k < load.forces_N.size(); ++k) {
-          f << csv_number(static_cast<double>(k) * load.sample_period_s) << ','
-            << csv_number(load.forces_N[k]) << '\n';
-        }
+        write_cutting_load_csv(f, inputs.cutting_load);
         if (!f) throw io::OutputError("cannot write the cutting load");
       }
       files.commit();
