@@ -11,6 +11,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# ccache, when installed, makes rebuilds across build trees (Release, ASan, worktrees) cheap.
+find_program(HYDROSTEER_CCACHE ccache)
+if(HYDROSTEER_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HYDROSTEER_CCACHE})
+endif()
+
 option(HYDROSTEER_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HYDROSTEER_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(HYDROSTEER_BUILD_APPS "Build the hydrosteer command line" ON)

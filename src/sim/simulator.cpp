@@ -52,6 +52,28 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
   }
 }
 
+model::PlantState Simulator::start() noexcept {
+  sensors_.reset();
+  model::PlantState state = plant_.rest_state(settings_.initial_position_m);
+  plant_.constrain(state, model::PlantInput{0.0, 0.0});
+  return state;
+}
+
+Simulator::Sample Simulator::sample(std::int64_t k, const model::PlantState& state) noexcept {
+  const double t = static_cast<double>(k) * settings_.control_period_s;
+  const ForceSample force = disturbance_.evaluate(t);
+  // Acceleration with the spool as it stands: the input enters only via the spool, which the
+  // state already carries (static valve: set by `constrain` from the held command).
+  const double acceleration = plant_.acceleration(state, model::PlantInput{0.0, force.force_N});
+  return Sample{t, force, acceleration, sensors_.sample(t, state, acceleration),
+                evaluate(reference_, t)};
+}
+
+RunStatus Simulator::step(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
+  if (!advance_plant(state, k, voltage_V)) return RunStatus::kIntegratorFailure;
+  return check(state);
+}
+
 bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
   const double tc = settings_.control_period_s;
   if (settings_.integrator == PlantIntegrator::kCvode) {

@@ -113,6 +113,35 @@ class Simulator {
     return run(controller, none);
   }
 
+  // --- stepping from outside -------------------------------------------------------------
+  // `run` is written with these three calls, so a loop that drives the plant tick by tick from
+  // outside (the real-time runtime's sim backend, the HIL plant server) steps it exactly as
+  // `run` does, bit for bit: start(), then per tick k: sample(k) -> update -> actuate ->
+  // step(k) (no step after the last instant).
+
+  /// What the plant side produces at instant k (steps 1-2 of a tick).
+  struct Sample {
+    double time_s;
+    ForceSample disturbance;
+    double acceleration_m_per_s2;  ///< true acceleration with the spool as it stands
+    control::Measurement measurement;
+    control::ReferenceSample reference;
+  };
+
+  /// The initial state of a run (rest at the initial position, constrained); re-seeds the
+  /// sensors so every run from start() sees the same noise.
+  [[nodiscard]] model::PlantState start() noexcept;
+  /// Steps 1-2 of tick k on the true state: sensors and reference at t_k = k T_c.
+  [[nodiscard]] Sample sample(std::int64_t k, const model::PlantState& state) noexcept;
+  /// Step 4: the D/A stage (saturate, quantise) applied to a controller's command.
+  [[nodiscard]] double actuate_command(double command_V) const noexcept {
+    return actuate(command_V, actuator_);
+  }
+  /// Steps 6-7: hold `voltage_V` over [t_k, t_k+1] and check the new state. kCompleted when
+  /// the state is good; otherwise why the run must stop (`state` is then the offending one).
+  [[nodiscard]] RunStatus step(model::PlantState& state, std::int64_t k,
+                               double voltage_V) noexcept;
+
   /// Advances the plant over one control period [t_k, t_k+1] with the held voltage.
   /// Public so open-loop tools and tests can drive the plant exactly as the loop does.
   [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
@@ -138,39 +167,29 @@ class Simulator {
 template <control::ControllerLike C, class Observer>
 RunResult Simulator::run(C& controller, Observer& observer) {
   controller.reset();
-  sensors_.reset();
-  model::PlantState state = plant_.rest_state(settings_.initial_position_m);
-  plant_.constrain(state, model::PlantInput{0.0, 0.0});
+  model::PlantState state = start();
   RunResult result;
   const double tc = settings_.control_period_s;
   for (std::int64_t k = 0; k <= periods_; ++k) {
-    const double t = static_cast<double>(k) * tc;
-    const ForceSample force = disturbance_.evaluate(t);
-    // Acceleration with the spool as it stands: the input enters only via the spool, which the
-    // state already carries (static valve: set by `constrain` from the held command).
-    const double acceleration =
-        plant_.acceleration(state, model::PlantInput{0.0, force.force_N});
-    const control::Measurement measurement = sensors_.sample(t, state, acceleration);
-    const control::ReferenceSample reference = evaluate(reference_, t);
-    const control::Command command = controller.update(measurement, reference);
-    const double voltage = actuate(command.voltage_V, actuator_);
+    const Sample s = sample(k, state);
+    const control::Command command = controller.update(s.measurement, s.reference);
+    const double voltage = actuate_command(command.voltage_V);
     const auto signals = controller.signals();
-    observer.on_tick(TickRecord{k, t, state, acceleration, reference, measurement, command,
-                                voltage, force},
+    observer.on_tick(TickRecord{k, s.time_s, state, s.acceleration_m_per_s2, s.reference,
+                                s.measurement, command, voltage, s.disturbance},
                      std::span<const double>(signals));
     result.ticks_recorded = k + 1;
-    result.stop_time_s = t;
+    result.stop_time_s = s.time_s;
     result.final_state = state;
     if (k == periods_) break;
-    if (!advance_plant(state, k, voltage)) {
-      result.status = RunStatus::kIntegratorFailure;
-      result.final_state = state;
-      return result;
-    }
-    const RunStatus status = check(state);
+    const RunStatus status = step(state, k, voltage);
     if (status != RunStatus::kCompleted) {
       result.status = status;
-      result.stop_time_s = static_cast<double>(k + 1) * tc;
+      // An integrator failure stops at the last good instant; a bad state at the instant it
+      // was reached.
+      if (status != RunStatus::kIntegratorFailure) {
+        result.stop_time_s = static_cast<double>(k + 1) * tc;
+      }
       result.final_state = state;
       return result;
     }
