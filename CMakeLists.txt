@@ -67,6 +67,7 @@ set_target_properties(hydrosteer PROPERTIES POSITION_INDEPENDENT_CODE ON
 add_subdirectory(src/model)
 add_subdirectory(src/control)
 add_subdirectory(src/sim)
+add_subdirectory(src/cvode)
 add_subdirectory(src/analysis)
 add_subdirectory(src/io)
 

@@ -1,6 +1,7 @@
 #include "support/nominal.hpp"
 
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/cvode/cvode_integrator.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 
 namespace hydrosteer::bench {
@@ -34,7 +35,8 @@ sim::Simulator make_nominal_simulator(const NominalOptions& options) {
   return sim::Simulator(model::Plant{nominal_plant_parameters(options)},
                         io::build_reference(scenario.reference, options.duration_s),
                         io::build_disturbance(scenario.disturbance, options.duration_s),
-                        scenario.sensors, scenario.actuator, scenario.simulation);
+                        scenario.sensors, scenario.actuator, scenario.simulation,
+                        &cvode::make_integrator);
 }
 
 }  // namespace hydrosteer::bench

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "hydrosteer/control/any_controller.hpp"
+#include "hydrosteer/cvode/cvode_integrator.hpp"
 
 namespace hydrosteer::analysis {
 
@@ -69,7 +70,7 @@ Experiment make_experiment(const sim::Scenario& scenario,
 sim::Simulator make_simulator(const Experiment& experiment) {
   const auto& s = experiment.scenario;
   return sim::Simulator(model::Plant(s.plant), experiment.reference, experiment.disturbance,
-                        s.sensors, s.actuator, s.simulation);
+                        s.sensors, s.actuator, s.simulation, &cvode::make_integrator);
 }
 
 std::vector<double> compound_disturbance(const model::Plant& truth,

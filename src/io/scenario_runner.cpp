@@ -8,6 +8,7 @@
 
 #include "controller_factory.hpp"
 #include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/cvode/cvode_integrator.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/sim_describe.hpp"
@@ -84,7 +85,7 @@ RunOutcome run_scenario(const sim::Scenario& scenario) {
     const model::Plant plant(scenario.plant);
     sim::Simulator simulator(plant, build_reference(scenario.reference, horizon),
                              build_disturbance(scenario.disturbance, horizon), scenario.sensors,
-                             scenario.actuator, scenario.simulation);
+                             scenario.actuator, scenario.simulation, &cvode::make_integrator);
     if (scenario.open_loop) {
       OpenLoopVoltage open_loop(build_reference(scenario.open_loop_input.voltage, horizon),
                                 scenario.plant.valve.max_control_voltage_V);

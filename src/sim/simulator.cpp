@@ -16,7 +16,8 @@ const char* to_string(RunStatus status) noexcept {
 
 Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance disturbance,
                      const SensorParameters& sensors, const ActuatorParameters& actuator,
-                     const SimulationSettings& settings)
+                     const SimulationSettings& settings,
+                     ReferenceIntegratorFactory reference_integrator)
     : plant_(plant),
       reference_(std::move(reference)),
       disturbance_(std::move(disturbance)),
@@ -47,8 +48,14 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
         "simulation.duration_s must be an integer multiple of control_period_s");
   }
   if (settings.integrator == PlantIntegrator::kCvode) {
-    cvode_ = std::make_unique<CvodeIntegrator>(plant_, disturbance_,
-                                               settings.reference_relative_tolerance, 1.0);
+    if (reference_integrator == nullptr) {
+      throw std::invalid_argument(
+          "simulation.integrator = 'cvode' needs the CVODE reference integrator, which this "
+          "program was assembled without (link hydrosteer::cvode and pass "
+          "hydrosteer::cvode::make_integrator to the Simulator); valid without it: 'rk4', "
+          "'euler'");
+    }
+    reference_integrator_ = reference_integrator(settings.reference_relative_tolerance);
   }
 }
 
@@ -77,8 +84,9 @@ RunStatus Simulator::step(model::PlantState& state, std::int64_t k, double volta
 bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
   const double tc = settings_.control_period_s;
   if (settings_.integrator == PlantIntegrator::kCvode) {
-    const bool ok = cvode_->advance(state, static_cast<double>(k) * tc,
-                                    static_cast<double>(k + 1) * tc, voltage_V);
+    const bool ok = reference_integrator_->advance(plant_, disturbance_, state,
+                                                   static_cast<double>(k) * tc,
+                                                   static_cast<double>(k + 1) * tc, voltage_V);
     plant_.constrain(state, model::PlantInput{voltage_V, 0.0});
     return ok;
   }

@@ -11,7 +11,7 @@
 #include "hydrosteer/control/proportional.hpp"
 #include "hydrosteer/model/feasibility.hpp"
 #include "hydrosteer/model/plant.hpp"
-#include "hydrosteer/sim/cvode_integrator.hpp"
+#include "hydrosteer/cvode/cvode_integrator.hpp"
 #include "hydrosteer/sim/integrators.hpp"
 #include "hydrosteer/sim/simulator.hpp"
 
@@ -91,10 +91,10 @@ TEST(Integrators, CvodeReferenceMatchesConvergedRk4AndItsErrorFollowsTheToleranc
   const PlantState reference = integrate_fixed(plant, 12800, rk4);  // error ~1e-15 m
   const Disturbance none;
   const auto cvode_at = [&](double rtol) {
-    CvodeIntegrator cvode(plant, none, rtol, 1.0);
+    cvode::CvodeIntegrator cvode(rtol, 1.0);
     PlantState x = plant.rest_state(0.0);
     plant.constrain(x, PlantInput{kSmoothVoltage_V, 0.0});
-    EXPECT_TRUE(cvode.advance(x, 0.0, kSmoothHorizon_s, kSmoothVoltage_V));
+    EXPECT_TRUE(cvode.advance(plant, none, x, 0.0, kSmoothHorizon_s, kSmoothVoltage_V));
     return x;
   };
   const double tight = state_error(cvode_at(1.0e-10), reference);
@@ -125,7 +125,7 @@ Trace closed_loop(PlantIntegrator integrator, int substeps, double rtol) {
   settings.adaptive_substeps = false;  // measure the fixed sub-step count named in the output
   settings.reference_relative_tolerance = rtol;
   Simulator simulator(plant, SineReference{0.02, 1.0, 0.0, 0.0}, Disturbance{}, sensors, actuator,
-                      settings);
+                      settings, &cvode::make_integrator);
   control::Proportional controller({400.0, 10.0});
   Trace trace;
   const RunResult result = simulator.run(controller, trace);
@@ -174,7 +174,8 @@ std::vector<double> pressure_history(const model::PlantParameters& parameters, i
   settings.plant_substeps = substeps;
   settings.adaptive_substeps = false;  // these tests show the fixed-step stability limits
   settings.integrator = integrator;
-  Simulator simulator(plant, SineReference{}, Disturbance{}, sensors, ActuatorParameters{}, settings);
+  Simulator simulator(plant, SineReference{}, Disturbance{}, sensors, ActuatorParameters{}, settings,
+                      &cvode::make_integrator);
   std::vector<double> history;
   for (int k = 0; k < ticks; ++k) {
     EXPECT_TRUE(simulator.advance_plant(start, k, voltage));

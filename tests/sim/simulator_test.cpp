@@ -4,8 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/cvode/cvode_integrator.hpp"
 
 namespace hydrosteer::sim {
 namespace {
@@ -65,7 +70,7 @@ TEST(Simulator, AdaptiveSubstepsKeepTheStalledPistonOnTheReferenceSolution) {
     s.integrator = integrator;
     s.adaptive_substeps = adaptive;
     return Simulator(plant, SineReference{}, Disturbance{}, SensorParameters{},
-                     ActuatorParameters{}, s);
+                     ActuatorParameters{}, s, &cvode::make_integrator);
   };
   Simulator reference = make(PlantIntegrator::kCvode, false);
   Simulator adaptive = make(PlantIntegrator::kRk4, true);
@@ -112,7 +117,8 @@ double position_under_force_window(PlantIntegrator integrator, int substeps) {
   s.integrator = integrator;
   s.plant_substeps = substeps;
   s.adaptive_substeps = false;
-  Simulator sim(plant, SineReference{}, window, SensorParameters{}, ActuatorParameters{}, s);
+  Simulator sim(plant, SineReference{}, window, SensorParameters{}, ActuatorParameters{}, s,
+                &cvode::make_integrator);
   model::PlantState x = plant.rest_state();
   for (std::int64_t k = 0; k < 300; ++k) EXPECT_TRUE(sim.advance_plant(x, k, 0.0));
   return x.position();
@@ -147,6 +153,79 @@ TEST(Disturbance, LeftLimitIsOffAtTheOpeningAndOnAtTheClosingInstant) {
   EXPECT_EQ(window.evaluate_left(4.5).force_N, 500.0);
   EXPECT_EQ(window.evaluate_in_step(1.5, 1.499).force_N, 0.0);  // stage at a step's end
   EXPECT_EQ(window.evaluate_in_step(1.5, 1.5).force_N, 500.0);  // stage at a step's start
+}
+
+}  // namespace
+}  // namespace hydrosteer::sim
+
+namespace hydrosteer::sim {
+namespace {
+
+/// Positions of a 0.3 s proportional loop on a sine with a force window (CVODE sees both the
+/// plant and the disturbance in every right-hand-side call).
+struct PositionRecorder {
+  std::vector<double> position_m;
+  void on_tick(const TickRecord& r, std::span<const double>) noexcept {
+    position_m.push_back(r.state.position());
+  }
+};
+
+std::unique_ptr<Simulator> make_cvode_simulator() {
+  Disturbance window;
+  window.profile = ConstantForce{1000.0};
+  window.on_s = 0.1;
+  window.off_s = 0.2;
+  SimulationSettings s;
+  s.duration_s = 0.3;
+  s.integrator = PlantIntegrator::kCvode;
+  SensorParameters sensors;
+  sensors.ideal = true;
+  return std::make_unique<Simulator>(model::Plant{model::PlantParameters{}},
+                                     SineReference{0.01, 2.0, 0.0, 0.0}, window, sensors,
+                                     ActuatorParameters{}, s, &cvode::make_integrator);
+}
+
+std::vector<double> run_positions(Simulator& simulator) {
+  control::Proportional controller({400.0, 10.0});
+  PositionRecorder recorder;
+  EXPECT_TRUE(simulator.run(controller, recorder).ok());
+  return recorder.position_m;
+}
+
+// Until the reference integrator was handed the plant on every call, CVODE kept pointers into
+// the Simulator it was built in: a moved simulator integrated the freed original's plant and
+// force (heap-use-after-free under ASan, garbage otherwise).
+TEST(Simulator, AMovedCvodeSimulatorIntegratesItsOwnPlant) {
+  const std::vector<double> expected = run_positions(*make_cvode_simulator());
+  ASSERT_EQ(expected.size(), 301u);
+
+  auto source = make_cvode_simulator();
+  Simulator moved(std::move(*source));
+  source.reset();  // the original's plant and disturbance are gone
+  EXPECT_EQ(run_positions(moved), expected);
+
+  // Move assignment over a simulator of another plant: the target then runs the moved one's.
+  model::PlantParameters heavy;
+  heavy.load.mass_kg *= 2.0;
+  Simulator assigned(model::Plant{heavy}, SineReference{}, Disturbance{}, SensorParameters{},
+                     ActuatorParameters{}, SimulationSettings{});
+  auto second = make_cvode_simulator();
+  assigned = std::move(*second);
+  second.reset();
+  EXPECT_EQ(run_positions(assigned), expected);
+}
+
+TEST(Simulator, CvodeWithoutAReferenceIntegratorIsRefusedAtConstruction) {
+  SimulationSettings s;
+  s.integrator = PlantIntegrator::kCvode;
+  try {
+    Simulator simulator(model::Plant{model::PlantParameters{}}, SineReference{}, Disturbance{},
+                        SensorParameters{}, ActuatorParameters{}, s);
+    FAIL() << "constructed a CVODE simulator without CVODE";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation.integrator = 'cvode'"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

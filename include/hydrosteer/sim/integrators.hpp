@@ -2,7 +2,8 @@
 /// \file
 /// Fixed-step explicit integrators for the plant between control instants.
 /// `System` is any callable `rate = f(t, x)`; the state type is fixed-size, so a step allocates
-/// nothing. The reference (variable-step, tight tolerance) integrator is in cvode_integrator.hpp.
+/// nothing. The reference (variable-step, tight tolerance) integrator is behind
+/// reference_integrator.hpp (CVODE: hydrosteer/cvode/cvode_integrator.hpp).
 
 namespace hydrosteer::sim {
 

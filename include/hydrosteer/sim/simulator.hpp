@@ -23,10 +23,10 @@
 
 #include "hydrosteer/control/controller.hpp"
 #include "hydrosteer/model/plant.hpp"
-#include "hydrosteer/sim/cvode_integrator.hpp"
 #include "hydrosteer/sim/disturbance.hpp"
 #include "hydrosteer/sim/integrators.hpp"
 #include "hydrosteer/sim/reference.hpp"
+#include "hydrosteer/sim/reference_integrator.hpp"
 #include "hydrosteer/sim/sensors.hpp"
 
 namespace hydrosteer::sim {
@@ -90,10 +90,21 @@ struct DivergenceLimits {
 class Simulator {
  public:
   /// Validates the settings (throws std::invalid_argument). Copies the plant (it is small and
-  /// immutable), the reference and the disturbance.
+  /// immutable), the reference and the disturbance. `reference_integrator` builds the stiff
+  /// integrator used when settings.integrator is kCvode (e.g. hydrosteer::cvode::make_integrator);
+  /// with kCvode and no factory the constructor throws std::invalid_argument.
   Simulator(const model::Plant& plant, Reference reference, Disturbance disturbance,
             const SensorParameters& sensors, const ActuatorParameters& actuator,
-            const SimulationSettings& settings);
+            const SimulationSettings& settings,
+            ReferenceIntegratorFactory reference_integrator = nullptr);
+
+  // Movable: the reference integrator is handed the plant and the disturbance on every call
+  // and keeps no pointer into this object (tests/sim/simulator_test.cpp moves a CVODE one).
+  Simulator(Simulator&&) noexcept = default;
+  Simulator& operator=(Simulator&&) noexcept = default;
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+  ~Simulator() = default;
 
   [[nodiscard]] const SimulationSettings& settings() const noexcept { return settings_; }
   [[nodiscard]] const model::Plant& plant() const noexcept { return plant_; }
@@ -161,7 +172,7 @@ class Simulator {
   SimulationSettings settings_;
   DivergenceLimits limits_;
   std::int64_t periods_;
-  std::unique_ptr<CvodeIntegrator> cvode_;
+  std::unique_ptr<ReferenceIntegrator> reference_integrator_;  ///< set when integrator is kCvode
 };
 
 template <control::ControllerLike C, class Observer>

@@ -1,4 +1,4 @@
-#include "hydrosteer/sim/cvode_integrator.hpp"
+#include "hydrosteer/cvode/cvode_integrator.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -7,12 +7,15 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <stdexcept>
+#include <string>
 
-namespace hydrosteer::sim {
+namespace hydrosteer::cvode {
 
 struct CvodeIntegrator::Impl {
-  const model::Plant* plant;
-  const Disturbance* disturbance;
+  // Set for the duration of one advance() call only (the rhs callback needs them); never kept
+  // across calls, so the owner of the plant and the disturbance may move between calls.
+  const model::Plant* plant = nullptr;
+  const sim::Disturbance* disturbance = nullptr;
   double command_V = 0.0;
   double period_start_s = 0.0;  ///< t_k of the period being integrated
   SUNContext context = nullptr;
@@ -47,15 +50,12 @@ struct CvodeIntegrator::Impl {
   }
 };
 
-CvodeIntegrator::CvodeIntegrator(const model::Plant& plant, const Disturbance& disturbance,
-                                 double relative_tolerance, double absolute_tolerance_scale)
+CvodeIntegrator::CvodeIntegrator(double relative_tolerance, double absolute_tolerance_scale)
     : impl_(std::make_unique<Impl>()) {
   if (!(relative_tolerance > 0.0) || !(absolute_tolerance_scale > 0.0)) {
     throw std::invalid_argument("CVODE tolerances must be > 0");
   }
   Impl& s = *impl_;
-  s.plant = &plant;
-  s.disturbance = &disturbance;
   s.relative_tolerance = relative_tolerance;
   const auto fail = [](const char* what) { throw std::runtime_error(std::string("CVODE: ") + what); };
   if (SUNContext_Create(nullptr, &s.context) != 0) fail("cannot create context");
@@ -85,9 +85,16 @@ CvodeIntegrator::CvodeIntegrator(const model::Plant& plant, const Disturbance& d
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
-bool CvodeIntegrator::advance(model::PlantState& state, double t0_s, double t1_s,
+bool CvodeIntegrator::advance(const model::Plant& plant, const sim::Disturbance& disturbance,
+                              model::PlantState& state, double t0_s, double t1_s,
                               double command_V) noexcept {
   Impl& s = *impl_;
+  s.plant = &plant;
+  s.disturbance = &disturbance;
+  struct Forget {  // the pointers are valid for this call only
+    Impl& s;
+    ~Forget() { s.plant = nullptr; s.disturbance = nullptr; }
+  } forget{s};
   s.command_V = command_V;
   s.period_start_s = t0_s;
   double* y = N_VGetArrayPointer(s.y);
@@ -102,4 +109,8 @@ bool CvodeIntegrator::advance(model::PlantState& state, double t0_s, double t1_s
   return true;
 }
 
-}  // namespace hydrosteer::sim
+std::unique_ptr<sim::ReferenceIntegrator> make_integrator(double relative_tolerance) {
+  return std::make_unique<CvodeIntegrator>(relative_tolerance, 1.0);
+}
+
+}  // namespace hydrosteer::cvode
