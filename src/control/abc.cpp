@@ -25,13 +25,7 @@ ProjectionBox ratio_box(double nominal, double ratio) noexcept {
 
 Abc::Abc(const AbcGains& gains, const model::PlantParameters& nominal, double control_period_s,
          const MeasurementRange& range)
-    : gains_(gains),
-      model_(model::DesignModel::from(nominal)),
-      period_s_(control_period_s),
-      range_(range),
-      estimator_(gains.state_acquisition, gains.differentiator_lipschitz_m_per_s2,
-                 gains.observer_bandwidth_rad_per_s, nominal,
-                 control_period_s) {
+    : gains_(gains), core_(gains, nominal, control_period_s, range) {
   require_gains_within_bounds(gains);
   if (gains.max_input_gain_ratio < gains.min_input_gain_ratio) {
     throw std::invalid_argument(
@@ -41,30 +35,27 @@ Abc::Abc(const AbcGains& gains, const model::PlantParameters& nominal, double co
     throw std::invalid_argument(
         "abc gains: [min_input_gain_ratio, max_input_gain_ratio] must contain 1 (the nominal)");
   }
-  if (!(model_.nominal_input_gain() > 0.0) || !is_finite(model_.nominal_input_gain())) {
-    throw std::invalid_argument("abc: the nominal plant has no positive input gain");
-  }
-  theta2_box_ = ratio_box(model_.theta2_per_s2, gains.parameter_bound_ratio);
-  theta3_box_ = ratio_box(model_.theta3_per_s, gains.parameter_bound_ratio);
+  core_.require_invertible_design_model(AbcGains::kTypeName);
+  const model::DesignModel& model = core_.design_model();
+  theta2_box_ = ratio_box(model.theta2_per_s2, gains.parameter_bound_ratio);
+  theta3_box_ = ratio_box(model.theta3_per_s, gains.parameter_bound_ratio);
   disturbance_box_ = {-gains.max_abs_disturbance_m_per_s3, gains.max_abs_disturbance_m_per_s3};
   input_gain_box_ = {gains.min_input_gain_ratio, gains.max_input_gain_ratio};
   reset();
 }
 
 Abc::Estimates Abc::nominal_estimates() const noexcept {
-  return {model_.theta2_per_s2, model_.theta3_per_s, 0.0, 1.0};
+  return {core_.design_model().theta2_per_s2, core_.design_model().theta3_per_s, 0.0, 1.0};
 }
 
 void Abc::reset() noexcept {
-  estimator_.reset();
+  core_.reset();
   estimates_ = nominal_estimates();
   signals_.fill(0.0);
 }
 
 bool Abc::set_gains(const AbcGains& gains) noexcept {
-  if (!gains_within_bounds(gains) || gains.state_acquisition != gains_.state_acquisition ||
-      gains.differentiator_lipschitz_m_per_s2 != gains_.differentiator_lipschitz_m_per_s2 ||
-      gains.observer_bandwidth_rad_per_s != gains_.observer_bandwidth_rad_per_s ||
+  if (!gains_within_bounds(gains) || !BacksteppingCore::same_estimator(gains_, gains) ||
       gains.parameter_bound_ratio != gains_.parameter_bound_ratio ||
       gains.max_abs_disturbance_m_per_s3 != gains_.max_abs_disturbance_m_per_s3 ||
       gains.min_input_gain_ratio != gains_.min_input_gain_ratio ||
@@ -76,26 +67,22 @@ bool Abc::set_gains(const AbcGains& gains) noexcept {
 }
 
 double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept {
-  return model_.input_gain_floored(sign_u, load_pressure_Pa, gains_.min_radicand_fraction);
+  return core_.input_gain(sign_u, load_pressure_Pa, gains_.min_radicand_fraction);
 }
 
 Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
-  command.fault = screen(m, r, range_);
+  const BacksteppingCore::Opening opening = core_.open(m, r, gains_);
+  command.fault = opening.fault;
   if (command.fault != Fault::kNone) return command;
-
-  const StateEstimate x = estimator_.update(m);
-  if (!is_finite(x.velocity_m_per_s) || !is_finite(x.acceleration_m_per_s2)) {
-    command.fault = Fault::kNonFiniteMeasurement;
-    return command;
-  }
-  const BacksteppingErrors e = backstepping_errors(x, r, gains_.k1_per_s, gains_.k2_per_s);
+  const StateEstimate& x = opening.x;
+  const BacksteppingErrors& e = opening.e;
+  const double load_pressure_Pa = opening.load_pressure_Pa;
   Estimates& th = estimates_;
   // Desired b^ w (step 3).
   const double desired = -gains_.k3_per_s * e.e3 - e.e2 + e.da2 -
-                         model_.theta1_per_s3 * x.position_m - th.theta2_per_s2 * x.velocity_m_per_s -
+                         core_.design_model().theta1_per_s3 * x.position_m - th.theta2_per_s2 * x.velocity_m_per_s -
                          th.theta3_per_s * x.acceleration_m_per_s2 - th.disturbance_m_per_s3;
-  const double load_pressure_Pa = m.pressure1_Pa - m.pressure2_Pa;
   const double gain = th.input_gain_ratio * nominal_gain(sign(desired), load_pressure_Pa);
   const double unsaturated = desired / gain;
   if (!is_finite(unsaturated)) {
@@ -111,7 +98,7 @@ Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
 
   // Adaptation (Lyapunov step 3) with the input actually applied.
   const double w = nominal_gain(sign(command.voltage_V), load_pressure_Pa) * command.voltage_V;
-  const double T = period_s_;
+  const double T = core_.period_s();
   th.theta2_per_s2 = projected_step(
       th.theta2_per_s2, gains_.theta2_adaptation_per_m2 * e.e3 * x.velocity_m_per_s, T, theta2_box_);
   th.theta3_per_s = projected_step(

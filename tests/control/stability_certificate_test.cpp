@@ -19,7 +19,14 @@ TEST(StabilityCertificate, PaperGainsGiveTheCorrectedEigenvalues) {
 }
 
 TEST(StabilityCertificate, Condition30IsTheDeterminantOfTheCorrectedQ) {
-  for (const AbsmcDoGains& g : {AbsmcDoGains{}, AbsmcDoGains{0.3, 0.2, 0.7, 0.5, 3.0, 0.1}}) {
+  AbsmcDoGains small;
+  small.k1_per_s = 0.3;
+  small.k2_per_s = 0.2;
+  small.k3_per_s = 0.7;
+  small.switching_gain_m_per_s3 = 0.5;
+  small.c1_per_s2 = 3.0;
+  small.c2_per_s = 0.1;
+  for (const AbsmcDoGains& g : {AbsmcDoGains{}, small}) {
     const StabilityCertificate c = certify(g, 0.0);
     EXPECT_NEAR(c.condition30, c.determinant, 1e-9 * std::max(1.0, std::abs(c.determinant)));
   }

@@ -27,6 +27,7 @@
 #include <string_view>
 #include <tuple>
 
+#include "hydrosteer/control/backstepping_core.hpp"
 #include "hydrosteer/control/projection.hpp"
 #include "hydrosteer/control/state_estimator.hpp"
 #include "hydrosteer/control/types.hpp"
@@ -35,10 +36,10 @@
 
 namespace hydrosteer::control {
 
-struct AbcGains {
+/// The shared gains (backstepping_core.hpp) with the paper's k1 = 100, k2 = 30, and ABC's own.
+struct AbcGains : BacksteppingGains {
   static constexpr std::string_view kTypeName = "abc";
-  double k1_per_s = 100.0;
-  double k2_per_s = 30.0;
+  AbcGains() noexcept : BacksteppingGains{.k1_per_s = 100.0, .k2_per_s = 30.0} {}
   double k3_per_s = 50.0;
   double theta2_adaptation_per_m2 = 1.0e6;        ///< gamma2, 1/m^2
   double theta3_adaptation_s2_per_m2 = 0.0;       ///< gamma3, s^2/m^2 (0: theta3 nominal)
@@ -48,11 +49,6 @@ struct AbcGains {
   double max_abs_disturbance_m_per_s3 = 5000.0;   ///< d_max
   double min_input_gain_ratio = 0.5;              ///< b_min
   double max_input_gain_ratio = 2.0;              ///< b_max
-  double min_radicand_fraction = 0.05;
-  double differentiator_lipschitz_m_per_s2 = 10.0;
-  double observer_bandwidth_rad_per_s = 400.0;
-  double output_limit_V = 10.0;
-  StateAcquisition state_acquisition = StateAcquisition::kObserver;
 };
 
 class Abc {
@@ -81,7 +77,9 @@ class Abc {
     double input_gain_ratio;
   };
   [[nodiscard]] Estimates estimates() const noexcept { return estimates_; }
-  [[nodiscard]] const model::DesignModel& design_model() const noexcept { return model_; }
+  [[nodiscard]] const model::DesignModel& design_model() const noexcept {
+    return core_.design_model();
+  }
   [[nodiscard]] ProjectionBox theta2_box() const noexcept { return theta2_box_; }
   [[nodiscard]] ProjectionBox theta3_box() const noexcept { return theta3_box_; }
   [[nodiscard]] ProjectionBox disturbance_box() const noexcept { return disturbance_box_; }
@@ -92,10 +90,7 @@ class Abc {
   [[nodiscard]] Estimates nominal_estimates() const noexcept;
 
   AbcGains gains_;
-  model::DesignModel model_;
-  double period_s_;
-  MeasurementRange range_;
-  StateEstimator estimator_;
+  BacksteppingCore core_;
   ProjectionBox theta2_box_, theta3_box_, disturbance_box_, input_gain_box_;
   Estimates estimates_{};
   std::array<double, 11> signals_{};

@@ -23,6 +23,7 @@
 #include <string_view>
 #include <tuple>
 
+#include "hydrosteer/control/backstepping_core.hpp"
 #include "hydrosteer/control/extended_state_observer.hpp"
 #include "hydrosteer/control/state_estimator.hpp"
 #include "hydrosteer/control/types.hpp"
@@ -33,10 +34,10 @@ namespace hydrosteer::control {
 
 enum class SignFunction : std::uint8_t { kExact = 0, kBoundaryLayer = 1 };
 
-struct AbsmcDoGains {
+/// The shared gains (backstepping_core.hpp) with k1 = 200, k2 = 320, and ABSMC-DO's own.
+struct AbsmcDoGains : BacksteppingGains {
   static constexpr std::string_view kTypeName = "absmc-do";
-  double k1_per_s = 200.0;
-  double k2_per_s = 320.0;
+  AbsmcDoGains() noexcept : BacksteppingGains{.k1_per_s = 200.0, .k2_per_s = 320.0} {}
   double k3_per_s = 40.0;
   double switching_gain_m_per_s3 = 0.5;  ///< eps
   double c1_per_s2 = 1.0;
@@ -46,13 +47,8 @@ struct AbsmcDoGains {
   double fal_exponent = 0.05;            ///< a
   double fal_linear_width_m_per_s2 = 0.1;  ///< delta
   double boundary_layer_width_m_per_s2 = 1.0;
-  double min_radicand_fraction = 0.05;
-  double differentiator_lipschitz_m_per_s2 = 10.0;
-  double observer_bandwidth_rad_per_s = 400.0;
-  double output_limit_V = 10.0;
   int observer_substeps = 1;
   SignFunction sign_function = SignFunction::kExact;
-  StateAcquisition state_acquisition = StateAcquisition::kObserver;
 
   [[nodiscard]] ObserverGains observer() const noexcept {
     return {beta1_per_s, beta2, fal_exponent, fal_linear_width_m_per_s2};
@@ -78,17 +74,16 @@ class AbsmcDo {
   /// sub-step count changes, which would change the observer's discretisation).
   bool set_gains(const AbsmcDoGains& gains) noexcept;
   [[nodiscard]] const AbsmcDoGains& gains() const noexcept { return gains_; }
-  [[nodiscard]] const model::DesignModel& design_model() const noexcept { return model_; }
+  [[nodiscard]] const model::DesignModel& design_model() const noexcept {
+    return core_.design_model();
+  }
 
  private:
   [[nodiscard]] double switching(double s) const noexcept;
   [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa) const noexcept;
 
   AbsmcDoGains gains_;
-  model::DesignModel model_;
-  double period_s_;
-  MeasurementRange range_;
-  StateEstimator estimator_;
+  BacksteppingCore core_;
   ExtendedStateObserver observer_;
   std::array<double, 11> signals_{};
 };

@@ -1,0 +1,80 @@
+#pragma once
+/// \file
+/// What the two backstepping laws, ABC (abc.hpp) and ABSMC-DO (absmc_do.hpp), share, written
+/// once: the gains with the same key and meaning in both, the nominal design model (eq. 8),
+/// the state estimator and the opening of every update -- screen the inputs, estimate
+/// x = [x1, x2, x3], form the backstepping errors of steps 1-2 (eqs. 10, 11, 16) -- and the
+/// floored input gain g_n(x, sgn u) both laws divide by.
+
+#include <string_view>
+
+#include "hydrosteer/control/backstepping_errors.hpp"
+#include "hydrosteer/control/state_estimator.hpp"
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/design_model.hpp"
+#include "hydrosteer/model/parameters.hpp"
+
+namespace hydrosteer::control {
+
+/// Gains both laws read. k1 and k2 have no common default (each law's struct sets its own).
+struct BacksteppingGains {
+  double k1_per_s;  ///< step 1, a1 = -k1 e1 + yd' (eq. 11)
+  double k2_per_s;  ///< step 2, a2 = -k2 e2 - e1 + a1' (eq. 16)
+  double min_radicand_fraction = 0.05;  ///< floor of (p_s - sgn(u) p_L) / p_s in g_n
+  double differentiator_lipschitz_m_per_s2 = 10.0;
+  double observer_bandwidth_rad_per_s = 400.0;
+  double output_limit_V = 10.0;
+  StateAcquisition state_acquisition = StateAcquisition::kObserver;
+};
+
+class BacksteppingCore {
+ public:
+  /// Builds the design model from `nominal` and the estimator; throws std::invalid_argument
+  /// (from the estimator) for a non-positive period or Lipschitz constant.
+  BacksteppingCore(const BacksteppingGains& gains, const model::PlantParameters& nominal,
+                   double control_period_s, const MeasurementRange& range);
+
+  /// Throws std::invalid_argument("<law>: the nominal plant has no positive input gain") when
+  /// the design model cannot be inverted.
+  void require_invertible_design_model(std::string_view law) const;
+
+  void reset() noexcept { estimator_.reset(); }
+
+  /// The opening of update(): on kNone, `x` and `e` hold the estimate and the errors.
+  struct Opening {
+    Fault fault = Fault::kNone;
+    StateEstimate x;
+    BacksteppingErrors e;
+    double load_pressure_Pa = 0.0;  ///< measured p1 - p2
+  };
+  /// Screens (measurement, reference) against the range, advances the estimator (only when the
+  /// screen passes) and forms the errors with the current k1, k2. Allocation-free.
+  [[nodiscard]] Opening open(const Measurement& m, const ReferenceSample& r,
+                             const BacksteppingGains& gains) noexcept;
+
+  /// g_n(x, sgn u) with the radicand floored at `min_radicand_fraction` p_s.
+  [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa,
+                                  double min_radicand_fraction) const noexcept {
+    return model_.input_gain_floored(sign_u, load_pressure_Pa, min_radicand_fraction);
+  }
+
+  /// True when `next` keeps what a gain replacement between updates cannot change: the state
+  /// acquisition and its filter constants (the estimator is built from them).
+  [[nodiscard]] static bool same_estimator(const BacksteppingGains& current,
+                                           const BacksteppingGains& next) noexcept {
+    return next.state_acquisition == current.state_acquisition &&
+           next.differentiator_lipschitz_m_per_s2 == current.differentiator_lipschitz_m_per_s2 &&
+           next.observer_bandwidth_rad_per_s == current.observer_bandwidth_rad_per_s;
+  }
+
+  [[nodiscard]] const model::DesignModel& design_model() const noexcept { return model_; }
+  [[nodiscard]] double period_s() const noexcept { return period_s_; }
+
+ private:
+  model::DesignModel model_;
+  double period_s_;
+  MeasurementRange range_;
+  StateEstimator estimator_;
+};
+
+}  // namespace hydrosteer::control
