@@ -70,6 +70,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/cvode)
 add_subdirectory(src/analysis)
 add_subdirectory(src/io)
+add_subdirectory(src/rt)
 
 if(HYDROSTEER_BUILD_APPS)
   add_subdirectory(apps/hydrosteer)

@@ -1,0 +1,106 @@
+#pragma once
+/// \file
+/// The controller side of the HIL link, a HardwareInterface backend (hardware.hpp): `read`
+/// takes the newest authentic measurement from the plant server, `write` seals and sends the
+/// command. Opening (the constructor) sends a hello and waits, bounded, for the plant's first
+/// measurement; it throws std::runtime_error with a clear message if none comes.
+///
+///  - lockstep: read(k) waits up to `lockstep_reply_timeout_s` for the measurement of instant
+///    k (the plant sends it when it has applied command k-1). If it does not come, the last
+///    measurement is held and flagged stale.
+///  - free: read(k) never waits: it drains what has arrived and uses the newest instant.
+/// Either way a held measurement is at most `max_stale_ticks` ticks old: beyond that read raises
+/// kLinkLost (every tick, until fresh data comes), and the supervisor acts. A rejected packet
+/// (forged, corrupted, truncated, replayed, reordered, from another session) is never applied;
+/// it is counted by reason and raises kPacketRejected on that tick's read.
+/// read and write are noexcept, allocate nothing, lock nothing.
+
+#include <cstdint>
+#include <vector>
+
+#include "hydrosteer/rt/hardware.hpp"
+#include "hydrosteer/rt/key_file.hpp"
+#include "hydrosteer/rt/link_faults.hpp"
+#include "hydrosteer/rt/packet.hpp"
+#include "hydrosteer/rt/secure_link.hpp"
+#include "hydrosteer/rt/udp_socket.hpp"
+
+namespace hydrosteer::rt {
+
+struct HilBackendOptions {
+  UdpEndpoint plant;                      ///< where plant-server listens
+  HilMode mode = HilMode::kFree;
+  double control_period_s = 1.0e-3;       ///< must equal the plant scenario's T_c
+  std::int64_t period_count = 6000;       ///< K: the run's instants are 0..K
+  std::uint32_t max_stale_ticks = 5;      ///< hold the last measurement this long, then kLinkLost
+  double connect_timeout_s = 2.0;         ///< for the plant's first measurement
+  double lockstep_reply_timeout_s = 1.0;  ///< lockstep: the longest read waits for its instant
+  double safe_voltage_V = 0.0;            ///< null: the critically centred valve
+  LinkFaultSpec faults;                   ///< applied to the outgoing commands
+  /// Command-to-measurement round trips kept (preallocated; the oldest are overwritten).
+  std::size_t round_trip_capacity = 1 << 16;
+};
+
+class HilBackend {
+ public:
+  /// Validates the options, connects and performs the hello (throws std::invalid_argument or
+  /// std::runtime_error).
+  HilBackend(const PreSharedKey& key, const HilBackendOptions& options);
+  ~HilBackend();
+  HilBackend(const HilBackend&) = delete;
+  HilBackend& operator=(const HilBackend&) = delete;
+
+  [[nodiscard]] ReadResult read(std::int64_t tick) noexcept;
+  [[nodiscard]] WriteResult write(std::int64_t tick, double voltage_V) noexcept;
+  [[nodiscard]] double safe_voltage() const noexcept { return options_.safe_voltage_V; }
+
+  /// Ends the session (a goodbye; lockstep: first waits, bounded, for the final packet that
+  /// carries the last command's applied voltage). Idempotent; the destructor calls it.
+  void close() noexcept;
+
+  /// The newest accepted measurement packet (the plant's truth for logs; `tick` -1 before any).
+  [[nodiscard]] const MeasurementPayload& last_measurement() const noexcept { return last_; }
+  /// The D/A output the plant applied for command `tick` (lockstep: known once measurement
+  /// tick+1 or the final packet arrived); NaN if not known.
+  [[nodiscard]] double applied_voltage(std::int64_t tick) const noexcept;
+  [[nodiscard]] const LinkCounters& link_counters() const noexcept { return link_.counters(); }
+  [[nodiscard]] const LinkFaultCounters& fault_counters() const noexcept {
+    return transmitter_.counters();
+  }
+  /// Round trips measured so far, ns: command sent -> the measurement echoing it received,
+  /// minus the time the command waited in the plant for its tick (the plant reports it).
+  [[nodiscard]] std::span<const std::int64_t> round_trips_ns() const noexcept {
+    return {round_trips_.data(), round_trip_count_ < round_trips_.size() ? round_trip_count_
+                                                                         : round_trips_.size()};
+  }
+  /// The plant raised kPlantRunComplete (lockstep: the last instant was reached).
+  [[nodiscard]] bool plant_run_complete() const noexcept { return plant_complete_; }
+
+ private:
+  /// Drains the socket; returns the flags of what it saw (kPacketRejected).
+  std::uint32_t drain(std::int64_t now_ns) noexcept;
+  void accept(const MeasurementPayload& m, std::int64_t now_ns) noexcept;
+  [[nodiscard]] ReadResult result_for(std::int64_t tick, bool fresh,
+                                      std::uint32_t flags) noexcept;
+
+  HilBackendOptions options_;
+  UdpSocket socket_;
+  SecureLink link_;
+  FaultyTransmitter transmitter_;
+  MeasurementPayload last_{};
+  std::int64_t newest_tick_ = -1;       ///< tick of the newest accepted measurement
+  std::int64_t consumed_tick_ = -1;     ///< tick of the measurement the last read returned
+  std::uint32_t stale_ticks_ = 0;
+  std::vector<std::int64_t> round_trips_;
+  std::size_t round_trip_count_ = 0;
+  std::int64_t last_echoed_command_time_ns_ = 0;
+  /// applied_voltage for the commands of recent ticks (ring indexed by tick).
+  std::vector<double> applied_;
+  bool plant_complete_ = false;
+  bool plant_stopped_ = false;
+  bool closed_ = false;
+  std::int64_t last_written_tick_ = -1;
+};
+static_assert(HardwareInterface<HilBackend>);
+
+}  // namespace hydrosteer::rt

@@ -1,0 +1,139 @@
+#pragma once
+/// \file
+/// Packet-side fault injection on one side of the HIL link: what that side's sender does to
+/// its own outgoing datagrams, keyed by the tick a datagram belongs to. The receiver's rules
+/// (secure_link.hpp) and the supervisor must then cope:
+///   - a burst of packet loss: every datagram of ticks [loss_start_tick, + loss_ticks) is dropped;
+///   - a corrupted packet: the datagram of corrupt_tick has one ciphertext byte flipped (the
+///     receiver rejects it as authentication_failed);
+///   - a replayed packet: at replay_tick the datagram of the previous tick is sent again, byte
+///     for byte, after the current one (rejected as replayed);
+///   - a delay spike: datagrams from delay_tick on are held back for delay_s and then delivered
+///     in their order (the receiver sees silence, then a burst; stale ones are rejected or
+///     superseded).
+/// Everything is preallocated; `send` is noexcept and allocates nothing (the real-time path).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "hydrosteer/rt/packet.hpp"
+
+namespace hydrosteer::rt {
+
+struct LinkFaultSpec {
+  std::int64_t loss_start_tick = -1;  ///< -1: no loss burst
+  std::int64_t loss_ticks = 0;        ///< length of the burst, in ticks
+  std::int64_t corrupt_tick = -1;     ///< -1: none
+  std::int64_t replay_tick = -1;      ///< -1: none (must be >= 1: it replays tick - 1)
+  std::int64_t delay_tick = -1;       ///< -1: no delay spike
+  double delay_s = 0.0;               ///< length of the spike, s (bounded by kMaxDelayed packets)
+  [[nodiscard]] bool any() const noexcept {
+    return loss_start_tick >= 0 || corrupt_tick >= 0 || replay_tick >= 0 || delay_tick >= 0;
+  }
+};
+
+/// Throws std::invalid_argument for inconsistent values (negative lengths, a replay of tick -1,
+/// a delay longer than the holding queue covers at `control_period_s`). Keys are named as in
+/// the [faults] table.
+void validate(const LinkFaultSpec& spec, double control_period_s);
+
+/// What the injector did (for rt_stats.json and the tests).
+struct LinkFaultCounters {
+  std::uint64_t dropped = 0;
+  std::uint64_t corrupted = 0;
+  std::uint64_t replayed = 0;
+  std::uint64_t delayed = 0;
+};
+
+/// A sender's outgoing path with the faults applied. `Transmit` is any callable
+/// `bool(std::span<const std::uint8_t>) noexcept` that puts one datagram on the wire.
+class FaultyTransmitter {
+ public:
+  static constexpr std::size_t kMaxDelayed = 1024;  ///< datagrams a delay spike can hold
+
+  explicit FaultyTransmitter(const LinkFaultSpec& spec = {}) noexcept : spec_(spec) {}
+
+  /// Sends the datagram of `tick` (now_ns: CLOCK_MONOTONIC) through the faults. Returns false
+  /// only if `transmit` failed; dropped or held datagrams count as sent.
+  template <class Transmit>
+  bool send(std::int64_t tick, std::span<const std::uint8_t> datagram, std::int64_t now_ns,
+            Transmit&& transmit) noexcept {
+    bool ok = flush(now_ns, transmit);
+    const bool in_loss = spec_.loss_start_tick >= 0 && tick >= spec_.loss_start_tick &&
+                         tick < spec_.loss_start_tick + spec_.loss_ticks;
+    std::array<std::uint8_t, kMaxWireSize> bytes{};
+    const std::size_t size = datagram.size() < bytes.size() ? datagram.size() : bytes.size();
+    for (std::size_t i = 0; i < size; ++i) bytes[i] = datagram[i];
+    const std::span<const std::uint8_t> out(bytes.data(), size);
+    if (in_loss) {
+      ++counters_.dropped;
+    } else {
+      if (tick == spec_.corrupt_tick && size > PacketHeader::kWireSize) {
+        bytes[PacketHeader::kWireSize] ^= 0x01u;  // first ciphertext byte
+        ++counters_.corrupted;
+      }
+      if (spec_.delay_tick >= 0 && tick == spec_.delay_tick && held_count_ == 0) {
+        release_at_ns_ = now_ns + static_cast<std::int64_t>(spec_.delay_s * 1e9);
+        delaying_ = true;
+      }
+      if (delaying_) {
+        hold(out);
+      } else {
+        ok = transmit(out) && ok;
+      }
+      if (tick == spec_.replay_tick && previous_size_ > 0) {
+        const std::span<const std::uint8_t> old(previous_.data(), previous_size_);
+        ok = (delaying_ ? (hold(old), true) : transmit(old)) && ok;
+        ++counters_.replayed;
+      }
+    }
+    for (std::size_t i = 0; i < size; ++i) previous_[i] = datagram[i];
+    previous_size_ = size;
+    return ok;
+  }
+
+  /// Delivers held datagrams whose delay is over (call it regularly, e.g. every tick).
+  template <class Transmit>
+  bool flush(std::int64_t now_ns, Transmit&& transmit) noexcept {
+    if (!delaying_ || now_ns < release_at_ns_) return true;
+    bool ok = true;
+    for (std::size_t i = 0; i < held_count_; ++i) {
+      ok = transmit(std::span<const std::uint8_t>(held_[i].bytes.data(), held_[i].size)) && ok;
+    }
+    held_count_ = 0;
+    delaying_ = false;
+    return ok;
+  }
+
+  [[nodiscard]] const LinkFaultCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const LinkFaultSpec& spec() const noexcept { return spec_; }
+
+ private:
+  struct Held {
+    std::array<std::uint8_t, kMaxWireSize> bytes{};
+    std::size_t size = 0;
+  };
+  void hold(std::span<const std::uint8_t> datagram) noexcept {
+    if (held_count_ == held_.size()) {
+      ++counters_.dropped;  // validate() sizes the spike so this does not happen
+      return;
+    }
+    Held& slot = held_[held_count_++];
+    for (std::size_t i = 0; i < datagram.size(); ++i) slot.bytes[i] = datagram[i];
+    slot.size = datagram.size();
+    ++counters_.delayed;
+  }
+
+  LinkFaultSpec spec_;
+  LinkFaultCounters counters_;
+  std::array<std::uint8_t, kMaxWireSize> previous_{};
+  std::size_t previous_size_ = 0;
+  std::array<Held, kMaxDelayed> held_{};
+  std::size_t held_count_ = 0;
+  bool delaying_ = false;
+  std::int64_t release_at_ns_ = 0;
+};
+
+}  // namespace hydrosteer::rt

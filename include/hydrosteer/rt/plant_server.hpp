@@ -1,0 +1,109 @@
+#pragma once
+/// \file
+/// The HIL plant side: the simulated plant behind the authenticated UDP link, stepped with the
+/// same Simulator calls `Simulator::run` is written with (start / sample / actuate_command /
+/// step), so a lockstep session reproduces `simulate` bit for bit (doubles travel bit-exact).
+///
+/// A session begins with an authentic hello (mode, control period, number of periods; the
+/// period must equal the scenario's) and ends with a goodbye, the last instant, a plant stop,
+/// or `session_idle_timeout_s` without a command. One session at a time: a hello from another
+/// controller while a session is live is refused (wrong_session).
+///
+///  - lockstep: the plant answers the hello with the measurement of instant 0. A command for
+///    tick k (the plant waiting at instant j <= k) holds the last applied voltage over the
+///    periods j..k-1 whose commands were lost (as a valve holds its input), applies the command's
+///    D/A output over [t_k, t_k+1] and answers with the measurement of instant k+1. A command
+///    for the last instant K is answered with a final packet (tick K+1, kPlantRunComplete)
+///    carrying its applied voltage. Commands for ticks already passed are ignored (counted).
+///  - free: the plant keeps its own clock (t0 = the hello's arrival, ticks at t0 + j T_c on an
+///    absolute schedule), applies the newest command received before each tick, and sends the
+///    measurement of every instant whether or not a command came (kPlantCommandMissed).
+
+#include <atomic>
+#include <cstdint>
+
+#include "hydrosteer/model/plant_state.hpp"
+#include "hydrosteer/rt/key_file.hpp"
+#include "hydrosteer/rt/link_faults.hpp"
+#include "hydrosteer/rt/secure_link.hpp"
+#include "hydrosteer/rt/udp_socket.hpp"
+#include "hydrosteer/sim/simulator.hpp"
+
+namespace hydrosteer::rt {
+
+struct PlantServerOptions {
+  UdpEndpoint listen;                  ///< e.g. 127.0.0.1:0 (any free port)
+  double session_idle_timeout_s = 1.0; ///< a session without a command for this long ends
+  int max_sessions = 0;                ///< serve() returns after this many sessions; 0: never
+  LinkFaultSpec faults;                ///< applied to the plant's outgoing measurements
+};
+
+struct PlantServerStats {
+  std::uint64_t sessions = 0;
+  std::uint64_t hellos_refused = 0;      ///< wrong period, or another session is live
+  std::uint64_t periods_stepped = 0;
+  std::uint64_t commands_applied = 0;
+  std::uint64_t commands_late = 0;       ///< lockstep: for a tick already passed
+  std::uint64_t periods_without_command = 0;  ///< held the last voltage (lost / late commands)
+  std::uint64_t plant_stops = 0;         ///< the plant's state went non-finite or diverged
+};
+
+class PlantServer {
+ public:
+  /// Binds the socket (throws std::runtime_error if it cannot) and validates the options
+  /// (std::invalid_argument). `simulator` is stepped in place and must outlive the server (it is
+  /// not moved: a CVODE simulator holds references into itself).
+  PlantServer(sim::Simulator& simulator, const PreSharedKey& key, const PlantServerOptions& options);
+
+  [[nodiscard]] UdpEndpoint local_endpoint() const { return socket_.local_endpoint(); }
+
+  /// Serves sessions until `stop` becomes true or max_sessions sessions have ended. Checks
+  /// `stop` at least every 50 ms.
+  void serve(const std::atomic<bool>& stop);
+
+  [[nodiscard]] const PlantServerStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] const LinkCounters& link_counters() const noexcept { return link_.counters(); }
+  [[nodiscard]] const LinkFaultCounters& fault_counters() const noexcept {
+    return transmitter_.counters();
+  }
+
+ private:
+  enum class Phase { kIdle, kLockstep, kFree, kComplete };
+
+  void handle_datagram(std::span<const std::uint8_t> datagram, const UdpEndpoint& from,
+                       std::int64_t now_ns);
+  void begin_session(const OpenedPacket& hello, const HelloPayload& payload,
+                     const UdpEndpoint& from, std::int64_t now_ns);
+  void end_session() noexcept;
+  void on_command(const CommandPayload& command, std::int64_t now_ns) noexcept;
+  /// Steps period [t_j, t_j+1] with `voltage_V`; false (and the session ends) if the plant stops.
+  bool step_period(double voltage_V) noexcept;
+  void send_measurement(std::int64_t tick, std::uint32_t flags, std::int64_t now_ns) noexcept;
+  void free_tick(std::int64_t now_ns) noexcept;
+
+  sim::Simulator& simulator_;
+  UdpSocket socket_;
+  SecureLink link_;
+  PlantServerOptions options_;
+  FaultyTransmitter transmitter_;
+  PlantServerStats stats_;
+  std::int64_t control_period_ns_;
+
+  // The session.
+  Phase phase_ = Phase::kIdle;
+  UdpEndpoint peer_;
+  std::int64_t period_count_ = 0;  ///< K of this session
+  std::int64_t tick_ = 0;          ///< j: the instant the plant stands at
+  model::PlantState state_;
+  sim::Simulator::Sample sample_{};
+  double held_voltage_V_ = 0.0;
+  std::int64_t last_command_time_ns_ = 0;     ///< controller's send time of the applied command
+  std::int64_t last_command_arrival_ns_ = 0;  ///< when it arrived here
+  std::int64_t last_activity_ns_ = 0;
+  std::int64_t free_start_ns_ = 0;
+  bool fresh_command_ = false;                ///< free: a command arrived since the last tick
+  double pending_voltage_V_ = 0.0;            ///< free: the newest command's D/A output
+  std::int64_t pending_tick_ = -1;
+};
+
+}  // namespace hydrosteer::rt

@@ -1,0 +1,286 @@
+#include "hydrosteer/rt/plant_server.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace hydrosteer::rt {
+
+namespace {
+constexpr std::int64_t kNanosecondsPerSecond = 1'000'000'000;
+/// serve() looks at its stop flag at least this often.
+constexpr std::int64_t kStopPollNs = 50'000'000;
+
+std::int64_t to_ns(double seconds) noexcept {
+  return static_cast<std::int64_t>(std::llround(seconds * static_cast<double>(kNanosecondsPerSecond)));
+}
+}  // namespace
+
+PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,
+                         const PlantServerOptions& options)
+    : simulator_(simulator),
+      socket_(UdpSocket::bind(options.listen)),
+      link_(key),
+      options_(options),
+      transmitter_(options.faults),
+      control_period_ns_(to_ns(simulator.settings().control_period_s)) {
+  if (!(options.session_idle_timeout_s > 0.0) || !std::isfinite(options.session_idle_timeout_s)) {
+    throw std::invalid_argument("plant-server: the session idle timeout must be finite and > 0 s");
+  }
+  if (options.max_sessions < 0) throw std::invalid_argument("plant-server: max_sessions >= 0");
+  validate(options.faults, simulator.settings().control_period_s);
+}
+
+void PlantServer::serve(const std::atomic<bool>& stop) {
+  std::array<std::uint8_t, kMaxWireSize + 1> buffer{};
+  const std::int64_t idle_ns = to_ns(options_.session_idle_timeout_s);
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (options_.max_sessions > 0 && phase_ == Phase::kIdle &&
+        stats_.sessions >= static_cast<std::uint64_t>(options_.max_sessions)) {
+      return;
+    }
+    std::int64_t now = monotonic_now_ns();
+    // Wake at the next free-running tick, or to look at the stop flag.
+    std::int64_t wait = kStopPollNs;
+    if (phase_ == Phase::kFree) {
+      const std::int64_t due = free_start_ns_ + (tick_ + 1) * control_period_ns_;
+      wait = std::min(wait, due - now);
+    }
+    if (wait > 0 && socket_.wait_readable(wait)) {
+      UdpEndpoint from;
+      while (const auto size = socket_.receive(buffer, &from)) {
+        handle_datagram(std::span<const std::uint8_t>(buffer.data(), std::min(*size, buffer.size())),
+                        from, monotonic_now_ns());
+        if (*size > buffer.size()) link_.count_rejection(RejectReason::kOversized);
+      }
+    }
+    now = monotonic_now_ns();
+    (void)transmitter_.flush(now, [this](std::span<const std::uint8_t> d) noexcept {
+      return socket_.send_to(d, peer_);
+    });
+    if (phase_ == Phase::kFree) {
+      // Every tick that is due (several after a stall: the schedule is absolute, no drift).
+      while (phase_ == Phase::kFree && now >= free_start_ns_ + (tick_ + 1) * control_period_ns_) {
+        free_tick(now);
+      }
+    }
+    if (phase_ != Phase::kIdle && now - last_activity_ns_ > idle_ns) end_session();
+  }
+}
+
+void PlantServer::handle_datagram(std::span<const std::uint8_t> datagram, const UdpEndpoint& from,
+                                  std::int64_t now_ns) {
+  // Route by the (unauthenticated) header; each path authenticates before using anything.
+  const auto header = decode_header(datagram);
+  if (header && header->type == PacketType::kHello) {
+    const auto opened = link_.open_hello(datagram);
+    if (!opened) return;
+    const auto hello = decode_hello(opened->payload());
+    if (!hello) {
+      link_.count_rejection(RejectReason::kMalformedPayload);
+      return;
+    }
+    const bool live = phase_ != Phase::kIdle;
+    if (live && opened->header.sender_session == link_.peer_session()) {
+      // The controller repeats its hello: our first answer was lost or is still on its way.
+      if (tick_ == 0) send_measurement(0, kPlantOk, now_ns);
+      return;
+    }
+    if (live || hello->control_period_ns != control_period_ns_ || hello->period_count < 1) {
+      ++stats_.hellos_refused;
+      if (live) link_.count_rejection(RejectReason::kWrongSession);
+      return;
+    }
+    begin_session(*opened, *hello, from, now_ns);
+    return;
+  }
+  if (phase_ == Phase::kIdle) {
+    link_.count_rejection(RejectReason::kWrongSession);
+    return;
+  }
+  const auto opened = link_.open(datagram);
+  if (!opened) return;
+  if (opened->header.type != PacketType::kCommand && opened->header.type != PacketType::kGoodbye) {
+    link_.count_rejection(RejectReason::kUnexpectedType);
+    return;
+  }
+  const auto command = decode_command(opened->payload());
+  if (!command || !std::isfinite(command->voltage_V)) {
+    link_.count_rejection(RejectReason::kMalformedPayload);
+    return;
+  }
+  last_activity_ns_ = now_ns;
+  peer_ = from;  // an authentic packet of the session: answer where it came from
+  if (opened->header.type == PacketType::kGoodbye) {
+    end_session();
+    return;
+  }
+  on_command(*command, now_ns);
+}
+
+void PlantServer::begin_session(const OpenedPacket& hello, const HelloPayload& payload,
+                                const UdpEndpoint& from, std::int64_t now_ns) {
+  std::uint64_t own = SecureLink::random_session();
+  while (own == hello.header.sender_session) own = SecureLink::random_session();
+  link_.begin_session(own, hello.header.sender_session, hello.header.sequence);
+  peer_ = from;
+  ++stats_.sessions;
+  period_count_ = std::min(payload.period_count, simulator_.period_count());
+  tick_ = 0;
+  state_ = simulator_.start();
+  sample_ = simulator_.sample(0, state_);
+  held_voltage_V_ = 0.0;
+  pending_voltage_V_ = 0.0;
+  pending_tick_ = -1;
+  fresh_command_ = false;
+  last_command_time_ns_ = 0;
+  last_command_arrival_ns_ = now_ns;
+  last_activity_ns_ = now_ns;
+  free_start_ns_ = now_ns;
+  phase_ = payload.mode == HilMode::kLockstep ? Phase::kLockstep : Phase::kFree;
+  send_measurement(0, kPlantOk, now_ns);
+}
+
+void PlantServer::end_session() noexcept {
+  phase_ = Phase::kIdle;
+  link_.begin_session(0, 0);  // nothing is accepted until the next hello
+}
+
+bool PlantServer::step_period(double voltage_V) noexcept {
+  const sim::RunStatus status = simulator_.step(state_, tick_, voltage_V);
+  ++stats_.periods_stepped;
+  ++tick_;
+  if (status != sim::RunStatus::kCompleted) {
+    ++stats_.plant_stops;
+    sample_.time_s = static_cast<double>(tick_) * simulator_.settings().control_period_s;
+    return false;
+  }
+  sample_ = simulator_.sample(tick_, state_);
+  return true;
+}
+
+void PlantServer::on_command(const CommandPayload& command, std::int64_t now_ns) noexcept {
+  if (phase_ == Phase::kComplete) {  // the plant stopped or ran to its end
+    ++stats_.commands_late;
+    return;
+  }
+  if (phase_ == Phase::kFree) {
+    if (command.tick >= pending_tick_) {  // the newest command wins
+      pending_tick_ = command.tick;
+      pending_voltage_V_ = simulator_.actuate_command(command.voltage_V);
+      last_command_time_ns_ = command.controller_send_time_ns;
+      last_command_arrival_ns_ = now_ns;
+      fresh_command_ = true;
+      ++stats_.commands_applied;
+    } else {
+      ++stats_.commands_late;
+    }
+    return;
+  }
+  // Lockstep.
+  if (command.tick < tick_) {
+    ++stats_.commands_late;
+    return;
+  }
+  last_command_time_ns_ = command.controller_send_time_ns;
+  last_command_arrival_ns_ = now_ns;
+  const double voltage = simulator_.actuate_command(command.voltage_V);
+  if (tick_ >= period_count_) {
+    // The command of the last instant: no step after it; report its D/A output.
+    // The session stays open for the controller's goodbye (or ends when idle).
+    if (command.tick == tick_) {
+      held_voltage_V_ = voltage;
+      ++stats_.commands_applied;
+    } else {
+      ++stats_.commands_late;
+    }
+    send_measurement(tick_ + 1, kPlantRunComplete, now_ns);
+    return;
+  }
+  // Periods whose commands were lost: the valve holds its last input.
+  while (tick_ < command.tick && tick_ < period_count_) {
+    ++stats_.periods_without_command;
+    if (!step_period(held_voltage_V_)) {
+      send_measurement(tick_, kPlantRunStopped, now_ns);
+      phase_ = Phase::kComplete;
+      return;
+    }
+  }
+  if (tick_ >= period_count_) {
+    send_measurement(tick_, kPlantRunComplete | kPlantCommandMissed, now_ns);
+    return;
+  }
+  held_voltage_V_ = voltage;
+  ++stats_.commands_applied;
+  if (!step_period(voltage)) {
+    send_measurement(tick_, kPlantRunStopped, now_ns);
+    phase_ = Phase::kComplete;
+    return;
+  }
+  send_measurement(tick_, kPlantOk, monotonic_now_ns());
+}
+
+void PlantServer::free_tick(std::int64_t now_ns) noexcept {
+  std::uint32_t flags = kPlantOk;
+  if (fresh_command_) {
+    held_voltage_V_ = pending_voltage_V_;
+    fresh_command_ = false;
+  } else {
+    flags |= kPlantCommandMissed;
+    ++stats_.periods_without_command;
+  }
+  if (!step_period(held_voltage_V_)) {
+    send_measurement(tick_, flags | kPlantRunStopped, now_ns);
+    phase_ = Phase::kComplete;
+    return;
+  }
+  if (tick_ >= period_count_) {
+    flags |= kPlantRunComplete;
+    phase_ = Phase::kComplete;  // no more ticks; the goodbye (or the idle timeout) ends it
+  }
+  send_measurement(tick_, flags, now_ns);
+}
+
+void PlantServer::send_measurement(std::int64_t tick, std::uint32_t flags,
+                                   std::int64_t now_ns) noexcept {
+  MeasurementPayload m;
+  m.tick = tick;
+  m.plant_send_time_ns = monotonic_now_ns();
+  m.echoed_command_time_ns = last_command_time_ns_;
+  m.echoed_command_hold_ns = last_command_time_ns_ == 0 ? 0 : m.plant_send_time_ns - last_command_arrival_ns_;
+  const bool sampled = (flags & kPlantRunStopped) == 0 && tick <= period_count_;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  m.time_s = sample_.time_s;
+  m.position_m = sampled ? sample_.measurement.position_m : kNaN;
+  m.pressure1_Pa = sampled ? sample_.measurement.pressure1_Pa : kNaN;
+  m.pressure2_Pa = sampled ? sample_.measurement.pressure2_Pa : kNaN;
+  m.true_velocity_m_per_s = sample_.measurement.true_velocity_m_per_s;
+  m.true_acceleration_m_per_s2 = sample_.measurement.true_acceleration_m_per_s2;
+  for (int i = 0; i < model::PlantState::kSize; ++i) m.true_state[static_cast<std::size_t>(i)] = state_[i];
+  m.external_force_N = sample_.disturbance.force_N;
+  m.external_force_rate_N_per_s = sample_.disturbance.rate_N_per_s;
+  m.applied_voltage_V = held_voltage_V_;
+  if (transmitter_.spec().any() && (tick == transmitter_.spec().corrupt_tick ||
+                                    tick == transmitter_.spec().replay_tick ||
+                                    tick == transmitter_.spec().delay_tick ||
+                                    (tick >= transmitter_.spec().loss_start_tick &&
+                                     tick < transmitter_.spec().loss_start_tick +
+                                                transmitter_.spec().loss_ticks))) {
+    m.plant_flags |= kPlantInjectedFault;
+  }
+  m.plant_flags |= flags;
+  std::array<std::uint8_t, kMaxWireSize> out{};
+  const std::size_t size = link_.seal(PacketType::kMeasurement, m, out);
+  if (size == 0) {
+    link_.count_send(false);
+    return;
+  }
+  const bool ok = transmitter_.send(
+      tick, std::span<const std::uint8_t>(out.data(), size), now_ns,
+      [this](std::span<const std::uint8_t> d) noexcept { return socket_.send_to(d, peer_); });
+  link_.count_send(ok);
+}
+
+}  // namespace hydrosteer::rt
