@@ -35,5 +35,7 @@ void register_check_gains(CLI::App& app);  // cmd_check_gains.cpp (control): `ch
 void register_params(CLI::App& app);
 void register_tune(CLI::App& app);       // cmd_tune.cpp (experiments)
 void register_reproduce(CLI::App& app);  // cmd_reproduce.cpp (experiments)
+void register_keygen(CLI::App& app);     // cmd_keygen.cpp (rt: the HIL link's key)
+void register_plant_server(CLI::App& app);  // cmd_plant_server.cpp (rt: the HIL plant)
 
 }  // namespace hydrosteer::cli

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_params(app);
   hydrosteer::cli::register_tune(app);
   hydrosteer::cli::register_reproduce(app);
+  hydrosteer::cli::register_keygen(app);
+  hydrosteer::cli::register_plant_server(app);
 
   try {
     app.parse(argc, argv);

@@ -5,7 +5,7 @@ pkg_check_modules(COMEDI REQUIRED IMPORTED_TARGET comedilib)
 
 add_library(hydrosteer_rt_backends STATIC
   packet.cpp key_file.cpp secure_link.cpp udp_socket.cpp link_faults.cpp
-  plant_server.cpp hil_backend.cpp)
+  plant_server.cpp hil_backend.cpp comedi_backend.cpp)
 add_library(hydrosteer::rt_backends ALIAS hydrosteer_rt_backends)
 target_link_libraries(hydrosteer_rt_backends
   PUBLIC hydrosteer::hydrosteer

@@ -1,5 +1,6 @@
 #include "hydrosteer/rt/hil_backend.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -10,8 +11,9 @@ namespace hydrosteer::rt {
 
 namespace {
 constexpr double kNanosecondsPerSecond = 1e9;
-/// Applied voltages remembered, by tick modulo this (a log reads them within a few ticks).
-constexpr std::size_t kAppliedRing = 4096;
+/// Applied voltages remembered: the whole run, up to this many ticks (8 MB; beyond it the ring
+/// keeps the newest, which a log reads within a few ticks).
+constexpr std::size_t kMaxAppliedRing = std::size_t{1} << 20;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::int64_t to_ns(double seconds) noexcept {
@@ -43,7 +45,7 @@ HilBackend::HilBackend(const PreSharedKey& key, const HilBackendOptions& options
       link_(key),
       transmitter_(options.faults),
       round_trips_(options.round_trip_capacity, 0),
-      applied_(kAppliedRing, kNaN) {
+      applied_(std::min(static_cast<std::size_t>(options.period_count) + 2, kMaxAppliedRing), kNaN) {
   last_.tick = -1;
   link_.begin_session(SecureLink::random_session(), 0);
   HelloPayload hello;
@@ -80,13 +82,13 @@ HilBackend::~HilBackend() { close(); }
 
 double HilBackend::applied_voltage(std::int64_t tick) const noexcept {
   if (tick < 0) return kNaN;
-  return applied_[static_cast<std::size_t>(tick) % kAppliedRing];
+  return applied_[static_cast<std::size_t>(tick) % applied_.size()];
 }
 
 void HilBackend::accept(const MeasurementPayload& m, std::int64_t now_ns) noexcept {
   if (m.tick <= newest_tick_) return;  // an older instant than one already held
   // The measurement of instant k carries the D/A output of command k-1.
-  if (m.tick >= 1) applied_[static_cast<std::size_t>(m.tick - 1) % kAppliedRing] = m.applied_voltage_V;
+  if (m.tick >= 1) applied_[static_cast<std::size_t>(m.tick - 1) % applied_.size()] = m.applied_voltage_V;
   if (m.echoed_command_time_ns != 0 && m.echoed_command_time_ns != last_echoed_command_time_ns_) {
     last_echoed_command_time_ns_ = m.echoed_command_time_ns;
     const std::int64_t round_trip = now_ns - m.echoed_command_time_ns - m.echoed_command_hold_ns;

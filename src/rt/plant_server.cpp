@@ -6,6 +6,9 @@
 
 #include <fmt/format.h>
 
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/io/scenario_runner.hpp"
+
 namespace hydrosteer::rt {
 
 namespace {
@@ -17,6 +20,14 @@ std::int64_t to_ns(double seconds) noexcept {
   return static_cast<std::int64_t>(std::llround(seconds * static_cast<double>(kNanosecondsPerSecond)));
 }
 }  // namespace
+
+sim::Simulator make_plant_simulator(const sim::Scenario& scenario) {
+  // One assembly: the analysis layer's make_simulator, with io's loaders for CSV inputs.
+  const double horizon = scenario.simulation.duration_s;
+  return analysis::make_simulator(
+      analysis::Experiment{scenario, scenario.plant, io::build_reference(scenario.reference, horizon),
+                           io::build_disturbance(scenario.disturbance, horizon)});
+}
 
 PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,
                          const PlantServerOptions& options)
