@@ -8,7 +8,9 @@ add_executable(hydrosteer_bench
   closed_loop_bench.cpp
   batch_bench.cpp
   memory_bench.cpp
-  trace_bench.cpp)
+  trace_bench.cpp
+  hil_bench.cpp)
 target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer benchmark::benchmark
+target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer hydrosteer::rt_backends
+                      benchmark::benchmark
                       benchmark::benchmark_main hydrosteer_warnings TBB::tbb)

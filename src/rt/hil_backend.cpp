@@ -189,6 +189,17 @@ WriteResult HilBackend::write(std::int64_t tick, double voltage_V) noexcept {
   return {ok ? kHardwareOk : kWriteFailed};
 }
 
+bool HilBackend::await_measurement(double timeout_s) noexcept {
+  const std::int64_t before = newest_tick_;
+  const std::int64_t deadline = monotonic_now_ns() + to_ns(timeout_s);
+  while (newest_tick_ == before) {
+    const std::int64_t now = monotonic_now_ns();
+    if (now >= deadline) return false;
+    if (socket_.wait_readable(deadline - now)) (void)drain(monotonic_now_ns());
+  }
+  return true;
+}
+
 void HilBackend::close() noexcept {
   if (closed_) return;
   closed_ = true;

@@ -49,7 +49,8 @@ void write_key_file(const std::filesystem::path& path, const PreSharedKey& key,
   ensure_sodium();
   const std::filesystem::path directory =
       path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string temporary = (directory / ("." + path.filename().string() + ".tmp.XXXXXX")).string();
+  std::string temporary =
+      (directory / fmt::format(".{}.tmp.XXXXXX", path.filename().string())).string();
   FileDescriptor file{::mkstemp(temporary.data())};  // mode 0600, whatever the umask
   if (file.fd < 0) {
     throw KeyFileError(fmt::format("cannot create a key file in '{}': {}", directory.string(),

@@ -73,6 +73,10 @@ class HilBackend {
     return {round_trips_.data(), round_trip_count_ < round_trips_.size() ? round_trip_count_
                                                                          : round_trips_.size()};
   }
+  /// Waits until a measurement newer than the newest held one arrives, or `timeout_s` passes;
+  /// true if one came. Not for the loop's tick (it blocks): for benchmarks and diagnostics
+  /// that time the link itself (bench/hil_bench.cpp).
+  [[nodiscard]] bool await_measurement(double timeout_s) noexcept;
   /// The plant raised kPlantRunComplete (lockstep: the last instant was reached).
   [[nodiscard]] bool plant_run_complete() const noexcept { return plant_complete_; }
 
