@@ -33,7 +33,7 @@ struct PlantServerCliOptions {
   std::vector<double> delay_spike;  // TICK SECONDS
 };
 
-std::string counters_text(const rt::LinkCounters& c) {
+std::string counters_text(const rt::PacketCounters& c) {
   std::string text = fmt::format("sent {}, accepted {}, rejected {}", c.sent, c.accepted,
                                  c.rejected_total());
   for (std::size_t i = 0; i < rt::kRejectReasonCount; ++i) {
@@ -131,7 +131,7 @@ void register_plant_server(CLI::App& app) {
           "{} periods held without a command, {} plant stops\n"
           "link          {}\n",
           s.sessions, s.periods_stepped, s.commands_applied, s.commands_late,
-          s.periods_without_command, s.plant_stops, counters_text(server.link_counters()));
+          s.periods_without_command, s.plant_stops, counters_text(server.packet_counters()));
     } catch (const io::InputError& e) {
       fail(e.what());
     } catch (const rt::KeyFileError& e) {

@@ -105,8 +105,8 @@ TEST(HilFaults, CorruptedMeasurementIsRejectedAndFlaggedNeverApplied) {
   EXPECT_EQ(log.measured_tick[40], 39);  // the corrupted instant was not used
   EXPECT_EQ(first_tick_with(log, kPacketRejected, 41), -1);
   EXPECT_EQ(log.measured_tick[59], 59);
-  EXPECT_EQ(hil.link_counters().rejected_for(RejectReason::kAuthenticationFailed), 1u);
-  EXPECT_EQ(hil.link_counters().rejected_total(), 1u);
+  EXPECT_EQ(hil.packet_counters().rejected_for(RejectReason::kAuthenticationFailed), 1u);
+  EXPECT_EQ(hil.packet_counters().rejected_total(), 1u);
 }
 
 TEST(HilFaults, ReplayedMeasurementIsRejectedAndTheNewerOneKept) {
@@ -121,8 +121,8 @@ TEST(HilFaults, ReplayedMeasurementIsRejectedAndTheNewerOneKept) {
   // The replay arrives after measurement 25 was read, so tick 26's read reports it.
   const std::int64_t flagged = first_tick_with(log, kPacketRejected);
   EXPECT_TRUE(flagged == 25 || flagged == 26) << flagged;
-  EXPECT_EQ(hil.link_counters().rejected_for(RejectReason::kReplayed), 1u);
-  EXPECT_EQ(hil.link_counters().rejected_total(), 1u);
+  EXPECT_EQ(hil.packet_counters().rejected_for(RejectReason::kReplayed), 1u);
+  EXPECT_EQ(hil.packet_counters().rejected_total(), 1u);
 }
 
 TEST(HilFaults, ReplayedCommandIsRejectedByThePlant) {
@@ -135,7 +135,7 @@ TEST(HilFaults, ReplayedCommandIsRejectedByThePlant) {
   const TickLog log = run_lockstep(hil, 40);
   for (std::int64_t k = 0; k < 40; ++k) EXPECT_EQ(log.flags[k], kHardwareOk) << k;
   plant.stop();
-  EXPECT_EQ(plant.server().link_counters().rejected_for(RejectReason::kReplayed), 1u);
+  EXPECT_EQ(plant.server().packet_counters().rejected_for(RejectReason::kReplayed), 1u);
   EXPECT_EQ(plant.server().stats().commands_applied, 40u);  // each tick's command once
 }
 

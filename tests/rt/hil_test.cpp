@@ -47,11 +47,11 @@ TEST(Hil, LockstepRunReproducesTheOfflineSimulationBitForBit) {
     ASSERT_TRUE(same_bits(hil.applied_voltage(k), trace.column("applied_voltage_V")[k])) << k;
   }
   EXPECT_TRUE(hil.plant_run_complete());
-  EXPECT_EQ(hil.link_counters().rejected_total(), 0u);
+  EXPECT_EQ(hil.packet_counters().rejected_total(), 0u);
   plant.stop();
   EXPECT_EQ(plant.server().stats().commands_applied, static_cast<std::uint64_t>(periods + 1));
   EXPECT_EQ(plant.server().stats().periods_without_command, 0u);
-  EXPECT_EQ(plant.server().link_counters().rejected_total(), 0u);
+  EXPECT_EQ(plant.server().packet_counters().rejected_total(), 0u);
 }
 
 TEST(Hil, ReadAndWriteAllocateNothing) {
@@ -89,7 +89,7 @@ TEST(Hil, AControllerWithAnotherKeyIsNeverServed) {
   EXPECT_THROW(HilBackend(generate_key(), o), std::runtime_error);
   plant.stop();
   EXPECT_EQ(plant.server().stats().sessions, 0u);
-  EXPECT_GE(plant.server().link_counters().rejected_for(RejectReason::kAuthenticationFailed), 1u);
+  EXPECT_GE(plant.server().packet_counters().rejected_for(RejectReason::kAuthenticationFailed), 1u);
 }
 
 TEST(Hil, AHelloWithAnotherControlPeriodIsRefused) {

@@ -33,7 +33,7 @@ enum class CalibrationSource : std::uint8_t {
 struct ComediChannel {
   int subdevice = 0;
   int channel = 0;
-  int range = 0;  ///< index into the subdevice's range table (comedi_info lists them)
+  int range = 0;  ///< index into the subdevice's range table (comedi_board_info lists them)
   AnalogReference reference = AnalogReference::kGround;
   CalibrationSource calibration = CalibrationSource::kNone;
   double unit_per_volt = 1.0;  ///< physical unit (m, Pa or V) per board volt, > 0
@@ -70,7 +70,7 @@ struct Describe<rt::ComediChannel> {
        "Physical value at 0 board volts."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 3>{{
-      {"subdevice", "1", &S::subdevice, 0, 0, 255, "comedi subdevice index (comedi_info)."},
+      {"subdevice", "1", &S::subdevice, 0, 0, 255, "comedi subdevice index (comedi_board_info)."},
       {"channel", "1", &S::channel, 0, 0, 65535, "Channel on that subdevice."},
       {"range", "1", &S::range, 0, 0, 255, "Range index in the subdevice's range table."},
   }};

@@ -63,7 +63,7 @@ class HilBackend {
   /// The D/A output the plant applied for command `tick` (lockstep: known once measurement
   /// tick+1 or the final packet arrived); NaN if not known.
   [[nodiscard]] double applied_voltage(std::int64_t tick) const noexcept;
-  [[nodiscard]] const LinkCounters& link_counters() const noexcept { return link_.counters(); }
+  [[nodiscard]] const PacketCounters& packet_counters() const noexcept { return link_.counters(); }
   [[nodiscard]] const LinkFaultCounters& fault_counters() const noexcept {
     return transmitter_.counters();
   }

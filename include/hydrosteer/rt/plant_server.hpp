@@ -68,7 +68,7 @@ class PlantServer {
   void serve(const std::atomic<bool>& stop);
 
   [[nodiscard]] const PlantServerStats& stats() const noexcept { return stats_; }
-  [[nodiscard]] const LinkCounters& link_counters() const noexcept { return link_.counters(); }
+  [[nodiscard]] const PacketCounters& packet_counters() const noexcept { return link_.counters(); }
   [[nodiscard]] const LinkFaultCounters& fault_counters() const noexcept {
     return transmitter_.counters();
   }

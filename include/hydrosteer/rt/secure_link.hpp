@@ -56,7 +56,7 @@ inline constexpr std::size_t kRejectReasonCount = 10;
 [[nodiscard]] const char* to_string(RejectReason reason) noexcept;
 
 /// What a link has sent, accepted and rejected (by reason).
-struct LinkCounters {
+struct PacketCounters {
   std::uint64_t sent = 0;
   std::uint64_t send_failed = 0;
   std::uint64_t accepted = 0;
@@ -130,7 +130,7 @@ class SecureLink {
     ++counters_.rejected[static_cast<std::size_t>(reason)];
   }
   void count_send(bool ok) noexcept { ++(ok ? counters_.sent : counters_.send_failed); }
-  [[nodiscard]] const LinkCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const PacketCounters& counters() const noexcept { return counters_; }
 
  private:
   [[nodiscard]] std::size_t seal_bytes(PacketType type, std::span<const std::uint8_t> plain,
@@ -151,7 +151,7 @@ class SecureLink {
   std::uint64_t next_send_sequence_ = 1;
   std::uint64_t highest_received_ = 0;  ///< 0: nothing accepted in this session yet
   std::uint64_t received_mask_ = 0;     ///< bit i: highest_received_ - i was accepted
-  LinkCounters counters_;
+  PacketCounters counters_;
 };
 
 }  // namespace hydrosteer::rt
