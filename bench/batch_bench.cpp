@@ -47,10 +47,10 @@ struct RunSummary {
 };
 
 RunSummary run_one(const NominalOptions& options) {
-  sim::Simulator simulator = make_nominal_simulator(options);
   // ABSMC-DO designed for the nominal plant, whatever this run's plant is (paper 4.2.2).
-  control::AbsmcDo controller(control::AbsmcDoGains{}, nominal_plant_parameters(NominalOptions{}),
-                              1.0e-3);
+  const sim::Assembly assembly = nominal_assembly(options);
+  sim::Simulator simulator = assembly.simulator();
+  auto controller = std::get<control::AbsmcDo>(assembly.controller(control::AbsmcDoGains{}));
   TrackingErrorObserver metrics;
   const sim::RunResult result = simulator.run(controller, metrics);
   return {metrics.peak_abs_error_m, metrics.rms_error_m(), result.final_state.position(),
@@ -63,9 +63,9 @@ void BM_RunSetup(benchmark::State& state) {
   analysis::SplitMix64 rng(1);
   for (auto _ : state) {
     NominalOptions options = draw_run(1, rng);
-    sim::Simulator simulator = make_nominal_simulator(options);
-    control::AbsmcDo controller(control::AbsmcDoGains{}, nominal_plant_parameters(NominalOptions{}),
-                                1.0e-3);
+    const sim::Assembly assembly = nominal_assembly(options);
+    sim::Simulator simulator = assembly.simulator();
+    auto controller = std::get<control::AbsmcDo>(assembly.controller(control::AbsmcDoGains{}));
     benchmark::DoNotOptimize(&simulator);
     benchmark::DoNotOptimize(&controller);
   }

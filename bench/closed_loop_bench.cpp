@@ -78,36 +78,32 @@ void closed_loop_arguments(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond);
 }
 
-constexpr double kControlPeriod_s = 1.0e-3;
-
-/// The controllers are designed for the paper's nominal plant (they keep it when the plant
-/// changes, as in the paper's 4.2.2).
-model::PlantParameters design_plant() { return nominal_plant_parameters(NominalOptions{}); }
-
 void BM_ClosedLoop_AbsmcDo(benchmark::State& state) {
   closed_loop(
       state,
-      [] { return control::AbsmcDo(control::AbsmcDoGains{}, design_plant(), kControlPeriod_s); },
+      [] { return nominal_controller<control::AbsmcDo>(control::AbsmcDoGains{}); },
       options_from(state));
 }
 BENCHMARK(BM_ClosedLoop_AbsmcDo)->Apply(closed_loop_arguments);
 
 void BM_ClosedLoop_Abc(benchmark::State& state) {
   closed_loop(
-      state, [] { return control::Abc(control::AbcGains{}, design_plant(), kControlPeriod_s); },
+      state, [] { return nominal_controller<control::Abc>(control::AbcGains{}); },
       options_from(state));
 }
 BENCHMARK(BM_ClosedLoop_Abc)->Args({1, 0, 0})->Unit(benchmark::kMillisecond);
 
 void BM_ClosedLoop_Pid(benchmark::State& state) {
   closed_loop(
-      state, [] { return control::Pid(control::PidGains{}, kControlPeriod_s); },
+      state, [] { return nominal_controller<control::Pid>(control::PidGains{}); },
       options_from(state));
 }
 BENCHMARK(BM_ClosedLoop_Pid)->Args({1, 0, 0})->Unit(benchmark::kMillisecond);
 
 void BM_ClosedLoop_Proportional(benchmark::State& state) {
-  closed_loop(state, [] { return control::Proportional{}; }, options_from(state));
+  closed_loop(
+      state, [] { return nominal_controller<control::Proportional>(control::ProportionalGains{}); },
+      options_from(state));
 }
 BENCHMARK(BM_ClosedLoop_Proportional)->Args({1, 0, 0})->Unit(benchmark::kMillisecond);
 

@@ -29,7 +29,7 @@ struct RecordedInputs {
 const RecordedInputs& recorded_inputs() {
   static const RecordedInputs inputs = [] {
     sim::Simulator simulator = make_nominal_simulator({});
-    control::Proportional controller;
+    auto controller = nominal_controller<control::Proportional>(control::ProportionalGains{});
     RecordedInputs recorded;
     (void)simulator.run(controller, recorded);
     return recorded;
@@ -55,27 +55,23 @@ void controller_update(benchmark::State& state, Controller controller) {
                                                      benchmark::Counter::kAvgIterations);
 }
 
-constexpr double kControlPeriod_s = 1.0e-3;
-
 void BM_ControllerUpdate_Proportional(benchmark::State& state) {
-  controller_update(state, control::Proportional{});
+  controller_update(state, nominal_controller<control::Proportional>(control::ProportionalGains{}));
 }
 BENCHMARK(BM_ControllerUpdate_Proportional);
 
 void BM_ControllerUpdate_Pid(benchmark::State& state) {
-  controller_update(state, control::Pid(control::PidGains{}, kControlPeriod_s));
+  controller_update(state, nominal_controller<control::Pid>(control::PidGains{}));
 }
 BENCHMARK(BM_ControllerUpdate_Pid);
 
 void BM_ControllerUpdate_Abc(benchmark::State& state) {
-  controller_update(state, control::Abc(control::AbcGains{}, nominal_plant_parameters({}),
-                                        kControlPeriod_s));
+  controller_update(state, nominal_controller<control::Abc>(control::AbcGains{}));
 }
 BENCHMARK(BM_ControllerUpdate_Abc);
 
 void BM_ControllerUpdate_AbsmcDo(benchmark::State& state) {
-  controller_update(state, control::AbsmcDo(control::AbsmcDoGains{}, nominal_plant_parameters({}),
-                                            kControlPeriod_s));
+  controller_update(state, nominal_controller<control::AbsmcDo>(control::AbsmcDoGains{}));
 }
 BENCHMARK(BM_ControllerUpdate_AbsmcDo);
 

@@ -35,7 +35,7 @@ void BM_RunMemory_TracingOff(benchmark::State& state) {
     {
       const AllocationMeter meter;
       simulator.emplace(make_nominal_simulator(options));
-      controller.emplace();
+      controller.emplace(nominal_controller<control::Proportional>(control::ProportionalGains{}));
       setup_allocs = meter.allocations();
       setup_peak = meter.peak_live_bytes();
     }

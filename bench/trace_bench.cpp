@@ -40,7 +40,7 @@ struct MetricsAndTrace {
 
 void BM_TraceCost(benchmark::State& state) {
   sim::Simulator simulator = make_nominal_simulator({});
-  control::Proportional controller;
+  auto controller = nominal_controller<control::Proportional>(control::ProportionalGains{});
   sim::TraceRecorder trace = sim::TraceRecorder::for_run<control::Proportional>(simulator);
   TrackingErrorObserver metrics;
   MetricsAndTrace both{&metrics, &trace};
@@ -76,7 +76,7 @@ BENCHMARK(BM_TraceCost)->Unit(benchmark::kMillisecond);
 void BM_TraceWrite(benchmark::State& state) {
   const bool mat = state.range(0) != 0;
   sim::Simulator simulator = make_nominal_simulator({});
-  control::Proportional controller;
+  auto controller = nominal_controller<control::Proportional>(control::ProportionalGains{});
   sim::TraceRecorder trace = sim::TraceRecorder::for_run<control::Proportional>(simulator);
   (void)simulator.run(controller, trace);
   const std::filesystem::path file =
@@ -115,7 +115,7 @@ void BM_RunMemory_Traced(benchmark::State& state) {
     {
       const AllocationMeter meter;
       simulator.emplace(make_nominal_simulator(options));
-      controller.emplace();
+      controller.emplace(nominal_controller<control::Proportional>(control::ProportionalGains{}));
       setup_peak = meter.peak_live_bytes();
       const AllocationMeter trace_meter;
       trace.emplace(sim::TraceRecorder::for_run<control::Proportional>(*simulator));

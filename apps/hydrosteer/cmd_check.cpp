@@ -89,13 +89,14 @@ void register_check(CLI::App& app) {
     std::string text;
     bool feasible = false;
     try {
+      sim::LoadedInputs inputs;
       sim::Scenario scenario = config->empty() ? io::builtin_scenario("nominal")
-                                               : io::resolve_scenario(*config);
+                                               : io::resolve_scenario(*config, &inputs);
       const double horizon = scenario.simulation.duration_s;
-      const sim::Reference reference = config->empty()
-                                           ? sim::Reference(kPaperReference)
-                                           : io::build_reference(scenario.reference, horizon);
-      const sim::Disturbance disturbance = io::build_disturbance(scenario.disturbance, horizon);
+      if (config->empty()) scenario.reference = kPaperReference;
+      const sim::Assembly assembly(scenario, inputs);
+      const sim::Reference& reference = assembly.reference();
+      const sim::Disturbance& disturbance = assembly.disturbance();
       const std::string what =
           config->empty()
               ? "built-in paper rig (Ji & Liu 2021 Table 1, corrected) with the paper's "

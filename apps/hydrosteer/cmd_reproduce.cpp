@@ -175,7 +175,7 @@ void register_reproduce(CLI::App& app) {
       const auto& c = result.controllers[run.controller];
       std::string label = c.label;
       for (char& ch : label) ch = ch == '-' ? '_' : static_cast<char>(std::tolower(ch));
-      return fmt::format("{}__{}__{}", result.experiments[run.scenario].scenario.name, label,
+      return fmt::format("{}__{}__{}", result.experiments[run.scenario].scenario().name, label,
                          c.gains_source);
     };
     try {

@@ -56,7 +56,7 @@ void register_tune(CLI::App& app) {
     s.simulation.duration_s = o->duration_s;
     std::vector<analysis::TunedController> tuned;
     try {
-      const analysis::Experiment e = analysis::make_experiment(s, analysis::paper_nominal_plant());
+      const analysis::Experiment e = analysis::make_experiment(s);
       analysis::TuningSettings settings;
       settings.evaluations = o->evaluations;
       settings.seed = o->seed;

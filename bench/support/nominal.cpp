@@ -2,7 +2,6 @@
 
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/cvode/cvode_integrator.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
 
 namespace hydrosteer::bench {
 
@@ -22,7 +21,7 @@ model::PlantParameters nominal_plant_parameters(const NominalOptions& options) {
   return p;
 }
 
-sim::Simulator make_nominal_simulator(const NominalOptions& options) {
+sim::Assembly nominal_assembly(const NominalOptions& options) {
   sim::Scenario scenario = paper_scenario(options);
   if (auto* force = std::get_if<sim::RandomForceSpec>(&scenario.disturbance.profile)) {
     force->seed = options.force_seed;
@@ -31,12 +30,14 @@ sim::Simulator make_nominal_simulator(const NominalOptions& options) {
   scenario.simulation.duration_s = options.duration_s;
   scenario.simulation.plant_substeps = options.plant_substeps;
   scenario.simulation.integrator = options.integrator;
-  // Built exactly as the scenario runner builds it (the paper's multi-sine, 29.5 mm peak).
-  return sim::Simulator(model::Plant{nominal_plant_parameters(options)},
-                        io::build_reference(scenario.reference, options.duration_s),
-                        io::build_disturbance(scenario.disturbance, options.duration_s),
-                        scenario.sensors, scenario.actuator, scenario.simulation,
-                        &cvode::make_integrator);
+  // The controllers keep the paper's nominal plant when the true plant varies (as in 4.2.2).
+  scenario.design_plant = nominal_plant_parameters(NominalOptions{});
+  scenario.plant = nominal_plant_parameters(options);
+  return sim::Assembly(std::move(scenario), {}, &cvode::make_integrator);
+}
+
+sim::Simulator make_nominal_simulator(const NominalOptions& options) {
+  return nominal_assembly(options).simulator();
 }
 
 }  // namespace hydrosteer::bench

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
 
 namespace hydrosteer::analysis {
 
@@ -51,16 +52,20 @@ StepOscillation proportional_step_oscillation(const model::PlantParameters& plan
                                               double gain_V_per_m) {
   sim::SimulationSettings run_settings = settings;
   run_settings.duration_s = options.duration_s;
-  sim::SensorParameters sensors;
-  sensors.ideal = options.ideal_sensors;
-  const sim::SmoothStepReference step{options.step_height_m, 0.0, options.step_time_constant_s,
-                                      run_settings.initial_position_m};
-  sim::Simulator simulator(model::Plant(plant), step, sim::Disturbance{}, sensors,
-                           sim::ActuatorParameters{}, run_settings);
+  sim::Scenario scenario;
+  scenario.plant = plant;
+  scenario.sensors.ideal = options.ideal_sensors;
+  scenario.simulation = run_settings;
+  scenario.reference = sim::SmoothStepReference{options.step_height_m, 0.0,
+                                                options.step_time_constant_s,
+                                                run_settings.initial_position_m};
   control::ProportionalGains gains;
   gains.proportional_V_per_m = gain_V_per_m;
   gains.output_limit_V = plant.valve.max_control_voltage_V;
-  control::Proportional controller(gains);
+  scenario.controller = gains;
+  const Experiment assembly = make_experiment(scenario);
+  sim::Simulator simulator = assembly.simulator();
+  auto controller = std::get<control::Proportional>(assembly.controller());
   PositionRecorder recorder;
   recorder.positions_m.reserve(static_cast<std::size_t>(simulator.period_count() + 1));
   const sim::RunResult result = simulator.run(controller, recorder);

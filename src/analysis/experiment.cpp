@@ -9,68 +9,8 @@
 
 namespace hydrosteer::analysis {
 
-sim::Reference build_reference(const sim::ReferenceSpec& spec, double horizon_s,
-                               const std::optional<sim::SampledReference>& loaded) {
-  return std::visit(
-      [&](const auto& s) -> sim::Reference {
-        using T = std::decay_t<decltype(s)>;
-        if constexpr (std::is_same_v<T, sim::MultiSineSpec>) {
-          return sim::MultiSineReference::make(s.peak_amplitude_m, s.min_frequency_Hz,
-                                               s.max_frequency_Hz, s.components, s.seed,
-                                               horizon_s);
-        } else if constexpr (std::is_same_v<T, sim::CsvReferenceSpec>) {
-          if (!loaded) {
-            throw std::invalid_argument("reference '" + s.path +
-                                        "' is a CSV file: its samples must be loaded first");
-          }
-          return *loaded;
-        } else {
-          return s;  // analytic kinds are their own spec
-        }
-      },
-      spec);
-}
-
-sim::Disturbance build_disturbance(const sim::DisturbanceSpec& spec, double horizon_s,
-                                   const std::optional<sim::SampledForce>& loaded) {
-  sim::Disturbance disturbance;
-  disturbance.on_s = spec.on_s;
-  disturbance.off_s = spec.off_s;
-  disturbance.profile = std::visit(
-      [&](const auto& s) -> sim::ForceProfile {
-        using T = std::decay_t<decltype(s)>;
-        if constexpr (std::is_same_v<T, sim::RandomForceSpec>) {
-          const double start = std::max(0.0, spec.on_s);
-          const double end = std::min(horizon_s, spec.off_s);
-          return sim::RandomForce::make(s.amplitude_N, s.min_frequency_Hz, s.max_frequency_Hz,
-                                        s.components, s.seed, start, end);
-        } else if constexpr (std::is_same_v<T, sim::CsvForceSpec>) {
-          if (!loaded) {
-            throw std::invalid_argument("force '" + s.path +
-                                        "' is a CSV file: its samples must be loaded first");
-          }
-          return *loaded;
-        } else {
-          return s;
-        }
-      },
-      spec.profile);
-  return disturbance;
-}
-
-Experiment make_experiment(const sim::Scenario& scenario,
-                           const model::PlantParameters& design_plant,
-                           const LoadedInputs& inputs) {
-  const double horizon = scenario.simulation.duration_s;
-  return Experiment{scenario, design_plant,
-                    build_reference(scenario.reference, horizon, inputs.reference),
-                    build_disturbance(scenario.disturbance, horizon, inputs.force)};
-}
-
-sim::Simulator make_simulator(const Experiment& experiment) {
-  const auto& s = experiment.scenario;
-  return sim::Simulator(model::Plant(s.plant), experiment.reference, experiment.disturbance,
-                        s.sensors, s.actuator, s.simulation, &cvode::make_integrator);
+Experiment make_experiment(const sim::Scenario& scenario, const LoadedInputs& inputs) {
+  return sim::Assembly(scenario, inputs, &cvode::make_integrator);
 }
 
 std::vector<double> compound_disturbance(const model::Plant& truth,
@@ -110,9 +50,19 @@ std::vector<double> compound_disturbance(const model::Plant& truth,
 
 RunOutcome run(const Experiment& experiment, const control::ControllerConfig& config,
                const RunOptions& options) {
-  control::AnyController controller = control::make_controller(
-      config, experiment.design_plant, experiment.scenario.simulation.control_period_s);
-  return std::visit([&](auto& c) { return run_controller(experiment, c, options); }, controller);
+  control::AnyController controller = experiment.controller(config);
+  RunOutcome outcome =
+      std::visit([&](auto& c) { return run_controller(experiment, c, options); }, controller);
+  outcome.controller_name = std::string(control::type_name(controller));
+  return outcome;
+}
+
+RunOutcome run(const Experiment& experiment, const RunOptions& options) {
+  if (!experiment.scenario().open_loop) return run(experiment, experiment.scenario().controller, options);
+  sim::OpenLoopVoltage open_loop = experiment.open_loop();
+  RunOutcome outcome = run_controller(experiment, open_loop, options);
+  outcome.controller_name = "open_loop";
+  return outcome;
 }
 
 }  // namespace hydrosteer::analysis

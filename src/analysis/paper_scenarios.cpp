@@ -60,6 +60,7 @@ sim::Scenario paper_scenario(PaperExperiment experiment, std::string cutting_loa
       s.description =
           "Ji & Liu 2021, 4.2.2: 20 kg added to the slider (120 kg moving mass); the "
           "controllers keep their gains and their nominal 100 kg model (Figure 8, Table 2).";
+      s.design_plant = s.plant;  // the nominal 100 kg the controllers are designed on
       s.plant.load.mass_kg += kPaperAddedMass_kg;
       break;
     case PaperExperiment::kExternalDisturbance: {

@@ -147,11 +147,11 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
     if (e == PaperExperiment::kPrototype) loaded.force = inputs.cutting_load;
     // Rest on the reference's start (a multi-sine's scaling depends on the run's length).
     s.simulation.initial_position_m =
-        sim::evaluate(build_reference(s.reference, s.simulation.duration_s, {}), 0.0).position_m;
-    out.experiments.push_back(make_experiment(s, paper_nominal_plant(), loaded));
+        sim::evaluate(sim::build_reference(s.reference, s.simulation.duration_s, {}), 0.0).position_m;
+    out.experiments.push_back(make_experiment(s, loaded));
     const Experiment& x = out.experiments.back();
     out.feasibility.push_back(
-        assess(s.plant, x.reference, x.disturbance, s.simulation.duration_s));
+        assess(s.plant, x.reference(), x.disturbance(), s.simulation.duration_s));
     scenarios.push_back(std::move(s));
   }
   out.paper_reference_feasibility =
@@ -230,7 +230,7 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
             }
           }
           r.disturbance_rate_bound_m_per_s4 =
-              rate_bound(d, x.scenario.simulation.control_period_s);
+              rate_bound(d, x.scenario().simulation.control_period_s);
           r.observer_error_rms_m_per_s3 = std::numeric_limits<double>::quiet_NaN();
           if (std::holds_alternative<control::AbsmcDoGains>(config)) {
             const auto z2 = trace.column("controller_z2_m_per_s3");
@@ -274,6 +274,9 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
         r.controller = i % kTable2Controllers;
         sim::Scenario s = scenarios[r.scenario];
         control::ControllerConfig config = out.controllers[r.controller].config;
+        // The effects change the true plant only: the controllers keep the design plant the
+        // experiment states (the nominal plant in all four).
+        s.design_plant = sim::design_plant(s);
         idealise(s, config);
         if (r.effect >= 1 && r.effect <= effects.size()) {
           effects[r.effect - 1].apply(s, config);
@@ -281,7 +284,7 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
           for (const auto& e : effects) e.apply(s, config);
         }
         try {
-          const Experiment x = make_experiment(s, paper_nominal_plant());
+          const Experiment x = make_experiment(s);
           const RunOutcome o = run(x, config, metrics_only);
           r.status = o.result.status;
           r.metrics = o.metrics.after_transient;

@@ -98,14 +98,14 @@ std::string reproduction_json(const Reproduction& r,
 
   json scenarios = json::array();
   for (std::size_t i = 0; i < r.experiments.size(); ++i) {
-    const auto& s = r.experiments[i].scenario;
+    const auto& s = r.experiments[i].scenario();
     scenarios.push_back({{"name", s.name},
                          {"section", std::string(paper_section(kPaperExperiments[i]))},
                          {"description", s.description},
                          {"duration_s", s.simulation.duration_s},
                          {"control_period_s", s.simulation.control_period_s},
                          {"true_mass_kg", s.plant.load.mass_kg},
-                         {"design_mass_kg", r.experiments[i].design_plant.load.mass_kg},
+                         {"design_mass_kg", r.experiments[i].design_plant().load.mass_kg},
                          {"feasibility", feasibility_json(r.feasibility[i])}});
   }
   doc["scenarios"] = scenarios;
@@ -139,7 +139,7 @@ std::string reproduction_json(const Reproduction& r,
     const auto& c = r.controllers[run.controller];
     json settling = json::object();
     for (const auto& [name, t] : run.settling_s) settling[name] = number(t);
-    json entry = {{"scenario", r.experiments[run.scenario].scenario.name},
+    json entry = {{"scenario", r.experiments[run.scenario].scenario().name},
                   {"scenario_index", run.scenario},
                   {"controller", c.label},
                   {"gains_source", c.gains_source},
@@ -167,7 +167,7 @@ std::string reproduction_json(const Reproduction& r,
     json cells = json::array();
     for (const auto& s : r.sensitivity) {
       if (s.effect != e) continue;
-      cells.push_back({{"scenario", r.experiments[s.scenario].scenario.name},
+      cells.push_back({{"scenario", r.experiments[s.scenario].scenario().name},
                        {"controller", std::string(label(kPaperControllers[s.controller]))},
                        {"status", sim::to_string(s.status)},
                        {"peak_abs_error_m", number(s.metrics.peak_abs_error_m)},

@@ -16,7 +16,7 @@ AnyController make_controller(const ControllerConfig& config,
                               const MeasurementRange& range) {
   return std::visit(
       Overloaded{
-          [&](const ProportionalGains& g) -> AnyController { return Proportional(g, range); },
+          [&](const ProportionalGains& g) -> AnyController { return Proportional(g, control_period_s, range); },
           [&](const PidGains& g) -> AnyController { return Pid(g, control_period_s, range); },
           [&](const AbcGains& g) -> AnyController {
             return Abc(g, nominal, control_period_s, range);

@@ -18,8 +18,12 @@ const char* to_string(Fault fault) noexcept {
   return "unknown";
 }
 
-Proportional::Proportional(const ProportionalGains& gains, const MeasurementRange& range)
-    : gains_(gains), range_(range) {
+Proportional::Proportional(const ProportionalGains& gains, double control_period_s,
+                           const MeasurementRange& range)
+    : gains_(gains), period_s_(control_period_s), range_(range) {
+  if (!(control_period_s > 0.0) || !is_finite(control_period_s)) {
+    throw std::invalid_argument("proportional: control period must be finite and > 0 s");
+  }
   if (!is_finite(gains.proportional_V_per_m) || gains.proportional_V_per_m < 0.0) {
     throw std::invalid_argument("proportional gain must be finite and >= 0 V/m");
   }

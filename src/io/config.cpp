@@ -48,11 +48,13 @@ void reject_unknown(const toml::table& table, const std::vector<std::string_view
   }
 }
 
-void load_plant(const toml::table& table, model::PlantParameters& plant, LoadContext& ctx) {
-  reject_unknown(table, kPlantSections, ctx, "plant", "table");
+/// A plant description ([plant] or [controller.design_plant]); keys not given keep their value.
+void load_plant(const toml::table& table, model::PlantParameters& plant, LoadContext& ctx,
+                const std::string& prefix) {
+  reject_unknown(table, kPlantSections, ctx, prefix, "table");
   const auto sub = [&](std::string_view name, auto& out) {
     if (const toml::node* node = table.get(name)) {
-      const std::string path = "plant." + std::string(name);
+      const std::string path = prefix + "." + std::string(name);
       ctx.remember(path, ctx.position(*node));
       detail::load_table(require_table(*node, ctx, path), out, ctx, path);
     }
@@ -78,9 +80,9 @@ void load_sensors(const toml::table& table, sim::SensorParameters& sensors, Load
 
 /// Relative CSV paths are relative to the config file; the file must be readable and hold the
 /// column (checked now, so a bad CSV is an input error before any output exists).
-template <class Spec>
+template <class Spec, class Samples>
 void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadContext& ctx,
-                 const std::string& prefix) {
+                 const std::string& prefix, std::optional<Samples>& loaded) {
   if (spec.path.empty()) {
     ctx.fail_at(prefix + ".path", "kind = \"csv\" needs path = \"FILE.csv\" (relative to this "
                                   "file) and column = \"HEADER NAME\"");
@@ -89,19 +91,22 @@ void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadCo
   if (path.is_relative()) path = base_dir / path;
   spec.path = path.lexically_normal().string();
   try {
-    (void)read_csv_column(spec.path, spec.column);
+    loaded.emplace(Samples{0.0, spec.sample_period_s, read_csv_column(spec.path, spec.column)});
   } catch (const InputError& e) {
     ctx.fail(ctx.locate(prefix + ".path"), prefix + ".path", e.what());
   }
 }
 
 void resolve_reference_csv(sim::ReferenceSpec& spec, const std::filesystem::path& base_dir,
-                           const LoadContext& ctx, const std::string& prefix) {
-  if (auto* csv = std::get_if<sim::CsvReferenceSpec>(&spec)) resolve_csv(*csv, base_dir, ctx, prefix);
+                           const LoadContext& ctx, const std::string& prefix,
+                           std::optional<sim::SampledReference>& loaded) {
+  if (auto* csv = std::get_if<sim::CsvReferenceSpec>(&spec)) {
+    resolve_csv(*csv, base_dir, ctx, prefix, loaded);
+  }
 }
 
 sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
-                            const std::filesystem::path& base_dir) {
+                            const std::filesystem::path& base_dir, sim::LoadedInputs& inputs) {
   sim::Scenario scenario;
   reject_unknown(root, kSections, ctx, "", "table");
   for (const auto& [key, node] : root) {
@@ -113,7 +118,7 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
     return node == nullptr ? nullptr : node->as_table();
   };
   if (const auto* t = section("scenario")) detail::load_table(*t, scenario, ctx, "scenario");
-  if (const auto* t = section("plant")) load_plant(*t, scenario.plant, ctx);
+  if (const auto* t = section("plant")) load_plant(*t, scenario.plant, ctx, "plant");
   if (const auto* t = section("sensors")) load_sensors(*t, scenario.sensors, ctx);
   if (const auto* t = section("actuator")) detail::load_table(*t, scenario.actuator, ctx, "actuator");
   if (const auto* t = section("simulation")) {
@@ -121,14 +126,14 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
   }
   if (const auto* t = section("reference")) {
     detail::load_variant(*t, scenario.reference, ctx, "reference", "kind");
-    resolve_reference_csv(scenario.reference, base_dir, ctx, "reference");
+    resolve_reference_csv(scenario.reference, base_dir, ctx, "reference", inputs.reference);
   }
   if (const auto* t = section("disturbance")) {
     const auto window_keys = detail::keys_of<sim::DisturbanceSpec>();
     detail::load_variant(*t, scenario.disturbance.profile, ctx, "disturbance", "kind", window_keys);
     detail::load_table(*t, scenario.disturbance, ctx, "disturbance", {}, false);
     if (auto* csv = std::get_if<sim::CsvForceSpec>(&scenario.disturbance.profile)) {
-      resolve_csv(*csv, base_dir, ctx, "disturbance");
+      resolve_csv(*csv, base_dir, ctx, "disturbance", inputs.force);
     }
   }
   const auto* controller = section("controller");
@@ -139,12 +144,22 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
                 "profile), not both");
   }
   if (controller != nullptr) {
-    detail::load_variant(*controller, scenario.controller, ctx, "controller", "type");
+    detail::load_variant(*controller, scenario.controller, ctx, "controller", "type",
+                         {"design_plant"});
+    if (const toml::node* node = controller->get("design_plant")) {
+      // A full plant description whose omitted keys take the [plant] values.
+      const std::string path = "controller.design_plant";
+      ctx.remember(path, ctx.position(*node));
+      model::PlantParameters design = scenario.plant;
+      load_plant(require_table(*node, ctx, path), design, ctx, path);
+      scenario.design_plant = design;
+    }
   }
   if (open_loop != nullptr) {
     scenario.open_loop = true;
     detail::load_variant(*open_loop, scenario.open_loop_input.voltage, ctx, "open_loop", "kind");
-    resolve_reference_csv(scenario.open_loop_input.voltage, base_dir, ctx, "open_loop");
+    resolve_reference_csv(scenario.open_loop_input.voltage, base_dir, ctx, "open_loop",
+                          inputs.open_loop_voltage);
   }
   const auto errors = cross_field_errors(scenario);
   if (!errors.empty()) {
@@ -176,14 +191,18 @@ void check_reference(std::vector<FieldError>& errors, const sim::ReferenceSpec& 
 
 std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
   std::vector<FieldError> errors;
-  for (auto e : model::validate(s.plant)) {
-    // model::validate prefixes the section in both key and message; the location carries the
-    // key, so the message keeps only what is wrong.
-    const std::string prefix = e.key + " ";
-    if (e.message.rfind(prefix, 0) == 0) e.message = e.message.substr(prefix.size());
-    e.key = "plant." + e.key;
-    errors.push_back(std::move(e));
-  }
+  const auto plant_errors = [&](const model::PlantParameters& plant, const std::string& where) {
+    for (auto e : model::validate(plant)) {
+      // model::validate prefixes the section in both key and message; the location carries
+      // the key, so the message keeps only what is wrong.
+      const std::string prefix = e.key + " ";
+      if (e.message.rfind(prefix, 0) == 0) e.message = e.message.substr(prefix.size());
+      e.key = where + "." + e.key;
+      errors.push_back(std::move(e));
+    }
+  };
+  plant_errors(s.plant, "plant");
+  if (s.design_plant) plant_errors(*s.design_plant, "controller.design_plant");
   const std::pair<const char*, const sim::ChannelParameters*> channels[] = {
       {"position", &s.sensors.position},
       {"pressure1", &s.sensors.pressure1},
@@ -230,7 +249,7 @@ std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
 }
 
 sim::Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
-                             const std::filesystem::path& base_dir) {
+                             const std::filesystem::path& base_dir, sim::LoadedInputs* inputs) {
   LoadContext ctx(source_name);
   toml::table root;
   try {
@@ -239,10 +258,13 @@ sim::Scenario parse_scenario(std::string_view toml_text, const std::string& sour
     throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
                      fmt::format("TOML syntax error: {}", e.description()));
   }
-  return load_document(root, ctx, base_dir);
+  sim::LoadedInputs loaded;
+  sim::Scenario scenario = load_document(root, ctx, base_dir, loaded);
+  if (inputs != nullptr) *inputs = std::move(loaded);
+  return scenario;
 }
 
-sim::Scenario load_scenario(const std::filesystem::path& file) {
+sim::Scenario load_scenario(const std::filesystem::path& file, sim::LoadedInputs* inputs) {
   const std::string name = file.string();
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) {
@@ -254,7 +276,8 @@ sim::Scenario load_scenario(const std::filesystem::path& file) {
   }
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_scenario(text.str(), name, file.parent_path().empty() ? "." : file.parent_path());
+  return parse_scenario(text.str(), name, file.parent_path().empty() ? "." : file.parent_path(),
+                        inputs);
 }
 
 std::vector<std::string_view> builtin_scenario_names() { return {"nominal", "open_loop"}; }
@@ -283,12 +306,12 @@ sim::Scenario builtin_scenario(std::string_view name) {
   throw InputError({}, "", message + " built-in scenarios: " + detail::join(names));
 }
 
-sim::Scenario resolve_scenario(const std::string& file_or_name) {
+sim::Scenario resolve_scenario(const std::string& file_or_name, sim::LoadedInputs* inputs) {
   std::error_code ec;
-  if (std::filesystem::exists(file_or_name, ec)) return load_scenario(file_or_name);
+  if (std::filesystem::exists(file_or_name, ec)) return load_scenario(file_or_name, inputs);
   const bool looks_like_path = file_or_name.find('/') != std::string::npos ||
                                file_or_name.find(".toml") != std::string::npos;
-  if (looks_like_path) return load_scenario(file_or_name);  // reports the missing file
+  if (looks_like_path) return load_scenario(file_or_name, inputs);  // reports the missing file
   return builtin_scenario(file_or_name);
 }
 

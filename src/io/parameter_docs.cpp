@@ -19,7 +19,16 @@ struct Row {
 struct Section {
   std::string title;  // "[plant.fluid]" or "[reference] kind = \"sine\""
   std::vector<Row> rows;
+  std::string note;   // a table without keys of its own says what it holds instead
 };
+
+constexpr std::string_view kDesignPlantNote =
+    "The plant the controller is designed on (its nominal model), with the same sub-tables and "
+    "keys as `[plant]`: `[controller.design_plant.fluid]`, `.cylinder`, `.load`, `.valve`. "
+    "Absent: the controller is designed on the true plant `[plant]`. Present: a full plant "
+    "description whose omitted keys take the `[plant]` values, so a file states only what "
+    "the controller believes differently (the paper's 4.2.2: `mass_kg = 100.0` while the "
+    "true slider weighs 120 kg). Not allowed with `[open_loop]`.";
 
 std::string number(double value) {
   if (std::isinf(value)) return value > 0 ? "inf (omit the key)" : "-inf (omit the key)";
@@ -90,6 +99,7 @@ std::vector<Section> all_sections() {
   s.push_back(describe("[disturbance] (any kind)", d.disturbance));
   describe_alternatives<decltype(d.disturbance.profile)>(s, "disturbance", "kind");
   describe_alternatives<control::ControllerConfig>(s, "controller", "type");
+  s.push_back(Section{"[controller.design_plant]", {}, std::string(kDesignPlantNote)});
   return s;
 }
 
@@ -108,6 +118,10 @@ std::string parameter_markdown() {
   std::string text;
   for (const auto& section : all_sections()) {
     text += fmt::format("#### `{}`\n\n", section.title);
+    if (!section.note.empty()) {
+      text += section.note + "\n\n";
+      continue;
+    }
     if (section.rows.empty()) {
       text += "No parameters.\n\n";
       continue;
@@ -128,6 +142,7 @@ std::string parameter_text() {
   std::string text;
   for (const auto& section : all_sections()) {
     text += section.title + "\n";
+    if (!section.note.empty()) text += "  " + section.note + "\n";
     for (const auto& r : section.rows) {
       text += fmt::format("  {} = {}  [{}]  admissible: {}\n      {}\n", r.key, r.default_value,
                           r.unit, r.admissible, r.doc);

@@ -1,5 +1,6 @@
 #include "hydrosteer/io/run_outputs.hpp"
 
+#include <stdexcept>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -23,8 +24,9 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
   const std::vector<std::filesystem::path> files{directory / "trace.csv", directory / "trace.mat",
                                                  directory / "summary.json"};
   AtomicFileSet set;
-  write_trace_csv(set.add(files[0]), outcome.trace);
-  write_trace_mat(set.add(files[1]), outcome.trace, mat_version);
+  if (!outcome.trace) throw std::logic_error("write_run_outputs: the run recorded no trace");
+  write_trace_csv(set.add(files[0]), *outcome.trace);
+  write_trace_mat(set.add(files[1]), *outcome.trace, mat_version);
   write_summary_json(set.add(files[2]), scenario, outcome);
   set.commit();
   return files;

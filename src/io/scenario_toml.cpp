@@ -44,17 +44,21 @@ toml::table variant_table(const Variant& variant, std::string_view selector) {
       variant);
 }
 
+toml::table plant_table(const model::PlantParameters& p) {
+  toml::table plant;
+  plant.insert_or_assign("fluid", to_table(p.fluid));
+  plant.insert_or_assign("cylinder", to_table(p.cylinder));
+  plant.insert_or_assign("load", to_table(p.load));
+  plant.insert_or_assign("valve", to_table(p.valve));
+  return plant;
+}
+
 }  // namespace
 
 std::string scenario_to_toml(const sim::Scenario& s) {
   toml::table root;
   root.insert_or_assign("scenario", to_table(s));
-  toml::table plant;
-  plant.insert_or_assign("fluid", to_table(s.plant.fluid));
-  plant.insert_or_assign("cylinder", to_table(s.plant.cylinder));
-  plant.insert_or_assign("load", to_table(s.plant.load));
-  plant.insert_or_assign("valve", to_table(s.plant.valve));
-  root.insert_or_assign("plant", std::move(plant));
+  root.insert_or_assign("plant", plant_table(s.plant));
   toml::table sensors = to_table(s.sensors);
   sensors.insert_or_assign("position", to_table(s.sensors.position));
   sensors.insert_or_assign("pressure1", to_table(s.sensors.pressure1));
@@ -69,7 +73,9 @@ std::string scenario_to_toml(const sim::Scenario& s) {
   if (s.open_loop) {
     root.insert_or_assign("open_loop", variant_table(s.open_loop_input.voltage, "kind"));
   } else {
-    root.insert_or_assign("controller", variant_table(s.controller, "type"));
+    toml::table controller = variant_table(s.controller, "type");
+    if (s.design_plant) controller.insert_or_assign("design_plant", plant_table(*s.design_plant));
+    root.insert_or_assign("controller", std::move(controller));
   }
   std::ostringstream text;
   text << root << "\n";

@@ -16,10 +16,11 @@ SimulateReport simulate(const SimulateRequest& request) {
   sim::Scenario scenario;
   std::optional<RunOutcome> maybe_outcome;
   try {
+    sim::LoadedInputs inputs;
     scenario = request.config.empty() ? builtin_scenario("nominal")
-                                      : resolve_scenario(request.config);
+                                      : resolve_scenario(request.config, &inputs);
     if (!request.controller.empty()) override_controller(scenario, request.controller);
-    maybe_outcome.emplace(run_scenario(scenario));
+    maybe_outcome.emplace(run_scenario(scenario, inputs));
   } catch (const InputError& e) {
     return {2, fmt::format("error: {}\n", e.what())};
   } catch (const std::exception& e) {  // not the input's fault: nothing was written either
@@ -34,7 +35,7 @@ SimulateReport simulate(const SimulateRequest& request) {
   } catch (const std::exception& e) {
     return {3, fmt::format("internal error: {}\n", e.what())};
   }
-  const SimpleMetrics m = simple_metrics(outcome.trace);
+  const analysis::TrackingMetrics& m = outcome.metrics.whole_run;
   std::string text = fmt::format(
       "scenario   {} ({})\n"
       "run        {}: {}\n"
@@ -42,9 +43,9 @@ SimulateReport simulate(const SimulateRequest& request) {
       "tracking   peak |e| = {:.4g} mm, RMS e = {:.4g} mm\n"
       "command    peak |u| = {:.4g} V, RMS u = {:.4g} V\n",
       scenario.name, scenario.open_loop ? "open loop" : "controller " + outcome.controller_name,
-      sim::to_string(outcome.result.status), outcome.message, outcome.trace.rows(),
-      scenario.simulation.control_period_s, 1e3 * m.peak_abs_tracking_error_m,
-      1e3 * m.rms_tracking_error_m, m.peak_abs_command_V, m.rms_command_V);
+      sim::to_string(outcome.result.status), describe_end(outcome.result), outcome.trace->rows(),
+      scenario.simulation.control_period_s, 1e3 * m.peak_abs_error_m, 1e3 * m.rmse_m,
+      m.peak_abs_command_V, m.rms_command_V);
   for (const auto& file : files) text += fmt::format("wrote      {}\n", file.string());
   return {outcome.result.ok() ? 0 : 1, text};
 }

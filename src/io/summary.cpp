@@ -12,12 +12,17 @@ namespace hydrosteer::io {
 
 namespace {
 
-nlohmann::json settings(const sim::Scenario& s) {
+nlohmann::json plant_json(const model::PlantParameters& p) {
   nlohmann::json plant;
-  plant["fluid"] = detail::to_json(s.plant.fluid);
-  plant["cylinder"] = detail::to_json(s.plant.cylinder);
-  plant["load"] = detail::to_json(s.plant.load);
-  plant["valve"] = detail::to_json(s.plant.valve);
+  plant["fluid"] = detail::to_json(p.fluid);
+  plant["cylinder"] = detail::to_json(p.cylinder);
+  plant["load"] = detail::to_json(p.load);
+  plant["valve"] = detail::to_json(p.valve);
+  return plant;
+}
+
+nlohmann::json settings(const sim::Scenario& s) {
+  const nlohmann::json plant = plant_json(s.plant);
   nlohmann::json sensors = detail::to_json(s.sensors);
   sensors["position"] = detail::to_json(s.sensors.position);
   sensors["pressure1"] = detail::to_json(s.sensors.pressure1);
@@ -35,6 +40,8 @@ nlohmann::json settings(const sim::Scenario& s) {
     out["open_loop"] = detail::variant_to_json(s.open_loop_input.voltage, "kind");
   } else {
     out["controller"] = detail::variant_to_json(s.controller, "type");
+    // Always written: the plant the controller was designed on, stated or not.
+    out["controller"]["design_plant"] = plant_json(sim::design_plant(s));
   }
   return out;
 }
@@ -45,33 +52,12 @@ nlohmann::json finite_or_null(double value) {
 
 }  // namespace
 
-SimpleMetrics simple_metrics(const sim::TraceRecorder& trace) {
-  SimpleMetrics m;
-  const auto position = trace.column("position_m");
-  const auto reference = trace.column("reference_position_m");
-  const auto command = trace.column("command_V");
-  const std::size_t n = trace.rows();
-  if (n == 0) return m;
-  double error_squares = 0.0;
-  double command_squares = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double e = position[k] - reference[k];
-    m.peak_abs_tracking_error_m = std::max(m.peak_abs_tracking_error_m, std::abs(e));
-    m.peak_abs_command_V = std::max(m.peak_abs_command_V, std::abs(command[k]));
-    error_squares += e * e;
-    command_squares += command[k] * command[k];
-  }
-  m.rms_tracking_error_m = std::sqrt(error_squares / static_cast<double>(n));
-  m.rms_command_V = std::sqrt(command_squares / static_cast<double>(n));
-  return m;
-}
-
 std::string settings_json(const sim::Scenario& scenario) { return settings(scenario).dump(2); }
 
 std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome) {
   const auto& r = outcome.result;
   const auto& x = r.final_state;
-  const SimpleMetrics metrics = simple_metrics(outcome.trace);
+  const analysis::TrackingMetrics& metrics = outcome.metrics.whole_run;
   nlohmann::json out;
   out["format"] = "hydrosteer-summary-1";
   out["scenario"] = {{"name", scenario.name},
@@ -80,9 +66,9 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
   out["settings"] = settings(scenario);
   out["run"] = {{"status", sim::to_string(r.status)},
                 {"ok", r.ok()},
-                {"message", outcome.message},
+                {"message", describe_end(r)},
                 {"stop_time_s", r.stop_time_s},
-                {"rows", outcome.trace.rows()},
+                {"rows", outcome.trace ? outcome.trace->rows() : 0},
                 {"controller", outcome.controller_name}};
   out["final_state"] = {{"position_m", finite_or_null(x.position())},
                         {"velocity_m_per_s", finite_or_null(x.velocity())},
@@ -90,8 +76,8 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
                         {"pressure2_Pa", finite_or_null(x.pressure2())},
                         {"spool_position_m", finite_or_null(x.spool_position())},
                         {"spool_velocity_m_per_s", finite_or_null(x.spool_velocity())}};
-  out["metrics"] = {{"peak_abs_tracking_error_m", finite_or_null(metrics.peak_abs_tracking_error_m)},
-                    {"rms_tracking_error_m", finite_or_null(metrics.rms_tracking_error_m)},
+  out["metrics"] = {{"peak_abs_tracking_error_m", finite_or_null(metrics.peak_abs_error_m)},
+                    {"rms_tracking_error_m", finite_or_null(metrics.rmse_m)},
                     {"peak_abs_command_V", finite_or_null(metrics.peak_abs_command_V)},
                     {"rms_command_V", finite_or_null(metrics.rms_command_V)}};
   return out.dump(2) + "\n";

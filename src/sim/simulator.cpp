@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace hydrosteer::sim {
 
 const char* to_string(RunStatus status) noexcept {
@@ -56,6 +58,18 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
           "'euler'");
     }
     reference_integrator_ = reference_integrator(settings.reference_relative_tolerance);
+  }
+}
+
+void Simulator::require_control_period(double controller_period_s) const {
+  const double own = settings_.control_period_s;
+  // Relative, not exact: the same configured period may reach the two sides by different
+  // arithmetic (a rate converted to a period); a real mismatch is a factor, not 1e-9.
+  if (!(std::abs(controller_period_s - own) <= 1.0e-9 * own)) {
+    throw std::invalid_argument(fmt::format(
+        "the controller was built for a control period of {:g} s but the simulator runs at "
+        "simulation.control_period_s = {:g} s: build the controller with the simulator's period",
+        controller_period_s, own));
   }
 }
 

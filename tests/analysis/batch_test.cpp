@@ -82,7 +82,7 @@ RunOutcome evaluate(const RunConfig& c) {
   settings.duration_s = 0.2;  // short: the test is about reproducibility, not the physics
   sim::Simulator simulator(model::Plant{p}, sim::SineReference{0.01, 2.0, 0.0, 0.0},
                            sim::Disturbance{}, sensors, sim::ActuatorParameters{}, settings);
-  control::Proportional controller;
+  control::Proportional controller(control::ProportionalGains{}, simulator.settings().control_period_s);
   struct ErrorObserver {
     RunOutcome* out;
     void on_tick(const sim::TickRecord& r, std::span<const double>) noexcept {

@@ -39,12 +39,12 @@ TEST(PaperScenarios, EachExperimentChangesOnlyWhatThePaperChanges) {
 
 TEST(PaperScenarios, TheExternalForceHasThePapersAmplitudeInsideItsWindowOnly) {
   const auto scenario = paper_scenario(PaperExperiment::kExternalDisturbance);
-  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  const Experiment e = make_experiment(scenario);
   double peak_inside = 0.0;
   double peak_outside = 0.0;
   for (int k = 0; k <= 6000; ++k) {
     const double t = k * 1.0e-3;
-    const double f = std::abs(e.disturbance.evaluate(t).force_N);
+    const double f = std::abs(e.disturbance().evaluate(t).force_N);
     (t >= 1.5 && t < 4.5 ? peak_inside : peak_outside) =
         std::max(t >= 1.5 && t < 4.5 ? peak_inside : peak_outside, f);
   }
@@ -54,11 +54,11 @@ TEST(PaperScenarios, TheExternalForceHasThePapersAmplitudeInsideItsWindowOnly) {
 
 TEST(PaperScenarios, CsvInputsMustBeLoadedFirst) {
   const auto scenario = paper_scenario(PaperExperiment::kPrototype);
-  EXPECT_THROW((void)make_experiment(scenario, paper_nominal_plant()), std::invalid_argument);
+  EXPECT_THROW((void)make_experiment(scenario), std::invalid_argument);
   LoadedInputs inputs;
   inputs.force = synthesise_cutting_load();
-  const Experiment e = make_experiment(scenario, paper_nominal_plant(), inputs);
-  EXPECT_TRUE(std::holds_alternative<sim::SampledForce>(e.disturbance.profile));
+  const Experiment e = make_experiment(scenario, inputs);
+  EXPECT_TRUE(std::holds_alternative<sim::SampledForce>(e.disturbance().profile));
 }
 
 TEST(CuttingLoad, SeededDeterministicAndBoundedByItsComponents) {
@@ -125,7 +125,7 @@ TEST(CompoundDisturbance, EqualsTheDesignModelsForceTermAtTheCentre) {
 TEST(Experiment, RunGivesMetricsTraceAndDisturbanceForEveryRow) {
   auto scenario = paper_scenario(PaperExperiment::kNoDisturbance);
   scenario.simulation.duration_s = 0.5;
-  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  const Experiment e = make_experiment(scenario);
   RunOptions options;
   options.transient_s = 0.1;
   options.record_trace = true;

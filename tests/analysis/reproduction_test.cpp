@@ -61,7 +61,7 @@ TEST(Reproduction, ChangingTheSeedChangesTheTuning) {
   // The seed draws the Latin hypercube points: a different seed explores different gains.
   auto scenario = paper_scenario(PaperExperiment::kNoDisturbance);
   scenario.simulation.duration_s = 1.0;
-  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  const Experiment e = make_experiment(scenario);
   TuningSettings a;
   a.evaluations = 10;  // 3 of them Latin hypercube points
   TuningSettings b = a;

@@ -76,7 +76,7 @@ TEST(Tune, ProportionalGainImprovesOnItsStartWithinTheBudget) {
   auto scenario = paper_scenario(PaperExperiment::kNoDisturbance);
   scenario.simulation.duration_s = 1.0;
   scenario.sensors.ideal = true;
-  const Experiment e = make_experiment(scenario, paper_nominal_plant());
+  const Experiment e = make_experiment(scenario);
   TuningSettings settings;
   settings.evaluations = 12;
   RunOptions options;

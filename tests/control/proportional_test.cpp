@@ -7,8 +7,10 @@
 namespace hydrosteer::control {
 namespace {
 
+constexpr double kPeriod_s = 1.0e-3;
+
 TEST(Proportional, CommandsTowardsTheReferenceAndSaturates) {
-  Proportional p({100.0, 10.0});
+  Proportional p({100.0, 10.0}, kPeriod_s);
   Measurement m;
   m.pressure1_Pa = m.pressure2_Pa = 7.5e6;
   ReferenceSample r;
@@ -22,12 +24,19 @@ TEST(Proportional, CommandsTowardsTheReferenceAndSaturates) {
 }
 
 TEST(Proportional, NonFiniteMeasurementNullsTheValveAndFaults) {
-  Proportional p;
+  Proportional p(ProportionalGains{}, kPeriod_s);
   Measurement m;
   m.position_m = std::numeric_limits<double>::quiet_NaN();
   const Command c = p.update(m, ReferenceSample{});
   EXPECT_EQ(c.voltage_V, 0.0);
   EXPECT_EQ(c.fault, Fault::kNonFiniteMeasurement);
+}
+
+TEST(Proportional, KnowsItsControlPeriodAndRejectsANonPositiveOne) {
+  EXPECT_EQ(Proportional(ProportionalGains{}, 2.0e-3).control_period_s(), 2.0e-3);
+  EXPECT_THROW(Proportional(ProportionalGains{}, 0.0), std::invalid_argument);
+  EXPECT_THROW(Proportional(ProportionalGains{}, std::numeric_limits<double>::quiet_NaN()),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "hydrosteer/io/config.hpp"
+#include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/sim_describe.hpp"
 #include "io_test_support.hpp"
@@ -180,6 +181,63 @@ TEST(ConfigRoundTrip, OpenLoopProfileSurvives) {
   ASSERT_TRUE(std::holds_alternative<sim::RampReference>(back.open_loop_input.voltage));
   expect_equal(std::get<sim::RampReference>(s.open_loop_input.voltage),
                std::get<sim::RampReference>(back.open_loop_input.voltage), "open_loop");
+}
+
+TEST(ConfigRoundTrip, DesignPlantSurvivesAndIsAbsentUnlessStated) {
+  sim::Scenario s = perturbed_scenario();
+  EXPECT_FALSE(round_trip(s).design_plant.has_value());
+  model::PlantParameters design = s.plant;
+  design.load.mass_kg = 0.5 * s.plant.load.mass_kg;
+  design.fluid.bulk_modulus_Pa = 0.9 * s.plant.fluid.bulk_modulus_Pa;
+  s.design_plant = design;
+  const sim::Scenario back = round_trip(s);
+  ASSERT_TRUE(back.design_plant.has_value());
+  EXPECT_EQ(back.design_plant->load.mass_kg, design.load.mass_kg);
+  EXPECT_EQ(back.design_plant->fluid.bulk_modulus_Pa, design.fluid.bulk_modulus_Pa);
+  EXPECT_EQ(back.plant.load.mass_kg, s.plant.load.mass_kg);
+}
+
+TEST(ConfigDesignPlant, AbsentIsTheTruePlantAndOmittedKeysTakeThePlantValues) {
+  const sim::Scenario absent = parse_scenario("[plant.load]\nmass_kg = 120.0\n", "a.toml");
+  EXPECT_FALSE(absent.design_plant.has_value());
+  EXPECT_EQ(sim::design_plant(absent).load.mass_kg, 120.0);
+  const sim::Scenario stated = parse_scenario(
+      "[plant.load]\nmass_kg = 120.0\nviscous_damping_N_s_per_m = 4000.0\n"
+      "[plant.fluid]\nsupply_pressure_Pa = 12.0e6\n"
+      "[controller]\ntype = \"abc\"\n[controller.design_plant.load]\nmass_kg = 100.0\n",
+      "b.toml");
+  ASSERT_TRUE(stated.design_plant.has_value());
+  EXPECT_EQ(stated.design_plant->load.mass_kg, 100.0);
+  EXPECT_EQ(stated.plant.load.mass_kg, 120.0);
+  // Everything not stated is the [plant] value, not the built-in default.
+  EXPECT_EQ(stated.design_plant->load.viscous_damping_N_s_per_m, 4000.0);
+  EXPECT_EQ(stated.design_plant->fluid.supply_pressure_Pa, 12.0e6);
+}
+
+TEST(ConfigDesignPlant, ErrorsNameFileLineAndKey) {
+  const auto message = [](const std::string& text) {
+    try {
+      (void)parse_scenario(text, "d.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("[controller]\n[controller.design_plant.load]\nmas_kg = 1.0\n")
+                .find("d.toml:3:1: controller.design_plant.load.mas_kg: unknown key; did you "
+                      "mean 'mass_kg'?"),
+            std::string::npos);
+  EXPECT_NE(message("[controller]\n[controller.design_plant.load]\nmass_kg = -1.0\n")
+                .find("d.toml:3:11: controller.design_plant.load.mass_kg: -1 is out of range"),
+            std::string::npos);
+  EXPECT_NE(message("[controller]\n[controller.design_plant.cylinder]\nstroke_m = 0.5\n")
+                .find("d.toml:3:1: controller.design_plant.cylinder.stroke_m: must be below"),
+            std::string::npos)
+      << message("[controller]\n[controller.design_plant.cylinder]\nstroke_m = 0.5\n");
+  EXPECT_NE(message("[controller]\ndesign_plant = 3\n")
+                .find("d.toml:2:16: controller.design_plant: expected a table"),
+            std::string::npos)
+      << message("[controller]\ndesign_plant = 3\n");
 }
 
 TEST(ConfigDefaults, AnEmptyFileIsTheBuiltinNominalScenario) {

@@ -54,8 +54,9 @@ TEST(Simulate, BuiltinOpenLoopRunsWithoutAController) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["run"]["controller"], "open_loop");
   EXPECT_EQ(j["settings"]["open_loop"]["kind"], "sine");
-  // A 1 V peak command: the profile, not a controller, drives the valve.
-  EXPECT_NEAR(j["metrics"]["peak_abs_command_V"].get<double>(), 1.0, 1e-6);
+  // A 1 V peak command: the profile, not a controller, drives the valve. The metric is the
+  // voltage at the valve, so it is 1 V to within one step of the 12-bit D/A on +-10 V.
+  EXPECT_NEAR(j["metrics"]["peak_abs_command_V"].get<double>(), 1.0, 20.0 / 4096.0);
 }
 
 }  // namespace

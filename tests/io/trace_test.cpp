@@ -76,7 +76,7 @@ TEST(TraceRecorder, RecordsEveryInstantOfARunOnItsTimeGrid) {
   const model::Plant plant(model::PlantParameters{});
   Simulator simulator(plant, SineReference{}, Disturbance{}, SensorParameters{},
                       ActuatorParameters{}, settings);
-  control::Proportional controller;
+  control::Proportional controller(control::ProportionalGains{}, simulator.settings().control_period_s);
   auto trace = TraceRecorder::for_run<control::Proportional>(simulator);
   const RunResult result = simulator.run(controller, trace);
   ASSERT_TRUE(result.ok());

@@ -35,11 +35,11 @@ TEST(TraceCsv, ReadsBackBitForBit) {
   const ShortRun run;
   ASSERT_TRUE(run.outcome.result.ok());
   const auto file = dir.path() / "trace.csv";
-  write_trace_csv(file, run.outcome.trace);
+  write_trace_csv(file, *run.outcome.trace);
   const CsvTable table = read_csv(file);
-  ASSERT_EQ(table.header, run.outcome.trace.column_names());
+  ASSERT_EQ(table.header, run.outcome.trace->column_names());
   for (std::size_t c = 0; c < table.header.size(); ++c) {
-    const auto column = run.outcome.trace.column(c);
+    const auto column = run.outcome.trace->column(c);
     ASSERT_EQ(table.columns[c].size(), column.size());
     for (std::size_t r = 0; r < column.size(); ++r) {
       ASSERT_EQ(table.columns[c][r], column[r]) << table.header[c] << " row " << r;
@@ -78,24 +78,24 @@ TEST(TraceMat, Version5ReadsBackWithMatio) {
   testing::TempDir dir;
   const ShortRun run;
   const auto file = dir.path() / "trace.mat";
-  write_trace_mat(file, run.outcome.trace, MatVersion::kV5);
+  write_trace_mat(file, *run.outcome.trace, MatVersion::kV5);
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(file.c_str(), MAT_ACC_RDONLY));
   ASSERT_TRUE(mat);
   EXPECT_EQ(Mat_GetVersion(mat.get()), MAT_FT_MAT5);
   mat.reset();
-  expect_mat_equals_trace(file, run.outcome.trace);
+  expect_mat_equals_trace(file, *run.outcome.trace);
 }
 
 TEST(TraceMat, Version73ReadsBackWithMatio) {
   testing::TempDir dir;
   const ShortRun run;
   const auto file = dir.path() / "trace73.mat";
-  write_trace_mat(file, run.outcome.trace, MatVersion::kV73);  // Debian's matio has HDF5
+  write_trace_mat(file, *run.outcome.trace, MatVersion::kV73);  // Debian's matio has HDF5
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(file.c_str(), MAT_ACC_RDONLY));
   ASSERT_TRUE(mat);
   EXPECT_EQ(Mat_GetVersion(mat.get()), MAT_FT_MAT73);
   mat.reset();
-  expect_mat_equals_trace(file, run.outcome.trace);
+  expect_mat_equals_trace(file, *run.outcome.trace);
 }
 
 nlohmann::json read_json(const std::filesystem::path& file) {
@@ -113,7 +113,7 @@ TEST(Summary, HoldsScenarioSettingsStatusFinalStateAndMetrics) {
   EXPECT_EQ(j["scenario"]["name"], "nominal");
   EXPECT_EQ(j["run"]["status"], "completed");
   EXPECT_EQ(j["run"]["ok"], true);
-  EXPECT_EQ(j["run"]["rows"], run.outcome.trace.rows());
+  EXPECT_EQ(j["run"]["rows"], run.outcome.trace->rows());
   EXPECT_EQ(j["run"]["stop_time_s"].get<double>(), run.outcome.result.stop_time_s);
   EXPECT_EQ(j["settings"]["plant"]["cylinder"]["stroke_m"].get<double>(),
             run.scenario.plant.cylinder.stroke_m);
@@ -124,8 +124,8 @@ TEST(Summary, HoldsScenarioSettingsStatusFinalStateAndMetrics) {
   EXPECT_EQ(j["final_state"]["position_m"].get<double>(),
             run.outcome.result.final_state.position());
   // Metrics recomputed here from the trace columns, by their definition.
-  const auto y = run.outcome.trace.column("position_m");
-  const auto r = run.outcome.trace.column("reference_position_m");
+  const auto y = run.outcome.trace->column("position_m");
+  const auto r = run.outcome.trace->column("reference_position_m");
   double peak = 0.0;
   double squares = 0.0;
   for (std::size_t k = 0; k < y.size(); ++k) {
@@ -136,18 +136,25 @@ TEST(Summary, HoldsScenarioSettingsStatusFinalStateAndMetrics) {
   EXPECT_DOUBLE_EQ(j["metrics"]["rms_tracking_error_m"].get<double>(),
                    std::sqrt(squares / static_cast<double>(y.size())));
   EXPECT_GT(peak, 0.0);
+  // The command is the voltage that reaches the valve (after the D/A), as in every other
+  // metric hydrosteer reports (analysis/metrics.hpp), not the controller's raw output.
+  const auto u = run.outcome.trace->column("applied_voltage_V");
+  double peak_u = 0.0;
+  for (const double v : u) peak_u = std::max(peak_u, std::abs(v));
+  EXPECT_DOUBLE_EQ(j["metrics"]["peak_abs_command_V"].get<double>(), peak_u);
+  EXPECT_EQ(j["metrics"]["peak_abs_command_V"].get<double>(),
+            run.outcome.metrics.whole_run.peak_abs_command_V);
 }
 
 TEST(Summary, ADivergedRunIsWrittenWithItsFailureStatus) {
   testing::TempDir dir;
   ShortRun run;
   run.outcome.result.status = sim::RunStatus::kDiverged;  // as the simulator reports it
-  run.outcome.message = "run stopped at t = 0.1 s: diverged";
   write_run_outputs(dir.path(), run.scenario, run.outcome);
   const auto j = read_json(dir.path() / "summary.json");
   EXPECT_EQ(j["run"]["status"], "diverged");
   EXPECT_EQ(j["run"]["ok"], false);
-  EXPECT_EQ(read_csv(dir.path() / "trace.csv").columns.front().size(), run.outcome.trace.rows());
+  EXPECT_EQ(read_csv(dir.path() / "trace.csv").columns.front().size(), run.outcome.trace->rows());
 }
 
 TEST(AtomicOutput, NothingIsLeftWhenTheSetIsNotCommitted) {

@@ -102,7 +102,7 @@ TEST(HotPathAllocation, ClosedLoopRunAllocatesNothingAfterConstruction) {
     model::PlantParameters p;
     p.valve.dynamics = dynamics;
     Simulator simulator = make_simulator(p, PlantIntegrator::kRk4, 0.5);
-    control::Proportional controller;
+    control::Proportional controller(control::ProportionalGains{}, simulator.settings().control_period_s);
     NullObserver observer;
     const AllocationScope scope;
     const RunResult first = simulator.run(controller, observer);

@@ -126,7 +126,7 @@ Trace closed_loop(PlantIntegrator integrator, int substeps, double rtol) {
   settings.reference_relative_tolerance = rtol;
   Simulator simulator(plant, SineReference{0.02, 1.0, 0.0, 0.0}, Disturbance{}, sensors, actuator,
                       settings, &cvode::make_integrator);
-  control::Proportional controller({400.0, 10.0});
+  control::Proportional controller({400.0, 10.0}, 1.0e-3);
   Trace trace;
   const RunResult result = simulator.run(controller, trace);
   EXPECT_TRUE(result.ok()) << to_string(result.status);

@@ -44,7 +44,7 @@ bool bit_identical(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 TEST(PlantStep, SameInputsGiveBitIdenticalTraces) {
-  control::Proportional controller({400.0, 10.0});
+  control::Proportional controller({400.0, 10.0}, 1.0e-3);
   Simulator first = noisy_simulator(11);
   FullTrace a, b, c;
   ASSERT_TRUE(first.run(controller, a).ok());
@@ -65,6 +65,7 @@ struct NanAfter {
   static constexpr std::array<std::string_view, 1> kSignalNames{"calls"};
   double calls = 0.0;
   void reset() noexcept { calls = 0.0; }
+  [[nodiscard]] double control_period_s() const noexcept { return SimulationSettings{}.control_period_s; }
   control::Command update(const control::Measurement& m, const control::ReferenceSample&) noexcept {
     calls += 1.0;
     return {m.time_s > 0.3 ? std::numeric_limits<double>::quiet_NaN() : 1.0,
@@ -107,7 +108,7 @@ TEST(PlantStep, NonFiniteStateStopsTheRunAndReportsTimeAndState) {
   force.forces_N[5] = std::numeric_limits<double>::infinity();
   Simulator simulator(plant, SineReference{}, Disturbance{force}, sensors, ActuatorParameters{},
                       settings);
-  control::Proportional controller({400.0, 10.0});
+  control::Proportional controller({400.0, 10.0}, 1.0e-3);
   struct States {
     std::vector<double> values;
     void on_tick(const TickRecord& r, std::span<const double>) noexcept {

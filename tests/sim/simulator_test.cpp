@@ -9,11 +9,33 @@
 #include <string>
 #include <vector>
 
+#include "hydrosteer/control/pid.hpp"
 #include "hydrosteer/control/proportional.hpp"
 #include "hydrosteer/cvode/cvode_integrator.hpp"
 
 namespace hydrosteer::sim {
 namespace {
+
+TEST(Simulator, RefusesAControllerBuiltForAnotherControlPeriod) {
+  const model::Plant plant{model::PlantParameters{}};
+  SimulationSettings settings;  // T_c = 1 ms
+  settings.duration_s = 0.01;
+  Simulator sim(plant, SineReference{}, Disturbance{}, SensorParameters{}, ActuatorParameters{},
+                settings);
+  control::Pid at_500_Hz(control::PidGains{}, 2.0e-3);
+  try {
+    (void)sim.run(at_500_Hz);
+    FAIL() << "a 2 ms controller ran in a 1 ms loop";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("0.002 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("simulation.control_period_s = 0.001 s"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(sim.require_control_period(0.5e-3), std::invalid_argument);
+  control::Pid at_1_kHz(control::PidGains{}, settings.control_period_s);
+  EXPECT_TRUE(sim.run(at_1_kHz).ok());
+}
 
 TEST(Simulator, ProportionalLoopTracksASlowSine) {
   const model::Plant plant{model::PlantParameters{}};
@@ -21,7 +43,7 @@ TEST(Simulator, ProportionalLoopTracksASlowSine) {
   sensors.ideal = true;
   Simulator sim(plant, SineReference{0.01, 0.5, 0.0, 0.0}, Disturbance{}, sensors,
                 ActuatorParameters{}, SimulationSettings{});
-  control::Proportional controller({400.0, 10.0});
+  control::Proportional controller({400.0, 10.0}, 1.0e-3);
   struct MaxError {
     double value = 0.0;
     void on_tick(const TickRecord& r, std::span<const double>) noexcept {
@@ -186,7 +208,7 @@ std::unique_ptr<Simulator> make_cvode_simulator() {
 }
 
 std::vector<double> run_positions(Simulator& simulator) {
-  control::Proportional controller({400.0, 10.0});
+  control::Proportional controller({400.0, 10.0}, simulator.settings().control_period_s);
   PositionRecorder recorder;
   EXPECT_TRUE(simulator.run(controller, recorder).ok());
   return recorder.position_m;

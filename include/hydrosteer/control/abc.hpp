@@ -69,6 +69,7 @@ class Abc {
   /// state acquisition, Lipschitz constant, projection boxes -- changes).
   bool set_gains(const AbcGains& gains) noexcept;
   [[nodiscard]] const AbcGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] double control_period_s() const noexcept { return core_.period_s(); }
 
   struct Estimates {
     double theta2_per_s2;

@@ -74,6 +74,7 @@ class AbsmcDo {
   /// sub-step count changes, which would change the observer's discretisation).
   bool set_gains(const AbsmcDoGains& gains) noexcept;
   [[nodiscard]] const AbsmcDoGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] double control_period_s() const noexcept { return core_.period_s(); }
   [[nodiscard]] const model::DesignModel& design_model() const noexcept {
     return core_.design_model();
   }

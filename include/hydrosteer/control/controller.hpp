@@ -2,6 +2,10 @@
 /// \file
 /// The controller concept. Any type that satisfies `ControllerLike` can be closed around the
 /// plant by the simulator and, unchanged, run in the real-time loop.
+///
+/// Time is part of the contract: a controller is designed for one control period T_c (its
+/// discretisation, filters and observers depend on it) and says which. The simulator (and the
+/// real-time loop) refuse a controller whose period differs from their own.
 
 #include <array>
 #include <concepts>
@@ -16,6 +20,8 @@ concept ControllerLike = requires(C controller, const C const_controller, const 
                                   const ReferenceSample& r) {
   { controller.update(m, r) } noexcept -> std::same_as<Command>;
   { controller.reset() } noexcept;
+  /// The control period T_c, s, the controller was built for.
+  { const_controller.control_period_s() } noexcept -> std::same_as<double>;
   /// Names of the internal signals, fixed at compile time.
   { C::kSignalNames } -> std::convertible_to<std::array<std::string_view, C::kSignalNames.size()>>;
   /// Their values after the last update, in the same order.

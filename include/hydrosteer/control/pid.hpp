@@ -67,6 +67,7 @@ class Pid {
   /// The next update starts from `output_V` (the integrator absorbs the difference).
   void preset_output(double output_V) noexcept;
   [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
 
  private:
   PidGains gains_;

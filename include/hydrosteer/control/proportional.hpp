@@ -21,16 +21,21 @@ class Proportional {
  public:
   static constexpr std::array<std::string_view, 1> kSignalNames{"error_m"};
 
-  /// Throws std::invalid_argument for a negative or non-finite gain or a non-positive limit.
-  explicit Proportional(const ProportionalGains& gains = {}, const MeasurementRange& range = {});
+  /// Throws std::invalid_argument for a negative or non-finite gain, a non-positive limit or
+  /// a non-positive control period (the law is static; the period is its contract with the
+  /// loop that runs it).
+  Proportional(const ProportionalGains& gains, double control_period_s,
+               const MeasurementRange& range = {});
 
   void reset() noexcept { error_m_ = 0.0; }
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] std::array<double, 1> signals() const noexcept { return {error_m_}; }
   [[nodiscard]] const ProportionalGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
 
  private:
   ProportionalGains gains_;
+  double period_s_;
   MeasurementRange range_;
   double error_m_ = 0.0;
 };

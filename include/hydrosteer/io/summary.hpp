@@ -8,7 +8,8 @@
 ///                  "sensors": {...,"position": {...}, ...}, "actuator": {...},
 ///                  "simulation": {...}, "reference": {"kind", ...},
 ///                  "disturbance": {"kind", ..., "on_s", "off_s"},
-///                  "controller": {"type", ...gains} | "open_loop": {"kind", ...}},
+///                  "controller": {"type", ...gains, "design_plant": {...}} |
+///                  "open_loop": {"kind", ...}},
 ///     "run": {"status", "ok", "message", "stop_time_s", "rows", "controller"},
 ///     "final_state": {"position_m", "velocity_m_per_s", "pressure1_Pa", "pressure2_Pa",
 ///                     "spool_position_m", "spool_velocity_m_per_s"},
@@ -16,8 +17,10 @@
 ///                 "peak_abs_command_V", "rms_command_V"}
 ///   }
 /// Keys of "settings" are exactly the TOML keys; a non-finite value (an omitted disturbance
-/// window end) is null. Tracking error e = position_m - reference_position_m (true position);
-/// the command is the controller's output command_V.
+/// window end) is null. The metrics are analysis::MetricsObserver's over the whole run (the one
+/// metrics implementation, analysis/metrics.hpp, as `reproduce` reports them): tracking error
+/// e = true position - reference, the command u is the voltage that reaches the valve after
+/// the D/A stage (applied_voltage_V in the trace).
 
 #include <filesystem>
 #include <string>
@@ -26,16 +29,6 @@
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
-
-struct SimpleMetrics {
-  double peak_abs_tracking_error_m = 0.0;
-  double rms_tracking_error_m = 0.0;
-  double peak_abs_command_V = 0.0;
-  double rms_command_V = 0.0;
-};
-
-/// Metrics over every recorded row of the trace.
-[[nodiscard]] SimpleMetrics simple_metrics(const sim::TraceRecorder& trace);
 
 /// The summary as JSON text (pretty-printed, 2-space indent).
 [[nodiscard]] std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome);

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <variant>
 
@@ -72,8 +73,18 @@ struct Scenario {
   ReferenceSpec reference = SineReference{};
   DisturbanceSpec disturbance;
   control::ControllerConfig controller = control::ProportionalGains{};
+  /// The plant the controller is designed on (its nominal model: `[controller.design_plant]`).
+  /// Absent: the true plant `plant`. Present: a full plant description; a file states only the
+  /// keys that differ and the loader fills the others from `[plant]` (docs/configuration.md).
+  /// The paper's 4.2.2 keeps the nominal 100 kg here while the true slider weighs 120 kg.
+  std::optional<model::PlantParameters> design_plant;
   bool open_loop = false;
   OpenLoopSpec open_loop_input;
 };
+
+/// The plant `scenario`'s controllers are designed on: `design_plant` if stated, else `plant`.
+[[nodiscard]] inline const model::PlantParameters& design_plant(const Scenario& scenario) noexcept {
+  return scenario.design_plant ? *scenario.design_plant : scenario.plant;
+}
 
 }  // namespace hydrosteer::sim

@@ -114,7 +114,9 @@ class Simulator {
   [[nodiscard]] std::int64_t period_count() const noexcept { return periods_; }
 
   /// Runs one closed-loop simulation from rest. The controller is reset first; sensors are
-  /// re-seeded, so two runs with the same inputs are bit-identical.
+  /// re-seeded, so two runs with the same inputs are bit-identical. Throws
+  /// std::invalid_argument, before the first tick, for a controller built for another control
+  /// period (require_control_period).
   template <control::ControllerLike C, class Observer = NullObserver>
   RunResult run(C& controller, Observer& observer);
 
@@ -123,6 +125,11 @@ class Simulator {
     NullObserver none;
     return run(controller, none);
   }
+
+  /// Throws std::invalid_argument unless `controller_period_s` is this simulator's control
+  /// period T_c (to a relative 1e-9: the same configured value, whatever its rounding path).
+  /// `run` calls it; a loop that steps the plant from outside calls it once before starting.
+  void require_control_period(double controller_period_s) const;
 
   // --- stepping from outside -------------------------------------------------------------
   // `run` is written with these three calls, so a loop that drives the plant tick by tick from
@@ -177,6 +184,7 @@ class Simulator {
 
 template <control::ControllerLike C, class Observer>
 RunResult Simulator::run(C& controller, Observer& observer) {
+  require_control_period(controller.control_period_s());
   controller.reset();
   model::PlantState state = start();
   RunResult result;
