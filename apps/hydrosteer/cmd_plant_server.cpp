@@ -91,7 +91,8 @@ void register_plant_server(CLI::App& app) {
       finish(kExitInvalidInput);
     };
     try {
-      const sim::Scenario scenario = io::resolve_scenario(options->config);
+      sim::LoadedInputs inputs;
+      const sim::Scenario scenario = io::resolve_scenario(options->config, &inputs);
       const rt::PreSharedKey key = rt::read_key_file(options->key);
       rt::PlantServerOptions server_options;
       server_options.listen = rt::parse_endpoint(options->listen);
@@ -107,7 +108,7 @@ void register_plant_server(CLI::App& app) {
         server_options.faults.delay_tick = static_cast<std::int64_t>(options->delay_spike[0]);
         server_options.faults.delay_s = options->delay_spike[1];
       }
-      sim::Simulator simulator = rt::make_plant_simulator(scenario);
+      sim::Simulator simulator = rt::make_plant_simulator(scenario, inputs);
       rt::PlantServer server(simulator, key, server_options);
       const rt::UdpEndpoint bound = server.local_endpoint();
       std::cout << fmt::format(

@@ -21,12 +21,10 @@ std::int64_t to_ns(double seconds) noexcept {
 }
 }  // namespace
 
-sim::Simulator make_plant_simulator(const sim::Scenario& scenario) {
-  // One assembly: the analysis layer's make_simulator, with io's loaders for CSV inputs.
-  const double horizon = scenario.simulation.duration_s;
-  return analysis::make_simulator(
-      analysis::Experiment{scenario, scenario.plant, io::build_reference(scenario.reference, horizon),
-                           io::build_disturbance(scenario.disturbance, horizon)});
+sim::Simulator make_plant_simulator(const sim::Scenario& scenario,
+                                    const sim::LoadedInputs& inputs) {
+  // The one assembly (sim/assembly.hpp), as `simulate` builds its run.
+  return analysis::make_experiment(scenario, inputs).simulator();
 }
 
 PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,

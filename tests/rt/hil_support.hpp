@@ -63,8 +63,7 @@ inline HilBackendOptions options_for(const sim::Scenario& s, const UdpEndpoint& 
 }
 
 inline control::AbsmcDo make_controller(const sim::Scenario& s) {
-  return control::AbsmcDo(std::get<control::AbsmcDoGains>(s.controller), s.plant,
-                          s.simulation.control_period_s);
+  return std::get<control::AbsmcDo>(analysis::make_experiment(s).controller());
 }
 
 inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }

@@ -27,15 +27,17 @@
 #include "hydrosteer/rt/link_faults.hpp"
 #include "hydrosteer/rt/secure_link.hpp"
 #include "hydrosteer/rt/udp_socket.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 #include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::rt {
 
 /// The simulated plant of a validated scenario, built as `simulate` builds it (the scenario's
-/// reference and disturbance, CSV inputs read from disk), so a lockstep session reproduces
-/// `simulate`. Throws io::InputError for unreadable inputs.
-[[nodiscard]] sim::Simulator make_plant_simulator(const sim::Scenario& scenario);
+/// reference and disturbance, the CSV samples the loader read in `inputs`), so a lockstep
+/// session reproduces `simulate`. Throws std::invalid_argument for CSV samples not loaded.
+[[nodiscard]] sim::Simulator make_plant_simulator(const sim::Scenario& scenario,
+                                                  const sim::LoadedInputs& inputs = {});
 
 struct PlantServerOptions {
   UdpEndpoint listen;                  ///< e.g. 127.0.0.1:0 (any free port)
