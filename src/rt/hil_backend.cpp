@@ -141,6 +141,7 @@ ReadResult HilBackend::result_for(std::int64_t tick, bool fresh, std::uint32_t f
   if (fresh) {
     stale_ticks_ = 0;
     consumed_tick_ = newest_tick_;
+    consumed_ = last_;
   } else {
     ++stale_ticks_;
     flags |= kMeasurementStale;
@@ -156,7 +157,8 @@ ReadResult HilBackend::read(std::int64_t tick) noexcept {
   std::uint32_t flags = transmitter_.flush(monotonic_now_ns(), [this](auto d) noexcept {
     return socket_.send(d);
   }) ? kHardwareOk : kWriteFailed;
-  flags |= drain(monotonic_now_ns());
+  flags |= drain(monotonic_now_ns()) | pending_read_flags_;
+  pending_read_flags_ = kHardwareOk;
   if (options_.mode == HilMode::kLockstep && newest_tick_ < tick && !plant_complete_ &&
       !plant_stopped_) {
     const std::int64_t deadline = monotonic_now_ns() + to_ns(options_.lockstep_reply_timeout_s);
@@ -186,7 +188,22 @@ WriteResult HilBackend::write(std::int64_t tick, double voltage_V) noexcept {
                                     command.controller_send_time_ns,
                                     [this](auto d) noexcept { return socket_.send(d); });
   link_.count_send(ok);
+  if (options_.mode == HilMode::kLockstep && ok) {
+    // Wait for the plant's answer to this command (measurement tick+1, or the final packet).
+    const std::int64_t deadline = monotonic_now_ns() + to_ns(options_.lockstep_reply_timeout_s);
+    while (newest_tick_ <= tick && !plant_complete_ && !plant_stopped_) {
+      const std::int64_t now = monotonic_now_ns();
+      if (now >= deadline) break;
+      // What this wait saw (a rejected packet) is reported by the next read.
+      if (socket_.wait_readable(deadline - now)) pending_read_flags_ |= drain(monotonic_now_ns());
+    }
+  }
   return {ok ? kHardwareOk : kWriteFailed};
+}
+
+double HilBackend::last_applied_voltage() const noexcept {
+  if (options_.mode != HilMode::kLockstep || last_written_tick_ < 0) return kNaN;
+  return applied_voltage(last_written_tick_);
 }
 
 bool HilBackend::await_measurement(double timeout_s) noexcept {

@@ -26,7 +26,7 @@ TickLog run_lockstep(HilBackend& hil, std::int64_t ticks) {
   for (std::int64_t k = 0; k < ticks; ++k) {
     const ReadResult r = hil.read(k);
     log.flags.push_back(r.flags);
-    log.measured_tick.push_back(hil.last_measurement().tick);
+    log.measured_tick.push_back(hil.read_measurement().tick);
     (void)hil.write(k, 0.2);
   }
   return log;

@@ -27,13 +27,13 @@ TEST(Hil, LockstepRunReproducesTheOfflineSimulationBitForBit) {
   for (std::int64_t k = 0; k <= periods; ++k) {
     const ReadResult r = hil.read(k);
     ASSERT_EQ(r.flags, kHardwareOk) << "tick " << k;
-    ASSERT_EQ(hil.last_measurement().tick, k);
+    ASSERT_EQ(hil.read_measurement().tick, k);
     const double t = static_cast<double>(k) * scenario.simulation.control_period_s;
     const control::Command c = controller.update(r.measurement, sim::evaluate(reference, t));
     commands.push_back(c.voltage_V);
     ASSERT_EQ(hil.write(k, c.voltage_V).flags, kHardwareOk);
     // The plant's truth, as the trace recorded it.
-    const auto& m = hil.last_measurement();
+    const auto& m = hil.read_measurement();
     ASSERT_TRUE(same_bits(m.true_state[0], trace.column("position_m")[k])) << k;
     ASSERT_TRUE(same_bits(m.true_state[2], trace.column("pressure1_Pa")[k])) << k;
     ASSERT_TRUE(same_bits(m.true_state[4], trace.column("spool_position_m")[k])) << k;

@@ -5,9 +5,11 @@
 /// command. Opening (the constructor) sends a hello and waits, bounded, for the plant's first
 /// measurement; it throws std::runtime_error with a clear message if none comes.
 ///
-///  - lockstep: read(k) waits up to `lockstep_reply_timeout_s` for the measurement of instant
-///    k (the plant sends it when it has applied command k-1). If it does not come, the last
-///    measurement is held and flagged stale.
+///  - lockstep: write(k) sends command k and waits, up to `lockstep_reply_timeout_s`, for the
+///    plant's answer (the measurement of instant k+1, carrying the D/A output it applied), so
+///    `applied_voltage()` is the plant's own after each write; read(k) then finds instant k
+///    (it too waits, bounded, if the answer is late). A measurement that does not come is
+///    replaced by the last one, flagged stale.
 ///  - free: read(k) never waits: it drains what has arrived and uses the newest instant.
 /// Either way a held measurement is at most `max_stale_ticks` ticks old: beyond that read raises
 /// kLinkLost (every tick, until fresh data comes), and the supervisor acts. A rejected packet
@@ -58,8 +60,15 @@ class HilBackend {
   /// carries the last command's applied voltage). Idempotent; the destructor calls it.
   void close() noexcept;
 
-  /// The newest accepted measurement packet (the plant's truth for logs; `tick` -1 before any).
+  /// The newest accepted measurement packet (`tick` -1 before any).
   [[nodiscard]] const MeasurementPayload& last_measurement() const noexcept { return last_; }
+  /// The measurement the last read returned (the plant's truth of that instant, for logs).
+  [[nodiscard]] const MeasurementPayload& read_measurement() const noexcept { return consumed_; }
+  /// Lockstep: the D/A output the plant applied for the last command written (NaN if its
+  /// answer did not come); free: NaN (the plant applies it at its own next tick).
+  [[nodiscard]] double last_applied_voltage() const noexcept;
+  /// The outgoing commands' fault injector, for run-time switching (a [faults] window).
+  [[nodiscard]] FaultyTransmitter& command_faults() noexcept { return transmitter_; }
   /// The D/A output the plant applied for command `tick` (lockstep: known once measurement
   /// tick+1 or the final packet arrived); NaN if not known.
   [[nodiscard]] double applied_voltage(std::int64_t tick) const noexcept;
@@ -92,9 +101,11 @@ class HilBackend {
   SecureLink link_;
   FaultyTransmitter transmitter_;
   MeasurementPayload last_{};
+  MeasurementPayload consumed_{};
   std::int64_t newest_tick_ = -1;       ///< tick of the newest accepted measurement
   std::int64_t consumed_tick_ = -1;     ///< tick of the measurement the last read returned
   std::uint32_t stale_ticks_ = 0;
+  std::uint32_t pending_read_flags_ = kHardwareOk;  ///< seen by write's wait, reported by read
   std::vector<std::int64_t> round_trips_;
   std::size_t round_trip_count_ = 0;
   std::int64_t last_echoed_command_time_ns_ = 0;

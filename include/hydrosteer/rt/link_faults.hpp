@@ -11,11 +11,14 @@
 ///   - a delay spike: datagrams from delay_tick on are held back for delay_s and then delivered
 ///     in their order (the receiver sees silence, then a burst; stale ones are rejected or
 ///     superseded).
+/// The same four faults can also be switched at run time (a [faults] window of the loop:
+/// set_drop / corrupt_next / replay_next / set_hold), whatever the tick.
 /// Everything is preallocated; `send` is noexcept and allocates nothing (the real-time path).
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "hydrosteer/rt/packet.hpp"
@@ -61,8 +64,8 @@ class FaultyTransmitter {
   bool send(std::int64_t tick, std::span<const std::uint8_t> datagram, std::int64_t now_ns,
             Transmit&& transmit) noexcept {
     bool ok = flush(now_ns, transmit);
-    const bool in_loss = spec_.loss_start_tick >= 0 && tick >= spec_.loss_start_tick &&
-                         tick < spec_.loss_start_tick + spec_.loss_ticks;
+    const bool in_loss = drop_ || (spec_.loss_start_tick >= 0 && tick >= spec_.loss_start_tick &&
+                                   tick < spec_.loss_start_tick + spec_.loss_ticks);
     std::array<std::uint8_t, kMaxWireSize> bytes{};
     const std::size_t size = datagram.size() < bytes.size() ? datagram.size() : bytes.size();
     for (std::size_t i = 0; i < size; ++i) bytes[i] = datagram[i];
@@ -70,12 +73,17 @@ class FaultyTransmitter {
     if (in_loss) {
       ++counters_.dropped;
     } else {
-      if (tick == spec_.corrupt_tick && size > PacketHeader::kWireSize) {
+      if ((tick == spec_.corrupt_tick || corrupt_next_) && size > PacketHeader::kWireSize) {
         bytes[PacketHeader::kWireSize] ^= 0x01u;  // first ciphertext byte
         ++counters_.corrupted;
+        corrupt_next_ = false;
       }
       if (spec_.delay_tick >= 0 && tick == spec_.delay_tick && held_count_ == 0) {
         release_at_ns_ = now_ns + static_cast<std::int64_t>(spec_.delay_s * 1e9);
+        delaying_ = true;
+      }
+      if (hold_ && !delaying_) {
+        release_at_ns_ = std::numeric_limits<std::int64_t>::max();  // until set_hold(false)
         delaying_ = true;
       }
       if (delaying_) {
@@ -83,7 +91,8 @@ class FaultyTransmitter {
       } else {
         ok = transmit(out) && ok;
       }
-      if (tick == spec_.replay_tick && previous_size_ > 0) {
+      if ((tick == spec_.replay_tick || replay_next_) && previous_size_ > 0) {
+        replay_next_ = false;
         const std::span<const std::uint8_t> old(previous_.data(), previous_size_);
         ok = (delaying_ ? (hold(old), true) : transmit(old)) && ok;
         ++counters_.replayed;
@@ -105,6 +114,22 @@ class FaultyTransmitter {
     held_count_ = 0;
     delaying_ = false;
     return ok;
+  }
+
+  // --- run-time switches (a fault window of the loop) ---
+  /// Drop every datagram while on.
+  void set_drop(bool on) noexcept { drop_ = on; }
+  /// Flip a ciphertext bit of the next datagram.
+  void corrupt_next() noexcept { corrupt_next_ = true; }
+  /// Send the previous datagram again after the next one.
+  void replay_next() noexcept { replay_next_ = true; }
+  /// Hold datagrams back while on; switching it off delivers them, in order, at the next send
+  /// or flush.
+  void set_hold(bool on) noexcept {
+    hold_ = on;
+    if (!on && delaying_ && release_at_ns_ == std::numeric_limits<std::int64_t>::max()) {
+      release_at_ns_ = std::numeric_limits<std::int64_t>::min();
+    }
   }
 
   [[nodiscard]] const LinkFaultCounters& counters() const noexcept { return counters_; }
@@ -134,6 +159,10 @@ class FaultyTransmitter {
   std::size_t held_count_ = 0;
   bool delaying_ = false;
   std::int64_t release_at_ns_ = 0;
+  bool drop_ = false;
+  bool corrupt_next_ = false;
+  bool replay_next_ = false;
+  bool hold_ = false;
 };
 
 }  // namespace hydrosteer::rt
