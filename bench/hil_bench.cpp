@@ -145,9 +145,10 @@ void BM_HilRoundTrip(benchmark::State& state) {
         (void)hil.read(k);
         const std::int64_t sent = rt::monotonic_now_ns();
         (void)hil.write(k, 0.1);
-        // Wait for the measurement that echoes this command (free: the plant's next tick).
-        while (hil.await_measurement(0.01) &&
-               hil.last_measurement().echoed_command_time_ns < sent) {
+        // Wait for the measurement that echoes this command (free: the plant's next tick;
+        // lockstep: write already waited for the plant's answer).
+        while (hil.last_measurement().echoed_command_time_ns < sent &&
+               hil.await_measurement(0.01)) {
         }
         if (hil.last_measurement().echoed_command_time_ns >= sent) {
           gross.push_back(rt::monotonic_now_ns() - sent);
