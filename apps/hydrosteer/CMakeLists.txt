@@ -1,11 +1,14 @@
 # The hydrosteer CLI: main.cpp wires the subcommands, one cmd_*.cpp per subcommand.
 add_executable(hydrosteer_cli main.cpp cmd_simulate.cpp cmd_check.cpp cmd_params.cpp
                cmd_tune.cpp cmd_reproduce.cpp cmd_check_gains.cpp
-               cmd_keygen.cpp cmd_plant_server.cpp)
+               cmd_keygen.cpp cmd_plant_server.cpp cmd_run.cpp cmd_ctl.cpp realtime_run.cpp)
 set_target_properties(hydrosteer_cli PROPERTIES OUTPUT_NAME hydrosteer)
-target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer hydrosteer::rt_backends CLI11::CLI11
+target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer hydrosteer::rt
+                      hydrosteer::rt_backends CLI11::CLI11
                       hydrosteer_warnings hydrosteer_sanitizers)
 install(TARGETS hydrosteer_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # reproduce calls python/make_report.py from the source tree (experiments).
 set_source_files_properties(cmd_reproduce.cpp PROPERTIES
   COMPILE_DEFINITIONS "HYDROSTEER_PYTHON_DIR=\"${PROJECT_SOURCE_DIR}/python\"")
+set_source_files_properties(realtime_run.cpp PROPERTIES
+  COMPILE_DEFINITIONS "HYDROSTEER_VERSION=\"${PROJECT_VERSION}\"")

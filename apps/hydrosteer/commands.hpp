@@ -37,5 +37,7 @@ void register_tune(CLI::App& app);       // cmd_tune.cpp (experiments)
 void register_reproduce(CLI::App& app);  // cmd_reproduce.cpp (experiments)
 void register_keygen(CLI::App& app);     // cmd_keygen.cpp (rt: the HIL link's key)
 void register_plant_server(CLI::App& app);  // cmd_plant_server.cpp (rt: the HIL plant)
+void register_run(CLI::App& app);        // cmd_run.cpp (real-time runtime)
+void register_ctl(CLI::App& app);        // cmd_ctl.cpp (control socket client)
 
 }  // namespace hydrosteer::cli

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_reproduce(app);
   hydrosteer::cli::register_keygen(app);
   hydrosteer::cli::register_plant_server(app);
+  hydrosteer::cli::register_run(app);
+  hydrosteer::cli::register_ctl(app);
 
   try {
     app.parse(argc, argv);

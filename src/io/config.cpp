@@ -10,6 +10,7 @@
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/sim_describe.hpp"
 #include "hydrosteer/model/parameters.hpp"
+#include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
 namespace hydrosteer::io {
@@ -18,10 +19,13 @@ namespace {
 
 using detail::LoadContext;
 
-// Top-level tables of a scenario file, in the order docs/configuration.md presents them.
+// Top-level tables of a scenario file, in the order docs/configuration.md presents them. The
+// runtime's tables ([runtime], [supervisor], [faults.NAME]) are validated here too, so one file
+// drives both `simulate` (which ignores them) and `run`.
 const std::vector<std::string_view> kSections{"scenario", "plant",     "sensors",
                                               "actuator", "simulation", "reference",
-                                              "disturbance", "controller", "open_loop"};
+                                              "disturbance", "controller", "open_loop",
+                                              "runtime", "supervisor", "faults"};
 const std::vector<std::string_view> kPlantSections{"fluid", "cylinder", "load", "valve"};
 const std::vector<std::string_view> kChannels{"position", "pressure1", "pressure2"};
 
@@ -167,6 +171,7 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
     if (errors.size() > 1) message += fmt::format(" (and {} more)", errors.size() - 1);
     ctx.fail_at(errors.front().key, message);
   }
+  (void)detail::load_runtime_tables(root, ctx, scenario);
   return scenario;
 }
 
@@ -188,6 +193,12 @@ void check_reference(std::vector<FieldError>& errors, const sim::ReferenceSpec& 
 }
 
 }  // namespace
+
+sim::Scenario detail::load_scenario_document(const toml::table& root, LoadContext& ctx,
+                                             const std::filesystem::path& base_dir,
+                                             sim::LoadedInputs& inputs) {
+  return load_document(root, ctx, base_dir, inputs);
+}
 
 std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
   std::vector<FieldError> errors;

@@ -10,6 +10,7 @@
 /// CSV, rejected gains) is detected before anything is run or written: no file, exit code 2.
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "hydrosteer/io/scenario_runner.hpp"
@@ -17,11 +18,19 @@
 
 namespace hydrosteer::io {
 
-/// Creates `directory` if needed and writes the three files; returns their paths.
-/// Throws io::OutputError (and leaves no new file) if any cannot be written.
+/// A further text file of the same set (the real-time runtime's rt_stats.json, rt_trace.csv).
+struct ExtraOutput {
+  std::string file_name;
+  std::string content;
+};
+
+/// Creates `directory` if needed and writes the three files (and `extra`, in the same
+/// all-or-nothing set); returns their paths. Throws io::OutputError (and leaves no new file) if
+/// any cannot be written.
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const RunOutcome& outcome,
-                                                     MatVersion mat_version = MatVersion::kV5);
+                                                     MatVersion mat_version = MatVersion::kV5,
+                                                     const std::vector<ExtraOutput>& extra = {});
 
 }  // namespace hydrosteer::io

@@ -1,0 +1,84 @@
+// `hydrosteer ctl`: talk to a running `hydrosteer run --socket PATH`.
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "hydrosteer/rt/control_server.hpp"
+
+namespace hydrosteer::cli {
+
+namespace {
+struct CtlOptions {
+  std::string socket;
+  std::string gains_file;
+};
+
+int send(const std::string& socket, const nlohmann::json& request) {
+  std::string reply;
+  try {
+    reply = rt::control_request(socket, request.dump());
+  } catch (const std::runtime_error& e) {
+    std::cerr << "error: " << e.what() << " (is `hydrosteer run --socket " << socket
+              << "` running?)\n";
+    return kExitRunFailed;
+  }
+  nlohmann::json parsed;
+  try {
+    parsed = nlohmann::json::parse(reply);
+  } catch (const nlohmann::json::parse_error&) {
+    std::cerr << "error: unreadable reply: " << reply << "\n";
+    return kExitRunFailed;
+  }
+  const bool ok = parsed.value("ok", false);
+  if (parsed.size() <= 2 && parsed.contains("message")) {
+    (ok ? std::cout : std::cerr) << (ok ? "" : "error: ") << parsed["message"].get<std::string>()
+                                 << "\n";
+  } else {
+    std::cout << parsed.dump(2) << "\n";
+  }
+  return ok ? kExitOk : kExitRunFailed;
+}
+}  // namespace
+
+void register_ctl(CLI::App& app) {
+  auto options = std::make_shared<CtlOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "ctl", "Control a running `hydrosteer run --socket PATH`: set-gains, stats, clear-fault, stop");
+  cmd->add_option("--socket", options->socket, "The run's control socket")->required();
+  cmd->require_subcommand(1);
+  CLI::App* set_gains = cmd->add_subcommand(
+      "set-gains",
+      "Hand new gains to the running controller: a JSON file as `tune` writes it "
+      "({\"controllers\": [...]}, the entry of the running type is used) or one controller "
+      "object ({\"type\": \"pid\", ...}). Validated off the loop, applied at a tick boundary; "
+      "refused gains leave the loop's gains unchanged.");
+  set_gains->add_option("FILE", options->gains_file, "Gains JSON file")->required();
+  set_gains->callback([options] {
+    std::ifstream in(options->gains_file);
+    if (!in) {
+      std::cerr << "error: cannot read " << options->gains_file << "\n";
+      finish(kExitInvalidInput);
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    finish(send(options->socket, {{"command", "set-gains"},
+                                  {"source", options->gains_file},
+                                  {"text", text.str()}}));
+  });
+  cmd->add_subcommand("stats", "Print the running loop's statistics (JSON)")->callback([options] {
+    finish(send(options->socket, {{"command", "stats"}}));
+  });
+  cmd->add_subcommand("clear-fault", "Clear the supervisor's latched fault")->callback([options] {
+    finish(send(options->socket, {{"command", "clear-fault"}}));
+  });
+  cmd->add_subcommand("stop", "Stop the loop cleanly (valve safe, log finished)")->callback([options] {
+    finish(send(options->socket, {{"command", "stop"}}));
+  });
+  cmd->footer(kExitCodeHelp);
+}
+
+}  // namespace hydrosteer::cli

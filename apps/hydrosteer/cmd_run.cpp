@@ -1,0 +1,121 @@
+// `hydrosteer run`: the controller in the real-time loop against a backend (sim | hil | comedi).
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/rt/sim_backend.hpp"
+#include "realtime_run.hpp"
+
+namespace hydrosteer::cli {
+
+namespace {
+
+struct RunCliOptions {
+  RunRequest request;
+  bool probe = false;
+  bool mat73 = false;
+  int fifo_priority = -1;
+  int cpu = -2;
+};
+
+bool has_supply_loss(const std::vector<rt::FaultSpec>& faults, double& fraction) {
+  for (const auto& f : faults) {
+    if (const auto* s = std::get_if<rt::SupplyLossFault>(&f.kind)) {
+      fraction = s->remaining_fraction;
+      return true;
+    }
+  }
+  return false;
+}
+
+int run_sim(RunContext& context) {
+  double fraction = 1.0;
+  std::optional<sim::Simulator> supply_loss;
+  if (has_supply_loss(context.config.faults, fraction)) {
+    supply_loss.emplace(build_simulator(context.config.scenario, fraction));
+  }
+  rt::SimBackend backend(build_simulator(context.config.scenario), std::move(supply_loss));
+  return execute_run<rt::SimBackend>(
+      context, backend, [](const rt::SimBackend& b) { return b.plant_status(); },
+      [](const rt::SimBackend& b) { return std::optional<model::PlantState>(b.state()); });
+}
+
+int run_command(RunCliOptions& options) {
+  RunRequest& request = options.request;
+  request.mat_version = options.mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
+  if (options.fifo_priority >= 0) request.fifo_priority = options.fifo_priority;
+  if (options.cpu >= -1) request.cpu = options.cpu;
+  if (options.probe) return run_probe_command(request);
+  if (request.backend == "hil" || request.backend == "comedi") {
+    // The hil and comedi backends plug in here (execute_run with their backend type).
+    std::cerr << fmt::format("error: backend '{}' is not built into this hydrosteer\n",
+                             request.backend);
+    return kExitInvalidInput;
+  }
+  RunContext context = prepare_run(request);
+  return run_sim(context);
+}
+
+}  // namespace
+
+void register_run(CLI::App& app) {
+  auto options = std::make_shared<RunCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Run the scenario's controller in the fixed-rate real-time loop against a backend, "
+      "supervised and logged; writes DIR/trace.csv, trace.mat, summary.json (as simulate), "
+      "rt_stats.json, rt_trace.csv and the raw log rt_log.bin. docs/realtime.md.");
+  RunRequest& r = options->request;
+  cmd->add_option("--config", r.config, "Scenario TOML (may hold [runtime], [supervisor], "
+                                        "[faults.NAME]) or built-in name; default: nominal");
+  cmd->add_option("--backend", r.backend, "sim (plant in-process), hil or comedi")
+      ->check(CLI::IsMember({"sim", "hil", "comedi"}))
+      ->capture_default_str();
+  cmd->add_option("--duration", r.duration_s,
+                  "Run time in s (a whole number of periods); 0: until stopped; default: the "
+                  "scenario's simulation.duration_s");
+  cmd->add_option("--out", r.out_dir, "Output directory (created if missing)")
+      ->capture_default_str();
+  cmd->add_option("--controller", r.controller, "Replace the scenario's controller by this type");
+  cmd->add_option("--socket", r.socket,
+                  "Listen for `hydrosteer ctl` on this Unix-domain socket path");
+  cmd->add_option("--fault", r.faults,
+                  "Inject a fault: KIND[:key=value,...], e.g. "
+                  "sensor_nan:channel=position,start_s=2,duration_s=0.1 (repeatable; kinds and "
+                  "keys as in [faults.NAME])");
+  cmd->add_option("--fifo-priority", options->fifo_priority,
+                  "SCHED_FIFO priority 1..99 of the loop thread (0: SCHED_OTHER)");
+  cmd->add_option("--cpu", options->cpu, "Pin the loop thread to this CPU (-1: no affinity)");
+  cmd->add_flag("--lock-memory", r.lock_memory, "mlockall the process");
+  cmd->add_option("--overrun-policy", r.overrun_policy, "continue, skip or stop_safely");
+  cmd->add_flag("--probe", options->probe,
+                "Run only the bare clock_nanosleep probe (platform wake-up latency) for "
+                "--duration s (default 10) and print its percentiles");
+  cmd->add_flag("--mat73", options->mat73, "Write trace.mat as MATLAB 7.3 (HDF5)");
+  cmd->footer(kExitCodeHelp);
+  cmd->callback([options] {
+    int code = kExitOk;
+    try {
+      code = run_command(*options);
+    } catch (const io::InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      code = kExitInvalidInput;
+    } catch (const io::OutputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      code = kExitInvalidInput;
+    } catch (const std::invalid_argument& e) {  // a backend or fault refused at configure time
+      std::cerr << "error: " << e.what() << "\n";
+      code = kExitInvalidInput;
+    } catch (const std::runtime_error& e) {  // log file, socket
+      std::cerr << "error: " << e.what() << "\n";
+      code = kExitInvalidInput;
+    }
+    finish(code);
+  });
+}
+
+}  // namespace hydrosteer::cli

@@ -1,0 +1,40 @@
+#pragma once
+/// \file
+/// Configuration of `hydrosteer run`: a scenario file (io/config.hpp) that may also hold the
+/// runtime's tables [runtime], [supervisor] and [faults.NAME] (io/rt_describe.hpp). The
+/// scenario part is loaded exactly as `simulate` loads it, so the same file drives both.
+/// Faults may also come from the command line: `--fault KIND[:key=value,...]`, read by the
+/// same table loader (same keys, same errors).
+
+#include <string>
+#include <vector>
+
+#include "hydrosteer/io/rt_describe.hpp"
+#include "hydrosteer/rt/faults.hpp"
+#include "hydrosteer/rt/supervisor.hpp"
+#include "hydrosteer/sim/scenario.hpp"
+
+namespace hydrosteer::io {
+
+struct RuntimeConfig {
+  sim::Scenario scenario;
+  RuntimeSettings runtime;
+  rt::SupervisorSettings supervisor;
+  std::vector<rt::FaultSpec> faults;
+};
+
+/// A file, or a built-in scenario name (then every runtime table has its defaults). Throws
+/// io::InputError naming file:line:column, the key and what would be valid.
+[[nodiscard]] RuntimeConfig load_runtime_config(const std::string& file_or_name);
+/// Same, from TOML text (tests).
+[[nodiscard]] RuntimeConfig parse_runtime_config(std::string_view toml_text,
+                                                 const std::string& source_name);
+
+/// One `--fault` option, e.g. "sensor_nan:channel=position,start_s=2,duration_s=0.1", as
+/// fault `name`. Throws io::InputError (source "--fault").
+[[nodiscard]] rt::FaultSpec parse_fault_option(const std::string& option, const std::string& name);
+
+/// The runtime tables as JSON text (for the log header and rt_stats.json).
+[[nodiscard]] std::string runtime_settings_json(const RuntimeConfig& config);
+
+}  // namespace hydrosteer::io

@@ -1,0 +1,100 @@
+#pragma once
+/// \file
+/// Lossless logging of the real-time loop. The loop pushes each tick's record (and rare
+/// events) into preallocated lock-free rings (spsc_ring.hpp); the writer thread drains them
+/// and streams them to a binary log file, and keeps the run's statistics (wake-up latency,
+/// period jitter, TET: log-linear histograms). It never touches the loop's thread: a slow disk
+/// only fills the ring, and a full ring is counted by the loop as lost records (must be 0).
+///
+/// Log file layout (little-endian, this machine's struct layout; read back only by
+/// `read_log` at the end of the same run):
+///   "HSRTLOG1" | u32 record_size | u32 event_size | u32 header_size | header (JSON text:
+///   version, resolved config, controller signal names) | frames...
+///   frame: u8 tag ('R' record | 'E' event) | the struct's bytes.
+
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hydrosteer/rt/latency_histogram.hpp"
+#include "hydrosteer/rt/spsc_ring.hpp"
+#include "hydrosteer/rt/tick_record.hpp"
+
+namespace hydrosteer::rt {
+
+/// The run's timing statistics as the writer saw the records.
+struct RunStatistics {
+  Percentiles wakeup_latency;   ///< wake - due
+  Percentiles period_jitter;    ///< |(wake_k - wake_j) - (k - j) T| for consecutive records
+  Percentiles tet;              ///< wake .. end of write (the whole tick)
+  Percentiles controller_tet;   ///< controller update + supervisor
+  std::uint64_t records_written = 0;
+  std::uint64_t events_written = 0;
+  std::int64_t last_tick = -1;
+  LinkCounters link;            ///< as of the last record
+  std::uint8_t supervisor_state = 0;
+  std::uint32_t supervisor_reasons = 0;
+};
+
+class LogWriter {
+ public:
+  /// Creates `file` and writes the header; throws std::runtime_error if it cannot.
+  LogWriter(std::filesystem::path file, const std::string& header_json,
+            SpscRing<LogRecord>& records, SpscRing<LogEvent>& events, double period_s);
+  ~LogWriter();
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+
+  /// Starts the writer thread.
+  void start();
+  /// Call after the producer has stopped: drains both rings, flushes and closes the file,
+  /// joins the thread. Returns false if a write failed (`error()` says why).
+  bool finish();
+
+  /// A consistent snapshot, callable from any thread while the writer runs.
+  [[nodiscard]] RunStatistics statistics() const;
+  /// Every event written so far (copy).
+  [[nodiscard]] std::vector<LogEvent> events() const;
+  [[nodiscard]] std::string error() const;
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+
+ private:
+  void run();
+  std::size_t drain();
+  void write_frame(char tag, const void* data, std::size_t size);
+
+  std::filesystem::path path_;
+  SpscRing<LogRecord>& records_;
+  SpscRing<LogEvent>& events_;
+  std::int64_t period_ns_;
+  std::FILE* file_ = nullptr;
+  std::vector<char> buffer_;
+  std::thread thread_;
+  std::atomic<bool> finishing_{false};
+
+  mutable std::mutex mutex_;  // guards everything below (the writer is not real-time)
+  LatencyHistogram wakeup_, jitter_, tet_, controller_;
+  RunStatistics counters_;
+  std::vector<LogEvent> event_list_;
+  std::int64_t previous_wake_ns_ = 0;
+  std::int64_t previous_tick_ = -1;
+  std::string error_;
+};
+
+/// What a log file holds, read back at the end of the run.
+struct LogContents {
+  std::string header_json;
+  std::vector<LogRecord> records;
+  std::vector<LogEvent> events;
+};
+
+/// Reads a log written by LogWriter; throws std::runtime_error for a malformed file.
+[[nodiscard]] LogContents read_log(const std::filesystem::path& file);
+
+}  // namespace hydrosteer::rt

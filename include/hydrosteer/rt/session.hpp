@@ -1,0 +1,223 @@
+#pragma once
+/// \file
+/// One real-time run with every piece wired: fault injection around the backend, the
+/// supervisor, the log rings and writer thread, the optional control socket, the loop on its
+/// own thread with the requested OS options. Backend-agnostic (a template over the
+/// HardwareInterface), so the sim, hil and comedi backends share it. Configure errors (bad
+/// faults for this backend, no log file, socket in use) throw before the loop starts.
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hydrosteer/control/controller.hpp"
+#include "hydrosteer/rt/control_server.hpp"
+#include "hydrosteer/rt/faults.hpp"
+#include "hydrosteer/rt/log_convert.hpp"
+#include "hydrosteer/rt/log_writer.hpp"
+#include "hydrosteer/rt/loop.hpp"
+#include "hydrosteer/rt/realtime_setup.hpp"
+#include "hydrosteer/rt/supervisor.hpp"
+
+namespace hydrosteer::rt {
+
+struct SessionConfig {
+  LoopSettings loop;
+  RealtimeOptions realtime;
+  SupervisorSettings supervisor;
+  SupervisorPlant plant;
+  std::vector<FaultSpec> faults;
+  std::size_t ring_capacity = 1 << 16;  ///< records (65 s at 1 kHz of writer stall)
+  std::filesystem::path log_file;
+  std::string header_json;              ///< version, resolved config, signal names
+  std::filesystem::path control_socket; ///< empty: no control socket
+  /// Validates a set-gains file's text off the loop: returns the gains for the running
+  /// controller or throws std::invalid_argument with the reason.
+  std::function<control::ControllerConfig(const std::string& text, const std::string& source)>
+      validate_gains;
+  /// Called (from the loop thread, before the first tick) with each refused OS option.
+  std::function<void(const std::string&)> on_warning;
+  /// Called once the loop runs and the socket listens (e.g. to print "running").
+  std::function<void()> on_started;
+};
+
+struct SessionResult {
+  LoopResult loop;
+  RunStatistics stats;
+  std::vector<LogEvent> events;
+  std::vector<GainChange> gains;
+  RealtimeReport realtime;
+  bool log_ok = true;
+  std::string log_error;
+};
+
+namespace detail {
+/// Serves ctl requests for one session.
+class ControlHandler {
+ public:
+  ControlHandler(LoopControl& control, const LogWriter& writer, const SessionConfig& config)
+      : control_(control), writer_(writer), config_(config) {}
+
+  std::string operator()(const std::string& line) {
+    using nlohmann::json;
+    json request;
+    try {
+      request = json::parse(line);
+    } catch (const json::parse_error&) {
+      return json{{"ok", false}, {"message", "request is not JSON"}}.dump();
+    }
+    const std::string command = request.value("command", "");
+    if (command == "stats") return stats().dump();
+    if (command == "stop") {
+      control_.request_stop(StopReason::kControlCommand);
+      return json{{"ok", true}, {"message", "stopping: the valve goes safe, the log is finished"}}
+          .dump();
+    }
+    if (command == "clear-fault") {
+      const auto state = control_.supervisor_state.load(std::memory_order_relaxed);
+      control_.clear_fault_requests.fetch_add(1, std::memory_order_relaxed);
+      return json{{"ok", true},
+                  {"message", state == 0 ? "no fault latched (nothing to clear)"
+                                         : "fault cleared at the next tick"}}
+          .dump();
+    }
+    if (command == "set-gains") return set_gains(request).dump();
+    return json{{"ok", false},
+                {"message", "unknown command '" + command +
+                                "'; valid: stats, set-gains, clear-fault, stop"}}
+        .dump();
+  }
+
+  std::vector<GainChange> gain_changes() const {
+    std::lock_guard lock(mutex_);
+    return changes_;
+  }
+
+ private:
+  nlohmann::json stats() const {
+    const RunStatistics s = writer_.statistics();
+    const auto pct = [](const Percentiles& p) {
+      return nlohmann::json{{"p50", p.p50_us}, {"p99", p.p99_us}, {"p999", p.p999_us},
+                            {"max", p.max_us}};
+    };
+    return {{"ok", true},
+            {"ticks", control_.ticks.load(std::memory_order_relaxed)},
+            {"overruns", control_.overruns.load(std::memory_order_relaxed)},
+            {"log_records_lost", control_.records_lost.load(std::memory_order_relaxed)},
+            {"records_written", s.records_written},
+            {"supervisor",
+             {{"state", std::string(state_name(static_cast<SupervisorState>(
+                            control_.supervisor_state.load(std::memory_order_relaxed))))},
+              {"reason", std::string(reason_name(
+                             control_.supervisor_reason.load(std::memory_order_relaxed)))},
+              {"fault_tick", control_.fault_tick.load(std::memory_order_relaxed)}}},
+            {"wakeup_latency_us", pct(s.wakeup_latency)},
+            {"period_jitter_us", pct(s.period_jitter)},
+            {"tet_us", pct(s.tet)}};
+  }
+
+  nlohmann::json set_gains(const nlohmann::json& request) {
+    const std::string source = request.value("source", "gains");
+    const std::string text = request.value("text", "");
+    GainChange change;
+    std::lock_guard lock(mutex_);
+    change.sequence = ++sequence_;
+    try {
+      if (!config_.validate_gains) throw std::invalid_argument("this loop takes no new gains");
+      const control::ControllerConfig gains = config_.validate_gains(text, source);
+      change.type = std::visit([](const auto& g) { return std::string(g.kTypeName); }, gains);
+      change.outcome = "applied";
+      control_.gains.publish(GainsRequest{gains, change.sequence});
+      changes_.push_back(change);
+      return {{"ok", true},
+              {"sequence", change.sequence},
+              {"message", "gains for '" + change.type +
+                              "' validated; applied at the next tick boundary"}};
+    } catch (const std::invalid_argument& e) {
+      change.outcome = std::string("rejected: ") + e.what();
+      changes_.push_back(change);
+      return {{"ok", false},
+              {"sequence", change.sequence},
+              {"message", std::string("gains refused, the loop keeps its gains: ") + e.what()}};
+    }
+  }
+
+  LoopControl& control_;
+  const LogWriter& writer_;
+  const SessionConfig& config_;
+  mutable std::mutex mutex_;
+  std::uint32_t sequence_ = 0;
+  std::vector<GainChange> changes_;
+};
+}  // namespace detail
+
+/// Runs the session to its end (duration, stop request or overrun policy). `control` may be
+/// shared with a signal handler (StopOnSignals).
+template <HardwareInterface H, control::ControllerLike C>
+SessionResult run_session(H& backend, C& controller, const sim::Reference& reference,
+                          const SessionConfig& config, LoopControl& control) {
+  FaultInjector<H> hardware(backend, config.faults, config.loop.period_s);
+  Supervisor supervisor(config.supervisor, config.plant, config.loop.period_s,
+                        hardware.safe_voltage());
+  SpscRing<LogRecord> records(config.ring_capacity);
+  SpscRing<LogEvent> events(4096);
+  LogWriter writer(config.log_file, config.header_json, records, events, config.loop.period_s);
+  detail::ControlHandler handler(control, writer, config);
+  std::optional<ControlServer> server;
+  if (!config.control_socket.empty()) {
+    server.emplace(config.control_socket, [&handler](const std::string& line) { return handler(line); });
+  }
+  SessionResult result;
+  writer.start();
+  if (server) server->start();
+  if (config.on_started) config.on_started();
+  std::thread loop_thread([&] {
+    result.realtime = apply_realtime_options(config.realtime);
+    if (config.on_warning) {
+      for (const auto& w : result.realtime.warnings()) config.on_warning(w);
+    }
+    result.loop = run_loop(hardware, controller, reference, supervisor,
+                           LogSink{records, events}, control, config.loop);
+  });
+  loop_thread.join();
+  if (server) server->stop();
+  result.log_ok = writer.finish();
+  result.log_error = writer.error();
+  result.stats = writer.statistics();
+  result.events = writer.events();
+  result.gains = handler.gain_changes();
+  // Where each accepted request landed: the loop logged the tick it applied (or refused) it.
+  for (auto& change : result.gains) {
+    if (change.outcome != "applied") continue;
+    change.outcome = "not applied (the run ended first)";
+    for (const LogEvent& e : result.events) {
+      if (e.code != change.sequence) continue;
+      if (e.kind == EventKind::kGainsApplied) {
+        change.outcome = "applied";
+        change.tick = e.tick;
+      } else if (e.kind == EventKind::kGainsRefused) {
+        change.outcome = "refused by the running controller (kept its gains)";
+        change.tick = e.tick;
+      }
+    }
+  }
+  return result;
+}
+
+/// Installs SIGINT / SIGTERM handlers that ask `control`'s loop to stop (the handler only
+/// stores atomics: async-signal-safe); the previous handlers come back on destruction.
+class StopOnSignals {
+ public:
+  explicit StopOnSignals(LoopControl& control);
+  ~StopOnSignals();
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+};
+
+}  // namespace hydrosteer::rt

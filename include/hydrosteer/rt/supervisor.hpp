@@ -1,0 +1,138 @@
+#pragma once
+/// \file
+/// The safety supervisor of the real-time loop. Every tick, after the controller, it checks
+/// the measurement, the backend's flags and the loop's timing; on the first violation it
+/// latches a fault (reason and tick) and from then on replaces the controller's command by the
+/// safe command (null for the critically centred valve), at once or along a ramp. The loop and
+/// the log keep running; the controller keeps updating (its output is only overridden). The
+/// fault is cleared only by an explicit command (`hydrosteer ctl clear-fault`); a condition
+/// that persists latches again on the next tick.
+///
+/// Checks (each configurable, docs/realtime.md "Supervisor rules"):
+///   position envelope   |x_meas| <= stroke/2 - envelope_margin_m
+///   velocity            |x_k - x_{k-W}| / (W T) <= max_velocity_m_per_s       (0: off)
+///   chamber pressure    p1, p2 <= max_chamber_pressure_fraction * p_s            (0: off)
+///   supply pressure     p1 + p2 >= min_pressure_sum_fraction * p_s (a symmetric
+///                       valve-controlled cylinder keeps p1 + p2 near p_s)         (0: off)
+///   plausibility        NaN/inf; outside the sensor's range [min_value, max_value];
+///                       unchanged for stuck_ticks fresh samples (0: off); a jump
+///                       |x_k - x_{k-1}| / T > max_position_rate_m_per_s (0: off)
+///   link / dropout      no fresh sample for more than max_stale_ticks ticks
+///   overrun             a tick woke more than max_stall_s late, or an overrun with policy
+///                       stop-safely
+///   backend             device error, plant stopped, write failed
+/// `check` is noexcept, allocation-free and O(W).
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include "hydrosteer/rt/hardware.hpp"
+
+namespace hydrosteer::rt {
+
+/// [supervisor] settings, as configured (Describe<> table in io/rt_describe.hpp).
+struct SupervisorSettings {
+  double envelope_margin_m = 0.005;
+  double max_velocity_m_per_s = 0.25;
+  int velocity_window_ticks = 10;
+  double max_chamber_pressure_fraction = 1.5;
+  double min_pressure_sum_fraction = 0.5;
+  int stuck_ticks = 0;
+  double max_position_rate_m_per_s = 2.0;
+  int max_stale_ticks = 3;
+  double max_stall_s = 0.02;
+  double safe_ramp_V_per_s = 0.0;  ///< 0: the safe command at once
+};
+
+/// What the supervisor needs from the plant and sensor description (absolute limits).
+struct SupervisorPlant {
+  double stroke_m = 0.16;
+  double supply_pressure_Pa = 15.0e6;
+  std::array<double, 3> channel_min{-0.25, 0.0, 0.0};  ///< position m, pressure1 Pa, pressure2 Pa
+  std::array<double, 3> channel_max{0.25, 20.0e6, 20.0e6};
+};
+
+/// Why the supervisor latched: bit flags (several can be seen at once).
+enum FaultReason : std::uint32_t {
+  kReasonNone = 0,
+  kReasonPositionEnvelope = 1u << 0,
+  kReasonVelocity = 1u << 1,
+  kReasonChamberPressure = 1u << 2,
+  kReasonSupplyPressure = 1u << 3,
+  kReasonSensorNonFinite = 1u << 4,
+  kReasonSensorOutOfRange = 1u << 5,
+  kReasonSensorStuck = 1u << 6,
+  kReasonSensorRate = 1u << 7,
+  kReasonLinkLoss = 1u << 8,
+  kReasonOverrun = 1u << 9,
+  kReasonBackend = 1u << 10,
+  kReasonController = 1u << 11,  ///< the controller itself reported a fault
+};
+inline constexpr int kFaultReasonCount = 12;
+
+/// snake_case name of one reason bit ("position_envelope", ...); "none" for 0.
+[[nodiscard]] std::string_view reason_name(std::uint32_t reason_bit) noexcept;
+
+enum class SupervisorState : std::uint8_t { kRunning = 0, kRamping = 1, kSafe = 2 };
+[[nodiscard]] std::string_view state_name(SupervisorState state) noexcept;
+
+/// Everything the supervisor looks at in one tick.
+struct SupervisorInput {
+  std::int64_t tick = 0;
+  const ReadResult* read = nullptr;
+  std::uint32_t write_flags = 0;  ///< flags of the previous write
+  std::uint8_t controller_fault = 0;
+  double command_V = 0.0;
+  std::int64_t lateness_ns = 0;  ///< wake-up minus due time
+};
+
+class Supervisor {
+ public:
+  /// Throws std::invalid_argument for a period <= 0 or a window beyond kMaxWindow.
+  Supervisor(const SupervisorSettings& settings, const SupervisorPlant& plant, double period_s,
+             double safe_voltage_V);
+
+  static constexpr int kMaxWindow = 1000;
+
+  /// The command to write this tick (the controller's, or the safe / ramped one).
+  [[nodiscard]] double check(const SupervisorInput& input) noexcept;
+
+  /// Latches `reason` now (used by the loop for overruns under policy stop-safely).
+  void latch(std::int64_t tick, std::uint32_t reason) noexcept;
+  /// Clears a latched fault (the explicit command); the checks start afresh.
+  void clear() noexcept;
+
+  [[nodiscard]] bool faulted() const noexcept { return state_ != SupervisorState::kRunning; }
+  [[nodiscard]] SupervisorState state() const noexcept { return state_; }
+  /// The first reason of the latched fault and its tick (-1: none since the last clear).
+  [[nodiscard]] std::uint32_t first_reason() const noexcept { return first_reason_; }
+  [[nodiscard]] std::int64_t fault_tick() const noexcept { return fault_tick_; }
+  /// Every reason seen since the last clear.
+  [[nodiscard]] std::uint32_t reasons() const noexcept { return reasons_; }
+  [[nodiscard]] double safe_voltage() const noexcept { return safe_V_; }
+
+ private:
+  [[nodiscard]] std::uint32_t violations(const SupervisorInput& input) noexcept;
+
+  SupervisorSettings settings_;
+  SupervisorPlant plant_;
+  double period_s_;
+  double safe_V_;
+  double envelope_m_;
+  // latched state
+  SupervisorState state_ = SupervisorState::kRunning;
+  std::uint32_t first_reason_ = kReasonNone;
+  std::uint32_t reasons_ = kReasonNone;
+  std::int64_t fault_tick_ = -1;
+  double output_V_ = 0.0;  ///< the last command handed out (the ramp starts here)
+  // plausibility history (fresh samples only)
+  std::array<double, 3> last_value_{};
+  std::array<int, 3> unchanged_{};
+  bool primed_ = false;
+  std::array<double, kMaxWindow + 1> position_history_{};
+  int history_count_ = 0;
+  int history_head_ = 0;
+};
+
+}  // namespace hydrosteer::rt

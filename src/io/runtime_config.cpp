@@ -1,0 +1,188 @@
+#include "hydrosteer/io/runtime_config.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "hydrosteer/io/config.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "runtime_tables.hpp"
+#include "table_loader.hpp"
+
+namespace hydrosteer::io {
+
+namespace {
+
+using detail::LoadContext;
+
+const toml::table* sub_table(const toml::table& root, std::string_view name, const LoadContext& ctx,
+                             const std::string& path) {
+  const toml::node* node = root.get(name);
+  if (node == nullptr) return nullptr;
+  const auto* table = node->as_table();
+  if (table == nullptr) {
+    ctx.fail(ctx.position(*node), path,
+             fmt::format("expected a table ([{}]), got {}", path, detail::type_name(*node)));
+  }
+  return table;
+}
+
+rt::FaultSpec load_fault(const toml::table& table, const std::string& name, LoadContext& ctx) {
+  const std::string prefix = "faults." + name;
+  rt::FaultSpec spec;
+  spec.name = name;
+  if (table.get("kind") == nullptr) {
+    ctx.fail_at(prefix, fmt::format("each fault needs kind = one of: {}",
+                                    detail::join(detail::alternative_names<rt::FaultKind>())));
+  }
+  const auto common = detail::keys_of<rt::FaultSpec>();
+  detail::load_variant(table, spec.kind, ctx, prefix, "kind", common);
+  detail::load_table(table, spec, ctx, prefix, {}, false);
+  return spec;
+}
+
+}  // namespace
+
+RuntimeConfig detail::load_runtime_tables(const toml::table& root, LoadContext& ctx,
+                                          const sim::Scenario& scenario) {
+  RuntimeConfig config;
+  config.scenario = scenario;
+  if (const auto* t = sub_table(root, "runtime", ctx, "runtime")) {
+    load_table(*t, config.runtime, ctx, "runtime");
+  }
+  if (const auto* t = sub_table(root, "supervisor", ctx, "supervisor")) {
+    load_table(*t, config.supervisor, ctx, "supervisor");
+  }
+  if (const auto* t = sub_table(root, "faults", ctx, "faults")) {
+    for (const auto& [key, node] : *t) {
+      const std::string name(key.str());
+      const std::string path = "faults." + name;
+      ctx.remember(path, ctx.position(key));
+      const auto* entry = node.as_table();
+      if (entry == nullptr) {
+        ctx.fail(ctx.position(key), path,
+                 fmt::format("each fault is a named table, e.g. [faults.{}] with kind = ...", name));
+      }
+      config.faults.push_back(load_fault(*entry, name, ctx));
+    }
+    if (config.faults.size() > rt::kMaxFaults) {
+      ctx.fail_at("faults", fmt::format("at most {} faults", rt::kMaxFaults));
+    }
+  }
+  const double half_stroke = 0.5 * scenario.plant.cylinder.stroke_m;
+  if (!(config.supervisor.envelope_margin_m < half_stroke)) {
+    ctx.fail_at("supervisor.envelope_margin_m",
+                fmt::format("must be smaller than half the stroke ({:g} m)", half_stroke));
+  }
+  return config;
+}
+
+RuntimeConfig parse_runtime_config(std::string_view toml_text, const std::string& source_name) {
+  detail::LoadContext ctx(source_name);
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
+                     fmt::format("TOML syntax error: {}", e.description()));
+  }
+  const sim::Scenario scenario = detail::load_scenario_document(root, ctx, ".");
+  return detail::load_runtime_tables(root, ctx, scenario);
+}
+
+RuntimeConfig load_runtime_config(const std::string& file_or_name) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file_or_name, ec)) {
+    RuntimeConfig config;
+    config.scenario = resolve_scenario(file_or_name);  // a built-in name, or the missing-file error
+    return config;
+  }
+  const std::filesystem::path file(file_or_name);
+  std::ifstream in(file);
+  if (!in || std::filesystem::is_directory(file, ec)) {
+    throw InputError({file_or_name}, "", "cannot read scenario file: not a readable file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  detail::LoadContext ctx(file_or_name);
+  toml::table root;
+  try {
+    root = toml::parse(text.str(), file_or_name);
+  } catch (const toml::parse_error& e) {
+    throw InputError({file_or_name, e.source().begin.line, e.source().begin.column}, "",
+                     fmt::format("TOML syntax error: {}", e.description()));
+  }
+  const sim::Scenario scenario = detail::load_scenario_document(
+      root, ctx, file.parent_path().empty() ? "." : file.parent_path());
+  return detail::load_runtime_tables(root, ctx, scenario);
+}
+
+rt::FaultSpec parse_fault_option(const std::string& option, const std::string& name) {
+  // KIND[:key=value,...] becomes the TOML table [faults.NAME] and goes through the same loader.
+  const auto colon = option.find(':');
+  const std::string kind = option.substr(0, colon);
+  std::string toml_text = fmt::format("kind = \"{}\"\n", kind);
+  if (colon != std::string::npos) {
+    std::stringstream pairs(option.substr(colon + 1));
+    std::string pair;
+    while (std::getline(pairs, pair, ',')) {
+      const auto eq = pair.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        throw InputError({"--fault"}, "",
+                         fmt::format("'{}': expected KIND[:key=value,...], e.g. "
+                                     "sensor_nan:channel=position,start_s=2", option));
+      }
+      const std::string key = pair.substr(0, eq);
+      const std::string value = pair.substr(eq + 1);
+      char* end = nullptr;
+      (void)std::strtod(value.c_str(), &end);
+      const bool numeric = !value.empty() && end != nullptr && *end == '\0';
+      toml_text += numeric ? fmt::format("{} = {}\n", key, value)
+                           : fmt::format("{} = \"{}\"\n", key, value);
+    }
+  }
+  detail::LoadContext ctx("--fault " + option);
+  toml::table table;
+  try {
+    table = toml::parse(std::string_view(toml_text), std::string_view("--fault"));
+  } catch (const toml::parse_error& e) {
+    throw InputError({"--fault"}, "", fmt::format("'{}': {}", option, e.description()));
+  }
+  return load_fault(table, name, ctx);
+}
+
+std::string runtime_settings_json(const RuntimeConfig& config) {
+  using nlohmann::json;
+  const auto table_json = [](const auto& s) {
+    json out = json::object();
+    using S = std::decay_t<decltype(s)>;
+    for_each_table<S>([&](const auto& rows) {
+      for_each_row(rows, [&](const auto& row) {
+        const auto& value = s.*(row.member);
+        if constexpr (requires { row.names; }) {
+          out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
+        } else {
+          out[std::string(row.key)] = value;
+        }
+      });
+    });
+    return out;
+  };
+  json doc;
+  doc["runtime"] = table_json(config.runtime);
+  doc["supervisor"] = table_json(config.supervisor);
+  json faults = json::object();
+  for (const auto& f : config.faults) {
+    json entry = std::visit(table_json, f.kind);
+    entry["kind"] = std::string(rt::fault_kind_name(f.kind));
+    entry["start_s"] = f.start_s;
+    entry["duration_s"] = f.duration_s;
+    faults[f.name] = entry;
+  }
+  doc["faults"] = faults;
+  return doc.dump();
+}
+
+}  // namespace hydrosteer::io

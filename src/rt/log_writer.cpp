@@ -1,0 +1,173 @@
+#include "hydrosteer/rt/log_writer.hpp"
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace hydrosteer::rt {
+
+namespace {
+constexpr char kMagic[8] = {'H', 'S', 'R', 'T', 'L', 'O', 'G', '1'};
+constexpr char kRecordTag = 'R';
+constexpr char kEventTag = 'E';
+/// The writer wakes this often when both rings are empty (a 1 kHz loop fills 2 records).
+constexpr auto kIdleSleep = std::chrono::milliseconds(2);
+constexpr std::size_t kFileBufferBytes = std::size_t{1} << 20;
+}  // namespace
+
+LogWriter::LogWriter(std::filesystem::path file, const std::string& header_json,
+                     SpscRing<LogRecord>& records, SpscRing<LogEvent>& events, double period_s)
+    : path_(std::move(file)), records_(records), events_(events),
+      period_ns_(static_cast<std::int64_t>(period_s * 1.0e9 + 0.5)), buffer_(kFileBufferBytes) {
+  file_ = std::fopen(path_.c_str(), "wb");
+  if (file_ == nullptr) {
+    throw std::runtime_error("cannot create log file " + path_.string() + ": " +
+                             std::strerror(errno));
+  }
+  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
+  const std::uint32_t sizes[3] = {static_cast<std::uint32_t>(sizeof(LogRecord)),
+                                  static_cast<std::uint32_t>(sizeof(LogEvent)),
+                                  static_cast<std::uint32_t>(header_json.size())};
+  const bool ok = std::fwrite(kMagic, 1, sizeof(kMagic), file_) == sizeof(kMagic) &&
+                  std::fwrite(sizes, sizeof(sizes), 1, file_) == 1 &&
+                  std::fwrite(header_json.data(), 1, header_json.size(), file_) ==
+                      header_json.size();
+  if (!ok) {
+    std::fclose(file_);
+    file_ = nullptr;
+    throw std::runtime_error("cannot write log file " + path_.string());
+  }
+}
+
+LogWriter::~LogWriter() {
+  if (thread_.joinable()) {
+    finishing_.store(true, std::memory_order_release);
+    thread_.join();
+  }
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void LogWriter::start() { thread_ = std::thread([this] { run(); }); }
+
+void LogWriter::write_frame(char tag, const void* data, std::size_t size) {
+  if (std::fputc(tag, file_) == EOF || std::fwrite(data, 1, size, file_) != size) {
+    if (error_.empty()) error_ = "write to " + path_.string() + " failed: " + std::strerror(errno);
+  }
+}
+
+std::size_t LogWriter::drain() {
+  std::size_t moved = 0;
+  LogRecord record;
+  LogEvent event;
+  std::lock_guard lock(mutex_);
+  while (events_.try_pop(event)) {
+    write_frame(kEventTag, &event, sizeof(event));
+    event_list_.push_back(event);
+    ++counters_.events_written;
+    ++moved;
+  }
+  while (records_.try_pop(record)) {
+    write_frame(kRecordTag, &record, sizeof(record));
+    wakeup_.add(record.wake_ns - record.due_ns);
+    tet_.add(record.end_ns - record.wake_ns);
+    controller_.add(record.controller_ns);
+    if (previous_tick_ >= 0) {
+      const std::int64_t expected = (record.tick - previous_tick_) * period_ns_;
+      const std::int64_t actual = record.wake_ns - previous_wake_ns_;
+      jitter_.add(actual > expected ? actual - expected : expected - actual);
+    }
+    previous_tick_ = record.tick;
+    previous_wake_ns_ = record.wake_ns;
+    ++counters_.records_written;
+    counters_.last_tick = record.tick;
+    counters_.link = record.link;
+    counters_.supervisor_state = record.supervisor_state;
+    counters_.supervisor_reasons = record.supervisor_reasons;
+    ++moved;
+    // Drain events between records too, so the event list stays in time order with them.
+    while (events_.try_pop(event)) {
+      write_frame(kEventTag, &event, sizeof(event));
+      event_list_.push_back(event);
+      ++counters_.events_written;
+    }
+  }
+  return moved;
+}
+
+void LogWriter::run() {
+  while (!finishing_.load(std::memory_order_acquire)) {
+    if (drain() == 0) std::this_thread::sleep_for(kIdleSleep);
+  }
+  drain();  // what the producer pushed before finish()
+}
+
+bool LogWriter::finish() {
+  finishing_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+  drain();
+  std::lock_guard lock(mutex_);
+  if (file_ != nullptr) {
+    if (std::fflush(file_) != 0 && error_.empty()) error_ = "flush of " + path_.string() + " failed";
+    if (std::fclose(file_) != 0 && error_.empty()) error_ = "close of " + path_.string() + " failed";
+    file_ = nullptr;
+  }
+  return error_.empty();
+}
+
+RunStatistics LogWriter::statistics() const {
+  std::lock_guard lock(mutex_);
+  RunStatistics s = counters_;
+  s.wakeup_latency = wakeup_.percentiles();
+  s.period_jitter = jitter_.percentiles();
+  s.tet = tet_.percentiles();
+  s.controller_tet = controller_.percentiles();
+  return s;
+}
+
+std::vector<LogEvent> LogWriter::events() const {
+  std::lock_guard lock(mutex_);
+  return event_list_;
+}
+
+std::string LogWriter::error() const {
+  std::lock_guard lock(mutex_);
+  return error_;
+}
+
+LogContents read_log(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read log file " + file.string());
+  char magic[8];
+  std::uint32_t sizes[3];
+  in.read(magic, sizeof(magic));
+  in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
+  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0 || sizes[0] != sizeof(LogRecord) ||
+      sizes[1] != sizeof(LogEvent)) {
+    throw std::runtime_error(file.string() + " is not a log of this hydrosteer build");
+  }
+  LogContents contents;
+  contents.header_json.resize(sizes[2]);
+  in.read(contents.header_json.data(), static_cast<std::streamsize>(sizes[2]));
+  const auto size = std::filesystem::file_size(file);
+  contents.records.reserve(static_cast<std::size_t>(size / (sizeof(LogRecord) + 1)));
+  char tag = 0;
+  while (in.get(tag)) {
+    if (tag == kRecordTag) {
+      LogRecord r;
+      in.read(reinterpret_cast<char*>(&r), sizeof(r));
+      if (!in) throw std::runtime_error(file.string() + ": truncated record");
+      contents.records.push_back(r);
+    } else if (tag == kEventTag) {
+      LogEvent e;
+      in.read(reinterpret_cast<char*>(&e), sizeof(e));
+      if (!in) throw std::runtime_error(file.string() + ": truncated event");
+      contents.events.push_back(e);
+    } else {
+      throw std::runtime_error(file.string() + ": unknown frame tag");
+    }
+  }
+  return contents;
+}
+
+}  // namespace hydrosteer::rt

@@ -1,0 +1,164 @@
+#include "hydrosteer/rt/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hydrosteer::rt {
+
+namespace {
+constexpr std::array<std::string_view, kFaultReasonCount> kReasonNames{
+    "position_envelope", "velocity",       "chamber_pressure", "supply_pressure",
+    "sensor_non_finite", "sensor_out_of_range", "sensor_stuck", "sensor_rate",
+    "link_loss",         "overrun",        "backend",          "controller"};
+constexpr double kNsPerSecond = 1.0e9;
+
+bool finite(double x) noexcept { return control::is_finite(x); }
+}  // namespace
+
+std::string_view reason_name(std::uint32_t reason_bit) noexcept {
+  for (int i = 0; i < kFaultReasonCount; ++i) {
+    if (reason_bit & (1u << i)) return kReasonNames[static_cast<std::size_t>(i)];
+  }
+  return "none";
+}
+
+std::string_view state_name(SupervisorState state) noexcept {
+  switch (state) {
+    case SupervisorState::kRunning: return "running";
+    case SupervisorState::kRamping: return "ramping_to_safe";
+    case SupervisorState::kSafe: return "safe";
+  }
+  return "unknown";
+}
+
+Supervisor::Supervisor(const SupervisorSettings& settings, const SupervisorPlant& plant,
+                       double period_s, double safe_voltage_V)
+    : settings_(settings), plant_(plant), period_s_(period_s), safe_V_(safe_voltage_V),
+      envelope_m_(0.5 * plant.stroke_m - settings.envelope_margin_m), output_V_(safe_voltage_V) {
+  if (!(period_s > 0.0)) throw std::invalid_argument("supervisor: period must be > 0 s");
+  if (settings.velocity_window_ticks < 1 || settings.velocity_window_ticks > kMaxWindow) {
+    throw std::invalid_argument("supervisor.velocity_window_ticks must lie in [1, 1000]");
+  }
+  if (!(envelope_m_ > 0.0)) {
+    throw std::invalid_argument(
+        "supervisor.envelope_margin_m must be smaller than half the stroke (the envelope would "
+        "be empty)");
+  }
+}
+
+std::uint32_t Supervisor::violations(const SupervisorInput& in) noexcept {
+  std::uint32_t found = kReasonNone;
+  const ReadResult& r = *in.read;
+  const control::Measurement& m = r.measurement;
+  if (r.flags & (kDeviceError | kPlantStopped)) found |= kReasonBackend;
+  if (in.write_flags & (kWriteFailed | kDeviceError)) found |= kReasonBackend;
+  if ((r.flags & kLinkLost) || static_cast<int>(r.stale_ticks) > settings_.max_stale_ticks) {
+    found |= kReasonLinkLoss;
+  }
+  if (static_cast<double>(in.lateness_ns) > settings_.max_stall_s * kNsPerSecond) {
+    found |= kReasonOverrun;
+  }
+  if (in.controller_fault != 0) found |= kReasonController;
+
+  const std::array<double, 3> value{m.position_m, m.pressure1_Pa, m.pressure2_Pa};
+  bool all_finite = true;
+  for (std::size_t c = 0; c < 3; ++c) {
+    if (!finite(value[c])) {
+      all_finite = false;
+      found |= kReasonSensorNonFinite;
+    } else if (value[c] < plant_.channel_min[c] || value[c] > plant_.channel_max[c]) {
+      found |= kReasonSensorOutOfRange;
+    }
+  }
+  if (!all_finite) return found;  // the physical checks need numbers
+
+  if (std::abs(m.position_m) > envelope_m_) found |= kReasonPositionEnvelope;
+  const double ps = plant_.supply_pressure_Pa;
+  if (settings_.max_chamber_pressure_fraction > 0.0 &&
+      std::max(m.pressure1_Pa, m.pressure2_Pa) > settings_.max_chamber_pressure_fraction * ps) {
+    found |= kReasonChamberPressure;
+  }
+  if (settings_.min_pressure_sum_fraction > 0.0 &&
+      m.pressure1_Pa + m.pressure2_Pa < settings_.min_pressure_sum_fraction * ps) {
+    found |= kReasonSupplyPressure;
+  }
+
+  // History-based checks use fresh samples only (a held sample is not new information).
+  const bool fresh = (r.flags & kMeasurementStale) == 0 && r.stale_ticks == 0;
+  if (!fresh) return found;
+  if (primed_) {
+    if (settings_.max_position_rate_m_per_s > 0.0 &&
+        std::abs(m.position_m - last_value_[0]) > settings_.max_position_rate_m_per_s * period_s_) {
+      found |= kReasonSensorRate;
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+      unchanged_[c] = value[c] == last_value_[c] ? unchanged_[c] + 1 : 0;
+      if (settings_.stuck_ticks > 0 && unchanged_[c] >= settings_.stuck_ticks) {
+        found |= kReasonSensorStuck;
+      }
+    }
+  }
+  last_value_ = value;
+  primed_ = true;
+
+  const int window = settings_.velocity_window_ticks;
+  position_history_[static_cast<std::size_t>(history_head_)] = m.position_m;
+  const int size = kMaxWindow + 1;
+  if (history_count_ >= window && settings_.max_velocity_m_per_s > 0.0) {
+    const int oldest = (history_head_ - window + size) % size;
+    const double velocity =
+        (m.position_m - position_history_[static_cast<std::size_t>(oldest)]) /
+        (static_cast<double>(window) * period_s_);
+    if (std::abs(velocity) > settings_.max_velocity_m_per_s) found |= kReasonVelocity;
+  }
+  history_head_ = (history_head_ + 1) % size;
+  history_count_ = std::min(history_count_ + 1, size);
+  return found;
+}
+
+void Supervisor::latch(std::int64_t tick, std::uint32_t reason) noexcept {
+  reasons_ |= reason;
+  if (state_ != SupervisorState::kRunning) return;
+  first_reason_ = reason & (~reason + 1);  // lowest set bit: one reason names the fault
+  fault_tick_ = tick;
+  state_ = settings_.safe_ramp_V_per_s > 0.0 ? SupervisorState::kRamping : SupervisorState::kSafe;
+}
+
+void Supervisor::clear() noexcept {
+  state_ = SupervisorState::kRunning;
+  first_reason_ = kReasonNone;
+  reasons_ = kReasonNone;
+  fault_tick_ = -1;
+  unchanged_ = {};
+  primed_ = false;
+  history_count_ = 0;
+  history_head_ = 0;
+}
+
+double Supervisor::check(const SupervisorInput& input) noexcept {
+  const std::uint32_t found = violations(input);
+  if (found != kReasonNone) latch(input.tick, found);
+  switch (state_) {
+    case SupervisorState::kRunning:
+      output_V_ = finite(input.command_V) ? input.command_V : safe_V_;
+      break;
+    case SupervisorState::kRamping: {
+      const double step = settings_.safe_ramp_V_per_s * period_s_;
+      const double delta = safe_V_ - output_V_;
+      if (std::abs(delta) <= step) {
+        output_V_ = safe_V_;
+        state_ = SupervisorState::kSafe;
+      } else {
+        output_V_ += delta > 0.0 ? step : -step;
+      }
+      break;
+    }
+    case SupervisorState::kSafe:
+      output_V_ = safe_V_;
+      break;
+  }
+  return output_V_;
+}
+
+}  // namespace hydrosteer::rt
