@@ -1,0 +1,200 @@
+#include "hydrosteer/rt/loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+#include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/rt/faults.hpp"
+#include "hydrosteer/rt/log_convert.hpp"
+#include "hydrosteer/rt/sim_backend.hpp"
+#include "rt_test_support.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace hydrosteer::rt {
+namespace {
+
+using namespace std::chrono_literals;
+constexpr double kPeriod = 1.0e-3;
+
+/// Drains a ring into a vector (test side).
+std::vector<LogRecord> drain(SpscRing<LogRecord>& ring) {
+  std::vector<LogRecord> out;
+  LogRecord r;
+  while (ring.try_pop(r)) out.push_back(r);
+  return out;
+}
+
+TEST(RealTimeLoop, TheSimBackendRecordsExactlyWhatTheSimulatorRecords) {
+  const sim::Scenario scenario = testing::nominal_scenario(0.3);
+  const sim::Reference reference = testing::make_reference(scenario);
+  // Offline: Simulator::run with a trace.
+  sim::Simulator offline = testing::make_simulator(scenario);
+  control::AbsmcDo offline_controller(control::AbsmcDoGains{}, scenario.plant, kPeriod);
+  sim::TraceRecorder expected = sim::TraceRecorder::for_run<control::AbsmcDo>(offline);
+  ASSERT_TRUE(offline.run(offline_controller, expected).ok());
+  // Real time: the same plant behind the sim backend, the same controller type.
+  SimBackend backend(testing::make_simulator(scenario));
+  control::AbsmcDo controller(control::AbsmcDoGains{}, scenario.plant, kPeriod);
+  SupervisorSettings relaxed;
+  relaxed.max_stall_s = 100.0;  // a scheduling stall must not override the controller here
+  Supervisor supervisor(relaxed, testing::plant_of(scenario), kPeriod, 0.0);
+  SpscRing<LogRecord> records(1024);
+  SpscRing<LogEvent> events(64);
+  LoopControl control;
+  const LoopResult result = run_loop(backend, controller, reference, supervisor,
+                                     LogSink{records, events}, control, {kPeriod, 300, {}});
+  EXPECT_EQ(result.ticks_run, 301);
+  EXPECT_EQ(result.records_lost, 0);
+  const auto logged = drain(records);
+  const sim::TraceRecorder actual =
+      to_trace(logged, std::span<const std::string_view>(control::AbsmcDo::kSignalNames));
+  ASSERT_EQ(actual.rows(), expected.rows());
+  ASSERT_EQ(actual.column_names(), expected.column_names());
+  for (std::size_t c = 0; c < expected.column_count(); ++c) {
+    const auto a = actual.column(c);
+    const auto e = expected.column(c);
+    EXPECT_EQ(std::memcmp(a.data(), e.data(), a.size() * sizeof(double)), 0)
+        << expected.column_names()[c] << " differs";
+  }
+}
+
+TEST(RealTimeLoop, ATickAllocatesNothingAndKeepsTheAbsoluteSchedule) {
+  const sim::Scenario scenario = testing::nominal_scenario(0.2);
+  const sim::Reference reference = testing::make_reference(scenario);
+  SimBackend backend(testing::make_simulator(scenario));
+  FaultInjector<SimBackend> hardware(backend, {}, kPeriod);
+  control::Proportional controller;
+  Supervisor supervisor({}, testing::plant_of(scenario), kPeriod, 0.0);
+  SpscRing<LogRecord> records(1024);
+  SpscRing<LogEvent> events(64);
+  LoopControl control;
+  LoopResult result;
+  std::size_t allocations = 0;
+  {
+    hydrosteer::testing::AllocationScope scope;
+    result = run_loop(hardware, controller, reference, supervisor, LogSink{records, events},
+                      control, {kPeriod, 200, OverrunPolicy::kContinue});
+    allocations = scope.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  const auto logged = drain(records);
+  ASSERT_EQ(logged.size(), 201u);
+  const auto period_ns = static_cast<std::int64_t>(kPeriod * 1e9);
+  for (std::size_t i = 0; i < logged.size(); ++i) {
+    EXPECT_EQ(logged[i].tick, static_cast<std::int64_t>(i));
+    EXPECT_EQ(logged[i].due_ns, logged[i].tick * period_ns);  // t0 + k T, never accumulated
+    EXPECT_GE(logged[i].wake_ns, logged[i].due_ns);           // never early
+    EXPECT_GE(logged[i].end_ns, logged[i].wake_ns);
+  }
+}
+
+/// A backend whose read at `stall_tick` takes `stall` (a host stall, a slow driver).
+struct StallingBackend {
+  std::int64_t stall_tick = 10;
+  std::chrono::milliseconds stall{30};
+  double last_written = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t writes = 0;
+  ReadResult read(std::int64_t tick) noexcept {
+    if (tick == stall_tick) std::this_thread::sleep_for(stall);
+    ReadResult r;
+    r.measurement.time_s = static_cast<double>(tick) * kPeriod;
+    r.measurement.position_m = 1.0e-6 * static_cast<double>(tick);
+    r.measurement.pressure1_Pa = r.measurement.pressure2_Pa = 7.5e6;
+    return r;
+  }
+  WriteResult write(std::int64_t, double voltage_V) noexcept {
+    last_written = voltage_V;
+    ++writes;
+    return {};
+  }
+  double safe_voltage() const noexcept { return 0.0; }
+};
+static_assert(HardwareInterface<StallingBackend>);
+
+struct StallRun {
+  LoopResult result;
+  std::vector<LogRecord> records;
+  Supervisor supervisor{{}, {}, kPeriod, 0.0};
+  StallingBackend backend;
+};
+
+StallRun run_with_stall(OverrunPolicy policy, double max_stall_s) {
+  StallRun run;
+  SupervisorSettings settings;
+  settings.max_stall_s = max_stall_s;
+  run.supervisor = Supervisor(settings, {}, kPeriod, 0.0);
+  control::ProportionalGains gains;
+  control::Proportional controller(gains);
+  const sim::Reference reference = sim::SineReference{};
+  SpscRing<LogRecord> records(1024);
+  SpscRing<LogEvent> events(64);
+  LoopControl control;
+  run.result = run_loop(run.backend, controller, reference, run.supervisor,
+                        LogSink{records, events}, control, {kPeriod, 100, policy});
+  run.records = drain(records);
+  return run;
+}
+
+TEST(RealTimeLoop, ContinuePolicyRunsTheLateTicksAndTheSupervisorActsOnTheStall) {
+  const StallRun run = run_with_stall(OverrunPolicy::kContinue, 0.02);
+  EXPECT_EQ(run.result.ticks_run, 101);  // every tick, the late ones back to back
+  EXPECT_GE(run.result.overruns, 1);
+  EXPECT_EQ(run.result.skipped_ticks, 0);
+  EXPECT_EQ(run.result.records_lost, 0);
+  // Tick 11 woke about 29 ms late (> 20 ms): an overrun fault, valve safe, loop still running.
+  EXPECT_NE(run.supervisor.reasons() & kReasonOverrun, 0u);
+  EXPECT_LE(run.supervisor.fault_tick(), 11);
+  EXPECT_EQ(run.records.back().written_V, 0.0);
+  EXPECT_EQ(run.records.back().tick, 100);
+}
+
+TEST(RealTimeLoop, SkipPolicyJumpsToTheNextSlotWithoutDrift) {
+  const StallRun run = run_with_stall(OverrunPolicy::kSkip, 1.0);
+  EXPECT_GE(run.result.overruns, 1);
+  EXPECT_GE(run.result.skipped_ticks, 28);  // ~30 slots passed during the 30 ms stall
+  EXPECT_EQ(run.result.ticks_run + run.result.skipped_ticks, 101);
+  ASSERT_GE(run.records.size(), 12u);
+  EXPECT_EQ(run.records[10].tick, 10);
+  EXPECT_GE(run.records[11].tick, 38);
+  const auto period_ns = static_cast<std::int64_t>(kPeriod * 1e9);
+  for (const auto& r : run.records) EXPECT_EQ(r.due_ns, r.tick * period_ns);
+  EXPECT_EQ(run.records.back().tick, 100);
+}
+
+TEST(RealTimeLoop, StopSafelyPolicyEndsTheRunWithTheValveSafe) {
+  const StallRun run = run_with_stall(OverrunPolicy::kStopSafely, 1.0);
+  EXPECT_EQ(run.result.stop_reason, StopReason::kOverrunPolicy);
+  EXPECT_LE(run.result.last_tick, 10);
+  EXPECT_NE(run.supervisor.reasons() & kReasonOverrun, 0u);
+  EXPECT_EQ(run.backend.last_written, 0.0);  // the stop write
+}
+
+TEST(RealTimeLoop, AStopRequestEndsTheLoopAndMakesTheValveSafe) {
+  StallingBackend backend;
+  backend.stall_tick = -1;
+  control::Proportional controller;
+  Supervisor supervisor({}, {}, kPeriod, 0.0);
+  const sim::Reference reference = sim::SineReference{};
+  SpscRing<LogRecord> records(1 << 14);
+  SpscRing<LogEvent> events(64);
+  LoopControl control;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(50ms);
+    control.request_stop(StopReason::kSignal);
+  });
+  const LoopResult result = run_loop(backend, controller, reference, supervisor,
+                                     LogSink{records, events}, control, {kPeriod, -1, {}});
+  stopper.join();
+  EXPECT_EQ(result.stop_reason, StopReason::kSignal);
+  EXPECT_GT(result.ticks_run, 10);
+  EXPECT_EQ(backend.last_written, 0.0);
+  EXPECT_EQ(backend.writes, result.ticks_run + 1);
+}
+
+}  // namespace
+}  // namespace hydrosteer::rt

@@ -1,0 +1,168 @@
+#include "hydrosteer/rt/supervisor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "support/allocation_counter.hpp"
+
+namespace hydrosteer::rt {
+namespace {
+
+constexpr double kPeriod = 1.0e-3;
+constexpr double kSupply = 15.0e6;
+
+/// Pressures that change a little every tick (a stuck check must not see them as stuck).
+ReadResult healthy(double position_m, int k) {
+  ReadResult r;
+  r.measurement.position_m = position_m;
+  r.measurement.pressure1_Pa = 0.5 * kSupply + 10.0 * k;
+  r.measurement.pressure2_Pa = 0.5 * kSupply - 10.0 * k;
+  return r;
+}
+
+/// Feeds `make(k)` for ticks 0..n-1 with command 1 V; returns the first tick whose output is
+/// not the command (-1 if none).
+template <class Make>
+std::int64_t first_override(Supervisor& s, int n, Make make) {
+  for (int k = 0; k < n; ++k) {
+    const ReadResult r = make(k);
+    const double out = s.check({k, &r, 0, 0, 1.0, 0});
+    if (out != 1.0) return k;
+  }
+  return -1;
+}
+
+/// A slow ramp 1 mm/s that changes every sample (no check should fire on it).
+ReadResult moving(int k) { return healthy(1.0e-6 * k, k); }
+
+TEST(Supervisor, PassesAHealthyRunUntouched) {
+  SupervisorSettings settings;
+  settings.stuck_ticks = 50;
+  Supervisor s(settings, {}, kPeriod, 0.0);
+  hydrosteer::testing::AllocationScope scope;
+  EXPECT_EQ(first_override(s, 2000, moving), -1);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_FALSE(s.faulted());
+}
+
+struct Case {
+  const char* name;
+  std::uint32_t reason;
+  std::int64_t expected_tick;
+  ReadResult (*make)(int k);
+  SupervisorSettings settings;
+};
+
+TEST(Supervisor, EachCheckLatchesItsReasonAtTheStatedTick) {
+  SupervisorSettings stuck;
+  stuck.stuck_ticks = 20;
+  SupervisorSettings with_defaults;
+  const Case cases[] = {
+      {"envelope", kReasonPositionEnvelope, 100,
+       [](int k) { return healthy(k < 100 ? 1e-6 * k : 0.076, k); }, with_defaults},
+      {"velocity", kReasonVelocity, 105,
+       // 0.5 m/s from tick 100 (under the 2 m/s jump limit): the 10-tick difference exceeds
+       // 0.25 m/s at the 5th moving tick ((1e-5 + 5 * 4.99e-4) / 0.01 s = 0.2505 m/s)
+       [](int k) { return healthy(k < 100 ? 1e-6 * k : 1e-4 + 5.0e-4 * (k - 100), k); },
+       with_defaults},
+      {"chamber pressure", kReasonChamberPressure, 50,
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k >= 50) r.measurement.pressure1_Pa = 1.6 * kSupply;
+         return r;
+       },
+       with_defaults},
+      {"supply", kReasonSupplyPressure, 50,
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k >= 50) r.measurement.pressure1_Pa = r.measurement.pressure2_Pa = 0.2 * kSupply;
+         return r;
+       },
+       with_defaults},
+      {"nan", kReasonSensorNonFinite, 30,
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k == 30) r.measurement.pressure2_Pa = std::numeric_limits<double>::quiet_NaN();
+         return r;
+       },
+       with_defaults},
+      {"out of range", kReasonSensorOutOfRange, 30,
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k == 30) r.measurement.pressure1_Pa = -1.0;
+         return r;
+       },
+       with_defaults},
+      {"stuck", kReasonSensorStuck, 60,
+       [](int k) { return healthy(k < 40 ? 1e-6 * k : 40e-6, k); }, stuck},
+      {"rate", kReasonSensorRate, 70,
+       [](int k) { return healthy(1e-6 * k + (k >= 70 ? 0.005 : 0.0), k); }, with_defaults},
+      {"link", kReasonLinkLoss, 83,
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k >= 80) {
+           r.flags = kMeasurementStale;
+           r.stale_ticks = static_cast<std::uint32_t>(k - 79);
+         }
+         return r;
+       },
+       with_defaults},
+      {"backend", kReasonBackend, 10,
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k == 10) r.flags = kDeviceError;
+         return r;
+       },
+       with_defaults},
+  };
+  for (const Case& c : cases) {
+    Supervisor s(c.settings, {}, kPeriod, 0.0);
+    EXPECT_EQ(first_override(s, 300, c.make), c.expected_tick) << c.name;
+    EXPECT_NE(s.reasons() & c.reason, 0u) << c.name;
+    EXPECT_EQ(s.fault_tick(), c.expected_tick) << c.name;
+    EXPECT_EQ(s.state(), SupervisorState::kSafe) << c.name;
+  }
+}
+
+TEST(Supervisor, AStallBeyondTheLimitIsAnOverrunFault) {
+  SupervisorSettings settings;
+  settings.max_stall_s = 0.004;
+  Supervisor s(settings, {}, kPeriod, 0.0);
+  const ReadResult r = healthy(0.0, 0);
+  EXPECT_EQ(s.check({0, &r, 0, 0, 1.0, 3'900'000}), 1.0);
+  EXPECT_EQ(s.check({1, &r, 0, 0, 1.0, 4'100'000}), 0.0);
+  EXPECT_EQ(s.first_reason(), kReasonOverrun);
+}
+
+TEST(Supervisor, LatchesUntilClearedAndRampsWhenAsked) {
+  SupervisorSettings settings;
+  settings.safe_ramp_V_per_s = 1000.0;  // 1 V per tick
+  Supervisor s(settings, {}, kPeriod, 0.0);
+  ReadResult r = healthy(0.0, 0);
+  EXPECT_EQ(s.check({0, &r, 0, 0, 3.5, 0}), 3.5);
+  r.measurement.position_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(s.check({1, &r, 0, 0, 3.5, 0}), 2.5);  // ramping from the last command
+  r = healthy(0.0, 2);                              // the condition is gone: still latched
+  EXPECT_EQ(s.state(), SupervisorState::kRamping);
+  EXPECT_EQ(s.check({2, &r, 0, 0, 3.5, 0}), 1.5);
+  EXPECT_EQ(s.check({3, &r, 0, 0, 3.5, 0}), 0.5);
+  EXPECT_EQ(s.check({4, &r, 0, 0, 3.5, 0}), 0.0);
+  EXPECT_EQ(s.state(), SupervisorState::kSafe);
+  EXPECT_EQ(s.check({100, &r, 0, 0, 3.5, 0}), 0.0);
+  EXPECT_EQ(s.fault_tick(), 1);
+  EXPECT_EQ(s.first_reason(), kReasonSensorNonFinite);
+  s.clear();
+  EXPECT_FALSE(s.faulted());
+  EXPECT_EQ(s.check({101, &r, 0, 0, 3.5, 0}), 3.5);
+}
+
+TEST(Supervisor, RefusesAnEmptyEnvelope) {
+  SupervisorSettings settings;
+  settings.envelope_margin_m = 0.09;  // half stroke is 0.08 m
+  EXPECT_THROW(Supervisor(settings, {}, kPeriod, 0.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hydrosteer::rt
