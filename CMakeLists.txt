@@ -21,6 +21,7 @@ option(HYDROSTEER_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HYDROSTEER_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(HYDROSTEER_BUILD_APPS "Build the hydrosteer command line" ON)
 option(HYDROSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make test-tsan)" OFF)
 
 include(GNUInstallDirs)
 
@@ -47,6 +48,10 @@ if(HYDROSTEER_SANITIZE)
   target_compile_options(hydrosteer_sanitizers INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(hydrosteer_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
+if(HYDROSTEER_TSAN)
+  target_compile_options(hydrosteer_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(hydrosteer_sanitizers INTERFACE -fsanitize=thread)
 endif()
 
 # --- the library --------------------------------------------------------------------------------

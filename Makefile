@@ -1,11 +1,12 @@
 # hydrosteer: the two commands a newcomer needs are `make reproduce` and `make test`.
 BUILD_DIR ?= build
 ASAN_DIR ?= build-asan
+TSAN_DIR ?= build-tsan
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= out/reproduce
 
-.PHONY: all deps configure build test test-asan bench reproduce clean
+.PHONY: all deps configure build test test-asan test-tsan bench reproduce clean
 
 all: build
 
@@ -31,6 +32,13 @@ test-asan: deps
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
+# The real-time runtime's tests (loop, writer and control-socket threads) under ThreadSanitizer.
+test-tsan: deps
+	cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYDROSTEER_TSAN=ON \
+	  -DHYDROSTEER_BUILD_BENCH=OFF
+	cmake --build $(TSAN_DIR) -j $(JOBS) --target rt_tests
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $(TSAN_DIR)/bin/rt_tests
+
 # Medians of 5 repetitions (the machine is shared and noisy); bench/README.md explains each figure.
 BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_display_aggregates_only=true
 bench: build
@@ -45,4 +53,4 @@ reproduce: configure
 	@$(BUILD_DIR)/bin/hydrosteer reproduce --out $(OUT) $(REPRODUCE_FLAGS)
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(TSAN_DIR)

@@ -14,3 +14,9 @@ target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer hydrosteer::rt_backends
                       benchmark::benchmark
                       benchmark::benchmark_main hydrosteer_warnings TBB::tbb)
+
+# Real-time runtime: probe vs runtime side by side, and the lossless soak (bench/README.md,
+# "Real-time runtime"). Separate executable: it runs in real time (minutes), not in `make bench`.
+add_executable(hydrosteer_rt_bench rt_latency_bench.cpp)
+target_link_libraries(hydrosteer_rt_bench PRIVATE hydrosteer::rt benchmark::benchmark
+                      hydrosteer_warnings)

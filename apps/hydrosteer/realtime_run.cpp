@@ -91,6 +91,11 @@ RunContext prepare_run(const RunRequest& request) {
                          "hydrosteer run needs a controller ([controller] or --controller)");
   }
   const double period = scenario.simulation.control_period_s;
+  if (request.backend == "sim" && scenario.simulation.integrator == sim::PlantIntegrator::kCvode) {
+    throw io::InputError({request.config}, "simulation.integrator",
+                         "the real-time sim backend steps the plant with 'rk4' or 'euler'; "
+                         "'cvode' (the offline accuracy reference) is not linked into the loop");
+  }
   if (request.duration_s > 0.0) {
     const double periods = request.duration_s / period;
     if (std::abs(periods - std::round(periods)) > 1.0e-6 * periods) {

@@ -8,9 +8,9 @@ namespace hydrosteer::rt {
 
 namespace {
 constexpr std::array<std::string_view, kFaultReasonCount> kReasonNames{
-    "position_envelope", "velocity",       "chamber_pressure", "supply_pressure",
     "sensor_non_finite", "sensor_out_of_range", "sensor_stuck", "sensor_rate",
-    "link_loss",         "overrun",        "backend",          "controller"};
+    "link_loss",         "backend",             "overrun",      "controller",
+    "position_envelope", "velocity",            "chamber_pressure", "supply_pressure"};
 constexpr double kNsPerSecond = 1.0e9;
 
 bool finite(double x) noexcept { return control::is_finite(x); }

@@ -67,7 +67,9 @@ void expect_safe_within(const FaultRun& run, std::uint32_t reason_bit, std::int6
   EXPECT_EQ(last.supervisor_state, static_cast<std::uint8_t>(SupervisorState::kSafe));
   // From the latch on, the valve got the safe command on every tick.
   for (const auto& r : run.log.records) {
-    if (r.tick > latched) EXPECT_EQ(r.written_V, 0.0) << "tick " << r.tick;
+    if (r.tick > latched) {
+      EXPECT_EQ(r.written_V, 0.0) << "tick " << r.tick;
+    }
   }
   // Nothing lost: every tick 0..K is in the log file, in order, and the loop ran to the end.
   EXPECT_EQ(run.session.loop.records_lost, 0);

@@ -53,21 +53,23 @@ struct SupervisorPlant {
   std::array<double, 3> channel_max{0.25, 20.0e6, 20.0e6};
 };
 
-/// Why the supervisor latched: bit flags (several can be seen at once).
+/// Why the supervisor latched: bit flags (several can be seen at once). When several fire in
+/// the same tick the lowest bit names the fault: causes (a sensor, the link, timing) come before
+/// the physical limits they make the plant or the reading cross.
 enum FaultReason : std::uint32_t {
   kReasonNone = 0,
-  kReasonPositionEnvelope = 1u << 0,
-  kReasonVelocity = 1u << 1,
-  kReasonChamberPressure = 1u << 2,
-  kReasonSupplyPressure = 1u << 3,
-  kReasonSensorNonFinite = 1u << 4,
-  kReasonSensorOutOfRange = 1u << 5,
-  kReasonSensorStuck = 1u << 6,
-  kReasonSensorRate = 1u << 7,
-  kReasonLinkLoss = 1u << 8,
-  kReasonOverrun = 1u << 9,
-  kReasonBackend = 1u << 10,
-  kReasonController = 1u << 11,  ///< the controller itself reported a fault
+  kReasonSensorNonFinite = 1u << 0,
+  kReasonSensorOutOfRange = 1u << 1,
+  kReasonSensorStuck = 1u << 2,
+  kReasonSensorRate = 1u << 3,
+  kReasonLinkLoss = 1u << 4,
+  kReasonBackend = 1u << 5,
+  kReasonOverrun = 1u << 6,
+  kReasonController = 1u << 7,  ///< the controller itself reported a fault
+  kReasonPositionEnvelope = 1u << 8,
+  kReasonVelocity = 1u << 9,
+  kReasonChamberPressure = 1u << 10,
+  kReasonSupplyPressure = 1u << 11,
 };
 inline constexpr int kFaultReasonCount = 12;
 
