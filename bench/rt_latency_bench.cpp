@@ -14,7 +14,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
 #include "hydrosteer/rt/probe.hpp"
 #include "hydrosteer/rt/session.hpp"
@@ -48,10 +48,10 @@ RuntimeBlock run_runtime(double seconds, std::size_t ring_capacity = 1 << 16) {
   sim::Scenario scenario;
   scenario.simulation.duration_s = seconds;
   scenario.controller = control::AbsmcDoGains{};
-  const analysis::Experiment experiment = analysis::make_experiment(scenario, scenario.plant);
-  rt::SimBackend backend(analysis::make_simulator(experiment));
+  const sim::Assembly assembly(scenario);
+  rt::SimBackend backend(assembly.simulator());
   const double period = scenario.simulation.control_period_s;
-  control::AbsmcDo controller(control::AbsmcDoGains{}, scenario.plant, period);
+  auto controller = std::get<control::AbsmcDo>(assembly.controller());
   rt::SessionConfig config;
   config.loop = {period, static_cast<std::int64_t>(std::llround(seconds / period)),
                  rt::OverrunPolicy::kContinue};
@@ -67,7 +67,7 @@ RuntimeBlock run_runtime(double seconds, std::size_t ring_capacity = 1 << 16) {
   config.header_json = "{}";
   rt::LoopControl control;
   RuntimeBlock block;
-  block.session = rt::run_session(backend, controller, experiment.reference, config, control);
+  block.session = rt::run_session(backend, controller, assembly.reference(), config, control);
   block.log = rt::read_log(config.log_file);
   std::filesystem::remove(config.log_file);
   return block;

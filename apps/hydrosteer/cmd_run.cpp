@@ -36,9 +36,9 @@ int run_sim(RunContext& context) {
   double fraction = 1.0;
   std::optional<sim::Simulator> supply_loss;
   if (has_supply_loss(context.config.faults, fraction)) {
-    supply_loss.emplace(build_simulator(context.config.scenario, fraction));
+    supply_loss.emplace(build_simulator(context, fraction));
   }
-  rt::SimBackend backend(build_simulator(context.config.scenario), std::move(supply_loss));
+  rt::SimBackend backend(build_simulator(context), std::move(supply_loss));
   return execute_run<rt::SimBackend>(
       context, backend, [](const rt::SimBackend& b) { return b.plant_status(); },
       [](const rt::SimBackend& b) { return std::optional<model::PlantState>(b.state()); });

@@ -11,6 +11,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
+#include "hydrosteer/analysis/metrics.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/rt/log_convert.hpp"
@@ -39,7 +40,7 @@ rt::OverrunPolicy parse_policy(const std::string& name) {
 /// checked by building a controller with it (every rule the constructor applies).
 control::ControllerConfig validate_gains(const std::string& text, const std::string& source,
                                          std::string_view running_type,
-                                         const model::PlantParameters& plant, double period_s) {
+                                         const sim::Assembly& assembly) {
   std::string document = text;
   try {
     const auto parsed = nlohmann::json::parse(text);
@@ -53,7 +54,7 @@ control::ControllerConfig validate_gains(const std::string& text, const std::str
     const std::string_view type =
         std::visit([](const auto& g) { return std::string_view(g.kTypeName); }, config);
     if (type != running_type) continue;
-    (void)control::make_controller(config, plant, period_s);  // throws std::invalid_argument
+    (void)assembly.controller(config);  // every rule the constructor applies (invalid_argument)
     return config;
   }
   throw std::invalid_argument(fmt::format(
@@ -69,16 +70,11 @@ std::string percentile_text(const rt::Percentiles& p) {
 
 }  // namespace
 
-sim::Simulator build_simulator(const sim::Scenario& scenario, double supply_fraction) {
-  // The same construction as io::run_scenario (the simulate path), so the sim backend steps
-  // the same plant bit for bit. To be replaced by the sim layer's single scenario assembly.
-  const double horizon = scenario.simulation.duration_s;
-  model::PlantParameters parameters = scenario.plant;
-  parameters.fluid.supply_pressure_Pa *= supply_fraction;
-  const model::Plant plant(parameters);
-  return sim::Simulator(plant, io::build_reference(scenario.reference, horizon),
-                        io::build_disturbance(scenario.disturbance, horizon), scenario.sensors,
-                        scenario.actuator, scenario.simulation);
+sim::Simulator build_simulator(const RunContext& context, double supply_fraction) {
+  if (supply_fraction == 1.0) return context.assembly.simulator();
+  sim::Scenario faulted = context.config.scenario;
+  faulted.plant.fluid.supply_pressure_Pa *= supply_fraction;
+  return sim::Assembly(faulted, context.config.inputs).simulator();
 }
 
 RunContext prepare_run(const RunRequest& request) {
@@ -123,13 +119,16 @@ RunContext prepare_run(const RunRequest& request) {
     throw io::InputError({"--fifo-priority"}, "", "must lie in [0, 99]");
   }
 
-  RunContext context{request, config, control::Proportional(control::ProportionalGains{}), {}, {}};
+  std::optional<sim::Assembly> assembly;
+  std::optional<control::AnyController> controller;
   try {
-    context.controller = control::make_controller(scenario.controller, scenario.plant, period);
-    context.reference = io::build_reference(scenario.reference, scenario.simulation.duration_s);
+    // No reference integrator: the loop's process does not link CVODE (refused above).
+    assembly.emplace(scenario, config.inputs);
+    controller.emplace(assembly->controller());
   } catch (const std::invalid_argument& e) {
     throw io::InputError({scenario.name}, "controller", e.what());
   }
+  RunContext context{request, config, std::move(*assembly), std::move(*controller), {}};
   const std::int64_t last_tick =
       request.duration_s == 0.0 ? -1
                                 : static_cast<std::int64_t>(
@@ -151,10 +150,9 @@ RunContext prepare_run(const RunRequest& request) {
   s.log_file = request.out_dir / "rt_log.bin";
   s.control_socket = request.socket;
   const std::string running_type(control::type_name(context.controller));
-  const model::PlantParameters plant = scenario.plant;
-  s.validate_gains = [running_type, plant, period](const std::string& text,
-                                                   const std::string& source) {
-    return validate_gains(text, source, running_type, plant, period);
+  s.validate_gains = [running_type, assembly = context.assembly](const std::string& text,
+                                                                 const std::string& source) {
+    return validate_gains(text, source, running_type, assembly);
   };
   s.on_warning = [](const std::string& warning) { std::cerr << warning << "\n"; };
   nlohmann::json header;
@@ -194,16 +192,32 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
   const io::RuntimeConfig& config = context.config;
   const double period = context.session.loop.period_s;
   std::vector<std::filesystem::path> files;
-  io::RunOutcome outcome{{}, sim::TraceRecorder(0, {}), std::string(control::type_name(context.controller)), {}};
+  io::RunOutcome outcome;
+  outcome.controller_name = std::string(control::type_name(context.controller));
+  std::string message;
   try {
     const rt::LogContents log = rt::read_log(context.session.log_file);
-    outcome.trace = rt::to_trace(log.records, control::signal_names(context.controller));
+    // The trace and the metrics exactly as simulate records them (one replay, two observers).
+    sim::TraceRecorder trace(static_cast<std::int64_t>(log.records.size()),
+                             control::signal_names(context.controller));
+    analysis::MetricsObserver metrics;
+    struct Both {
+      sim::TraceRecorder& trace;
+      analysis::MetricsObserver& metrics;
+      void on_tick(const sim::TickRecord& t, std::span<const double> s) noexcept {
+        trace.on_tick(t, s);
+        metrics.on_tick(t, s);
+      }
+    } both{trace, metrics};
+    rt::replay(log.records, both);
+    outcome.metrics = metrics.result();
+    outcome.trace.emplace(std::move(trace));
     outcome.result.status = plant_status;
     outcome.result.ticks_recorded = static_cast<std::int64_t>(log.records.size());
     outcome.result.stop_time_s =
         log.records.empty() ? 0.0 : static_cast<double>(log.records.back().tick) * period;
     if (final_state) outcome.result.final_state = *final_state;
-    outcome.message = fmt::format("{} after {} ticks at t = {:g} s",
+    message = fmt::format("{} after {} ticks at t = {:g} s",
                                   rt::stop_reason_name(session.loop.stop_reason),
                                   session.loop.ticks_run, outcome.result.stop_time_s);
     rt::RunDescription description{HYDROSTEER_VERSION,
@@ -230,7 +244,7 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
     return kExitRunFailed;
   }
   const rt::RunStatistics& s = session.stats;
-  std::cout << fmt::format("stop       {}\n", outcome.message);
+  std::cout << fmt::format("stop       {}\n", message);
   std::cout << fmt::format("ticks      {} run, {} overruns ({} policy), {} skipped\n",
                            session.loop.ticks_run, session.loop.overruns,
                            rt::policy_name(config.runtime.overrun_policy),

@@ -15,6 +15,7 @@
 #include "hydrosteer/io/runtime_config.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/rt/session.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::cli {
@@ -38,17 +39,18 @@ struct RunRequest {
 struct RunContext {
   RunRequest request;
   io::RuntimeConfig config;
+  sim::Assembly assembly;  ///< the one scenario assembly (sim/assembly.hpp)
   control::AnyController controller;
-  sim::Reference reference;
   rt::SessionConfig session;
 };
 
 /// Throws io::InputError for any invalid input (nothing is created).
 [[nodiscard]] RunContext prepare_run(const RunRequest& request);
 
-/// The simulator `simulate` would build for this scenario (the sim backend's plant). With
-/// `supply_fraction` < 1 the supply pressure is scaled (the supply_loss fault's plant).
-[[nodiscard]] sim::Simulator build_simulator(const sim::Scenario& scenario,
+/// The simulator `simulate` builds for this scenario (the sim backend's plant), from the
+/// scenario's assembly. With `supply_fraction` < 1 the supply pressure is scaled (the
+/// supply_loss fault's plant; same reference, disturbance and sensors).
+[[nodiscard]] sim::Simulator build_simulator(const RunContext& context,
                                              double supply_fraction = 1.0);
 
 /// After the loop: converts the log and writes the outputs; prints the summary. Returns the
@@ -65,7 +67,8 @@ int execute_run(RunContext& context, H& backend, sim::RunStatus (*plant_status)(
   rt::StopOnSignals signals(control);
   rt::SessionResult session = std::visit(
       [&](auto& controller) {
-        return rt::run_session(backend, controller, context.reference, context.session, control);
+        return rt::run_session(backend, controller, context.assembly.reference(), context.session,
+                               control);
       },
       context.controller);
   return finish_run(context, session,

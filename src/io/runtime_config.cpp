@@ -88,15 +88,19 @@ RuntimeConfig parse_runtime_config(std::string_view toml_text, const std::string
     throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
                      fmt::format("TOML syntax error: {}", e.description()));
   }
-  const sim::Scenario scenario = detail::load_scenario_document(root, ctx, ".");
-  return detail::load_runtime_tables(root, ctx, scenario);
+  sim::LoadedInputs inputs;
+  const sim::Scenario scenario = detail::load_scenario_document(root, ctx, ".", inputs);
+  RuntimeConfig config = detail::load_runtime_tables(root, ctx, scenario);
+  config.inputs = std::move(inputs);
+  return config;
 }
 
 RuntimeConfig load_runtime_config(const std::string& file_or_name) {
   std::error_code ec;
   if (!std::filesystem::exists(file_or_name, ec)) {
     RuntimeConfig config;
-    config.scenario = resolve_scenario(file_or_name);  // a built-in name, or the missing-file error
+    // A built-in name, or the missing-file error.
+    config.scenario = resolve_scenario(file_or_name, &config.inputs);
     return config;
   }
   const std::filesystem::path file(file_or_name);
@@ -114,9 +118,12 @@ RuntimeConfig load_runtime_config(const std::string& file_or_name) {
     throw InputError({file_or_name, e.source().begin.line, e.source().begin.column}, "",
                      fmt::format("TOML syntax error: {}", e.description()));
   }
+  sim::LoadedInputs inputs;
   const sim::Scenario scenario = detail::load_scenario_document(
-      root, ctx, file.parent_path().empty() ? "." : file.parent_path());
-  return detail::load_runtime_tables(root, ctx, scenario);
+      root, ctx, file.parent_path().empty() ? "." : file.parent_path(), inputs);
+  RuntimeConfig config = detail::load_runtime_tables(root, ctx, scenario);
+  config.inputs = std::move(inputs);
+  return config;
 }
 
 rt::FaultSpec parse_fault_option(const std::string& option, const std::string& name) {

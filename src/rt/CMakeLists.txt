@@ -8,7 +8,7 @@ add_library(hydrosteer_rt_backends STATIC
   plant_server.cpp hil_backend.cpp comedi_backend.cpp)
 add_library(hydrosteer::rt_backends ALIAS hydrosteer_rt_backends)
 target_link_libraries(hydrosteer_rt_backends
-  PUBLIC hydrosteer::hydrosteer
+  PUBLIC hydrosteer::hydrosteer hydrosteer::rt
   PRIVATE PkgConfig::SODIUM PkgConfig::COMEDI
           $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>)
 set_target_properties(hydrosteer_rt_backends PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -11,28 +11,7 @@ namespace hydrosteer::rt {
 sim::TraceRecorder to_trace(std::span<const LogRecord> records,
                             std::span<const std::string_view> signal_names) {
   sim::TraceRecorder trace(static_cast<std::int64_t>(records.size()), signal_names);
-  for (const LogRecord& r : records) {
-    model::PlantState state;
-    state.position() = r.truth.position_m;
-    state.velocity() = r.truth.velocity_m_per_s;
-    state.pressure1() = r.truth.pressure1_Pa;
-    state.pressure2() = r.truth.pressure2_Pa;
-    state.spool_position() = r.truth.spool_position_m;
-    state.spool_velocity() = r.truth.spool_velocity_m_per_s;
-    const control::Command command{r.command_V, static_cast<control::Fault>(r.controller_fault),
-                                   r.saturated != 0};
-    const sim::TickRecord tick{r.tick,
-                               r.measurement.time_s,
-                               state,
-                               r.truth.acceleration_m_per_s2,
-                               r.reference,
-                               r.measurement,
-                               command,
-                               r.applied_V,
-                               sim::ForceSample{r.truth.external_force_N,
-                                                r.truth.external_force_rate_N_per_s}};
-    trace.on_tick(tick, std::span<const double>(r.signals.data(), r.signal_count));
-  }
+  replay(records, trace);
   return trace;
 }
 

@@ -58,12 +58,6 @@ UdpEndpoint parse_endpoint(const std::string& text) {
   return endpoint;
 }
 
-std::int64_t monotonic_now_ns() noexcept {
-  timespec now{};
-  ::clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
-
 UdpSocket UdpSocket::bind(const UdpEndpoint& local) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) throw socket_error("cannot create a UDP socket");

@@ -36,7 +36,7 @@ FaultRun run_with(const FaultKind& kind, const SupervisorSettings& supervisor = 
         scenario, std::get<SupplyLossFault>(kind).remaining_fraction));
   }
   SimBackend backend(testing::make_simulator(scenario), std::move(supply_loss));
-  control::Proportional controller;
+  control::Proportional controller({}, 1.0e-3);
   LoopControl control;
   FaultRun run;
   run.session = run_session(backend, controller, testing::make_reference(scenario), config, control);
@@ -123,7 +123,7 @@ TEST(FaultInjection, ABackendFaultTheBackendCannotApplyIsRefusedAtConfigure) {
   SessionConfig config = testing::session_for(scenario, dir.path());
   config.faults.push_back({"loss", SupplyLossFault{}, 0.1, 0.0});
   SimBackend backend(testing::make_simulator(scenario));  // no supply-loss plant given
-  control::Proportional controller;
+  control::Proportional controller({}, 1.0e-3);
   LoopControl control;
   EXPECT_THROW((void)run_session(backend, controller, testing::make_reference(scenario), config, control),
                std::invalid_argument);

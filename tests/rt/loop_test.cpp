@@ -68,7 +68,7 @@ TEST(RealTimeLoop, ATickAllocatesNothingAndKeepsTheAbsoluteSchedule) {
   const sim::Reference reference = testing::make_reference(scenario);
   SimBackend backend(testing::make_simulator(scenario));
   FaultInjector<SimBackend> hardware(backend, {}, kPeriod);
-  control::Proportional controller;
+  control::Proportional controller({}, 1.0e-3);
   Supervisor supervisor({}, testing::plant_of(scenario), kPeriod, 0.0);
   SpscRing<LogRecord> records(1024);
   SpscRing<LogEvent> events(64);
@@ -134,7 +134,7 @@ StallRun run_with_stall(OverrunPolicy policy, double max_stall_s) {
   settings.max_stall_s = max_stall_s;
   run.supervisor = Supervisor(settings, {}, kPeriod, 0.0);
   control::ProportionalGains gains;
-  control::Proportional controller(gains);
+  control::Proportional controller(gains, kPeriod);
   const sim::Reference reference = sim::SineReference{};
   SpscRing<LogRecord> records(1024);
   SpscRing<LogEvent> events(64);
@@ -182,7 +182,7 @@ TEST(RealTimeLoop, StopSafelyPolicyEndsTheRunWithTheValveSafe) {
 TEST(RealTimeLoop, AStopRequestEndsTheLoopAndMakesTheValveSafe) {
   StallingBackend backend;
   backend.stall_tick = -1;
-  control::Proportional controller;
+  control::Proportional controller({}, 1.0e-3);
   Supervisor supervisor({}, {}, kPeriod, 0.0);
   const sim::Reference reference = sim::SineReference{};
   SpscRing<LogRecord> records(1 << 14);

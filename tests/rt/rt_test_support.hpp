@@ -8,7 +8,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/rt/session.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
@@ -24,11 +24,11 @@ inline sim::Scenario nominal_scenario(double duration_s) {
 inline sim::Simulator make_simulator(const sim::Scenario& scenario, double supply_fraction = 1.0) {
   sim::Scenario copy = scenario;
   copy.plant.fluid.supply_pressure_Pa *= supply_fraction;
-  return analysis::make_simulator(analysis::make_experiment(copy, scenario.plant));
+  return sim::Assembly(copy).simulator();
 }
 
 inline sim::Reference make_reference(const sim::Scenario& scenario) {
-  return analysis::make_experiment(scenario, scenario.plant).reference;
+  return sim::Assembly(scenario).reference();
 }
 
 inline SupervisorPlant plant_of(const sim::Scenario& s) {

@@ -12,12 +12,14 @@
 #include "hydrosteer/io/rt_describe.hpp"
 #include "hydrosteer/rt/faults.hpp"
 #include "hydrosteer/rt/supervisor.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
 
 struct RuntimeConfig {
   sim::Scenario scenario;
+  sim::LoadedInputs inputs;  ///< CSV samples the scenario names (read at load)
   RuntimeSettings runtime;
   rt::SupervisorSettings supervisor;
   std::vector<rt::FaultSpec> faults;

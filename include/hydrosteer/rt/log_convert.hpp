@@ -13,13 +13,19 @@
 #include "hydrosteer/rt/faults.hpp"
 #include "hydrosteer/rt/log_writer.hpp"
 #include "hydrosteer/rt/loop.hpp"
+#include "hydrosteer/model/plant_state.hpp"
 #include "hydrosteer/rt/realtime_setup.hpp"
 #include "hydrosteer/sim/trace.hpp"
 
 namespace hydrosteer::rt {
 
-/// One row per logged tick, the same columns as simulate's trace. Truth columns are NaN for
-/// a backend without a plant model.
+/// Hands every logged tick to a simulator observer (sim::TraceRecorder, a metrics observer...)
+/// exactly as Simulator::run hands its ticks. Truth fields are NaN for a backend without a
+/// plant model.
+template <class Observer>
+void replay(std::span<const LogRecord> records, Observer& observer);
+
+/// One row per logged tick, the same columns as simulate's trace.
 [[nodiscard]] sim::TraceRecorder to_trace(std::span<const LogRecord> records,
                                           std::span<const std::string_view> signal_names);
 
@@ -56,5 +62,31 @@ struct RunDescription {
                                         const RunStatistics& stats,
                                         std::span<const LogEvent> events,
                                         std::span<const GainChange> gains);
+
+template <class Observer>
+void replay(std::span<const LogRecord> records, Observer& observer) {
+  for (const LogRecord& r : records) {
+    model::PlantState state;
+    state.position() = r.truth.position_m;
+    state.velocity() = r.truth.velocity_m_per_s;
+    state.pressure1() = r.truth.pressure1_Pa;
+    state.pressure2() = r.truth.pressure2_Pa;
+    state.spool_position() = r.truth.spool_position_m;
+    state.spool_velocity() = r.truth.spool_velocity_m_per_s;
+    const control::Command command{r.command_V, static_cast<control::Fault>(r.controller_fault),
+                                   r.saturated != 0};
+    const sim::TickRecord tick{r.tick,
+                               r.measurement.time_s,
+                               state,
+                               r.truth.acceleration_m_per_s2,
+                               r.reference,
+                               r.measurement,
+                               command,
+                               r.applied_V,
+                               sim::ForceSample{r.truth.external_force_N,
+                                                r.truth.external_force_rate_N_per_s}};
+    observer.on_tick(tick, std::span<const double>(r.signals.data(), r.signal_count));
+  }
+}
 
 }  // namespace hydrosteer::rt

@@ -12,6 +12,8 @@
 #include <span>
 #include <string>
 
+#include "hydrosteer/rt/realtime_setup.hpp"
+
 namespace hydrosteer::rt {
 
 struct UdpEndpoint {
@@ -24,8 +26,7 @@ struct UdpEndpoint {
 /// std::invalid_argument naming what is wrong.
 [[nodiscard]] UdpEndpoint parse_endpoint(const std::string& text);
 
-/// CLOCK_MONOTONIC in nanoseconds (the link's timestamps).
-[[nodiscard]] std::int64_t monotonic_now_ns() noexcept;
+// The link's timestamps use the loop's clock, rt::monotonic_now_ns (realtime_setup.hpp).
 
 class UdpSocket {
  public:
