@@ -22,6 +22,7 @@ option(HYDROSTEER_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(HYDROSTEER_BUILD_APPS "Build the hydrosteer command line" ON)
 option(HYDROSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make test-tsan)" OFF)
+option(HYDROSTEER_FUZZ "Build the libFuzzer targets (clang; instruments everything, fuzz/)" OFF)
 
 include(GNUInstallDirs)
 
@@ -53,6 +54,16 @@ if(HYDROSTEER_TSAN)
   target_compile_options(hydrosteer_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(hydrosteer_sanitizers INTERFACE -fsanitize=thread)
 endif()
+if(HYDROSTEER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HYDROSTEER_FUZZ needs clang (libFuzzer): CXX=clang++-14")
+  endif()
+  # Coverage feedback and sanitizers in the library too; the targets link -fsanitize=fuzzer.
+  target_compile_options(hydrosteer_sanitizers INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(hydrosteer_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
 
 # --- the library --------------------------------------------------------------------------------
 add_library(hydrosteer)
@@ -79,6 +90,10 @@ add_subdirectory(src/rt)
 
 if(HYDROSTEER_BUILD_APPS)
   add_subdirectory(apps/hydrosteer)
+endif()
+
+if(HYDROSTEER_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(HYDROSTEER_BUILD_TESTS)

@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= out/reproduce
 
-.PHONY: all deps configure build test test-asan test-tsan bench reproduce clean
+.PHONY: all deps configure build test test-asan test-tsan fuzz bench reproduce clean
 
 all: build
 
@@ -38,6 +38,24 @@ test-tsan: deps
 	  -DHYDROSTEER_BUILD_BENCH=OFF
 	cmake --build $(TSAN_DIR) -j $(JOBS) --target rt_tests
 	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $(TSAN_DIR)/bin/rt_tests
+# libFuzzer targets (fuzz/): a separate clang build with -fsanitize=fuzzer,address,undefined,
+# then each target for FUZZ_SECONDS seconds, one after another, seeded with the shipped files.
+# The growing corpora and any crash inputs stay in $(FUZZ_DIR)/corpus and $(FUZZ_DIR)/artifacts.
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_FLAGS ?= -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+FUZZ_TARGETS = fuzz_scenario_toml fuzz_csv fuzz_gains_json
+seeds_fuzz_scenario_toml = scenarios tests/io/data
+seeds_fuzz_csv = scenarios tests/io/data
+seeds_fuzz_gains_json = fuzz/seeds/gains_json
+fuzz: deps
+	CXX=clang++-14 CC=clang-14 cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DHYDROSTEER_FUZZ=ON -DHYDROSTEER_BUILD_TESTS=OFF -DHYDROSTEER_BUILD_BENCH=OFF \
+	  -DHYDROSTEER_BUILD_APPS=OFF
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(FUZZ_TARGETS)
+	@mkdir -p $(FUZZ_DIR)/artifacts $(addprefix $(FUZZ_DIR)/corpus/,$(FUZZ_TARGETS))
+	$(foreach t,$(FUZZ_TARGETS),$(FUZZ_DIR)/bin/$(t) -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
+	  -artifact_prefix=$(FUZZ_DIR)/artifacts/$(t)- $(FUZZ_DIR)/corpus/$(t) $(seeds_$(t)) &&) true
 
 # Medians of 5 repetitions (the machine is shared and noisy); bench/README.md explains each figure.
 BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_display_aggregates_only=true
@@ -53,4 +71,4 @@ reproduce: configure
 	@$(BUILD_DIR)/bin/hydrosteer reproduce --out $(OUT) $(REPRODUCE_FLAGS)
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(TSAN_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(TSAN_DIR) $(FUZZ_DIR)

@@ -18,6 +18,7 @@
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 #include "progress_bar.hpp"
@@ -44,14 +45,6 @@ struct ReproduceOptions {
   bool quiet = false;
   std::string export_scenarios;
 };
-
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw io::InputError({file.string()}, "", "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 /// Shortest round-trip form, as the io CSV writer does.
 std::string csv_number(double x) { return fmt::format("{}", x); }
@@ -138,7 +131,8 @@ void register_reproduce(CLI::App& app) {
     analysis::ReproductionInputs inputs;
     try {
       if (!o->gains.empty()) {
-        settings.given_gains = analysis::parse_gains_json(read_text(o->gains), o->gains);
+        settings.given_gains = analysis::parse_gains_json(
+            io::read_text_file(o->gains, "gains file", io::kMaxGainsFileBytes), o->gains);
       }
       if (o->cutting_load.empty()) {
         inputs.cutting_load = analysis::synthesise_cutting_load();

@@ -8,6 +8,7 @@
 
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/io/sim_describe.hpp"
 #include "hydrosteer/model/parameters.hpp"
 #include "runtime_tables.hpp"
@@ -84,9 +85,11 @@ void load_sensors(const toml::table& table, sim::SensorParameters& sensors, Load
 
 /// Relative CSV paths are relative to the config file; the file must be readable and hold the
 /// column (checked now, so a bad CSV is an input error before any output exists).
+/// The profile must cover `required_span_s` (the run, or the disturbance window within it).
 template <class Spec, class Samples>
 void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadContext& ctx,
-                 const std::string& prefix, std::optional<Samples>& loaded) {
+                 const std::string& prefix, double required_span_s, std::string_view span_key,
+                 std::optional<Samples>& loaded) {
   if (spec.path.empty()) {
     ctx.fail_at(prefix + ".path", "kind = \"csv\" needs path = \"FILE.csv\" (relative to this "
                                   "file) and column = \"HEADER NAME\"");
@@ -95,7 +98,10 @@ void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadCo
   if (path.is_relative()) path = base_dir / path;
   spec.path = path.lexically_normal().string();
   try {
-    loaded.emplace(Samples{0.0, spec.sample_period_s, read_csv_column(spec.path, spec.column)});
+    loaded.emplace(Samples{0.0, spec.sample_period_s,
+                           read_csv_profile(spec.path, spec.column, spec.sample_period_s,
+                                            required_span_s, prefix + ".sample_period_s",
+                                            span_key)});
   } catch (const InputError& e) {
     ctx.fail(ctx.locate(prefix + ".path"), prefix + ".path", e.what());
   }
@@ -103,9 +109,9 @@ void resolve_csv(Spec& spec, const std::filesystem::path& base_dir, const LoadCo
 
 void resolve_reference_csv(sim::ReferenceSpec& spec, const std::filesystem::path& base_dir,
                            const LoadContext& ctx, const std::string& prefix,
-                           std::optional<sim::SampledReference>& loaded) {
+                           double duration_s, std::optional<sim::SampledReference>& loaded) {
   if (auto* csv = std::get_if<sim::CsvReferenceSpec>(&spec)) {
-    resolve_csv(*csv, base_dir, ctx, prefix, loaded);
+    resolve_csv(*csv, base_dir, ctx, prefix, duration_s, "simulation.duration_s", loaded);
   }
 }
 
@@ -130,14 +136,19 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
   }
   if (const auto* t = section("reference")) {
     detail::load_variant(*t, scenario.reference, ctx, "reference", "kind");
-    resolve_reference_csv(scenario.reference, base_dir, ctx, "reference", inputs.reference);
+    resolve_reference_csv(scenario.reference, base_dir, ctx, "reference",
+                          scenario.simulation.duration_s, inputs.reference);
   }
   if (const auto* t = section("disturbance")) {
     const auto window_keys = detail::keys_of<sim::DisturbanceSpec>();
     detail::load_variant(*t, scenario.disturbance.profile, ctx, "disturbance", "kind", window_keys);
     detail::load_table(*t, scenario.disturbance, ctx, "disturbance", {}, false);
     if (auto* csv = std::get_if<sim::CsvForceSpec>(&scenario.disturbance.profile)) {
-      resolve_csv(*csv, base_dir, ctx, "disturbance", inputs.force);
+      // The force acts on [on_s, off_s) within the run: the samples must reach its end.
+      const bool window_ends_first = scenario.disturbance.off_s < scenario.simulation.duration_s;
+      resolve_csv(*csv, base_dir, ctx, "disturbance",
+                  window_ends_first ? scenario.disturbance.off_s : scenario.simulation.duration_s,
+                  window_ends_first ? "disturbance.off_s" : "simulation.duration_s", inputs.force);
     }
   }
   const auto* controller = section("controller");
@@ -163,7 +174,7 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
     scenario.open_loop = true;
     detail::load_variant(*open_loop, scenario.open_loop_input.voltage, ctx, "open_loop", "kind");
     resolve_reference_csv(scenario.open_loop_input.voltage, base_dir, ctx, "open_loop",
-                          inputs.open_loop_voltage);
+                          scenario.simulation.duration_s, inputs.open_loop_voltage);
   }
   const auto errors = cross_field_errors(scenario);
   if (!errors.empty()) {
@@ -261,6 +272,7 @@ std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
 
 sim::Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
                              const std::filesystem::path& base_dir, sim::LoadedInputs* inputs) {
+  require_text(toml_text, source_name, "scenario file");
   LoadContext ctx(source_name);
   toml::table root;
   try {
@@ -277,17 +289,8 @@ sim::Scenario parse_scenario(std::string_view toml_text, const std::string& sour
 
 sim::Scenario load_scenario(const std::filesystem::path& file, sim::LoadedInputs* inputs) {
   const std::string name = file.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) {
-    throw InputError({name}, "", "cannot read scenario file: no such file");
-  }
-  std::ifstream in(file);
-  if (!in || std::filesystem::is_directory(file, ec)) {
-    throw InputError({name}, "", "cannot read scenario file: not a readable file");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), name, file.parent_path().empty() ? "." : file.parent_path(),
+  const std::string text = read_text_file(file, "scenario file", kMaxScenarioFileBytes);
+  return parse_scenario(text, name, file.parent_path().empty() ? "." : file.parent_path(),
                         inputs);
 }
 

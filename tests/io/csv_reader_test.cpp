@@ -1,11 +1,18 @@
 // CSV input: columns by header name, comments and blank lines skipped, errors with file:line.
 #include "hydrosteer/io/csv_reader.hpp"
 
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
 #include <fstream>
 
 #include <gtest/gtest.h>
 
+#include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/input_file.hpp"
 #include "io_test_support.hpp"
 
 namespace hydrosteer::io {
@@ -46,6 +53,155 @@ TEST(CsvReader, ErrorsNameFileLineAndWhatIsWrong) {
             name + ":1: no column 'bc'; did you mean 'bb'? columns: a, bb");
   EXPECT_EQ(error_of(dir.path() / "missing.csv"),
             (dir.path() / "missing.csv").string() + ": cannot read CSV file: no such file");
+}
+
+// --- issue 9: inputs that are not what they claim, never end, or do not fit the run --------
+
+std::filesystem::path write_bytes(const testing::TempDir& dir, std::string_view bytes,
+                                  const char* name = "input.csv") {
+  const auto file = dir.path() / name;
+  std::ofstream(file, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  return file;
+}
+
+TEST(CsvReader, TimeColumnMustIncreaseStrictly) {
+  testing::TempDir dir;
+  const std::string name = (dir.path() / "input.csv").string();
+  EXPECT_EQ(error_of(write(dir, "time_s,b\n0,1\n0.002,2\n0.001,3\n")),
+            name + ":4:1: time_s: time must increase strictly from row to row: 0.001 s follows "
+                   "0.002 s");
+  EXPECT_EQ(error_of(write(dir, "time_s,b\n0,1\n0,2\n")),
+            name + ":3:1: time_s: time must increase strictly from row to row: 0 s follows 0 s");
+  EXPECT_EQ(error_of(write(dir, "b,time_s\n1,0\n2,inf\n")),
+            name + ":3:3: time_s: 'inf' is not a finite number");
+  // Another column may go anywhere.
+  EXPECT_EQ(read_csv_column(write(dir, "time_s,b\n0,3\n1,-2\n"), "b"), (std::vector<double>{3, -2}));
+}
+
+TEST(CsvReader, BinaryAndMislabelledContentIsNamedNotEchoed) {
+  testing::TempDir dir;
+  const auto has = [](const std::string& text, std::string_view part) {
+    return text.find(part) != std::string::npos;
+  };
+  using namespace std::string_literals;
+  std::string e = error_of(write_bytes(dir, "\xFF\xFEt\0i\0m\0e\0"s));
+  EXPECT_TRUE(has(e, "UTF-16 text")) << e;
+  e = error_of(write_bytes(dir, "t\0i\0m\0e\0_\0s\0,\0b\0\n\0"s));
+  EXPECT_TRUE(has(e, "UTF-16 text")) << e;
+  e = error_of(write_bytes(dir, "a,b\n1,2\n3,\0\0\x01\x02"s));
+  EXPECT_TRUE(has(e, "binary data (a NUL byte")) << e;
+  EXPECT_TRUE(has(e, ":3:3:")) << e;
+  e = error_of(write_bytes(dir, "\x7F" "ELF\x02\x01\x01"s));
+  EXPECT_TRUE(has(e, "ELF executable")) << e;
+  e = error_of(write_bytes(dir, "a,b\n1,\xC3\x28\n"s));
+  EXPECT_TRUE(has(e, "not UTF-8 text (byte 0xC3)")) << e;
+  e = error_of(write(dir, "[simulation]\nduration_s = 1.0\n"));
+  EXPECT_TRUE(has(e, "not a CSV file: this looks like TOML ('[simulation]')")) << e;
+  // A cell with a control character is quoted escaped, never raw.
+  e = error_of(write_bytes(dir, "a,b\n1,2\xE2\x80\xAE" "x\n"s));
+  EXPECT_TRUE(has(e, "'2\\xE2\\x80\\xAEx' is not a finite number")) << e;
+  for (const char ch : e) EXPECT_TRUE(ch >= 0x20 && ch < 0x7F) << e;
+}
+
+TEST(CsvReader, InputThatNeverEndsIsRefusedBeforeReading) {
+  testing::TempDir dir;
+  const auto has = [](const std::string& text, std::string_view part) {
+    return text.find(part) != std::string::npos;
+  };
+  std::string e = error_of("/dev/zero");
+  EXPECT_TRUE(has(e, "/dev/zero: cannot read CSV file: it is a character device")) << e;
+  e = error_of("/dev/urandom");
+  EXPECT_TRUE(has(e, "character device")) << e;
+  const auto fifo = dir.path() / "pipe.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  e = error_of(fifo);  // would block forever (no writer) if it were opened for reading
+  EXPECT_TRUE(has(e, "it is a FIFO")) << e;
+  e = error_of(dir.path());
+  EXPECT_TRUE(has(e, "it is a directory")) << e;
+  // A sparse file larger than the limit: refused from its size, without reading 65 MiB.
+  const auto huge = dir.path() / "huge.csv";
+  std::ofstream(huge) << "a,b\n";
+  std::filesystem::resize_file(huge, kMaxCsvFileBytes + 1);
+  e = error_of(huge);
+  EXPECT_TRUE(has(e, "CSV file is too large: 64 MiB; the limit is 64 MiB")) << e;
+  // A unix socket.
+  const auto socket_path = dir.path() / "s.csv";
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
+  e = error_of(socket_path);
+  ::close(fd);
+  EXPECT_TRUE(has(e, "cannot read CSV file")) << e;
+}
+
+TEST(CsvReader, ProfileMustCoverTheRunOnItsDeclaredGrid) {
+  testing::TempDir dir;
+  const auto file = write(dir, "time_s,b\n0,1\n0.001,2\n0.002,3\n");
+  const std::string name = file.string();
+  const auto profile = [&](double period, double span) {
+    try {
+      (void)read_csv_profile(file, "b", period, span, "reference.sample_period_s",
+                             "simulation.duration_s");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(profile(1e-3, 0.002), "no error");
+  EXPECT_EQ(profile(1e-3, 0.003),
+            name + ":4: b: 3 samples every 0.001 s cover 0.002 s, shorter than the run "
+                   "(simulation.duration_s = 0.003 s): add samples up to 0.003 s or shorten "
+                   "simulation.duration_s");
+  EXPECT_EQ(profile(2e-3, 0.002),
+            name + ":3: time_s: sample 1 is at 0.001 s, but reference.sample_period_s = 0.002 s "
+                   "puts it at 0.002 s: set reference.sample_period_s to the file's sample "
+                   "spacing (0.001 s here)");
+}
+
+TEST(CsvReader, ScenarioWithAShortCsvIsRefusedAtLoad) {
+  testing::TempDir dir;
+  std::filesystem::copy_file(testing::io_data("reference.csv"), dir.path() / "reference.csv");
+  const auto scenario = dir.path() / "s.toml";
+  std::ofstream(scenario) << "[simulation]\nduration_s = 0.3\n[reference]\nkind = 'csv'\n"
+                             "path = 'reference.csv'\ncolumn = 'position_m'\n";
+  try {
+    (void)load_scenario(scenario);
+    FAIL() << "a 0.2 s profile was accepted for a 0.3 s run";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("s.toml:5:1: reference.path:"), std::string::npos) << what;
+    EXPECT_NE(what.find("cover 0.2 s, shorter than the run (simulation.duration_s = 0.3 s)"),
+              std::string::npos)
+        << what;
+  }
+}
+
+TEST(ScenarioFile, NonRegularOrBinaryScenarioFilesAreRefused) {
+  testing::TempDir dir;
+  const auto message = [](const std::filesystem::path& file) {
+    try {
+      (void)load_scenario(file);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("/dev/zero").find("character device"), std::string::npos);
+  const auto fifo = dir.path() / "pipe.toml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(message(fifo).find("it is a FIFO"), std::string::npos);
+  using namespace std::string_literals;
+  const auto utf16 = write_bytes(dir, "\xFF\xFE[\0s\0i\0m\0"s, "u16.toml");
+  EXPECT_EQ(message(utf16),
+            utf16.string() + ": not a scenario file: this is UTF-16 text (byte-order mark); save "
+                             "it as UTF-8");
+  const auto big = dir.path() / "big.toml";
+  std::ofstream(big) << "#";
+  std::filesystem::resize_file(big, kMaxScenarioFileBytes + 1);
+  EXPECT_NE(message(big).find("scenario file is too large"), std::string::npos) << message(big);
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ void expect_equal(const S& expected, const S& actual, const std::string& where) 
   });
 }
 
-const std::string kCsv = testing::io_data("reference.csv").string();
+// No time column: the perturbed sample_period_s must not contradict the file.
+const std::string kCsv = testing::io_data("positions_only.csv").string();
 
 std::string text_for(std::string_view key) {
   if (key == "path") return kCsv;

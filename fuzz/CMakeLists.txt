@@ -1,0 +1,18 @@
+# libFuzzer targets (clang only): `make fuzz FUZZ_SECONDS=N` configures a separate build tree
+# with -DHYDROSTEER_FUZZ=ON, where the whole library is instrumented (fuzzer-no-link, ASan,
+# UBSan) and each target links -fsanitize=fuzzer. Seed corpora: the shipped files (scenarios/,
+# tests/io/data/, fuzz/seeds/); see docs/cli.md, "Fuzzing".
+function(hydrosteer_add_fuzz_target name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE hydrosteer::hydrosteer nlohmann_json::nlohmann_json
+                        hydrosteer_warnings)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
+                         -fno-sanitize-recover=undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_compile_definitions(${name} PRIVATE
+    HYDROSTEER_FUZZ_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/io/data")
+endfunction()
+
+hydrosteer_add_fuzz_target(fuzz_scenario_toml scenario_toml_fuzz.cpp)
+hydrosteer_add_fuzz_target(fuzz_csv csv_fuzz.cpp)
+hydrosteer_add_fuzz_target(fuzz_gains_json gains_json_fuzz.cpp)
