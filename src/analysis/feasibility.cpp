@@ -10,6 +10,7 @@
 
 #include "hydrosteer/model/design_model.hpp"
 #include "hydrosteer/model/load.hpp"
+#include "hydrosteer/sim/scan_grid.hpp"
 
 namespace hydrosteer::analysis {
 
@@ -38,9 +39,10 @@ FeasibilityReport assess(const model::PlantParameters& p, const sim::Reference& 
 
   ReferenceDemand& d = report.reference;
   double worst_time = 0.0, worst_required = 0.0, worst_available = 0.0, worst_pressure = 0.0;
-  const auto samples = static_cast<long>(std::ceil(horizon_s / kScanStep_s));
-  for (long k = 0; k <= samples; ++k) {
-    const double t = std::min(horizon_s, static_cast<double>(k) * kScanStep_s);
+  const sim::ScanGrid grid = sim::make_scan_grid(0.0, horizon_s, kScanStep_s);
+  report.scan_step_s = grid.step_s;
+  for (std::int64_t k = 0; k <= grid.intervals; ++k) {
+    const double t = grid.time(k);
     const control::ReferenceSample r = sim::evaluate(reference, t);
     const double force = disturbance.evaluate(t).force_N;
     // Load pressure the motion needs (eq. 4 solved for p_L, with friction), and the load flow
@@ -117,6 +119,15 @@ FeasibilityReport assess(const model::PlantParameters& p, const sim::Reference& 
       "(peak velocity {:.3f} m/s, peak acceleration {:.2f} m/s^2)",
       verdict(force_ok), force_utilisation, d.peak_required_load_pressure_Pa / kPascalPerMPa,
       usable_pressure / kPascalPerMPa, d.peak_velocity_m_per_s, d.peak_acceleration_m_per_s2));
+  if (grid.coarsened) {
+    // Peaks of a sine of frequency f sampled every dt are found to within 1 - cos(pi f dt).
+    out.push_back(fmt::format(
+        "note: the demand was scanned every {:.3g} ms, not every {:.3g} ms, to keep the scan "
+        "within {} samples over {:g} s: peaks of components above {:.3g} Hz may be "
+        "underestimated by more than 1 %",
+        grid.step_s * 1.0e3, kScanStep_s * 1.0e3, sim::kMaxScanIntervals, horizon_s,
+        std::acos(0.99) / (std::numbers::pi * grid.step_s)));
+  }
   out.push_back(report.feasible ? "conclusion: feasible, the actuator can follow the reference"
                                 : "conclusion: NOT feasible, see the FAIL lines above");
   return report;

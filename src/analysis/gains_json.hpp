@@ -92,7 +92,8 @@ G gains_from_json(const nlohmann::json& object, const std::string& where) {
     });
   });
   if (used != object.size()) {
-    for (const auto& [key, value] : object.items()) {
+    for (const auto& item : object.items()) {
+      const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
       bool known = key == "type";
       for_each_table<G>([&](const auto& rows) {
         for_each_row(rows, [&](const auto& row) { known = known || key == row.key; });

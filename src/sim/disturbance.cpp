@@ -1,5 +1,7 @@
 #include "hydrosteer/sim/disturbance.hpp"
 
+#include "hydrosteer/sim/scan_grid.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -27,10 +29,11 @@ RandomForce RandomForce::make(double amplitude_N, double min_frequency_Hz, doubl
     const double p = phase(generator);
     force.components.push_back({weight(generator), f, p});
   }
-  const double dt = 1.0 / (400.0 * max_frequency_Hz);
+  const ScanGrid grid =
+      make_scan_grid(window_start_s, window_end_s, 1.0 / (400.0 * max_frequency_Hz));
   double peak = 0.0;
-  for (double t = window_start_s; t <= window_end_s; t += dt) {  // NOLINT: configure-time scan
-    peak = std::max(peak, std::abs(force.evaluate(t).force_N));
+  for (std::int64_t k = 0; k <= grid.intervals; ++k) {
+    peak = std::max(peak, std::abs(force.evaluate(grid.time(k)).force_N));
   }
   for (auto& c : force.components) c.amplitude_N *= peak > 0.0 ? amplitude_N / peak : 0.0;
   return force;

@@ -1,5 +1,7 @@
 #include "hydrosteer/sim/reference.hpp"
 
+#include "hydrosteer/sim/scan_grid.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -48,10 +50,10 @@ MultiSineReference MultiSineReference::make(double peak_amplitude_m, double min_
     reference.components.push_back({a, f, phase(generator)});
   }
   // Scale to the requested peak over the horizon, found on a fine grid.
-  const double dt = 1.0 / (400.0 * max_frequency_Hz);
+  const ScanGrid grid = make_scan_grid(0.0, horizon_s, 1.0 / (400.0 * max_frequency_Hz));
   double peak = 0.0;
-  for (double t = 0.0; t <= horizon_s; t += dt) {  // NOLINT: configure-time scan only
-    peak = std::max(peak, std::abs(reference.evaluate(t).position_m));
+  for (std::int64_t k = 0; k <= grid.intervals; ++k) {
+    peak = std::max(peak, std::abs(reference.evaluate(grid.time(k)).position_m));
   }
   for (auto& c : reference.components) c.amplitude_m *= peak_amplitude_m / peak;
   return reference;

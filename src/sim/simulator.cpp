@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "hydrosteer/sim/run_budget.hpp"
+
 namespace hydrosteer::sim {
 
 const char* to_string(RunStatus status) noexcept {
@@ -44,6 +46,12 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
     throw std::invalid_argument("actuator voltage range must be non-empty");
   }
   const double periods = settings.duration_s / settings.control_period_s;
+  // llround of a count beyond int64 is undefined; beyond 2^53 k * T_c is no longer exact.
+  if (!(periods <= kMaxPeriodCount)) {
+    throw std::invalid_argument(
+        "simulation.duration_s / control_period_s exceeds 2^53 periods: raise control_period_s "
+        "or shorten duration_s");
+  }
   periods_ = static_cast<std::int64_t>(std::llround(periods));
   if (std::abs(periods - static_cast<double>(periods_)) > 1e-6 * periods) {
     throw std::invalid_argument(

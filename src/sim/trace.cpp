@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace hydrosteer::sim {
 
 TraceRecorder::TraceRecorder(std::int64_t capacity_rows,
@@ -19,6 +21,12 @@ TraceRecorder::TraceRecorder(std::int64_t capacity_rows,
       throw std::invalid_argument("duplicate trace column '" + column + "'");
     }
     names_.push_back(std::move(column));
+  }
+  // names x capacity must not wrap around (a wrapped size allocated a small buffer that the
+  // run then wrote far past: issue 9's SIGSEGV). run_budget refuses such runs earlier.
+  if (capacity_ > storage_.max_size() / names_.size()) {
+    throw std::invalid_argument(fmt::format(
+        "a trace of {} rows x {} columns exceeds the addressable memory", capacity_, names_.size()));
   }
   storage_.assign(names_.size() * capacity_, std::numeric_limits<double>::quiet_NaN());
 }

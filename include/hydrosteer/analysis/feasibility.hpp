@@ -26,10 +26,13 @@ struct FeasibilityReport {
   model::PlantCapability plant;
   ReferenceDemand reference;
   bool feasible;                      ///< every check passed
+  double scan_step_s;                 ///< demand sampled every 0.1 ms (coarser over > 1000 s)
   std::vector<std::string> findings;  ///< human-readable lines, one per check, pass or fail
 };
 
 /// Samples the reference (and disturbance) over [0, horizon] and checks it against the plant.
+/// The scan is bounded (sim/scan_grid.hpp): over a long horizon its step grows and a finding
+/// says so.
 [[nodiscard]] FeasibilityReport assess(const model::PlantParameters& parameters,
                                        const sim::Reference& reference,
                                        const sim::Disturbance& disturbance, double horizon_s);

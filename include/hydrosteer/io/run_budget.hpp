@@ -1,0 +1,40 @@
+#pragma once
+/// \file
+/// The budget of a scenario's traced run (sim::run_budget) against this machine's memory
+/// budget, and a rough run time measured on this machine: what `simulate` refuses before any
+/// work and what `check` reports. docs/cli.md, "Guarantees", states the policy.
+
+#include <string>
+
+#include "hydrosteer/sim/run_budget.hpp"
+#include "hydrosteer/sim/scenario.hpp"
+
+namespace hydrosteer::io {
+
+/// A trace is kept in memory during a run: at most 2 GiB of it, and at most half the physical
+/// memory on a smaller machine.
+inline constexpr double kMaxTraceMemoryBytes = 2.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// min(kMaxTraceMemoryBytes, half the physical memory).
+[[nodiscard]] double trace_memory_budget_bytes();
+
+struct ScenarioBudget {
+  sim::RunBudget run;
+  /// Plant integration cost per control period, measured now over a short stretch at rest
+  /// with the scenario's plant and settings (s); 0 if the settings are invalid.
+  double seconds_per_period = 0.0;
+  double estimated_seconds = 0.0;      ///< periods x seconds_per_period
+  double estimated_seconds_max = 0.0;  ///< if every period needed max_plant_substeps
+};
+
+/// The budget of `scenario`'s traced run (its controller's trace columns, or the open-loop
+/// profile's). Never throws for a scenario the loader accepted.
+[[nodiscard]] ScenarioBudget scenario_budget(const sim::Scenario& scenario);
+
+/// Throws io::InputError (key and what to change) if the run does not fit.
+void require_budget(const ScenarioBudget& budget, const std::string& source);
+
+/// Lines for `check` and `simulate`: rows, bytes in memory and on disk, estimated run time.
+[[nodiscard]] std::string describe_budget(const ScenarioBudget& budget);
+
+}  // namespace hydrosteer::io

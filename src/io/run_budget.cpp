@@ -1,0 +1,116 @@
+#include "hydrosteer/io/run_budget.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "controller_factory.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/model/plant.hpp"
+
+namespace hydrosteer::io {
+
+namespace {
+
+std::size_t controller_signal_count(const sim::Scenario& scenario) {
+  if (scenario.open_loop) return 1;  // the open-loop profile_V column
+  return std::visit(
+      [](const auto& gains) -> std::size_t {
+        using G = std::decay_t<decltype(gains)>;
+        if constexpr (detail::kRunnable<G>) {
+          return detail::ControllerOf<G>::type::kSignalNames.size();
+        } else {
+          return 0;
+        }
+      },
+      scenario.controller);
+}
+
+/// Periods timed for the estimate: enough to average out the clock, short enough for `check`.
+constexpr std::int64_t kTimedPeriods = 200;
+
+double measure_seconds_per_period(const sim::Scenario& scenario) {
+  try {
+    sim::SimulationSettings settings = scenario.simulation;
+    settings.duration_s = static_cast<double>(kTimedPeriods) * settings.control_period_s;
+    const model::Plant plant(scenario.plant);
+    sim::Simulator simulator(plant, sim::SineReference{}, sim::Disturbance{}, scenario.sensors,
+                             scenario.actuator, settings);
+    model::PlantState state = simulator.start();
+    const auto begin = std::chrono::steady_clock::now();
+    for (std::int64_t k = 0; k < kTimedPeriods; ++k) {
+      if (!simulator.advance_plant(state, k, 0.0)) break;
+    }
+    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - begin;
+    return elapsed.count() / static_cast<double>(kTimedPeriods);
+  } catch (const std::exception&) {
+    return 0.0;  // settings the simulator rejects: the budget's errors say why
+  }
+}
+
+std::string describe_seconds(double s) {
+  if (s < 1.0) return fmt::format("{:.2g} s", s);
+  if (s < 120.0) return fmt::format("{:.3g} s", s);
+  if (s < 7200.0) return fmt::format("{:.3g} min", s / 60.0);
+  return fmt::format("{:.3g} h", s / 3600.0);
+}
+
+}  // namespace
+
+double trace_memory_budget_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page_size = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_size <= 0) return kMaxTraceMemoryBytes;
+  return std::min(kMaxTraceMemoryBytes,
+                  0.5 * static_cast<double>(pages) * static_cast<double>(page_size));
+}
+
+ScenarioBudget scenario_budget(const sim::Scenario& scenario) {
+  ScenarioBudget b;
+  b.run = sim::run_budget(scenario.simulation, controller_signal_count(scenario),
+                          trace_memory_budget_bytes());
+  if (b.run.periods > 0.0 && b.run.periods <= sim::kMaxPeriodCount) {
+    b.seconds_per_period = measure_seconds_per_period(scenario);
+    b.estimated_seconds = b.run.periods * b.seconds_per_period;
+    b.estimated_seconds_max =
+        b.run.plant_substeps_min > 0.0
+            ? b.estimated_seconds * b.run.plant_substeps_max / b.run.plant_substeps_min
+            : b.estimated_seconds;
+  }
+  return b;
+}
+
+void require_budget(const ScenarioBudget& budget, const std::string& source) {
+  if (budget.run.fits()) return;
+  const auto& e = budget.run.errors.front();
+  throw InputError({source}, e.key, e.message);
+}
+
+std::string describe_budget(const ScenarioBudget& b) {
+  const auto& r = b.run;
+  if (!r.fits()) return fmt::format("  REFUSED by simulate: {}: {}\n", r.errors.front().key,
+                                    r.errors.front().message);
+  return fmt::format(
+      "  trace                                        {:.0f} rows x {} columns\n"
+      "  trace in memory (budget {})           {:>10}\n"
+      "  trace.csv (at most) + trace.mat on disk      {:>10} + {}\n"
+      "  plant sub-steps                              {:.4g}{}\n"
+      "  estimated run time on this machine           {:>10}{}\n",
+      r.trace_rows, r.trace_columns, sim::describe_bytes(r.max_trace_bytes),
+      sim::describe_bytes(r.trace_bytes), sim::describe_bytes(r.csv_bytes_max),
+      sim::describe_bytes(r.mat_bytes), r.plant_substeps_min,
+      r.plant_substeps_max > r.plant_substeps_min
+          ? fmt::format(" (up to {:.4g} if every period needs max_plant_substeps)",
+                        r.plant_substeps_max)
+          : std::string(),
+      describe_seconds(b.estimated_seconds),
+      b.estimated_seconds_max > b.estimated_seconds
+          ? fmt::format(" (up to {})", describe_seconds(b.estimated_seconds_max))
+          : std::string());
+}
+
+}  // namespace hydrosteer::io
