@@ -12,6 +12,8 @@
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/preflight.hpp"
+#include "hydrosteer/io/run_budget.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 
 namespace hydrosteer::cli {
@@ -95,16 +97,19 @@ void register_check(CLI::App& app) {
       const double horizon = scenario.simulation.duration_s;
       if (config->empty()) scenario.reference = kPaperReference;
       const sim::Assembly assembly(scenario, inputs);
-      const sim::Reference& reference = assembly.reference();
-      const sim::Disturbance& disturbance = assembly.disturbance();
       const std::string what =
           config->empty()
               ? "built-in paper rig (Ji & Liu 2021 Table 1, corrected) with the paper's "
                 "reference r = 0.1 sin(2 pi t) m (0.1 m, 1 Hz)"
               : fmt::format("scenario '{}' from {}", scenario.name, *config);
-      const auto report = analysis::assess(scenario.plant, reference, disturbance, horizon);
+      // The same assessment `simulate` warns with (io::preflight).
+      const auto report = io::assess_scenario(assembly);
       feasible = report.feasible;
       text = render(report, what, horizon);
+      if (!config->empty()) {
+        text += "\nRun budget (simulate, traced run)\n" +
+                io::describe_budget(io::scenario_budget(assembly));
+      }
     } catch (const io::InputError& e) {
       std::cerr << "error: " << e.what() << "\n";
       finish(kExitInvalidInput);

@@ -40,7 +40,8 @@ void register_simulate(CLI::App& app) {
   cmd->callback([options] {
     const io::SimulateReport report = io::simulate(
         {options->config, options->out, options->controller,
-         options->mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5});
+         options->mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5,
+         [](const std::string& warning) { std::cerr << warning << std::flush; }});
     (report.exit_code >= kExitInvalidInput ? std::cerr : std::cout) << report.text;
     finish(report.exit_code);
   });

@@ -1,4 +1,6 @@
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include <fmt/format.h>
@@ -8,12 +10,29 @@
 
 namespace hydrosteer::io {
 
+namespace {
+/// The text is written in chunks of about this size, so writing a long trace needs constant
+/// memory beyond the trace itself (docs/cli.md, "Guarantees").
+constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
+}  // namespace
+
 void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder& trace) {
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(std::fopen(file.c_str(), "w"),
-                                                           &std::fclose);
-  if (!out) throw OutputError(fmt::format("cannot create {}", file.string()));
-  const auto& names = trace.column_names();
+  std::FILE* raw = std::fopen(file.c_str(), "w");
+  if (raw == nullptr) {
+    throw OutputError(fmt::format("cannot create {}: {}", file.string(), std::strerror(errno)));
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(raw, &std::fclose);
+  const auto fail = [&file](int error) {
+    return OutputError(fmt::format("cannot write {}: {}", file.string(), std::strerror(error)));
+  };
   fmt::memory_buffer buffer;
+  const auto flush = [&] {
+    if (std::fwrite(buffer.data(), 1, buffer.size(), out.get()) != buffer.size()) {
+      throw fail(errno);
+    }
+    buffer.clear();
+  };
+  const auto& names = trace.column_names();
   for (std::size_t c = 0; c < names.size(); ++c) {
     fmt::format_to(std::back_inserter(buffer), "{}{}", c == 0 ? "" : ",", names[c]);
   }
@@ -24,11 +43,11 @@ void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder
       fmt::format_to(std::back_inserter(buffer), "{}{}", c == 0 ? "" : ",", trace.column(c)[r]);
     }
     buffer.push_back('\n');
+    if (buffer.size() >= kChunkBytes) flush();
   }
-  if (std::fwrite(buffer.data(), 1, buffer.size(), out.get()) != buffer.size() ||
-      std::fflush(out.get()) != 0) {
-    throw OutputError(fmt::format("cannot write {}", file.string()));
-  }
+  flush();
+  // fclose reports what the last buffered write met (a full disk, a file size limit).
+  if (std::fclose(out.release()) != 0) throw fail(errno);
 }
 
 }  // namespace hydrosteer::io

@@ -39,13 +39,19 @@ void write_trace_mat(const std::filesystem::path& file, const sim::TraceRecorder
   if (!record) throw OutputError("matio could not create the trace struct");
   for (std::size_t c = 0; c < names.size(); ++c) {
     std::size_t dims[2] = {trace.rows(), 1};
-    // Option 0: matio copies the data, so handing it a const buffer is safe.
+    // MAT_F_DONT_COPY_DATA: matio reads the trace's own column (no second copy of a long
+    // trace in memory: the run budget counts the trace once) and never writes to or frees it.
     matvar_t* field = Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
-                                    const_cast<double*>(trace.column(c).data()), 0);
+                                    const_cast<double*>(trace.column(c).data()),
+                                    MAT_F_DONT_COPY_DATA);
     if (field == nullptr) throw OutputError("matio could not create column " + names[c]);
     Mat_VarSetStructFieldByIndex(record.get(), c, 0, field);  // the struct owns it now
   }
   if (Mat_VarWrite(mat.get(), record.get(), MAT_COMPRESSION_NONE) != 0) {
+    throw OutputError(fmt::format("cannot write {}", file.string()));
+  }
+  record.reset();
+  if (Mat_Close(mat.release()) != 0) {  // the last buffered bytes: a full disk shows here
     throw OutputError(fmt::format("cannot write {}", file.string()));
   }
 }

@@ -1,23 +1,30 @@
 #include "hydrosteer/io/preflight.hpp"
 
+#include <stdexcept>
+
 #include <fmt/format.h>
 
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/io/error.hpp"
 
 namespace hydrosteer::io {
 
-analysis::FeasibilityReport assess_scenario(const sim::Scenario& scenario) {
-  const double horizon = scenario.simulation.duration_s;
-  return analysis::assess(scenario.plant, build_reference(scenario.reference, horizon),
-                          build_disturbance(scenario.disturbance, horizon), horizon);
+analysis::FeasibilityReport assess_scenario(const sim::Assembly& assembly) {
+  const sim::Scenario& s = assembly.scenario();
+  return analysis::assess(s.plant, assembly.reference(), assembly.disturbance(),
+                          s.simulation.duration_s);
 }
 
-Preflight preflight(const sim::Scenario& scenario) {
+Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
   Preflight p;
-  p.budget = scenario_budget(scenario);
-  if (!scenario.open_loop && p.budget.run.fits()) {
-    p.feasibility = assess_scenario(scenario);
-    p.assessed = true;
+  try {
+    const sim::Assembly assembly(scenario, inputs);
+    p.budget = scenario_budget(assembly);
+    if (!scenario.open_loop && p.budget.run.fits()) {
+      p.feasibility = assess_scenario(assembly);
+      p.assessed = true;
+    }
+  } catch (const std::invalid_argument& e) {
+    throw InputError({scenario.name}, "", e.what());  // settings the assembly rejects
   }
   return p;
 }

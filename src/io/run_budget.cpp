@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "controller_factory.hpp"
+#include "hydrosteer/control/any_controller.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/model/plant.hpp"
 
@@ -16,37 +16,29 @@ namespace hydrosteer::io {
 
 namespace {
 
-std::size_t controller_signal_count(const sim::Scenario& scenario) {
-  if (scenario.open_loop) return 1;  // the open-loop profile_V column
-  return std::visit(
-      [](const auto& gains) -> std::size_t {
-        using G = std::decay_t<decltype(gains)>;
-        if constexpr (detail::kRunnable<G>) {
-          return detail::ControllerOf<G>::type::kSignalNames.size();
-        } else {
-          return 0;
-        }
-      },
-      scenario.controller);
+std::size_t controller_signal_count(const sim::Assembly& assembly) {
+  if (assembly.scenario().open_loop) return sim::OpenLoopVoltage::kSignalNames.size();
+  return control::signal_names(assembly.controller()).size();
 }
 
-/// Periods timed for the estimate: enough to average out the clock, short enough for `check`.
+/// Work timed for the estimate: up to 200 periods or 20000 plant sub-steps, enough to average
+/// out the clock and short enough (a few ms) for `check`.
 constexpr std::int64_t kTimedPeriods = 200;
+constexpr std::int64_t kTimedSubsteps = 20000;
 
-double measure_seconds_per_period(const sim::Scenario& scenario) {
+double measure_seconds_per_period(const sim::Assembly& assembly) {
   try {
-    sim::SimulationSettings settings = scenario.simulation;
-    settings.duration_s = static_cast<double>(kTimedPeriods) * settings.control_period_s;
-    const model::Plant plant(scenario.plant);
-    sim::Simulator simulator(plant, sim::SineReference{}, sim::Disturbance{}, scenario.sensors,
-                             scenario.actuator, settings);
+    sim::Simulator simulator = assembly.simulator();
+    const std::int64_t timed = std::clamp<std::int64_t>(
+        kTimedSubsteps / std::max(1, assembly.scenario().simulation.plant_substeps), 1,
+        std::max<std::int64_t>(1, std::min<std::int64_t>(kTimedPeriods, simulator.period_count())));
     model::PlantState state = simulator.start();
     const auto begin = std::chrono::steady_clock::now();
-    for (std::int64_t k = 0; k < kTimedPeriods; ++k) {
+    for (std::int64_t k = 0; k < timed; ++k) {
       if (!simulator.advance_plant(state, k, 0.0)) break;
     }
     const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - begin;
-    return elapsed.count() / static_cast<double>(kTimedPeriods);
+    return elapsed.count() / static_cast<double>(timed);
   } catch (const std::exception&) {
     return 0.0;  // settings the simulator rejects: the budget's errors say why
   }
@@ -69,12 +61,12 @@ double trace_memory_budget_bytes() {
                   0.5 * static_cast<double>(pages) * static_cast<double>(page_size));
 }
 
-ScenarioBudget scenario_budget(const sim::Scenario& scenario) {
+ScenarioBudget scenario_budget(const sim::Assembly& assembly) {
   ScenarioBudget b;
-  b.run = sim::run_budget(scenario.simulation, controller_signal_count(scenario),
+  b.run = sim::run_budget(assembly.scenario().simulation, controller_signal_count(assembly),
                           trace_memory_budget_bytes());
   if (b.run.periods > 0.0 && b.run.periods <= sim::kMaxPeriodCount) {
-    b.seconds_per_period = measure_seconds_per_period(scenario);
+    b.seconds_per_period = measure_seconds_per_period(assembly);
     b.estimated_seconds = b.run.periods * b.seconds_per_period;
     b.estimated_seconds_max =
         b.run.plant_substeps_min > 0.0

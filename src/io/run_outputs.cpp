@@ -1,5 +1,8 @@
 #include "hydrosteer/io/run_outputs.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
@@ -12,33 +15,120 @@
 
 namespace hydrosteer::io {
 
+namespace {
+
+const std::vector<std::string> kRunOutputNames{"trace.csv", "trace.mat", "summary.json"};
+
+/// The directories of `directory` that do not exist yet, outermost first.
+std::vector<std::filesystem::path> missing_directories(const std::filesystem::path& directory) {
+  std::vector<std::filesystem::path> missing;
+  std::error_code ec;
+  for (auto d = directory; !d.empty() && !std::filesystem::exists(d, ec);
+       d = d.parent_path()) {
+    missing.push_back(d);
+    if (d == d.parent_path()) break;
+  }
+  std::reverse(missing.begin(), missing.end());
+  return missing;
+}
+
+/// Removes what this run created: the directories, innermost first, if still empty.
+void remove_created(const std::vector<std::filesystem::path>& created) noexcept {
+  for (auto it = created.rbegin(); it != created.rend(); ++it) ::rmdir(it->c_str());
+}
+
+/// A writer names the temporary it wrote; the user knows the destination.
+std::string with_destination(std::string message, const std::filesystem::path& temporary,
+                             const std::filesystem::path& destination) {
+  const std::string from = temporary.string();
+  for (auto at = message.find(from); at != std::string::npos; at = message.find(from)) {
+    message.replace(at, from.size(), destination.string());
+  }
+  return message;
+}
+
+}  // namespace
+
+const std::vector<std::string>& run_output_names() { return kRunOutputNames; }
+
+void check_output_directory(const std::filesystem::path& directory,
+                            const std::vector<std::string>& file_names) {
+  const std::string shown = directory.string();
+  const auto missing = missing_directories(directory);
+  // The directory itself, or its nearest existing ancestor that it would be created in.
+  const std::filesystem::path existing =
+      missing.empty() ? directory
+                      : (missing.front().parent_path().empty() ? std::filesystem::path(".")
+                                                                : missing.front().parent_path());
+  std::error_code ec;
+  if (!std::filesystem::is_directory(existing, ec)) {
+    const auto kind = unwritable_kind(existing);
+    throw OutputError(fmt::format("cannot write to --out {}: {} is {}, not a directory", shown,
+                                  existing.string(), kind.empty() ? "a file" : kind));
+  }
+  if (::access(existing.c_str(), W_OK | X_OK) != 0) {
+    throw OutputError(fmt::format("cannot write to --out {}: {} is not writable", shown,
+                                  existing.string()));
+  }
+  if (!missing.empty()) return;
+  for (const auto& name : file_names) {
+    if (const auto kind = unwritable_kind(directory / name); !kind.empty()) {
+      throw OutputError(fmt::format("refusing to write {}: it is {}, not a regular file "
+                                    "(outputs replace regular files only)",
+                                    (directory / name).string(), kind));
+    }
+  }
+}
+
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const RunOutcome& outcome,
                                                      MatVersion mat_version,
-                                                     const std::vector<ExtraOutput>& extra) {
-  std::error_code ec;
-  std::filesystem::create_directories(directory, ec);
-  if (ec) {
-    throw OutputError(fmt::format("cannot create directory {}: {}", directory.string(),
-                                  ec.message()));
+                                                     const std::vector<ExtraOutput>& extra,
+                                                     const Preflight* preflight) {
+  std::vector<std::string> names = kRunOutputNames;
+  for (const auto& e : extra) names.push_back(e.file_name);
+  check_output_directory(directory, names);
+  std::vector<std::filesystem::path> created;
+  for (const auto& d : missing_directories(directory)) {
+    std::error_code ec;
+    std::filesystem::create_directory(d, ec);
+    if (ec) {
+      remove_created(created);
+      throw OutputError(fmt::format("cannot create directory {}: {}", d.string(), ec.message()));
+    }
+    created.push_back(d);
   }
-  std::vector<std::filesystem::path> files{directory / "trace.csv", directory / "trace.mat",
-                                           directory / "summary.json"};
-  AtomicFileSet set;
   if (!outcome.trace) throw std::logic_error("write_run_outputs: the run recorded no trace");
-  write_trace_csv(set.add(files[0]), *outcome.trace);
-  write_trace_mat(set.add(files[1]), *outcome.trace, mat_version);
-  write_summary_json(set.add(files[2]), scenario, outcome);
-  for (const auto& e : extra) {
-    files.push_back(directory / e.file_name);
-    const auto temporary = set.add(files.back());
-    std::ofstream out(temporary, std::ios::binary);
-    out << e.content;
-    out.close();
-    if (!out) throw OutputError(fmt::format("cannot write {}", files.back().string()));
+  std::vector<std::filesystem::path> files;
+  for (const auto& name : names) files.push_back(directory / name);
+  try {
+    AtomicFileSet set;
+    std::vector<std::filesystem::path> temporaries;
+    for (const auto& file : files) temporaries.push_back(set.add(file));
+    const auto write = [&](std::size_t i, const auto& writer) {
+      try {
+        writer(temporaries[i]);
+      } catch (const OutputError& e) {
+        throw OutputError(with_destination(e.what(), temporaries[i], files[i]));
+      }
+    };
+    write(0, [&](const auto& f) { write_trace_csv(f, *outcome.trace); });
+    write(1, [&](const auto& f) { write_trace_mat(f, *outcome.trace, mat_version); });
+    write(2, [&](const auto& f) { write_summary_json(f, scenario, outcome, preflight); });
+    for (std::size_t i = 0; i < extra.size(); ++i) {
+      write(kRunOutputNames.size() + i, [&](const auto& f) {
+        std::ofstream out(f, std::ios::binary);
+        out << extra[i].content;
+        out.close();
+        if (!out) throw OutputError(fmt::format("cannot write {}", f.string()));
+      });
+    }
+    set.commit();
+  } catch (...) {
+    remove_created(created);
+    throw;
   }
-  set.commit();
   return files;
 }
 

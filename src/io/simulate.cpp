@@ -6,6 +6,8 @@
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/preflight.hpp"
+#include "hydrosteer/io/run_budget.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 #include "hydrosteer/io/summary.hpp"
@@ -15,25 +17,34 @@ namespace hydrosteer::io {
 SimulateReport simulate(const SimulateRequest& request) {
   sim::Scenario scenario;
   std::optional<RunOutcome> maybe_outcome;
+  Preflight checks;
+  std::string warnings;
   try {
+    check_output_directory(request.out_dir, run_output_names());  // before any work
     sim::LoadedInputs inputs;
     scenario = request.config.empty() ? builtin_scenario("nominal")
                                       : resolve_scenario(request.config, &inputs);
     if (!request.controller.empty()) override_controller(scenario, request.controller);
+    checks = preflight(scenario, inputs);
+    require_budget(checks.budget, request.config.empty() ? "nominal" : request.config);
+    warnings = feasibility_warning(checks);
+    if (!warnings.empty() && request.warn) request.warn(warnings);
     maybe_outcome.emplace(run_scenario(scenario, inputs));
   } catch (const InputError& e) {
-    return {2, fmt::format("error: {}\n", e.what())};
+    return {2, fmt::format("error: {}\n", e.what()), warnings};
+  } catch (const OutputError& e) {
+    return {2, fmt::format("error: {}\n", e.what()), warnings};
   } catch (const std::exception& e) {  // not the input's fault: nothing was written either
-    return {3, fmt::format("internal error: {}\n", e.what())};
+    return {3, fmt::format("internal error: {}\n", e.what()), warnings};
   }
   const RunOutcome& outcome = *maybe_outcome;
   std::vector<std::filesystem::path> files;
   try {
-    files = write_run_outputs(request.out_dir, scenario, outcome, request.mat_version);
+    files = write_run_outputs(request.out_dir, scenario, outcome, request.mat_version, {}, &checks);
   } catch (const OutputError& e) {
-    return {2, fmt::format("error: {}\n", e.what())};
+    return {2, fmt::format("error: {}\n", e.what()), warnings};
   } catch (const std::exception& e) {
-    return {3, fmt::format("internal error: {}\n", e.what())};
+    return {3, fmt::format("internal error: {}\n", e.what()), warnings};
   }
   const analysis::TrackingMetrics& m = outcome.metrics.whole_run;
   std::string text = fmt::format(
@@ -47,7 +58,7 @@ SimulateReport simulate(const SimulateRequest& request) {
       scenario.simulation.control_period_s, 1e3 * m.peak_abs_error_m, 1e3 * m.rmse_m,
       m.peak_abs_command_V, m.rms_command_V);
   for (const auto& file : files) text += fmt::format("wrote      {}\n", file.string());
-  return {outcome.result.ok() ? 0 : 1, text};
+  return {outcome.result.ok() ? 0 : 1, text, warnings};
 }
 
 }  // namespace hydrosteer::io

@@ -54,7 +54,8 @@ nlohmann::json finite_or_null(double value) {
 
 std::string settings_json(const sim::Scenario& scenario) { return settings(scenario).dump(2); }
 
-std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome) {
+std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome,
+                         const Preflight* preflight) {
   const auto& r = outcome.result;
   const auto& x = r.final_state;
   const analysis::TrackingMetrics& metrics = outcome.metrics.whole_run;
@@ -80,15 +81,26 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
                     {"rms_tracking_error_m", finite_or_null(metrics.rmse_m)},
                     {"peak_abs_command_V", finite_or_null(metrics.peak_abs_command_V)},
                     {"rms_command_V", finite_or_null(metrics.rms_command_V)}};
+  if (preflight != nullptr) {
+    out["feasibility"] = {{"assessed", preflight->assessed},
+                          {"feasible", !preflight->assessed || preflight->feasibility.feasible},
+                          {"findings", preflight->feasibility.findings}};
+    const auto& b = preflight->budget;
+    out["budget"] = {{"trace_rows", b.run.trace_rows},
+                     {"trace_columns", b.run.trace_columns},
+                     {"trace_bytes", b.run.trace_bytes},
+                     {"trace_memory_budget_bytes", b.run.max_trace_bytes},
+                     {"estimated_run_time_s", b.estimated_seconds}};
+  }
   return out.dump(2) + "\n";
 }
 
 void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
-                        const RunOutcome& outcome) {
-  const std::string text = summary_json(scenario, outcome);
+                        const RunOutcome& outcome, const Preflight* preflight) {
+  const std::string text = summary_json(scenario, outcome, preflight);
   std::ofstream out(file, std::ios::binary);
   out << text;
-  out.flush();
+  out.close();  // close reports a write that failed at the end (a full disk)
   if (!out) throw OutputError(fmt::format("cannot write {}", file.string()));
 }
 

@@ -9,13 +9,14 @@
 
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/io/run_budget.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
 
-/// The feasibility of the scenario's reference and disturbance over its duration (what
-/// `check --config` prints). Throws io::InputError if a CSV profile cannot be read.
-[[nodiscard]] analysis::FeasibilityReport assess_scenario(const sim::Scenario& scenario);
+/// The feasibility of the assembly's reference and disturbance for the scenario's (true) plant
+/// over its duration: what `check` prints.
+[[nodiscard]] analysis::FeasibilityReport assess_scenario(const sim::Assembly& assembly);
 
 struct Preflight {
   ScenarioBudget budget;
@@ -23,7 +24,10 @@ struct Preflight {
   analysis::FeasibilityReport feasibility{};
 };
 
-[[nodiscard]] Preflight preflight(const sim::Scenario& scenario);
+/// Builds the scenario's assembly (`inputs`: the CSV samples the loader read) and checks it.
+/// Throws io::InputError for a scenario the assembly rejects.
+[[nodiscard]] Preflight preflight(const sim::Scenario& scenario,
+                                  const sim::LoadedInputs& inputs = {});
 
 /// The warning `simulate` prints (stderr) for an infeasible reference, with the failed
 /// findings; empty if the reference is feasible or was not assessed.

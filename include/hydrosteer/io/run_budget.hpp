@@ -7,6 +7,7 @@
 #include <string>
 
 #include "hydrosteer/sim/run_budget.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
@@ -27,9 +28,10 @@ struct ScenarioBudget {
   double estimated_seconds_max = 0.0;  ///< if every period needed max_plant_substeps
 };
 
-/// The budget of `scenario`'s traced run (its controller's trace columns, or the open-loop
-/// profile's). Never throws for a scenario the loader accepted.
-[[nodiscard]] ScenarioBudget scenario_budget(const sim::Scenario& scenario);
+/// The budget of the assembly's traced run (its controller's trace columns, or the open-loop
+/// profile's); the run time is measured on the assembly's own simulator. Throws
+/// std::invalid_argument only for gains the controller rejects.
+[[nodiscard]] ScenarioBudget scenario_budget(const sim::Assembly& assembly);
 
 /// Throws io::InputError (key and what to change) if the run does not fit.
 void require_budget(const ScenarioBudget& budget, const std::string& source);

@@ -2,17 +2,20 @@
 /// \file
 /// Writes a run's outputs into a directory: trace.csv, trace.mat, summary.json. All three are
 /// written to temporaries first and renamed into place together (atomic_file.hpp): either the
-/// directory gets the complete set or (on an exception) none of them.
+/// directory gets the complete set or (on an exception, a full disk, a signal) it keeps what it
+/// held before, byte for byte, and directories this call created are removed again.
 ///
 /// Policy (docs/cli.md): a run that diverged or went non-finite is a completed simulation with
 /// a failure status. Its outputs are written (the trace up to the failure, the summary's
 /// run.status saying what happened) and the CLI exits with 1. Invalid input (bad config, bad
-/// CSV, rejected gains) is detected before anything is run or written: no file, exit code 2.
+/// CSV, rejected gains, a run over its budget, an unusable --out) is detected before anything
+/// is run or written: no file, exit code 2.
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "hydrosteer/io/preflight.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 
@@ -24,13 +27,23 @@ struct ExtraOutput {
   std::string content;
 };
 
+/// trace.csv, trace.mat, summary.json.
+[[nodiscard]] const std::vector<std::string>& run_output_names();
+
+/// Checks, before any work, that `directory` can take the outputs `file_names`: it is a
+/// writable directory, or can be created in a writable one; each output that exists is a
+/// regular file (never a directory, FIFO, socket or device node). Throws io::OutputError.
+void check_output_directory(const std::filesystem::path& directory,
+                            const std::vector<std::string>& file_names);
+
 /// Creates `directory` if needed and writes the three files (and `extra`, in the same
-/// all-or-nothing set); returns their paths. Throws io::OutputError (and leaves no new file) if
-/// any cannot be written.
+/// all-or-nothing set; summary.json with `preflight`'s findings if given); returns their paths.
+/// Throws io::OutputError, and leaves the directory as it was, if any cannot be written.
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const RunOutcome& outcome,
                                                      MatVersion mat_version = MatVersion::kV5,
-                                                     const std::vector<ExtraOutput>& extra = {});
+                                                     const std::vector<ExtraOutput>& extra = {},
+                                                     const Preflight* preflight = nullptr);
 
 }  // namespace hydrosteer::io

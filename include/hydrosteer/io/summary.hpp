@@ -14,7 +14,9 @@
 ///     "final_state": {"position_m", "velocity_m_per_s", "pressure1_Pa", "pressure2_Pa",
 ///                     "spool_position_m", "spool_velocity_m_per_s"},
 ///     "metrics": {"peak_abs_tracking_error_m", "rms_tracking_error_m",
-///                 "peak_abs_command_V", "rms_command_V"}
+///                 "peak_abs_command_V", "rms_command_V"},
+///     "feasibility": {"assessed", "feasible", "findings": [...]},   (with a preflight)
+///     "budget": {"trace_rows", "trace_columns", "trace_bytes", "estimated_run_time_s"}
 ///   }
 /// Keys of "settings" are exactly the TOML keys; a non-finite value (an omitted disturbance
 /// window end) is null. The metrics are analysis::MetricsObserver's over the whole run (the one
@@ -25,19 +27,23 @@
 #include <filesystem>
 #include <string>
 
+#include "hydrosteer/io/preflight.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
 
 /// The summary as JSON text (pretty-printed, 2-space indent).
-[[nodiscard]] std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome);
+/// With `preflight`, also what was known before the run: its feasibility finding (the same as
+/// `check`'s) and its budget.
+[[nodiscard]] std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome,
+                                       const Preflight* preflight = nullptr);
 
 /// The settings part alone (every scenario field by its TOML key).
 [[nodiscard]] std::string settings_json(const sim::Scenario& scenario);
 
 /// Writes summary_json to `file`; throws io::OutputError.
 void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
-                        const RunOutcome& outcome);
+                        const RunOutcome& outcome, const Preflight* preflight = nullptr);
 
 }  // namespace hydrosteer::io
