@@ -1,6 +1,7 @@
 #include "hydrosteer/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,6 +42,11 @@ void remove_live_temporaries() noexcept {
 [[noreturn]] void die_by(int signal_number) noexcept {
   remove_live_temporaries();
   std::signal(signal_number, SIG_DFL);
+  // Inside the handler the signal is blocked: unblock it, or raise would only make it pending.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, signal_number);
+  ::pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
   std::raise(signal_number);
   ::_exit(128 + signal_number);  // not reached: the default action ends the process
 }

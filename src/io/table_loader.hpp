@@ -134,7 +134,9 @@ template <class S>
 void load_table(const toml::table& table, S& out, LoadContext& ctx, std::string_view prefix,
                 const std::vector<std::string_view>& extra_keys = {},
                 bool reject_unknown = true) {
-  for (const auto& [key, node] : table) {
+  for (const auto& entry : table) {
+    const auto& key = entry.first;  // not a structured binding: clang 14 cannot capture one
+    const auto& node = entry.second;
     const std::string path = join_path(prefix, key.str());
     bool found = false;
     for_each_table<S>([&](const auto& rows) {

@@ -1,10 +1,16 @@
 hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
-  writers_test.cpp simulate_test.cpp docs_test.cpp one_run_path_test.cpp)
+  writers_test.cpp simulate_test.cpp docs_test.cpp one_run_path_test.cpp robustness_test.cpp)
 # The writer tests read the .mat files back with matio and parse JSON themselves.
 target_link_libraries(io_tests PRIVATE PkgConfig::MATIO nlohmann_json::nlohmann_json)
 target_compile_definitions(io_tests PRIVATE
   HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+
+# robustness_test.cpp starts the CLI as a child process (signals, file size limits).
+if(TARGET hydrosteer_cli)
+  add_dependencies(io_tests hydrosteer_cli)
+  target_compile_definitions(io_tests PRIVATE HYDROSTEER_CLI_PATH="$<TARGET_FILE:hydrosteer_cli>")
+endif()
 
 # End-to-end: the built binary, its exit codes and its outputs (docs/cli.md).
 if(TARGET hydrosteer_cli)
