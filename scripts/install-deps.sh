@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libmatio-dev
   libsundials-dev libtbb-dev libnlopt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libfuzzer-14-dev
   libsodium-dev libcomedi-dev
   python3-numpy python3-scipy python3-matplotlib
 )
