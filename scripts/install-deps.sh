@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git ccache
   libeigen3-dev libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libmatio-dev
   libsundials-dev libtbb-dev libnlopt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
@@ -13,9 +13,12 @@ packages=(
   python3-numpy python3-scipy python3-matplotlib
 )
 
+# One dpkg-query call for the whole list (tens of ms): apt runs only when something is missing,
+# so `make test` on a ready machine never touches apt or the network.
+installed=$(dpkg-query -W -f='${Package} ${db:Status-Abbrev}\n' "${packages[@]}" 2>/dev/null || true)
 missing=()
 for p in "${packages[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+  if [[ $'\n'"$installed"$'\n' != *$'\n'"$p ii "$'\n'* ]]; then  # "ii": installed
     missing+=("$p")
   fi
 done
