@@ -216,7 +216,9 @@ std::vector<control::ControllerConfig> parse_gains_json(const std::string& text,
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (e.g. 4e444: found by
+    // fuzz_gains_json; it escaped as an internal error before).
     throw std::invalid_argument(source + ": not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object() || !doc.contains("controllers") || !doc["controllers"].is_array()) {

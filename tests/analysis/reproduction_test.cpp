@@ -99,6 +99,15 @@ TEST(GainsFile, RoundTripsEveryGainAndRejectsUnknownKeysAndTypes) {
   EXPECT_THROW((void)parse_gains_json("{", "g.json"), std::invalid_argument);
 }
 
+TEST(GainsJson, ANumberBeyondADoubleIsInvalidInputNotAnInternalError) {
+  // fuzz_gains_json crash c4aa95f3 (issue 9): nlohmann's out_of_range escaped the reader.
+  EXPECT_THROW((void)parse_gains_json("{\n  \"cotrol\": [\n   4e444s", "g.json"),
+               std::invalid_argument);
+  EXPECT_THROW((void)parse_gains_json(
+                   R"({"controllers":[{"type":"pid","proportional_V_per_m":1e999}]})", "g.json"),
+               std::invalid_argument);
+}
+
 TEST(PaperResults, LogRatioDistance) {
   const std::vector<double> paper{1.0, 2.0};
   EXPECT_DOUBLE_EQ(log_ratio_distance(paper, paper), 0.0);
