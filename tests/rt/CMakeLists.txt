@@ -10,3 +10,17 @@ hydrosteer_add_test_suite(rt_tests spsc_ring_test.cpp latency_histogram_test.cpp
                           supervisor_test.cpp loop_test.cpp fault_injection_test.cpp
                           control_socket_test.cpp runtime_config_test.cpp soak_test.cpp)
 target_link_libraries(rt_tests PRIVATE hydrosteer::rt)
+
+# End-to-end through the binary: `run` on the sim backend writes simulate's trace byte for byte;
+# a bad --fault exits 2 and creates nothing; `ctl` against a running loop.
+if(TARGET hydrosteer_cli)
+  set(cli $<TARGET_FILE:hydrosteer_cli>)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+  set(config ${CMAKE_CURRENT_SOURCE_DIR}/data/run_absmc_1s.toml)
+  add_test(NAME cli.run_sim_backend_writes_simulates_trace
+           COMMAND sh -c "rm -rf '${out}/run' '${out}/sim' && '${cli}' run --config '${config}' --out '${out}/run' && '${cli}' simulate --config '${config}' --out '${out}/sim' && cmp '${out}/run/trace.csv' '${out}/sim/trace.csv' && test -s '${out}/run/trace.mat' && grep -q '\"log_records_lost\": 0' '${out}/run/rt_stats.json'")
+  add_test(NAME cli.run_bad_fault_exits_2_and_writes_nothing
+           COMMAND sh -c "rm -rf '${out}/badfault'; '${cli}' run --duration 1 --fault 'sensor_nan:chanel=position' --out '${out}/badfault' 2>'${out}.err'; code=$?; cat '${out}.err'; test $code -eq 2 && grep -q 'chanel' '${out}.err' && test ! -e '${out}/badfault'")
+  add_test(NAME cli.ctl_talks_to_a_running_loop
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ctl_cli_test.sh ${cli} ${out}/ctl)
+endif()
