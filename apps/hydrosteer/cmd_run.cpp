@@ -7,6 +7,10 @@
 
 #include "commands.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/comedi_rig.hpp"
+#include "hydrosteer/rt/comedi_backend.hpp"
+#include "hydrosteer/rt/hil_backend.hpp"
+#include "hydrosteer/rt/key_file.hpp"
 #include "hydrosteer/rt/sim_backend.hpp"
 #include "realtime_run.hpp"
 
@@ -44,19 +48,52 @@ int run_sim(RunContext& context) {
       [](const rt::SimBackend& b) { return std::optional<model::PlantState>(b.state()); });
 }
 
+/// Instants the controller asks the plant for when the run has no end (--duration 0).
+constexpr std::int64_t kUnboundedPeriods = std::int64_t{1} << 40;
+
+int run_hil(RunContext& context) {
+  const RunRequest& request = context.request;
+  if (request.connect.empty() || request.key.empty()) {
+    throw io::InputError({"--backend hil"}, "",
+                         "needs --connect ADDR:PORT (where plant-server listens) and --key FILE "
+                         "(hydrosteer keygen)");
+  }
+  const rt::PreSharedKey key = rt::read_key_file(request.key);
+  rt::HilBackendOptions options;
+  options.plant = rt::parse_endpoint(request.connect);
+  options.mode = request.hil_mode == "lockstep" ? rt::HilMode::kLockstep : rt::HilMode::kFree;
+  options.control_period_s = context.session.loop.period_s;
+  options.period_count =
+      context.session.loop.last_tick < 0 ? kUnboundedPeriods : context.session.loop.last_tick;
+  // The backend flags the link lost where the supervisor's dropout rule acts.
+  options.max_stale_ticks =
+      static_cast<std::uint32_t>(std::max(1, context.config.supervisor.max_stale_ticks));
+  rt::HilBackend backend(key, options);
+  return execute_run<rt::HilBackend>(context, backend, [](const rt::HilBackend& b) {
+    return b.plant_stopped() ? sim::RunStatus::kDiverged : sim::RunStatus::kCompleted;
+  });
+}
+
+int run_comedi(RunContext& context) {
+  if (context.request.rig.empty()) {
+    throw io::InputError({"--backend comedi"}, "",
+                         "needs --rig FILE: the channel, range and calibration map "
+                         "(e.g. rigs/paper_pci1723.toml; docs/realtime.md)");
+  }
+  const rt::ComediRig rig = io::load_comedi_rig(context.request.rig);
+  rt::ComediBackend backend(rig, context.session.loop.period_s);
+  return execute_run<rt::ComediBackend>(context, backend);
+}
+
 int run_command(RunCliOptions& options) {
   RunRequest& request = options.request;
   request.mat_version = options.mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
   if (options.fifo_priority >= 0) request.fifo_priority = options.fifo_priority;
   if (options.cpu >= -1) request.cpu = options.cpu;
   if (options.probe) return run_probe_command(request);
-  if (request.backend == "hil" || request.backend == "comedi") {
-    // The hil and comedi backends plug in here (execute_run with their backend type).
-    std::cerr << fmt::format("error: backend '{}' is not built into this hydrosteer\n",
-                             request.backend);
-    return kExitInvalidInput;
-  }
   RunContext context = prepare_run(request);
+  if (request.backend == "hil") return run_hil(context);
+  if (request.backend == "comedi") return run_comedi(context);
   return run_sim(context);
 }
 
@@ -81,6 +118,17 @@ void register_run(CLI::App& app) {
   cmd->add_option("--out", r.out_dir, "Output directory (created if missing)")
       ->capture_default_str();
   cmd->add_option("--controller", r.controller, "Replace the scenario's controller by this type");
+  cmd->add_option("--connect", r.connect,
+                  "hil: the plant-server's IPv4 address:port, e.g. 127.0.0.1:47000");
+  cmd->add_option("--key", r.key, "hil: the pre-shared key file (hydrosteer keygen), mode 0600");
+  cmd->add_option("--hil-mode", r.hil_mode,
+                  "hil: lockstep (the plant advances one period per command; equals simulate "
+                  "bit for bit) or free (both sides keep their own clocks)")
+      ->check(CLI::IsMember({"lockstep", "free"}))
+      ->capture_default_str();
+  cmd->add_option("--rig", r.rig,
+                  "comedi: the rig file (device, channels, ranges, calibration), e.g. "
+                  "rigs/paper_pci1723.toml");
   cmd->add_option("--socket", r.socket,
                   "Listen for `hydrosteer ctl` on this Unix-domain socket path");
   cmd->add_option("--fault", r.faults,

@@ -33,6 +33,12 @@ struct RunRequest {
   std::optional<int> cpu;
   bool lock_memory = false;
   std::string overrun_policy;      ///< empty: the config's
+  // hil backend
+  std::string connect;             ///< plant-server address, e.g. 127.0.0.1:47000
+  std::filesystem::path key;       ///< pre-shared key file (hydrosteer keygen)
+  std::string hil_mode = "free";   ///< lockstep | free
+  // comedi backend
+  std::filesystem::path rig;       ///< rig file (channels, ranges, calibration)
 };
 
 /// Everything resolved before a backend exists.

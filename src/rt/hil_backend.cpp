@@ -206,6 +206,51 @@ double HilBackend::last_applied_voltage() const noexcept {
   return applied_voltage(last_written_tick_);
 }
 
+PlantTruth HilBackend::truth() const noexcept {
+  PlantTruth t;
+  if (consumed_.tick < 0) return t;
+  t.available = true;
+  t.position_m = consumed_.true_state[0];
+  t.velocity_m_per_s = consumed_.true_state[1];
+  t.pressure1_Pa = consumed_.true_state[2];
+  t.pressure2_Pa = consumed_.true_state[3];
+  t.spool_position_m = consumed_.true_state[4];
+  t.spool_velocity_m_per_s = consumed_.true_state[5];
+  t.acceleration_m_per_s2 = consumed_.true_acceleration_m_per_s2;
+  t.external_force_N = consumed_.external_force_N;
+  t.external_force_rate_N_per_s = consumed_.external_force_rate_N_per_s;
+  return t;
+}
+
+LinkCounters HilBackend::link_counters() const noexcept {
+  const PacketCounters& c = link_.counters();
+  const auto n = [&c](RejectReason r) { return c.rejected_for(r); };
+  LinkCounters out;
+  out.sent = c.sent;
+  out.received = c.accepted;
+  out.rejected_authentication = n(RejectReason::kAuthenticationFailed);
+  // A packet of an earlier session is a replay of it, and so is one older than the window.
+  out.rejected_replay = n(RejectReason::kReplayed) + n(RejectReason::kWrongSession) +
+                        n(RejectReason::kTooOld);
+  out.rejected_reorder = n(RejectReason::kReordered);
+  out.rejected_malformed = n(RejectReason::kTruncated) + n(RejectReason::kOversized) +
+                           n(RejectReason::kMalformedHeader) + n(RejectReason::kMalformedPayload) +
+                           n(RejectReason::kUnexpectedType);
+  out.lost = link_.packets_missing();
+  if (round_trip_count_ > round_trips_logged_) {
+    out.round_trip_ns = round_trips_[(round_trip_count_ - 1) % round_trips_.size()];
+    round_trips_logged_ = round_trip_count_;
+  }
+  return out;
+}
+
+void HilBackend::set_fault(std::size_t, const FaultKind& kind, bool active) noexcept {
+  if (std::holds_alternative<PacketLossFault>(kind)) transmitter_.set_drop(active);
+  if (std::holds_alternative<CorruptPacketFault>(kind) && active) transmitter_.corrupt_next();
+  if (std::holds_alternative<ReplayPacketFault>(kind) && active) transmitter_.replay_next();
+  if (std::holds_alternative<DelaySpikeFault>(kind)) transmitter_.set_hold(active);
+}
+
 bool HilBackend::await_measurement(double timeout_s) noexcept {
   const std::int64_t before = newest_tick_;
   const std::int64_t deadline = monotonic_now_ns() + to_ns(timeout_s);

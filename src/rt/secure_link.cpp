@@ -61,6 +61,7 @@ void SecureLink::begin_session(std::uint64_t own_session, std::uint64_t peer_ses
   next_send_sequence_ = 1;
   highest_received_ = peer_sequence_seen;
   received_mask_ = peer_sequence_seen == 0 ? 0 : 1;
+  session_accepted_ = peer_sequence_seen == 0 ? 0 : 1;
 }
 
 std::size_t SecureLink::seal_bytes(PacketType type, std::span<const std::uint8_t> plain,
@@ -146,6 +147,7 @@ std::optional<OpenedPacket> SecureLink::open(std::span<const std::uint8_t> datag
   if (peer_session_ == 0) peer_session_ = h.sender_session;
   advance_window(h.sequence);
   ++counters_.accepted;
+  ++session_accepted_;
   return opened;
 }
 

@@ -158,6 +158,40 @@ struct Describe<rt::SupplyLossFault> {
   }};
 };
 
+// --- the HIL link's packet faults (applied by the hil backend to its outgoing commands) -------
+
+template <>
+struct Describe<rt::PacketLossFault> {
+  using S = rt::PacketLossFault;
+  static constexpr std::string_view section = "faults.<name>";
+  static constexpr std::string_view kind = "packet_loss";
+  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+};
+
+template <>
+struct Describe<rt::CorruptPacketFault> {
+  using S = rt::CorruptPacketFault;
+  static constexpr std::string_view section = "faults.<name>";
+  static constexpr std::string_view kind = "corrupt_packet";
+  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+};
+
+template <>
+struct Describe<rt::ReplayPacketFault> {
+  using S = rt::ReplayPacketFault;
+  static constexpr std::string_view section = "faults.<name>";
+  static constexpr std::string_view kind = "replay_packet";
+  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+};
+
+template <>
+struct Describe<rt::DelaySpikeFault> {
+  using S = rt::DelaySpikeFault;
+  static constexpr std::string_view section = "faults.<name>";
+  static constexpr std::string_view kind = "delay_spike";
+  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+};
+
 template <>
 struct Describe<rt::FaultSpec> {
   using S = rt::FaultSpec;

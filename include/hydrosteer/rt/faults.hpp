@@ -15,7 +15,8 @@
 /// Kinds applied here (on the controller's side of the hardware interface, so they work with
 /// every backend): sensor_dropout, sensor_nan, stuck_sensor, sensor_offset, stuck_valve.
 /// Kinds a backend applies itself (the plant or the link): supply_loss (the sim backend; the
-/// HIL plant server), and the packet attacks of the HIL link (added to `FaultKind` by that
+/// HIL plant server), and the packet attacks of the HIL link (packet_loss, corrupt_packet,
+/// replay_packet, delay_spike: the hil backend applies them to its outgoing commands; added by that
 /// backend). A backend that cannot apply a kind refuses it at configure time.
 
 #include <algorithm>
@@ -61,9 +62,21 @@ struct SupplyLossFault {
   double remaining_fraction = 0.05;
 };
 
+/// Packet faults of the HIL link, applied by the hil backend to its outgoing commands over
+/// the fault's window (link_faults.hpp): every command dropped (a burst of packet loss).
+struct PacketLossFault {};
+/// One command, the first of the window, with a ciphertext bit flipped.
+struct CorruptPacketFault {};
+/// The command before the window's first sent again after it (a replay).
+struct ReplayPacketFault {};
+/// Every command of the window held back, then delivered in order when the window ends.
+struct DelaySpikeFault {};
+
 /// Every kind; backends add theirs here (keep the order: it is the [faults] kind list).
 using FaultKind = std::variant<SensorDropoutFault, SensorNanFault, StuckSensorFault,
-                               SensorOffsetFault, StuckValveFault, SupplyLossFault>;
+                               SensorOffsetFault, StuckValveFault, SupplyLossFault,
+                               PacketLossFault, CorruptPacketFault, ReplayPacketFault,
+                               DelaySpikeFault>;
 
 struct FaultSpec {
   std::string name;        ///< the sub-table's name, e.g. "position_nan"
@@ -76,13 +89,21 @@ struct FaultSpec {
 [[nodiscard]] inline std::string_view fault_kind_name(const FaultKind& kind) noexcept {
   constexpr std::array<std::string_view, std::variant_size_v<FaultKind>> kNames{
       "sensor_dropout", "sensor_nan", "stuck_sensor", "sensor_offset", "stuck_valve",
-      "supply_loss"};
+      "supply_loss", "packet_loss", "corrupt_packet", "replay_packet", "delay_spike"};
   return kNames[kind.index()];
+}
+
+/// The HIL link's packet faults (the hil backend applies them).
+[[nodiscard]] inline bool is_packet_fault(const FaultKind& kind) noexcept {
+  return std::holds_alternative<PacketLossFault>(kind) ||
+         std::holds_alternative<CorruptPacketFault>(kind) ||
+         std::holds_alternative<ReplayPacketFault>(kind) ||
+         std::holds_alternative<DelaySpikeFault>(kind);
 }
 
 /// Faults applied on the controller's side of any backend (true) or by the backend (false).
 [[nodiscard]] inline bool applied_by_injector(const FaultKind& kind) noexcept {
-  return !std::holds_alternative<SupplyLossFault>(kind);
+  return !std::holds_alternative<SupplyLossFault>(kind) && !is_packet_fault(kind);
 }
 
 /// At most this many entries in [faults] (bits of LogRecord::active_faults).

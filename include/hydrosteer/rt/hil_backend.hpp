@@ -20,11 +20,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "hydrosteer/rt/faults.hpp"
 #include "hydrosteer/rt/hardware.hpp"
 #include "hydrosteer/rt/key_file.hpp"
 #include "hydrosteer/rt/link_faults.hpp"
 #include "hydrosteer/rt/packet.hpp"
 #include "hydrosteer/rt/secure_link.hpp"
+#include "hydrosteer/rt/tick_record.hpp"
 #include "hydrosteer/rt/udp_socket.hpp"
 
 namespace hydrosteer::rt {
@@ -69,6 +71,21 @@ class HilBackend {
   [[nodiscard]] double last_applied_voltage() const noexcept;
   /// The outgoing commands' fault injector, for run-time switching (a [faults] window).
   [[nodiscard]] FaultyTransmitter& command_faults() noexcept { return transmitter_; }
+
+  // --- what the loop's log and fault injector ask of a backend (loop.hpp, faults.hpp) -------
+  /// The plant's truth at the instant the last read returned (the HIL plant is simulated).
+  [[nodiscard]] PlantTruth truth() const noexcept;
+  /// Lockstep: the plant's D/A output for the command just written; free: NaN.
+  [[nodiscard]] double applied_voltage() const noexcept { return last_applied_voltage(); }
+  /// Cumulative packet counters in the log's layout, with the newest round trip if it is new.
+  [[nodiscard]] LinkCounters link_counters() const noexcept;
+  /// The packet faults of [faults] (packet_loss, corrupt_packet, replay_packet, delay_spike).
+  [[nodiscard]] bool accepts_fault(const FaultKind& kind) const noexcept {
+    return is_packet_fault(kind);
+  }
+  void set_fault(std::size_t index, const FaultKind& kind, bool active) noexcept;
+  /// Whether the simulated plant stopped (non-finite or diverged state).
+  [[nodiscard]] bool plant_stopped() const noexcept { return plant_stopped_; }
   /// The D/A output the plant applied for command `tick` (lockstep: known once measurement
   /// tick+1 or the final packet arrived); NaN if not known.
   [[nodiscard]] double applied_voltage(std::int64_t tick) const noexcept;
@@ -108,6 +125,7 @@ class HilBackend {
   std::uint32_t pending_read_flags_ = kHardwareOk;  ///< seen by write's wait, reported by read
   std::vector<std::int64_t> round_trips_;
   std::size_t round_trip_count_ = 0;
+  mutable std::size_t round_trips_logged_ = 0;  ///< link_counters() reports each trip once
   std::int64_t last_echoed_command_time_ns_ = 0;
   /// applied_voltage for the commands of recent ticks (ring indexed by tick).
   std::vector<double> applied_;

@@ -131,6 +131,11 @@ class SecureLink {
   }
   void count_send(bool ok) noexcept { ++(ok ? counters_.sent : counters_.send_failed); }
   [[nodiscard]] const PacketCounters& counters() const noexcept { return counters_; }
+  /// Sequence numbers of the current session the peer used that never arrived (or were
+  /// rejected): the packets lost so far, as far as this side can tell.
+  [[nodiscard]] std::uint64_t packets_missing() const noexcept {
+    return highest_received_ > session_accepted_ ? highest_received_ - session_accepted_ : 0;
+  }
 
  private:
   [[nodiscard]] std::size_t seal_bytes(PacketType type, std::span<const std::uint8_t> plain,
@@ -151,6 +156,7 @@ class SecureLink {
   std::uint64_t next_send_sequence_ = 1;
   std::uint64_t highest_received_ = 0;  ///< 0: nothing accepted in this session yet
   std::uint64_t received_mask_ = 0;     ///< bit i: highest_received_ - i was accepted
+  std::uint64_t session_accepted_ = 0;  ///< packets accepted in this session (hello included)
   PacketCounters counters_;
 };
 
