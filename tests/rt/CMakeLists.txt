@@ -23,4 +23,11 @@ if(TARGET hydrosteer_cli)
            COMMAND sh -c "rm -rf '${out}/badfault'; '${cli}' run --duration 1 --fault 'sensor_nan:chanel=position' --out '${out}/badfault' 2>'${out}.err'; code=$?; cat '${out}.err'; test $code -eq 2 && grep -q 'chanel' '${out}.err' && test ! -e '${out}/badfault'")
   add_test(NAME cli.ctl_talks_to_a_running_loop
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ctl_cli_test.sh ${cli} ${out}/ctl)
+# The lockstep HIL run through the command line equals `simulate` bit for bit (plant-server on
+# 127.0.0.1, bounded by timeouts; the script stops it).
+  add_test(NAME hil_lockstep_equals_simulate
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_lockstep_cli_test.sh
+                   $<TARGET_FILE:hydrosteer_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/hil_lockstep)
+  set_tests_properties(hil_lockstep_equals_simulate PROPERTIES TIMEOUT 300)
 endif()

@@ -10,9 +10,14 @@ set -eu
 bin=$1
 src=$2
 work=$3
-scenario="$src/scenarios/paper_4_2_1_no_disturbance.toml"
 rm -rf "$work"
 mkdir -p "$work"
+# The paper's scenario as shipped, plus a [supervisor] table: in lockstep the plant waits for
+# each command, so a stall of this shared machine is no hazard and must not make the supervisor
+# override the controller (that is tested elsewhere); everything else is the shipped file.
+scenario="$work/paper_4_2_1_lockstep.toml"
+cp "$src/scenarios/paper_4_2_1_no_disturbance.toml" "$scenario"
+printf '\n[supervisor]\nmax_stall_s = 1000.0\n' >> "$scenario"
 "$bin" keygen --out "$work/link.key" >/dev/null
 timeout 120 "$bin" plant-server --config "$scenario" --listen 127.0.0.1:0 \
   --key "$work/link.key" --port-file "$work/port" --max-sessions 1 >"$work/server.log" 2>&1 &
@@ -27,7 +32,8 @@ done
 port=$(cat "$work/port")
 timeout 120 "$bin" run --config "$scenario" --backend hil --hil-mode lockstep \
   --connect "127.0.0.1:$port" --key "$work/link.key" --out "$work/hil"
-timeout 120 "$bin" simulate --config "$scenario" --out "$work/sim" >/dev/null
+timeout 120 "$bin" simulate --config "$src/scenarios/paper_4_2_1_no_disturbance.toml" \
+  --out "$work/sim" >/dev/null
 wait "$server" || { echo "plant-server failed"; cat "$work/server.log"; exit 1; }
 trap - EXIT
 cat "$work/server.log"
