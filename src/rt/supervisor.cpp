@@ -10,7 +10,8 @@ namespace {
 constexpr std::array<std::string_view, kFaultReasonCount> kReasonNames{
     "sensor_non_finite", "sensor_out_of_range", "sensor_stuck", "sensor_rate",
     "link_loss",         "backend",             "overrun",      "controller",
-    "position_envelope", "velocity",            "chamber_pressure", "supply_pressure"};
+    "position_envelope", "velocity",            "chamber_pressure", "supply_pressure",
+    "link_integrity"};
 constexpr double kNsPerSecond = 1.0e9;
 
 bool finite(double x) noexcept { return control::is_finite(x); }
@@ -55,6 +56,13 @@ std::uint32_t Supervisor::violations(const SupervisorInput& in) noexcept {
   if (in.write_flags & (kWriteFailed | kDeviceError)) found |= kReasonBackend;
   if ((r.flags & kLinkLost) || static_cast<int>(r.stale_ticks) > settings_.max_stale_ticks) {
     found |= kReasonLinkLoss;
+  }
+  if (r.flags & kPacketRejected) {
+    ++rejected_ticks_;
+    if (settings_.rejected_packets_to_latch > 0 &&
+        rejected_ticks_ >= settings_.rejected_packets_to_latch) {
+      found |= kReasonLinkIntegrity;
+    }
   }
   if (static_cast<double>(in.lateness_ns) > settings_.max_stall_s * kNsPerSecond) {
     found |= kReasonOverrun;
@@ -134,6 +142,7 @@ void Supervisor::clear() noexcept {
   primed_ = false;
   history_count_ = 0;
   history_head_ = 0;
+  rejected_ticks_ = 0;
 }
 
 double Supervisor::check(const SupervisorInput& input) noexcept {

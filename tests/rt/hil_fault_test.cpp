@@ -49,7 +49,7 @@ std::int64_t first_tick_with(const TickLog& log, std::uint32_t flag, std::int64_
 }
 
 TEST(HilFaults, BurstOfLostMeasurementsRaisesLinkLostAfterMaxStaleTicksThenRecovers) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   LinkFaultSpec faults;
   faults.loss_start_tick = 50;
@@ -74,7 +74,7 @@ TEST(HilFaults, BurstOfLostMeasurementsRaisesLinkLostAfterMaxStaleTicksThenRecov
 }
 
 TEST(HilFaults, BurstOfLostCommandsHoldsTheValveAndRaisesLinkLost) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
   LinkFaultSpec faults;
@@ -93,7 +93,7 @@ TEST(HilFaults, BurstOfLostCommandsHoldsTheValveAndRaisesLinkLost) {
 }
 
 TEST(HilFaults, CorruptedMeasurementIsRejectedAndFlaggedNeverApplied) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   LinkFaultSpec faults;
   faults.corrupt_tick = 40;
@@ -110,7 +110,7 @@ TEST(HilFaults, CorruptedMeasurementIsRejectedAndFlaggedNeverApplied) {
 }
 
 TEST(HilFaults, ReplayedMeasurementIsRejectedAndTheNewerOneKept) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   LinkFaultSpec faults;
   faults.replay_tick = 25;  // measurement 24 is sent again right after 25
@@ -126,7 +126,7 @@ TEST(HilFaults, ReplayedMeasurementIsRejectedAndTheNewerOneKept) {
 }
 
 TEST(HilFaults, ReplayedCommandIsRejectedByThePlant) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
   LinkFaultSpec faults;
@@ -140,7 +140,7 @@ TEST(HilFaults, ReplayedCommandIsRejectedByThePlant) {
 }
 
 TEST(HilFaults, DelaySpikeOfMeasurementsRaisesLinkLostThenTheBurstIsSuperseded) {
-  const sim::Scenario scenario = nominal_scenario(0.5);
+  const sim::Scenario scenario = paper_nominal_scenario(0.5);
   const PreSharedKey key = generate_key();
   LinkFaultSpec faults;
   faults.delay_tick = 50;

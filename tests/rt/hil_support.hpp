@@ -21,7 +21,7 @@ namespace hydrosteer::rt::testing {
 
 inline 
 /// The paper's nominal scenario (4.2.1) with ABSMC-DO, shortened to `duration_s` (> 0).
-sim::Scenario nominal_scenario(double duration_s = 0.0) {
+sim::Scenario paper_nominal_scenario(double duration_s = 0.0) {
   sim::Scenario s = io::load_scenario(hydrosteer::testing::source_dir() / "scenarios" /
                                       "paper_4_2_1_no_disturbance.toml");
   if (duration_s > 0.0) s.simulation.duration_s = duration_s;

@@ -8,7 +8,7 @@ namespace {
 using namespace hydrosteer::rt::testing;
 
 TEST(Hil, LockstepRunReproducesTheOfflineSimulationBitForBit) {
-  const sim::Scenario scenario = nominal_scenario();  // the whole 6 s run
+  const sim::Scenario scenario = paper_nominal_scenario();  // the whole 6 s run
   // Offline: exactly what `hydrosteer simulate` runs.
   sim::Simulator offline = make_plant(scenario);
   auto offline_controller = make_controller(scenario);
@@ -55,7 +55,7 @@ TEST(Hil, LockstepRunReproducesTheOfflineSimulationBitForBit) {
 }
 
 TEST(Hil, ReadAndWriteAllocateNothing) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
   HilBackend hil(key, options_for(scenario, plant.endpoint(), HilMode::kLockstep));
@@ -68,7 +68,7 @@ TEST(Hil, ReadAndWriteAllocateNothing) {
 }
 
 TEST(Hil, NoPlantServerGivesAClearErrorWithinTheConnectTimeout) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   // A bound socket nobody answers on.
   UdpSocket silent = UdpSocket::bind(parse_endpoint("127.0.0.1:0"));
   HilBackendOptions o = options_for(scenario, silent.local_endpoint(), HilMode::kFree);
@@ -82,7 +82,7 @@ TEST(Hil, NoPlantServerGivesAClearErrorWithinTheConnectTimeout) {
 }
 
 TEST(Hil, AControllerWithAnotherKeyIsNeverServed) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   ServedPlant plant(scenario, generate_key());
   HilBackendOptions o = options_for(scenario, plant.endpoint(), HilMode::kLockstep);
   o.connect_timeout_s = 0.3;
@@ -93,7 +93,7 @@ TEST(Hil, AControllerWithAnotherKeyIsNeverServed) {
 }
 
 TEST(Hil, AHelloWithAnotherControlPeriodIsRefused) {
-  const sim::Scenario scenario = nominal_scenario(0.2);
+  const sim::Scenario scenario = paper_nominal_scenario(0.2);
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
   HilBackendOptions o = options_for(scenario, plant.endpoint(), HilMode::kLockstep);

@@ -76,7 +76,7 @@ struct Describe<rt::SupervisorSettings> {
       {"safe_ramp_V_per_s", "V/s", &S::safe_ramp_V_per_s, 0.0, kNonNegative,
        "Ramp from the last command to the safe command at this rate; 0: at once."},
   }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 3>{{
+  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 4>{{
       {"velocity_window_ticks", "1", &S::velocity_window_ticks, 10, 1, 1000,
        "Ticks over which the velocity is differenced (noise / window)."},
       {"stuck_ticks", "1", &S::stuck_ticks, 0, 0, 1000000,
@@ -85,6 +85,9 @@ struct Describe<rt::SupervisorSettings> {
       {"max_stale_ticks", "1", &S::max_stale_ticks, 3, 0, 1000000,
        "Ticks without a fresh sample (sensor dropout, lost packets) before the link counts as "
        "lost."},
+      {"rejected_packets_to_latch", "1", &S::rejected_packets_to_latch, 1, 0, 1000000,
+       "Ticks with a rejected packet (forged, corrupted, replayed, reordered), since the last "
+       "clear, that latch a link-integrity fault; 0 disables."},
   }};
 };
 

@@ -18,6 +18,9 @@
 ///                       unchanged for stuck_ticks fresh samples (0: off); a jump
 ///                       |x_k - x_{k-1}| / T > max_position_rate_m_per_s (0: off)
 ///   link / dropout      no fresh sample for more than max_stale_ticks ticks
+///   link integrity      rejected_packets_to_latch ticks, since the last clear, on which the
+///                       backend rejected a packet (forged, corrupted, replayed, reordered)
+///                       (0: off)
 ///   overrun             a tick woke more than max_stall_s late, or an overrun with policy
 ///                       stop-safely
 ///   backend             device error, plant stopped, write failed
@@ -41,6 +44,10 @@ struct SupervisorSettings {
   int stuck_ticks = 0;
   double max_position_rate_m_per_s = 2.0;
   int max_stale_ticks = 3;
+  /// A packet that fails authentication or arrives replayed or out of order means the link is
+  /// being tampered with or is corrupting data: the backend never applies it (it holds the last
+  /// sample), and the supervisor goes safe on the first such tick by default.
+  int rejected_packets_to_latch = 1;
   double max_stall_s = 0.02;
   double safe_ramp_V_per_s = 0.0;  ///< 0: the safe command at once
 };
@@ -70,8 +77,9 @@ enum FaultReason : std::uint32_t {
   kReasonVelocity = 1u << 9,
   kReasonChamberPressure = 1u << 10,
   kReasonSupplyPressure = 1u << 11,
+  kReasonLinkIntegrity = 1u << 12,  ///< the backend rejected packets (rejected_packets_to_latch)
 };
-inline constexpr int kFaultReasonCount = 12;
+inline constexpr int kFaultReasonCount = 13;
 
 /// snake_case name of one reason bit ("position_envelope", ...); "none" for 0.
 [[nodiscard]] std::string_view reason_name(std::uint32_t reason_bit) noexcept;
@@ -135,6 +143,7 @@ class Supervisor {
   std::array<double, kMaxWindow + 1> position_history_{};
   int history_count_ = 0;
   int history_head_ = 0;
+  int rejected_ticks_ = 0;  ///< ticks with kPacketRejected since the last clear
 };
 
 }  // namespace hydrosteer::rt
