@@ -20,13 +20,7 @@ constexpr std::array<std::string_view, 4> kChannelTables{"position", "pressure1"
 
 rt::ComediRig parse_comedi_rig(std::string_view toml_text, const std::string& source_name) {
   detail::LoadContext ctx(source_name);
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source_name);
-  } catch (const toml::parse_error& e) {
-    throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
-                     fmt::format("TOML syntax error: {}", e.description()));
-  }
+  const toml::table root = detail::parse_toml(toml_text, source_name);
   rt::ComediRig rig;
   detail::load_table(root, rig, ctx, "",
                      std::vector<std::string_view>(kChannelTables.begin(), kChannelTables.end()));

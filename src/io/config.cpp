@@ -274,13 +274,7 @@ sim::Scenario parse_scenario(std::string_view toml_text, const std::string& sour
                              const std::filesystem::path& base_dir, sim::LoadedInputs* inputs) {
   require_text(toml_text, source_name, "scenario file");
   LoadContext ctx(source_name);
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source_name);
-  } catch (const toml::parse_error& e) {
-    throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
-                     fmt::format("TOML syntax error: {}", e.description()));
-  }
+  const toml::table root = detail::parse_toml(toml_text, source_name);
   sim::LoadedInputs loaded;
   sim::Scenario scenario = load_document(root, ctx, base_dir, loaded);
   if (inputs != nullptr) *inputs = std::move(loaded);

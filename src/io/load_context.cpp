@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include <fmt/format.h>
+
 namespace hydrosteer::io::detail {
 
 namespace {
@@ -110,6 +112,15 @@ std::string unknown_key_message(std::string_view key, std::span<const std::strin
   text += valid.empty() ? std::string(" (this table takes no keys)")
                         : " valid: " + join(valid);
   return text;
+}
+
+toml::table parse_toml(std::string_view toml_text, const std::string& source_name) {
+  try {
+    return toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
+                     fmt::format("TOML syntax error: {}", e.description()));
+  }
 }
 
 }  // namespace hydrosteer::io::detail

@@ -58,4 +58,8 @@ class LoadContext {
 /// "a, b, c".
 [[nodiscard]] std::string join(std::span<const std::string_view> items);
 
+/// Parses TOML text; a syntax error throws InputError at its file:line:column. Every TOML
+/// input (scenario, runtime tables, comedi rig) is parsed here.
+[[nodiscard]] toml::table parse_toml(std::string_view toml_text, const std::string& source_name);
+
 }  // namespace hydrosteer::io::detail

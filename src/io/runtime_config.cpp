@@ -81,13 +81,7 @@ RuntimeConfig detail::load_runtime_tables(const toml::table& root, LoadContext& 
 
 RuntimeConfig parse_runtime_config(std::string_view toml_text, const std::string& source_name) {
   detail::LoadContext ctx(source_name);
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source_name);
-  } catch (const toml::parse_error& e) {
-    throw InputError({source_name, e.source().begin.line, e.source().begin.column}, "",
-                     fmt::format("TOML syntax error: {}", e.description()));
-  }
+  const toml::table root = detail::parse_toml(toml_text, source_name);
   sim::LoadedInputs inputs;
   const sim::Scenario scenario = detail::load_scenario_document(root, ctx, ".", inputs);
   RuntimeConfig config = detail::load_runtime_tables(root, ctx, scenario);
