@@ -17,32 +17,42 @@ if(HYDROSTEER_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${HYDROSTEER_CCACHE})
 endif()
 
-option(HYDROSTEER_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(HYDROSTEER_BUILD_BENCH "Build the Google Benchmark suite" ON)
-option(HYDROSTEER_BUILD_APPS "Build the hydrosteer command line" ON)
+# Tests, benchmarks and the CLI are built by default only when hydrosteer is the top-level
+# project (not when a parent project pulls it in with add_subdirectory/FetchContent).
+option(HYDROSTEER_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(HYDROSTEER_BUILD_BENCH "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
+option(HYDROSTEER_BUILD_APPS "Build the hydrosteer command line" ${PROJECT_IS_TOP_LEVEL})
 option(HYDROSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make test-tsan)" OFF)
 option(HYDROSTEER_FUZZ "Build the libFuzzer targets (clang; instruments everything, fuzz/)" OFF)
+option(HYDROSTEER_WERROR "Treat compiler warnings as errors (on in CI, .ci/run)" OFF)
 
 include(GNUInstallDirs)
 
 # --- dependencies: all Debian packages, installed by scripts/install-deps.sh -------------------
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(fmt REQUIRED)
-find_package(tomlplusplus REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(TBB REQUIRED)
-find_package(NLopt REQUIRED)
-find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+# Which component needs which is in docs/architecture.md ("Components"); a consumer that asks
+# find_package(hydrosteer COMPONENTS control sim) is handed only Eigen and fmt.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)                        # model, control, sim
+find_package(fmt REQUIRED)                                         # model, control, sim
+find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)  # cvode
+find_package(TBB REQUIRED)                                         # analysis
+find_package(NLopt REQUIRED)                                       # analysis
+find_package(nlohmann_json 3.10 REQUIRED)                          # analysis, io (header-only)
+find_package(tomlplusplus REQUIRED)                                # io
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)            # io
+if(HYDROSTEER_BUILD_APPS)
+  find_package(CLI11 REQUIRED)                                     # apps
+endif()
 
 # --- warnings and sanitizers live in private interface targets (never exported) ----------------
 add_library(hydrosteer_warnings INTERFACE)
 target_compile_options(hydrosteer_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
   -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion)
+if(HYDROSTEER_WERROR)
+  target_compile_options(hydrosteer_warnings INTERFACE -Werror)
+endif()
 
 add_library(hydrosteer_sanitizers INTERFACE)
 if(HYDROSTEER_SANITIZE)
@@ -65,28 +75,49 @@ if(HYDROSTEER_FUZZ)
   target_link_options(hydrosteer_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 
-# --- the library --------------------------------------------------------------------------------
-add_library(hydrosteer)
+# --- the library: one exported component per layer ---------------------------------------------
+# Layer order (docs/architecture.md): model < control < sim < {cvode, rt} < analysis < io < apps.
+# Each layer is a static library hydrosteer_<layer>, exported as hydrosteer::<layer>, that links
+# the layer below PUBLIC and its own third-party libraries PRIVATE; tests/layering checks that no
+# header or source includes a layer above its own.
+include(CMakePackageConfigHelpers)
+set(HYDROSTEER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hydrosteer)
+
+function(hydrosteer_add_component name)
+  set(target hydrosteer_${name})
+  add_library(${target} ${ARGN})
+  add_library(hydrosteer::${name} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target}
+    PRIVATE $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  install(TARGETS ${target} EXPORT hydrosteer_${name}Targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT hydrosteer_${name}Targets NAMESPACE hydrosteer::
+          DESTINATION ${HYDROSTEER_CMAKE_DIR})
+endfunction()
+
+add_subdirectory(src/model)     # hydrosteer::model     Eigen, fmt
+add_subdirectory(src/control)   # hydrosteer::control   + model
+add_subdirectory(src/sim)       # hydrosteer::sim       + control
+add_subdirectory(src/cvode)     # hydrosteer::cvode     + sim, SUNDIALS
+add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
+add_subdirectory(src/io)        # hydrosteer::io        + analysis, toml++, nlohmann-json, matio
+# The real-time layer (src/rt) is hydrosteer_add_component(rt ...) linking hydrosteer_sim PUBLIC
+# and its backends' libraries (libsodium, comedilib) PRIVATE; it is not part of the aggregate
+# below, so nothing under io or analysis can come to depend on it.
+
+# hydrosteer::hydrosteer: everything (what the CLI, the tests and the benchmarks link).
+add_library(hydrosteer INTERFACE)
 add_library(hydrosteer::hydrosteer ALIAS hydrosteer)
-target_include_directories(hydrosteer PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hydrosteer
-  PUBLIC Eigen3::Eigen fmt::fmt
-  PRIVATE $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>
-          tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PkgConfig::MATIO
-          SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
-          SUNDIALS::sunmatrixdense_shared TBB::tbb NLopt::nlopt)
-set_target_properties(hydrosteer PROPERTIES POSITION_INDEPENDENT_CODE ON
-                                            EXPORT_NAME hydrosteer)
-# Each layer lists its own sources, so the folders show the architecture.
-add_subdirectory(src/model)
-add_subdirectory(src/control)
-add_subdirectory(src/sim)
-add_subdirectory(src/cvode)
-add_subdirectory(src/analysis)
-add_subdirectory(src/io)
-add_subdirectory(src/rt)
+target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control hydrosteer_sim
+                                           hydrosteer_cvode hydrosteer_analysis hydrosteer_io)
+set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
+
+add_subdirectory(src/rt)        # hydrosteer::rt_backends: HIL link and DAQ (libsodium, comedilib)
 
 if(HYDROSTEER_BUILD_APPS)
   add_subdirectory(apps/hydrosteer)
@@ -107,19 +138,15 @@ if(HYDROSTEER_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# --- install and export for find_package(hydrosteer) --------------------------------------------
-include(CMakePackageConfigHelpers)
-install(TARGETS hydrosteer EXPORT hydrosteerTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# --- install and export for find_package(hydrosteer [COMPONENTS ...]) ---------------------------
+install(TARGETS hydrosteer EXPORT hydrosteerTargets)
 install(DIRECTORY include/hydrosteer DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT hydrosteerTargets NAMESPACE hydrosteer::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hydrosteer)
+install(EXPORT hydrosteerTargets NAMESPACE hydrosteer:: DESTINATION ${HYDROSTEER_CMAKE_DIR})
 configure_package_config_file(cmake/hydrosteerConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/hydrosteerConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hydrosteer)
+  INSTALL_DESTINATION ${HYDROSTEER_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hydrosteerConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hydrosteerConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/hydrosteerConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hydrosteer)
+        DESTINATION ${HYDROSTEER_CMAKE_DIR})

@@ -13,10 +13,10 @@ all: build
 deps:
 	@scripts/install-deps.sh
 
-$(BUILD_DIR)/CMakeCache.txt:
-	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
-
-configure: deps $(BUILD_DIR)/CMakeCache.txt
+# Configures once; again whenever CMAKE_FLAGS is given (e.g. .ci/run's -DHYDROSTEER_WERROR=ON).
+configure: deps
+	@if [ ! -f $(BUILD_DIR)/CMakeCache.txt ] || [ -n "$(CMAKE_FLAGS)" ]; then \
+	  cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS); fi
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -27,7 +27,7 @@ test: build
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (benchmarks not built).
 test-asan: deps
 	cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYDROSTEER_SANITIZE=ON \
-	  -DHYDROSTEER_BUILD_BENCH=OFF
+	  -DHYDROSTEER_BUILD_BENCH=OFF $(CMAKE_FLAGS)
 	cmake --build $(ASAN_DIR) -j $(JOBS)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)

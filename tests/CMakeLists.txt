@@ -20,3 +20,4 @@ add_subdirectory(sim)
 add_subdirectory(io)
 add_subdirectory(analysis)
 add_subdirectory(rt)
+add_subdirectory(layering)  # include order of the layers, and the install/consumer test

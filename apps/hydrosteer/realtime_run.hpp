@@ -11,12 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "hydrosteer/control/any_controller.hpp"
+#include "hydrosteer/analysis/experiment.hpp"  // sim::Assembly, AnyController, Simulator
 #include "hydrosteer/io/runtime_config.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/rt/session.hpp"
-#include "hydrosteer/sim/assembly.hpp"
-#include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::cli {
 

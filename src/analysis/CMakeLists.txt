@@ -1,5 +1,10 @@
-# analysis layer sources are added here as they land
-target_sources(hydrosteer PRIVATE feasibility.cpp)  # reference feasibility (physics)
-target_sources(hydrosteer PRIVATE metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp reproduction.cpp reproduction_json.cpp)  # experiments
-target_sources(hydrosteer PRIVATE batch.cpp)  # parallel reproducible batches (perf)
-target_sources(hydrosteer PRIVATE decay_ratio_tuning.cpp)  # attenuation-curve PID tuning (control)
+# hydrosteer::analysis: experiments, metrics, tuning, batches. Adds TBB and NLopt (private).
+hydrosteer_add_component(analysis
+  feasibility.cpp              # reference feasibility (physics)
+  metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp
+  reproduction.cpp reproduction_json.cpp  # experiments
+  stability_report.cpp         # `check gains` text
+  batch.cpp                    # parallel reproducible batches (perf)
+  decay_ratio_tuning.cpp)      # attenuation-curve PID tuning (control)
+target_link_libraries(hydrosteer_analysis PUBLIC hydrosteer_sim hydrosteer_cvode
+  PRIVATE TBB::tbb NLopt::nlopt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

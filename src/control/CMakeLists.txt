@@ -1,4 +1,5 @@
-target_sources(hydrosteer PRIVATE
+# hydrosteer::control: the controllers (real-time code). Needs model only.
+hydrosteer_add_component(control
   proportional.cpp
   pid.cpp
   backstepping_core.cpp
@@ -7,3 +8,4 @@ target_sources(hydrosteer PRIVATE
   state_estimator.cpp
   stability_certificate.cpp
   any_controller.cpp)
+target_link_libraries(hydrosteer_control PUBLIC hydrosteer_model)

@@ -6,8 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "hydrosteer/analysis/experiment.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/sim/assembly.hpp"
 
 namespace hydrosteer::rt {
 
@@ -23,8 +22,9 @@ std::int64_t to_ns(double seconds) noexcept {
 
 sim::Simulator make_plant_simulator(const sim::Scenario& scenario,
                                     const sim::LoadedInputs& inputs) {
-  // The one assembly (sim/assembly.hpp), as `simulate` builds its run.
-  return analysis::make_experiment(scenario, inputs).simulator();
+  // The one assembly (sim/assembly.hpp), as `simulate` builds its run. No CVODE factory: the
+  // real-time layer links control and sim only, and a served plant must step in bounded time.
+  return sim::Assembly(scenario, inputs).simulator();
 }
 
 PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,

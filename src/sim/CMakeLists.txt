@@ -1,2 +1,6 @@
-target_sources(hydrosteer PRIVATE reference.cpp disturbance.cpp sensors.cpp simulator.cpp assembly.cpp)
-target_sources(hydrosteer PRIVATE trace.cpp run_budget.cpp)  # the trace recorder, its budget
+# hydrosteer::sim: references, disturbances, sensors, the simulator and its trace recorder (with
+# its budget), and the one assembly (scenario -> simulator + controller). Needs control only;
+# the CVODE reference integrator is injected (hydrosteer::cvode).
+hydrosteer_add_component(sim reference.cpp disturbance.cpp sensors.cpp simulator.cpp trace.cpp
+                         run_budget.cpp assembly.cpp)
+target_link_libraries(hydrosteer_sim PUBLIC hydrosteer_control)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hydrosteer/control/any_controller.hpp"
+#include "hydrosteer/sim/closed_loop.hpp"
 #include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::control::testing {
@@ -79,7 +80,7 @@ inline TrackingStats run_tracking(const ControllerConfig& config, const RunOptio
   TrackingRecorder recorder;
   recorder.settle_s = o.settle_s;
   recorder.record = o.record;
-  const sim::RunResult result = run_closed_loop(simulator, controller, recorder);
+  const sim::RunResult result = sim::run_closed_loop(simulator, controller, recorder);
   TrackingStats stats = recorder.finish();
   if (!result.ok()) stats.max_abs_error_m = INFINITY;
   return stats;

@@ -2,8 +2,8 @@
 /// \file
 /// One value type for "whichever controller the config chose", so the CLI and the experiments
 /// need not care: `make_controller` is the configure step (validates, may allocate, throws
-/// std::invalid_argument); `run_closed_loop` runs the simulator with the chosen alternative
-/// (std::visit, so the loop itself stays a direct, non-virtual call).
+/// std::invalid_argument). The simulator runs the chosen alternative with `run_closed_loop`
+/// (sim/closed_loop.hpp: the sim layer knows controllers, never the other way round).
 
 #include <span>
 #include <string_view>
@@ -15,7 +15,6 @@
 #include "hydrosteer/control/pid.hpp"
 #include "hydrosteer/control/proportional.hpp"
 #include "hydrosteer/model/parameters.hpp"
-#include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::control {
 
@@ -33,17 +32,5 @@ using AnyController = std::variant<Proportional, Pid, Abc, AbsmcDo>;
 
 /// `kTypeName` of the chosen controller's gains ("proportional", "pid", "abc", "absmc-do").
 [[nodiscard]] std::string_view type_name(const AnyController& controller) noexcept;
-
-/// Runs `simulator` closed around whichever controller `controller` holds.
-template <class Observer>
-sim::RunResult run_closed_loop(sim::Simulator& simulator, AnyController& controller,
-                               Observer& observer) {
-  return std::visit([&](auto& c) { return simulator.run(c, observer); }, controller);
-}
-
-inline sim::RunResult run_closed_loop(sim::Simulator& simulator, AnyController& controller) {
-  sim::NullObserver none;
-  return run_closed_loop(simulator, controller, none);
-}
 
 }  // namespace hydrosteer::control

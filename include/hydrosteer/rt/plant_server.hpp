@@ -35,7 +35,8 @@ namespace hydrosteer::rt {
 
 /// The simulated plant of a validated scenario, built as `simulate` builds it (the scenario's
 /// reference and disturbance, the CSV samples the loader read in `inputs`), so a lockstep
-/// session reproduces `simulate`. Throws std::invalid_argument for CSV samples not loaded.
+/// session reproduces `simulate`. Throws std::invalid_argument for CSV samples not loaded, and
+/// for integrator = "cvode" (not real-time, and not linked into the rt layer).
 [[nodiscard]] sim::Simulator make_plant_simulator(const sim::Scenario& scenario,
                                                   const sim::LoadedInputs& inputs = {});
 

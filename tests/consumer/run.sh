@@ -1,0 +1,35 @@
+#!/bin/sh
+# Installs the built tree to a scratch prefix, then builds and runs two downstream projects
+# against it (tests/consumer/CMakeLists.txt):
+#   1. find_package(hydrosteer COMPONENTS control sim): must load no SUNDIALS, NLopt, matio or
+#      TBB package and its binary must not need their libraries (readelf NEEDED);
+#   2. find_package(hydrosteer) linking hydrosteer::hydrosteer (the full export).
+# Usage: run.sh BUILD_DIR SOURCE_DIR WORK_DIR [EXTRA_CXX_FLAGS]
+set -eu
+build=$1 source=$2 work=$3 flags=${4:-}
+rm -rf "$work"
+mkdir -p "$work"
+cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+launcher=$(command -v ccache || true)
+for kind in control_sim full; do
+  components=""
+  [ "$kind" = control_sim ] && components="control;sim"
+  cmake -S "$source" -B "$work/$kind" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_PREFIX_PATH="$work/prefix" -DCONSUMER_COMPONENTS="$components" \
+    -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+    ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER=$launcher} > "$work/$kind.configure.log"
+  cmake --build "$work/$kind" > "$work/$kind.build.log"
+  "$work/$kind/consumer"
+done
+needed=$(readelf -d "$work/control_sim/consumer" | grep NEEDED)
+echo "control+sim consumer NEEDED:"
+echo "$needed"
+if echo "$needed" | grep -Ei 'sundials|nlopt|matio|tbb|toml'; then
+  echo "FAIL: the control+sim consumer needs a library of a higher component" >&2
+  exit 1
+fi
+if grep -Eio '[^ ]*(sundials|nlopt|matio|tbb|toml)[^ ]*' "$work/control_sim/CMakeFiles/consumer.dir/link.txt"; then
+  echo "FAIL: the control+sim consumer's link line names a library of a higher component" >&2
+  exit 1
+fi
+echo "consumer test: control+sim links only $(echo "$needed" | sed 's/.*\[\(.*\)\]/\1/' | tr '\n' ' ')"
