@@ -37,7 +37,7 @@ std::string number(double value) {
 
 template <class S>
 Section describe(std::string title, const S& defaults) {
-  Section section{std::move(title), {}};
+  Section section{std::move(title), {}, {}};
   const auto add = [&](const auto& row) {
     using R = std::decay_t<decltype(row)>;
     const auto& value = defaults.*(row.member);
