@@ -18,7 +18,7 @@ LatencyHistogram::LatencyHistogram() : buckets_(kBucketCount, 0) {}
 
 std::size_t LatencyHistogram::bucket_of(std::uint64_t value_ns) noexcept {
   if (value_ns < kLinearBuckets) return static_cast<std::size_t>(value_ns);
-  const int octave = std::bit_width(value_ns) - 1;  // >= kLinearBits
+  const int octave = static_cast<int>(std::bit_width(value_ns)) - 1;  // >= kLinearBits
   const int shift = octave - kSubBucketBits;        // value >> shift in [128, 256)
   const std::size_t within = static_cast<std::size_t>(value_ns >> shift) - kPerOctave;
   const std::size_t bucket =

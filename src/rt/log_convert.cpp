@@ -44,7 +44,9 @@ nlohmann::json percentiles_json(const Percentiles& p) {
 std::string reasons_list(std::uint32_t bits) {
   std::string out;
   for (int i = 0; i < kFaultReasonCount; ++i) {
-    if (bits & (1u << i)) out += (out.empty() ? "" : ",") + std::string(reason_name(1u << i));
+    if ((bits & (1u << i)) == 0) continue;
+    if (!out.empty()) out += ',';
+    out += reason_name(1u << i);  // appended in place (GCC 12 -Wrestrict misfires on a + b)
   }
   return out.empty() ? "none" : out;
 }

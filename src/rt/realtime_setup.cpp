@@ -23,7 +23,7 @@ std::string error_text(int error) { return std::strerror(error); }
 /// first tick; a page fault in a tick would cost tens of microseconds.
 [[gnu::noinline]] void touch_stack(std::size_t bytes) {
   constexpr std::size_t kChunk = 4096;
-  volatile unsigned char chunk[kChunk];
+  [[maybe_unused]] volatile unsigned char chunk[kChunk];  // written only to fault pages in
   for (std::size_t i = 0; i < kChunk; i += 64) chunk[i] = 0;
   if (bytes > kChunk) touch_stack(bytes - kChunk);
 }
