@@ -28,7 +28,7 @@ sim::Scenario paper_nominal_scenario(double duration_s = 0.0) {
   return s;
 }
 
-inline sim::Simulator make_plant(const sim::Scenario& s) { return io::make_plant_simulator(s); }
+inline sim::Simulator make_plant(const sim::Scenario& s) { return make_plant_simulator(s); }
 
 /// A plant server serving on 127.0.0.1:<free port> in a thread until the fixture ends.
 class ServedPlant {
