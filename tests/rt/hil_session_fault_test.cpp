@@ -60,7 +60,9 @@ void expect_safe_within(const SessionRun& run, std::int64_t onset, std::uint32_t
   EXPECT_NE(first & reason_bit, 0u) << "latched for " << reason_name(first);
   EXPECT_LE(latched - onset, ticks);
   for (const auto& r : run.log.records) {
-    if (r.tick > latched) EXPECT_EQ(r.written_V, 0.0) << "tick " << r.tick;
+    if (r.tick > latched) {
+      EXPECT_EQ(r.written_V, 0.0) << "tick " << r.tick;
+    }
   }
   EXPECT_EQ(run.log.records.back().supervisor_state,
             static_cast<std::uint8_t>(SupervisorState::kSafe));
