@@ -76,7 +76,8 @@ if(HYDROSTEER_FUZZ)
 endif()
 
 # --- the library: one exported component per layer ---------------------------------------------
-# Layer order (docs/architecture.md): model < control < sim < {cvode, rt} < analysis < io < apps.
+# Layer order (docs/architecture.md): model < control < sim < {cvode, rt < {hil, comedi}}
+# < analysis < io < apps (analysis uses cvode, io uses rt).
 # Each layer is a static library hydrosteer_<layer>, exported as hydrosteer::<layer>, that links
 # the layer below PUBLIC and its own third-party libraries PRIVATE; tests/layering checks that no
 # header or source includes a layer above its own.
@@ -104,20 +105,19 @@ add_subdirectory(src/model)     # hydrosteer::model     Eigen, fmt
 add_subdirectory(src/control)   # hydrosteer::control   + model
 add_subdirectory(src/sim)       # hydrosteer::sim       + control
 add_subdirectory(src/cvode)     # hydrosteer::cvode     + sim, SUNDIALS
+add_subdirectory(src/rt)        # hydrosteer::rt        + sim, threads (the real-time runtime)
+                                # hydrosteer::hil       + rt, libsodium (HIL link, plant server)
+                                # hydrosteer::comedi    + rt, comedilib (DAQ backend)
 add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
-add_subdirectory(src/io)        # hydrosteer::io        + analysis, toml++, nlohmann-json, matio
-# The real-time layer (src/rt) is hydrosteer_add_component(rt ...) linking hydrosteer_sim PUBLIC
-# and its backends' libraries (libsodium, comedilib) PRIVATE; it is not part of the aggregate
-# below, so nothing under io or analysis can come to depend on it.
+add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json, matio
 
 # hydrosteer::hydrosteer: everything (what the CLI, the tests and the benchmarks link).
 add_library(hydrosteer INTERFACE)
 add_library(hydrosteer::hydrosteer ALIAS hydrosteer)
 target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control hydrosteer_sim
-                                           hydrosteer_cvode hydrosteer_analysis hydrosteer_io)
+                                           hydrosteer_cvode hydrosteer_rt hydrosteer_hil
+                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_io)
 set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
-
-add_subdirectory(src/rt)        # hydrosteer::rt_backends: HIL link and DAQ (libsodium, comedilib)
 
 if(HYDROSTEER_BUILD_APPS)
   add_subdirectory(apps/hydrosteer)

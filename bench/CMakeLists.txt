@@ -11,7 +11,7 @@ add_executable(hydrosteer_bench
   trace_bench.cpp
   hil_bench.cpp)
 target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer hydrosteer::rt_backends
+target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer
                       benchmark::benchmark
                       benchmark::benchmark_main hydrosteer_warnings TBB::tbb)
 

@@ -4,7 +4,9 @@
 # tests/io/data/, fuzz/seeds/); see docs/cli.md, "Fuzzing".
 function(hydrosteer_add_fuzz_target name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE hydrosteer::hydrosteer nlohmann_json::nlohmann_json
+  # The inputs are io's and analysis's (hydrosteer::io brings analysis, rt's config types and
+  # the layers below), so the fuzz build compiles neither the HIL link nor the DAQ backend.
+  target_link_libraries(${name} PRIVATE hydrosteer::io nlohmann_json::nlohmann_json
                         hydrosteer_warnings)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
                          -fno-sanitize-recover=undefined)

@@ -1,14 +1,21 @@
 include(GoogleTest)
-# Shared test support (allocation counter, helpers).
+# Shared test support (allocation counter, helpers): needs no hydrosteer component itself.
 add_library(hydrosteer_test_support STATIC support/allocation_counter.cpp)
 target_include_directories(hydrosteer_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hydrosteer_test_support PUBLIC hydrosteer::hydrosteer GTest::gtest
-                      PRIVATE hydrosteer_sanitizers)
+target_link_libraries(hydrosteer_test_support PUBLIC GTest::gtest PRIVATE hydrosteer_sanitizers)
 
 # One test executable per library layer: tests/<layer>/*_test.cpp listed in its CMakeLists.
+#   hydrosteer_add_test_suite(name sources... [COMPONENTS hydrosteer::rt ...])
+# links the given components (default: hydrosteer::hydrosteer, everything). A suite that names
+# only the components it tests builds (e.g. under ThreadSanitizer, make test-tsan) and links
+# only those.
 function(hydrosteer_add_test_suite name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE hydrosteer::hydrosteer hydrosteer_test_support
+  cmake_parse_arguments(PARSE_ARGV 1 suite "" "" "COMPONENTS")
+  if(NOT suite_COMPONENTS)
+    set(suite_COMPONENTS hydrosteer::hydrosteer)
+  endif()
+  add_executable(${name} ${suite_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${suite_COMPONENTS} hydrosteer_test_support
                         GTest::gtest_main hydrosteer_warnings hydrosteer_sanitizers)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "HYDROSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

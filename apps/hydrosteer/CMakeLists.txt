@@ -3,8 +3,9 @@ add_executable(hydrosteer_cli main.cpp cmd_simulate.cpp cmd_check.cpp cmd_params
                cmd_tune.cpp cmd_reproduce.cpp cmd_check_gains.cpp
                cmd_keygen.cpp cmd_plant_server.cpp cmd_run.cpp cmd_ctl.cpp realtime_run.cpp)
 set_target_properties(hydrosteer_cli PROPERTIES OUTPUT_NAME hydrosteer)
-target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer hydrosteer::rt
-                      hydrosteer::rt_backends CLI11::CLI11
+# One executable for every subcommand, so it links every component (hydrosteer::hydrosteer:
+# the offline layers and the runtime with its HIL link and DAQ backend).
+target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer CLI11::CLI11
                       hydrosteer_warnings hydrosteer_sanitizers)
 install(TARGETS hydrosteer_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # reproduce calls python/make_report.py from the source tree (experiments).

@@ -1,36 +1,28 @@
-# The real-time runtime's link and hardware backends. libsodium (the HIL link's AEAD) and
-# comedilib (DAQ boards) are linked here only, privately: nothing in model/control/sim sees them.
+# The real-time layer: three components, none of which links NLopt, SUNDIALS, matio or TBB.
+#   hydrosteer::rt      the runtime: fixed-rate loop, supervisor, fault injection, sim backend,
+#                       lossless log (SPSC ring, writer thread, conversion to a sim trace and
+#                       rt_trace.csv / rt_stats.json), control socket, session, probe.
+#                       sim + threads (the sim backend steps with the simulator's RK4; CVODE is
+#                       not real-time and not linked here), nlohmann-json (header-only).
+#   hydrosteer::hil     the HIL link: packets, pre-shared key, the AEAD secure link (libsodium),
+#                       UDP socket, packet faults, plant server, HIL backend.
+#   hydrosteer::comedi  the DAQ backend (comedilib).
+# Which files belong to which is also what tests/layering checks includes against (it is handed
+# these source lists), so a runtime file cannot come to include the link or the DAQ.
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 pkg_check_modules(COMEDI REQUIRED IMPORTED_TARGET comedilib)
-
-add_library(hydrosteer_rt_backends STATIC
-  packet.cpp key_file.cpp secure_link.cpp udp_socket.cpp link_faults.cpp
-  plant_server.cpp hil_backend.cpp comedi_backend.cpp)
-add_library(hydrosteer::rt_backends ALIAS hydrosteer_rt_backends)
-target_link_libraries(hydrosteer_rt_backends
-  PUBLIC hydrosteer::hydrosteer hydrosteer::rt
-  PRIVATE PkgConfig::SODIUM PkgConfig::COMEDI
-          $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>)
-set_target_properties(hydrosteer_rt_backends PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
-# hydrosteer::rt: the real-time runtime (loop, supervisor, fault injection, lossless log,
-# control socket, sim backend). Depends on control and sim only; no NLopt, SUNDIALS calls or
-# matio here (the sim backend steps with the simulator's RK4).
-add_library(hydrosteer_rt
-  latency_histogram.cpp
-  realtime_setup.cpp
-  supervisor.cpp
-  faults.cpp
-  sim_backend.cpp
-  loop.cpp
-  log_writer.cpp
-  log_convert.cpp
-  control_server.cpp
-  session.cpp
-  probe.cpp)
-add_library(hydrosteer::rt ALIAS hydrosteer_rt)
 find_package(Threads REQUIRED)
-target_link_libraries(hydrosteer_rt
-  PUBLIC hydrosteer::hydrosteer nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>)
-set_target_properties(hydrosteer_rt PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME rt)
+
+hydrosteer_add_component(rt
+  latency_histogram.cpp realtime_setup.cpp supervisor.cpp faults.cpp sim_backend.cpp loop.cpp
+  log_writer.cpp log_convert.cpp control_server.cpp session.cpp probe.cpp)
+# nlohmann-json is header-only but PUBLIC: rt/session.hpp includes it.
+target_link_libraries(hydrosteer_rt PUBLIC hydrosteer_sim Threads::Threads nlohmann_json::nlohmann_json)
+
+hydrosteer_add_component(hil
+  packet.cpp key_file.cpp secure_link.cpp udp_socket.cpp link_faults.cpp plant_server.cpp
+  hil_backend.cpp)
+target_link_libraries(hydrosteer_hil PUBLIC hydrosteer_rt PRIVATE PkgConfig::SODIUM)
+
+hydrosteer_add_component(comedi comedi_backend.cpp)
+target_link_libraries(hydrosteer_comedi PUBLIC hydrosteer_rt PRIVATE PkgConfig::COMEDI)

@@ -3,7 +3,9 @@
 # against it (tests/consumer/CMakeLists.txt):
 #   1. find_package(hydrosteer COMPONENTS control sim): must load no SUNDIALS, NLopt, matio or
 #      TBB package and its binary must not need their libraries (readelf NEEDED);
-#   2. find_package(hydrosteer) linking hydrosteer::hydrosteer (the full export).
+#   2. find_package(hydrosteer COMPONENTS rt hil comedi): the real-time runtime, the HIL link and
+#      the DAQ backend; the same check (libsodium and comedilib are theirs, and expected);
+#   3. find_package(hydrosteer) linking hydrosteer::hydrosteer (the full export).
 # Usage: run.sh BUILD_DIR SOURCE_DIR WORK_DIR [EXTRA_CXX_FLAGS]
 set -eu
 build=$1 source=$2 work=$3 flags=${4:-}
@@ -11,9 +13,12 @@ rm -rf "$work"
 mkdir -p "$work"
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 launcher=$(command -v ccache || true)
-for kind in control_sim full; do
-  components=""
-  [ "$kind" = control_sim ] && components="control;sim"
+for kind in control_sim rt full; do
+  case $kind in
+    control_sim) components="control;sim" ;;
+    rt) components="rt;hil;comedi" ;;
+    full) components="" ;;
+  esac
   cmake -S "$source" -B "$work/$kind" -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_PREFIX_PATH="$work/prefix" -DCONSUMER_COMPONENTS="$components" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
@@ -21,15 +26,21 @@ for kind in control_sim full; do
   cmake --build "$work/$kind" > "$work/$kind.build.log"
   "$work/$kind/consumer"
 done
-needed=$(readelf -d "$work/control_sim/consumer" | grep NEEDED)
-echo "control+sim consumer NEEDED:"
-echo "$needed"
-if echo "$needed" | grep -Ei 'sundials|nlopt|matio|tbb|toml'; then
-  echo "FAIL: the control+sim consumer needs a library of a higher component" >&2
-  exit 1
-fi
-if grep -Eio '[^ ]*(sundials|nlopt|matio|tbb|toml)[^ ]*' "$work/control_sim/CMakeFiles/consumer.dir/link.txt"; then
-  echo "FAIL: the control+sim consumer's link line names a library of a higher component" >&2
-  exit 1
-fi
-echo "consumer test: control+sim links only $(echo "$needed" | sed 's/.*\[\(.*\)\]/\1/' | tr '\n' ' ')"
+for kind in control_sim rt; do
+  needed=$(readelf -d "$work/$kind/consumer" | grep NEEDED)
+  echo "$kind consumer NEEDED:"
+  echo "$needed"
+  if echo "$needed" | grep -Ei 'sundials|nlopt|matio|tbb|toml'; then
+    echo "FAIL: the $kind consumer needs a library of a higher component" >&2
+    exit 1
+  fi
+  if grep -Eio '[^ ]*(sundials|nlopt|matio|tbb|toml)[^ ]*' "$work/$kind/CMakeFiles/consumer.dir/link.txt"; then
+    echo "FAIL: the $kind consumer's link line names a library of a higher component" >&2
+    exit 1
+  fi
+  if [ "$kind" = rt ] && ! { echo "$needed" | grep -q sodium && echo "$needed" | grep -q comedi; }; then
+    echo "FAIL: the rt consumer does not need libsodium and comedilib (hil, comedi not linked?)" >&2
+    exit 1
+  fi
+  echo "consumer test: $kind links only $(echo "$needed" | sed 's/.*\[\(.*\)\]/\1/' | tr '\n' ' ')"
+done

@@ -1,7 +1,16 @@
 # The layer order the build stands on (docs/architecture.md, "Layers"): a file that includes a
 # header of a layer above its own fails this test. The second test proves the check can fail.
+# src/rt holds three components (rt, hil, comedi): their source lists, as the build has them,
+# tell the check which rt/ files are the link's and the DAQ's.
+set(_sublayers)
+foreach(component IN ITEMS hil comedi)
+  get_target_property(_sources hydrosteer_${component} SOURCES)
+  list(JOIN _sources "," _joined)
+  list(APPEND _sublayers --sublayer "rt/${component}=${_joined}")
+endforeach()
 add_test(NAME layering.no_upward_includes
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR}
+                 ${_sublayers})
 add_test(NAME layering.detects_a_planted_upward_include
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py --self-test)
 

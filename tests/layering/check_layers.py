@@ -2,13 +2,21 @@
 """Fails when a file includes a hydrosteer header from a layer above its own.
 
 Layer order (docs/architecture.md, "Layers"):
-    model < control < sim < {cvode, rt} < analysis < io < apps
+    model < control < sim < {cvode, rt < {hil, comedi}} < analysis < io < apps
 cvode (the CVODE reference integrator) and rt (the real-time runtime) both stand on sim and
-not on each other; analysis uses cvode, not rt; io (which loads rt's configuration) uses both. apps use only analysis, io and rt (they do not reach past them into model,
-control or sim). A file's layer is the directory it lives in:
-include/hydrosteer/<layer>/, src/<layer>/ or apps/.
+not on each other; hil (the HIL link, libsodium) and comedi (the DAQ backend, comedilib) stand
+on rt and not on each other; analysis uses cvode, not rt; io (which loads rt's configuration)
+uses cvode and rt but neither hil nor comedi. apps use only analysis, io, rt, hil and comedi
+(they do not reach past them into model, control or sim).
 
-Usage: check_layers.py SOURCE_DIR   (exit 0: clean; 1: violations, one line each)
+A file's layer is the directory it lives in: include/hydrosteer/<layer>/, src/<layer>/ or
+apps/. A directory may hold several components: `--sublayer rt/hil=packet.cpp,...` (CMake hands
+over each component's source list) puts the sources named, and the headers of the same stem,
+in layer hil; the directory's other files stay in layer rt.
+
+Usage: check_layers.py SOURCE_DIR [--sublayer DIR/LAYER=SOURCE,...]...
+       check_layers.py --self-test
+(exit 0: clean; 1: violations, one line each)
 """
 import pathlib
 import re
@@ -21,32 +29,52 @@ ALLOWED = {
     "sim": {"model", "control", "sim"},
     "cvode": {"model", "control", "sim", "cvode"},
     "rt": {"model", "control", "sim", "rt"},
+    "hil": {"model", "control", "sim", "rt", "hil"},
+    "comedi": {"model", "control", "sim", "rt", "comedi"},
     "analysis": {"model", "control", "sim", "cvode", "analysis"},
     "io": {"model", "control", "sim", "cvode", "rt", "analysis", "io"},
-    "apps": {"analysis", "io", "rt"},
+    "apps": {"analysis", "io", "rt", "hil", "comedi"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]hydrosteer/([A-Za-z_]+)/([^">]+)[">]')
 SUFFIXES = {".hpp", ".h", ".cpp", ".cc", ".ipp"}
 
 
-def layer_of(root: pathlib.Path, path: pathlib.Path):
+def parse_sublayers(args):
+    """['rt/hil=packet.cpp,key_file.cpp'] -> {('rt', 'packet'): 'hil', ('rt', 'key_file'): 'hil'}"""
+    sublayers = {}
+    for arg in args:
+        where, _, sources = arg.partition("=")
+        directory, _, layer = where.partition("/")
+        if not directory or not layer or not sources:
+            raise SystemExit(f"check_layers: bad --sublayer '{arg}' (want DIR/LAYER=SOURCE,...)")
+        for source in sources.split(","):
+            sublayers[(directory, pathlib.PurePath(source).stem)] = layer
+    return sublayers
+
+
+def directory_layer(directory: str, stem: str, sublayers) -> str:
+    return sublayers.get((directory, stem), directory)
+
+
+def layer_of(root: pathlib.Path, path: pathlib.Path, sublayers):
     parts = path.relative_to(root).parts
     if parts[:2] == ("include", "hydrosteer") and len(parts) > 3:
-        return parts[2]
+        return directory_layer(parts[2], path.stem, sublayers)
     if parts[0] == "src" and len(parts) > 2:
-        return parts[1]
+        return directory_layer(parts[1], path.stem, sublayers)
     if parts[0] == "apps":
         return "apps"
     return None
 
 
-def check(root: pathlib.Path) -> int:
+def check(root: pathlib.Path, sublayers=None) -> int:
+    sublayers = sublayers or {}
     files = [p for d in ("include/hydrosteer", "src", "apps") for p in (root / d).rglob("*")
              if p.suffix in SUFFIXES and p.is_file()]
     violations = []
     unknown = set()
     for path in sorted(files):
-        layer = layer_of(root, path)
+        layer = layer_of(root, path, sublayers)
         if layer not in ALLOWED:
             unknown.add(layer)
             continue
@@ -54,11 +82,12 @@ def check(root: pathlib.Path) -> int:
             match = INCLUDE.match(line)
             if match is None:
                 continue
-            target = match.group(1)
+            target = directory_layer(match.group(1), pathlib.PurePath(match.group(2)).stem,
+                                     sublayers)
             if target not in ALLOWED[layer]:
                 violations.append(
                     f"{path.relative_to(root)}:{number}: layer '{layer}' includes "
-                    f"'hydrosteer/{target}/{match.group(2)}' (layer '{target}'); '{layer}' may "
+                    f"'hydrosteer/{match.group(1)}/{match.group(2)}' (layer '{target}'); '{layer}' may "
                     f"include only {', '.join(sorted(ALLOWED[layer]))}")
     if unknown:
         violations.append(f"files in unknown layers {sorted(map(str, unknown))}: add them to "
@@ -70,30 +99,52 @@ def check(root: pathlib.Path) -> int:
 
 
 def self_test() -> int:
-    """A clean tree passes; the same tree with a model header including io fails."""
+    """A clean tree passes; the same tree with a model header including io fails, and so does
+    one where the runtime (rt) includes a header of the HIL link (hil, a sublayer of rt/)."""
     import tempfile
     with tempfile.TemporaryDirectory() as scratch:
         root = pathlib.Path(scratch)
-        (root / "include/hydrosteer/model").mkdir(parents=True)
-        (root / "src/io").mkdir(parents=True)
+        for d in ("include/hydrosteer/model", "include/hydrosteer/rt", "src/io", "src/rt"):
+            (root / d).mkdir(parents=True)
+        sublayers = parse_sublayers(["rt/hil=packet.cpp,secure_link.cpp"])
         header = root / "include/hydrosteer/model/plant.hpp"
         header.write_text('#include "hydrosteer/model/valve.hpp"\n')
         (root / "src/io/config.cpp").write_text('#include "hydrosteer/model/plant.hpp"\n')
-        if check(root) != 0:
+        loop = root / "include/hydrosteer/rt/loop.hpp"
+        loop.write_text('#include "hydrosteer/rt/supervisor.hpp"\n')
+        (root / "src/rt/secure_link.cpp").write_text('#include "hydrosteer/rt/packet.hpp"\n'
+                                                    '#include "hydrosteer/rt/loop.hpp"\n')
+        if check(root, sublayers) != 0:
             print("self-test: a clean tree was reported")
             return 1
-        header.write_text(header.read_text() + '#include "hydrosteer/io/config.hpp"\n')
-        if check(root) != 1:
+        clean_header = header.read_text()
+        header.write_text(clean_header + '#include "hydrosteer/io/config.hpp"\n')
+        if check(root, sublayers) != 1:
             print("self-test: the planted upward include was not reported")
             return 1
-    print("self-test: clean tree passes, planted upward include fails")
+        header.write_text(clean_header)
+        loop.write_text(loop.read_text() + '#include "hydrosteer/rt/packet.hpp"\n')
+        if check(root, sublayers) != 1:
+            print("self-test: the runtime including the HIL link was not reported")
+            return 1
+    print("self-test: clean tree passes, planted upward includes (model -> io, rt -> hil) fail")
     return 0
 
 
 def main() -> int:
-    if sys.argv[1:] == ["--self-test"]:
+    args = sys.argv[1:]
+    if args == ["--self-test"]:
         return self_test()
-    return check(pathlib.Path(sys.argv[1]).resolve())
+    if not args:
+        raise SystemExit(__doc__)
+    sublayer_args = []
+    rest = args[1:]
+    while rest:
+        if rest[0] != "--sublayer" or len(rest) < 2:
+            raise SystemExit(f"check_layers: unexpected argument '{rest[0]}'")
+        sublayer_args.append(rest[1])
+        rest = rest[2:]
+    return check(pathlib.Path(args[0]).resolve(), parse_sublayers(sublayer_args))
 
 
 if __name__ == "__main__":
