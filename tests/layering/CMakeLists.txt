@@ -14,13 +14,13 @@ add_test(NAME layering.no_upward_includes
 add_test(NAME layering.detects_a_planted_upward_include
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py --self-test)
 
-# A downstream project against an installed prefix: control+sim alone link none of SUNDIALS,
-# NLopt, matio or TBB; the full export still works. About 30 s (two small configure+builds).
-if(HYDROSTEER_SANITIZE)
-  set(_consumer_flags "-fsanitize=address,undefined")
+# Downstream projects against an installed prefix: control+sim, and rt+hil+comedi, link none of
+# SUNDIALS, NLopt, matio or TBB; the full export still works. Three small configure+builds:
+# about 20 s with a warm ccache, 45 s cold. It checks packaging and link lines, not memory, so
+# the sanitizer builds (make test-asan, which would build the consumers with -fsanitize) skip it.
+if(NOT HYDROSTEER_SANITIZE AND NOT HYDROSTEER_TSAN)
+  add_test(NAME install.consumer_links_control_and_sim_only
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR}/tests/consumer ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+  set_tests_properties(install.consumer_links_control_and_sim_only PROPERTIES TIMEOUT 300)
 endif()
-add_test(NAME install.consumer_links_control_and_sim_only
-         COMMAND sh ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${PROJECT_BINARY_DIR}
-                 ${PROJECT_SOURCE_DIR}/tests/consumer ${CMAKE_CURRENT_BINARY_DIR}/consumer
-                 "${_consumer_flags}")
-set_tests_properties(install.consumer_links_control_and_sim_only PROPERTIES TIMEOUT 300)
