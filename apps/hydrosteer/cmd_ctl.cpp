@@ -1,12 +1,12 @@
 // `hydrosteer ctl`: talk to a running `hydrosteer run --socket PATH`.
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/rt/control_server.hpp"
 
 namespace hydrosteer::cli {
@@ -58,16 +58,16 @@ void register_ctl(CLI::App& app) {
       "refused gains leave the loop's gains unchanged.");
   set_gains->add_option("FILE", options->gains_file, "Gains JSON file")->required();
   set_gains->callback([options] {
-    std::ifstream in(options->gains_file);
-    if (!in) {
-      std::cerr << "error: cannot read " << options->gains_file << "\n";
+    std::string text;
+    try {  // the same checks as every input file (regular file, size cap, UTF-8 text)
+      text = io::read_text_file(options->gains_file, "gains file", io::kMaxGainsFileBytes);
+    } catch (const io::InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
       finish(kExitInvalidInput);
     }
-    std::ostringstream text;
-    text << in.rdbuf();
     finish(send(options->socket, {{"command", "set-gains"},
                                   {"source", options->gains_file},
-                                  {"text", text.str()}}));
+                                  {"text", text}}));
   });
   cmd->add_subcommand("stats", "Print the running loop's statistics (JSON)")->callback([options] {
     finish(send(options->socket, {{"command", "stats"}}));

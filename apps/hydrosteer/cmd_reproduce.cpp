@@ -14,10 +14,12 @@
 
 #include "commands.hpp"
 #include "hydrosteer/analysis/cutting_load.hpp"
+#include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/gains_file.hpp"
 #include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
@@ -131,8 +133,7 @@ void register_reproduce(CLI::App& app) {
     analysis::ReproductionInputs inputs;
     try {
       if (!o->gains.empty()) {
-        settings.given_gains = analysis::parse_gains_json(
-            io::read_text_file(o->gains, "gains file", io::kMaxGainsFileBytes), o->gains);
+        settings.given_gains = io::load_gains_file(o->gains, analysis::kPaperControlPeriod_s);
       }
       if (o->cutting_load.empty()) {
         inputs.cutting_load = analysis::synthesise_cutting_load();

@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/gains_file.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/analysis/metrics.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
@@ -41,16 +41,9 @@ rt::OverrunPolicy parse_policy(const std::string& name) {
 control::ControllerConfig validate_gains(const std::string& text, const std::string& source,
                                          std::string_view running_type,
                                          const sim::Assembly& assembly) {
-  std::string document = text;
-  try {
-    const auto parsed = nlohmann::json::parse(text);
-    if (parsed.is_object() && parsed.contains("type")) {
-      document = nlohmann::json{{"controllers", nlohmann::json::array({parsed})}}.dump();
-    }
-  } catch (const nlohmann::json::parse_error&) {
-    // parse_gains_json reports it with the source name
-  }
-  for (const auto& config : analysis::parse_gains_json(document, source)) {
+  for (const auto& config :
+       io::parse_gains_json(text, source, assembly.scenario().simulation.control_period_s,
+                            io::GainsLayout::kListOrSingle)) {
     const std::string_view type =
         std::visit([](const auto& g) { return std::string_view(g.kTypeName); }, config);
     if (type != running_type) continue;

@@ -211,29 +211,4 @@ std::string gains_json(const std::vector<control::ControllerConfig>& gains) {
   return doc.dump(2) + "\n";
 }
 
-std::vector<control::ControllerConfig> parse_gains_json(const std::string& text,
-                                                        const std::string& source) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {
-    // parse_error, and out_of_range for a number beyond a double (e.g. 4e444: found by
-    // fuzz_gains_json; it escaped as an internal error before).
-    throw std::invalid_argument(source + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!doc.is_object() || !doc.contains("controllers") || !doc["controllers"].is_array()) {
-    throw std::invalid_argument(source + ": expected {\"controllers\": [ ... ]}");
-  }
-  for (const auto& [key, value] : doc.items()) {
-    if (key != "controllers") throw std::invalid_argument(source + ": unknown key '" + key + "'");
-  }
-  std::vector<control::ControllerConfig> out;
-  std::size_t index = 0;
-  for (const auto& entry : doc["controllers"]) {
-    out.push_back(detail::config_from_json(
-        entry, source + ": controllers[" + std::to_string(index++) + "]"));
-  }
-  return out;
-}
-
 }  // namespace hydrosteer::analysis

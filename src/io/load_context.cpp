@@ -103,6 +103,37 @@ std::string join(std::span<const std::string_view> items) {
   return text;
 }
 
+std::string unknown_name_message(std::string_view name, std::span<const std::string_view> valid,
+                                 std::string_view what) {
+  std::string text = "'" + std::string(name) + "' is not " + std::string(what);
+  if (const auto near = closest(name, valid); !near.empty()) {
+    text += "; did you mean '" + std::string(near) + "'?";
+  } else {
+    text += ";";
+  }
+  return text + " valid: " + join(valid);
+}
+
+InputValue input_value(const toml::node& node) {
+  InputValue v;
+  v.type_name = type_name(node);
+  if (const auto* f = node.as_floating_point()) {
+    v.kind = InputValue::Kind::kFloat;
+    v.number = f->get();
+  } else if (const auto* i = node.as_integer()) {
+    v.kind = InputValue::Kind::kInteger;
+    v.integer = i->get();
+    v.number = static_cast<double>(v.integer);
+  } else if (const auto* b = node.as_boolean()) {
+    v.kind = InputValue::Kind::kBoolean;
+    v.boolean = b->get();
+  } else if (const auto* s = node.as_string()) {
+    v.kind = InputValue::Kind::kString;
+    v.text = s->get();
+  }
+  return v;
+}
+
 std::string unknown_key_message(std::string_view key, std::span<const std::string_view> valid,
                                 std::string_view what) {
   std::string text = "unknown " + std::string(what);

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "field_reader.hpp"
 #include "hydrosteer/io/error.hpp"
 
 namespace hydrosteer::io::detail {
@@ -45,18 +46,8 @@ class LoadContext {
 /// "table", "string", "integer", ... for error messages.
 [[nodiscard]] std::string_view type_name(const toml::node& node);
 
-/// The candidate nearest to `key` by edit distance, if it is a plausible misspelling
-/// (distance at most a third of the key's length, at least 1, at most 3); empty otherwise.
-[[nodiscard]] std::string_view closest(std::string_view key,
-                                       std::span<const std::string_view> candidates);
-
-/// "unknown key; did you mean 'x'? valid keys: a, b, c".
-[[nodiscard]] std::string unknown_key_message(std::string_view key,
-                                              std::span<const std::string_view> valid,
-                                              std::string_view what = "key");
-
-/// "a, b, c".
-[[nodiscard]] std::string join(std::span<const std::string_view> items);
+/// A TOML node as a table row sees it (field_reader.hpp).
+[[nodiscard]] InputValue input_value(const toml::node& node);
 
 /// Parses TOML text; a syntax error throws InputError at its file:line:column. Every TOML
 /// input (scenario, runtime tables, comedi rig) is parsed here.

@@ -26,103 +26,19 @@ namespace hydrosteer::io::detail {
 using hydrosteer::for_each_row;    // model/parameter_table.hpp
 using hydrosteer::for_each_table;
 
-/// Every key S accepts, in table order.
-template <class S>
-[[nodiscard]] std::vector<std::string_view> keys_of() {
-  std::vector<std::string_view> keys;
-  for_each_table<S>([&](const auto& rows) {
-    for_each_row(rows, [&](const auto& row) { keys.push_back(row.key); });
-  });
-  return keys;
-}
-
 inline std::string join_path(std::string_view prefix, std::string_view key) {
   return prefix.empty() ? std::string(key) : std::string(prefix) + "." + std::string(key);
 }
 
-// --- one value of each row kind ----------------------------------------------------------------
+// --- one value ---------------------------------------------------------------------------------
 
-template <class S>
-void read_row(const FieldInfo<S>& row, const toml::node& node, S& out, const LoadContext& ctx,
+/// Reads `node` into the member of `row` (field_reader.hpp: the rules every format shares).
+template <class Row, class S>
+void read_row(const Row& row, const toml::node& node, S& out, const LoadContext& ctx,
               const std::string& path) {
-  double value = 0.0;
-  if (const auto* f = node.as_floating_point()) {
-    value = f->get();
-  } else if (const auto* i = node.as_integer()) {
-    value = static_cast<double>(i->get());
-  } else {
-    ctx.fail(ctx.position(node), path,
-             fmt::format("expected a number in {}, got {}", row.unit, type_name(node)));
+  if (const std::string error = assign(row, input_value(node), out); !error.empty()) {
+    ctx.fail(ctx.position(node), path, error);
   }
-  if (!std::isfinite(value) || !row.bounds.contains(value)) {
-    ctx.fail(ctx.position(node), path,
-             fmt::format("{:g} is out of range: must be a finite value in {} {}", value,
-                         row.bounds.describe(), row.unit));
-  }
-  out.*(row.member) = value;
-}
-
-template <class S, class Int>
-void read_row(const IntFieldInfo<S, Int>& row, const toml::node& node, S& out,
-              const LoadContext& ctx, const std::string& path) {
-  const auto* i = node.as_integer();
-  if (i == nullptr) {
-    ctx.fail(ctx.position(node), path,
-             fmt::format("expected an integer ({}), got {}", row.unit, type_name(node)));
-  }
-  const std::int64_t value = i->get();
-  if (std::cmp_less(value, row.lower) || std::cmp_greater(value, row.upper)) {
-    ctx.fail(ctx.position(node), path,
-             fmt::format("{} is out of range: must be an integer in [{}, {}]", value, row.lower,
-                         row.upper));
-  }
-  out.*(row.member) = static_cast<Int>(value);
-}
-
-template <class S, class Enum, std::size_t N>
-void read_row(const ChoiceFieldInfo<S, Enum, N>& row, const toml::node& node, S& out,
-              const LoadContext& ctx, const std::string& path) {
-  const std::span<const std::string_view> names(row.names);
-  const auto* s = node.as_string();
-  if (s == nullptr) {
-    ctx.fail(ctx.position(node), path,
-             fmt::format("expected a string, one of: {}; got {}", join(names), type_name(node)));
-  }
-  for (std::size_t k = 0; k < N; ++k) {
-    if (row.names[k] == s->get()) {
-      out.*(row.member) = static_cast<Enum>(k);
-      return;
-    }
-  }
-  std::string message = "'" + s->get() + "' is not a valid choice";
-  if (const auto near = closest(s->get(), names); !near.empty()) {
-    message += "; did you mean '" + std::string(near) + "'?";
-  }
-  ctx.fail(ctx.position(node), path, message + " valid: " + join(names));
-}
-
-template <class S>
-void read_row(const BoolFieldInfo<S>& row, const toml::node& node, S& out,
-              const LoadContext& ctx, const std::string& path) {
-  const auto* b = node.as_boolean();
-  if (b == nullptr) {
-    ctx.fail(ctx.position(node), path,
-             fmt::format("expected a boolean (true or false), got {}", type_name(node)));
-  }
-  out.*(row.member) = b->get();
-}
-
-template <class S>
-void read_row(const StringFieldInfo<S>& row, const toml::node& node, S& out,
-              const LoadContext& ctx, const std::string& path) {
-  const auto* s = node.as_string();
-  if (s == nullptr) {
-    ctx.fail(ctx.position(node), path, fmt::format("expected a string, got {}", type_name(node)));
-  }
-  if (row.must_be_non_empty && s->get().empty()) {
-    ctx.fail(ctx.position(node), path, "must not be empty");
-  }
-  out.*(row.member) = s->get();
 }
 
 // --- whole tables --------------------------------------------------------------------------------
@@ -202,12 +118,9 @@ void load_variant(const toml::table& table, Variant& out, LoadContext& ctx,
     (try_one(std::integral_constant<std::size_t, I>{}), ...);
   }(std::make_index_sequence<std::variant_size_v<Variant>>{});
   if (!matched) {
-    const auto names = alternative_names<Variant>();
-    std::string message = "'" + name + "' is not a known " + std::string(selector);
-    if (const auto near = closest(name, names); !near.empty()) {
-      message += "; did you mean '" + std::string(near) + "'?";
-    }
-    ctx.fail(ctx.locate(selector_path), selector_path, message + " valid: " + join(names));
+    ctx.fail(ctx.locate(selector_path), selector_path,
+             unknown_name_message(name, alternative_names<Variant>(),
+                                  "a known " + std::string(selector)));
   }
 }
 

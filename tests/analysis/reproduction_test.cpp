@@ -74,40 +74,6 @@ TEST(Reproduction, ChangingTheSeedChangesTheTuning) {
   EXPECT_EQ(tune(e, start, a).search.cost_history, ta.search.cost_history);  // replayable
 }
 
-TEST(GainsFile, RoundTripsEveryGainAndRejectsUnknownKeysAndTypes) {
-  control::PidGains pid;
-  pid.proportional_V_per_m = 1234.5;
-  pid.anti_windup = control::AntiWindup::kConditional;
-  control::AbsmcDoGains absmc;
-  absmc.beta2 = 777.0;
-  absmc.observer_substeps = 3;
-  const std::vector<control::ControllerConfig> gains{pid, control::AbcGains{}, absmc};
-  const std::string text = gains_json(gains);
-  const auto back = parse_gains_json(text, "g.json");
-  ASSERT_EQ(back.size(), 3u);
-  EXPECT_EQ(gains_json(back), text);
-  EXPECT_DOUBLE_EQ(std::get<control::PidGains>(back[0]).proportional_V_per_m, 1234.5);
-  EXPECT_EQ(std::get<control::PidGains>(back[0]).anti_windup, control::AntiWindup::kConditional);
-  EXPECT_EQ(std::get<control::AbsmcDoGains>(back[2]).observer_substeps, 3);
-  EXPECT_THROW((void)parse_gains_json(R"({"controllers":[{"type":"pid","kp":1}]})", "g.json"),
-               std::invalid_argument);
-  EXPECT_THROW((void)parse_gains_json(R"({"controllers":[{"type":"lqr"}]})", "g.json"),
-               std::invalid_argument);
-  EXPECT_THROW((void)parse_gains_json(
-                   R"({"controllers":[{"type":"pid","proportional_V_per_m":-1}]})", "g.json"),
-               std::invalid_argument);
-  EXPECT_THROW((void)parse_gains_json("{", "g.json"), std::invalid_argument);
-}
-
-TEST(GainsJson, ANumberBeyondADoubleIsInvalidInputNotAnInternalError) {
-  // fuzz_gains_json crash c4aa95f3 (issue 9): nlohmann's out_of_range escaped the reader.
-  EXPECT_THROW((void)parse_gains_json("{\n  \"cotrol\": [\n   4e444s", "g.json"),
-               std::invalid_argument);
-  EXPECT_THROW((void)parse_gains_json(
-                   R"({"controllers":[{"type":"pid","proportional_V_per_m":1e999}]})", "g.json"),
-               std::invalid_argument);
-}
-
 TEST(PaperResults, LogRatioDistance) {
   const std::vector<double> paper{1.0, 2.0};
   EXPECT_DOUBLE_EQ(log_ratio_distance(paper, paper), 0.0);

@@ -116,10 +116,8 @@ using ReproductionProgress = std::function<void(const std::string&, int, int)>;
     const std::function<std::string(const ScenarioRun&)>& trace_stem);
 
 /// Tuned gains as a JSON document {"controllers": [...]} (one object per controller with its
-/// "type" and every gain), and back. `source` names the file in error messages.
+/// "type" and every gain). io::parse_gains_json (io/gains_file.hpp) reads it back.
 [[nodiscard]] std::string gains_json(const std::vector<control::ControllerConfig>& gains);
-[[nodiscard]] std::vector<control::ControllerConfig> parse_gains_json(const std::string& text,
-                                                                      const std::string& source);
 
 /// The compared controller's label for a configuration ("PID" for PidGains ...).
 [[nodiscard]] std::string controller_label(const control::ControllerConfig& config);
