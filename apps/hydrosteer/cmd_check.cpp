@@ -92,8 +92,9 @@ void register_check(CLI::App& app) {
     bool feasible = false;
     try {
       sim::LoadedInputs inputs;
+      io::KeyPositions where("nominal");
       sim::Scenario scenario = config->empty() ? io::builtin_scenario("nominal")
-                                               : io::resolve_scenario(*config, &inputs);
+                                               : io::resolve_scenario(*config, &inputs, &where);
       const double horizon = scenario.simulation.duration_s;
       if (config->empty()) scenario.reference = kPaperReference;
       const sim::Assembly assembly(scenario, inputs);
@@ -108,7 +109,7 @@ void register_check(CLI::App& app) {
       text = render(report, what, horizon);
       if (!config->empty()) {
         text += "\nRun budget (simulate, traced run)\n" +
-                io::describe_budget(io::scenario_budget(assembly));
+                io::describe_budget(io::scenario_budget(assembly), &where);
       }
     } catch (const io::InputError& e) {
       std::cerr << "error: " << e.what() << "\n";

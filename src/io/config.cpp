@@ -271,21 +271,24 @@ std::vector<FieldError> cross_field_errors(const sim::Scenario& s) {
 }
 
 sim::Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
-                             const std::filesystem::path& base_dir, sim::LoadedInputs* inputs) {
+                             const std::filesystem::path& base_dir, sim::LoadedInputs* inputs,
+                             KeyPositions* positions) {
   require_text(toml_text, source_name, "scenario file");
   LoadContext ctx(source_name);
   const toml::table root = detail::parse_toml(toml_text, source_name);
   sim::LoadedInputs loaded;
   sim::Scenario scenario = load_document(root, ctx, base_dir, loaded);
   if (inputs != nullptr) *inputs = std::move(loaded);
+  if (positions != nullptr) *positions = ctx.positions();
   return scenario;
 }
 
-sim::Scenario load_scenario(const std::filesystem::path& file, sim::LoadedInputs* inputs) {
+sim::Scenario load_scenario(const std::filesystem::path& file, sim::LoadedInputs* inputs,
+                            KeyPositions* positions) {
   const std::string name = file.string();
   const std::string text = read_text_file(file, "scenario file", kMaxScenarioFileBytes);
   return parse_scenario(text, name, file.parent_path().empty() ? "." : file.parent_path(),
-                        inputs);
+                        inputs, positions);
 }
 
 std::vector<std::string_view> builtin_scenario_names() { return {"nominal", "open_loop"}; }
@@ -314,13 +317,17 @@ sim::Scenario builtin_scenario(std::string_view name) {
   throw InputError({}, "", message + " built-in scenarios: " + detail::join(names));
 }
 
-sim::Scenario resolve_scenario(const std::string& file_or_name, sim::LoadedInputs* inputs) {
+sim::Scenario resolve_scenario(const std::string& file_or_name, sim::LoadedInputs* inputs,
+                               KeyPositions* positions) {
   std::error_code ec;
-  if (std::filesystem::exists(file_or_name, ec)) return load_scenario(file_or_name, inputs);
   const bool looks_like_path = file_or_name.find('/') != std::string::npos ||
                                file_or_name.find(".toml") != std::string::npos;
-  if (looks_like_path) return load_scenario(file_or_name, inputs);  // reports the missing file
-  return builtin_scenario(file_or_name);
+  if (std::filesystem::exists(file_or_name, ec) || looks_like_path) {
+    return load_scenario(file_or_name, inputs, positions);  // (reports a missing file)
+  }
+  sim::Scenario scenario = builtin_scenario(file_or_name);
+  if (positions != nullptr) *positions = KeyPositions(file_or_name);
+  return scenario;
 }
 
 std::vector<std::string_view> controller_type_names() {

@@ -10,6 +10,21 @@ std::string SourcePosition::describe() const {
   return fmt::format("{}:{}:{}", file, line, column);
 }
 
+void KeyPositions::remember(const std::string& path, SourcePosition where) {
+  positions_.insert_or_assign(path, std::move(where));
+}
+
+SourcePosition KeyPositions::locate(std::string_view path) const {
+  std::string_view probe = path;
+  while (!probe.empty()) {
+    if (const auto it = positions_.find(probe); it != positions_.end()) return it->second;
+    const auto dot = probe.rfind('.');
+    if (dot == std::string_view::npos) break;
+    probe = probe.substr(0, dot);
+  }
+  return {file_, 0, 0};
+}
+
 namespace {
 std::string compose(const SourcePosition& where, const std::string& key,
                     const std::string& message) {

@@ -352,9 +352,6 @@ InputValue input_value(const Node& node) {
   return v;
 }
 
-// TEMPORARY until control::validate (branch arch) lands.
-std::vector<FieldError> rule_errors(const control::ControllerConfig&, double) { return {}; }
-
 constexpr std::string_view kTypeKey = "type";
 constexpr std::string_view kControllersKey = "controllers";
 
@@ -452,17 +449,6 @@ class GainsReader {
     }(std::make_index_sequence<std::variant_size_v<control::ControllerConfig>>{});
     if (!config) {
       fail(type->offset, type_path, detail::unknown_name_message(type->text, names, "a known type"));
-    }
-    // The rules between fields (and the control period), as the controller's constructor
-    // checks them: reported at the key they name, or at the object if the key was not given.
-    for (const FieldError& error : rule_errors(*config, period_s_)) {
-      const auto given = std::find_if(object.items.begin(), object.items.end(),
-                                      [&](const Node& m) { return m.key == error.key; });
-      if (given != object.items.end()) {
-        fail(given->offset, member_path(path, error.key), error.message);
-      }
-      fail(object.offset, member_path(path, error.key),
-           error.message + fmt::format(" (not given: its default {:g})", error.value));
     }
     return *config;
   }

@@ -14,26 +14,11 @@ SourcePosition from_region(const std::string& file, const toml::source_region& r
 }  // namespace
 
 SourcePosition LoadContext::position(const toml::node& node) const {
-  return from_region(file_, node.source());
+  return from_region(file(), node.source());
 }
 
 SourcePosition LoadContext::position(const toml::key& key) const {
-  return from_region(file_, key.source());
-}
-
-void LoadContext::remember(const std::string& path, SourcePosition where) {
-  positions_.insert_or_assign(path, std::move(where));
-}
-
-SourcePosition LoadContext::locate(std::string_view path) const {
-  std::string_view probe = path;
-  while (!probe.empty()) {
-    if (const auto it = positions_.find(probe); it != positions_.end()) return it->second;
-    const auto dot = probe.rfind('.');
-    if (dot == std::string_view::npos) break;
-    probe = probe.substr(0, dot);
-  }
-  return {file_, 0, 0};
+  return from_region(file(), key.source());
 }
 
 void LoadContext::fail(SourcePosition where, const std::string& key,

@@ -17,20 +17,27 @@ namespace hydrosteer::io::detail {
 
 class LoadContext {
  public:
-  explicit LoadContext(std::string file) : file_(std::move(file)) {}
+  explicit LoadContext(std::string file) : positions_(std::move(file)) {}
 
-  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  [[nodiscard]] const std::string& file() const noexcept { return positions_.file(); }
 
   /// Position of a TOML node in this file.
   [[nodiscard]] SourcePosition position(const toml::node& node) const;
   [[nodiscard]] SourcePosition position(const toml::key& key) const;
 
   /// Remembers where the dotted key `path` ("plant.cylinder.stroke_m") was written.
-  void remember(const std::string& path, SourcePosition where);
+  void remember(const std::string& path, SourcePosition where) {
+    positions_.remember(path, std::move(where));
+  }
 
   /// Best known position of `path`: the key itself, else its closest enclosing table, else the
   /// file alone.
-  [[nodiscard]] SourcePosition locate(std::string_view path) const;
+  [[nodiscard]] SourcePosition locate(std::string_view path) const {
+    return positions_.locate(path);
+  }
+
+  /// Every key remembered so far (for rules checked after loading).
+  [[nodiscard]] const KeyPositions& positions() const noexcept { return positions_; }
 
   [[noreturn]] void fail(SourcePosition where, const std::string& key,
                          const std::string& message) const;
@@ -39,8 +46,7 @@ class LoadContext {
   }
 
  private:
-  std::string file_;
-  std::map<std::string, SourcePosition, std::less<>> positions_;
+  KeyPositions positions_;
 };
 
 /// "table", "string", "integer", ... for error messages.

@@ -76,16 +76,21 @@ ScenarioBudget scenario_budget(const sim::Assembly& assembly) {
   return b;
 }
 
-void require_budget(const ScenarioBudget& budget, const std::string& source) {
+void require_budget(const ScenarioBudget& budget, const KeyPositions& where) {
   if (budget.run.fits()) return;
   const auto& e = budget.run.errors.front();
-  throw InputError({source}, e.key, e.message);
+  throw InputError(where.locate(e.key), e.key, e.message);
 }
 
-std::string describe_budget(const ScenarioBudget& b) {
+std::string describe_budget(const ScenarioBudget& b, const KeyPositions* where) {
   const auto& r = b.run;
-  if (!r.fits()) return fmt::format("  REFUSED by simulate: {}: {}\n", r.errors.front().key,
-                                    r.errors.front().message);
+  if (!r.fits()) {
+    const auto& e = r.errors.front();
+    return where != nullptr
+               ? fmt::format("  REFUSED by simulate: {}: {}: {}\n",
+                             where->locate(e.key).describe(), e.key, e.message)
+               : fmt::format("  REFUSED by simulate: {}: {}\n", e.key, e.message);
+  }
   return fmt::format(
       "  trace                                        {:.0f} rows x {} columns\n"
       "  trace in memory (budget {})           {:>10}\n"

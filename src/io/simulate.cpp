@@ -22,11 +22,12 @@ SimulateReport simulate(const SimulateRequest& request) {
   try {
     check_output_directory(request.out_dir, run_output_names());  // before any work
     sim::LoadedInputs inputs;
+    KeyPositions where("nominal");
     scenario = request.config.empty() ? builtin_scenario("nominal")
-                                      : resolve_scenario(request.config, &inputs);
+                                      : resolve_scenario(request.config, &inputs, &where);
     if (!request.controller.empty()) override_controller(scenario, request.controller);
     checks = preflight(scenario, inputs);
-    require_budget(checks.budget, request.config.empty() ? "nominal" : request.config);
+    require_budget(checks.budget, where);
     warnings = feasibility_warning(checks);
     if (!warnings.empty() && request.warn) request.warn(warnings);
     maybe_outcome.emplace(run_scenario(scenario, inputs));

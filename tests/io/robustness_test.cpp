@@ -78,7 +78,7 @@ TEST(RunBudgetGuarantee, TheCombinationThatCrashedWithSigsegvIsRefused) {
                                     "control_period_s = 9.094947017729282e-13\n");
   const SimulateReport report = simulate({config.string(), dir.path() / "out", ""});
   EXPECT_EQ(report.exit_code, 2) << report.text;
-  EXPECT_TRUE(contains(report.text, "segv.toml: simulation.control_period_s: duration_s / "
+  EXPECT_TRUE(contains(report.text, "segv.toml:3:1: simulation.control_period_s: duration_s / "
                                     "control_period_s = 8.02e+17 periods, more than 2^53"))
       << report.text;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out"));
@@ -89,10 +89,44 @@ TEST(RunBudgetGuarantee, TheLargestAdmissibleDurationIsRefusedNotAnInternalError
   const auto config = scenario_file(dir, "long.toml", "[simulation]\nduration_s = 1.0e6\n");
   const SimulateReport report = simulate({config.string(), dir.path() / "out", ""});
   EXPECT_EQ(report.exit_code, 2) << report.text;  // was 3: internal error: std::bad_alloc
-  EXPECT_TRUE(contains(report.text, "long.toml: simulation.duration_s: a traced run of 1e+06 s"))
+  EXPECT_TRUE(contains(report.text, "long.toml:2:1: simulation.duration_s: a traced run of 1e+06 s"))
       << report.text;
   EXPECT_TRUE(contains(report.text, "shorten simulation.duration_s to at most")) << report.text;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out"));
+}
+
+TEST(RunBudgetGuarantee, TheRefusalNamesTheLineOfTheKey) {
+  // The budget is checked after loading: the loader's key positions still point at the line.
+  testing::TempDir dir;
+  const std::string toml =
+      "# a long run\n"
+      "[simulation]\n"
+      "control_period_s = 1.0e-3\n"
+      "\n"
+      "   duration_s = 5.0e5   # too long to trace in memory\n";
+  const auto config = scenario_file(dir, "far.toml", toml);
+  const SimulateReport report = simulate({config.string(), dir.path() / "out", ""});
+  EXPECT_EQ(report.exit_code, 2) << report.text;
+  EXPECT_TRUE(contains(report.text, "error: " + config.string() + ":5:4: simulation.duration_s: "))
+      << report.text;
+  // `check` prints the same refusal with the same position.
+  KeyPositions where;
+  sim::LoadedInputs inputs;
+  const sim::Scenario scenario = parse_scenario(toml, "far.toml", ".", &inputs, &where);
+  const std::string lines =
+      describe_budget(scenario_budget(sim::Assembly(scenario, inputs)), &where);
+  EXPECT_TRUE(contains(lines, "REFUSED by simulate: far.toml:5:4: simulation.duration_s: "))
+      << lines;
+  // A key the file does not set is located at its table.
+  const sim::Scenario fine_period = parse_scenario(
+      "\n[simulation]\ncontrol_period_s = 1.0e-8\n", "fine.toml", ".", nullptr, &where);
+  try {
+    require_budget(scenario_budget(sim::Assembly(fine_period)), where);
+    ADD_FAILURE() << "6 s at 10 ns fits the trace budget?";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().line, 2u) << e.what();
+    EXPECT_EQ(e.key(), "simulation.duration_s") << e.what();
+  }
 }
 
 TEST(RunBudgetGuarantee, ExtremeAdmissibleCombinationsRunOrAreRefusedNeverCrash) {

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hydrosteer/io/error.hpp"
 #include "hydrosteer/model/parameter_table.hpp"
 #include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
@@ -18,15 +19,18 @@ namespace hydrosteer::io {
 
 /// Loads and validates a scenario file. Relative CSV paths are resolved against the file's
 /// directory (the returned scenario holds the resolved paths). The samples of the CSV files it
-/// names are read here, once; `inputs` (if given) receives them for sim::Assembly.
+/// names are read here, once; `inputs` (if given) receives them for sim::Assembly. `positions`
+/// (if given) receives where each key was written, for rules checked later (the run budget).
 [[nodiscard]] sim::Scenario load_scenario(const std::filesystem::path& file,
-                                          sim::LoadedInputs* inputs = nullptr);
+                                          sim::LoadedInputs* inputs = nullptr,
+                                          KeyPositions* positions = nullptr);
 
 /// Same, from TOML text; `source_name` appears in error messages, `base_dir` resolves CSV paths.
 [[nodiscard]] sim::Scenario parse_scenario(std::string_view toml_text,
                                            const std::string& source_name,
                                            const std::filesystem::path& base_dir = ".",
-                                           sim::LoadedInputs* inputs = nullptr);
+                                           sim::LoadedInputs* inputs = nullptr,
+                                           KeyPositions* positions = nullptr);
 
 /// The built-in scenarios: "nominal" (the paper's rig with every default; what `simulate` runs
 /// without --config) and "open_loop" (a 1 V, 1 Hz sine voltage into the valve, no controller:
@@ -35,9 +39,11 @@ namespace hydrosteer::io {
 /// Throws InputError for an unknown name (listing the valid ones).
 [[nodiscard]] sim::Scenario builtin_scenario(std::string_view name);
 
-/// An existing file is loaded; otherwise `file_or_name` must be a built-in scenario name.
+/// An existing file is loaded; otherwise `file_or_name` must be a built-in scenario name (whose
+/// `positions` know only its name).
 [[nodiscard]] sim::Scenario resolve_scenario(const std::string& file_or_name,
-                                             sim::LoadedInputs* inputs = nullptr);
+                                             sim::LoadedInputs* inputs = nullptr,
+                                             KeyPositions* positions = nullptr);
 
 /// Cross-field rules of a whole scenario (each field's own bounds are checked by the loader).
 /// Keys are dotted TOML paths, e.g. "plant.cylinder.stroke_m". Empty: valid.

@@ -4,8 +4,11 @@
 /// what would be valid; the CLI prints `what()` and exits with code 2 (invalid input).
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace hydrosteer::io {
 
@@ -16,6 +19,22 @@ struct SourcePosition {
   std::uint32_t column = 0;
   /// "file:line:column", "file:line" or "file" depending on what is known.
   [[nodiscard]] std::string describe() const;
+};
+
+/// Where each key of a loaded file was written (dotted paths, "plant.cylinder.stroke_m"), so
+/// that a rule checked after loading (the run budget) still names file:line:column.
+class KeyPositions {
+ public:
+  explicit KeyPositions(std::string file = {}) : file_(std::move(file)) {}
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  void remember(const std::string& path, SourcePosition where);
+  /// Best known position of `path`: the key itself, else its closest enclosing table, else the
+  /// file alone.
+  [[nodiscard]] SourcePosition locate(std::string_view path) const;
+
+ private:
+  std::string file_;
+  std::map<std::string, SourcePosition, std::less<>> positions_;
 };
 
 /// Invalid input: a configuration or data file that cannot be used as given.

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "hydrosteer/io/error.hpp"
 #include "hydrosteer/sim/run_budget.hpp"
 #include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
@@ -33,10 +34,13 @@ struct ScenarioBudget {
 /// std::invalid_argument only for gains the controller rejects.
 [[nodiscard]] ScenarioBudget scenario_budget(const sim::Assembly& assembly);
 
-/// Throws io::InputError (key and what to change) if the run does not fit.
-void require_budget(const ScenarioBudget& budget, const std::string& source);
+/// Throws io::InputError (file:line:column of the key, the key and what to change) if the run
+/// does not fit; `where` is where the scenario's keys were written (io::load_scenario).
+void require_budget(const ScenarioBudget& budget, const KeyPositions& where);
 
-/// Lines for `check` and `simulate`: rows, bytes in memory and on disk, estimated run time.
-[[nodiscard]] std::string describe_budget(const ScenarioBudget& budget);
+/// Lines for `check` and `simulate`: rows, bytes in memory and on disk, estimated run time; a
+/// refusal names the key and, given `where`, its file:line:column.
+[[nodiscard]] std::string describe_budget(const ScenarioBudget& budget,
+                                          const KeyPositions* where = nullptr);
 
 }  // namespace hydrosteer::io
