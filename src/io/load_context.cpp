@@ -90,13 +90,10 @@ std::string join(std::span<const std::string_view> items) {
 
 std::string unknown_name_message(std::string_view name, std::span<const std::string_view> valid,
                                  std::string_view what) {
-  std::string text = "'" + std::string(name) + "' is not " + std::string(what);
-  if (const auto near = closest(name, valid); !near.empty()) {
-    text += "; did you mean '" + std::string(near) + "'?";
-  } else {
-    text += ";";
-  }
-  return text + " valid: " + join(valid);
+  const auto near = closest(name, valid);
+  return fmt::format("'{}' is not {}{} valid: {}", name, what,
+                     near.empty() ? std::string(";") : fmt::format("; did you mean '{}'?", near),
+                     join(valid));
 }
 
 InputValue input_value(const toml::node& node) {
