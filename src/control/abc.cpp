@@ -23,18 +23,27 @@ ProjectionBox ratio_box(double nominal, double ratio) noexcept {
 
 }  // namespace
 
+std::vector<FieldError> validate(const AbcGains& gains) {
+  std::vector<FieldError> errors = bound_errors(gains);
+  if (gains.max_input_gain_ratio < gains.min_input_gain_ratio) {
+    errors.push_back({"max_input_gain_ratio", gains.max_input_gain_ratio,
+                      "max_input_gain_ratio must be >= min_input_gain_ratio"});
+  } else if (gains.min_input_gain_ratio > 1.0) {
+    errors.push_back({"min_input_gain_ratio", gains.min_input_gain_ratio,
+                      "min_input_gain_ratio must be <= 1: [min_input_gain_ratio, "
+                      "max_input_gain_ratio] must contain 1 (the nominal input gain)"});
+  } else if (gains.max_input_gain_ratio < 1.0) {
+    errors.push_back({"max_input_gain_ratio", gains.max_input_gain_ratio,
+                      "max_input_gain_ratio must be >= 1: [min_input_gain_ratio, "
+                      "max_input_gain_ratio] must contain 1 (the nominal input gain)"});
+  }
+  return errors;
+}
+
 Abc::Abc(const AbcGains& gains, const model::PlantParameters& nominal, double control_period_s,
          const MeasurementRange& range)
     : gains_(gains), core_(gains, nominal, control_period_s, range) {
-  require_gains_within_bounds(gains);
-  if (gains.max_input_gain_ratio < gains.min_input_gain_ratio) {
-    throw std::invalid_argument(
-        "abc gains: max_input_gain_ratio must be >= min_input_gain_ratio");
-  }
-  if (gains.min_input_gain_ratio > 1.0 || gains.max_input_gain_ratio < 1.0) {
-    throw std::invalid_argument(
-        "abc gains: [min_input_gain_ratio, max_input_gain_ratio] must contain 1 (the nominal)");
-  }
+  throw_if_invalid(AbcGains::kTypeName, validate(gains));
   core_.require_invertible_design_model(AbcGains::kTypeName);
   const model::DesignModel& model = core_.design_model();
   theta2_box_ = ratio_box(model.theta2_per_s2, gains.parameter_bound_ratio);

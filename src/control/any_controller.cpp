@@ -1,5 +1,7 @@
 #include "hydrosteer/control/any_controller.hpp"
 
+#include "hydrosteer/control/gain_validation.hpp"
+
 namespace hydrosteer::control {
 
 namespace {
@@ -24,6 +26,16 @@ AnyController make_controller(const ControllerConfig& config,
           [&](const AbsmcDoGains& g) -> AnyController {
             return AbsmcDo(g, nominal, control_period_s, range);
           },
+      },
+      config);
+}
+
+std::vector<FieldError> validate(const ControllerConfig& config, double control_period_s) {
+  return std::visit(
+      Overloaded{
+          [&](const PidGains& g) { return validate(g, control_period_s); },
+          [&](const AbcGains& g) { return validate(g); },
+          [&](const auto& g) { return bound_errors(g); },
       },
       config);
 }

@@ -11,18 +11,25 @@ namespace hydrosteer::control {
 
 static_assert(ControllerLike<Pid>);
 
+std::vector<FieldError> validate(const PidGains& gains, double control_period_s) {
+  std::vector<FieldError> errors = bound_errors(gains);
+  if (gains.tracking_time_constant_s < control_period_s) {
+    // The sampled back-calculation I += T (u_sat - u_raw) / T_t overshoots for T_t < T.
+    errors.push_back({"tracking_time_constant_s", gains.tracking_time_constant_s,
+                      fmt::format("tracking_time_constant_s must be >= the control period "
+                                  "simulation.control_period_s = {:g} s (the sampled "
+                                  "back-calculation overshoots for T_t < T_c)",
+                                  control_period_s)});
+  }
+  return errors;
+}
+
 Pid::Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range)
     : gains_(gains), period_s_(control_period_s), range_(range) {
-  require_gains_within_bounds(gains);
   if (!(control_period_s > 0.0) || !is_finite(control_period_s)) {
     throw std::invalid_argument("pid: control period must be finite and > 0 s");
   }
-  if (gains.tracking_time_constant_s < control_period_s) {
-    // The sampled back-calculation I += T (u_sat - u_raw) / T_t overshoots for T_t < T.
-    throw std::invalid_argument(
-        "pid gains: tracking_time_constant_s must be >= the control period (" +
-        std::to_string(control_period_s) + " s)");
-  }
+  throw_if_invalid(PidGains::kTypeName, validate(gains, control_period_s));
 }
 
 void Pid::reset() noexcept {

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "hydrosteer/io/sim_describe.hpp"
+#include "hydrosteer/sim/scenario.hpp"
 #include "table_loader.hpp"
 
 namespace hydrosteer::io {

@@ -22,13 +22,15 @@ RunOutcome run_scenario(const sim::Scenario& scenario, const sim::LoadedInputs& 
   analysis::RunOptions options;
   options.record_trace = true;
   options.compound_disturbance = false;
-  try {
-    const analysis::Experiment experiment = analysis::make_experiment(scenario, inputs);
-    return analysis::run(experiment, options);
-  } catch (const std::invalid_argument& e) {
-    // A constructor rejected the configuration (gains, settings): invalid input.
-    throw InputError({scenario.name}, "", e.what());
+  // A loaded scenario was validated with file:line; one changed since (a controller override,
+  // a built-in) is checked here against the same rules the constructors apply.
+  if (const auto errors = sim::validate(scenario); !errors.empty()) {
+    std::string message = errors.front().message;
+    if (errors.size() > 1) message += fmt::format(" (and {} more)", errors.size() - 1);
+    throw InputError({}, errors.front().key, message);
   }
+  const analysis::Experiment experiment = analysis::make_experiment(scenario, inputs);
+  return analysis::run(experiment, options);
 }
 
 }  // namespace hydrosteer::io

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "hydrosteer/io/sim_describe.hpp"
+#include "hydrosteer/sim/scenario.hpp"
 #include "table_loader.hpp"
 
 namespace hydrosteer::io {

@@ -17,7 +17,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "hydrosteer/io/sim_describe.hpp"
+#include "hydrosteer/sim/scenario.hpp"
 #include "hydrosteer/model/parameter_table.hpp"
 #include "load_context.hpp"
 

@@ -13,7 +13,10 @@ namespace hydrosteer::sim {
 RandomForce RandomForce::make(double amplitude_N, double min_frequency_Hz, double max_frequency_Hz,
                               int count, std::uint64_t seed, double window_start_s,
                               double window_end_s) {
-  if (count < 1 || count > 256) throw std::invalid_argument("random force count must be in [1, 256]");
+  if (count < 1 || count > kMaxRandomForceComponents) {
+    throw std::invalid_argument("random force count must be in [1, " +
+                                std::to_string(kMaxRandomForceComponents) + "]");
+  }
   if (!(min_frequency_Hz > 0.0) || !(max_frequency_Hz >= min_frequency_Hz)) {
     throw std::invalid_argument("random force needs 0 < min_frequency_Hz <= max_frequency_Hz");
   }

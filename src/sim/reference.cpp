@@ -31,7 +31,10 @@ ReferenceSample SineReference::evaluate(double t_s) const noexcept {
 MultiSineReference MultiSineReference::make(double peak_amplitude_m, double min_frequency_Hz,
                                             double max_frequency_Hz, int count, std::uint64_t seed,
                                             double horizon_s) {
-  if (count < 1 || count > 64) throw std::invalid_argument("multi-sine count must be in [1, 64]");
+  if (count < 1 || count > kMaxMultiSineComponents) {
+    throw std::invalid_argument("multi-sine count must be in [1, " +
+                                std::to_string(kMaxMultiSineComponents) + "]");
+  }
   if (!(min_frequency_Hz > 0.0) || !(max_frequency_Hz >= min_frequency_Hz)) {
     throw std::invalid_argument("multi-sine needs 0 < min_frequency_Hz <= max_frequency_Hz");
   }

@@ -68,7 +68,23 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"controller_and_open_loop.toml", 4, "open_loop", "not both"},
         Case{"disturbance_window_reversed.toml", 5, "disturbance.off_s", "must exceed on_s"},
         Case{"sensor_range_empty.toml", 1, "sensors.position.max_value",
-             "must exceed min_value"}));
+             "must exceed min_value"},
+        // Rules a constructor checks (Pid, Abc, RandomForce::make, MultiSineReference::make),
+        // read by the loader from the same validate(): file:line:key, never the scenario name.
+        Case{"pid_tracking_faster_than_period.toml", 7, "controller.tracking_time_constant_s",
+             "must be >= the control period simulation.control_period_s = 0.002 s"},
+        Case{"abc_gain_ratio_reversed.toml", 4, "controller.max_input_gain_ratio",
+             "must be >= min_input_gain_ratio"},
+        Case{"abc_gain_box_excludes_nominal.toml", 3, "controller.min_input_gain_ratio",
+             "must contain 1 (the nominal input gain)"},
+        Case{"random_force_window_after_run.toml", 6, "disturbance.on_s",
+             "has no part inside the run [0, duration_s = 2] s"},
+        Case{"multisine_zero_peak.toml", 3, "reference.peak_amplitude_m",
+             "must be a finite value in (0, 10] m"},
+        Case{"multisine_too_many_components.toml", 3, "reference.components",
+             "must be an integer in [1, 64]"},
+        Case{"random_force_too_many_components.toml", 3, "disturbance.components",
+             "must be an integer in [1, 256]"}));
 
 TEST(MalformedConfigFile, MissingFileIsAnInputErrorNamingIt) {
   const auto path = testing::io_data("does_not_exist.toml");

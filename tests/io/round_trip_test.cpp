@@ -11,7 +11,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
-#include "hydrosteer/io/sim_describe.hpp"
+#include "hydrosteer/sim/scenario.hpp"
 #include "io_test_support.hpp"
 
 namespace hydrosteer::io {
@@ -86,7 +86,7 @@ sim::Scenario perturbed_scenario() {
   s.simulation.duration_s = 100.0 * s.simulation.control_period_s;  // whole periods
   s.disturbance.on_s = 1.0;   // a finite window (the default is "always")
   s.disturbance.off_s = 2.0;
-  EXPECT_TRUE(cross_field_errors(s).empty()) << cross_field_errors(s).front().message;
+  EXPECT_TRUE(sim::validate(s).empty()) << sim::validate(s).front().message;
   return s;
 }
 
@@ -150,6 +150,10 @@ TEST(ConfigRoundTrip, EveryDisturbanceKindAndItsFieldsSurvive) {
       alt.max_frequency_Hz = 2.0 * alt.min_frequency_Hz + 1.0;
     }
     if constexpr (requires { alt.column; }) alt.column = "position_m";
+    if constexpr (std::is_same_v<Alt, sim::RandomForceSpec>) {
+      // A random force needs part of its window inside the (short) run.
+      s.disturbance.on_s = 0.25 * s.simulation.duration_s;
+    }
     s.disturbance.profile = alt;
     const sim::Scenario back = round_trip(s);
     ASSERT_TRUE(std::holds_alternative<Alt>(back.disturbance.profile)) << variant_name<Alt>();
@@ -249,38 +253,6 @@ TEST(ConfigDefaults, AnEmptyFileIsTheBuiltinNominalScenario) {
   expect_fixed_tables_equal(empty, nominal);
   EXPECT_FALSE(empty.open_loop);
   EXPECT_TRUE(std::holds_alternative<control::ProportionalGains>(empty.controller));
-}
-
-TEST(ConfigDefaults, DescribeTableDefaultsAreTheStructDefaults) {
-  // The docs print the instance defaults; the tables must not claim different ones.
-  const auto check = [](const auto& object, const std::string& where) {
-    using S = std::decay_t<decltype(object)>;
-    for_each_table<S>([&](const auto& rows) {
-      for_each_row(rows, [&](const auto& row) {
-        if constexpr (requires { row.default_value; }) {
-          EXPECT_TRUE(row.default_value == object.*(row.member)) << where << "." << row.key;
-        }
-      });
-    });
-  };
-  const sim::Scenario d;
-  check(d.plant.fluid, "plant.fluid");
-  check(d.plant.cylinder, "plant.cylinder");
-  check(d.plant.load, "plant.load");
-  check(d.plant.valve, "plant.valve");
-  check(d.sensors, "sensors");
-  check(sim::ChannelParameters{}, "sensors.<channel>");
-  check(d.actuator, "actuator");
-  check(d.simulation, "simulation");
-  check(sim::SineReference{}, "reference.sine");
-  check(sim::MultiSineSpec{}, "reference.multisine");
-  check(sim::SmoothStepReference{}, "reference.smooth_step");
-  check(sim::RampReference{}, "reference.ramp");
-  check(sim::CsvReferenceSpec{}, "reference.csv");
-  check(sim::ConstantForce{}, "disturbance.constant");
-  check(sim::RandomForceSpec{}, "disturbance.random");
-  check(sim::CsvForceSpec{}, "disturbance.csv");
-  check(control::ProportionalGains{}, "controller.proportional");
 }
 
 TEST(ConfigFiles, ShippedScenariosEqualTheBuiltins) {

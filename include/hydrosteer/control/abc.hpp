@@ -26,6 +26,7 @@
 #include <array>
 #include <string_view>
 #include <tuple>
+#include <vector>
 
 #include "hydrosteer/control/backstepping_core.hpp"
 #include "hydrosteer/control/projection.hpp"
@@ -50,6 +51,10 @@ struct AbcGains : BacksteppingGains {
   double min_input_gain_ratio = 0.5;              ///< b_min
   double max_input_gain_ratio = 2.0;              ///< b_max
 };
+
+/// Every rule the gains must satisfy (the table's bounds; the input-gain ratio box ordered and
+/// containing the nominal 1); empty: valid. The constructor and the loader both read these.
+[[nodiscard]] std::vector<FieldError> validate(const AbcGains& gains);
 
 class Abc {
  public:
@@ -106,34 +111,33 @@ struct Describe<control::AbcGains> {
   using G = control::AbcGains;
   static constexpr std::string_view section = "controller";
   static constexpr auto fields = std::array<FieldInfo<G>, 15>{{
-      {"k1_per_s", "1/s", &G::k1_per_s, 100.0, kPositive, "Backstepping gain k1 (paper: 100)."},
-      {"k2_per_s", "1/s", &G::k2_per_s, 30.0, kPositive, "Backstepping gain k2 (paper: 30)."},
-      {"k3_per_s", "1/s", &G::k3_per_s, 50.0, kPositive, "Backstepping gain k3 (paper: 50)."},
-      {"theta2_adaptation_per_m2", "1/m^2", &G::theta2_adaptation_per_m2, 1.0e6, kNonNegative,
+      {"k1_per_s", "1/s", &G::k1_per_s, kPositive, "Backstepping gain k1 (paper: 100)."},
+      {"k2_per_s", "1/s", &G::k2_per_s, kPositive, "Backstepping gain k2 (paper: 30)."},
+      {"k3_per_s", "1/s", &G::k3_per_s, kPositive, "Backstepping gain k3 (paper: 50)."},
+      {"theta2_adaptation_per_m2", "1/m^2", &G::theta2_adaptation_per_m2, kNonNegative,
        "gamma2 of theta2^' = gamma2 e3 x2 (0 freezes the estimate)."},
-      {"theta3_adaptation_s2_per_m2", "s^2/m^2", &G::theta3_adaptation_s2_per_m2, 0.0,
+      {"theta3_adaptation_s2_per_m2", "s^2/m^2", &G::theta3_adaptation_s2_per_m2,
        kNonNegative,
        "gamma3 of theta3^' = gamma3 e3 x3. Default 0 (theta3 kept nominal): x3 and e3 share the "
        "pressure noise, so e3 x3 has a positive mean that drives theta3^ to its bound."},
-      {"disturbance_adaptation_per_s2", "1/s^2", &G::disturbance_adaptation_per_s2, 20.0,
+      {"disturbance_adaptation_per_s2", "1/s^2", &G::disturbance_adaptation_per_s2,
        kNonNegative, "gamma_d of d^' = gamma_d e3."},
-      {"input_gain_adaptation_s4_per_m2", "s^4/m^2", &G::input_gain_adaptation_s4_per_m2,
-       2.0e-6, kNonNegative, "gamma_b of b^' = gamma_b e3 g_n u."},
-      {"parameter_bound_ratio", "1", &G::parameter_bound_ratio, 3.0, {1.0, 1.0e3},
+      {"input_gain_adaptation_s4_per_m2", "s^4/m^2", &G::input_gain_adaptation_s4_per_m2, kNonNegative, "gamma_b of b^' = gamma_b e3 g_n u."},
+      {"parameter_bound_ratio", "1", &G::parameter_bound_ratio, {1.0, 1.0e3},
        "theta2^, theta3^ stay in [r theta_n, theta_n / r] (theta_n < 0, nominal)."},
-      {"max_abs_disturbance_m_per_s3", "m/s^3", &G::max_abs_disturbance_m_per_s3, 5000.0,
+      {"max_abs_disturbance_m_per_s3", "m/s^3", &G::max_abs_disturbance_m_per_s3,
        kNonNegative, "|d^| <= d_max."},
-      {"min_input_gain_ratio", "1", &G::min_input_gain_ratio, 0.5, kPositive,
+      {"min_input_gain_ratio", "1", &G::min_input_gain_ratio, kPositive,
        "Lower bound b_min > 0 of the input-gain multiplier estimate (non-singular law)."},
-      {"max_input_gain_ratio", "1", &G::max_input_gain_ratio, 2.0, kPositive,
+      {"max_input_gain_ratio", "1", &G::max_input_gain_ratio, kPositive,
        "Upper bound b_max of the input-gain multiplier estimate (>= b_min)."},
-      {"min_radicand_fraction", "1", &G::min_radicand_fraction, 0.05, {0.0, 1.0, true, false},
+      {"min_radicand_fraction", "1", &G::min_radicand_fraction, {0.0, 1.0, true, false},
        "Floor of (p_s - sgn(u) p_L) / p_s in g_n."},
-      {"differentiator_lipschitz_m_per_s2", "m/s^2", &G::differentiator_lipschitz_m_per_s2, 10.0,
+      {"differentiator_lipschitz_m_per_s2", "m/s^2", &G::differentiator_lipschitz_m_per_s2,
        kPositive, control::kLipschitzDoc},
-      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, 400.0,
+      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s,
        kPositive, control::kObserverBandwidthDoc},
-      {"output_limit_V", "V", &G::output_limit_V, 10.0, kPositive,
+      {"output_limit_V", "V", &G::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V."},
   }};
   static constexpr auto choices = std::tuple{ChoiceFieldInfo<G, control::StateAcquisition, 4>{

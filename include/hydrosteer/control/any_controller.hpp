@@ -8,6 +8,7 @@
 #include <span>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "hydrosteer/control/abc.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
@@ -26,6 +27,12 @@ using AnyController = std::variant<Proportional, Pid, Abc, AbsmcDo>;
                                             const model::PlantParameters& nominal,
                                             double control_period_s,
                                             const MeasurementRange& range = {});
+
+/// Every rule `config`'s gains must satisfy at control period T_c, as its controller's
+/// constructor checks them (table bounds and the cross-field rules of PID and ABC). Keys are
+/// the gains' own keys; empty: valid.
+[[nodiscard]] std::vector<FieldError> validate(const ControllerConfig& config,
+                                               double control_period_s);
 
 /// Names of the chosen controller's internal signals (static storage).
 [[nodiscard]] std::span<const std::string_view> signal_names(const AnyController& controller) noexcept;

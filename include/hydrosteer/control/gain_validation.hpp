@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -28,26 +29,38 @@ template <class Gains>
   return true;
 }
 
-/// Throws std::invalid_argument("absmc-do gains: k1_per_s must lie in (0, inf] 1/s (got -1); ...").
+/// Every value of `gains` outside its Describe<> row's bounds (keys are the gains' own keys).
 template <class Gains>
-void require_gains_within_bounds(const Gains& gains) {
-  std::string message;
-  for (const auto& error : validate_fields(gains, Describe<Gains>::fields)) {
-    message += (message.empty() ? "" : "; ") + error.message + fmt::format(" (got {:g})", error.value);
-  }
+[[nodiscard]] std::vector<FieldError> bound_errors(const Gains& gains) {
+  std::vector<FieldError> errors = validate_fields(gains, Describe<Gains>::fields);
   if constexpr (requires { Describe<Gains>::int_fields; }) {
     for (const auto& row : Describe<Gains>::int_fields) {
       const auto value = gains.*(row.member);
       if (value < row.lower || value > row.upper) {
-        message += (message.empty() ? "" : "; ") + std::string(row.key) + " = " +
-                   std::to_string(value) + ": must lie in [" + std::to_string(row.lower) + ", " +
-                   std::to_string(row.upper) + "]";
+        errors.push_back({std::string(row.key), static_cast<double>(value),
+                          std::string(row.key) + " must lie in [" + std::to_string(row.lower) +
+                              ", " + std::to_string(row.upper) + "]"});
       }
     }
   }
-  if (!message.empty()) {
-    throw std::invalid_argument(std::string(Gains::kTypeName) + " gains: " + message);
+  return errors;
+}
+
+/// The configure step's form: throws std::invalid_argument("pid gains: <message> (got <value>);
+/// ...") when `errors` is not empty. The loader reports the same errors with file:line:key.
+inline void throw_if_invalid(std::string_view type_name, const std::vector<FieldError>& errors) {
+  if (errors.empty()) return;
+  std::string message;
+  for (const auto& error : errors) {
+    message += (message.empty() ? "" : "; ") + error.message + fmt::format(" (got {:g})", error.value);
   }
+  throw std::invalid_argument(std::string(type_name) + " gains: " + message);
+}
+
+/// Throws std::invalid_argument("absmc-do gains: k1_per_s must lie in (0, inf] 1/s (got -1); ...").
+template <class Gains>
+void require_gains_within_bounds(const Gains& gains) {
+  throw_if_invalid(Gains::kTypeName, bound_errors(gains));
 }
 
 }  // namespace hydrosteer::control

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <string_view>
 #include <tuple>
+#include <vector>
 
 #include "hydrosteer/control/types.hpp"
 #include "hydrosteer/model/parameter_table.hpp"
@@ -44,6 +45,11 @@ struct PidGains {
   double output_limit_V = 10.0;                  ///< |u| <= limit, V
   AntiWindup anti_windup = AntiWindup::kBackCalculation;
 };
+
+/// Every rule the gains must satisfy at control period T_c (the table's bounds, and the
+/// back-calculation time constant T_t >= T_c); empty: valid. The constructor and the loader
+/// both read these.
+[[nodiscard]] std::vector<FieldError> validate(const PidGains& gains, double control_period_s);
 
 class Pid {
  public:
@@ -97,17 +103,17 @@ struct Describe<control::PidGains> {
   using G = control::PidGains;
   static constexpr std::string_view section = "controller";
   static constexpr auto fields = std::array<FieldInfo<G>, 6>{{
-      {"proportional_V_per_m", "V/m", &G::proportional_V_per_m, 1500.0, kNonNegative,
+      {"proportional_V_per_m", "V/m", &G::proportional_V_per_m, kNonNegative,
        "Proportional gain K_p."},
-      {"integral_V_per_m_s", "V/(m*s)", &G::integral_V_per_m_s, 5.0e4, kNonNegative,
+      {"integral_V_per_m_s", "V/(m*s)", &G::integral_V_per_m_s, kNonNegative,
        "Integral gain K_i (K_p / T_i)."},
-      {"derivative_V_s_per_m", "V*s/m", &G::derivative_V_s_per_m, 0.0, kNonNegative,
+      {"derivative_V_s_per_m", "V*s/m", &G::derivative_V_s_per_m, kNonNegative,
        "Derivative gain K_d (K_p T_d), acting on the measured position."},
-      {"derivative_filter_time_constant_s", "s", &G::derivative_filter_time_constant_s, 2.0e-3,
+      {"derivative_filter_time_constant_s", "s", &G::derivative_filter_time_constant_s,
        kNonNegative, "Time constant T_f of the first-order derivative filter (0: unfiltered)."},
-      {"tracking_time_constant_s", "s", &G::tracking_time_constant_s, 0.02, kPositive,
+      {"tracking_time_constant_s", "s", &G::tracking_time_constant_s, kPositive,
        "Tracking time constant T_t of back-calculation anti-windup."},
-      {"output_limit_V", "V", &G::output_limit_V, 10.0, kPositive,
+      {"output_limit_V", "V", &G::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V."},
   }};
   static constexpr auto choices = std::tuple{

@@ -48,9 +48,9 @@ template <>
 struct Describe<control::ProportionalGains> {
   static constexpr std::string_view section = "controller";
   static constexpr auto fields = std::array<FieldInfo<control::ProportionalGains>, 2>{{
-      {"proportional_V_per_m", "V/m", &control::ProportionalGains::proportional_V_per_m, 400.0,
+      {"proportional_V_per_m", "V/m", &control::ProportionalGains::proportional_V_per_m,
        kNonNegative, "Proportional gain k_p of u = k_p (r - y)."},
-      {"output_limit_V", "V", &control::ProportionalGains::output_limit_V, 10.0, kPositive,
+      {"output_limit_V", "V", &control::ProportionalGains::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V (the valve amplifier's range)."},
   }};
 };

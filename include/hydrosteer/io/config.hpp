@@ -45,9 +45,6 @@ namespace hydrosteer::io {
                                              sim::LoadedInputs* inputs = nullptr,
                                              KeyPositions* positions = nullptr);
 
-/// Cross-field rules of a whole scenario (each field's own bounds are checked by the loader).
-/// Keys are dotted TOML paths, e.g. "plant.cylinder.stroke_m". Empty: valid.
-[[nodiscard]] std::vector<FieldError> cross_field_errors(const sim::Scenario& scenario);
 
 /// Replaces the controller by alternative `type_name` with its default gains and makes the
 /// run closed loop; throws InputError listing the known types if there is none of that name.

@@ -34,18 +34,18 @@ struct Describe<io::RuntimeSettings> {
   static constexpr std::string_view section = "runtime";
   static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 4>{{
-      {"fifo_priority", "1", &S::fifo_priority, 0, 0, 99,
+      {"fifo_priority", "1", &S::fifo_priority, 0, 99,
        "SCHED_FIFO priority of the loop thread (1..99); 0 keeps SCHED_OTHER. Without the "
        "privilege the loop runs without it (one warning, recorded in rt_stats.json)."},
-      {"cpu", "1", &S::cpu, -1, -1, 1023, "Pin the loop thread to this CPU; -1: no affinity."},
-      {"prefault_stack_kib", "KiB", &S::prefault_stack_kib, 256, 0, 65536,
+      {"cpu", "1", &S::cpu, -1, 1023, "Pin the loop thread to this CPU; -1: no affinity."},
+      {"prefault_stack_kib", "KiB", &S::prefault_stack_kib, 0, 65536,
        "Stack touched by the loop thread before its first tick (no page fault in a tick)."},
-      {"log_ring_records", "1", &S::log_ring_records, 65536, 16, 1 << 24,
+      {"log_ring_records", "1", &S::log_ring_records, 16, 1 << 24,
        "Capacity of the log ring in ticks (rounded up to a power of two); the writer may fall "
        "this far behind before a record is lost."},
   }};
   static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, 1>{{
-      {"lock_memory", &S::lock_memory, false,
+      {"lock_memory", &S::lock_memory,
        "mlockall(MCL_CURRENT | MCL_FUTURE): no page of the process is swapped out."},
   }};
   static constexpr auto choices = std::tuple{ChoiceFieldInfo<S, rt::OverrunPolicy, 3>{
@@ -60,32 +60,32 @@ struct Describe<rt::SupervisorSettings> {
   using S = rt::SupervisorSettings;
   static constexpr std::string_view section = "supervisor";
   static constexpr auto fields = std::array<FieldInfo<S>, 7>{{
-      {"envelope_margin_m", "m", &S::envelope_margin_m, 0.005, {0.0, 1.0},
+      {"envelope_margin_m", "m", &S::envelope_margin_m, {0.0, 1.0},
        "Position envelope: |x| <= stroke/2 - margin (the measured position)."},
-      {"max_velocity_m_per_s", "m/s", &S::max_velocity_m_per_s, 0.25, kNonNegative,
+      {"max_velocity_m_per_s", "m/s", &S::max_velocity_m_per_s, kNonNegative,
        "Largest |velocity| from the position over velocity_window_ticks; 0 disables."},
-      {"max_chamber_pressure_fraction", "1", &S::max_chamber_pressure_fraction, 1.5,
+      {"max_chamber_pressure_fraction", "1", &S::max_chamber_pressure_fraction,
        kNonNegative, "Largest chamber pressure as a fraction of the supply pressure; 0 disables."},
-      {"min_pressure_sum_fraction", "1", &S::min_pressure_sum_fraction, 0.5, {0.0, 2.0},
+      {"min_pressure_sum_fraction", "1", &S::min_pressure_sum_fraction, {0.0, 2.0},
        "p1 + p2 below this fraction of the supply pressure means the supply is lost (a "
        "symmetric valve-controlled cylinder keeps p1 + p2 near p_s); 0 disables."},
-      {"max_position_rate_m_per_s", "m/s", &S::max_position_rate_m_per_s, 2.0, kNonNegative,
+      {"max_position_rate_m_per_s", "m/s", &S::max_position_rate_m_per_s, kNonNegative,
        "A position jump between two fresh samples faster than this is implausible; 0 disables."},
-      {"max_stall_s", "s", &S::max_stall_s, 0.02, kPositive,
+      {"max_stall_s", "s", &S::max_stall_s, kPositive,
        "A tick that wakes later than this after its due time is an overrun fault."},
-      {"safe_ramp_V_per_s", "V/s", &S::safe_ramp_V_per_s, 0.0, kNonNegative,
+      {"safe_ramp_V_per_s", "V/s", &S::safe_ramp_V_per_s, kNonNegative,
        "Ramp from the last command to the safe command at this rate; 0: at once."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 4>{{
-      {"velocity_window_ticks", "1", &S::velocity_window_ticks, 10, 1, 1000,
+      {"velocity_window_ticks", "1", &S::velocity_window_ticks, 1, 1000,
        "Ticks over which the velocity is differenced (noise / window)."},
-      {"stuck_ticks", "1", &S::stuck_ticks, 0, 0, 1000000,
+      {"stuck_ticks", "1", &S::stuck_ticks, 0, 1000000,
        "A channel unchanged for this many fresh samples is stuck; 0 disables (a piston at rest "
        "behind a quantising A/D reads the same value)."},
-      {"max_stale_ticks", "1", &S::max_stale_ticks, 3, 0, 1000000,
+      {"max_stale_ticks", "1", &S::max_stale_ticks, 0, 1000000,
        "Ticks without a fresh sample (sensor dropout, lost packets) before the link counts as "
        "lost."},
-      {"rejected_packets_to_latch", "1", &S::rejected_packets_to_latch, 1, 0, 1000000,
+      {"rejected_packets_to_latch", "1", &S::rejected_packets_to_latch, 0, 1000000,
        "Ticks with a rejected packet (forged, corrupted, replayed, reordered), since the last "
        "clear, that latch a link-integrity fault; 0 disables."},
   }};
@@ -132,7 +132,7 @@ struct Describe<rt::SensorOffsetFault> {
   static constexpr std::string_view section = "faults.<name>";
   static constexpr std::string_view kind = "sensor_offset";
   static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"offset", "channel unit (m or Pa)", &S::offset, 0.005, {-1.0e8, 1.0e8},
+      {"offset", "channel unit (m or Pa)", &S::offset, {-1.0e8, 1.0e8},
        "Step added to the channel's reading."},
   }};
   static constexpr auto choices = std::tuple{ChoiceFieldInfo<S, rt::SensorChannel, 3>{
@@ -145,7 +145,7 @@ struct Describe<rt::StuckValveFault> {
   static constexpr std::string_view section = "faults.<name>";
   static constexpr std::string_view kind = "stuck_valve";
   static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"voltage_V", "V", &S::voltage_V, 3.0, {-100.0, 100.0},
+      {"voltage_V", "V", &S::voltage_V, {-100.0, 100.0},
        "The valve ignores every command and stays at this voltage."},
   }};
 };
@@ -156,7 +156,7 @@ struct Describe<rt::SupplyLossFault> {
   static constexpr std::string_view section = "faults.<name>";
   static constexpr std::string_view kind = "supply_loss";
   static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"remaining_fraction", "1", &S::remaining_fraction, 0.05, {0.0, 1.0, true, true},
+      {"remaining_fraction", "1", &S::remaining_fraction, {0.0, 1.0, true, true},
        "The supply pressure drops to this fraction of its value (sim backend, HIL plant)."},
   }};
 };
@@ -200,8 +200,8 @@ struct Describe<rt::FaultSpec> {
   using S = rt::FaultSpec;
   static constexpr std::string_view section = "faults.<name>";
   static constexpr auto fields = std::array<FieldInfo<S>, 2>{{
-      {"start_s", "s", &S::start_s, 0.0, {0.0, 1.0e6}, "Onset of the fault (run time)."},
-      {"duration_s", "s", &S::duration_s, 0.0, {0.0, 1.0e6},
+      {"start_s", "s", &S::start_s, {0.0, 1.0e6}, "Onset of the fault (run time)."},
+      {"duration_s", "s", &S::duration_s, {0.0, 1.0e6},
        "How long it lasts; 0: until the end of the run."},
   }};
 };

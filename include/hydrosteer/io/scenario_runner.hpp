@@ -1,9 +1,10 @@
 #pragma once
 /// \file
 /// `hydrosteer simulate`'s run: the scenario's assembly (sim/assembly.hpp) run once through
-/// analysis::run, the same path `reproduce` takes, with the trace recorded. Building may throw
-/// io::InputError (a CSV spec whose samples were not loaded, gains a controller rejects); the
-/// run itself never throws and reports divergence through its status.
+/// analysis::run, the same path `reproduce` takes, with the trace recorded. The scenario is
+/// checked with sim::validate first (io::InputError naming the key: the rules the loader
+/// applies, for a scenario changed after loading); the run itself never throws and reports
+/// divergence through its status.
 
 #include <string>
 

@@ -4,7 +4,8 @@
 ///
 /// Every numeric parameter of hydrosteer is a plain `double` member of a plain struct, and each
 /// struct publishes one table of `FieldInfo` rows: the configuration key, the SI unit, the
-/// default, the admissible interval and a doc string that cites its source. That single table
+/// admissible interval and a doc string that cites its source. The default is the struct's own
+/// member initialiser, read as `Struct{}.*member` (written once, in the struct). That single table
 /// drives validation, the TOML loader's error messages, `--help` texts and the parameter tables
 /// in docs/ (in the spirit of Drake's declared parameters).
 ///
@@ -50,8 +51,7 @@ template <class Struct>
 struct FieldInfo {
   std::string_view key;   ///< configuration key, e.g. "supply_pressure_Pa"
   std::string_view unit;  ///< SI unit, e.g. "Pa"; "1" for dimensionless
-  double Struct::*member;
-  double default_value;
+  double Struct::*member;  ///< its default is Struct{}.*member (never repeated here)
   Bounds bounds;
   std::string_view doc;  ///< meaning and source of the default
 };
@@ -62,7 +62,6 @@ struct IntFieldInfo {
   std::string_view key;
   std::string_view unit;  ///< "1" for counts, "bit" for converter widths
   Int Struct::*member;
-  Int default_value;
   Int lower;
   Int upper;
   std::string_view doc;
@@ -83,7 +82,6 @@ template <class Struct>
 struct BoolFieldInfo {
   std::string_view key;
   bool Struct::*member;
-  bool default_value;
   std::string_view doc;
 };
 
@@ -127,6 +125,17 @@ void for_each_table(F&& f) {
   if constexpr (requires { D::choices; }) f(D::choices);
   if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
   if constexpr (requires { D::string_fields; }) f(D::string_fields);
+}
+
+/// The spelling that selects variant alternative T: T::kTypeName (controllers) or
+/// Describe<T>::kind (reference and force kinds).
+template <class T>
+[[nodiscard]] constexpr std::string_view variant_name() {
+  if constexpr (requires { T::kTypeName; }) {
+    return T::kTypeName;
+  } else {
+    return Describe<T>::kind;
+  }
 }
 
 /// One failed check, reported with the key that failed and what would be valid.

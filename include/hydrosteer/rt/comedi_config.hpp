@@ -64,15 +64,15 @@ struct Describe<rt::ComediChannel> {
   using S = rt::ComediChannel;
   static constexpr std::string_view section = "<channel>";
   static constexpr auto fields = std::array<FieldInfo<S>, 2>{{
-      {"unit_per_volt", "channel unit per V", &S::unit_per_volt, 1.0, {1.0e-12, 1.0e12},
+      {"unit_per_volt", "channel unit per V", &S::unit_per_volt, {1.0e-12, 1.0e12},
        "Physical value per board volt: m/V, Pa/V, or amplifier V per D/A V for the valve."},
-      {"offset", "channel unit", &S::offset, 0.0, {-1.0e12, 1.0e12},
+      {"offset", "channel unit", &S::offset, {-1.0e12, 1.0e12},
        "Physical value at 0 board volts."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 3>{{
-      {"subdevice", "1", &S::subdevice, 0, 0, 255, "comedi subdevice index (comedi_board_info)."},
-      {"channel", "1", &S::channel, 0, 0, 65535, "Channel on that subdevice."},
-      {"range", "1", &S::range, 0, 0, 255, "Range index in the subdevice's range table."},
+      {"subdevice", "1", &S::subdevice, 0, 255, "comedi subdevice index (comedi_board_info)."},
+      {"channel", "1", &S::channel, 0, 65535, "Channel on that subdevice."},
+      {"range", "1", &S::range, 0, 255, "Range index in the subdevice's range table."},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<S, rt::AnalogReference, 4>{
@@ -89,7 +89,7 @@ struct Describe<rt::ComediRig> {
   using S = rt::ComediRig;
   static constexpr std::string_view section = "";
   static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"safe_voltage_V", "V", &S::safe_voltage_V, 0.0, {-10.0, 10.0},
+      {"safe_voltage_V", "V", &S::safe_voltage_V, {-10.0, 10.0},
        "Valve command written at start, on a fault and at the end (null: centred valve)."},
   }};
   static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{

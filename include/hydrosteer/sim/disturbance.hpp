@@ -3,6 +3,8 @@
 /// External load force F_L(t) on the piston, with its time derivative (the design model's
 /// disturbance term d uses F_L'). Every kind can be windowed: applied only on [on_s, off_s).
 
+#include "hydrosteer/model/parameter_table.hpp"
+#include "hydrosteer/sim/parameter_limits.hpp"
 #include <cstdint>
 #include <limits>
 #include <variant>
@@ -23,6 +25,9 @@ struct ConstantForce {
   double force_N = 0.0;
   [[nodiscard]] ForceSample evaluate(double) const noexcept { return {force_N, 0.0}; }
 };
+
+/// Most components a random force takes (its Describe<> row and `make` share it).
+inline constexpr int kMaxRandomForceComponents = 256;
 
 /// Band-limited random force: a sum of sines with seeded random frequencies (uniform in
 /// [min, max] Hz) and phases, scaled so that its peak over the window is `amplitude_N`.
@@ -78,3 +83,28 @@ struct Disturbance {
 };
 
 }  // namespace hydrosteer::sim
+
+// --- parameter tables (Describe<>): keys, units, bounds, docs; defaults are S{} --------------
+
+namespace hydrosteer {
+
+template <>
+struct Describe<sim::NoForce> {
+  using S = sim::NoForce;
+  static constexpr std::string_view section = "disturbance";
+  static constexpr std::string_view kind = "none";
+  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+};
+
+template <>
+struct Describe<sim::ConstantForce> {
+  using S = sim::ConstantForce;
+  static constexpr std::string_view section = "disturbance";
+  static constexpr std::string_view kind = "constant";
+  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
+      {"force_N", "N", &S::force_N, {-1.0e7, 1.0e7},
+       "External load force F_L, opposing positive motion."},
+  }};
+};
+
+}  // namespace hydrosteer

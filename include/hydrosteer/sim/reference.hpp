@@ -4,6 +4,8 @@
 /// need r, r', r'', r'''). Each kind is a small value type with a noexcept `evaluate(t)`;
 /// `Reference` is a variant over them, so the loop makes no virtual call.
 
+#include "hydrosteer/model/parameter_table.hpp"
+#include "hydrosteer/sim/parameter_limits.hpp"
 #include <cstdint>
 #include <variant>
 #include <vector>
@@ -22,6 +24,9 @@ struct SineReference {
   double offset_m = 0.0;
   [[nodiscard]] ReferenceSample evaluate(double t_s) const noexcept;
 };
+
+/// Most components a multi-sine takes (its Describe<> row and `make` share it).
+inline constexpr int kMaxMultiSineComponents = 64;
 
 /// Sum of sines ("random sinusoid"): amplitudes and phases drawn once from a seeded generator
 /// at construction, then scaled so that the peak over [0, horizon] is `peak_amplitude_m`.
@@ -77,3 +82,49 @@ using Reference = std::variant<SineReference, MultiSineReference, SmoothStepRefe
 }
 
 }  // namespace hydrosteer::sim
+
+// --- parameter tables (Describe<>): keys, units, bounds, docs; defaults are S{} --------------
+
+namespace hydrosteer {
+
+template <>
+struct Describe<sim::SineReference> {
+  using S = sim::SineReference;
+  static constexpr std::string_view section = "reference";
+  static constexpr std::string_view kind = "sine";
+  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
+      {"amplitude_m", "m", &S::amplitude_m, sim::limits::kLength,
+       "Amplitude of r = offset + amplitude sin(2 pi f t + phase)."},
+      {"frequency_Hz", "Hz", &S::frequency_Hz, {0.0, 1.0e3}, "Frequency f."},
+      {"phase_rad", "rad", &S::phase_rad, {-100.0, 100.0}, "Phase at t = 0."},
+      {"offset_m", "m", &S::offset_m, sim::limits::kLength, "Constant offset."},
+  }};
+};
+
+template <>
+struct Describe<sim::SmoothStepReference> {
+  using S = sim::SmoothStepReference;
+  static constexpr std::string_view section = "reference";
+  static constexpr std::string_view kind = "smooth_step";
+  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
+      {"height_m", "m", &S::height_m, sim::limits::kLength, "Step height h."},
+      {"start_s", "s", &S::start_s, sim::limits::kTime, "Time of the step."},
+      {"time_constant_s", "s", &S::time_constant_s, {0.0, 100.0, true, false},
+       "Time constant of the critically damped third-order smoothing filter."},
+      {"initial_m", "m", &S::initial_m, sim::limits::kLength, "Position before the step."},
+  }};
+};
+
+template <>
+struct Describe<sim::RampReference> {
+  using S = sim::RampReference;
+  static constexpr std::string_view section = "reference";
+  static constexpr std::string_view kind = "ramp";
+  static constexpr auto fields = std::array<FieldInfo<S>, 3>{{
+      {"slope_m_per_s", "m/s", &S::slope_m_per_s, {-10.0, 10.0}, "Ramp slope."},
+      {"start_s", "s", &S::start_s, sim::limits::kTime, "Time the ramp starts."},
+      {"initial_m", "m", &S::initial_m, sim::limits::kLength, "Position before the ramp."},
+  }};
+};
+
+}  // namespace hydrosteer

@@ -4,11 +4,14 @@
 /// The io layer loads it from TOML (`io/config.hpp`) and builds the simulator from it; the
 /// paper's experiments are scenarios too (built in, and shipped under scenarios/).
 
+#include "hydrosteer/model/parameter_table.hpp"
+#include "hydrosteer/sim/parameter_limits.hpp"
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "hydrosteer/control/controller_config.hpp"
 #include "hydrosteer/model/parameters.hpp"
@@ -82,9 +85,119 @@ struct Scenario {
   OpenLoopSpec open_loop_input;
 };
 
+/// Every rule a scenario must satisfy beyond each field's own bounds, including the rules its
+/// parts' constructors check (the plant's model::validate, the D/A and sensor ranges, a whole
+/// number of control periods, the random force's window inside the run, the controller's
+/// control::validate at the scenario's period, ...). Keys are dotted TOML paths
+/// ("plant.cylinder.stroke_m", "controller.tracking_time_constant_s"); empty: valid. The io
+/// loader reports the first with its file:line.
+[[nodiscard]] std::vector<FieldError> validate(const Scenario& scenario);
+
 /// The plant `scenario`'s controllers are designed on: `design_plant` if stated, else `plant`.
 [[nodiscard]] inline const model::PlantParameters& design_plant(const Scenario& scenario) noexcept {
   return scenario.design_plant ? *scenario.design_plant : scenario.plant;
 }
 
 }  // namespace hydrosteer::sim
+
+// --- parameter tables (Describe<>): keys, units, bounds, docs; defaults are S{} --------------
+
+namespace hydrosteer {
+
+template <>
+struct Describe<sim::MultiSineSpec> {
+  using S = sim::MultiSineSpec;
+  static constexpr std::string_view section = "reference";
+  static constexpr std::string_view kind = "multisine";
+  static constexpr auto fields = std::array<FieldInfo<S>, 3>{{
+      {"peak_amplitude_m", "m", &S::peak_amplitude_m, {0.0, 10.0, true, false},
+       "Peak of the sum over the run (the components are scaled to reach it)."},
+      {"min_frequency_Hz", "Hz", &S::min_frequency_Hz, {0.0, 1.0e3, true, false},
+       "Lowest component frequency."},
+      {"max_frequency_Hz", "Hz", &S::max_frequency_Hz, {0.0, 1.0e3, true, false},
+       "Highest component frequency; must be >= min_frequency_Hz."},
+  }};
+  static constexpr auto int_fields = std::tuple{
+      IntFieldInfo<S>{"components", "1", &S::components, 1, sim::kMaxMultiSineComponents,
+                      "Number of sine components."},
+      IntFieldInfo<S, std::uint64_t>{"seed", "1", &S::seed, 0, sim::limits::kMaxSeed,
+                                     "Seed of the random amplitudes and phases."}};
+};
+
+template <>
+struct Describe<sim::CsvReferenceSpec> {
+  using S = sim::CsvReferenceSpec;
+  static constexpr std::string_view section = "reference";
+  static constexpr std::string_view kind = "csv";
+  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
+      {"sample_period_s", "s", &S::sample_period_s, {0.0, 100.0, true, false},
+       "Spacing of the samples in the file (uniform grid from t = 0)."},
+  }};
+  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
+      {"path", &S::path, true,
+       "CSV file (relative paths are relative to the config file); first row is the header."},
+      {"column", &S::column, true, "Header name of the position column, in m."},
+  }};
+};
+
+template <>
+struct Describe<sim::DisturbanceSpec> {
+  using S = sim::DisturbanceSpec;
+  static constexpr std::string_view section = "disturbance";
+  static constexpr auto fields = std::array<FieldInfo<S>, 2>{{
+      {"on_s", "s", &S::on_s, sim::limits::kTime,
+       "The force acts from this time on (omit: from the start). A constant force with on_s "
+       "is a step."},
+      {"off_s", "s", &S::off_s, sim::limits::kTime,
+       "The force stops at this time (omit: never); must exceed on_s."},
+  }};
+};
+
+template <>
+struct Describe<sim::RandomForceSpec> {
+  using S = sim::RandomForceSpec;
+  static constexpr std::string_view section = "disturbance";
+  static constexpr std::string_view kind = "random";
+  static constexpr auto fields = std::array<FieldInfo<S>, 3>{{
+      {"amplitude_N", "N", &S::amplitude_N, {0.0, 1.0e7},
+       "Peak of the band-limited random force over its window (the paper: 1000 N)."},
+      {"min_frequency_Hz", "Hz", &S::min_frequency_Hz, {0.0, 1.0e3, true, false},
+       "Lowest component frequency."},
+      {"max_frequency_Hz", "Hz", &S::max_frequency_Hz, {0.0, 1.0e3, true, false},
+       "Highest component frequency; must be >= min_frequency_Hz."},
+  }};
+  static constexpr auto int_fields = std::tuple{
+      IntFieldInfo<S>{"components", "1", &S::components, 1, sim::kMaxRandomForceComponents,
+                      "Number of sine components."},
+      IntFieldInfo<S, std::uint64_t>{"seed", "1", &S::seed, 0, sim::limits::kMaxSeed,
+                                     "Seed of the random frequencies and phases."}};
+};
+
+template <>
+struct Describe<sim::CsvForceSpec> {
+  using S = sim::CsvForceSpec;
+  static constexpr std::string_view section = "disturbance";
+  static constexpr std::string_view kind = "csv";
+  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
+      {"sample_period_s", "s", &S::sample_period_s, {0.0, 100.0, true, false},
+       "Spacing of the samples in the file (uniform grid from t = 0)."},
+  }};
+  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
+      {"path", &S::path, true,
+       "CSV file (relative paths are relative to the config file); first row is the header."},
+      {"column", &S::column, true, "Header name of the force column, in N."},
+  }};
+};
+
+template <>
+struct Describe<sim::Scenario> {
+  using S = sim::Scenario;
+  static constexpr std::string_view section = "scenario";
+  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
+      {"name", &S::name, true, "Short name, written to the summary (default 'nominal')."},
+      {"description", &S::description, false, "Free text: what the run is for."},
+  }};
+};
+
+}  // namespace hydrosteer
