@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -10,6 +11,7 @@
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/sim/scenario.hpp"
+#include "hydrosteer/sim/scenario_tables.hpp"
 #include "hydrosteer/model/parameters.hpp"
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
@@ -20,15 +22,9 @@ namespace {
 
 using detail::LoadContext;
 
-// Top-level tables of a scenario file, in the order docs/configuration.md presents them. The
-// runtime's tables ([runtime], [supervisor], [faults.NAME]) are validated here too, so one file
-// drives both `simulate` (which ignores them) and `run`.
-const std::vector<std::string_view> kSections{"scenario", "plant",     "sensors",
-                                              "actuator", "simulation", "reference",
-                                              "disturbance", "controller", "open_loop",
-                                              "runtime", "supervisor", "faults"};
-const std::vector<std::string_view> kPlantSections{"fluid", "cylinder", "load", "valve"};
-const std::vector<std::string_view> kChannels{"position", "pressure1", "pressure2"};
+// The runtime's top-level tables ([runtime], [supervisor], [faults.NAME]) are validated here
+// too (runtime_config.cpp), so one file drives both `simulate` (which ignores them) and `run`.
+const std::vector<std::string_view> kRuntimeSections{"runtime", "supervisor", "faults"};
 
 const toml::table& require_table(const toml::node& node, const LoadContext& ctx,
                                  const std::string& path) {
@@ -53,34 +49,87 @@ void reject_unknown(const toml::table& table, const std::vector<std::string_view
   }
 }
 
-/// A plant description ([plant] or [controller.design_plant]); keys not given keep their value.
-void load_plant(const toml::table& table, model::PlantParameters& plant, LoadContext& ctx,
-                const std::string& prefix) {
-  reject_unknown(table, kPlantSections, ctx, prefix, "table");
-  const auto sub = [&](std::string_view name, auto& out) {
-    if (const toml::node* node = table.get(name)) {
-      const std::string path = prefix + "." + std::string(name);
-      ctx.remember(path, ctx.position(*node));
-      detail::load_table(require_table(*node, ctx, path), out, ctx, path);
-    }
-  };
-  sub("fluid", plant.fluid);
-  sub("cylinder", plant.cylinder);
-  sub("load", plant.load);
-  sub("valve", plant.valve);
+// --- the walk of sim::tables::scenario_tables() ---------------------------------------------
+
+using sim::tables::NodeKind;
+
+/// Names of the sub-tables among `nodes` (those with a name of their own), in order.
+template <class Nodes>
+std::vector<std::string_view> sub_table_names(const Nodes& nodes) {
+  std::vector<std::string_view> names;
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    if (!node.name.empty()) names.push_back(node.name);
+  });
+  return names;
 }
 
-void load_sensors(const toml::table& table, sim::SensorParameters& sensors, LoadContext& ctx) {
-  detail::load_table(table, sensors, ctx, "sensors", kChannels);
-  sim::ChannelParameters* channels[] = {&sensors.position, &sensors.pressure1,
-                                        &sensors.pressure2};
-  for (std::size_t i = 0; i < kChannels.size(); ++i) {
-    if (const toml::node* node = table.get(kChannels[i])) {
-      const std::string path = "sensors." + std::string(kChannels[i]);
-      ctx.remember(path, ctx.position(*node));
-      detail::load_table(require_table(*node, ctx, path), *channels[i], ctx, path);
-    }
+template <class Owner, class Nodes>
+void load_nodes(const toml::table& table, Owner& owner, const Nodes& nodes, LoadContext& ctx,
+                const std::string& prefix);
+
+/// A node with a table of its own, `table` being that table.
+template <class Owner, class Node>
+void load_own_table(const toml::table& table, Owner& owner, const Node& node, LoadContext& ctx,
+                    const std::string& path) {
+  if constexpr (Node::kind == NodeKind::fields) {
+    detail::load_table(table, node.get(owner), ctx, path);
+  } else if constexpr (Node::kind == NodeKind::choice) {
+    detail::load_variant(table, node.get(owner), ctx, path, node.selector);
+  } else if constexpr (Node::kind == NodeKind::group) {
+    load_nodes(table, node.get(owner), node.children, ctx, path);
+  } else {
+    // Stated: a full description whose omitted keys keep the value the run would use without
+    // it (the design plant starts from [plant]).
+    auto value = node.effective(std::as_const(owner));
+    load_nodes(table, value, node.children, ctx, path);
+    node.get(owner) = std::move(value);
   }
+}
+
+/// The nodes of one table: keys shared with the table itself ("" nodes), then the sub-tables.
+/// A variant sharing the table is read first (its selector decides which keys are valid);
+/// keys of shared fields and sub-table names are valid beside its alternative's keys.
+template <class Owner, class Nodes>
+void load_nodes(const toml::table& table, Owner& owner, const Nodes& nodes, LoadContext& ctx,
+                const std::string& prefix) {
+  const std::vector<std::string_view> subs = sub_table_names(nodes);
+  std::vector<std::string_view> shared_keys;
+  bool shares_table = false;
+  bool shared_choice = false;
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    if (!node.name.empty()) return;
+    shares_table = true;
+    if constexpr (Node::kind == NodeKind::choice) shared_choice = true;
+    if constexpr (Node::kind == NodeKind::fields) {
+      using S = std::decay_t<decltype(node.get(owner))>;
+      for (const auto key : detail::keys_of<S>()) shared_keys.push_back(key);
+    }
+  });
+  if (!shares_table) reject_unknown(table, subs, ctx, prefix, "table");
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    if constexpr (Node::kind == NodeKind::choice) {
+      if (!node.name.empty()) return;
+      std::vector<std::string_view> extra = shared_keys;
+      extra.insert(extra.end(), subs.begin(), subs.end());
+      detail::load_variant(table, node.get(owner), ctx, prefix, node.selector, extra);
+    }
+  });
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    if (node.name.empty()) {
+      if constexpr (Node::kind == NodeKind::fields) {
+        detail::load_table(table, node.get(owner), ctx, prefix, subs, !shared_choice);
+      }
+      return;
+    }
+    const toml::node* sub = table.get(node.name);
+    if (sub == nullptr) return;
+    const std::string path = sim::tables::join(prefix, node.name);
+    ctx.remember(path, ctx.position(*sub));
+    load_own_table(require_table(*sub, ctx, path), owner, node, ctx, path);
+  });
 }
 
 /// Relative CSV paths are relative to the config file; the file must be readable and hold the
@@ -118,61 +167,49 @@ void resolve_reference_csv(sim::ReferenceSpec& spec, const std::filesystem::path
 sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
                             const std::filesystem::path& base_dir, sim::LoadedInputs& inputs) {
   sim::Scenario scenario;
-  reject_unknown(root, kSections, ctx, "", "table");
+  const auto tables = sim::tables::scenario_tables();
+  std::vector<std::string_view> sections = sub_table_names(tables);
+  sections.insert(sections.end(), kRuntimeSections.begin(), kRuntimeSections.end());
+  reject_unknown(root, sections, ctx, "", "table");
   for (const auto& [key, node] : root) {
     ctx.remember(std::string(key.str()), ctx.position(key));
     (void)require_table(node, ctx, std::string(key.str()));
   }
-  const auto section = [&](std::string_view name) -> const toml::table* {
-    const toml::node* node = root.get(name);
-    return node == nullptr ? nullptr : node->as_table();
-  };
-  if (const auto* t = section("scenario")) detail::load_table(*t, scenario, ctx, "scenario");
-  if (const auto* t = section("plant")) load_plant(*t, scenario.plant, ctx, "plant");
-  if (const auto* t = section("sensors")) load_sensors(*t, scenario.sensors, ctx);
-  if (const auto* t = section("actuator")) detail::load_table(*t, scenario.actuator, ctx, "actuator");
-  if (const auto* t = section("simulation")) {
-    detail::load_table(*t, scenario.simulation, ctx, "simulation");
-  }
-  if (const auto* t = section("reference")) {
-    detail::load_variant(*t, scenario.reference, ctx, "reference", "kind");
-    resolve_reference_csv(scenario.reference, base_dir, ctx, "reference",
-                          scenario.simulation.duration_s, inputs.reference);
-  }
-  if (const auto* t = section("disturbance")) {
-    const auto window_keys = detail::keys_of<sim::DisturbanceSpec>();
-    detail::load_variant(*t, scenario.disturbance.profile, ctx, "disturbance", "kind", window_keys);
-    detail::load_table(*t, scenario.disturbance, ctx, "disturbance", {}, false);
-    if (auto* csv = std::get_if<sim::CsvForceSpec>(&scenario.disturbance.profile)) {
-      // The force acts on [on_s, off_s) within the run: the samples must reach its end.
-      const bool window_ends_first = scenario.disturbance.off_s < scenario.simulation.duration_s;
-      resolve_csv(*csv, base_dir, ctx, "disturbance",
-                  window_ends_first ? scenario.disturbance.off_s : scenario.simulation.duration_s,
-                  window_ends_first ? "disturbance.off_s" : "simulation.duration_s", inputs.force);
+  // Closed-loop tables ([controller]) and open-loop ones ([open_loop]) exclude each other.
+  std::string closed_loop_table;
+  std::string open_loop_table;
+  sim::tables::for_each_node(tables, [&](const auto& node) {
+    if (root.get(node.name) == nullptr) return;
+    if (node.presence == sim::tables::Presence::closed_loop && closed_loop_table.empty()) {
+      closed_loop_table = node.name;
     }
-  }
-  const auto* controller = section("controller");
-  const auto* open_loop = section("open_loop");
-  if (controller != nullptr && open_loop != nullptr) {
-    ctx.fail_at("open_loop",
-                "a scenario has either [controller] (closed loop) or [open_loop] (a voltage "
-                "profile), not both");
-  }
-  if (controller != nullptr) {
-    detail::load_variant(*controller, scenario.controller, ctx, "controller", "type",
-                         {"design_plant"});
-    if (const toml::node* node = controller->get("design_plant")) {
-      // A full plant description whose omitted keys take the [plant] values.
-      const std::string path = "controller.design_plant";
-      ctx.remember(path, ctx.position(*node));
-      model::PlantParameters design = scenario.plant;
-      load_plant(require_table(*node, ctx, path), design, ctx, path);
-      scenario.design_plant = design;
+    if (node.presence == sim::tables::Presence::open_loop && open_loop_table.empty()) {
+      open_loop_table = node.name;
     }
+  });
+  if (!closed_loop_table.empty() && !open_loop_table.empty()) {
+    ctx.fail_at(open_loop_table,
+                fmt::format("a scenario has either [{}] (closed loop) or [{}] (a voltage "
+                            "profile), not both",
+                            closed_loop_table, open_loop_table));
   }
-  if (open_loop != nullptr) {
-    scenario.open_loop = true;
-    detail::load_variant(*open_loop, scenario.open_loop_input.voltage, ctx, "open_loop", "kind");
+  scenario.open_loop = !open_loop_table.empty();
+  sim::tables::for_each_node(tables, [&](const auto& node) {
+    const toml::node* table = root.get(node.name);
+    if (table == nullptr) return;
+    load_own_table(*table->as_table(), scenario, node, ctx, std::string(node.name));
+  });
+  // CSV profiles, read once, now: a bad CSV is an input error before any output exists.
+  resolve_reference_csv(scenario.reference, base_dir, ctx, "reference",
+                        scenario.simulation.duration_s, inputs.reference);
+  if (auto* csv = std::get_if<sim::CsvForceSpec>(&scenario.disturbance.profile)) {
+    // The force acts on [on_s, off_s) within the run: the samples must reach its end.
+    const bool window_ends_first = scenario.disturbance.off_s < scenario.simulation.duration_s;
+    resolve_csv(*csv, base_dir, ctx, "disturbance",
+                window_ends_first ? scenario.disturbance.off_s : scenario.simulation.duration_s,
+                window_ends_first ? "disturbance.off_s" : "simulation.duration_s", inputs.force);
+  }
+  if (scenario.open_loop) {
     resolve_reference_csv(scenario.open_loop_input.voltage, base_dir, ctx, "open_loop",
                           scenario.simulation.duration_s, inputs.open_loop_voltage);
   }

@@ -1,11 +1,14 @@
 #include "hydrosteer/io/parameter_docs.hpp"
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "hydrosteer/sim/scenario.hpp"
+#include "hydrosteer/sim/scenario_tables.hpp"
 #include "table_loader.hpp"
 
 namespace hydrosteer::io {
@@ -21,14 +24,6 @@ struct Section {
   std::vector<Row> rows;
   std::string note;   // a table without keys of its own says what it holds instead
 };
-
-constexpr std::string_view kDesignPlantNote =
-    "The plant the controller is designed on (its nominal model), with the same sub-tables and "
-    "keys as `[plant]`: `[controller.design_plant.fluid]`, `.cylinder`, `.load`, `.valve`. "
-    "Absent: the controller is designed on the true plant `[plant]`. Present: a full plant "
-    "description whose omitted keys take the `[plant]` values, so a file states only what "
-    "the controller believes differently (the paper's 4.2.2: `mass_kg = 100.0` while the "
-    "true slider weighs 120 kg). Not allowed with `[open_loop]`.";
 
 std::string number(double value) {
   if (std::isinf(value)) return value > 0 ? "inf (omit the key)" : "-inf (omit the key)";
@@ -81,26 +76,71 @@ void describe_alternatives(std::vector<Section>& out, std::string_view table,
   }(std::make_index_sequence<std::variant_size_v<Variant>>{});
 }
 
+/// One address per type: tells whether a variant's alternatives are documented already.
+template <class T>
+constexpr char kTypeTag = 0;
+
+struct DocWalk {
+  std::vector<Section> sections;
+  std::vector<std::pair<const void*, std::string>> documented_variants;  // type tag, table
+};
+
+/// The sections of `nodes` (a walk of sim::tables::scenario_tables()), defaults from `defaults`.
+template <class Owner, class Nodes>
+void describe_nodes(DocWalk& walk, const Owner& defaults, const Nodes& nodes,
+                    const std::string& prefix) {
+  using sim::tables::NodeKind;
+  std::string shared_selector;  // a variant sharing this table selects with it
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    if constexpr (std::decay_t<decltype(node)>::kind == NodeKind::choice) {
+      if (node.name.empty()) shared_selector = node.selector;
+    }
+  });
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    const std::string path = sim::tables::join(prefix, node.name);
+    if constexpr (Node::kind == NodeKind::fields) {
+      std::string title = fmt::format("[{}]", path);
+      if (node.name.empty() && !shared_selector.empty()) {
+        title += fmt::format(" (any {})", shared_selector);
+      }
+      walk.sections.push_back(describe(std::move(title), node.get(defaults)));
+    } else if constexpr (Node::kind == NodeKind::choice) {
+      using Variant = std::decay_t<decltype(node.get(defaults))>;
+      const void* tag = &kTypeTag<Variant>;
+      for (const auto& [seen, where] : walk.documented_variants) {
+        if (seen != tag) continue;
+        walk.sections.push_back(
+            Section{fmt::format("[{}]", path), {},
+                    fmt::format("{} Its `{}` alternatives and their keys are those of `[{}]`.",
+                                node.doc, node.selector, where)});
+        return;
+      }
+      if (!node.doc.empty()) {
+        walk.sections.push_back(Section{fmt::format("[{}]", path), {}, std::string(node.doc)});
+      }
+      describe_alternatives<Variant>(walk.sections, path, node.selector);
+      walk.documented_variants.emplace_back(tag, path);
+    } else if constexpr (Node::kind == NodeKind::group) {
+      describe_nodes(walk, node.get(defaults), node.children, path);
+    } else {
+      // Not expanded: the same tables as the group it defaults to; listed by name.
+      std::vector<std::string> tables;
+      sim::tables::for_each_node(node.children, [&](const auto& child) {
+        tables.push_back(fmt::format("`[{}]`", sim::tables::join(path, child.name)));
+      });
+      walk.sections.push_back(Section{
+          fmt::format("[{}]", path), {},
+          fmt::format("{} Its tables: {}.", node.doc, fmt::join(tables, ", "))});
+    }
+  });
+}
+
 std::vector<Section> all_sections() {
-  const sim::Scenario d;
-  std::vector<Section> s;
-  s.push_back(describe("[scenario]", d));
-  s.push_back(describe("[plant.fluid]", d.plant.fluid));
-  s.push_back(describe("[plant.cylinder]", d.plant.cylinder));
-  s.push_back(describe("[plant.load]", d.plant.load));
-  s.push_back(describe("[plant.valve]", d.plant.valve));
-  s.push_back(describe("[sensors]", d.sensors));
-  s.push_back(describe("[sensors.position]", d.sensors.position));
-  s.push_back(describe("[sensors.pressure1]", d.sensors.pressure1));
-  s.push_back(describe("[sensors.pressure2]", d.sensors.pressure2));
-  s.push_back(describe("[actuator]", d.actuator));
-  s.push_back(describe("[simulation]", d.simulation));
-  describe_alternatives<sim::ReferenceSpec>(s, "reference", "kind");
-  s.push_back(describe("[disturbance] (any kind)", d.disturbance));
-  describe_alternatives<decltype(d.disturbance.profile)>(s, "disturbance", "kind");
-  describe_alternatives<control::ControllerConfig>(s, "controller", "type");
-  s.push_back(Section{"[controller.design_plant]", {}, std::string(kDesignPlantNote)});
-  return s;
+  const sim::Scenario defaults;
+  DocWalk walk;
+  describe_nodes(walk, defaults, sim::tables::scenario_tables(), "");
+  return std::move(walk.sections);
 }
 
 std::string escape_cell(std::string text) {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "hydrosteer/sim/scenario.hpp"
+#include "scenario_writer.hpp"
 #include "table_loader.hpp"
 
 namespace hydrosteer::io {
@@ -44,41 +45,31 @@ toml::table variant_table(const Variant& variant, std::string_view selector) {
       variant);
 }
 
-toml::table plant_table(const model::PlantParameters& p) {
-  toml::table plant;
-  plant.insert_or_assign("fluid", to_table(p.fluid));
-  plant.insert_or_assign("cylinder", to_table(p.cylinder));
-  plant.insert_or_assign("load", to_table(p.load));
-  plant.insert_or_assign("valve", to_table(p.valve));
-  return plant;
-}
+struct TomlEmitter {
+  using Table = toml::table;
+  static constexpr bool kEffectiveOptionals = false;  // the file states what the scenario states
+  static Table table() { return {}; }
+  template <class S>
+  static Table fields(const S& object) {
+    return to_table(object);
+  }
+  template <class V>
+  static Table choice(const V& variant, std::string_view selector) {
+    return variant_table(variant, selector);
+  }
+  static void merge(Table& into, Table&& from) {
+    for (auto&& [key, node] : from) into.insert_or_assign(key, std::move(node));
+  }
+  static void put(Table& into, std::string_view name, Table&& sub) {
+    into.insert_or_assign(std::string(name), std::move(sub));
+  }
+};
 
 }  // namespace
 
 std::string scenario_to_toml(const sim::Scenario& s) {
-  toml::table root;
-  root.insert_or_assign("scenario", to_table(s));
-  root.insert_or_assign("plant", plant_table(s.plant));
-  toml::table sensors = to_table(s.sensors);
-  sensors.insert_or_assign("position", to_table(s.sensors.position));
-  sensors.insert_or_assign("pressure1", to_table(s.sensors.pressure1));
-  sensors.insert_or_assign("pressure2", to_table(s.sensors.pressure2));
-  root.insert_or_assign("sensors", std::move(sensors));
-  root.insert_or_assign("actuator", to_table(s.actuator));
-  root.insert_or_assign("simulation", to_table(s.simulation));
-  root.insert_or_assign("reference", variant_table(s.reference, "kind"));
-  toml::table disturbance = variant_table(s.disturbance.profile, "kind");
-  for (auto&& [key, node] : to_table(s.disturbance)) disturbance.insert_or_assign(key, node);
-  root.insert_or_assign("disturbance", std::move(disturbance));
-  if (s.open_loop) {
-    root.insert_or_assign("open_loop", variant_table(s.open_loop_input.voltage, "kind"));
-  } else {
-    toml::table controller = variant_table(s.controller, "type");
-    if (s.design_plant) controller.insert_or_assign("design_plant", plant_table(*s.design_plant));
-    root.insert_or_assign("controller", std::move(controller));
-  }
   std::ostringstream text;
-  text << root << "\n";
+  text << detail::write_scenario<TomlEmitter>(s) << "\n";
   return text.str();
 }
 

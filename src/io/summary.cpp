@@ -6,44 +6,34 @@
 #include <fmt/format.h>
 
 #include "describe_json.hpp"
+#include "scenario_writer.hpp"
 #include "hydrosteer/io/error.hpp"
 
 namespace hydrosteer::io {
 
 namespace {
 
-nlohmann::json plant_json(const model::PlantParameters& p) {
-  nlohmann::json plant;
-  plant["fluid"] = detail::to_json(p.fluid);
-  plant["cylinder"] = detail::to_json(p.cylinder);
-  plant["load"] = detail::to_json(p.load);
-  plant["valve"] = detail::to_json(p.valve);
-  return plant;
-}
+struct JsonEmitter {
+  using Table = nlohmann::json;
+  // Always written: e.g. the plant the controller was designed on, stated or not.
+  static constexpr bool kEffectiveOptionals = true;
+  static Table table() { return nlohmann::json::object(); }
+  template <class S>
+  static Table fields(const S& object) {
+    return detail::to_json(object);
+  }
+  template <class V>
+  static Table choice(const V& variant, std::string_view selector) {
+    return detail::variant_to_json(variant, selector);
+  }
+  static void merge(Table& into, Table&& from) { into.update(from); }
+  static void put(Table& into, std::string_view name, Table&& sub) {
+    into[std::string(name)] = std::move(sub);
+  }
+};
 
 nlohmann::json settings(const sim::Scenario& s) {
-  const nlohmann::json plant = plant_json(s.plant);
-  nlohmann::json sensors = detail::to_json(s.sensors);
-  sensors["position"] = detail::to_json(s.sensors.position);
-  sensors["pressure1"] = detail::to_json(s.sensors.pressure1);
-  sensors["pressure2"] = detail::to_json(s.sensors.pressure2);
-  nlohmann::json disturbance = detail::variant_to_json(s.disturbance.profile, "kind");
-  disturbance.update(detail::to_json(s.disturbance));
-  nlohmann::json out;
-  out["plant"] = plant;
-  out["sensors"] = sensors;
-  out["actuator"] = detail::to_json(s.actuator);
-  out["simulation"] = detail::to_json(s.simulation);
-  out["reference"] = detail::variant_to_json(s.reference, "kind");
-  out["disturbance"] = disturbance;
-  if (s.open_loop) {
-    out["open_loop"] = detail::variant_to_json(s.open_loop_input.voltage, "kind");
-  } else {
-    out["controller"] = detail::variant_to_json(s.controller, "type");
-    // Always written: the plant the controller was designed on, stated or not.
-    out["controller"]["design_plant"] = plant_json(sim::design_plant(s));
-  }
-  return out;
+  return detail::write_scenario<JsonEmitter>(s);
 }
 
 nlohmann::json finite_or_null(double value) {

@@ -1,9 +1,11 @@
 hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
   writers_test.cpp simulate_test.cpp docs_test.cpp one_run_path_test.cpp robustness_test.cpp
-  gains_file_test.cpp)
-# The writer tests read the .mat files back with matio and parse JSON themselves.
-target_link_libraries(io_tests PRIVATE PkgConfig::MATIO nlohmann_json::nlohmann_json)
+  gains_file_test.cpp scenario_tables_test.cpp)
+# The writer tests read the .mat files back with matio and parse JSON themselves; the scenario
+# tables test parses the exported TOML with toml++.
+target_link_libraries(io_tests PRIVATE PkgConfig::MATIO nlohmann_json::nlohmann_json
+                                       tomlplusplus::tomlplusplus)
 target_compile_definitions(io_tests PRIVATE
   HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
 

@@ -12,6 +12,7 @@
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/sim/scenario.hpp"
+#include "hydrosteer/sim/scenario_tables.hpp"
 #include "io_test_support.hpp"
 
 namespace hydrosteer::io {
@@ -68,20 +69,46 @@ std::string text_for(std::string_view key) {
   return "changed " + std::string(key);
 }
 
+/// Calls f(object, path) for every struct with fixed keys that sim::tables::scenario_tables()
+/// reaches through its (non-optional) tables; variants have their own tests below, the
+/// optional design plant too. Walking the description means a new table is tested unasked.
+template <class Owner, class Nodes, class F>
+void each_fixed_table(Owner& owner, const Nodes& nodes, const std::string& prefix, F&& f) {
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    const std::string path = sim::tables::join(prefix, node.name);
+    if constexpr (Node::kind == sim::tables::NodeKind::fields) {
+      f(node.get(owner), path);
+    } else if constexpr (Node::kind == sim::tables::NodeKind::group) {
+      each_fixed_table(node.get(owner), node.children, path, f);
+    }
+  });
+}
+
+/// The same for two scenarios side by side: f(object_of_a, object_of_b, path).
+template <class Owner, class Nodes, class F>
+void each_fixed_table_pair(const Owner& a, const Owner& b, const Nodes& nodes,
+                           const std::string& prefix, F&& f) {
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    const std::string path = sim::tables::join(prefix, node.name);
+    if constexpr (Node::kind == sim::tables::NodeKind::fields) {
+      f(node.get(a), node.get(b), path);
+    } else if constexpr (Node::kind == sim::tables::NodeKind::group) {
+      each_fixed_table_pair(node.get(a), node.get(b), node.children, path, f);
+    }
+  });
+}
+
 /// A scenario with every field of the fixed tables perturbed, cross-field rules still met.
 sim::Scenario perturbed_scenario() {
   sim::Scenario s;
-  perturb(s, text_for);
-  perturb(s.plant.fluid, text_for);
-  perturb(s.plant.cylinder, text_for);
-  perturb(s.plant.load, text_for);
-  perturb(s.plant.valve, text_for);
-  perturb(s.sensors, text_for);
-  perturb(s.sensors.position, text_for);
-  perturb(s.sensors.pressure1, text_for);
-  perturb(s.sensors.pressure2, text_for);
-  perturb(s.actuator, text_for);
-  perturb(s.simulation, text_for);
+  int tables = 0;
+  each_fixed_table(s, sim::tables::scenario_tables(), "", [&](auto& object, const std::string&) {
+    perturb(object, text_for);
+    ++tables;
+  });
+  EXPECT_EQ(tables, 12);  // scenario, 4 plant, sensors + 3 channels, actuator, simulation, window
   // Cross-field rules a field-by-field perturbation cannot know about:
   s.simulation.duration_s = 100.0 * s.simulation.control_period_s;  // whole periods
   s.disturbance.on_s = 1.0;   // a finite window (the default is "always")
@@ -95,18 +122,10 @@ sim::Scenario round_trip(const sim::Scenario& s) {
 }
 
 void expect_fixed_tables_equal(const sim::Scenario& a, const sim::Scenario& b) {
-  expect_equal(a, b, "scenario");
-  expect_equal(a.plant.fluid, b.plant.fluid, "plant.fluid");
-  expect_equal(a.plant.cylinder, b.plant.cylinder, "plant.cylinder");
-  expect_equal(a.plant.load, b.plant.load, "plant.load");
-  expect_equal(a.plant.valve, b.plant.valve, "plant.valve");
-  expect_equal(a.sensors, b.sensors, "sensors");
-  expect_equal(a.sensors.position, b.sensors.position, "sensors.position");
-  expect_equal(a.sensors.pressure1, b.sensors.pressure1, "sensors.pressure1");
-  expect_equal(a.sensors.pressure2, b.sensors.pressure2, "sensors.pressure2");
-  expect_equal(a.actuator, b.actuator, "actuator");
-  expect_equal(a.simulation, b.simulation, "simulation");
-  expect_equal(a.disturbance, b.disturbance, "disturbance");
+  each_fixed_table_pair(a, b, sim::tables::scenario_tables(), "",
+                        [](const auto& x, const auto& y, const std::string& path) {
+                          expect_equal(x, y, path);
+                        });
 }
 
 TEST(ConfigRoundTrip, EveryFixedTableFieldSurvives) {

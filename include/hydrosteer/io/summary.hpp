@@ -4,7 +4,8 @@
 ///   {
 ///     "format": "hydrosteer-summary-1",
 ///     "scenario": {"name", "description", "open_loop"},
-///     "settings": {"plant": {"fluid": {...}, "cylinder": ..., "load": ..., "valve": ...},
+///     "settings": {"scenario": {"name", "description"},
+///                  "plant": {"fluid": {...}, "cylinder": ..., "load": ..., "valve": ...},
 ///                  "sensors": {...,"position": {...}, ...}, "actuator": {...},
 ///                  "simulation": {...}, "reference": {"kind", ...},
 ///                  "disturbance": {"kind", ..., "on_s", "off_s"},
@@ -18,7 +19,8 @@
 ///     "feasibility": {"assessed", "feasible", "findings": [...]},   (with a preflight)
 ///     "budget": {"trace_rows", "trace_columns", "trace_bytes", "estimated_run_time_s"}
 ///   }
-/// Keys of "settings" are exactly the TOML keys; a non-finite value (an omitted disturbance
+/// Keys of "settings" are exactly the TOML keys (the walk of sim::tables::scenario_tables(), as
+/// the TOML export; the design plant is always stated); a non-finite value (an omitted disturbance
 /// window end) is null. The metrics are analysis::MetricsObserver's over the whole run (the one
 /// metrics implementation, analysis/metrics.hpp, as `reproduce` reports them): tracking error
 /// e = true position - reference, the command u is the voltage that reaches the valve after
