@@ -450,6 +450,18 @@ class GainsReader {
     if (!config) {
       fail(type->offset, type_path, detail::unknown_name_message(type->text, names, "a known type"));
     }
+    // The rules between fields and the control period (control::validate, what the
+    // controller's constructor checks): reported at the key they name, or at the object when
+    // the file does not set that key.
+    for (const FieldError& error : control::validate(*config, period_s_)) {
+      const auto given = std::find_if(object.items.begin(), object.items.end(),
+                                      [&](const Node& m) { return m.key == error.key; });
+      if (given != object.items.end()) {
+        fail(given->offset, member_path(path, error.key), error.message);
+      }
+      fail(object.offset, member_path(path, error.key),
+           fmt::format("{} (not given: its default {:g})", error.message, error.value));
+    }
     return *config;
   }
 

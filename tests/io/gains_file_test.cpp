@@ -192,6 +192,29 @@ TEST(GainsFile, AControllerTypeThatDoesNotExist) {
       << choice->what();
 }
 
+TEST(GainsFile, RulesBetweenFieldsAreReportedAtTheirKey) {
+  // control::validate, as the controllers' constructors check it, at the period the gains run.
+  const auto pid = error_of(
+      "{\"controllers\": [\n"
+      "  {\"type\": \"pid\",\n"
+      "   \"tracking_time_constant_s\": 1e-4}]}");
+  expect_at(pid, 3, 32, "controllers[0].tracking_time_constant_s");
+  EXPECT_NE(pid->message().find("control period"), std::string::npos) << pid->what();
+  const auto abc = error_of(
+      "{\"controllers\": [{\"type\": \"abc\", \"min_input_gain_ratio\": 0.5,\n"
+      " \"max_input_gain_ratio\": 0.4}]}");
+  expect_at(abc, 2, 26, "controllers[0].max_input_gain_ratio");
+  // The rule names a key the file does not set: reported at the controller object.
+  const auto by_default =
+      error_of("{\"controllers\": [{\"type\": \"abc\", \"min_input_gain_ratio\": 3}]}");
+  expect_at(by_default, 1, 18, "controllers[0].max_input_gain_ratio");
+  EXPECT_NE(by_default->message().find("(not given: its default 2)"), std::string::npos)
+      << by_default->what();
+  // The period matters: the same PID gains are valid at a 50 us period.
+  EXPECT_NO_THROW((void)parse_gains_json(
+      R"({"controllers": [{"type": "pid", "tracking_time_constant_s": 1e-4}]})", "g.json", 5e-5));
+}
+
 TEST(GainsFile, SyntaxErrorsAndTrailingGarbageHaveLineAndColumn) {
   const auto syntax = error_of(
       "{\"controllers\": [\n"
