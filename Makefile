@@ -13,10 +13,16 @@ all: build
 deps:
 	@scripts/install-deps.sh
 
+# Ninja when installed (install-deps.sh installs it): it keeps both cores busy across targets and
+# logs each step's time in <build>/.ninja_log. A tree keeps the generator it was configured with.
+NINJA := $(shell command -v ninja 2>/dev/null)
+generator_for = $(if $(wildcard $(1)/CMakeCache.txt),,$(if $(NINJA),-G Ninja,))
+
 # Configures once; again whenever CMAKE_FLAGS is given (e.g. .ci/run's -DHYDROSTEER_WERROR=ON).
 configure: deps
 	@if [ ! -f $(BUILD_DIR)/CMakeCache.txt ] || [ -n "$(CMAKE_FLAGS)" ]; then \
-	  cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS); fi
+	  cmake -S . -B $(BUILD_DIR) $(call generator_for,$(BUILD_DIR)) -DCMAKE_BUILD_TYPE=Release \
+	    $(CMAKE_FLAGS); fi
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -24,24 +30,37 @@ build: configure
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
+# The sanitizer builds use clang: it compiles instrumented code 2-3x faster than GCC (measured on
+# src/io/config.cpp and two test files), and one clang ASan+UBSan tree serves both the suite and
+# the libFuzzer targets, so CI builds the library with ASan once. -O1 with line tables only keeps
+# the stack traces readable at a fraction of -O2 -g's compile time.
+SAN_CXX ?= clang++-14
+SAN_CC ?= clang-14
+SAN_BUILD_FLAGS = -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DHYDROSTEER_BUILD_BENCH=OFF
+# The ASan tree also holds the fuzz targets (HYDROSTEER_FUZZ instruments for coverage too); `make
+# fuzz` configures it with the same flags, so after `make test-asan` it only builds what is new.
+ASAN_CONFIGURE = CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(ASAN_DIR) $(call generator_for,$(ASAN_DIR)) \
+  $(SAN_BUILD_FLAGS) -DHYDROSTEER_SANITIZE=ON -DHYDROSTEER_FUZZ=ON $(CMAKE_FLAGS)
+
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (benchmarks not built).
 test-asan: deps
-	cmake -S . -B $(ASAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYDROSTEER_SANITIZE=ON \
-	  -DHYDROSTEER_BUILD_BENCH=OFF $(CMAKE_FLAGS)
+	$(ASAN_CONFIGURE)
 	cmake --build $(ASAN_DIR) -j $(JOBS)
 	cd $(ASAN_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
 # The real-time runtime's tests (loop, writer and control-socket threads) under ThreadSanitizer.
 test-tsan: deps
-	cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYDROSTEER_TSAN=ON \
-	  -DHYDROSTEER_BUILD_BENCH=OFF
+	CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(TSAN_DIR) $(call generator_for,$(TSAN_DIR)) \
+	  $(SAN_BUILD_FLAGS) -DHYDROSTEER_TSAN=ON $(CMAKE_FLAGS)
 	cmake --build $(TSAN_DIR) -j $(JOBS) --target rt_tests
 	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $(TSAN_DIR)/bin/rt_tests
-# libFuzzer targets (fuzz/): a separate clang build with -fsanitize=fuzzer,address,undefined,
-# then each target for FUZZ_SECONDS seconds, one after another, seeded with the shipped files.
-# The growing corpora and any crash inputs stay in $(FUZZ_DIR)/corpus and $(FUZZ_DIR)/artifacts.
-FUZZ_DIR ?= build-fuzz
+# libFuzzer targets (fuzz/), built in the clang ASan+UBSan tree (-fsanitize=fuzzer on the targets,
+# fuzzer-no-link coverage in the library), then each target for FUZZ_SECONDS seconds, one after
+# another, seeded with the shipped files. The growing corpora and any crash inputs stay in
+# $(FUZZ_DIR)/corpus and $(FUZZ_DIR)/artifacts.
+FUZZ_DIR = $(ASAN_DIR)
 FUZZ_SECONDS ?= 60
 FUZZ_FLAGS ?= -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
 FUZZ_TARGETS = fuzz_scenario_toml fuzz_csv fuzz_gains_json
@@ -49,9 +68,7 @@ seeds_fuzz_scenario_toml = scenarios tests/io/data
 seeds_fuzz_csv = scenarios tests/io/data
 seeds_fuzz_gains_json = fuzz/seeds/gains_json
 fuzz: deps
-	CXX=clang++-14 CC=clang-14 cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DHYDROSTEER_FUZZ=ON -DHYDROSTEER_BUILD_TESTS=OFF -DHYDROSTEER_BUILD_BENCH=OFF \
-	  -DHYDROSTEER_BUILD_APPS=OFF
+	$(ASAN_CONFIGURE)
 	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(FUZZ_TARGETS)
 	@mkdir -p $(FUZZ_DIR)/artifacts $(addprefix $(FUZZ_DIR)/corpus/,$(FUZZ_TARGETS))
 	$(foreach t,$(FUZZ_TARGETS),$(FUZZ_DIR)/bin/$(t) -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
@@ -71,4 +88,4 @@ reproduce: configure
 	@$(BUILD_DIR)/bin/hydrosteer reproduce --out $(OUT) $(REPRODUCE_FLAGS)
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(TSAN_DIR) $(FUZZ_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(TSAN_DIR)

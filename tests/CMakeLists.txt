@@ -17,6 +17,10 @@ function(hydrosteer_add_test_suite name)
   add_executable(${name} ${suite_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${suite_COMPONENTS} hydrosteer_test_support
                         GTest::gtest_main hydrosteer_warnings hydrosteer_sanitizers)
+  # GoogleTest and the standard headers every test file includes, parsed once per suite instead
+  # of once per file (the suites are most of the files a build compiles).
+  target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <Eigen/Core> <algorithm> <cmath>
+                            <string> <vector>)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "HYDROSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()

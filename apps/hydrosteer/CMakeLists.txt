@@ -7,6 +7,8 @@ set_target_properties(hydrosteer_cli PROPERTIES OUTPUT_NAME hydrosteer)
 # the offline layers and the runtime with its HIL link and DAQ backend).
 target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer CLI11::CLI11
                       hydrosteer_warnings hydrosteer_sanitizers)
+# CLI11 is header-only and every cmd_*.cpp includes it: parse it once for the whole executable.
+target_precompile_headers(hydrosteer_cli PRIVATE <CLI/CLI.hpp> <fmt/format.h> <string> <vector>)
 install(TARGETS hydrosteer_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # reproduce calls python/make_report.py from the source tree (experiments).
 set_source_files_properties(cmd_reproduce.cpp PROPERTIES

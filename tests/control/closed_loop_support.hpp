@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -82,7 +83,7 @@ inline TrackingStats run_tracking(const ControllerConfig& config, const RunOptio
   recorder.record = o.record;
   const sim::RunResult result = sim::run_closed_loop(simulator, controller, recorder);
   TrackingStats stats = recorder.finish();
-  if (!result.ok()) stats.max_abs_error_m = INFINITY;
+  if (!result.ok()) stats.max_abs_error_m = std::numeric_limits<double>::infinity();
   return stats;
 }
 
