@@ -51,9 +51,13 @@ test-asan: deps
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
 # The real-time runtime's tests (loop, writer and control-socket threads) under ThreadSanitizer.
+# GCC here: clang's static TSan runtime defines operator new/delete itself, which collides with
+# the allocation counter the tests replace them with; GCC's shared libtsan lets them be replaced.
+# The rt tests link only the rt component (38 files), so GCC's slower instrumented build is cheap.
 test-tsan: deps
-	CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(TSAN_DIR) $(call generator_for,$(TSAN_DIR)) \
-	  $(SAN_BUILD_FLAGS) -DHYDROSTEER_TSAN=ON $(CMAKE_FLAGS)
+	cmake -S . -B $(TSAN_DIR) $(call generator_for,$(TSAN_DIR)) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DHYDROSTEER_BUILD_BENCH=OFF \
+	  -DHYDROSTEER_TSAN=ON $(CMAKE_FLAGS)
 	cmake --build $(TSAN_DIR) -j $(JOBS) --target rt_tests
 	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $(TSAN_DIR)/bin/rt_tests
 # libFuzzer targets (fuzz/), built in the clang ASan+UBSan tree (-fsanitize=fuzzer on the targets,
