@@ -30,7 +30,7 @@ build: configure
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# The sanitizer builds use clang: it compiles instrumented code 2-3x faster than GCC (measured on
+# The ASan+UBSan build uses clang: it compiles instrumented code 2-3x faster than GCC (measured on
 # src/io/config.cpp and two test files), and one clang ASan+UBSan tree serves both the suite and
 # the libFuzzer targets, so CI builds the library with ASan once. -O1 with line tables only keeps
 # the stack traces readable at a fraction of -O2 -g's compile time.
