@@ -13,5 +13,3 @@ install(TARGETS hydrosteer_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # reproduce calls python/make_report.py from the source tree (experiments).
 set_source_files_properties(cmd_reproduce.cpp PROPERTIES
   COMPILE_DEFINITIONS "HYDROSTEER_PYTHON_DIR=\"${PROJECT_SOURCE_DIR}/python\"")
-set_source_files_properties(realtime_run.cpp PROPERTIES
-  COMPILE_DEFINITIONS "HYDROSTEER_VERSION=\"${PROJECT_VERSION}\"")

@@ -5,13 +5,18 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "commands.hpp"
+#include "hydrosteer/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"hydrosteer: electro-hydraulic servo position control toolkit (Ji & Liu 2021 DCM)"};
   app.require_subcommand(1);
   app.footer(hydrosteer::cli::kExitCodeHelp);
+  // `hydrosteer --version`: the release and the commit the binary was built from (exit 0).
+  app.set_version_flag("--version", fmt::format("hydrosteer {} (commit {})", hydrosteer::version(),
+                                                hydrosteer::git_commit()));
 
   hydrosteer::cli::register_simulate(app);
   hydrosteer::cli::register_check(app);  // before any `check <sub>` registration

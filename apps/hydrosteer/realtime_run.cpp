@@ -16,10 +16,7 @@
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/rt/log_convert.hpp"
 #include "hydrosteer/rt/probe.hpp"
-
-#ifndef HYDROSTEER_VERSION
-#define HYDROSTEER_VERSION "unknown"
-#endif
+#include "hydrosteer/version.hpp"
 
 namespace hydrosteer::cli {
 
@@ -150,7 +147,8 @@ RunContext prepare_run(const RunRequest& request) {
   s.on_warning = [](const std::string& warning) { std::cerr << warning << "\n"; };
   nlohmann::json header;
   header["format"] = "hydrosteer-rt-log-1";
-  header["version"] = HYDROSTEER_VERSION;
+  header["version"] = std::string(version());
+  header["git_commit"] = std::string(git_commit());
   header["backend"] = request.backend;
   header["controller"] = running_type;
   header["scenario"] = nlohmann::json::parse(io::settings_json(scenario));
@@ -213,7 +211,8 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
     message = fmt::format("{} after {} ticks at t = {:g} s",
                                   rt::stop_reason_name(session.loop.stop_reason),
                                   session.loop.ticks_run, outcome.result.stop_time_s);
-    rt::RunDescription description{HYDROSTEER_VERSION,
+    rt::RunDescription description{std::string(version()),
+                                   std::string(git_commit()),
                                    context.request.backend,
                                    outcome.controller_name,
                                    period,

@@ -64,6 +64,7 @@ std::string rt_stats_json(const RunDescription& run, const LoopResult& loop,
   json doc;
   doc["format"] = "hydrosteer-rt-stats-1";
   doc["version"] = run.version;
+  doc["git_commit"] = run.git_commit;
   doc["backend"] = run.backend;
   doc["controller"] = run.controller;
   doc["period_s"] = run.period_s;

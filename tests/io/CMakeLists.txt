@@ -31,6 +31,10 @@ if(TARGET hydrosteer_cli)
   add_test(NAME cli.bad_argument_exits_2
            COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
   add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)
+  # --version prints the release and the 40-hex-digit commit of this checkout (the test reads the
+  # commit with git itself; "-dirty" when tracked files are modified), and exits 0.
+  add_test(NAME cli.version_prints_release_and_commit
+           COMMAND sh -c "v=$('${cli}' --version) || exit 1; echo \"$v\"; c=$(git -C '${PROJECT_SOURCE_DIR}' rev-parse HEAD 2>/dev/null || echo unknown); case \"$v\" in 'hydrosteer ${PROJECT_VERSION} (commit '$c')'|'hydrosteer ${PROJECT_VERSION} (commit '$c'-dirty)') exit 0;; *) exit 1;; esac")
   # The certificate of the paper's ABSMC-DO gains passes with the corrected Q's eigenvalues; a
   # gain set with an indefinite Q fails with exit 1.
   add_test(NAME cli.check_gains_paper_passes

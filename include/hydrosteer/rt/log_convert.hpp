@@ -43,7 +43,8 @@ struct GainChange {
 };
 
 struct RunDescription {
-  std::string version;
+  std::string version;           ///< hydrosteer::version()
+  std::string git_commit;        ///< hydrosteer::git_commit()
   std::string backend;           ///< "sim", "hil", "comedi"
   std::string controller;        ///< type name
   double period_s = 1.0e-3;
@@ -53,7 +54,7 @@ struct RunDescription {
   RealtimeReport realtime;
 };
 
-/// rt_stats.json (pretty-printed). Keys: format, version, backend, controller, period_s,
+/// rt_stats.json (pretty-printed). Keys: format, version, git_commit, backend, controller, period_s,
 /// ticks, ticks_planned, overruns, skipped_ticks, overrun_policy, log_records_lost,
 /// log_events_lost, records_written, wakeup_latency_us, period_jitter_us, tet_us,
 /// controller_tet_us (each {p50, p99, p999, max}), realtime_options, packets, faults
