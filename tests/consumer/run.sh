@@ -44,3 +44,14 @@ for kind in control_sim rt; do
   fi
   echo "consumer test: $kind links only $(echo "$needed" | sed 's/.*\[\(.*\)\]/\1/' | tr '\n' ' ')"
 done
+# The README's library example (examples/library): built against the prefix like any downstream
+# project, run, and compared with the README (the program's text and its printed output).
+repo=$(cd "$source/../.." && pwd)
+cmake -S "$repo/examples/library" -B "$work/example" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+  ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER=$launcher} > "$work/example.configure.log"
+cmake --build "$work/example" > "$work/example.build.log"
+"$work/example/my_rig" > "$work/example.out"
+cat "$work/example.out"
+/usr/bin/python3 "$repo/tests/consumer/check_readme_example.py" "$repo/README.md" "$repo" \
+  "$work/example.out"
