@@ -119,6 +119,18 @@ target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control h
                                            hydrosteer_comedi hydrosteer_analysis hydrosteer_io)
 set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
 
+# --- the API reference from the headers (Doxygen, Debian's doxygen; no Graphviz) ----------------
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(HYDROSTEER_DOCS_DIR ${PROJECT_BINARY_DIR}/docs/api)
+  configure_file(docs/Doxyfile.in ${PROJECT_BINARY_DIR}/docs/Doxyfile @ONLY)
+  add_custom_target(docs
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${HYDROSTEER_DOCS_DIR}
+    COMMAND Doxygen::doxygen ${PROJECT_BINARY_DIR}/docs/Doxyfile
+    COMMENT "API reference: ${HYDROSTEER_DOCS_DIR}/html/index.html"
+    VERBATIM)
+endif()
+
 if(HYDROSTEER_BUILD_APPS)
   add_subdirectory(apps/hydrosteer)
 endif()

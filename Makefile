@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= out/reproduce
 
-.PHONY: all deps configure build test test-asan test-tsan fuzz bench reproduce clean
+.PHONY: all deps configure build test test-asan test-tsan fuzz bench reproduce docs clean
 
 all: build
 
@@ -29,6 +29,11 @@ build: configure
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The API reference from the headers (Doxygen; any warning fails): $(BUILD_DIR)/docs/api/html.
+docs: configure
+	cmake --build $(BUILD_DIR) --target docs
+	@echo "API reference: $(BUILD_DIR)/docs/api/html/index.html"
 
 # The ASan+UBSan build uses clang: it compiles instrumented code 2-3x faster than GCC (measured on
 # src/io/config.cpp and two test files), and one clang ASan+UBSan tree serves both the suite and

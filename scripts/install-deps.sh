@@ -11,6 +11,7 @@ packages=(
   clang-14 libfuzzer-14-dev
   libsodium-dev libcomedi-dev
   python3-numpy python3-scipy python3-matplotlib
+  doxygen
 )
 
 # One dpkg-query call for the whole list (tens of ms): apt runs only when something is missing,

@@ -32,3 +32,10 @@ add_subdirectory(io)
 add_subdirectory(analysis)
 add_subdirectory(rt)
 add_subdirectory(layering)  # include order of the layers, and the install/consumer test
+
+# `make docs` stays warning-free (Doxyfile: WARN_AS_ERROR = FAIL_ON_WARNINGS); not in the
+# sanitizer trees, where it would only repeat the same check.
+if(TARGET docs AND NOT HYDROSTEER_SANITIZE AND NOT HYDROSTEER_FUZZ AND NOT HYDROSTEER_TSAN)
+  add_test(NAME docs.api_reference_has_no_warnings
+           COMMAND Doxygen::doxygen ${PROJECT_BINARY_DIR}/docs/Doxyfile)
+endif()

@@ -51,7 +51,7 @@ inline constexpr std::uint64_t kSplitMix64Gamma = 0x9e3779b97f4a7c15ULL;
   return splitmix64_mix(batch_seed + (index + 1U) * kSplitMix64Gamma);
 }
 
-/// SplitMix64 as a UniformRandomBitGenerator, for the <random> distributions in make_config.
+/// SplitMix64 as a UniformRandomBitGenerator, for the `<random>` distributions in make_config.
 /// 8 bytes of state, no allocation.
 class SplitMix64 {
  public:

@@ -33,7 +33,7 @@ inline constexpr std::size_t kMaxGainsFileBytes = std::size_t{1} << 20;     // 1
 void require_text(std::string_view content, const std::string& source, std::string_view what);
 
 /// `text` made safe to quote in a message: at most `max_chars` characters, anything that is
-/// not printable ASCII written as \xNN, an ellipsis when cut.
+/// not printable ASCII written as `\xNN`, an ellipsis when cut.
 [[nodiscard]] std::string printable(std::string_view text, std::size_t max_chars = 40);
 
 }  // namespace hydrosteer::io

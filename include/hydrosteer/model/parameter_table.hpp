@@ -95,6 +95,7 @@ struct StringFieldInfo {
 };
 
 /// Description of a configurable struct, specialised next to each struct:
+/// \code
 ///   template <> struct Describe<S> {
 ///     static constexpr std::string_view section = "...";    // TOML table name
 ///     static constexpr auto fields = std::array<FieldInfo<S>, N>{...};       // doubles
@@ -102,8 +103,9 @@ struct StringFieldInfo {
 ///     static constexpr auto choices = std::tuple{ChoiceFieldInfo<S, E, K>{...}, ...};  // optional
 ///     static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, B>{...};      // optional
 ///     static constexpr auto string_fields = std::array<StringFieldInfo<S>, T>{...};  // optional
-/// `int_fields` may also be a std::tuple when its rows mix integer types (int and uint64 seeds).
 ///   };
+/// \endcode
+/// `int_fields` may also be a std::tuple when its rows mix integer types (int and uint64 seeds).
 /// The io layer loads, validates and documents any struct that has one.
 template <class Struct>
 struct Describe;
@@ -114,7 +116,7 @@ void for_each_row(const Rows& rows, F&& f) {
   std::apply([&](const auto&... row) { (f(row), ...); }, rows);
 }
 
-/// Calls f(rows) for each row container Describe<S> has (fields, then the optional int_fields,
+/// Calls f(rows) for each row container `Describe<S>` has (fields, then the optional int_fields,
 /// choices, bool_fields and string_fields): the one walk every loader, writer and doc generator
 /// shares.
 template <class S, class F>
