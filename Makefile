@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= out/reproduce
 
-.PHONY: all deps configure build test test-asan test-tsan fuzz bench reproduce docs clean
+.PHONY: all deps configure build install test test-asan test-tsan fuzz bench reproduce docs clean
 
 all: build
 
@@ -26,6 +26,14 @@ configure: deps
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The CLI (bin/hydrosteer), the scripts it runs (share/hydrosteer/python), the libraries,
+# headers and CMake package, under PREFIX.
+# `make install PREFIX=$HOME/.local CMAKE_FLAGS="-DHYDROSTEER_BUILD_TESTS=OFF
+# -DHYDROSTEER_BUILD_BENCH=OFF"` skips building the test and benchmark suites.
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)

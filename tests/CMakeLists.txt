@@ -32,6 +32,7 @@ add_subdirectory(io)
 add_subdirectory(analysis)
 add_subdirectory(rt)
 add_subdirectory(layering)  # include order of the layers, and the install/consumer test
+add_subdirectory(install)   # the installed CLI (and Python module) run from a scratch prefix
 
 # `make docs` stays warning-free (Doxyfile: WARN_AS_ERROR = FAIL_ON_WARNINGS); not in the
 # sanitizer trees, where it would only repeat the same check.

@@ -24,10 +24,7 @@
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 #include "progress_bar.hpp"
-
-#ifndef HYDROSTEER_PYTHON_DIR
-#define HYDROSTEER_PYTHON_DIR "python"
-#endif
+#include "script_path.hpp"
 
 namespace hydrosteer::cli {
 
@@ -38,7 +35,7 @@ struct ReproduceOptions {
   std::string gains;
   std::string cutting_load;
   std::string python = "/usr/bin/python3";
-  std::string python_dir = HYDROSTEER_PYTHON_DIR;
+  std::string python_dir;  ///< empty: next to the executable (script_path.hpp)
   int evaluations = 300;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -93,8 +90,9 @@ void register_reproduce(CLI::App& app) {
   cmd->add_flag("--no-report", o->no_report, "Write the data only; do not run the plotting");
   cmd->add_option("--python", o->python, "Python interpreter with numpy, scipy, matplotlib")
       ->capture_default_str();
-  cmd->add_option("--python-dir", o->python_dir, "Directory holding make_report.py")
-      ->capture_default_str();
+  cmd->add_option("--python-dir", o->python_dir,
+                  "Directory holding make_report.py (default: the one installed with the CLI, "
+                  "<prefix>/share/hydrosteer/python; in a build tree <build>/share/...)");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->add_option("--export-scenarios", o->export_scenarios,
                   "Write the four paper scenarios as TOML (and the cutting-load CSV) into this "
@@ -131,7 +129,10 @@ void register_reproduce(CLI::App& app) {
     settings.tuning.seed = o->seed;
     settings.threads = o->threads;
     analysis::ReproductionInputs inputs;
+    std::filesystem::path report_script;
     try {
+      // Located before the experiments run, so a missing script costs no tuning time.
+      if (!o->no_report) report_script = script_path("make_report.py", o->python_dir);
       if (!o->gains.empty()) {
         settings.given_gains = io::load_gains_file(o->gains, analysis::kPaperControlPeriod_s);
       }
@@ -228,9 +229,8 @@ void register_reproduce(CLI::App& app) {
       std::cout << (dir / "metrics.json").string() << "\n";
       return;
     }
-    const std::filesystem::path script = std::filesystem::path(o->python_dir) / "make_report.py";
-    const std::string command =
-        shell_quote(o->python) + " " + shell_quote(script.string()) + " " + shell_quote(dir.string());
+    const std::string command = shell_quote(o->python) + " " + shell_quote(report_script.string()) +
+                                " " + shell_quote(dir.string());
     if (std::system(command.c_str()) != 0) {  // NOLINT: the report is drawn by an external tool
       std::cerr << "hydrosteer reproduce: the report script failed: " << command << "\n";
       finish(kExitRunFailed);
