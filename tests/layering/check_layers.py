@@ -10,9 +10,10 @@ uses cvode and rt but neither hil nor comedi. apps use only analysis, io, rt, hi
 (they do not reach past them into model, control or sim).
 
 A file's layer is the directory it lives in: include/hydrosteer/<layer>/, src/<layer>/ or
-apps/. A directory may hold several components: `--sublayer rt/hil=packet.cpp,...` (CMake hands
-over each component's source list) puts the sources named, and the headers of the same stem,
-in layer hil; the directory's other files stay in layer rt.
+apps/; a header directly in include/hydrosteer/ (version.hpp) is in layer model. A directory
+may hold several components: `--sublayer rt/hil=packet.cpp,...` (CMake hands over each
+component's source list) puts the sources named, and the headers of the same stem, in layer
+hil; the directory's other files stay in layer rt.
 
 Usage: check_layers.py SOURCE_DIR [--sublayer DIR/LAYER=SOURCE,...]...
        check_layers.py --self-test
@@ -60,6 +61,8 @@ def layer_of(root: pathlib.Path, path: pathlib.Path, sublayers):
     parts = path.relative_to(root).parts
     if parts[:2] == ("include", "hydrosteer") and len(parts) > 3:
         return directory_layer(parts[2], path.stem, sublayers)
+    if parts[:2] == ("include", "hydrosteer") and len(parts) == 3:
+        return "model"  # hydrosteer/version.hpp: part of hydrosteer::model, the lowest layer
     if parts[0] == "src" and len(parts) > 2:
         return directory_layer(parts[1], path.stem, sublayers)
     if parts[0] == "apps":
