@@ -26,6 +26,17 @@ option(HYDROSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make test-tsan)" OFF)
 option(HYDROSTEER_FUZZ "Build the libFuzzer targets (clang; instruments everything, fuzz/)" OFF)
 option(HYDROSTEER_WERROR "Treat compiler warnings as errors (on in CI, .ci/run)" OFF)
+# The Python module (apps/python, docs/python.md) is not built in the sanitizer trees: an
+# extension instrumented with ASan/TSan cannot be loaded into Debian's uninstrumented
+# /usr/bin/python3 (the sanitizer runtime must come first in the process, i.e. LD_PRELOAD), so
+# its tests could not run there anyway.
+if(PROJECT_IS_TOP_LEVEL AND NOT HYDROSTEER_SANITIZE AND NOT HYDROSTEER_TSAN AND NOT HYDROSTEER_FUZZ)
+  set(_hydrosteer_python_default ON)
+else()
+  set(_hydrosteer_python_default OFF)
+endif()
+option(HYDROSTEER_BUILD_PYTHON "Build the Python module hydrosteer (pybind11)"
+       ${_hydrosteer_python_default})
 
 include(GNUInstallDirs)
 
@@ -133,6 +144,9 @@ endif()
 
 if(HYDROSTEER_BUILD_APPS)
   add_subdirectory(apps/hydrosteer)
+endif()
+if(HYDROSTEER_BUILD_PYTHON)
+  add_subdirectory(apps/python)
 endif()
 
 if(HYDROSTEER_FUZZ)

@@ -33,6 +33,9 @@ add_subdirectory(analysis)
 add_subdirectory(rt)
 add_subdirectory(layering)  # include order of the layers, and the install/consumer test
 add_subdirectory(install)   # the installed CLI (and Python module) run from a scratch prefix
+if(HYDROSTEER_BUILD_PYTHON AND HYDROSTEER_BUILD_APPS)
+  add_subdirectory(python)  # the Python module, against the CLI's outputs
+endif()
 
 # `make docs` stays warning-free (Doxyfile: WARN_AS_ERROR = FAIL_ON_WARNINGS); not in the
 # sanitizer trees, where it would only repeat the same check.

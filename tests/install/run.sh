@@ -5,13 +5,20 @@
 #      <prefix>/share/hydrosteer/python/make_report.py (script_path.hpp). The interpreter it
 #      is given (--python) is a wrapper that records the script path it was handed, so the test
 #      fails if the CLI ran any other copy (e.g. the source tree's), then runs /usr/bin/python3.
-# Usage: run.sh BUILD_DIR WORK_DIR
+#   2. with WITH_PYTHON=1: /usr/bin/python3 with PYTHONPATH=<prefix>/lib/python3/dist-packages
+#      imports the installed module (not the build tree's) and runs one scenario.
+# Usage: run.sh BUILD_DIR WORK_DIR [WITH_PYTHON]
+#        run.sh - WORK_DIR [WITH_PYTHON]   (WORK_DIR/prefix is installed already: checks only)
+# scripts/check_fresh_install.sh runs the same checks after a fresh clone and `make install`.
 set -eu
-build=$1 work=$2
-rm -rf "$work"
-mkdir -p "$work"
+build=$1 work=$2 with_python=${3:-0}
 prefix=$work/prefix
-cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+if [ "$build" != - ]; then
+  rm -rf "$work"
+  mkdir -p "$work"
+  cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+fi
+rm -rf "$work/reproduce" "$work/scripts_run"
 
 # 1. the installed CLI and its installed report script
 cat > "$work/python_wrapper" <<WRAPPER
@@ -32,3 +39,16 @@ if [ "$ran" != "$prefix/share/hydrosteer/python/make_report.py" ]; then
   exit 1
 fi
 echo "install test: the installed CLI ran $ran and wrote $last"
+
+# 2. the installed Python module
+if [ "$with_python" = 1 ]; then
+  PYTHONPATH="$prefix/lib/python3/dist-packages" /usr/bin/python3 -c '
+import sys, hydrosteer
+prefix = sys.argv[1]
+assert hydrosteer.__file__.startswith(prefix), hydrosteer.__file__
+r = hydrosteer.run("nominal", controller="absmc-do", overrides={"simulation.duration_s": 1.0})
+assert r.ok and len(r.trace["position_m"]) == 1001, r
+print(f"install test: imported {hydrosteer.__file__} ({hydrosteer.__version__}, "
+      f"{hydrosteer.git_commit}); ran {r}")
+' "$prefix"
+fi
