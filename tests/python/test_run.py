@@ -85,6 +85,11 @@ class RunTest(unittest.TestCase):
                                    overrides={"simulation.duration_s": 1.0})
         defaults = hydrosteer.run(PAPER_4_2_1, controller="pid",
                                   overrides={"simulation.duration_s": 1.0})
+        untyped = {k: v for k, v in PAPER_PID.items() if k != "type"}
+        typed_by_argument = hydrosteer.run(PAPER_4_2_1, controller="pid", gains=untyped,
+                                           overrides={"simulation.duration_s": 1.0})
+        self.assertTrue(numpy.array_equal(typed_by_argument.trace["command_V"],
+                                          from_dict.trace["command_V"]))
         self.assertEqual(from_dict.controller, "pid")
         self.assertEqual(from_dict.summary["settings"]["controller"]["proportional_V_per_m"],
                          0.0005)

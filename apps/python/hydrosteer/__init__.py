@@ -159,16 +159,18 @@ class Result:
                 f"rmse {self.metrics['rmse_m']:.4g} m>")
 
 
-def _gains_arguments(gains):
+def _gains_arguments(gains, controller):
     if gains is None:
         return "", ""
     if isinstance(gains, dict):
+        if controller and "type" not in gains and "controllers" not in gains:
+            gains = {"type": controller, **gains}  # run(controller="pid", gains={...})
         return json.dumps(gains), ""
     return "", os.fspath(gains)
 
 
 def _request(scenario, controller=None, gains=None, overrides=None):
-    gains_json, gains_file = _gains_arguments(gains)
+    gains_json, gains_file = _gains_arguments(gains, controller)
     return _core.RunRequest(load(scenario, overrides), controller or "", gains_json, gains_file)
 
 
