@@ -23,7 +23,9 @@
 #include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
+#include "hydrosteer/version.hpp"
 #include "progress_bar.hpp"
+#include "python_script.hpp"
 #include "script_path.hpp"
 
 namespace hydrosteer::cli {
@@ -34,8 +36,7 @@ struct ReproduceOptions {
   std::string out = "out/reproduce";
   std::string gains;
   std::string cutting_load;
-  std::string python = "/usr/bin/python3";
-  std::string python_dir;  ///< empty: next to the executable (script_path.hpp)
+  PythonScripts scripts;
   int evaluations = 300;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -55,12 +56,6 @@ void write_cutting_load_csv(std::ostream& out, const sim::SampledForce& load) {
     out << csv_number(static_cast<double>(k) * load.sample_period_s) << ','
         << csv_number(load.forces_N[k]) << '\n';
   }
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
 }
 
 }  // namespace
@@ -88,11 +83,7 @@ void register_reproduce(CLI::App& app) {
   cmd->add_flag("--quick", o->quick,
                 "Smoke test: 2 s runs and a budget of 6 evaluations (unless --evaluations)");
   cmd->add_flag("--no-report", o->no_report, "Write the data only; do not run the plotting");
-  cmd->add_option("--python", o->python, "Python interpreter with numpy, scipy, matplotlib")
-      ->capture_default_str();
-  cmd->add_option("--python-dir", o->python_dir,
-                  "Directory holding make_report.py (default: the one installed with the CLI, "
-                  "<prefix>/share/hydrosteer/python; in a build tree <build>/share/...)");
+  add_python_options(cmd, o->scripts);
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->add_option("--export-scenarios", o->export_scenarios,
                   "Write the four paper scenarios as TOML (and the cutting-load CSV) into this "
@@ -132,7 +123,7 @@ void register_reproduce(CLI::App& app) {
     std::filesystem::path report_script;
     try {
       // Located before the experiments run, so a missing script costs no tuning time.
-      if (!o->no_report) report_script = script_path("make_report.py", o->python_dir);
+      if (!o->no_report) report_script = script_path("make_report.py", o->scripts.dir);
       if (!o->gains.empty()) {
         settings.given_gains = io::load_gains_file(o->gains, analysis::kPaperControlPeriod_s);
       }
@@ -229,10 +220,13 @@ void register_reproduce(CLI::App& app) {
       std::cout << (dir / "metrics.json").string() << "\n";
       return;
     }
-    const std::string command = shell_quote(o->python) + " " + shell_quote(report_script.string()) +
-                                " " + shell_quote(dir.string());
-    if (std::system(command.c_str()) != 0) {  // NOLINT: the report is drawn by an external tool
-      std::cerr << "hydrosteer reproduce: the report script failed: " << command << "\n";
+    // The version and commit go to the report too (metrics.json does not record them).
+    const std::vector<std::string> args{dir.string(), "--hydrosteer-version",
+                                        std::string(hydrosteer::version()), "--commit",
+                                        std::string(hydrosteer::git_commit())};
+    if (run_python_script(o->scripts.python, report_script, args) != 0) {
+      std::cerr << "hydrosteer reproduce: the report script failed: " << o->scripts.python << " "
+                << report_script.string() << " " << dir.string() << "\n";
       finish(kExitRunFailed);
     }
     std::cout << (dir / "report.md").string() << "\n";

@@ -39,5 +39,7 @@ void register_keygen(CLI::App& app);     // cmd_keygen.cpp (rt: the HIL link's k
 void register_plant_server(CLI::App& app);  // cmd_plant_server.cpp (rt: the HIL plant)
 void register_run(CLI::App& app);        // cmd_run.cpp (real-time runtime)
 void register_ctl(CLI::App& app);        // cmd_ctl.cpp (control socket client)
+void register_plot(CLI::App& app);       // cmd_plot.cpp (figure of one run)
+void register_compare(CLI::App& app);    // cmd_plot.cpp (table and figure of several runs)
 
 }  // namespace hydrosteer::cli

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_plant_server(app);
   hydrosteer::cli::register_run(app);
   hydrosteer::cli::register_ctl(app);
+  hydrosteer::cli::register_plot(app);
+  hydrosteer::cli::register_compare(app);
 
   try {
     app.parse(argc, argv);
