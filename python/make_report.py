@@ -6,7 +6,10 @@ writes DIR/figures/*.png and *.svg and DIR/report.md. All statements in the repo
 agreement with the paper are computed here from the numbers; none is fixed text.
 
 Run with Debian's interpreter: /usr/bin/python3 python/make_report.py DIR
+(`hydrosteer reproduce` adds --hydrosteer-version and --commit, recorded in the report when
+metrics.json does not carry them).
 """
+import argparse
 import json
 import math
 import os
@@ -31,6 +34,8 @@ TABLE2_SCENARIOS = [
     "paper_4_2_3_external_disturbance",
 ]
 PROTOTYPE = "paper_4_2_4_prototype"
+# Legends go right of the axes, never over the curves.
+OUTSIDE_RIGHT = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0}
 SCENARIO_TITLES = {
     "paper_4_2_1_no_disturbance": "no disturbance",
     "paper_4_2_2_uncertain_parameters": "+20 kg",
@@ -93,8 +98,9 @@ def fmt(x, digits=3):
 
 
 class Report:
-    def __init__(self, out_dir):
+    def __init__(self, out_dir, version="", commit=""):
         self.dir = out_dir
+        self.args_version, self.args_commit = version, commit
         with open(os.path.join(out_dir, "metrics.json")) as f:
             self.m = json.load(f)
         os.makedirs(os.path.join(out_dir, "figures"), exist_ok=True)
@@ -124,11 +130,10 @@ class Report:
                              label="reference")
             axes[0].plot(t.time_s, 1e3 * t.position_m, STYLES[c], color=COLOURS[c], label=c)
         axes[0].set_ylabel("position (mm)")
-        axes[0].legend(ncol=4, loc="lower left", frameon=True, framealpha=0.9, edgecolor="none")
+        # One legend, right of the axes (the panels share styles): it covers no data.
+        axes[0].legend(**OUTSIDE_RIGHT)
         axes[1].set_ylabel("tracking error $x_p - r$ (mm)")
         axes[1].set_xlabel("time (s)")
-        axes[1].legend(ncol=3, loc="lower right", frameon=True, framealpha=0.9,
-                       edgecolor="none")
         if force_window:
             end = axes[1].get_xlim()[1]
             for ax in axes:
@@ -205,7 +210,7 @@ class Report:
                 force = (t.time_s, t.external_force_N)
             axes[0].plot(t.time_s, 1e3 * t.position_m, STYLES[c], color=COLOURS[c], label=c)
         axes[0].set_ylabel("position (mm)")
-        axes[0].legend(ncol=4, loc="lower left", frameon=True, framealpha=0.9, edgecolor="none")
+        axes[0].legend(**OUTSIDE_RIGHT)
         axes[0].set_title("Prototype test with synthesised cutting load (cf. paper Fig. 11)")
         if force is not None:
             axes[1].plot(force[0], 1e-3 * force[1], "k-")
@@ -234,7 +239,7 @@ class Report:
         ax.set_xticklabels(names, rotation=25, ha="right")
         ax.set_ylabel("RMSE, no disturbance (mm)")
         ax.set_title("Sensitivity to unmodelled rig effects (dotted: paper Table 2)")
-        ax.legend(ncol=3, loc="upper left")
+        ax.legend(**OUTSIDE_RIGHT)
         return save(fig, self.dir, "fig_sensitivity")
 
     def tuning_figure(self):
@@ -254,92 +259,191 @@ class Report:
         ax.set_xlabel("cost evaluation")
         ax.set_ylabel("best cost so far (mm)")
         ax.set_title("Equal-budget tuning on the nominal scenario")
-        ax.legend()
+        ax.legend(**OUTSIDE_RIGHT)
         return save(fig, self.dir, "fig_tuning_convergence")
 
     # --- text ---------------------------------------------------------------------------------
 
-    def table2(self, source="tuned"):
+    def scenario_table(self, scenario, j):
+        """Paper Table 2's column j beside the simulated values, one row per controller."""
         paper = self.m["paper"]["table2"]
-        self.w("| controller | " + " | ".join(
-            f"{SCENARIO_TITLES[s]}: peak / RMSE (mm), sim" for s in TABLE2_SCENARIOS)
-            + " | " + " | ".join(f"{SCENARIO_TITLES[s]}: paper" for s in TABLE2_SCENARIOS) + " |")
-        self.w("|---" * 7 + "|")
+        self.w("| controller | peak abs(e), sim (mm) | peak abs(e), paper (mm) | RMSE, sim (mm) | "
+               "RMSE, paper (mm) | RMSE sim / paper | paper's gains, sim: peak / RMSE (mm) |")
+        self.w("|---|---|---|---|---|---|---|")
         for i, c in enumerate(CONTROLLERS):
-            sim_cells = []
-            for s in TABLE2_SCENARIOS:
-                r = self.run(s, c, source)
-                if r is None:
-                    sim_cells.append("n/a")
-                elif r["status"] != "completed":
-                    sim_cells.append(f"failed ({r['status']} at {fmt(r['stop_time_s'])} s)")
-                else:
-                    w = r[WINDOW]
-                    sim_cells.append(f"{mm(w['peak_abs_error_m'])} / {mm(w['rmse_m'])}")
-            paper_cells = [f"{mm(p['peak_abs_error_m'])} / {mm(p['rmse_m'])}"
-                           for p in paper[i]["scenarios"]]
-            self.w(f"| {c} | " + " | ".join(sim_cells) + " | " + " | ".join(paper_cells) + " |")
+            p = paper[i]["scenarios"][j]
+            r = self.run(scenario, c)
+            if r is None or r["status"] != "completed":
+                sim = ["failed" if r else "n/a", "", ""]
+                if r is not None:
+                    sim[0] = f"failed ({r['status']} at {fmt(r['stop_time_s'])} s)"
+            else:
+                w = r[WINDOW]
+                sim = [mm(w["peak_abs_error_m"]), mm(w["rmse_m"]),
+                       f"{w['rmse_m'] / p['rmse_m']:.2g}"]
+            rp = self.run(scenario, c, "paper")
+            if rp is None:
+                with_paper_gains = "n/a"
+            elif rp["status"] != "completed":
+                with_paper_gains = f"failed ({rp['status']})"
+            else:
+                wp = rp[WINDOW]
+                with_paper_gains = f"{mm(wp['peak_abs_error_m'])} / {mm(wp['rmse_m'])}"
+            self.w(f"| {c} | {sim[0]} | {mm(p['peak_abs_error_m'])} | {sim[1]} | "
+                   f"{mm(p['rmse_m'])} | {sim[2]} | {with_paper_gains} |")
+        self.w()
 
-    def ranking_statements(self, source="tuned"):
-        """Where the simulation agrees with the paper's ranking, computed from the RMSEs."""
-        statements = []
-        agree_best = agree_worst = 0
-        total = 0
-        for s in TABLE2_SCENARIOS + [PROTOTYPE]:
-            rmse = {}
-            for c in CONTROLLERS:
-                r = self.run(s, c, source)
-                ok = r is not None and r["status"] == "completed"
-                rmse[c] = r[WINDOW]["rmse_m"] if ok else math.inf
-            order = sorted(CONTROLLERS, key=lambda c: rmse[c])
-            total += 1
-            best_ok = order[0] == "ABSMC-DO"
-            worst_ok = order[-1] == "PID"
-            agree_best += best_ok
-            agree_worst += worst_ok
-            ranking = " < ".join(f"{c} ({mm(rmse[c])} mm)" for c in order)
-            verdict = ("agrees with the paper (ABSMC-DO best, PID worst)" if best_ok and worst_ok
-                       else "differs from the paper: " + ", ".join(
-                           x for x in [None if best_ok else f"best is {order[0]}, not ABSMC-DO",
-                                       None if worst_ok else f"worst is {order[-1]}, not PID"]
-                           if x))
-            statements.append(f"- {SCENARIO_TITLES[s]}: RMSE ranking {ranking}; {verdict}.")
-        return statements, agree_best, agree_worst, total
+    def prototype_table(self):
+        """Paper Table 3 beside the simulated prototype runs."""
+        self.w("| controller | max signal, sim (mm) | max signal, paper (mm) | RMSE, sim (mm) | "
+               "RMSE, paper (mm) | NRMSE, sim | NRMSE, paper |")
+        self.w("|---|---|---|---|---|---|---|")
+        for i, c in enumerate(CONTROLLERS):
+            r = self.run(PROTOTYPE, c)
+            p = self.m["paper"]["table3"][i]
+            paper_signal = mm(abs(p["max_signal_m"]))
+            if r is None or r["status"] != "completed":
+                self.w(f"| {c} | failed | {paper_signal} | | {mm(p['rmse_m'])} | | "
+                       f"{100 * p['nrmse']:.2f} % |")
+                continue
+            w = r[WINDOW]
+            self.w(f"| {c} | {mm(w['max_abs_reference_m'])} | {paper_signal} | {mm(w['rmse_m'])} | "
+                   f"{mm(p['rmse_m'])} | {100 * w['nrmse']:.2f} % | {100 * p['nrmse']:.2f} % |")
+        self.w()
 
-    def magnitude_statements(self, source="tuned"):
+    def ranking(self, scenario, source="tuned"):
+        """(controllers sorted by RMSE, RMSE by controller, sentence) for one scenario."""
+        rmse = {}
+        for c in CONTROLLERS:
+            r = self.run(scenario, c, source)
+            ok = r is not None and r["status"] == "completed"
+            rmse[c] = r[WINDOW]["rmse_m"] if ok else math.inf
+        order = sorted(CONTROLLERS, key=lambda c: rmse[c])
+        best_ok = order[0] == "ABSMC-DO"
+        worst_ok = order[-1] == "PID"
+        ranking = " < ".join(f"{c} ({mm(rmse[c])} mm)" for c in order)
+        verdict = ("agrees with the paper (ABSMC-DO best, PID worst)" if best_ok and worst_ok
+                   else "differs from the paper: " + ", ".join(
+                       x for x in [None if best_ok else f"best is {order[0]}, not ABSMC-DO",
+                                   None if worst_ok else f"worst is {order[-1]}, not PID"]
+                       if x))
+        return order, rmse, f"RMSE ranking {ranking}; this {verdict}."
+
+    def peaks_sentence(self, scenario):
+        """After-transient and whole-run peaks per controller, and whether the start dominates."""
+        parts, start_dominated = [], []
+        for c in CONTROLLERS:
+            r = self.run(scenario, c)
+            if r is None or r["status"] != "completed":
+                parts.append(f"{c} failed")
+                continue
+            after = r[WINDOW]["peak_abs_error_m"]
+            whole = r["whole_run"]["peak_abs_error_m"]
+            parts.append(f"{mm(after)} mm for {c}")
+            if after > 0 and whole > 1.5 * after:
+                start_dominated.append(f"{c} ({mm(whole)} mm)")
+        text = (f"after the {self.m['settings']['transient_s']} s transient window the largest "
+                f"abs(e) is " + ", ".join(parts) + ".")
+        if start_dominated:
+            text += (" The start from rest gives the largest errors of the whole run for "
+                     + ", ".join(start_dominated) + ", more than 1.5 times the later peak.")
+        return text
+
+    def growth(self, c, j):
+        """(simulated, paper) RMSE growth of scenario j over the no-disturbance scenario."""
+        i = CONTROLLERS.index(c)
+        paper = self.m["paper"]["table2"][i]["scenarios"]
+        base, r = self.run(TABLE2_SCENARIOS[0], c), self.run(TABLE2_SCENARIOS[j], c)
+        if any(x is None or x["status"] != "completed" for x in (base, r)):
+            return None
+        return (r[WINDOW]["rmse_m"] / base[WINDOW]["rmse_m"],
+                paper[j]["rmse_m"] / paper[0]["rmse_m"])
+
+    def growth_sentence(self, j):
+        parts = []
+        for c in CONTROLLERS:
+            g = self.growth(c, j)
+            if g is not None:
+                parts.append(f"{c} x{g[0]:.2f} (paper x{g[1]:.2f})")
+        return ("Relative to no disturbance, the RMSE grows by " + ", ".join(parts) + "."
+                if parts else "")
+
+    def magnitude_ratios(self, source="tuned"):
         paper = self.m["paper"]["table2"]
         ratios = []
-        lines = []
         for i, c in enumerate(CONTROLLERS):
-            cells = []
             for j, s in enumerate(TABLE2_SCENARIOS):
                 r = self.run(s, c, source)
-                if r is None or r["status"] != "completed":
-                    cells.append(f"{SCENARIO_TITLES[s]} failed")
-                    continue
-                ratio = r[WINDOW]["rmse_m"] / paper[i]["scenarios"][j]["rmse_m"]
-                ratios.append(ratio)
-                cells.append(f"{SCENARIO_TITLES[s]} x{ratio:.2g}")
-            lines.append(f"- {c}: simulated RMSE / paper RMSE: " + ", ".join(cells) + ".")
-        return lines, ratios
+                if r is not None and r["status"] == "completed":
+                    ratios.append(r[WINDOW]["rmse_m"] / paper[i]["scenarios"][j]["rmse_m"])
+        return ratios
+
+    # --- figures in the text ------------------------------------------------------------------
+
+    def number_figures(self, figures):
+        """Figures are numbered in the order the report shows them; missing ones are skipped."""
+        self.figures = {}
+        for key, path in figures:
+            if path:
+                self.figures[key] = (len(self.figures) + 1, path)
+
+    def ref(self, key):
+        return f"Figure {self.figures[key][0]}" if key in self.figures else None
+
+    def embed(self, key, caption):
+        """The figure, then its caption with the SVG beside the PNG."""
+        if key not in self.figures:
+            return
+        n, path = self.figures[key]
+        svg = os.path.splitext(path)[0] + ".svg"
+        # Brackets would end the image's alt text early (an unbalanced one breaks the link).
+        caption = caption.replace("[", "\\[").replace("]", "\\]")
+        self.w(f"![Figure {n}: {caption}]({path})")
+        self.w()
+        self.w(f"*Figure {n}: {caption}.* Vector version: [{os.path.basename(svg)}]({svg}).")
+        self.w()
+
+    def provenance(self):
+        """'hydrosteer X (commit Y)' of the data, and of this report's drawing when different."""
+        m = self.m
+        data_version = m.get("version") or m.get("hydrosteer_version")
+        data_commit = m.get("commit") or m.get("git_commit")
+        tool = m.get("hydrosteer")
+        if isinstance(tool, dict):
+            data_version = data_version or tool.get("version")
+            data_commit = data_commit or tool.get("commit") or tool.get("git_commit")
+        version = data_version or self.args_version
+        commit = data_commit or self.args_commit
+        if not version and not commit:
+            return "an unrecorded hydrosteer version"
+        text = f"hydrosteer {version or '(version not recorded)'}, commit `{commit or 'unknown'}`"
+        drawn = (self.args_version, self.args_commit)
+        if data_version and any(drawn) and drawn != (data_version, data_commit):
+            text += (f"; this report drawn by hydrosteer {self.args_version or '?'}, commit "
+                     f"`{self.args_commit or 'unknown'}`")
+        return text
 
     def write(self):
         m = self.m
         settings = m["settings"]
-        fig6 = self.error_figure("paper_4_2_1_no_disturbance", "fig6_tracking_errors_no_disturbance",
-                                 "Tracking, no disturbance (cf. paper Fig. 6)")
-        fig7 = self.abc_estimates_figure()
-        fig8 = self.error_figure("paper_4_2_2_uncertain_parameters",
-                                 "fig8_tracking_errors_uncertain_parameters",
-                                 "Tracking with +20 kg, gains unchanged (cf. paper Fig. 8)")
-        fig9 = self.error_figure("paper_4_2_3_external_disturbance",
-                                 "fig9_tracking_errors_external_disturbance",
-                                 "Tracking with a 1000 N random force on [1.5, 4.5) s "
-                                 "(shaded; cf. paper Fig. 9)", force_window=(1.5, 4.5))
-        fig11 = self.prototype_figure()
-        fig_do = self.observer_figure()
-        fig_sens = self.sensitivity_figure()
-        fig_tune = self.tuning_figure()
+        paths = [
+            ("fig6", self.error_figure("paper_4_2_1_no_disturbance",
+                                       "fig6_tracking_errors_no_disturbance",
+                                       "Tracking, no disturbance (cf. paper Fig. 6)")),
+            ("fig7", self.abc_estimates_figure()),
+            ("fig8", self.error_figure("paper_4_2_2_uncertain_parameters",
+                                       "fig8_tracking_errors_uncertain_parameters",
+                                       "Tracking with +20 kg, gains unchanged (cf. paper Fig. 8)")),
+            ("fig9", self.error_figure("paper_4_2_3_external_disturbance",
+                                       "fig9_tracking_errors_external_disturbance",
+                                       "Tracking with a 1000 N random force on [1.5, 4.5) s "
+                                       "(shaded; cf. paper Fig. 9)", force_window=(1.5, 4.5))),
+            ("observer", self.observer_figure()),
+            ("fig11", self.prototype_figure()),
+            ("tuning", self.tuning_figure()),
+            ("sensitivity", self.sensitivity_figure()),
+        ]
+        self.number_figures(paths)
 
         self.w("# hydrosteer: reproduction of Ji & Liu (2021), Section 4")
         self.w()
@@ -347,10 +451,29 @@ class Report:
                "docs/experiments.md explains the protocol. Every number and every statement of "
                "agreement below is computed from the simulation's output.")
         self.w()
+        self.w(f"Made with {self.provenance()}.")
+        self.w()
         if settings["quick"]:
             self.w("**Quick run (`--quick`): 2 s runs and a tiny tuning budget. The numbers are a "
                    "smoke test, not a reproduction.**")
             self.w()
+        self.protocol()
+        self.results()
+        self.tuning_section()
+        self.later_sections()
+        with open(os.path.join(self.dir, "report.md"), "w") as f:
+            f.write("\n".join(self.lines) + "\n")
+
+    def findings(self, lines):
+        """A feasibility check's findings as a list of their own (blank lines around it)."""
+        self.w()
+        for line in lines:
+            self.w(f"- {line}")
+        self.w()
+
+    def protocol(self):
+        m = self.m
+        settings = m["settings"]
         self.w("## Protocol")
         self.w()
         if settings["gains_given"]:
@@ -390,88 +513,149 @@ class Report:
                f"{'feasible' if pf['feasible'] else '**infeasible**'} for this valve: the valve "
                f"utilisation is {fmt(pf['valve_utilisation'])} (> 1 means the valve cannot pass "
                f"the flow) and the largest 1 Hz amplitude the valve can follow is "
-               f"{mm(pf['max_amplitude_at_1Hz_m'])} mm.")
-        for line in pf["findings"]:
-            self.w(f"    - {line}")
+               f"{mm(pf['max_amplitude_at_1Hz_m'])} mm. The check's findings:")
+        self.findings(pf["findings"])
         s0 = m["scenarios"][0]["feasibility"]
-        self.w()
         self.w(f"The reference used instead (a seeded multi-sine, 0.2-1.0 Hz, peak "
                f"{mm(s0['peak_position_m'])} mm = Table 3's max signal) is "
                f"{'feasible' if s0['feasible'] else '**infeasible**'}: valve utilisation "
                f"{fmt(s0['valve_utilisation'])}, peak velocity "
-               f"{fmt(s0['peak_velocity_m_per_s'])} m/s.")
-        for line in s0["findings"]:
-            self.w(f"    - {line}")
-        self.w()
+               f"{fmt(s0['peak_velocity_m_per_s'])} m/s. The check's findings:")
+        self.findings(s0["findings"])
 
-        self.w("## Table 2 analogue (tuned gains)")
+    def results(self):
+        m = self.m
+        self.w("## Results per scenario")
         self.w()
-        self.table2("tuned")
+        self.w("Each table puts the paper's values (Table 2 for 4.2.1-4.2.3, Table 3 for 4.2.4) "
+               "beside the simulated ones with the tuned gains, after the transient window; the "
+               "last column of the Table 2 analogues runs the paper's printed gains (PID's have "
+               "no units; taken literally in SI they leave the loop almost open).")
         self.w()
-        self.w("The same with the paper's printed gains (PID's printed gains have no units; "
-               "taken literally in SI they leave the loop almost open):")
+        best_count = worst_count = 0
+        sections = [
+            (0, "4.2.1 No disturbance (Table 2, Fig. 6)", "fig6",
+             "tracking without disturbance: position and reference (top), tracking error "
+             "x_p - r (bottom), tuned gains"),
+            (1, "4.2.2 Uncertain parameters: +20 kg (Table 2, Fig. 8)", "fig8",
+             "tracking with 20 kg more load mass, gains and design model unchanged"),
+            (2, "4.2.3 External disturbance (Table 2, Fig. 9)", "fig9",
+             "tracking with a 1000 N random force on [1.5, 4.5) s (shaded)"),
+        ]
+        for j, title, key, caption in sections:
+            scenario = TABLE2_SCENARIOS[j]
+            self.w(f"### {title}")
+            self.w()
+            self.scenario_table(scenario, j)
+            order, _, sentence = self.ranking(scenario)
+            best_count += order[0] == "ABSMC-DO"
+            worst_count += order[-1] == "PID"
+            text = sentence
+            if j > 0:
+                text += " " + self.growth_sentence(j)
+            self.w(text)
+            self.w()
+            if self.ref(key):
+                self.w(f"{self.ref(key)} shows the whole run: " + self.peaks_sentence(scenario))
+                self.w()
+                self.embed(key, caption)
+            if j == 0 and self.ref("fig7"):
+                self.w(f"{self.ref('fig7')} shows ABC's four estimates on the same run. "
+                       + self.settling_sentence(scenario, "ABC"))
+                self.w()
+                self.embed("fig7", "ABC parameter estimates without disturbance "
+                           "(cf. paper Fig. 7)")
+            if j == 2 and self.ref("observer"):
+                self.w(f"{self.ref('observer')} compares ABSMC-DO's disturbance estimate z2 "
+                       "with the true compound disturbance D = x3' - f0(x) - g0(x) u. "
+                       + self.observer_sentence())
+                self.w()
+                self.embed("observer", "ABSMC-DO's observer estimate z2 against the true "
+                           "compound disturbance D, without disturbance (top) and with the "
+                           "external force (bottom)")
+        self.w("### 4.2.4 Prototype test (Table 3, Fig. 11)")
         self.w()
-        self.table2("paper")
+        self.prototype_table()
+        self.w("NRMSE = RMSE / max abs(r) (eq. 36 corrected: the printed square root also covers "
+               "the division, which would not give Table 3's percentages).")
         self.w()
-        statements, best, worst, total = self.ranking_statements("tuned")
-        self.w("### Ranking")
+        order, _, sentence = self.ranking(PROTOTYPE)
+        best_count += order[0] == "ABSMC-DO"
+        worst_count += order[-1] == "PID"
+        self.w(sentence)
         self.w()
-        self.w(f"ABSMC-DO has the smallest RMSE in {best} of {total} scenarios and PID the largest "
-               f"in {worst} of {total} (the paper: ABSMC-DO best and PID worst in all four).")
+        if self.ref("fig11"):
+            self.w(f"{self.ref('fig11')} shows the positions under the synthesised cutting load "
+                   "(bottom): " + self.peaks_sentence(PROTOTYPE))
+            self.w()
+            self.embed("fig11", "prototype test: positions and reference (top) and the "
+                       "synthesised cutting load F_L (bottom)")
+        self.w("### Agreement with the paper")
         self.w()
-        for s in statements:
-            self.w(s)
-        self.w()
-        self.w("### Magnitudes")
-        self.w()
-        lines, ratios = self.magnitude_statements("tuned")
+        total = len(TABLE2_SCENARIOS) + 1
+        self.w(f"ABSMC-DO has the smallest RMSE in {best_count} of {total} scenarios and PID the "
+               f"largest in {worst_count} of {total} (the paper: ABSMC-DO best and PID worst in "
+               "all four).")
+        ratios = self.magnitude_ratios()
         if ratios:
             g = math.exp(sum(math.log(r) for r in ratios if r > 0) / max(1, len(ratios)))
-            self.w(f"Geometric mean of simulated / paper RMSE over the Table 2 cells: {g:.2g} "
-                   f"({'the simulation is more accurate than the rig' if g < 1 else 'the simulation is less accurate than the rig'}"
-                   f"; distance to Table 2 = {fmt(m['sensitivity']['main_distance_to_table2'])}, "
+            self.w(f"The geometric mean of simulated / paper RMSE over the {len(ratios)} Table 2 "
+                   f"cells is {g:.2g}: "
+                   + ("the simulation is more accurate than the rig" if g < 1
+                      else "the simulation is less accurate than the rig")
+                   + f" (distance to Table 2 = {fmt(m['sensitivity']['main_distance_to_table2'])}, "
                    "the RMS of ln(sim/paper)).")
         self.w()
-        for line in lines:
-            self.w(line)
-        self.w()
 
-        self.w("## Table 3 analogue (prototype test, tuned gains)")
+    def settling_sentence(self, scenario, controller):
+        r = self.run(scenario, controller)
+        if r is None or not r["settling_s"]:
+            return ""
+        end = r["whole_run"]["end_s"] or 0.0
+        settled = [f"{k} after {fmt(v)} s" for k, v in r["settling_s"].items()
+                   if v is not None and v < end - 0.5]
+        unsettled = [k for k, v in r["settling_s"].items()
+                     if v is None or v >= end - 0.5]
+        parts = []
+        if settled:
+            parts.append("Settled (within 5 % of its range around its final mean): "
+                         + ", ".join(settled) + ".")
+        if unsettled:
+            parts.append(f"Not settled within the {fmt(end)} s run: " + ", ".join(unsettled)
+                         + " (still moving in the last 0.5 s).")
+        return " ".join(parts)
+
+    def observer_sentence(self):
+        parts = []
+        for scenario in ("paper_4_2_1_no_disturbance", "paper_4_2_3_external_disturbance"):
+            for source in ("tuned", "paper"):
+                r = self.run(scenario, "ABSMC-DO", source)
+                if r is None or r["observer_error_rms_m_per_s3"] is None:
+                    continue
+                parts.append(f"{fmt(r['observer_error_rms_m_per_s3'])} m/s^3 "
+                             f"({SCENARIO_TITLES[scenario]}, {source} gains)")
+        return ("The RMS of z2 - D over the run is " + ", ".join(parts) + "." if parts else "")
+
+    def tuning_section(self):
+        if not self.ref("tuning"):
+            return
+        self.w("## Tuning")
         self.w()
-        self.w("| controller | max signal (m), sim | RMSE (mm), sim | NRMSE, sim | RMSE (mm), paper "
-               "| NRMSE, paper |")
-        self.w("|---|---|---|---|---|---|")
-        for i, c in enumerate(CONTROLLERS):
-            r = self.run(PROTOTYPE, c)
-            p = m["paper"]["table3"][i]
-            if r is None or r["status"] != "completed":
-                self.w(f"| {c} | failed | | | {mm(p['rmse_m'])} | {100 * p['nrmse']:.2f} % |")
+        parts = []
+        for c in self.m["controllers"]:
+            if c["gains_source"] != "tuned" or "tuning" not in c:
                 continue
-            w = r[WINDOW]
-            self.w(f"| {c} | {w['max_abs_reference_m']:.4f} | {mm(w['rmse_m'])} | "
-                   f"{100 * w['nrmse']:.2f} % | {mm(p['rmse_m'])} | {100 * p['nrmse']:.2f} % |")
+            t = c["tuning"]
+            parts.append(f"{c['label']} from {mm(t['start_cost_m'])} to {mm(t['best_cost_m'])} mm "
+                         f"(x{t['best_cost_m'] / t['start_cost_m']:.2g})")
+        self.w(f"{self.ref('tuning')} shows the best cost found so far against the number of "
+               f"cost evaluations. Over the equal budget the best cost fell: "
+               + "; ".join(parts) + ".")
         self.w()
-        self.w("NRMSE = RMSE / max|r| (eq. 36 corrected: the printed square root also covers the "
-               "division, which would not give Table 3's percentages).")
-        self.w()
+        self.embed("tuning", "equal-budget tuning on the nominal scenario: best cost so far")
 
-        self.w("## Figures")
-        self.w()
-        for title, path in [("Fig. 6 analogue: tracking errors, no disturbance", fig6),
-                            ("Fig. 7 analogue: ABC parameter estimates", fig7),
-                            ("Fig. 8 analogue: tracking errors with +20 kg", fig8),
-                            ("Fig. 9 analogue: tracking errors with the external force", fig9),
-                            ("Fig. 11 analogue: prototype test", fig11),
-                            ("ABSMC-DO observer estimate z2 against the true compound "
-                             "disturbance D = x3' - f0(x) - g0(x) u", fig_do),
-                            ("Equal-budget tuning", fig_tune),
-                            ("Sensitivity study", fig_sens)]:
-            if path:
-                self.w(f"**{title}**")
-                self.w()
-                self.w(f"![{title}]({path})")
-                self.w()
-
+    def later_sections(self):
+        m = self.m
         self.w("## Adaptation, observer and stability certificate")
         self.w()
         self.w("| scenario | controller | gains | settling of adaptive signals (s) | "
@@ -551,6 +735,13 @@ class Report:
                f"{fmt(ranked[0]['distance_to_table2'])}); the ideal model is at "
                f"{fmt(ideal['distance_to_table2'])}.")
         self.w()
+        if self.ref("sensitivity"):
+            self.w(f"{self.ref('sensitivity')} draws the no-disturbance column of this table: "
+                   "one bar per controller and effect, the paper's Table 2 RMSE as a dotted line "
+                   "in the controller's colour. " + self.sensitivity_sentence(effects))
+            self.w()
+            self.embed("sensitivity", "RMSE without disturbance per rig effect (bars, log "
+                       "scale) and the paper's Table 2 RMSE (dotted lines)")
         for e in effects[1:]:
             moves = []
             base = {(k["scenario"], k["controller"]): k for k in ideal["cells"]}
@@ -565,39 +756,32 @@ class Report:
         self.w()
         self.w("## Why the simulation and the paper differ")
         self.w()
-        # How much each disturbance raises the error, simulated against printed.
-        paper = m["paper"]["table2"]
-        for i, c in enumerate(CONTROLLERS):
-            base = self.run(TABLE2_SCENARIOS[0], c)
-            if base is None or base["status"] != "completed":
-                continue
-            parts = []
-            for j in (1, 2):
-                r = self.run(TABLE2_SCENARIOS[j], c)
-                if r is None or r["status"] != "completed":
-                    continue
-                sim_growth = r[WINDOW]["rmse_m"] / base[WINDOW]["rmse_m"]
-                paper_growth = (paper[i]["scenarios"][j]["rmse_m"]
-                                / paper[i]["scenarios"][0]["rmse_m"])
-                parts.append(f"{SCENARIO_TITLES[TABLE2_SCENARIOS[j]]} x{sim_growth:.2f} "
-                             f"(paper x{paper_growth:.2f})")
-            self.w(f"- {c}: RMSE growth over no disturbance: " + ", ".join(parts) + ".")
-        s0 = m["scenarios"][0]
+        growths = [g for c in CONTROLLERS for j in (1, 2) for g in [self.growth(c, j)] if g]
+        larger = sum(1 for sim, paper in growths if paper > sim)
+        ratios = self.magnitude_ratios()
+        below = sum(1 for r in ratios if r < 1)
+        self.w(f"- The simulated RMSE is below the paper's in {below} of {len(ratios)} Table 2 "
+               "cells (column 'RMSE sim / paper' of the tables above); the sensitivity study "
+               "shows which unmodelled effects close the gap (the distance column), and the "
+               f"effect closest to Table 2 is '{ranked[0]['key']}'.")
+        self.w(f"- A disturbance raises the paper's RMSE more than the simulated one in {larger} "
+               f"of {len(growths)} controller and disturbance pairs (the growth factors in the "
+               "sections 4.2.2 and 4.2.3).")
+        s0, s1 = m["scenarios"][0], m["scenarios"][1]
         wh = s0["feasibility"]["hydraulic_natural_frequency_rad_per_s"]
         if wh:
             stiffness = s0["true_mass_kg"] * wh ** 2
-            self.w(f"- The simulated cylinder's oil column is stiff: m omega_h^2 = "
-                   f"{stiffness:.3g} N/m (omega_h = {wh:.0f} rad/s), so a 1000 N force "
-                   f"compresses it by only {1e6 * 1000.0 / stiffness:.0f} um before any "
-                   f"control acts, and 20 kg more mass lowers omega_h by "
-                   f"{100 * (1 - math.sqrt(100 / 120)):.0f} %. The paper's much larger growth "
-                   "under both disturbances points to a softer or slower rig than Table 1 "
-                   "describes (entrained air, hoses, valve bandwidth, a lower control rate), "
-                   "which the sensitivity study probes.")
-        self.w(f"- The paper's errors are larger than the simulation's wherever the ratios above "
-               f"are below 1; the sensitivity study shows which unmodelled effects close the gap "
-               f"(the distance column), and the effect closest to Table 2 is "
-               f"'{ranked[0]['key']}'.")
+            text = (f"- The simulated cylinder's oil column is stiff: m omega_h^2 = "
+                    f"{stiffness:.3g} N/m (omega_h = {wh:.0f} rad/s), so a 1000 N force "
+                    f"compresses it by only {1e6 * 1000.0 / stiffness:.0f} um before any "
+                    f"control acts, and {s1['true_mass_kg'] - s0['true_mass_kg']:.0f} kg more "
+                    f"mass lowers omega_h by "
+                    f"{100 * (1 - math.sqrt(s0['true_mass_kg'] / s1['true_mass_kg'])):.0f} %.")
+            if growths and larger > len(growths) / 2:
+                text += (" The paper's larger growth under the disturbances points to a softer "
+                         "or slower rig than Table 1 describes (entrained air, hoses, valve "
+                         "bandwidth, a lower control rate), which the sensitivity study probes.")
+            self.w(text)
         self.w("- The paper's reference (0.1 m at 1 Hz) is not followable by its valve; the "
                "reference here is a feasible stand-in, so magnitudes compare only roughly.")
         self.w("- The prototype disturbance is synthesised (the paper's ground-test record is not "
@@ -605,16 +789,43 @@ class Report:
         self.w("- The paper's PID gains have no units and its tuning budget is unknown; here "
                "every controller gets the same optimiser and budget.")
         self.w()
-        with open(os.path.join(self.dir, "report.md"), "w") as f:
-            f.write("\n".join(self.lines) + "\n")
 
+    def sensitivity_sentence(self, effects):
+        """Which effect moves each controller's no-disturbance RMSE most, from the cells."""
+        ideal = {k["controller"]: k for k in effects[0]["cells"]
+                 if k["scenario"] == TABLE2_SCENARIOS[0]}
+        parts = []
+        for c in CONTROLLERS:
+            best = None
+            for e in effects[1:]:
+                if e["key"] == "all":  # the combination, not one effect
+                    continue
+                for k in e["cells"]:
+                    b = ideal.get(c)
+                    if (k["controller"] != c or k["scenario"] != TABLE2_SCENARIOS[0]
+                            or k["status"] != "completed" or b is None or not b["rmse_m"]
+                            or k["rmse_m"] is None):
+                        continue
+                    ratio = k["rmse_m"] / b["rmse_m"]
+                    if best is None or abs(math.log(ratio)) > abs(math.log(best[1])):
+                        best = (e["key"], ratio)
+            if best:
+                parts.append(f"{c} by '{best[0]}' (x{best[1]:.2g})")
+        return ("The single effect that moves each controller's RMSE most: " + ", ".join(parts)
+                + "."
+                if parts else "")
 
 def main():
-    if len(sys.argv) != 2:
-        print("usage: make_report.py DIR", file=sys.stderr)
-        return 2
+    parser = argparse.ArgumentParser(description="Figures and report.md of `hydrosteer "
+                                     "reproduce --out DIR`")
+    parser.add_argument("dir")
+    parser.add_argument("--hydrosteer-version", default="",
+                        help="version of the hydrosteer that ran this (used when metrics.json "
+                        "does not record it)")
+    parser.add_argument("--commit", default="", help="its git commit (likewise)")
+    args = parser.parse_args()
     paper_style()
-    Report(sys.argv[1]).write()
+    Report(args.dir, args.hydrosteer_version, args.commit).write()
     return 0
 
 

@@ -11,6 +11,7 @@ packages=(
   clang-14 libfuzzer-14-dev
   libsodium-dev libcomedi-dev
   python3-numpy python3-scipy python3-matplotlib python3-dev pybind11-dev
+  cmark cmark-gfm
   doxygen
 )
 
