@@ -16,7 +16,12 @@ if(HYDROSTEER_BUILD_APPS)
                    ${_reproduce_dir}/report.md)
   add_test(NAME report.records_version_and_commit
            COMMAND sh -c "v=$('$<TARGET_FILE:hydrosteer_cli>' --version) && echo \"$v\" && version=$(echo \"$v\" | awk '{print $2}') && commit=$(echo \"$v\" | sed -n 's/.*commit \\([0-9a-zA-Z-]*\\).*/\\1/p') && grep \"Made with hydrosteer $version, commit .$commit.\" '${_reproduce_dir}/report.md'")
+  # Its per-scenario tables show metrics.json's simulated and paper values.
+  add_test(NAME report.tables_carry_metrics_json
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_report_numbers.py
+                   ${_reproduce_dir})
   set_tests_properties(report.markdown_renders_cleanly report.records_version_and_commit
+                       report.tables_carry_metrics_json
                        PROPERTIES FIXTURES_REQUIRED reproduce_quick)
 endif()
 # The checker itself finds each defect it looks for in a report that has them all.
