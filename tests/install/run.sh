@@ -5,6 +5,7 @@
 #      <prefix>/share/hydrosteer/python/make_report.py (script_path.hpp). The interpreter it
 #      is given (--python) is a wrapper that records the script path it was handed, so the test
 #      fails if the CLI ran any other copy (e.g. the source tree's), then runs /usr/bin/python3.
+#      With the installed scripts moved away, it must refuse (exit 2) and write nothing.
 #   2. with WITH_PYTHON=1: /usr/bin/python3 with PYTHONPATH=<prefix>/lib/python3/dist-packages
 #      imports the installed module (not the build tree's) and runs one scenario.
 # Usage: run.sh BUILD_DIR WORK_DIR [WITH_PYTHON]
@@ -18,7 +19,7 @@ if [ "$build" != - ]; then
   mkdir -p "$work"
   cmake --install "$build" --prefix "$prefix" > "$work/install.log"
 fi
-rm -rf "$work/reproduce" "$work/scripts_run"
+rm -rf "$work/reproduce" "$work/scripts_run" "$work/no_scripts"
 
 # 1. the installed CLI and its installed report script
 cat > "$work/python_wrapper" <<WRAPPER
@@ -39,6 +40,17 @@ if [ "$ran" != "$prefix/share/hydrosteer/python/make_report.py" ]; then
   exit 1
 fi
 echo "install test: the installed CLI ran $ran and wrote $last"
+# Without its installed scripts it refuses (exit 2, before any work) instead of finding others.
+mv "$prefix/share/hydrosteer/python" "$work/hidden_scripts"
+status=0
+"$prefix/bin/hydrosteer" reproduce --quick --quiet --out "$work/no_scripts" 2> "$work/no_scripts.err" ||
+  status=$?
+mv "$work/hidden_scripts" "$prefix/share/hydrosteer/python"
+if [ "$status" != 2 ] || [ -e "$work/no_scripts" ] ||
+   ! grep -q "make_report.py not found: looked at $prefix/share/hydrosteer/python/" "$work/no_scripts.err"; then
+  echo "FAIL: without its scripts the installed CLI exited $status: $(cat "$work/no_scripts.err")" >&2
+  exit 1
+fi
 
 # 2. the installed Python module
 if [ "$with_python" = 1 ]; then
