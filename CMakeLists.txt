@@ -51,7 +51,7 @@ find_package(NLopt REQUIRED)                                       # analysis
 find_package(nlohmann_json 3.10 REQUIRED)                          # analysis, io (header-only)
 find_package(tomlplusplus REQUIRED)                                # io
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)            # io
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)            # io's plug-in (dlopen'ed)
 if(HYDROSTEER_BUILD_APPS)
   find_package(CLI11 REQUIRED)                                     # apps
 endif()
@@ -120,7 +120,8 @@ add_subdirectory(src/rt)        # hydrosteer::rt        + sim, threads (the real
                                 # hydrosteer::hil       + rt, libsodium (HIL link, plant server)
                                 # hydrosteer::comedi    + rt, comedilib (DAQ backend)
 add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
-add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json, matio
+add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json;
+                                # the .mat plug-in libhydrosteer_matio.so links matio
 
 # hydrosteer::hydrosteer: everything (what the CLI, the tests and the benchmarks link).
 add_library(hydrosteer INTERFACE)

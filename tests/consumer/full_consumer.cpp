@@ -1,16 +1,19 @@
-// Links hydrosteer::hydrosteer: loads the built-in nominal scenario through io and runs it
-// (CVODE, TBB, NLopt, matio and toml++ all reachable).
+// Links hydrosteer::hydrosteer: loads the built-in nominal scenario through io, runs it (CVODE,
+// TBB, NLopt and toml++ all reachable) and writes its trace as a .mat, which loads the installed
+// matio plug-in (run.sh checks which file was loaded). Usage: consumer [OUT.mat]
 #include <cstdio>
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/io/trace_writers.hpp"
 
-int main() {
+int main(int argc, char** argv) {
   using namespace hydrosteer;
   sim::Scenario scenario = io::resolve_scenario("nominal");
   scenario.simulation.duration_s = 1.0;
   scenario.simulation.integrator = sim::PlantIntegrator::kCvode;
   const io::RunOutcome outcome = io::run_scenario(scenario);
   std::printf("full consumer: %s\n", sim::to_string(outcome.result.status));
+  if (argc > 1) io::write_trace_mat(argv[1], *outcome.trace);
   return outcome.result.ok() ? 0 : 1;
 }

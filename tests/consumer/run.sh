@@ -5,7 +5,10 @@
 #      TBB package and its binary must not need their libraries (readelf NEEDED);
 #   2. find_package(hydrosteer COMPONENTS rt hil comedi): the real-time runtime, the HIL link and
 #      the DAQ backend; the same check (libsodium and comedilib are theirs, and expected);
-#   3. find_package(hydrosteer) linking hydrosteer::hydrosteer (the full export).
+#   3. find_package(hydrosteer) linking hydrosteer::hydrosteer (the full export): it does not
+#      need libmatio either, and writing a .mat loads the prefix's matio plug-in
+#      (<prefix>/<libdir>/hydrosteer/libhydrosteer_matio.so, found through the RUNPATH the
+#      exported hydrosteer::io gives it), not the build tree's.
 # Usage: run.sh BUILD_DIR SOURCE_DIR WORK_DIR [EXTRA_CXX_FLAGS]
 set -eu
 build=$1 source=$2 work=$3 flags=${4:-}
@@ -24,7 +27,23 @@ for kind in control_sim rt full; do
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
     ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER=$launcher} > "$work/$kind.configure.log"
   cmake --build "$work/$kind" > "$work/$kind.build.log"
-  "$work/$kind/consumer"
+  if [ "$kind" = full ]; then
+    LD_DEBUG=files "$work/$kind/consumer" "$work/full.mat" 2> "$work/full.ld"
+    test -s "$work/full.mat"
+    if ! grep -q "file=$work/prefix/.*/hydrosteer/libhydrosteer_matio.so" "$work/full.ld" &&
+       ! grep -Eq "calling init: $work/prefix/[^ ]*/hydrosteer/libhydrosteer_matio.so" "$work/full.ld"; then
+      echo "FAIL: the full consumer did not load the matio plug-in of $work/prefix:" >&2
+      grep libhydrosteer_matio "$work/full.ld" >&2 || true
+      exit 1
+    fi
+    if readelf -d "$work/full/consumer" | grep NEEDED | grep -i matio; then
+      echo "FAIL: the full consumer needs libmatio (io should load it through the plug-in)" >&2
+      exit 1
+    fi
+    echo "consumer test: full consumer wrote a .mat through $(grep -o "$work/prefix/[^ ]*libhydrosteer_matio.so" "$work/full.ld" | head -n 1)"
+  else
+    "$work/$kind/consumer"
+  fi
 done
 for kind in control_sim rt; do
   needed=$(readelf -d "$work/$kind/consumer" | grep NEEDED)

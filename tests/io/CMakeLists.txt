@@ -2,6 +2,8 @@ hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
   writers_test.cpp simulate_test.cpp docs_test.cpp one_run_path_test.cpp robustness_test.cpp
   gains_file_test.cpp scenario_tables_test.cpp)
+# writers_test.cpp writes value trees through io's private mat_file.hpp (the matio plug-in).
+target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 # The writer tests read the .mat files back with matio and parse JSON themselves; the scenario
 # tables test parses the exported TOML with toml++.
 target_link_libraries(io_tests PRIVATE PkgConfig::MATIO nlohmann_json::nlohmann_json
@@ -28,6 +30,13 @@ if(TARGET hydrosteer_cli)
            COMMAND sh -c "rm -rf '${out}/bad'; '${cli}' simulate --config '${data}/misspelt_key.toml' --out '${out}/bad' 2>'${out}.err'; code=$?; grep -q 'misspelt_key.toml:3:1: plant.cylinder.strok_m' '${out}.err' && test $code -eq 2 && test ! -e '${out}/bad'")
   add_test(NAME cli.check_default_is_infeasible_exit_1
            COMMAND sh -c "'${cli}' check > '${out}.check'; code=$?; cat '${out}.check'; test $code -eq 1 && grep -q '0.1 m, 1 Hz' '${out}.check' && grep -q 'Conclusion: INFEASIBLE' '${out}.check'")
+  # matio (HDF5, curl, OpenSSL, LDAP, ...) is not part of the executable: --help loads no libmatio,
+  # and simulate, which writes trace.mat, loads it only as a dependency of the dlopen'ed plug-in.
+  add_test(NAME cli.matio_is_loaded_only_by_the_plugin
+           COMMAND sh -c "if ldd '${cli}' | grep -E 'libmatio|libhdf5'; then echo 'the CLI links matio'; exit 1; fi; LD_DEBUG=files '${cli}' --help 2>'${out}.help.ld' >/dev/null || exit 1; if grep libmatio '${out}.help.ld'; then echo '--help loaded matio'; exit 1; fi; rm -rf '${out}/plugin'; LD_DEBUG=files '${cli}' simulate --out '${out}/plugin' 2>'${out}.sim.ld' >/dev/null || exit 1; grep -E 'file=libmatio[^;]*; *needed by .*libhydrosteer_matio.so' '${out}.sim.ld' || { echo 'libmatio not loaded through the plug-in'; exit 1; }; if grep -E 'file=libmatio[^;]*; *needed by .*bin/hydrosteer ' '${out}.sim.ld'; then exit 1; fi; test -s '${out}/plugin/trace.mat'")
+  # Without its plug-in, simulate fails before leaving any output behind, and says why.
+  add_test(NAME cli.missing_mat_plugin_is_an_output_error
+           COMMAND sh -c "rm -rf '${out}/noplugin'; HYDROSTEER_MATIO_PLUGIN='${out}/no_such_plugin.so' '${cli}' simulate --out '${out}/noplugin' 2>'${out}.noplugin'; code=$?; cat '${out}.noplugin'; test $code -eq 2 && grep -q 'matio plug-in' '${out}.noplugin' && grep -q 'no_such_plugin.so' '${out}.noplugin' && test ! -e '${out}/noplugin'")
   add_test(NAME cli.bad_argument_exits_2
            COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
   add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)

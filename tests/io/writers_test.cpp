@@ -16,6 +16,7 @@
 #include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "io_test_support.hpp"
+#include "mat_file.hpp"  // src/io: the plug-in's value tree
 
 namespace hydrosteer::io {
 namespace {
@@ -96,6 +97,68 @@ TEST(TraceMat, Version73ReadsBackWithMatio) {
   EXPECT_EQ(Mat_GetVersion(mat.get()), MAT_FT_MAT73);
   mat.reset();
   expect_mat_equals_trace(file, *run.outcome.trace);
+}
+
+// The plug-in's value kinds (mat_file.hpp), which a settings struct is made of: nested structs,
+// double rows and columns, an empty [], logicals and text, in both versions.
+TEST(MatPlugin, WritesEveryValueKindAndReadsBackWithMatio) {
+  for (const MatVersion version : {MatVersion::kV5, MatVersion::kV73}) {
+    testing::TempDir dir;
+    const auto file = dir.path() / "values.mat";
+    const std::vector<double> column = {1.5, -2.25, 1e-300};
+    using detail::MatStruct;
+    detail::write_mat_file(
+        file, version,
+        {{"settings",
+          MatStruct{{"gain", detail::MatRow{0.7}},
+                    {"empty", detail::MatRow{}},
+                    {"enabled", true},
+                    {"name", std::string("paper_4_2_1")},
+                    {"inner", MatStruct{{"values", detail::MatRow{1.0, 2.0, 3.0}}}}}},
+         {"column", detail::MatColumn{column}}});
+    std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(file.c_str(), MAT_ACC_RDONLY));
+    ASSERT_TRUE(mat) << file;
+    std::unique_ptr<matvar_t, VarFreer> settings(Mat_VarRead(mat.get(), "settings"));
+    ASSERT_TRUE(settings);
+    ASSERT_EQ(settings->class_type, MAT_C_STRUCT);
+    const matvar_t* gain = Mat_VarGetStructFieldByName(settings.get(), "gain", 0);
+    ASSERT_NE(gain, nullptr);
+    EXPECT_EQ(gain->dims[0] * gain->dims[1], 1u);
+    EXPECT_EQ(static_cast<const double*>(gain->data)[0], 0.7);
+    const matvar_t* empty = Mat_VarGetStructFieldByName(settings.get(), "empty", 0);
+    ASSERT_NE(empty, nullptr);
+    EXPECT_EQ(empty->dims[0] * empty->dims[1], 0u);
+    const matvar_t* enabled = Mat_VarGetStructFieldByName(settings.get(), "enabled", 0);
+    ASSERT_NE(enabled, nullptr);
+    EXPECT_TRUE(enabled->isLogical);
+    EXPECT_EQ(static_cast<const unsigned char*>(enabled->data)[0], 1);
+    const matvar_t* name = Mat_VarGetStructFieldByName(settings.get(), "name", 0);
+    ASSERT_NE(name, nullptr);
+    ASSERT_EQ(name->class_type, MAT_C_CHAR);
+    EXPECT_EQ(name->dims[1], std::string("paper_4_2_1").size());
+    matvar_t* inner = Mat_VarGetStructFieldByName(settings.get(), "inner", 0);
+    ASSERT_NE(inner, nullptr);
+    const matvar_t* values = Mat_VarGetStructFieldByName(inner, "values", 0);
+    ASSERT_NE(values, nullptr);
+    EXPECT_EQ(values->dims[0], 1u);
+    ASSERT_EQ(values->dims[1], 3u);
+    EXPECT_EQ(static_cast<const double*>(values->data)[2], 3.0);
+    std::unique_ptr<matvar_t, VarFreer> back(Mat_VarRead(mat.get(), "column"));
+    ASSERT_TRUE(back);
+    ASSERT_EQ(back->dims[0], 3u);
+    EXPECT_EQ(back->dims[1], 1u);
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      EXPECT_EQ(static_cast<const double*>(back->data)[i], column[i]);
+    }
+  }
+}
+
+TEST(MatPlugin, IsFoundNextToTheBuildTreesPrograms) {
+  // The test binary lives in <build>/bin; the plug-in in <build>/lib/hydrosteer (the install
+  // layout), found relative to the executable, not through a search path.
+  const std::filesystem::path loaded = detail::mat_plugin_path();
+  EXPECT_EQ(loaded.filename(), "libhydrosteer_matio.so");
+  EXPECT_EQ(loaded.parent_path().filename(), "hydrosteer");
 }
 
 nlohmann::json read_json(const std::filesystem::path& file) {
