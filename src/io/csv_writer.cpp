@@ -1,7 +1,9 @@
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -12,8 +14,10 @@ namespace hydrosteer::io {
 
 namespace {
 /// The text is written in chunks of about this size, so writing a long trace needs constant
-/// memory beyond the trace itself (docs/cli.md, "Guarantees").
+/// memory beyond the trace itself (docs/cli.md, "Guarantees"); a 6 s trace (2 MB) takes two.
 constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
+/// The longest shortest-round-trip double: "-2.2250738585072014e-308" is 24 characters.
+constexpr std::size_t kMaxNumberChars = 32;
 }  // namespace
 
 void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder& trace) {
@@ -25,25 +29,37 @@ void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder
   const auto fail = [&file](int error) {
     return OutputError(fmt::format("cannot write {}: {}", file.string(), std::strerror(error)));
   };
-  fmt::memory_buffer buffer;
-  const auto flush = [&] {
-    if (std::fwrite(buffer.data(), 1, buffer.size(), out.get()) != buffer.size()) {
-      throw fail(errno);
-    }
-    buffer.clear();
-  };
   const auto& names = trace.column_names();
+  std::vector<const double*> columns;
+  columns.reserve(names.size());
+  for (std::size_t c = 0; c < names.size(); ++c) columns.push_back(trace.column(c).data());
+  // One row at most: every column's number and its separator.
+  const std::size_t row_bytes = names.size() * (kMaxNumberChars + 1) + 1;
+  std::size_t header_bytes = 1;
+  for (const auto& name : names) header_bytes += name.size() + 1;
+  std::vector<char> buffer(kChunkBytes + std::max(row_bytes, header_bytes));
+  char* const begin = buffer.data();
+  char* const end = begin + buffer.size();
+  char* at = begin;
+  const auto flush = [&] {
+    const auto size = static_cast<std::size_t>(at - begin);
+    if (std::fwrite(begin, 1, size, out.get()) != size) throw fail(errno);
+    at = begin;
+  };
   for (std::size_t c = 0; c < names.size(); ++c) {
-    fmt::format_to(std::back_inserter(buffer), "{}{}", c == 0 ? "" : ",", names[c]);
+    if (c != 0) *at++ = ',';
+    at = std::copy(names[c].begin(), names[c].end(), at);
   }
-  buffer.push_back('\n');
+  *at++ = '\n';
   for (std::size_t r = 0; r < trace.rows(); ++r) {
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      // "{}" is the shortest representation that round-trips (fmt's Dragonbox).
-      fmt::format_to(std::back_inserter(buffer), "{}{}", c == 0 ? "" : ",", trace.column(c)[r]);
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      if (c != 0) *at++ = ',';
+      // Without a format, to_chars writes the shortest text that reads back to the same
+      // double (fixed or scientific, whichever is shorter); "inf", "nan" for the others.
+      at = std::to_chars(at, end, columns[c][r]).ptr;
     }
-    buffer.push_back('\n');
-    if (buffer.size() >= kChunkBytes) flush();
+    *at++ = '\n';
+    if (static_cast<std::size_t>(at - begin) >= kChunkBytes) flush();
   }
   flush();
   // fclose reports what the last buffered write met (a full disk, a file size limit).
