@@ -26,9 +26,11 @@ namespace {
 constexpr std::size_t kMaxLiveTemporaries = 64;
 struct LiveTemporary {
   std::atomic<bool> used{false};
-  char path[PATH_MAX];
+  char path[PATH_MAX]{};
 };
-std::array<LiveTemporary, kMaxLiveTemporaries> g_live;
+// constinit: zeros in .bss, no start-up code (a dynamic initialiser here touched all 64 pages of
+// 4 KiB at every start of every program, about 1 % of a `simulate`).
+constinit std::array<LiveTemporary, kMaxLiveTemporaries> g_live{};
 std::atomic<bool> g_committing{false};
 std::atomic<int> g_pending_signal{0};
 constexpr std::array<int, 3> kCleanupSignals{SIGINT, SIGTERM, SIGHUP};
