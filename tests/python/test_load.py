@@ -61,9 +61,12 @@ class LoadTest(unittest.TestCase):
         heavy = hydrosteer.load("nominal", overrides={"plant.load.mass_kg": 120})
         self.assertIn("mass_kg = 120", heavy.to_toml())
         self.assertNotEqual(base.to_toml(), heavy.to_toml())
-        # Only that key changed.
-        changed = [(a, b) for a, b in zip(base.to_toml().splitlines(),
-                                          heavy.to_toml().splitlines()) if a != b]
+        # Only that key changed (the key = value lines; the comments also mark and list it).
+        def settings(text):
+            return [line.split("  # default: ")[0] for line in text.splitlines()
+                    if line and not line.startswith("#")]
+        changed = [(a, b) for a, b in zip(settings(base.to_toml()),
+                                          settings(heavy.to_toml())) if a != b]
         self.assertEqual(len(changed), 1, changed)
         with self.assertRaises(hydrosteer.InputError) as raised:
             hydrosteer.load("nominal", overrides={"plant.load.mass_kg": -1.0})
