@@ -22,7 +22,11 @@ row() {  # name binary command...
 
 echo "| program | ldd lines | NEEDED | loaded (LD_DEBUG init calls) |"
 echo "|---|---|---|---|"
-row "hydrosteer simulate (nominal)" "$cli" "$cli" simulate --out "$scratch/simulate"
+row "hydrosteer --help" "$cli" "$cli" --help
+row "hydrosteer simulate (default: writes trace.mat)" "$cli" "$cli" simulate --out "$scratch/simulate"
+if "$cli" simulate --help | grep -q -- --trace; then
+  row "hydrosteer simulate --trace none" "$cli" "$cli" simulate --trace none --out "$scratch/none"
+fi
 row "hydrosteer run (sim backend, 1 s)" "$cli" "$cli" run \
   --config "$source/tests/rt/data/run_absmc_1s.toml" --out "$scratch/run"
 row "rt_tests (links hydrosteer::rt)" "$build/bin/rt_tests" "$build/bin/rt_tests" \
@@ -33,8 +37,9 @@ for kind in control_sim rt full; do
     row "installed consumer: $kind" "$consumers/$kind/consumer" "$consumers/$kind/consumer"
   fi
 done
-matio=$(ldd "$cli" | awk '/libmatio/ {print $3}')
-if [ -n "$matio" ]; then
+plugin=$build/lib/hydrosteer/libhydrosteer_matio.so
+if [ -e "$plugin" ]; then
   echo
-  echo "libmatio alone brings $(ldd "$matio" | wc -l) ldd lines (HDF5 and its network/crypto chain)"
+  echo "the matio plug-in (dlopen'ed on the first .mat) brings $(ldd "$plugin" | wc -l) ldd lines"
+  echo "(libmatio, HDF5 and its network/crypto chain); the CLI links $(ldd "$cli" | grep -c matio) matio"
 fi
