@@ -92,7 +92,9 @@ __attribute__((visibility("default"))) int hydrosteer_mat_write(
   try {
     std::unique_ptr<mat_t, MatCloser> mat(
         Mat_CreateVer(path, nullptr, mat73 != 0 ? MAT_FT_MAT73 : MAT_FT_MAT5));
-    if (!mat) throw Failure{std::string("cannot create ") + path + (mat73 != 0 ? " (MAT 7.3)" : " (MAT 5)")};
+    if (!mat) {
+      throw Failure{std::string("cannot create ") + path + (mat73 != 0 ? " (MAT 7.3)" : " (MAT 5)")};
+    }
     for (std::size_t i = 0; i < count; ++i) {
       const Var var = make_var(variables[i]);
       if (Mat_VarWrite(mat.get(), var.get(), MAT_COMPRESSION_NONE) != 0) {

@@ -208,8 +208,8 @@ std::string scenario_to_toml(const sim::Scenario& s) {
   std::string out;
   comment(out, fmt::format(
                    "Scenario \"{}\", every key written out (hydrosteer's scenario_to_toml). "
-                   "Above each key: its unit and meaning. A key that differs from its default (what "
-                   "a file that leaves it out gets) ends in a comment `default: X`; {}:",
+                   "Above each key: its unit and meaning. A key that differs from its default "
+                   "(what a file that leaves it out gets) ends in a comment `default: X`; {}:",
                    s.name, changed.empty() ? "none here" : fmt::format("{} here", changed.size())));
   for (const auto& line : changed) out += fmt::format("#   {}\n", line);
   render(out, root, "");
