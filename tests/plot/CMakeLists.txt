@@ -1,11 +1,13 @@
 # `hydrosteer plot` and `hydrosteer compare` end to end (docs/cli.md): two 1 s runs of
-# `simulate` (the fixture, run once), then the figures and the table drawn from them.
+# `simulate` (the fixture, run once), then the figures and the table drawn from them. The PID
+# run writes trace.csv too (--trace all; a CLI without --trace refuses it and writes both by
+# default, hence the fallback) for the CSV reader's test.
 if(TARGET hydrosteer_cli)
   set(cli $<TARGET_FILE:hydrosteer_cli>)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/plot_out)
   set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
   add_test(NAME cli.plot_fixture_two_short_runs
-           COMMAND sh -c "rm -rf '${out}' && '${cli}' simulate --config '${data}/absmc_1s.toml' --out '${out}/absmc' > /dev/null && '${cli}' simulate --config '${data}/pid_1s.toml' --out '${out}/pid' > /dev/null")
+           COMMAND sh -c "rm -rf '${out}' && '${cli}' simulate --config '${data}/absmc_1s.toml' --out '${out}/absmc' > /dev/null && { '${cli}' simulate --trace all --config '${data}/pid_1s.toml' --out '${out}/pid' > /dev/null 2>&1 || '${cli}' simulate --config '${data}/pid_1s.toml' --out '${out}/pid' > /dev/null; } && test -s '${out}/pid/trace.csv'")
   set_tests_properties(cli.plot_fixture_two_short_runs PROPERTIES FIXTURES_SETUP plot_runs)
 
   # plot: PNG and SVG in DIR, the title from summary.json (the SVG keeps its text).
