@@ -76,38 +76,44 @@ std::string render(const analysis::FeasibilityReport& r, const std::string& what
 
 void register_check(CLI::App& app) {
   auto config = std::make_shared<std::string>();
+  auto sets = std::make_shared<std::vector<std::string>>();
   CLI::App* cmd = app.add_subcommand(
       "check",
       "Feasibility of a reference for the plant, before any run: plant capability (valve "
       "flow, speed, force, hydraulic natural frequency, 1 Hz amplitude limit, stroke) and the "
       "reference's peak demands. Without --config: the built-in paper rig and the paper's "
       "0.1 m, 1 Hz sine reference.");
-  cmd->add_option("--config", *config, "Scenario TOML file or built-in name: checks its plant, "
-                                       "reference and disturbance over its duration");
+  add_scenario_options(*cmd, *config, *sets);  // checks its plant, reference and disturbance
   cmd->require_subcommand(0, 1);
   cmd->footer(kExitCodeHelp);
-  cmd->callback([cmd, config] {
+  cmd->callback([cmd, config, sets] {
     if (!cmd->get_subcommands().empty()) return;  // a sub-subcommand (e.g. gains) ran instead
     std::string text;
     bool feasible = false;
     try {
       sim::LoadedInputs inputs;
       io::KeyPositions where("nominal");
-      sim::Scenario scenario = config->empty() ? io::builtin_scenario("nominal")
-                                               : io::resolve_scenario(*config, &inputs, &where);
+      const auto overrides = parse_overrides(*sets);
+      sim::Scenario scenario = io::resolve_scenario(config->empty() ? "nominal" : *config,
+                                                    overrides, &inputs, &where);
       const double horizon = scenario.simulation.duration_s;
-      if (config->empty()) scenario.reference = kPaperReference;
+      // The paper's printed reference unless the command line set one.
+      bool reference_set = false;
+      for (const auto& o : overrides) reference_set = reference_set || o.key.starts_with("reference");
+      if (config->empty() && !reference_set) scenario.reference = kPaperReference;
       const sim::Assembly assembly(scenario, inputs);
-      const std::string what =
-          config->empty()
+      std::string what =
+          config->empty() && !reference_set
               ? "built-in paper rig (Ji & Liu 2021 Table 1, corrected) with the paper's "
                 "reference r = 0.1 sin(2 pi t) m (0.1 m, 1 Hz)"
-              : fmt::format("scenario '{}' from {}", scenario.name, *config);
+              : fmt::format("scenario '{}' from {}", scenario.name,
+                            config->empty() ? "the built-in nominal" : *config);
+      for (const auto& o : overrides) what += ", " + o.origin;
       // The same assessment `simulate` warns with (io::preflight).
       const auto report = io::assess_scenario(assembly);
       feasible = report.feasible;
       text = render(report, what, horizon);
-      if (!config->empty()) {
+      if (!config->empty() || !overrides.empty()) {
         text += "\nRun budget (simulate, traced run)\n" +
                 io::describe_budget(io::scenario_budget(assembly), &where);
       }

@@ -20,6 +20,7 @@ namespace {
 
 struct RunCliOptions {
   RunRequest request;
+  std::vector<std::string> sets;
   bool probe = false;
   bool mat73 = false;
   int fifo_priority = -1;
@@ -87,6 +88,7 @@ int run_comedi(RunContext& context) {
 
 int run_command(RunCliOptions& options) {
   RunRequest& request = options.request;
+  request.overrides = parse_overrides(options.sets);
   request.mat_version = options.mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
   if (options.fifo_priority >= 0) request.fifo_priority = options.fifo_priority;
   if (options.cpu >= -1) request.cpu = options.cpu;
@@ -107,8 +109,8 @@ void register_run(CLI::App& app) {
       "supervised and logged; writes DIR/trace.csv, trace.mat, summary.json (as simulate), "
       "rt_stats.json, rt_trace.csv and the raw log rt_log.bin. docs/realtime.md.");
   RunRequest& r = options->request;
-  cmd->add_option("--config", r.config, "Scenario TOML (may hold [runtime], [supervisor], "
-                                        "[faults.NAME]) or built-in name; default: nominal");
+  add_scenario_options(*cmd, r.config, options->sets);  // the file may hold [runtime],
+                                                       // [supervisor], [faults.NAME]
   cmd->add_option("--backend", r.backend, "sim (plant in-process), hil or comedi")
       ->check(CLI::IsMember({"sim", "hil", "comedi"}))
       ->capture_default_str();

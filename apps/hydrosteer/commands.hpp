@@ -6,7 +6,12 @@
 // `throw CLI::RuntimeError(code)` for a non-zero exit code (main turns it into the process's
 // exit status). Codes (documented in docs/cli.md):
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
+
+#include "hydrosteer/io/config.hpp"
 
 namespace hydrosteer::cli {
 
@@ -26,6 +31,13 @@ inline constexpr const char* kExitCodeHelp =
 inline void finish(int code) {
   if (code != kExitOk) throw CLI::RuntimeError(code);
 }
+
+/// Adds the scenario options every scenario-taking command shares: `--config FILE|NAME|-`
+/// and the repeatable `--set KEY=VALUE` (io::ScenarioOverride; docs/cli.md).
+void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::string>& sets);
+/// The --set texts as overrides (io::parse_override); throws io::InputError.
+[[nodiscard]] std::vector<io::ScenarioOverride> parse_overrides(
+    const std::vector<std::string>& sets);
 
 void register_simulate(CLI::App& app);
 /// Registers `check` (feasibility); other files add sub-subcommands to it, e.g. `check gains`,

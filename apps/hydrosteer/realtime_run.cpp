@@ -69,7 +69,8 @@ sim::Simulator build_simulator(const RunContext& context, double supply_fraction
 
 RunContext prepare_run(const RunRequest& request) {
   io::RuntimeConfig config =
-      io::load_runtime_config(request.config.empty() ? std::string("nominal") : request.config);
+      io::load_runtime_config(request.config.empty() ? std::string("nominal") : request.config,
+                              request.overrides);
   sim::Scenario& scenario = config.scenario;
   if (!request.controller.empty()) io::override_controller(scenario, request.controller);
   if (scenario.open_loop) {
@@ -269,7 +270,8 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
 
 int run_probe_command(const RunRequest& request) {
   const io::RuntimeConfig config =
-      io::load_runtime_config(request.config.empty() ? std::string("nominal") : request.config);
+      io::load_runtime_config(request.config.empty() ? std::string("nominal") : request.config,
+                              request.overrides);
   const double period = config.scenario.simulation.control_period_s;
   const double duration = request.duration_s > 0.0 ? request.duration_s : 10.0;
   const auto ticks = static_cast<std::int64_t>(std::llround(duration / period));

@@ -19,7 +19,8 @@
 namespace hydrosteer::cli {
 
 struct RunRequest {
-  std::string config;              ///< file or built-in name; empty: "nominal"
+  std::string config;              ///< file, "-" (stdin) or built-in name; empty: "nominal"
+  std::vector<io::ScenarioOverride> overrides;  ///< --set, applied in order
   std::filesystem::path out_dir = "out/run";
   std::string controller;          ///< empty: the scenario's
   std::string backend = "sim";

@@ -7,6 +7,7 @@
 #include "hydrosteer/analysis/paper_results.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/control/stability_certificate.hpp"
+#include "hydrosteer/version.hpp"
 
 namespace hydrosteer::analysis {
 namespace {
@@ -64,9 +65,15 @@ json certificate_json(const control::AbsmcDoGains& gains, double rho) {
 
 }  // namespace
 
+std::string tracking_metrics_json(const TrackingMetrics& metrics) {
+  return metrics_json(metrics).dump();
+}
+
 std::string reproduction_json(const Reproduction& r,
                               const std::function<std::string(const ScenarioRun&)>& trace_stem) {
   json doc;
+  doc["version"] = std::string(hydrosteer::version());
+  doc["git_commit"] = std::string(hydrosteer::git_commit());
   doc["settings"] = json{{"tuning_evaluations", r.settings.tuning.evaluations},
                          {"tuning_seed", r.settings.tuning.seed},
                          {"exploration_fraction", r.settings.tuning.exploration_fraction},

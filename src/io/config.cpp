@@ -1,12 +1,16 @@
 #include "hydrosteer/io/config.hpp"
 
+#include <array>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <utility>
 
 #include <fmt/format.h>
 
+#include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/input_file.hpp"
@@ -252,9 +256,23 @@ sim::Scenario load_scenario(const std::filesystem::path& file, sim::LoadedInputs
                         inputs, positions);
 }
 
-std::vector<std::string_view> builtin_scenario_names() { return {"nominal", "open_loop"}; }
+namespace {
+/// The paper's experiments that need no file (4.2.4 reads its cutting-load CSV).
+constexpr std::array<analysis::PaperExperiment, 3> kBuiltinPaperExperiments{
+    analysis::PaperExperiment::kNoDisturbance, analysis::PaperExperiment::kUncertainParameters,
+    analysis::PaperExperiment::kExternalDisturbance};
+}  // namespace
+
+std::vector<std::string_view> builtin_scenario_names() {
+  std::vector<std::string_view> names{"nominal", "open_loop"};
+  for (const auto e : kBuiltinPaperExperiments) names.push_back(analysis::scenario_name(e));
+  return names;
+}
 
 sim::Scenario builtin_scenario(std::string_view name) {
+  for (const auto e : kBuiltinPaperExperiments) {
+    if (name == analysis::scenario_name(e)) return analysis::paper_scenario(e);
+  }
   sim::Scenario scenario;
   if (name == "nominal") {
     scenario.description =
@@ -278,12 +296,147 @@ sim::Scenario builtin_scenario(std::string_view name) {
   throw InputError({}, "", message + " built-in scenarios: " + detail::join(names));
 }
 
-sim::Scenario resolve_scenario(const std::string& file_or_name, sim::LoadedInputs* inputs,
-                               KeyPositions* positions) {
+namespace {
+
+bool is_builtin_name(const std::string& file_or_name) {
   std::error_code ec;
   const bool looks_like_path = file_or_name.find('/') != std::string::npos ||
                                file_or_name.find(".toml") != std::string::npos;
-  if (std::filesystem::exists(file_or_name, ec) || looks_like_path) {
+  return file_or_name != kStdinScenario && !looks_like_path &&
+         !std::filesystem::exists(file_or_name, ec);
+}
+
+/// Standard input, bounded like a file (a scenario is a page of TOML).
+std::string read_stdin() {
+  std::string text;
+  char buffer[4096];
+  while (std::cin.read(buffer, sizeof buffer) || std::cin.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(std::cin.gcount()));
+    if (text.size() > kMaxScenarioFileBytes) {
+      throw InputError({std::string(kStdinSourceName)}, "",
+                       fmt::format("scenario text longer than {} bytes", kMaxScenarioFileBytes));
+    }
+  }
+  std::cin.clear();
+  return text;
+}
+
+/// `text` as one TOML basic string.
+std::string toml_quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+/// Merges `from` into `into`: tables both have (not inline ones: an inline table is a value)
+/// merge key by key, anything else in `from` replaces what `into` had. Nodes and keys are
+/// moved, so they keep their source (the override's origin).
+void merge_into(toml::table& into, toml::table& from) {
+  for (auto&& [key, node] : from) {
+    toml::node* existing = into.get(key.str());
+    toml::table* sub = node.as_table();
+    if (existing != nullptr && existing->is_table() && sub != nullptr && !sub->is_inline()) {
+      merge_into(*existing->as_table(), *sub);
+      continue;
+    }
+    into.erase(key.str());
+    node.visit([&, &k = key](auto& n) { into.insert(k, std::move(n)); });
+  }
+}
+
+void apply_override(toml::table& root, const ScenarioOverride& o) {
+  if (o.key.find_first_of("\r\n") != std::string::npos ||
+      o.value_text.find_first_of("\r\n") != std::string::npos) {
+    throw InputError({o.origin}, "", "an override is one line: KEY=VALUE");
+  }
+  toml::table overlay;
+  try {
+    overlay = toml::parse(o.key + " = " + o.value_text, o.origin);
+  } catch (const toml::parse_error&) {
+    try {  // not a TOML value: the text itself, as a string (--set reference.kind=sine)
+      overlay = toml::parse(o.key + " = " + toml_quoted(o.value_text), o.origin);
+    } catch (const toml::parse_error& e) {
+      throw InputError({o.origin}, "",
+                       fmt::format("'{}' is not a dotted TOML key such as plant.load.mass_kg "
+                                   "({})",
+                                   printable(o.key), e.description()));
+    }
+  }
+  merge_into(root, overlay);
+}
+
+}  // namespace
+
+ScenarioOverride parse_override(std::string_view assignment, std::string_view option) {
+  const auto trim = [](std::string_view t) {
+    const auto first = t.find_first_not_of(" \t");
+    if (first == std::string_view::npos) return std::string_view{};
+    return t.substr(first, t.find_last_not_of(" \t") - first + 1);
+  };
+  const auto eq = assignment.find('=');
+  const std::string_view key = eq == std::string_view::npos ? "" : trim(assignment.substr(0, eq));
+  if (key.empty()) {
+    throw InputError({std::string(option)}, "",
+                     fmt::format("'{}': expected KEY=VALUE, e.g. {} plant.load.mass_kg=120",
+                                 printable(assignment), option));
+  }
+  return {std::string(key), std::string(trim(assignment.substr(eq + 1))),
+          fmt::format("{} {}", option, printable(assignment, 120))};
+}
+
+detail::ScenarioDocument detail::read_scenario_document(
+    const std::string& file_or_name, const std::vector<ScenarioOverride>& overrides) {
+  ScenarioDocument doc;
+  if (file_or_name == kStdinScenario) {
+    doc.source = kStdinSourceName;
+    doc.base_dir = ".";
+    const std::string text = read_stdin();
+    require_text(text, doc.source, "scenario text");
+    doc.root = parse_toml(text, doc.source);
+  } else if (is_builtin_name(file_or_name)) {
+    doc.source = file_or_name;
+    doc.base_dir = ".";
+    doc.root = scenario_to_table(builtin_scenario(file_or_name));
+  } else {
+    const std::filesystem::path file(file_or_name);
+    doc.source = file.string();
+    doc.base_dir = file.parent_path().empty() ? "." : file.parent_path();
+    const std::string text = read_text_file(file, "scenario file", kMaxScenarioFileBytes);
+    require_text(text, doc.source, "scenario file");
+    doc.root = parse_toml(text, doc.source);
+  }
+  for (const auto& o : overrides) apply_override(doc.root, o);
+  return doc;
+}
+
+sim::Scenario resolve_scenario(const std::string& file_or_name,
+                               const std::vector<ScenarioOverride>& overrides,
+                               sim::LoadedInputs* inputs, KeyPositions* positions) {
+  if (overrides.empty() && file_or_name != kStdinScenario) {
+    return resolve_scenario(file_or_name, inputs, positions);
+  }
+  detail::ScenarioDocument doc = detail::read_scenario_document(file_or_name, overrides);
+  LoadContext ctx(doc.source);
+  sim::LoadedInputs loaded;
+  sim::Scenario scenario = load_document(doc.root, ctx, doc.base_dir, loaded);
+  if (inputs != nullptr) *inputs = std::move(loaded);
+  if (positions != nullptr) *positions = ctx.positions();
+  return scenario;
+}
+
+sim::Scenario resolve_scenario(const std::string& file_or_name, sim::LoadedInputs* inputs,
+                               KeyPositions* positions) {
+  if (file_or_name == kStdinScenario) return resolve_scenario(file_or_name, std::vector<ScenarioOverride>{}, inputs, positions);
+  if (!is_builtin_name(file_or_name)) {
     return load_scenario(file_or_name, inputs, positions);  // (reports a missing file)
   }
   sim::Scenario scenario = builtin_scenario(file_or_name);
@@ -303,6 +456,11 @@ void override_controller(sim::Scenario& scenario, std::string_view type_name) {
       if (matched || variant_name<Alt>() != type_name) return;
       matched = true;
       scenario.controller = Alt{};
+      // The paper's printed gains where it prints some (Section 4.1): one rule for every
+      // controller; the proportional test loop keeps its library defaults.
+      for (const auto& published : analysis::paper_gains()) {
+        if (std::holds_alternative<Alt>(published.config)) scenario.controller = published.config;
+      }
     };
     (try_one(std::integral_constant<std::size_t, I>{}), ...);
   }(std::make_index_sequence<std::variant_size_v<control::ControllerConfig>>{});

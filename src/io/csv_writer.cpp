@@ -1,8 +1,10 @@
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <fmt/format.h>
@@ -20,7 +22,8 @@ constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
 constexpr std::size_t kMaxNumberChars = 32;
 }  // namespace
 
-void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder& trace) {
+void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder& trace,
+                     std::string_view comment) {
   std::FILE* raw = std::fopen(file.c_str(), "w");
   if (raw == nullptr) {
     throw OutputError(fmt::format("cannot create {}: {}", file.string(), std::strerror(errno)));
@@ -29,6 +32,12 @@ void write_trace_csv(const std::filesystem::path& file, const sim::TraceRecorder
   const auto fail = [&file](int error) {
     return OutputError(fmt::format("cannot write {}: {}", file.string(), std::strerror(error)));
   };
+  for (std::size_t from = 0; from < comment.size();) {  // "# " lines before the header
+    const std::size_t to = std::min(comment.find('\n', from), comment.size());
+    const std::string line = fmt::format("# {}\n", comment.substr(from, to - from));
+    if (std::fwrite(line.data(), 1, line.size(), out.get()) != line.size()) throw fail(errno);
+    from = to + 1;
+  }
   const auto& names = trace.column_names();
   std::vector<const double*> columns;
   columns.reserve(names.size());

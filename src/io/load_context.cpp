@@ -9,6 +9,9 @@ namespace hydrosteer::io::detail {
 
 namespace {
 SourcePosition from_region(const std::string& file, const toml::source_region& region) {
+  // A node or key from another source than the document (a `--set` override merged into it)
+  // is named by that source alone: its line and column count in text the user did not write.
+  if (region.path && !region.path->empty() && *region.path != file) return {*region.path, 0, 0};
   return {file, region.begin.line, region.begin.column};
 }
 }  // namespace

@@ -11,7 +11,9 @@
 
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/summary.hpp"
+#include "hydrosteer/version.hpp"
 
 namespace hydrosteer::io {
 
@@ -51,6 +53,19 @@ std::string with_destination(std::string message, const std::filesystem::path& t
 
 const std::vector<std::string>& run_output_names() { return kRunOutputNames; }
 
+std::vector<std::string> run_output_names(TraceFormat traces) {
+  std::vector<std::string> names;
+  if (traces == TraceFormat::kCsv || traces == TraceFormat::kAll) names.push_back("trace.csv");
+  if (traces == TraceFormat::kMat || traces == TraceFormat::kAll) names.push_back("trace.mat");
+  names.push_back("summary.json");
+  return names;
+}
+
+std::string trace_comment(const sim::Scenario& scenario) {
+  return fmt::format("hydrosteer {} (commit {})\nscenario, as resolved (TOML):\n{}",
+                     hydrosteer::version(), hydrosteer::git_commit(), scenario_to_toml(scenario));
+}
+
 void check_output_directory(const std::filesystem::path& directory,
                             const std::vector<std::string>& file_names) {
   const std::string shown = directory.string();
@@ -85,8 +100,10 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
                                                      const RunOutcome& outcome,
                                                      MatVersion mat_version,
                                                      const std::vector<ExtraOutput>& extra,
-                                                     const Preflight* preflight) {
-  std::vector<std::string> names = kRunOutputNames;
+                                                     const Preflight* preflight,
+                                                     TraceFormat traces) {
+  std::vector<std::string> names = run_output_names(traces);
+  const std::size_t own = names.size();
   for (const auto& e : extra) names.push_back(e.file_name);
   check_output_directory(directory, names);
   std::vector<std::filesystem::path> created;
@@ -113,11 +130,21 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
         throw OutputError(with_destination(e.what(), temporaries[i], files[i]));
       }
     };
-    write(0, [&](const auto& f) { write_trace_csv(f, *outcome.trace); });
-    write(1, [&](const auto& f) { write_trace_mat(f, *outcome.trace, mat_version); });
-    write(2, [&](const auto& f) { write_summary_json(f, scenario, outcome, preflight); });
+    for (std::size_t i = 0; i < own; ++i) {
+      if (names[i] == "trace.csv") {
+        std::string comment = trace_comment(scenario);
+        while (!comment.empty() && comment.back() == '\n') comment.pop_back();
+        write(i, [&](const auto& f) { write_trace_csv(f, *outcome.trace, comment); });
+      } else if (names[i] == "trace.mat") {
+        write(i, [&](const auto& f) {
+          write_trace_mat(f, *outcome.trace, mat_version, settings_json(scenario));
+        });
+      } else {
+        write(i, [&](const auto& f) { write_summary_json(f, scenario, outcome, preflight); });
+      }
+    }
     for (std::size_t i = 0; i < extra.size(); ++i) {
-      write(kRunOutputNames.size() + i, [&](const auto& f) {
+      write(own + i, [&](const auto& f) {
         std::ofstream out(f, std::ios::binary);
         out << extra[i].content;
         out.close();

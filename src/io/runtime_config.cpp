@@ -89,33 +89,21 @@ RuntimeConfig parse_runtime_config(std::string_view toml_text, const std::string
   return config;
 }
 
-RuntimeConfig load_runtime_config(const std::string& file_or_name) {
+RuntimeConfig load_runtime_config(const std::string& file_or_name,
+                                  const std::vector<ScenarioOverride>& overrides) {
   std::error_code ec;
-  if (!std::filesystem::exists(file_or_name, ec)) {
+  if (overrides.empty() && file_or_name != kStdinScenario &&
+      !std::filesystem::exists(file_or_name, ec)) {
     RuntimeConfig config;
     // A built-in name, or the missing-file error.
     config.scenario = resolve_scenario(file_or_name, &config.inputs);
     return config;
   }
-  const std::filesystem::path file(file_or_name);
-  std::ifstream in(file);
-  if (!in || std::filesystem::is_directory(file, ec)) {
-    throw InputError({file_or_name}, "", "cannot read scenario file: not a readable file");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  detail::LoadContext ctx(file_or_name);
-  toml::table root;
-  try {
-    root = toml::parse(text.str(), file_or_name);
-  } catch (const toml::parse_error& e) {
-    throw InputError({file_or_name, e.source().begin.line, e.source().begin.column}, "",
-                     fmt::format("TOML syntax error: {}", e.description()));
-  }
+  detail::ScenarioDocument doc = detail::read_scenario_document(file_or_name, overrides);
+  detail::LoadContext ctx(doc.source);
   sim::LoadedInputs inputs;
-  const sim::Scenario scenario = detail::load_scenario_document(
-      root, ctx, file.parent_path().empty() ? "." : file.parent_path(), inputs);
-  RuntimeConfig config = detail::load_runtime_tables(root, ctx, scenario);
+  const sim::Scenario scenario = detail::load_scenario_document(doc.root, ctx, doc.base_dir, inputs);
+  RuntimeConfig config = detail::load_runtime_tables(doc.root, ctx, scenario);
   config.inputs = std::move(inputs);
   return config;
 }
@@ -144,10 +132,11 @@ rt::FaultSpec parse_fault_option(const std::string& option, const std::string& n
                            : fmt::format("{} = \"{}\"\n", key, value);
     }
   }
-  detail::LoadContext ctx("--fault " + option);
+  const std::string source = "--fault " + option;
+  detail::LoadContext ctx(source);
   toml::table table;
   try {
-    table = toml::parse(std::string_view(toml_text), std::string_view("--fault"));
+    table = toml::parse(std::string_view(toml_text), std::string_view(source));
   } catch (const toml::parse_error& e) {
     throw InputError({"--fault"}, "", fmt::format("'{}': {}", option, e.description()));
   }

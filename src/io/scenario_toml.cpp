@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "hydrosteer/sim/scenario.hpp"
+#include "runtime_tables.hpp"
 #include "scenario_writer.hpp"
 #include "table_loader.hpp"
 
@@ -200,6 +201,10 @@ void render(std::string& out, const TextTable& table, const std::string& path) {
 }
 
 }  // namespace
+
+toml::table detail::scenario_to_table(const sim::Scenario& s) {
+  return detail::write_scenario<TomlEmitter>(s);
+}
 
 std::string scenario_to_toml(const sim::Scenario& s) {
   const TextTable root = detail::write_scenario<TomlEmitter>(s);

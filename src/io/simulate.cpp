@@ -3,9 +3,11 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/gains_file.hpp"
 #include "hydrosteer/io/preflight.hpp"
 #include "hydrosteer/io/run_budget.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
@@ -14,18 +16,52 @@
 
 namespace hydrosteer::io {
 
+namespace {
+
+/// The controller for `scenario` from a gains file: the one of the scenario's type, or the
+/// file's only controller (whose type it then sets).
+void apply_gains_file(sim::Scenario& scenario, const std::filesystem::path& file) {
+  const auto gains = load_gains_file(file, scenario.simulation.control_period_s);
+  const auto type = [](const control::ControllerConfig& c) {
+    return std::visit([](const auto& g) { return std::string(g.kTypeName); }, c);
+  };
+  if (gains.size() == 1) {
+    scenario.controller = gains.front();
+    scenario.open_loop = false;
+    return;
+  }
+  std::vector<std::string> types;
+  for (const auto& g : gains) {
+    types.push_back(type(g));
+    if (!scenario.open_loop && g.index() == scenario.controller.index()) {
+      scenario.controller = g;
+      return;
+    }
+  }
+  throw InputError({file.string()}, "controllers",
+                   fmt::format("no controller of type '{}' in the file (it has: {}); choose one "
+                               "with --controller",
+                               scenario.open_loop ? std::string("(open loop)")
+                                                  : type(scenario.controller),
+                               fmt::join(types, ", ")));
+}
+
+}  // namespace
+
 SimulateReport simulate(const SimulateRequest& request) {
   sim::Scenario scenario;
   std::optional<RunOutcome> maybe_outcome;
   Preflight checks;
   std::string warnings;
   try {
-    check_output_directory(request.out_dir, run_output_names());  // before any work
+    check_output_directory(request.out_dir, run_output_names(request.traces));  // before work
     sim::LoadedInputs inputs;
-    KeyPositions where("nominal");
-    scenario = request.config.empty() ? builtin_scenario("nominal")
-                                      : resolve_scenario(request.config, &inputs, &where);
+    KeyPositions where;
+    scenario = resolve_scenario(
+        request.config.empty() ? std::string(kDefaultSimulateScenario) : request.config,
+        request.overrides, &inputs, &where);
     if (!request.controller.empty()) override_controller(scenario, request.controller);
+    if (!request.gains_file.empty()) apply_gains_file(scenario, request.gains_file);
     checks = preflight(scenario, inputs);
     require_budget(checks.budget, where);
     warnings = feasibility_warning(checks);
@@ -41,7 +77,8 @@ SimulateReport simulate(const SimulateRequest& request) {
   const RunOutcome& outcome = *maybe_outcome;
   std::vector<std::filesystem::path> files;
   try {
-    files = write_run_outputs(request.out_dir, scenario, outcome, request.mat_version, {}, &checks);
+    files = write_run_outputs(request.out_dir, scenario, outcome, request.mat_version, {}, &checks,
+                              request.traces);
   } catch (const OutputError& e) {
     return {2, fmt::format("error: {}\n", e.what()), warnings};
   } catch (const std::exception& e) {
@@ -59,7 +96,11 @@ SimulateReport simulate(const SimulateRequest& request) {
       scenario.simulation.control_period_s, 1e3 * m.peak_abs_error_m, 1e3 * m.rmse_m,
       m.peak_abs_command_V, m.rms_command_V);
   for (const auto& file : files) text += fmt::format("wrote      {}\n", file.string());
-  return {outcome.result.ok() ? 0 : 1, text, warnings};
+  // The feasibility warning was handed over before the run; the others are known now.
+  std::string after;
+  for (const auto& w : run_warnings(outcome, &checks, false)) after += "warning: " + w + "\n";
+  if (!after.empty() && request.warn) request.warn(after);
+  return {outcome.result.ok() ? 0 : 1, text, warnings + after};
 }
 
 }  // namespace hydrosteer::io

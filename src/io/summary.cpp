@@ -7,7 +7,9 @@
 
 #include "describe_json.hpp"
 #include "scenario_writer.hpp"
+#include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/version.hpp"
 
 namespace hydrosteer::io {
 
@@ -44,6 +46,32 @@ nlohmann::json finite_or_null(double value) {
 
 std::string settings_json(const sim::Scenario& scenario) { return settings(scenario).dump(2); }
 
+std::vector<std::string> run_warnings(const RunOutcome& outcome, const Preflight* preflight,
+                                      bool include_feasibility) {
+  std::vector<std::string> warnings;
+  if (include_feasibility && preflight != nullptr && preflight->assessed &&
+      !preflight->feasibility.feasible) {
+    std::string text = "the reference is INFEASIBLE for this plant (`hydrosteer check`): ";
+    bool first = true;
+    for (const auto& line : preflight->feasibility.findings) {
+      if (line.rfind("FAIL", 0) != 0) continue;
+      text += (first ? "" : "; ") + line;
+      first = false;
+    }
+    warnings.push_back(text);
+  }
+  const sim::RunResult& r = outcome.result;
+  if (!r.ok()) warnings.push_back("the run failed: " + describe_end(r));
+  const double saturated = outcome.metrics.whole_run.saturated_fraction;
+  if (std::isfinite(saturated) && saturated > kSaturationWarningFraction) {
+    warnings.push_back(fmt::format(
+        "the command was saturated during {:.1f} % of the run (more than {:g} %): the valve's "
+        "limit, not the controller, set the tracking",
+        100.0 * saturated, 100.0 * kSaturationWarningFraction));
+  }
+  return warnings;
+}
+
 std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome,
                          const Preflight* preflight) {
   const auto& r = outcome.result;
@@ -51,6 +79,8 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
   const analysis::TrackingMetrics& metrics = outcome.metrics.whole_run;
   nlohmann::json out;
   out["format"] = "hydrosteer-summary-1";
+  out["version"] = std::string(hydrosteer::version());
+  out["git_commit"] = std::string(hydrosteer::git_commit());
   out["scenario"] = {{"name", scenario.name},
                      {"description", scenario.description},
                      {"open_loop", scenario.open_loop}};
@@ -70,7 +100,13 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
   out["metrics"] = {{"peak_abs_tracking_error_m", finite_or_null(metrics.peak_abs_error_m)},
                     {"rms_tracking_error_m", finite_or_null(metrics.rmse_m)},
                     {"peak_abs_command_V", finite_or_null(metrics.peak_abs_command_V)},
-                    {"rms_command_V", finite_or_null(metrics.rms_command_V)}};
+                    {"rms_command_V", finite_or_null(metrics.rms_command_V)},
+                    {"transient_s", outcome.metrics.transient_s},
+                    {"whole_run", nlohmann::json::parse(analysis::tracking_metrics_json(
+                                      outcome.metrics.whole_run))},
+                    {"after_transient", nlohmann::json::parse(analysis::tracking_metrics_json(
+                                            outcome.metrics.after_transient))}};
+  out["warnings"] = run_warnings(outcome, preflight);
   if (preflight != nullptr) {
     out["feasibility"] = {{"assessed", preflight->assessed},
                           {"feasible", !preflight->assessed || preflight->feasibility.feasible},

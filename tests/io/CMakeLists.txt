@@ -1,7 +1,8 @@
 hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
   writers_test.cpp simulate_test.cpp docs_test.cpp one_run_path_test.cpp robustness_test.cpp
-  gains_file_test.cpp scenario_tables_test.cpp scenario_toml_test.cpp)
+  gains_file_test.cpp scenario_tables_test.cpp scenario_toml_test.cpp
+  overrides_test.cpp)
 # writers_test.cpp writes value trees through io's private mat_file.hpp (the matio plug-in).
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 # The writer tests read the .mat files back with matio and parse JSON themselves; the scenario
@@ -23,7 +24,7 @@ if(TARGET hydrosteer_cli)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
   set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
   add_test(NAME cli.simulate_nominal_writes_outputs
-           COMMAND sh -c "rm -rf '${out}/nominal' && '${cli}' simulate --out '${out}/nominal' && test -s '${out}/nominal/trace.csv' && test -s '${out}/nominal/trace.mat' && test -s '${out}/nominal/summary.json'")
+           COMMAND sh -c "rm -rf '${out}/nominal' && '${cli}' simulate --trace all --out '${out}/nominal' && test -s '${out}/nominal/trace.csv' && test -s '${out}/nominal/trace.mat' && test -s '${out}/nominal/summary.json'")
   add_test(NAME cli.simulate_open_loop_writes_outputs
            COMMAND sh -c "rm -rf '${out}/open_loop' && '${cli}' simulate --config '${PROJECT_SOURCE_DIR}/scenarios/open_loop.toml' --out '${out}/open_loop' && grep -q '\"open_loop\"' '${out}/open_loop/summary.json'")
   add_test(NAME cli.malformed_config_exits_2_and_writes_nothing
@@ -37,6 +38,38 @@ if(TARGET hydrosteer_cli)
   # Without its plug-in, simulate fails before leaving any output behind, and says why.
   add_test(NAME cli.missing_mat_plugin_is_an_output_error
            COMMAND sh -c "rm -rf '${out}/noplugin'; HYDROSTEER_MATIO_PLUGIN='${out}/no_such_plugin.so' '${cli}' simulate --out '${out}/noplugin' 2>'${out}.noplugin'; code=$?; cat '${out}.noplugin'; test $code -eq 2 && grep -q 'matio plug-in' '${out}.noplugin' && grep -q 'no_such_plugin.so' '${out}.noplugin' && test ! -e '${out}/noplugin'")
+  # --set KEY=VALUE gives the same run as a file stating the key: the summaries are identical
+  # (but for the budget's estimated run time, which is measured).
+  set(nominal ${PROJECT_SOURCE_DIR}/scenarios/nominal.toml)
+  add_test(NAME cli.set_equals_file
+           COMMAND sh -c "rm -rf '${out}/set_a' '${out}/set_b' && { cat '${nominal}'; printf '[plant.load]\\nmass_kg = 120.0\\n'; } > '${out}.mass120.toml' && '${cli}' simulate --config '${nominal}' --set plant.load.mass_kg=120 --trace none --out '${out}/set_a' && '${cli}' simulate --config '${out}.mass120.toml' --trace none --out '${out}/set_b' && grep -q '\"mass_kg\": 120.0' '${out}/set_a/summary.json' && grep -v estimated_run_time_s '${out}/set_a/summary.json' > '${out}.a' && grep -v estimated_run_time_s '${out}/set_b/summary.json' > '${out}.b' && cmp '${out}.a' '${out}.b'")
+  # A misspelt --set key exits 2 with the file's unknown-key message (did-you-mean, the valid
+  # keys), placed at the option; an out-of-bounds value gives the bounds message; nothing written.
+  add_test(NAME cli.set_unknown_key_exits_2
+           COMMAND sh -c "rm -rf '${out}/set_bad'; '${cli}' simulate --set plant.load.mas_kg=1 --out '${out}/set_bad' 2>'${out}.set.err'; code=$?; cat '${out}.set.err'; test $code -eq 2 && grep -q \"^error: --set plant.load.mas_kg=1: plant.load.mas_kg: unknown key; did you mean 'mass_kg'? valid: mass_kg, \" '${out}.set.err' && test ! -e '${out}/set_bad'")
+  add_test(NAME cli.set_out_of_bounds_exits_2
+           COMMAND sh -c "rm -rf '${out}/set_bad'; '${cli}' simulate --set plant.load.mass_kg=-1 --out '${out}/set_bad' 2>'${out}.set.err'; code=$?; cat '${out}.set.err'; test $code -eq 2 && grep -q '^error: --set plant.load.mass_kg=-1: plant.load.mass_kg: -1 is out of range: must be a finite value in (0, inf) kg' '${out}.set.err' && test ! -e '${out}/set_bad'")
+  # check and run take --set too, with the same messages.
+  add_test(NAME cli.check_and_run_take_set
+           COMMAND sh -c "'${cli}' check --set plant.load.mass_kg=120 | grep -q ', --set plant.load.mass_kg=120' || exit 1; '${cli}' check --set plant.load.mas_kg=1 2>&1 | grep -q \"did you mean 'mass_kg'\" || exit 1; rm -rf '${out}/run_set'; '${cli}' run --duration 0.1 --set plant.load.mas_kg=1 --out '${out}/run_set' 2>&1 | grep -q '^error: --set plant.load.mas_kg=1: plant.load.mas_kg: unknown key' || exit 1; test ! -e '${out}/run_set'")
+  # --config - reads the scenario from stdin: the same summary as the file.
+  add_test(NAME cli.config_stdin_equals_file
+           COMMAND sh -c "rm -rf '${out}/stdin_a' '${out}/stdin_b' && '${cli}' simulate --config - --trace none --out '${out}/stdin_a' < '${nominal}' && '${cli}' simulate --config '${nominal}' --trace none --out '${out}/stdin_b' && grep -v estimated_run_time_s '${out}/stdin_a/summary.json' > '${out}.sa' && grep -v estimated_run_time_s '${out}/stdin_b/summary.json' > '${out}.sb' && cmp '${out}.sa' '${out}.sb' && printf '[plant.load]\\nmas_kg = 1\\n' | '${cli}' simulate --config - --out '${out}/stdin_c' 2>&1 | grep -q '^error: <stdin>:2:1: plant.load.mas_kg: unknown key'")
+  # --trace none writes summary.json only; the default is mat; csv writes trace.csv whose
+  # leading '# ' lines carry the version, the commit and the resolved scenario.
+  add_test(NAME cli.trace_formats
+           COMMAND sh -c "rm -rf '${out}/tr_none' '${out}/tr_default' '${out}/tr_csv' && '${cli}' simulate --trace none --out '${out}/tr_none' && test \"$(ls '${out}/tr_none')\" = summary.json && '${cli}' simulate --out '${out}/tr_default' && test \"$(ls '${out}/tr_default' | tr '\\n' ' ')\" = 'summary.json trace.mat ' && '${cli}' simulate --trace csv --out '${out}/tr_csv' && test \"$(ls '${out}/tr_csv' | tr '\\n' ' ')\" = 'summary.json trace.csv ' && head -1 '${out}/tr_csv/trace.csv' | grep -q '^# hydrosteer ${PROJECT_VERSION} (commit ' && grep -q '^# type = .absmc-do.' '${out}/tr_csv/trace.csv' && grep -q '^time_s,' '${out}/tr_csv/trace.csv'")
+  # simulate without arguments: the paper's main result (ABSMC-DO, 4.2.1, feasible reference,
+  # no warning), sub-millimetre tracking; summary.json records version, commit and NRMSE.
+  add_test(NAME cli.simulate_default_is_paper_main_result
+           COMMAND sh -c "rm -rf '${out}/default' && '${cli}' simulate --trace none --out '${out}/default' 2>'${out}.default.err' && test ! -s '${out}.default.err' && grep -q '\"name\": \"paper_4_2_1_no_disturbance\"' '${out}/default/summary.json' && grep -q '\"controller\": \"absmc-do\"' '${out}/default/summary.json' && grep -q '\"feasible\": true' '${out}/default/summary.json' && grep -q '\"warnings\": \\[\\]' '${out}/default/summary.json' && grep -q '\"git_commit\": \"' '${out}/default/summary.json' && grep -q '\"nrmse\": ' '${out}/default/summary.json'")
+  # A saturated run (a 200 mm sine the valve cannot follow) warns on stderr and in summary.json.
+  add_test(NAME cli.saturated_run_warns
+           COMMAND sh -c "rm -rf '${out}/sat' && '${cli}' simulate --config '${nominal}' --set reference.amplitude_m=0.2 --trace none --out '${out}/sat' 2>'${out}.sat.err'; code=$?; cat '${out}.sat.err'; test $code -eq 0 && grep -q '^warning: the command was saturated during' '${out}.sat.err' && grep -q 'the command was saturated during' '${out}/sat/summary.json'")
+  # --controller X runs X with the paper's printed gains (PID kp = 0.0005 V/m); --gains FILE
+  # takes the controller of that type from a gains file.
+  add_test(NAME cli.controller_paper_gains_and_gains_file
+           COMMAND sh -c "rm -rf '${out}/pid_paper' '${out}/pid_file' && '${cli}' simulate --controller pid --trace none --out '${out}/pid_paper' && grep -q '\"proportional_V_per_m\": 0.0005' '${out}/pid_paper/summary.json' && printf '{\"controllers\": [{\"type\": \"abc\"}, {\"type\": \"pid\", \"proportional_V_per_m\": 1234.5}]}' > '${out}.gains.json' && '${cli}' simulate --controller pid --gains '${out}.gains.json' --trace none --out '${out}/pid_file' && grep -q '\"proportional_V_per_m\": 1234.5' '${out}/pid_file/summary.json'")
   add_test(NAME cli.bad_argument_exits_2
            COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
   add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)

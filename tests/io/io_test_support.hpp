@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "hydrosteer/io/simulate.hpp"
+
 namespace hydrosteer::testing {
 
 /// The source tree (CTest passes HYDROSTEER_SOURCE_DIR; see tests/CMakeLists.txt).
@@ -49,5 +51,12 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// io::simulate writing every trace file (trace.csv, trace.mat, summary.json): the tests that
+/// cover all outputs of a run (the CLI's default writes trace.mat only).
+inline io::SimulateReport simulate_all(io::SimulateRequest request) {
+  request.traces = io::TraceFormat::kAll;
+  return io::simulate(request);
+}
 
 }  // namespace hydrosteer::testing

@@ -54,7 +54,7 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
     for (const auto type : controller_type_names()) {
       SCOPED_TRACE(stem + " / " + std::string(type));
       testing::TempDir dir;
-      const SimulateReport report = simulate({file.string(), dir.path(), std::string(type)});
+      const SimulateReport report = testing::simulate_all({file.string(), dir.path(), std::string(type)});
       ASSERT_EQ(report.exit_code, 0) << report.text;
       const CsvTable simulated = read_csv(dir.path() / "trace.csv");
 

@@ -20,7 +20,7 @@ if(TARGET hydrosteer_cli)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
   set(config ${CMAKE_CURRENT_SOURCE_DIR}/data/run_absmc_1s.toml)
   add_test(NAME cli.run_sim_backend_writes_simulates_trace
-           COMMAND sh -c "rm -rf '${out}/run' '${out}/sim' && '${cli}' run --config '${config}' --out '${out}/run' && '${cli}' simulate --config '${config}' --out '${out}/sim' && cmp '${out}/run/trace.csv' '${out}/sim/trace.csv' && test -s '${out}/run/trace.mat' && grep -q '\"log_records_lost\": 0' '${out}/run/rt_stats.json' && grep -Eq '\"git_commit\": \"([0-9a-f]{40}(-dirty)?|unknown)\"' '${out}/run/rt_stats.json'")
+           COMMAND sh -c "rm -rf '${out}/run' '${out}/sim' && '${cli}' run --config '${config}' --out '${out}/run' && '${cli}' simulate --config '${config}' --trace all --out '${out}/sim' && cmp '${out}/run/trace.csv' '${out}/sim/trace.csv' && test -s '${out}/run/trace.mat' && grep -q '\"log_records_lost\": 0' '${out}/run/rt_stats.json' && grep -Eq '\"git_commit\": \"([0-9a-f]{40}(-dirty)?|unknown)\"' '${out}/run/rt_stats.json'")
   add_test(NAME cli.run_bad_fault_exits_2_and_writes_nothing
            COMMAND sh -c "rm -rf '${out}/badfault'; '${cli}' run --duration 1 --fault 'sensor_nan:chanel=position' --out '${out}/badfault' 2>'${out}.err'; code=$?; cat '${out}.err'; test $code -eq 2 && grep -q 'chanel' '${out}.err' && test ! -e '${out}/badfault'")
   add_test(NAME cli.ctl_talks_to_a_running_loop

@@ -33,14 +33,15 @@ port=$(cat "$work/port")
 timeout 120 "$bin" run --config "$scenario" --backend hil --hil-mode lockstep \
   --connect "127.0.0.1:$port" --key "$work/link.key" --out "$work/hil"
 timeout 120 "$bin" simulate --config "$src/scenarios/paper_4_2_1_no_disturbance.toml" \
-  --out "$work/sim" >/dev/null
+  --trace csv --out "$work/sim" >/dev/null
 wait "$server" || { echo "plant-server failed"; cat "$work/server.log"; exit 1; }
 trap - EXIT
 cat "$work/server.log"
 /usr/bin/python3 - "$work/sim/trace.csv" "$work/hil/trace.csv" <<'PY'
 import csv, sys
-sim = list(csv.reader(open(sys.argv[1])))
-hil = list(csv.reader(open(sys.argv[2])))
+# The leading '# ' lines (version, commit, resolved scenario) are not data.
+sim = list(csv.reader(l for l in open(sys.argv[1]) if not l.startswith("#")))
+hil = list(csv.reader(l for l in open(sys.argv[2]) if not l.startswith("#")))
 if len(sim) != len(hil):
     sys.exit(f"row count differs: simulate {len(sim) - 1}, hil {len(hil) - 1}")
 columns = sim[0]

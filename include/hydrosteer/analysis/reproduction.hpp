@@ -110,10 +110,14 @@ using ReproductionProgress = std::function<void(const std::string&, int, int)>;
                                      const ReproductionProgress& progress = {});
 
 /// Every metric, tuning result, certificate and table as one JSON document (deterministic:
-/// same inputs, same bytes). Trace file names are given per run by `trace_stem`.
+/// same inputs and build, same bytes), with the "version" and "git_commit" that made it. Trace file names are given per run by `trace_stem`.
 [[nodiscard]] std::string reproduction_json(
     const Reproduction& reproduction,
     const std::function<std::string(const ScenarioRun&)>& trace_stem);
+
+/// One window's metrics as a JSON object (the layout of metrics.json's "whole_run" and
+/// "after_transient"; NaN is null): summary.json carries the same object, written here once.
+[[nodiscard]] std::string tracking_metrics_json(const TrackingMetrics& metrics);
 
 /// Tuned gains as a JSON document {"controllers": [...]} (one object per controller with its
 /// "type" and every gain). io::parse_gains_json (io/gains_file.hpp) reads it back.

@@ -32,22 +32,57 @@ namespace hydrosteer::io {
                                            sim::LoadedInputs* inputs = nullptr,
                                            KeyPositions* positions = nullptr);
 
-/// The built-in scenarios: "nominal" (the paper's rig with every default; what `simulate` runs
-/// without --config) and "open_loop" (a 1 V, 1 Hz sine voltage into the valve, no controller:
-/// a system-identification run).
+/// The built-in scenarios: "nominal" (the paper's rig with every default: the proportional test
+/// loop on a 20 mm, 1 Hz sine), "open_loop" (a 1 V, 1 Hz sine voltage into the valve, no
+/// controller: a system-identification run), and the paper's experiments 4.2.1-4.2.3 by their
+/// names (analysis::paper_scenario, as scenarios/paper_*.toml; 4.2.4 reads a CSV and is a file
+/// only). `simulate` without --config runs "paper_4_2_1_no_disturbance".
 [[nodiscard]] std::vector<std::string_view> builtin_scenario_names();
 /// Throws InputError for an unknown name (listing the valid ones).
 [[nodiscard]] sim::Scenario builtin_scenario(std::string_view name);
 
-/// An existing file is loaded; otherwise `file_or_name` must be a built-in scenario name (whose
-/// `positions` know only its name).
+/// An existing file is loaded; "-" reads the scenario from standard input (named `<stdin>` in
+/// messages, relative CSV paths against the working directory); otherwise `file_or_name` must
+/// be a built-in scenario name (whose `positions` know only its name).
 [[nodiscard]] sim::Scenario resolve_scenario(const std::string& file_or_name,
                                              sim::LoadedInputs* inputs = nullptr,
                                              KeyPositions* positions = nullptr);
 
+/// The name `resolve_scenario` reads standard input for (`--config -`), and its source name.
+inline constexpr std::string_view kStdinScenario = "-";
+inline constexpr std::string_view kStdinSourceName = "<stdin>";
 
-/// Replaces the controller by alternative `type_name` with its default gains and makes the
-/// run closed loop; throws InputError listing the known types if there is none of that name.
+/// One override of a scenario key, as `--set plant.load.mass_kg=120` gives it. The value is
+/// TOML value text (`120`, `"pid"`, `[1.0, 2.0]`, `{ kind = "sine" }`); text that is not a TOML
+/// value is taken as a string, so `--set reference.kind=sine` needs no quotes. The key is a
+/// dotted TOML key; tables it names that the document lacks are created, as a file could
+/// write them. The override is applied to the parsed document before the one table loader runs,
+/// so an unknown key, a wrong type or a value out of bounds gives the file's message, placed at
+/// `origin` instead of file:line:column.
+struct ScenarioOverride {
+  std::string key;         ///< dotted: "plant.load.mass_kg"
+  std::string value_text;  ///< TOML value text, or a bare string
+  std::string origin;      ///< names it in messages: "--set plant.load.mass_kg=120"
+};
+
+/// Splits "KEY=VALUE" (the text of one --set) at its first '='; `option` names the option in
+/// `origin` and in the error. Throws InputError for text without a key or without '='.
+[[nodiscard]] ScenarioOverride parse_override(std::string_view assignment,
+                                              std::string_view option = "--set");
+
+/// resolve_scenario, then `overrides` applied in order (a later one wins) before validation.
+/// Without overrides this is exactly resolve_scenario; with them a built-in scenario is first
+/// written as its TOML document (scenario_to_toml's tables), so file and built-in take
+/// overrides alike.
+[[nodiscard]] sim::Scenario resolve_scenario(const std::string& file_or_name,
+                                             const std::vector<ScenarioOverride>& overrides,
+                                             sim::LoadedInputs* inputs = nullptr,
+                                             KeyPositions* positions = nullptr);
+
+
+/// Replaces the controller by alternative `type_name` with the paper's published gains
+/// (analysis::paper_gains: PID, ABC, ABSMC-DO; the proportional loop, which the paper does not
+/// use, with its defaults) and makes the run closed loop; throws InputError listing the known types if there is none of that name.
 void override_controller(sim::Scenario& scenario, std::string_view type_name);
 
 /// The controller type names hydrosteer knows (the `type` values of [controller]).

@@ -29,6 +29,11 @@ struct ExtraOutput {
 
 /// trace.csv, trace.mat, summary.json.
 [[nodiscard]] const std::vector<std::string>& run_output_names();
+/// The files a run with `traces` writes: the selected trace files, then summary.json.
+[[nodiscard]] std::vector<std::string> run_output_names(TraceFormat traces);
+
+/// The comment trace.csv starts with: version, commit and the resolved scenario as TOML.
+[[nodiscard]] std::string trace_comment(const sim::Scenario& scenario);
 
 /// Checks, before any work, that `directory` can take the outputs `file_names`: it is a
 /// writable directory, or can be created in a writable one; each output that exists is a
@@ -36,14 +41,16 @@ struct ExtraOutput {
 void check_output_directory(const std::filesystem::path& directory,
                             const std::vector<std::string>& file_names);
 
-/// Creates `directory` if needed and writes the three files (and `extra`, in the same
-/// all-or-nothing set; summary.json with `preflight`'s findings if given); returns their paths.
+/// Creates `directory` if needed and writes the files of `traces` and summary.json (and `extra`,
+/// in the same all-or-nothing set; summary.json with `preflight`'s findings if given); returns
+/// their paths. trace.csv starts with trace_comment, trace.mat holds the settings struct.
 /// Throws io::OutputError, and leaves the directory as it was, if any cannot be written.
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const RunOutcome& outcome,
                                                      MatVersion mat_version = MatVersion::kV5,
                                                      const std::vector<ExtraOutput>& extra = {},
-                                                     const Preflight* preflight = nullptr);
+                                                     const Preflight* preflight = nullptr,
+                                                     TraceFormat traces = TraceFormat::kAll);
 
 }  // namespace hydrosteer::io

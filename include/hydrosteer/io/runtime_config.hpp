@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/rt_describe.hpp"
 #include "hydrosteer/rt/faults.hpp"
 #include "hydrosteer/rt/supervisor.hpp"
@@ -25,9 +26,11 @@ struct RuntimeConfig {
   std::vector<rt::FaultSpec> faults;
 };
 
-/// A file, or a built-in scenario name (then every runtime table has its defaults). Throws
-/// io::InputError naming file:line:column, the key and what would be valid.
-[[nodiscard]] RuntimeConfig load_runtime_config(const std::string& file_or_name);
+/// A file, "-" (stdin) or a built-in scenario name (then every runtime table has its defaults),
+/// with `overrides` (--set) applied as io::resolve_scenario applies them. Throws
+/// io::InputError naming file:line:column (or the override), the key and what would be valid.
+[[nodiscard]] RuntimeConfig load_runtime_config(const std::string& file_or_name,
+                                                const std::vector<ScenarioOverride>& overrides = {});
 /// Same, from TOML text (tests).
 [[nodiscard]] RuntimeConfig parse_runtime_config(std::string_view toml_text,
                                                  const std::string& source_name);

@@ -2,7 +2,7 @@
 /// \file
 /// The JSON summary of a run (summary.json). Layout:
 ///   {
-///     "format": "hydrosteer-summary-1",
+///     "format": "hydrosteer-summary-1", "version": "0.1.0", "git_commit": "<40 hex>[-dirty]",
 ///     "scenario": {"name", "description", "open_loop"},
 ///     "settings": {"scenario": {"name", "description"},
 ///                  "plant": {"fluid": {...}, "cylinder": ..., "load": ..., "valve": ...},
@@ -15,7 +15,9 @@
 ///     "final_state": {"position_m", "velocity_m_per_s", "pressure1_Pa", "pressure2_Pa",
 ///                     "spool_position_m", "spool_velocity_m_per_s"},
 ///     "metrics": {"peak_abs_tracking_error_m", "rms_tracking_error_m",
-///                 "peak_abs_command_V", "rms_command_V"},
+///                 "peak_abs_command_V", "rms_command_V", "transient_s",
+///                 "whole_run": {...}, "after_transient": {...}},   (as metrics.json's runs)
+///     "warnings": ["...", ...],
 ///     "feasibility": {"assessed", "feasible", "findings": [...]},   (with a preflight)
 ///     "budget": {"trace_rows", "trace_columns", "trace_bytes", "estimated_run_time_s"}
 ///   }
@@ -28,12 +30,25 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "hydrosteer/io/preflight.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
+
+/// A run whose command was saturated during more than this fraction of its samples warns: its
+/// tracking then says more about the valve than about the controller.
+inline constexpr double kSaturationWarningFraction = 0.05;
+
+/// The warnings of a run, one line each (summary.json "warnings"; simulate prints each to
+/// stderr): an infeasible reference (the preflight's FAIL findings; left out with
+/// `include_feasibility` false, for a caller that printed it before the run), a failed run,
+/// saturation above kSaturationWarningFraction.
+[[nodiscard]] std::vector<std::string> run_warnings(const RunOutcome& outcome,
+                                                    const Preflight* preflight,
+                                                    bool include_feasibility = true);
 
 /// The summary as JSON text (pretty-printed, 2-space indent).
 /// With `preflight`, also what was known before the run: its feasibility finding (the same as
