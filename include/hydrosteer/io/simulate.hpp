@@ -28,7 +28,7 @@ struct SimulateRequest {
   std::filesystem::path out_dir;   ///< created if missing
   std::string controller;          ///< empty: as the scenario says; else its paper gains
   MatVersion mat_version = MatVersion::kV5;
-  /// Called with each warning text ("warning: ...\n" lines) as soon as it is known (the
+  /// Called with each warning text (lines starting "warning: ") as soon as it is known (the
   /// reference's feasibility before the run, the others after it); may be empty.
   std::function<void(const std::string&)> warn = {};
   std::vector<ScenarioOverride> overrides = {};  ///< --set, applied in order

@@ -2,7 +2,7 @@
 /// \file
 /// The JSON summary of a run (summary.json). Layout:
 ///   {
-///     "format": "hydrosteer-summary-1", "version": "0.1.0", "git_commit": "<40 hex>[-dirty]",
+///     "format": "hydrosteer-summary-1", "version": "0.1.0", "git_commit": "(40 hex digits, -dirty)",
 ///     "scenario": {"name", "description", "open_loop"},
 ///     "settings": {"scenario": {"name", "description"},
 ///                  "plant": {"fluid": {...}, "cylinder": ..., "load": ..., "valve": ...},
