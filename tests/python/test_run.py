@@ -20,7 +20,7 @@ class RunTest(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = scratch()
         out = pathlib.Path(cls.tmp.name) / "simulate"
-        cli("simulate", "--config", PAPER_4_2_1, "--out", out)
+        cli("simulate", "--config", PAPER_4_2_1, "--trace", "csv", "--out", out)
         cls.cli_trace = read_csv_trace(out / "trace.csv")
         cls.cli_summary = json.loads((out / "summary.json").read_text())
         cls.result = hydrosteer.run(PAPER_4_2_1)
