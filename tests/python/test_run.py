@@ -83,7 +83,11 @@ class RunTest(unittest.TestCase):
             self.assertIn("proportional_V_per_m", str(raised.exception))
         from_dict = hydrosteer.run(PAPER_4_2_1, gains=PAPER_PID,
                                    overrides={"simulation.duration_s": 1.0})
-        defaults = hydrosteer.run(PAPER_4_2_1, controller="pid",
+        # controller= alone gives the paper's published gains (as `simulate --controller`);
+        # a gains dict with only the type gives the library defaults.
+        paper = hydrosteer.run(PAPER_4_2_1, controller="pid",
+                               overrides={"simulation.duration_s": 1.0})
+        defaults = hydrosteer.run(PAPER_4_2_1, gains={"type": "pid"},
                                   overrides={"simulation.duration_s": 1.0})
         untyped = {k: v for k, v in PAPER_PID.items() if k != "type"}
         typed_by_argument = hydrosteer.run(PAPER_4_2_1, controller="pid", gains=untyped,
@@ -95,6 +99,8 @@ class RunTest(unittest.TestCase):
                          0.0005)
         self.assertTrue(numpy.array_equal(from_dict.trace["command_V"],
                                           from_file.trace["command_V"]))
+        self.assertTrue(numpy.array_equal(from_dict.trace["command_V"],
+                                          paper.trace["command_V"]))
         self.assertFalse(numpy.array_equal(from_dict.trace["command_V"],
                                            defaults.trace["command_V"]))
         with self.assertRaises(hydrosteer.InputError) as raised:
