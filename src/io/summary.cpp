@@ -100,12 +100,13 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
   out["metrics"] = {{"peak_abs_tracking_error_m", finite_or_null(metrics.peak_abs_error_m)},
                     {"rms_tracking_error_m", finite_or_null(metrics.rmse_m)},
                     {"peak_abs_command_V", finite_or_null(metrics.peak_abs_command_V)},
-                    {"rms_command_V", finite_or_null(metrics.rms_command_V)},
-                    {"transient_s", outcome.metrics.transient_s},
-                    {"whole_run", nlohmann::json::parse(analysis::tracking_metrics_json(
-                                      outcome.metrics.whole_run))},
-                    {"after_transient", nlohmann::json::parse(analysis::tracking_metrics_json(
-                                            outcome.metrics.after_transient))}};
+                    {"rms_command_V", finite_or_null(metrics.rms_command_V)}};
+  out["metrics_windows"] = {
+      {"transient_s", outcome.metrics.transient_s},
+      {"whole_run",
+       nlohmann::json::parse(analysis::tracking_metrics_json(outcome.metrics.whole_run))},
+      {"after_transient",
+       nlohmann::json::parse(analysis::tracking_metrics_json(outcome.metrics.after_transient))}};
   out["warnings"] = run_warnings(outcome, preflight);
   if (preflight != nullptr) {
     out["feasibility"] = {{"assessed", preflight->assessed},

@@ -104,7 +104,7 @@ TEST(SimulateOutputs, SummaryCarriesTheReproductionsMetricsVersionAndNoWarning) 
   for (const char* window : {"whole_run", "after_transient"}) {
     const auto& m = std::string(window) == "whole_run" ? outcome.metrics.whole_run
                                                        : outcome.metrics.after_transient;
-    const auto& s = j["metrics"][window];
+    const auto& s = j["metrics_windows"][window];
     EXPECT_EQ(s["nrmse"].get<double>(), m.nrmse) << window;
     EXPECT_EQ(s["iae_m_s"].get<double>(), m.iae_m_s) << window;
     EXPECT_EQ(s["rmse_m"].get<double>(), m.rmse_m) << window;
@@ -112,7 +112,7 @@ TEST(SimulateOutputs, SummaryCarriesTheReproductionsMetricsVersionAndNoWarning) 
     EXPECT_EQ(s["command_increment_rms_V"].get<double>(), m.command_increment_rms_V) << window;
     EXPECT_EQ(s["samples"].get<std::int64_t>(), m.samples) << window;
   }
-  EXPECT_LT(j["metrics"]["after_transient"]["peak_abs_error_m"].get<double>(), 1e-3);
+  EXPECT_LT(j["metrics_windows"]["after_transient"]["peak_abs_error_m"].get<double>(), 1e-3);
 }
 
 TEST(SimulateOutputs, ASaturatedRunWarnsInTheSummaryAndThroughWarn) {
@@ -125,7 +125,7 @@ TEST(SimulateOutputs, ASaturatedRunWarnsInTheSummaryAndThroughWarn) {
   const SimulateReport report = simulate(request);
   ASSERT_EQ(report.exit_code, 0) << report.text;
   const auto j = summary(dir.path());
-  ASSERT_GE(j["metrics"]["whole_run"]["saturated_fraction"].get<double>(),
+  ASSERT_GE(j["metrics_windows"]["whole_run"]["saturated_fraction"].get<double>(),
             kSaturationWarningFraction);
   bool saturation = false;
   bool infeasible = false;

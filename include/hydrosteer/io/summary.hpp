@@ -15,8 +15,9 @@
 ///     "final_state": {"position_m", "velocity_m_per_s", "pressure1_Pa", "pressure2_Pa",
 ///                     "spool_position_m", "spool_velocity_m_per_s"},
 ///     "metrics": {"peak_abs_tracking_error_m", "rms_tracking_error_m",
-///                 "peak_abs_command_V", "rms_command_V", "transient_s",
-///                 "whole_run": {...}, "after_transient": {...}},   (as metrics.json's runs)
+///                 "peak_abs_command_V", "rms_command_V"},
+///     "metrics_windows": {"transient_s", "whole_run": {...}, "after_transient": {...}},
+///                                              (every metric, as metrics.json's runs)
 ///     "warnings": ["...", ...],
 ///     "feasibility": {"assessed", "feasible", "findings": [...]},   (with a preflight)
 ///     "budget": {"trace_rows", "trace_columns", "trace_bytes", "estimated_run_time_s"}
