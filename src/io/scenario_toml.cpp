@@ -203,7 +203,8 @@ void render(std::string& out, const TextTable& table, const std::string& path) {
 }  // namespace
 
 toml::table detail::scenario_to_table(const sim::Scenario& s) {
-  return detail::write_scenario<TomlEmitter>(s);
+  // The export reads back exactly (the round-trip tests).
+  return toml::parse(std::string_view(scenario_to_toml(s)), std::string_view("built-in scenario"));
 }
 
 std::string scenario_to_toml(const sim::Scenario& s) {
