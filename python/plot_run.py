@@ -32,6 +32,10 @@ import scipy.io.matlab  # noqa: E402
 EXIT_INVALID_INPUT = 2
 # The metrics a reader looks for first (tracking), then every other one in summary.json order.
 LEADING_METRICS = ["rms_tracking_error_m", "peak_abs_tracking_error_m"]
+# Keys of a metrics window that repeat `metrics` under another name, or only say where the
+# window is (summary.json: metrics_windows).
+WINDOW_DUPLICATES = {"rmse_m", "peak_abs_error_m", "peak_abs_command_V", "rms_command_V",
+                     "samples", "start_s", "end_s"}
 TRACE_COLUMNS_NEEDED = ["time_s", "reference_position_m", "position_m"]
 
 
@@ -204,11 +208,24 @@ def plot(run_dir):
         print(p)
 
 
+def run_metrics(summary):
+    """A run's whole-run metrics: summary.json's `metrics`, then the whole-run window's other
+    numbers (NRMSE, IAE, saturated fraction, command-increment RMS, ...) from
+    `metrics_windows.whole_run`; the window's duplicates of `metrics` under other names
+    (rmse_m, peak_abs_error_m, samples, start_s, end_s) are left out."""
+    metrics = dict((summary or {}).get("metrics", {}))
+    window = ((summary or {}).get("metrics_windows") or {}).get("whole_run") or {}
+    for key, value in window.items():
+        if key not in metrics and key not in WINDOW_DUPLICATES:
+            metrics[key] = value
+    return metrics
+
+
 def metric_names(summaries):
     """Every metric key of the runs: the tracking ones first, then in order of appearance."""
     names = []
     for s in summaries:
-        for key in (s or {}).get("metrics", {}):
+        for key in run_metrics(s):
             if key not in names:
                 names.append(key)
     return [k for k in LEADING_METRICS if k in names] + [k for k in names
@@ -230,7 +247,7 @@ def table(run_dirs, summaries):
     rows = [header]
     for run_dir, s in zip(run_dirs, summaries):
         scenario, controller = run_label(run_dir, s)
-        metrics = s.get("metrics", {})
+        metrics = run_metrics(s)
         rows.append([run_dir, scenario, controller, s.get("run", {}).get("status", "?")]
                     + [format_value(metrics[k]) if k in metrics else "-" for k in names])
     return rows
@@ -273,7 +290,8 @@ def compare(run_dirs, out):
     ax.set_ylabel("tracking error $x_p - r$ (mm)")
     ax.set_title("Tracking errors")
     # Below the axes, one entry per line: long directory names never cover the curves.
-    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.18), ncol=1, borderaxespad=0.0)
+    if traces:
+        ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.18), ncol=1, borderaxespad=0.0)
     print_table(table(run_dirs, summaries))
     for d, s in zip(run_dirs, summaries):
         for w in s.get("warnings", []) or []:

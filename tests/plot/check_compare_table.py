@@ -5,12 +5,17 @@ Usage: check_compare_table.py TABLE_FILE DIR...
 The table (stdout of compare) must have one row per DIR, starting with DIR, whose scenario and
 controller cells are summary.json's and whose cell under each metric's name equals that metric
 of summary.json to the printed precision (4 significant digits). Every metric of every
-summary.json must be a column. Exit 0 when all hold, 1 with one line per mismatch.
+summary.json (`metrics` and the whole-run window's NRMSE, IAE, saturated fraction, command-
+increment RMS, ...) must be a column. Exit 0 when all hold, 1 with one line per mismatch.
 """
 import json
 import math
 import os
 import sys
+
+# As python/plot_run.py: window keys that repeat `metrics` or only place the window.
+WINDOW_DUPLICATES = {"rmse_m", "peak_abs_error_m", "peak_abs_command_V", "rms_command_V",
+                     "samples", "start_s", "end_s"}
 
 
 def main():
@@ -36,7 +41,15 @@ def main():
                             f"{summary['scenario']['name']}")
         if cells.get("controller") != summary["run"]["controller"]:
             problems.append(f"{d}: controller {cells.get('controller')}")
-        for key, value in summary["metrics"].items():
+        # The whole-run metrics: `metrics`, then the whole-run window's other numbers.
+        expected = dict(summary["metrics"])
+        for key, value in summary.get("metrics_windows", {}).get("whole_run", {}).items():
+            if key not in expected and key not in WINDOW_DUPLICATES:
+                expected[key] = value
+        for required in ("nrmse", "iae_m_s", "saturated_fraction", "command_increment_rms_V"):
+            if required not in expected:
+                problems.append(f"{d}: summary.json has no whole-run {required}")
+        for key, value in expected.items():
             if key not in cells:
                 problems.append(f"{d}: metric {key} is not a column")
                 continue
