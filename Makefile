@@ -28,7 +28,7 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # The CLI (bin/hydrosteer), the scripts it runs (share/hydrosteer/python), the Python module
-# (lib/python3/dist-packages/hydrosteer), the libraries, headers and CMake package, under PREFIX.
+# (lib/python3.X/dist-packages/hydrosteer, on Debian's path for /usr/local and /usr), the libraries, headers and CMake package, under PREFIX.
 # scripts/check_fresh_install.sh checks it from a fresh clone.
 # `make install PREFIX=$HOME/.local CMAKE_FLAGS="-DHYDROSTEER_BUILD_TESTS=OFF
 # -DHYDROSTEER_BUILD_BENCH=OFF"` skips building the test and benchmark suites.

@@ -4,7 +4,7 @@
 # library, CLI, scripts and Python module; tests and benchmarks not built), then, from that
 # prefix alone, tests/install/run.sh's checks: the installed `hydrosteer reproduce --quick`
 # runs its installed report script, and /usr/bin/python3 with
-# PYTHONPATH=<prefix>/lib/python3/dist-packages imports hydrosteer and runs a scenario.
+# PYTHONPATH=<prefix>/lib/python3.X/dist-packages imports hydrosteer and runs a scenario.
 # Usage: scripts/check_fresh_install.sh [WORK_DIR]   (default: a new mktemp -d; kept afterwards)
 set -eu
 repo=$(git -C "$(dirname "$0")/.." rev-parse --show-toplevel)

@@ -1,15 +1,17 @@
 # The Python module `hydrosteer` (docs/python.md): the package hydrosteer/__init__.py and its
 # C++ extension _hydrosteer (module.cpp, pybind11), assembled in <build>/python/hydrosteer/ so
 # that `PYTHONPATH=<build>/python /usr/bin/python3 -c 'import hydrosteer'` works in the build
-# tree, and installed to <prefix>/lib/python3/dist-packages/hydrosteer/ (Debian's layout for
-# /usr/bin/python3). Debian's interpreter explicitly: the python3 first on PATH may be another
+# tree, and installed to <prefix>/lib/python3.X/dist-packages/hydrosteer/: the directory Debian's
+# /usr/bin/python3 searches under /usr/local (the default prefix) and under /usr alike, so an
+# installed module imports without PYTHONPATH. Debian's interpreter explicitly: the python3 first on PATH may be another
 # one, without numpy.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
 find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG REQUIRED)  # Python3_FOUND: pybind11 uses FindPython3's
 
 set(HYDROSTEER_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python/hydrosteer)
-set(HYDROSTEER_PYTHON_INSTALL_DIR lib/python3/dist-packages/hydrosteer)
+set(HYDROSTEER_PYTHON_INSTALL_DIR
+    lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages/hydrosteer)
 
 # NO_EXTRAS: no link-time optimisation (it doubled the link time; the module only calls into
 # the static libraries) and no stripping.

@@ -6,8 +6,10 @@
 #      is given (--python) is a wrapper that records the script path it was handed, so the test
 #      fails if the CLI ran any other copy (e.g. the source tree's), then runs /usr/bin/python3.
 #      With the installed scripts moved away, it must refuse (exit 2) and write nothing.
-#   2. with WITH_PYTHON=1: /usr/bin/python3 with PYTHONPATH=<prefix>/lib/python3/dist-packages
-#      imports the installed module (not the build tree's) and runs one scenario.
+#   2. with WITH_PYTHON=1: the module is installed to <prefix>/lib/python3.X/dist-packages,
+#      which Debian's /usr/bin/python3 searches when the prefix is /usr/local (the default) or
+#      /usr; with PYTHONPATH pointing there, it imports the installed module (not the build
+#      tree's) and runs one scenario.
 # Usage: run.sh BUILD_DIR WORK_DIR [WITH_PYTHON]
 #        run.sh - WORK_DIR [WITH_PYTHON]   (WORK_DIR/prefix is installed already: checks only)
 # scripts/check_fresh_install.sh runs the same checks after a fresh clone and `make install`.
@@ -54,7 +56,16 @@ fi
 
 # 2. the installed Python module
 if [ "$with_python" = 1 ]; then
-  PYTHONPATH="$prefix/lib/python3/dist-packages" /usr/bin/python3 -c '
+  site=$(/usr/bin/python3 -c 'import sys; print(f"lib/python{sys.version_info[0]}.{sys.version_info[1]}/dist-packages")')
+  if [ ! -f "$prefix/$site/hydrosteer/__init__.py" ]; then
+    echo "FAIL: the module is not installed at $prefix/$site/hydrosteer" >&2
+    exit 1
+  fi
+  if ! /usr/bin/python3 -c 'import sys; sys.exit(0 if "/usr/local/" + sys.argv[1] in sys.path else 1)' "$site"; then
+    echo "FAIL: /usr/local/$site is not on /usr/bin/python3's default path: make install would need PYTHONPATH" >&2
+    exit 1
+  fi
+  PYTHONPATH="$prefix/$site" /usr/bin/python3 -c '
 import sys, hydrosteer
 prefix = sys.argv[1]
 assert hydrosteer.__file__.startswith(prefix), hydrosteer.__file__
