@@ -46,9 +46,9 @@ if(TARGET hydrosteer_cli)
   # A misspelt --set key exits 2 with the file's unknown-key message (did-you-mean, the valid
   # keys), placed at the option; an out-of-bounds value gives the bounds message; nothing written.
   add_test(NAME cli.set_unknown_key_exits_2
-           COMMAND sh -c "rm -rf '${out}/set_bad'; '${cli}' simulate --set plant.load.mas_kg=1 --out '${out}/set_bad' 2>'${out}.set.err'; code=$?; cat '${out}.set.err'; test $code -eq 2 && grep -q \"^error: --set plant.load.mas_kg=1: plant.load.mas_kg: unknown key; did you mean 'mass_kg'? valid: mass_kg, \" '${out}.set.err' && test ! -e '${out}/set_bad'")
+           COMMAND sh -c "rm -rf '${out}/set_bad_key'; '${cli}' simulate --set plant.load.mas_kg=1 --out '${out}/set_bad_key' 2>'${out}.set_key.err'; code=$?; cat '${out}.set_key.err'; test $code -eq 2 && grep -q \"^error: --set plant.load.mas_kg=1: plant.load.mas_kg: unknown key; did you mean 'mass_kg'? valid: mass_kg, \" '${out}.set_key.err' && test ! -e '${out}/set_bad_key'")
   add_test(NAME cli.set_out_of_bounds_exits_2
-           COMMAND sh -c "rm -rf '${out}/set_bad'; '${cli}' simulate --set plant.load.mass_kg=-1 --out '${out}/set_bad' 2>'${out}.set.err'; code=$?; cat '${out}.set.err'; test $code -eq 2 && grep -q '^error: --set plant.load.mass_kg=-1: plant.load.mass_kg: -1 is out of range: must be a finite value in (0, inf) kg' '${out}.set.err' && test ! -e '${out}/set_bad'")
+           COMMAND sh -c "rm -rf '${out}/set_bad_bounds'; '${cli}' simulate --set plant.load.mass_kg=-1 --out '${out}/set_bad_bounds' 2>'${out}.set_bounds.err'; code=$?; cat '${out}.set_bounds.err'; test $code -eq 2 && grep -q '^error: --set plant.load.mass_kg=-1: plant.load.mass_kg: -1 is out of range: must be a finite value in (0, inf) kg' '${out}.set_bounds.err' && test ! -e '${out}/set_bad_bounds'")
   # check and run take --set too, with the same messages.
   add_test(NAME cli.check_and_run_take_set
            COMMAND sh -c "'${cli}' check --set plant.load.mass_kg=120 | grep -q ', --set plant.load.mass_kg=120' || exit 1; '${cli}' check --set plant.load.mas_kg=1 2>&1 | grep -q \"did you mean 'mass_kg'\" || exit 1; rm -rf '${out}/run_set'; '${cli}' run --duration 0.1 --set plant.load.mas_kg=1 --out '${out}/run_set' 2>&1 | grep -q '^error: --set plant.load.mas_kg=1: plant.load.mas_kg: unknown key' || exit 1; test ! -e '${out}/run_set'")
