@@ -60,10 +60,19 @@ struct Key {
   std::string fallback;  ///< same spelling as `value`
 };
 
+struct NamedTextTable;
+
 /// A TOML table as text: its keys in the order of the Describe<> tables, then its sub-tables.
+/// (A named struct, not std::pair<std::string, TextTable>: a pair of an incomplete type is
+/// ill-formed, and clang rejects it.)
 struct TextTable {
   std::vector<Key> keys;
-  std::vector<std::pair<std::string, TextTable>> tables;
+  std::vector<NamedTextTable> tables;
+};
+
+struct NamedTextTable {
+  std::string name;
+  TextTable table;
 };
 
 template <class Row>
@@ -144,7 +153,7 @@ struct TomlEmitter {
     for (auto& table : from.tables) into.tables.push_back(std::move(table));
   }
   static void put(Table& into, std::string_view name, Table&& sub) {
-    into.tables.emplace_back(std::string(name), std::move(sub));
+    into.tables.push_back(NamedTextTable{std::string(name), std::move(sub)});
   }
 };
 
