@@ -53,5 +53,8 @@ void register_run(CLI::App& app);        // cmd_run.cpp (real-time runtime)
 void register_ctl(CLI::App& app);        // cmd_ctl.cpp (control socket client)
 void register_plot(CLI::App& app);       // cmd_plot.cpp (figure of one run)
 void register_compare(CLI::App& app);    // cmd_plot.cpp (table and figure of several runs)
+/// Registers `campaign` (cmd_campaign.cpp); `campaign report` and `campaign replay` add
+/// themselves to it via app.get_subcommand("campaign"), so register_campaign comes first.
+void register_campaign(CLI::App& app);
 
 }  // namespace hydrosteer::cli
