@@ -54,6 +54,11 @@ std::vector<FieldError> validate(const Scenario& s) {
     if (!(channel->max_value > channel->min_value)) {
       errors.push_back({fmt::format("sensors.{}.max_value", name), channel->max_value,
                         fmt::format("must exceed min_value ({:g})", channel->min_value)});
+    } else if (std::abs(channel->offset) > channel->max_value - channel->min_value) {
+      errors.push_back({fmt::format("sensors.{}.offset", name), channel->offset,
+                        fmt::format("|offset| must not exceed the channel's span "
+                                    "max_value - min_value = {:g}",
+                                    channel->max_value - channel->min_value)});
     }
   }
   if (!(s.actuator.max_voltage_V > s.actuator.min_voltage_V)) {

@@ -39,6 +39,7 @@ Sensors::Sensors(const SensorParameters& parameters, double control_period_s)
       throw std::invalid_argument("delay_samples must be in [0, 10000]");
     }
     if (!(p.lowpass_cutoff_Hz >= 0.0)) throw std::invalid_argument("lowpass_cutoff_Hz must be >= 0");
+    if (!std::isfinite(p.offset)) throw std::invalid_argument("sensor offset must be finite");
     Channel& c = channels_[i];
     c.p = p;
     c.delay_line.assign(static_cast<std::size_t>(p.delay_samples) + 1, 0.0);
@@ -65,10 +66,11 @@ void Sensors::reset() noexcept {
 double Sensors::process(Channel& c, double truth) noexcept {
   // Delay: the line holds the last delay_samples + 1 values; before it fills, the oldest
   // available value (the first sample) is returned.
-  double value = truth;
+  const double biased = truth + c.p.offset;
+  double value = biased;
   const std::size_t n = c.delay_line.size();
   if (n > 1) {
-    c.delay_line[c.head] = truth;
+    c.delay_line[c.head] = biased;
     const std::size_t oldest = (c.head + 1) % n;
     value = c.delay_line[oldest] == c.delay_line[oldest] ? c.delay_line[oldest] : c.delay_line[0];
     c.head = oldest;

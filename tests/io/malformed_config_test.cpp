@@ -69,6 +69,8 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"disturbance_window_reversed.toml", 5, "disturbance.off_s", "must exceed on_s"},
         Case{"sensor_range_empty.toml", 1, "sensors.position.max_value",
              "must exceed min_value"},
+        Case{"sensor_offset_beyond_span.toml", 4, "sensors.pressure1.offset",
+             "must not exceed the channel's span max_value - min_value = 2e+07"},
         // Rules a constructor checks (Pid, Abc, RandomForce::make, MultiSineReference::make),
         // read by the loader from the same validate(): file:line:key, never the scenario name.
         Case{"pid_tracking_faster_than_period.toml", 7, "controller.tracking_time_constant_s",

@@ -93,5 +93,27 @@ TEST(Sensors, DelayShiftsByWholeSamplesAndLowPassHasItsTimeConstant) {
   EXPECT_NEAR(y / 0.01, 1.0 - std::exp(-1.0), 0.02);
 }
 
+TEST(Sensors, OffsetBiasesTheReadingBeforeTheDelayAndTheAdClamp) {
+  SensorParameters p;
+  p.position = {-0.25, 0.25, 0, 0.0, 2, 0.0, 1.5e-3};  // no A/D, no noise, 2-sample delay
+  p.pressure1 = {0.0, 20.0e6, 0, 0.0, 0, 0.0, -1.0e5};
+  p.pressure2 = {0.0, 20.0e6, 16, 0.0, 0, 0.0, 2.0e5};  // 16-bit A/D: the bias reaches the clamp
+  Sensors biased(p, 1e-3);
+  for (int i = 0; i < 5; ++i) {
+    const auto m = biased.sample(i * 1e-3, state_at(0.001 * i, 7.0e6, 19.9e6), 0.0);
+    // The delay line holds biased values: before it fills, the first (biased) sample.
+    EXPECT_DOUBLE_EQ(m.position_m, 0.001 * std::max(0, i - 2) + 1.5e-3) << "sample " << i;
+    EXPECT_DOUBLE_EQ(m.pressure1_Pa, 6.9e6);
+    // 19.9 MPa + 0.2 MPa is beyond the 20 MPa range: the top code, not 20.1 MPa.
+    EXPECT_DOUBLE_EQ(m.pressure2_Pa, 20.0e6 - 20.0e6 / 65536.0);
+  }
+  SensorParameters ideal = p;
+  ideal.ideal = true;  // ideal sensors pass the truth: no bias either
+  Sensors exact(ideal, 1e-3);
+  EXPECT_EQ(exact.sample(0.0, state_at(0.004, 7.0e6, 19.9e6), 0.0).pressure1_Pa, 7.0e6);
+  p.position.offset = std::nan("");
+  EXPECT_THROW(Sensors(p, 1e-3), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace hydrosteer::sim

@@ -5,7 +5,11 @@
 /// Position: MTS magnetostrictive sensor, 0.1 mm accuracy, 500 mm range. Pressures: two
 /// 0-20 MPa transducers, +-0.5 % of full scale. All pass a 16-bit A/D. The command leaves through
 /// a 12-bit D/A (PCI-6126 class) with saturation. Each effect can be switched off (ideal).
-/// Sampling order inside `sample`: truth -> delay -> noise -> low-pass -> quantisation.
+/// Sampling order inside `sample` (per channel, unless `ideal`):
+///   truth + offset (the transducer's bias) -> delay -> noise -> low-pass -> clamp to the A/D
+///   range and quantisation.
+/// The offset comes first because it belongs to the transducer: the A/D sees the biased
+/// reading, so a bias can push a reading into the range's clamp.
 
 #include "hydrosteer/model/parameter_table.hpp"
 #include "hydrosteer/sim/parameter_limits.hpp"
@@ -27,6 +31,7 @@ struct ChannelParameters {
   double noise_std = 0.0;             ///< white noise standard deviation, SI unit of the channel
   int delay_samples = 0;              ///< transport delay in control periods
   double lowpass_cutoff_Hz = 0.0;     ///< 0 disables the filter
+  double offset = 0.0;                ///< bias added to the true value, SI unit of the channel
 };
 
 struct SensorParameters {
@@ -97,7 +102,10 @@ template <>
 struct Describe<sim::ChannelParameters> {
   using S = sim::ChannelParameters;
   static constexpr std::string_view section = "sensors.<channel>";
-  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
+  /// Finite, so that only a bounded distribution can be sampled on it; sim::validate also
+  /// keeps |offset| within the channel's span.
+  static constexpr Bounds kOffsetBounds{-1.0e8, 1.0e8};
+  static constexpr auto fields = std::array<FieldInfo<S>, 5>{{
       {"min_value", "channel unit (m or Pa)", &S::min_value, sim::limits::kReal,
        "Lower end of the A/D range; readings clamp here."},
       {"max_value", "channel unit (m or Pa)", &S::max_value, sim::limits::kReal,
@@ -106,6 +114,10 @@ struct Describe<sim::ChannelParameters> {
        "Standard deviation of the seeded white measurement noise; 0 disables it."},
       {"lowpass_cutoff_Hz", "Hz", &S::lowpass_cutoff_Hz, kNonNegative,
        "Cut-off of the first-order low-pass after the noise; 0 disables it."},
+      {"offset", "channel unit (m or Pa)", &S::offset, kOffsetBounds,
+       "Bias of the transducer, added to the true value before delay, noise, low-pass and "
+       "A/D (the rig's pressure transducers: within +-0.5 % FS); |offset| <= "
+       "max_value - min_value."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 2>{{
       {"adc_bits", "bit", &S::adc_bits, 0, 32, "A/D resolution; 0 disables quantisation."},
