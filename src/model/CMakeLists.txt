@@ -9,6 +9,7 @@ add_custom_target(hydrosteer_version_stamp
   COMMENT "Stamping the hydrosteer version and git commit"
   VERBATIM)
 hydrosteer_add_component(model parameters.cpp plant.cpp design_model.cpp feasibility.cpp
+                         key_suggestion.cpp
                          ${HYDROSTEER_VERSION_SOURCE})
 add_dependencies(hydrosteer_model hydrosteer_version_stamp)
 target_link_libraries(hydrosteer_model PUBLIC Eigen3::Eigen fmt::fmt)
