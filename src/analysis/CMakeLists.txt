@@ -5,6 +5,7 @@ hydrosteer_add_component(analysis
   reproduction.cpp reproduction_json.cpp  # experiments
   stability_report.cpp         # `check gains` text
   batch.cpp                    # parallel reproducible batches (perf)
+  campaign.cpp                 # campaign sampling plans, distributions, metric columns
   decay_ratio_tuning.cpp)      # attenuation-curve PID tuning (control)
 target_link_libraries(hydrosteer_analysis PUBLIC hydrosteer_sim hydrosteer_cvode
   PRIVATE TBB::tbb NLopt::nlopt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
