@@ -8,6 +8,7 @@
 /// Every problem throws io::InputError with file:line:column, the key and what would be valid.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -49,11 +50,19 @@ struct Campaign {
   /// (sensor channels and random force get distinct seeds derived from it); false: the base
   /// scenario's seeds for every sample.
   bool reseed_noise = true;
+  /// What each run stores ([store] metrics), in analysis::metric_columns() order; all of them
+  /// unless the file names some.
+  std::vector<analysis::MetricColumn> metrics;
 
   [[nodiscard]] std::size_t run_count() const noexcept {
     return plan.sample_count() * controllers.size();
   }
 };
+
+/// The streams of a sample seed that sample_scenario derives the noise seeds from:
+/// analysis::run_seed(plan.sample_seed(i), stream) (the top bit cleared: a TOML integer).
+inline constexpr std::uint64_t kSensorNoiseStream = 0;  ///< sensors.seed (all three channels)
+inline constexpr std::uint64_t kRandomForceStream = 1;  ///< disturbance seed (kind = "random")
 
 struct CampaignLoadOptions {
   std::optional<std::size_t> draws;  ///< `--runs N`: replaces [campaign] runs
