@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -413,7 +412,8 @@ analysis::RandomParameter load_parameter(const std::string& key, const toml::tab
   analysis::Distribution d;
   d.kind = static_cast<analysis::DistributionKind>(*kind);
   const bool relative = reader.boolean("relative").value_or(false);
-  const double base_value = field.ref(const_cast<sim::Scenario&>(base));
+  sim::Scenario probe = base;  // ref() reaches into a mutable scenario; read a copy
+  const double base_value = field.ref(probe);
   if (relative && !(std::isfinite(base_value) && base_value != 0.0)) {
     reader.fail("relative", fmt::format("relative = true needs a finite, non-zero base value; "
                                         "{} is {:g} {} in the base scenario",
@@ -491,7 +491,8 @@ std::vector<double> load_axis(const std::string& key, const toml::table& table,
   reader.allow_only(kGridKeys);
   field = resolve_field(base, key, ctx, prefix);
   const bool relative = reader.boolean("relative").value_or(false);
-  const double base_value = field.ref(const_cast<sim::Scenario&>(base));
+  sim::Scenario probe = base;  // ref() reaches into a mutable scenario; read a copy
+  const double base_value = field.ref(probe);
   if (relative && !(std::isfinite(base_value) && base_value != 0.0)) {
     reader.fail("relative", fmt::format("relative = true needs a finite, non-zero base value; "
                                         "{} is {:g} {} in the base scenario",
