@@ -9,8 +9,12 @@ add_executable(hydrosteer_bench
   batch_bench.cpp
   memory_bench.cpp
   trace_bench.cpp
-  hil_bench.cpp)
+  hil_bench.cpp
+  campaign_bench.cpp)
 target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# campaign_bench.cpp loads a shipped campaign file.
+target_compile_definitions(hydrosteer_bench PRIVATE
+  HYDROSTEER_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hydrosteer_bench PRIVATE hydrosteer::hydrosteer
                       benchmark::benchmark
                       benchmark::benchmark_main hydrosteer_warnings TBB::tbb)
