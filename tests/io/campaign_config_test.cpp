@@ -8,6 +8,7 @@
 #include <string>
 #include <variant>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "hydrosteer/io/config.hpp"
@@ -333,6 +334,41 @@ INSTANTIATE_TEST_SUITE_P(
                 "[campaign]\nscenario = \"nominal\"\n[scenario.plant.load]\nmass_kg = 90.0\n"
                 "[[controllers]]\ntype = \"pid\"\n",
                 2, "campaign.scenario", "not both"}));
+
+std::string refusal(const std::string& text) {
+  try {
+    (void)parse(text);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(CampaignConfig, RefusesWhatTheSizesImplyTogether) {
+  // 1e6 runs of 1e7 control periods (1e4 s at 1 ms): 1e13 periods, above 1e12.
+  const std::string long_runs = refusal(
+      "[campaign]\nruns = 1000000\n[scenario.simulation]\nduration_s = 10000.0\n"
+      "[[controllers]]\ntype = \"pid\"\n");
+  EXPECT_EQ(long_runs.rfind("study.toml:2", 0), 0u) << long_runs;
+  EXPECT_NE(long_runs.find("1e+13 periods, above the 1e+12"), std::string::npos) << long_runs;
+  // 1e8 runs (the limit) storing every metric and ~80 one-value grid axes (every numeric key
+  // of a scenario with a design plant, at its base value): ~100 GiB of database, above 64 GiB.
+  sim::Scenario base;
+  base.design_plant = base.plant;
+  std::string text = "[campaign]\nruns = 100000000\n[scenario.controller.design_plant.load]\n"
+                     "mass_kg = 100.0\n[[controllers]]\ntype = \"pid\"\n";
+  int axes = 0;
+  for (const auto& key : sim::scenario_field_keys(base)) {
+    const double value = sim::find_scenario_field(base, key).ref(base);
+    if (!std::isfinite(value)) continue;  // disturbance.on_s = -inf: "always on"
+    text += fmt::format("[grid.\"{}\"]\nvalues = [{:.17g}]\n", key, value);
+    ++axes;
+  }
+  ASSERT_GT(axes, 70);
+  const std::string big = refusal(text);
+  EXPECT_NE(big.find("GiB, above the 64 GiB a campaign may write"), std::string::npos) << big;
+  EXPECT_NE(big.find("1e+08 runs"), std::string::npos) << big;
+}
 
 TEST(CampaignConfig, InlineScenarioSelectsTheDynamicValve) {
   const Campaign c = parse_campaign(R"([campaign]
