@@ -50,6 +50,7 @@ find_package(TBB REQUIRED)                                         # analysis
 find_package(NLopt REQUIRED)                                       # analysis
 find_package(nlohmann_json 3.10 REQUIRED)                          # analysis, io (header-only)
 find_package(tomlplusplus REQUIRED)                                # io
+find_package(SQLite3 REQUIRED)                                     # io (the campaign database)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)            # io's plug-in (dlopen'ed)
 if(HYDROSTEER_BUILD_APPS)

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libfuzzer-14-dev
   libsodium-dev libcomedi-dev
+  libsqlite3-dev sqlite3
   python3-numpy python3-scipy python3-matplotlib python3-dev pybind11-dev
   cmark cmark-gfm
   doxygen

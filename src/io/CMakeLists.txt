@@ -1,14 +1,16 @@
 # hydrosteer::io: TOML configuration, CSV input, gains JSON, trace/summary output (the only
-# layer that touches files), and the runtime's configuration (rt's config types). Adds toml++
-# and nlohmann-json (private). matio is not linked: the .mat writer loads the plug-in
-# libhydrosteer_matio.so (below) on first use (mat_plugin_abi.h, docs/architecture.md).
+# layer that touches files), the runtime's configuration (rt's config types) and the campaign
+# database. Adds toml++, nlohmann-json and SQLite (all private). matio is not linked: the .mat
+# writer loads the plug-in libhydrosteer_matio.so (below) on first use (mat_plugin_abi.h,
+# docs/architecture.md).
 hydrosteer_add_component(io
   error.cpp input_file.cpp load_context.cpp config.cpp csv_reader.cpp atomic_file.cpp
   csv_writer.cpp mat_writer.cpp mat_file.cpp summary.cpp run_outputs.cpp scenario_runner.cpp
   scenario_toml.cpp gains_file.cpp parameter_docs.cpp simulate.cpp comedi_rig.cpp
-  runtime_config.cpp run_budget.cpp preflight.cpp campaign_config.cpp)
+  runtime_config.cpp run_budget.cpp preflight.cpp campaign_config.cpp campaign_store.cpp)
 target_link_libraries(hydrosteer_io PUBLIC hydrosteer_analysis hydrosteer_rt ${CMAKE_DL_LIBS}
-  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          SQLite::SQLite3)
 
 # The matio plug-in: a MODULE (dlopen'ed, never linked) with a C interface, the only code that
 # calls matio. Installed in <prefix>/<libdir>/hydrosteer/; in the build tree it sits at the same

@@ -12,7 +12,8 @@ set(CONSUMER_COMPONENTS "" CACHE STRING "components to ask find_package(hydroste
 if(CONSUMER_COMPONENTS)
   find_package(hydrosteer REQUIRED COMPONENTS ${CONSUMER_COMPONENTS})
   foreach(heavy SUNDIALS::cvode_shared TBB::tbb NLopt::nlopt PkgConfig::MATIO
-                tomlplusplus::tomlplusplus hydrosteer::cvode hydrosteer::analysis hydrosteer::io)
+                tomlplusplus::tomlplusplus SQLite::SQLite3 hydrosteer::cvode hydrosteer::analysis
+                hydrosteer::io)
     if(TARGET ${heavy})
       message(FATAL_ERROR "find_package(hydrosteer COMPONENTS ${CONSUMER_COMPONENTS}) "
                           "brought in ${heavy}")

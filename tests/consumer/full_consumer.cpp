@@ -1,7 +1,12 @@
 // Links hydrosteer::hydrosteer: loads the built-in nominal scenario through io, runs it (CVODE,
 // TBB, NLopt and toml++ all reachable) and writes its trace as a .mat, which loads the installed
-// matio plug-in (run.sh checks which file was loaded). Usage: consumer [OUT.mat]
+// matio plug-in (run.sh checks which file was loaded), and stores the run in a campaign
+// database beside it (SQLite, which the exported hydrosteer::io links). Usage: consumer [OUT.mat]
+#include <cmath>
 #include <cstdio>
+#include <string>
+
+#include "hydrosteer/io/campaign_store.hpp"
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
@@ -14,6 +19,14 @@ int main(int argc, char** argv) {
   scenario.simulation.integrator = sim::PlantIntegrator::kCvode;
   const io::RunOutcome outcome = io::run_scenario(scenario);
   std::printf("full consumer: %s\n", sim::to_string(outcome.result.status));
-  if (argc > 1) io::write_trace_mat(argv[1], *outcome.trace);
+  if (argc > 1) {
+    io::write_trace_mat(argv[1], *outcome.trace);
+    io::CampaignLayout layout{"consumer", 1, {}, {"rms_error_m"}, {"absmc-do"}};
+    io::CampaignStore store =
+        io::CampaignStore::create(std::string(argv[1]) + ".sqlite", "consumer", layout);
+    const io::CampaignRunRecord run{0, 0, 0, 1, {}, "completed", "", {std::nan("")}, 0.0};
+    store.store({&run, 1});
+    std::printf("full consumer: %zu run stored\n", store.stored_runs());
+  }
   return outcome.result.ok() ? 0 : 1;
 }

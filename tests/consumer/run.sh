@@ -30,6 +30,7 @@ for kind in control_sim rt full; do
   if [ "$kind" = full ]; then
     LD_DEBUG=files "$work/$kind/consumer" "$work/full.mat" 2> "$work/full.ld"
     test -s "$work/full.mat"
+    test -s "$work/full.mat.sqlite"  # the campaign database: SQLite reached through io
     if ! grep -q "file=$work/prefix/.*/hydrosteer/libhydrosteer_matio.so" "$work/full.ld" &&
        ! grep -Eq "calling init: $work/prefix/[^ ]*/hydrosteer/libhydrosteer_matio.so" "$work/full.ld"; then
       echo "FAIL: the full consumer did not load the matio plug-in of $work/prefix:" >&2
@@ -49,11 +50,11 @@ for kind in control_sim rt; do
   needed=$(readelf -d "$work/$kind/consumer" | grep NEEDED)
   echo "$kind consumer NEEDED:"
   echo "$needed"
-  if echo "$needed" | grep -Ei 'sundials|nlopt|matio|tbb|toml'; then
+  if echo "$needed" | grep -Ei 'sundials|nlopt|matio|tbb|toml|sqlite'; then
     echo "FAIL: the $kind consumer needs a library of a higher component" >&2
     exit 1
   fi
-  if grep -Eio '[^ ]*(sundials|nlopt|matio|tbb|toml)[^ ]*' "$work/$kind/CMakeFiles/consumer.dir/link.txt"; then
+  if grep -Eio '[^ ]*(sundials|nlopt|matio|tbb|toml|sqlite)[^ ]*' "$work/$kind/CMakeFiles/consumer.dir/link.txt"; then
     echo "FAIL: the $kind consumer's link line names a library of a higher component" >&2
     exit 1
   fi
