@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <set>
@@ -73,7 +74,7 @@ TEST(Quantile, TruncatedNormalStaysInItsBoundsAndIsExactInsideThem) {
                                      std::pair{40.0, 41.0}, std::pair{-41.0, -40.0}}) {
     const Distribution tail{.kind = DistributionKind::truncated_normal, .mean = 0.0,
                             .std_dev = 1.0, .lower = lower, .upper = upper};
-    double previous = -INFINITY;
+    double previous = -std::numeric_limits<double>::infinity();
     for (const double u : {1e-12, 1e-6, 0.1, 0.5, 0.9, 1.0 - 1e-6, 1.0 - 1e-12}) {
       const double x = quantile(tail, u);
       ASSERT_TRUE(x >= lower && x <= upper) << lower << " " << u << " " << x;
