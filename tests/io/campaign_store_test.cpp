@@ -134,7 +134,7 @@ std::vector<std::size_t> check_every_stored_row(const std::filesystem::path& fil
                                -1, &statement, nullptr),
             SQLITE_OK)
       << sqlite3_errmsg(db.get());
-  const std::array<const char*, 2> labels{"pid", "absmc-do"};
+  const std::array<const char*, 2> labels{"ctrl-a", "ctrl-b"};
   std::size_t mismatches = 0;
   while (sqlite3_step(statement) == SQLITE_ROW) {
     const auto index = static_cast<std::size_t>(sqlite3_column_int64(statement, 0));
@@ -210,7 +210,7 @@ TEST(CampaignStore, SchemaIsAsDocumented) {
             nlohmann::json({"plant.load.mass_kg", "valve \"bandwidth\" Hz", "select"}));
   EXPECT_EQ(nlohmann::json::parse(row[0][6]),
             nlohmann::json({"after_transient_rmse_m", "whole_run_peak_abs_error_m"}));
-  EXPECT_EQ(nlohmann::json::parse(row[0][7]), nlohmann::json({"pid", "absmc-do"}));
+  EXPECT_EQ(nlohmann::json::parse(row[0][7]), nlohmann::json({"ctrl-a", "ctrl-b"}));
   EXPECT_TRUE(std::regex_match(row[0][8], std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")))
       << row[0][8];
   EXPECT_EQ(row[0][9], "1");
@@ -239,11 +239,11 @@ TEST(CampaignStore, SchemaIsAsDocumented) {
   // The status CHECK, enforced by SQLite itself (a writable raw connection).
   RawDatabase writer(file, SQLITE_OPEN_READWRITE);
   EXPECT_EQ(writer.exec("INSERT INTO runs (run_index, sample_index, controller, seed, status) "
-                        "VALUES (99, 0, 'pid', '1', 'exploded')") &
+                        "VALUES (99, 0, 'ctrl-a', '1', 'exploded')") &
                 0xff,
             SQLITE_CONSTRAINT);
   EXPECT_EQ(writer.exec("INSERT INTO runs (run_index, sample_index, controller, seed, status) "
-                        "VALUES (99, 0, 'pid', '1', 'faulted')"),
+                        "VALUES (99, 0, 'ctrl-a', '1', 'faulted')"),
             SQLITE_OK);
   EXPECT_EQ(db.value("PRAGMA application_id"), std::to_string(0x48594453));
 }
