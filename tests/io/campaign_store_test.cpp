@@ -58,6 +58,9 @@ class RawDatabase {
   explicit RawDatabase(const std::filesystem::path& file, int flags = SQLITE_OPEN_READONLY) {
     const int rc = sqlite3_open_v2(file.c_str(), &db_, flags, nullptr);
     if (rc != SQLITE_OK) ADD_FAILURE() << "cannot open " << file << ": " << sqlite3_errstr(rc);
+    // As docs/campaigns.md tells readers: a reader may meet a brief lock (WAL recovery after a
+    // killed writer, a WAL restart), so it waits for it as Python's sqlite3 does by default.
+    sqlite3_busy_timeout(db_, 5000);
   }
   ~RawDatabase() { sqlite3_close_v2(db_); }
   RawDatabase(const RawDatabase&) = delete;
@@ -533,10 +536,10 @@ int wait_for(Child& child) {
 TEST(CampaignStoreCrash, KillNineAtRandomMomentsLosesNothingCommittedAndDuplicatesNothing) {
   testing::TempDir dir;
   const auto file = dir.path() / "campaign.sqlite";
-  constexpr std::size_t kRuns = 6000;
+  constexpr std::size_t kRuns = 12000;
   constexpr int kKills = 6;
   std::mt19937 rng(20261216);  // fixed: the same kill moments on every run of the test
-  std::uniform_int_distribution<int> delay_us(0, 15000);
+  std::uniform_int_distribution<int> delay_us(0, 10000);
   std::size_t stored_before = 0;
   int killed_mid_campaign = 0;
   for (int kill = 0; kill < kKills; ++kill) {
