@@ -7,6 +7,7 @@ add_executable(hydrosteer_bench
   controller_bench.cpp
   closed_loop_bench.cpp
   batch_bench.cpp
+  campaign_run_bench.cpp
   memory_bench.cpp
   trace_bench.cpp
   hil_bench.cpp

@@ -4,7 +4,7 @@ hydrosteer_add_component(analysis
   metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp
   reproduction.cpp reproduction_json.cpp  # experiments
   stability_report.cpp         # `check gains` text
-  batch.cpp                    # parallel reproducible batches (perf)
+  batch.cpp interleaved.cpp    # parallel reproducible batches, interleaved runs (perf)
   campaign.cpp                 # campaign sampling plans, distributions, metric columns
   decay_ratio_tuning.cpp)      # attenuation-curve PID tuning (control)
 target_link_libraries(hydrosteer_analysis PUBLIC hydrosteer_sim hydrosteer_cvode

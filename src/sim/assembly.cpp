@@ -1,6 +1,11 @@
 #include "hydrosteer/sim/assembly.hpp"
 
+#include "hydrosteer/sim/run_budget.hpp"
+
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <type_traits>
 
@@ -54,11 +59,38 @@ Disturbance build_disturbance(const DisturbanceSpec& spec, double horizon_s,
   return disturbance;
 }
 
+namespace {
+
+/// K = round(duration / T_c) as the Simulator computes it, or -1 when the settings are ones
+/// the Simulator refuses (it reports them when it is built; the table is then not built).
+std::int64_t period_count(const SimulationSettings& settings) noexcept {
+  const double periods = settings.duration_s / settings.control_period_s;
+  if (!(settings.control_period_s > 0.0) || !(periods >= 0.0) || !(periods <= kMaxPeriodCount)) {
+    return -1;
+  }
+  return static_cast<std::int64_t>(std::llround(periods));
+}
+
+std::shared_ptr<const TabulatedReference> tabulate(Reference reference,
+                                                   const SimulationSettings& settings) {
+  const std::int64_t periods = period_count(settings);
+  return std::make_shared<const TabulatedReference>(std::move(reference),
+                                                    settings.control_period_s, periods,
+                                                    periods >= 0);
+}
+
+/// Equal horizons (NaN is never equal: a NaN horizon is built, and refused, as from scratch;
+/// -0.0 and 0.0 are both refused by the Simulator).
+bool same_value(double a, double b) noexcept { return a == b; }
+
+}  // namespace
+
 Assembly::Assembly(Scenario scenario, const LoadedInputs& inputs,
                    ReferenceIntegratorFactory reference_integrator)
     : scenario_(std::move(scenario)),
-      reference_(build_reference(scenario_.reference, scenario_.simulation.duration_s,
-                                 inputs.reference)),
+      reference_(tabulate(build_reference(scenario_.reference, scenario_.simulation.duration_s,
+                                          inputs.reference),
+                          scenario_.simulation)),
       disturbance_(build_disturbance(scenario_.disturbance, scenario_.simulation.duration_s,
                                      inputs.force)),
       reference_integrator_(reference_integrator) {
@@ -66,6 +98,33 @@ Assembly::Assembly(Scenario scenario, const LoadedInputs& inputs,
     open_loop_voltage_.emplace(build_reference(scenario_.open_loop_input.voltage,
                                                scenario_.simulation.duration_s,
                                                inputs.open_loop_voltage));
+  }
+}
+
+Assembly::Assembly(const Assembly& base, Scenario varied)
+    : scenario_(std::move(varied)), reference_integrator_(base.reference_integrator_) {
+  const Scenario& from = base.scenario_;
+  const SimulationSettings& settings = scenario_.simulation;
+  const bool same_horizon = same_value(settings.duration_s, from.simulation.duration_s);
+  const bool same_instants =
+      same_horizon && same_value(settings.control_period_s, from.simulation.control_period_s);
+  // No loaded samples here: a CSV spec equal to the base's reuses the base's build, and one
+  // that differs makes build_* throw (its samples were never loaded).
+  reference_ = same_instants && scenario_.reference == from.reference
+                   ? base.reference_
+                   : tabulate(build_reference(scenario_.reference, settings.duration_s, {}),
+                              settings);
+  disturbance_ = same_horizon && scenario_.disturbance == from.disturbance
+                     ? base.disturbance_
+                     : build_disturbance(scenario_.disturbance, settings.duration_s, {});
+  if (scenario_.open_loop) {
+    if (from.open_loop && base.open_loop_voltage_ && same_horizon &&
+        scenario_.open_loop_input.voltage == from.open_loop_input.voltage) {
+      open_loop_voltage_ = base.open_loop_voltage_;
+    } else {
+      open_loop_voltage_.emplace(
+          build_reference(scenario_.open_loop_input.voltage, settings.duration_s, {}));
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace hydrosteer::sim {
 
@@ -72,6 +73,21 @@ ReferenceSample MultiSineReference::evaluate(double t_s) const noexcept {
     sum.jerk_m_per_s3 += r.jerk_m_per_s3;
   }
   return sum;
+}
+
+TabulatedReference::TabulatedReference(Reference reference, double control_period_s,
+                                       std::int64_t periods, bool tabulate)
+    : reference_(std::move(reference)), control_period_s_(control_period_s), periods_(periods) {
+  if (!tabulate || !(control_period_s > 0.0) || periods < 0 ||
+      periods >= kMaxTabulatedReferenceInstants) {
+    return;
+  }
+  samples_.resize(static_cast<std::size_t>(periods) + 1);
+  for (std::int64_t k = 0; k <= periods; ++k) {
+    // The simulator's instant t_k = k * T_c, computed as Simulator::sample computes it.
+    samples_[static_cast<std::size_t>(k)] =
+        evaluate(reference_, static_cast<double>(k) * control_period_s);
+  }
 }
 
 ReferenceSample SmoothStepReference::evaluate(double t_s) const noexcept {

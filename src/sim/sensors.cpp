@@ -1,10 +1,31 @@
 #include "hydrosteer/sim/sensors.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 
 namespace hydrosteer::sim {
+
+namespace {
+
+/// 2^bits, exactly (as std::ldexp(1.0, bits)); a shift for the converter widths that occur, so
+/// the A/D and D/A of every tick (four per tick) call no libm function for it.
+double two_to_the(int bits) noexcept {
+  return bits < 63 ? static_cast<double>(std::uint64_t{1} << bits) : std::ldexp(1.0, bits);
+}
+
+/// std::round(y) (halves away from zero), bit for bit, inline for 0 < y < 2^52, where the
+/// integer part fits an int64 and y minus it is exact; std::round itself otherwise (zero with
+/// its sign, NaN, huge values, negatives).
+double round_half_away(double y) noexcept {
+  constexpr double kAllIntegersFrom = 4503599627370496.0;  // 2^52
+  if (!(y > 0.0) || !(y < kAllIntegersFrom)) return std::round(y);
+  const double whole = static_cast<double>(static_cast<std::int64_t>(y));
+  return y - whole >= 0.5 ? whole + 1.0 : whole;
+}
+
+}  // namespace
 
 double quantise(double value, double lo, double hi, int bits) noexcept {
   if (value < lo) value = lo;
@@ -13,9 +34,9 @@ double quantise(double value, double lo, double hi, int bits) noexcept {
   // A converter of n bits has 2^n codes; code c stands for lo + c * LSB with LSB = span / 2^n
   // (so the bipolar midpoint, 0 V on a +-10 V D/A, is code 2^(n-1) exactly, and the top code is
   // one LSB below hi).
-  const double codes = std::ldexp(1.0, bits);
+  const double codes = two_to_the(bits);
   const double lsb = (hi - lo) / codes;
-  double code = std::round((value - lo) / lsb);
+  double code = round_half_away((value - lo) / lsb);
   if (code > codes - 1.0) code = codes - 1.0;
   return lo + code * lsb;
 }

@@ -1,5 +1,6 @@
 #include "hydrosteer/sim/simulator.hpp"
 
+#include <array>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -21,6 +22,15 @@ const char* to_string(RunStatus status) noexcept {
 Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance disturbance,
                      const SensorParameters& sensors, const ActuatorParameters& actuator,
                      const SimulationSettings& settings,
+                     ReferenceIntegratorFactory reference_integrator)
+    : Simulator(plant,
+                std::make_shared<const TabulatedReference>(std::move(reference),
+                                                           settings.control_period_s, 0, false),
+                std::move(disturbance), sensors, actuator, settings, reference_integrator) {}
+
+Simulator::Simulator(const model::Plant& plant, std::shared_ptr<const TabulatedReference> reference,
+                     Disturbance disturbance, const SensorParameters& sensors,
+                     const ActuatorParameters& actuator, const SimulationSettings& settings,
                      ReferenceIntegratorFactory reference_integrator)
     : plant_(plant),
       reference_(std::move(reference)),
@@ -56,6 +66,15 @@ Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance
   if (std::abs(periods - static_cast<double>(periods_)) > 1e-6 * periods) {
     throw std::invalid_argument(
         "simulation.duration_s must be an integer multiple of control_period_s");
+  }
+  if (reference_ == nullptr) {
+    throw std::invalid_argument("Simulator: the tabulated reference is null");
+  }
+  // A table for other instants would be wrong, not just slow: evaluate per tick instead.
+  if (reference_->tabulated() && (reference_->control_period_s() != settings.control_period_s ||
+                                  reference_->periods() != periods_)) {
+    reference_ = std::make_shared<const TabulatedReference>(
+        reference_->reference(), settings.control_period_s, periods_, false);
   }
   if (settings.integrator == PlantIntegrator::kCvode) {
     if (reference_integrator == nullptr) {
@@ -95,7 +114,7 @@ Simulator::Sample Simulator::sample(std::int64_t k, const model::PlantState& sta
   // state already carries (static valve: set by `constrain` from the held command).
   const double acceleration = plant_.acceleration(state, model::PlantInput{0.0, force.force_N});
   return Sample{t, force, acceleration, sensors_.sample(t, state, acceleration),
-                evaluate(reference_, t)};
+                reference_->at(k)};
 }
 
 RunStatus Simulator::step(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
@@ -113,12 +132,9 @@ bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double v
     return ok;
   }
   double step_start = 0.0;
-  // Stages after the step's start see the force's left limit, so a force window that opens or
-  // closes on a step boundary acts on the steps inside it only (no first-order error).
   const auto rate = [this, voltage_V, &step_start](double t,
                                                    const model::PlantState& x) noexcept {
-    const double force = disturbance_.evaluate_in_step(t, step_start).force_N;
-    return plant_.derivative(x, model::PlantInput{voltage_V, force});
+    return stage_rate(t, step_start, x, voltage_V);
   };
   const model::PlantInput held{voltage_V, 0.0};
   plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
@@ -133,6 +149,87 @@ bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double v
     plant_.constrain(state, held);
   }
   return true;
+}
+
+void Simulator::step_lockstep(std::span<Simulator* const> simulators,
+                              std::span<RunCursor* const> cursors,
+                              std::span<RunStatus> statuses) noexcept {
+  const std::size_t count = simulators.size();
+  // What advance_plant does for one run, for the RK4 runs of the group together: each lane is
+  // one run with its own plant, force, period, sub-step count and state.
+  struct Lane {
+    Simulator* simulator;
+    model::PlantState* state;
+    std::size_t index;
+    std::int64_t k;
+    double voltage_V;
+    double tc;
+    double h;
+    int substeps;
+  };
+  std::array<Lane, kMaxLockstepRuns> lanes;
+  std::size_t lane_count = 0;
+  int most_substeps = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    Simulator& s = *simulators[i];
+    RunCursor& c = *cursors[i];
+    if (s.settings_.integrator != PlantIntegrator::kRk4 || lane_count == kMaxLockstepRuns) {
+      statuses[i] = s.step(c.state, c.next_tick, c.held_voltage_V);
+      continue;
+    }
+    const model::PlantInput held{c.held_voltage_V, 0.0};
+    s.plant_.constrain(c.state, held);  // as advance_plant: the spool takes the new command
+    const int n = s.substeps_for(c.state, c.held_voltage_V);
+    const double tc = s.settings_.control_period_s;
+    lanes[lane_count++] = Lane{&s, &c.state, i, c.next_tick, c.held_voltage_V, tc, tc / n, n};
+    most_substeps = n > most_substeps ? n : most_substeps;
+  }
+  std::array<model::PlantState, kMaxLockstepRuns> k1;
+  std::array<model::PlantState, kMaxLockstepRuns> k2;
+  std::array<model::PlantState, kMaxLockstepRuns> k3;
+  std::array<model::PlantState, kMaxLockstepRuns> k4;
+  std::array<double, kMaxLockstepRuns> t;
+  for (int j = 0; j < most_substeps; ++j) {
+    // A lane whose period needs fewer sub-steps than another's is done after its own.
+    const auto active = [&](const Lane& lane) { return j < lane.substeps; };
+    for (std::size_t l = 0; l < lane_count; ++l) {
+      const Lane& lane = lanes[l];
+      if (!active(lane)) continue;
+      // As advance_plant: t = t_k + j h from integer indices; the step starts there.
+      t[l] = static_cast<double>(lane.k) * lane.tc + static_cast<double>(j) * lane.h;
+      k1[l] = lane.simulator->stage_rate(t[l], t[l], *lane.state, lane.voltage_V);
+    }
+    for (std::size_t l = 0; l < lane_count; ++l) {
+      const Lane& lane = lanes[l];
+      if (!active(lane)) continue;
+      k2[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 1), t[l],
+                                         rk4::stage_state(*lane.state, lane.h, 1, k1[l]),
+                                         lane.voltage_V);
+    }
+    for (std::size_t l = 0; l < lane_count; ++l) {
+      const Lane& lane = lanes[l];
+      if (!active(lane)) continue;
+      k3[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 2), t[l],
+                                         rk4::stage_state(*lane.state, lane.h, 2, k2[l]),
+                                         lane.voltage_V);
+    }
+    for (std::size_t l = 0; l < lane_count; ++l) {
+      const Lane& lane = lanes[l];
+      if (!active(lane)) continue;
+      k4[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 3), t[l],
+                                         rk4::stage_state(*lane.state, lane.h, 3, k3[l]),
+                                         lane.voltage_V);
+    }
+    for (std::size_t l = 0; l < lane_count; ++l) {
+      const Lane& lane = lanes[l];
+      if (!active(lane)) continue;
+      *lane.state = rk4::combine(*lane.state, lane.h, k1[l], k2[l], k3[l], k4[l]);
+      lane.simulator->plant_.constrain(*lane.state, model::PlantInput{lane.voltage_V, 0.0});
+    }
+  }
+  for (std::size_t l = 0; l < lane_count; ++l) {
+    statuses[lanes[l].index] = lanes[l].simulator->check(*lanes[l].state);
+  }
 }
 
 int Simulator::substeps_for(const model::PlantState& state, double voltage_V) const noexcept {

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
 
 namespace hydrosteer::sim {
 namespace {
@@ -113,6 +117,43 @@ TEST(Sensors, OffsetBiasesTheReadingBeforeTheDelayAndTheAdClamp) {
   EXPECT_EQ(exact.sample(0.0, state_at(0.004, 7.0e6, 19.9e6), 0.0).pressure1_Pa, 7.0e6);
   p.position.offset = std::nan("");
   EXPECT_THROW(Sensors(p, 1e-3), std::invalid_argument);
+}
+
+/// The converter law as first written (std::ldexp and std::round): quantise computes it
+/// without libm calls and must agree bit for bit, ties and signed zeros included.
+double quantise_by_libm(double value, double lo, double hi, int bits) {
+  if (value < lo) value = lo;
+  if (value > hi) value = hi;
+  if (bits <= 0) return value;
+  const double codes = std::ldexp(1.0, bits);
+  const double lsb = (hi - lo) / codes;
+  double code = std::round((value - lo) / lsb);
+  if (code > codes - 1.0) code = codes - 1.0;
+  return lo + code * lsb;
+}
+
+TEST(Quantise, AgreesBitForBitWithTheLibmFormulaIncludingTiesAndZeros) {
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::mt19937_64 generator(5);
+  std::uniform_real_distribution<double> unit(-1.2, 1.2);
+  const std::array<std::array<double, 2>, 4> ranges{{{-10.0, 10.0}, {-0.25, 0.25}, {0.0, 20.0e6},
+                                                     {-0.0, 1.0}}};
+  for (const auto& [lo, hi] : ranges) {
+    for (int bits = 0; bits <= 40; ++bits) {
+      const double lsb = (hi - lo) / std::ldexp(1.0, bits);
+      for (int i = 0; i < 200; ++i) {
+        const double x = lo + (hi - lo) * (0.5 + unit(generator));
+        // x, and a value exactly half an LSB above a code (a tie), when representable.
+        const double code = std::floor((x - lo) / lsb);
+        for (const double v : {x, lo + (code + 0.5) * lsb, lo, hi, 0.0, -0.0}) {
+          ASSERT_TRUE(same(quantise(v, lo, hi, bits), quantise_by_libm(v, lo, hi, bits)))
+              << v << " in [" << lo << ", " << hi << "] at " << bits << " bits";
+        }
+      }
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(quantise(nan, -1.0, 1.0, 12)));
 }
 
 }  // namespace

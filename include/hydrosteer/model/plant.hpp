@@ -6,8 +6,11 @@
 /// parameters and constants derived from them once. All changing data lives in `PlantState`.
 /// `derivative()` is a pure function of (state, input) and allocates, throws and prints nothing.
 
+#include "hydrosteer/model/cylinder.hpp"
+#include "hydrosteer/model/load.hpp"
 #include "hydrosteer/model/parameters.hpp"
 #include "hydrosteer/model/plant_state.hpp"
+#include "hydrosteer/model/valve.hpp"
 
 namespace hydrosteer::model {
 
@@ -62,5 +65,63 @@ class Plant {
   double edge_gain_;
   double spool_gain_m_per_V_;
 };
+
+// The derivative and what it calls are inline: the RK4 loop (Simulator::advance_plant) calls
+// them four times per sub-step, and inlined they cost no call and no state round trip
+// through memory (bench/README.md, "Campaigns"). Same operations in the same order: the
+// results are those of the out-of-line versions.
+
+inline double Plant::metering_spool_position(const PlantState& state,
+                                             const PlantInput& input) const noexcept {
+  const auto& v = parameters_.valve;
+  if (v.dynamics == ValveDynamics::kStatic) {
+    return spool_gain_m_per_V_ * valve::saturate_command(input.valve_command_V, v);
+  }
+  const double x = state.spool_position();
+  const double limit = v.max_spool_travel_m;
+  return x > limit ? limit : (x < -limit ? -limit : x);
+}
+
+inline double Plant::acceleration(const PlantState& state, const PlantInput& input) const noexcept {
+  const auto& p = parameters_;
+  return load::acceleration_m_per_s2(state.position(), state.velocity(), state.load_pressure(),
+                                     p.cylinder.piston_area_m2, input.external_force_N, p.load,
+                                     p.cylinder.stroke_m);
+}
+
+inline PlantState Plant::derivative(const PlantState& state, const PlantInput& input) const noexcept {
+  const auto& p = parameters_;
+  PlantState rate;
+
+  // Valve (eqs. 1-3 per metering edge).
+  const double spool = metering_spool_position(state, input);
+  const valve::PortFlows flows =
+      valve::port_flows(spool, state.pressure1(), state.pressure2(), edge_gain_, p.fluid,
+                        p.valve.laminar_transition_pressure_Pa);
+
+  // Chambers (eqs. 5-6, corrected external leakage of chamber 2).
+  const cylinder::ChamberVolumes volumes = cylinder::chamber_volumes(state.position(), p.cylinder);
+  const cylinder::PressureRates pressure =
+      cylinder::pressure_rates(state.velocity(), state.pressure1(), state.pressure2(), volumes,
+                               flows.into_chamber1_m3_per_s, flows.out_of_chamber2_m3_per_s,
+                               p.cylinder, p.fluid.bulk_modulus_Pa);
+
+  // Load (eq. 4).
+  rate.position() = state.velocity();
+  rate.velocity() = acceleration(state, input);
+  rate.pressure1() = cylinder::bounded_pressure_rate(state.pressure1(), pressure.chamber1_Pa_per_s,
+                                                     p.fluid.cavitation_pressure_Pa);
+  rate.pressure2() = cylinder::bounded_pressure_rate(state.pressure2(), pressure.chamber2_Pa_per_s,
+                                                     p.fluid.cavitation_pressure_Pa);
+
+  // Spool.
+  if (p.valve.dynamics == ValveDynamics::kSecondOrder) {
+    const double command = valve::saturate_command(input.valve_command_V, p.valve);
+    rate.spool_position() = state.spool_velocity();
+    rate.spool_velocity() =
+        valve::spool_acceleration(state.spool_position(), state.spool_velocity(), command, p.valve);
+  }
+  return rate;
+}
 
 }  // namespace hydrosteer::model

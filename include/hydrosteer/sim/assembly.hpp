@@ -18,7 +18,20 @@
 /// Construction is the configure step: it may allocate and throws std::invalid_argument for a
 /// spec it cannot build (CSV samples missing). `simulator()` and `controller()` build fresh
 /// objects each call, so runs of one assembly are independent and bit-identical.
+///
+/// Campaigns (many runs of one base scenario with a few values varied): build the base once,
+/// then each run's assembly from it,
+///
+///   const sim::Assembly base(base_scenario, inputs, &cvode::make_integrator);
+///   for each run:  const sim::Assembly run(base, varied_scenario);   // about 1 us
+///
+/// which reuses what the base built (the reference with its table of r(t_k), the disturbance,
+/// the open-loop voltage) whenever the varied scenario's spec of it and the horizon it depends
+/// on are unchanged, and builds it from the varied spec otherwise. The result is bit-identical
+/// to `Assembly(varied_scenario, inputs, factory)` (tests/analysis/assembly_reuse_test.cpp):
+/// what is reused was built from equal specs by the same code.
 
+#include <memory>
 #include <optional>
 
 #include "hydrosteer/control/any_controller.hpp"
@@ -49,8 +62,26 @@ class Assembly {
   explicit Assembly(Scenario scenario, const LoadedInputs& inputs = {},
                     ReferenceIntegratorFactory reference_integrator = nullptr);
 
+  /// The assembly of `varied` (a variation of base.scenario()), reusing base's built parts:
+  ///   - the reference (and its r(t_k) table) when varied.reference == base's and the duration
+  ///     and control period are bit-equal;
+  ///   - the disturbance when varied.disturbance == base's and the duration is bit-equal;
+  ///   - the open-loop voltage when varied is open loop with an equal spec and duration;
+  /// anything else is built from `varied` (a CSV spec that differs from the base's throws
+  /// std::invalid_argument: its samples were loaded for the base's spec only). The reference
+  /// integrator factory is the base's. Specs compare with ==, field by field (so -0.0 == 0.0:
+  /// a sign of zero is the one variation that counts as unchanged). Bit-identical to building
+  /// `varied` from scratch; costs a scenario copy and no configure-time scan when nothing the
+  /// scans depend on varies.
+  Assembly(const Assembly& base, Scenario varied);
+
   [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }
-  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
+  [[nodiscard]] const Reference& reference() const noexcept { return reference_->reference(); }
+  /// The reference with its samples at the control instants, shared by every simulator this
+  /// assembly builds (and by assemblies built from it that reuse it).
+  [[nodiscard]] const std::shared_ptr<const TabulatedReference>& tabulated_reference() const noexcept {
+    return reference_;
+  }
   [[nodiscard]] const Disturbance& disturbance() const noexcept { return disturbance_; }
   /// The plant the controllers are designed on (sim::design_plant of the scenario).
   [[nodiscard]] const model::PlantParameters& design_plant() const noexcept {
@@ -69,7 +100,7 @@ class Assembly {
 
  private:
   Scenario scenario_;
-  Reference reference_;
+  std::shared_ptr<const TabulatedReference> reference_;  ///< never null
   Disturbance disturbance_;
   std::optional<Reference> open_loop_voltage_;
   ReferenceIntegratorFactory reference_integrator_;

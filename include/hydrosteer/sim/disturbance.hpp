@@ -19,11 +19,13 @@ struct ForceSample {
 
 struct NoForce {
   [[nodiscard]] ForceSample evaluate(double) const noexcept { return {}; }
+  bool operator==(const NoForce&) const = default;
 };
 
 struct ConstantForce {
   double force_N = 0.0;
   [[nodiscard]] ForceSample evaluate(double) const noexcept { return {force_N, 0.0}; }
+  bool operator==(const ConstantForce&) const = default;
 };
 
 /// Most components a random force takes (its Describe<> row and `make` share it).

@@ -23,6 +23,7 @@ struct SineReference {
   double phase_rad = 0.0;
   double offset_m = 0.0;
   [[nodiscard]] ReferenceSample evaluate(double t_s) const noexcept;
+  bool operator==(const SineReference&) const = default;
 };
 
 /// Most components a multi-sine takes (its Describe<> row and `make` share it).
@@ -54,6 +55,7 @@ struct SmoothStepReference {
   double time_constant_s = 0.02;
   double initial_m = 0.0;
   [[nodiscard]] ReferenceSample evaluate(double t_s) const noexcept;
+  bool operator==(const SmoothStepReference&) const = default;
 };
 
 /// r = initial + slope (t - start) for t >= start.
@@ -62,6 +64,7 @@ struct RampReference {
   double start_s = 0.0;
   double initial_m = 0.0;
   [[nodiscard]] ReferenceSample evaluate(double t_s) const noexcept;
+  bool operator==(const RampReference&) const = default;
 };
 
 /// Sampled reference (e.g. from CSV): positions on a uniform time grid, interpolated by a
@@ -80,6 +83,42 @@ using Reference = std::variant<SineReference, MultiSineReference, SmoothStepRefe
 [[nodiscard]] inline ReferenceSample evaluate(const Reference& reference, double t_s) noexcept {
   return std::visit([t_s](const auto& r) noexcept { return r.evaluate(t_s); }, reference);
 }
+
+/// Most control instants a TabulatedReference stores (32 B each: 4 MiB, 131 s at 1 kHz); a
+/// longer run evaluates its reference at every tick instead (same values).
+inline constexpr std::int64_t kMaxTabulatedReferenceInstants = std::int64_t{1} << 17;
+
+/// A reference with its samples r(t_k), k = 0..periods, at the control instants
+/// t_k = k * control_period_s, evaluated once at construction: what does not vary between the
+/// runs of one assembly (sim::Assembly builds one and every simulator it builds shares it,
+/// read-only, across threads). `at(k)` returns the stored sample, which is bit-identical to
+/// `evaluate(reference(), k * control_period_s)` (the same call, made earlier); outside the
+/// table, or untabulated (`tabulate` false, or more than kMaxTabulatedReferenceInstants
+/// instants), it evaluates. Immutable after construction.
+class TabulatedReference {
+ public:
+  TabulatedReference(Reference reference, double control_period_s, std::int64_t periods,
+                     bool tabulate = true);
+
+  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
+  [[nodiscard]] double control_period_s() const noexcept { return control_period_s_; }
+  [[nodiscard]] std::int64_t periods() const noexcept { return periods_; }
+  [[nodiscard]] bool tabulated() const noexcept { return !samples_.empty(); }
+
+  /// r at t_k = k * control_period_s (no allocation, no throw).
+  [[nodiscard]] ReferenceSample at(std::int64_t k) const noexcept {
+    if (k >= 0 && static_cast<std::uint64_t>(k) < samples_.size()) {
+      return samples_[static_cast<std::size_t>(k)];
+    }
+    return evaluate(reference_, static_cast<double>(k) * control_period_s_);
+  }
+
+ private:
+  Reference reference_;
+  double control_period_s_;
+  std::int64_t periods_;
+  std::vector<ReferenceSample> samples_;
+};
 
 }  // namespace hydrosteer::sim
 

@@ -28,6 +28,7 @@ struct MultiSineSpec {
   double max_frequency_Hz = 1.0;
   int components = 5;
   std::uint64_t seed = 1;
+  bool operator==(const MultiSineSpec&) const = default;
 };
 
 /// Reference read from a CSV file: one column of positions on a uniform grid.
@@ -35,6 +36,7 @@ struct CsvReferenceSpec {
   std::string path;
   std::string column = "position_m";
   double sample_period_s = 1.0e-3;
+  bool operator==(const CsvReferenceSpec&) const = default;
 };
 
 using ReferenceSpec =
@@ -47,18 +49,21 @@ struct RandomForceSpec {
   double max_frequency_Hz = 5.0;
   int components = 8;
   std::uint64_t seed = 7;
+  bool operator==(const RandomForceSpec&) const = default;
 };
 
 struct CsvForceSpec {
   std::string path;
   std::string column = "force_N";
   double sample_period_s = 1.0e-3;
+  bool operator==(const CsvForceSpec&) const = default;
 };
 
 struct DisturbanceSpec {
   std::variant<NoForce, ConstantForce, RandomForceSpec, CsvForceSpec> profile = NoForce{};
   double on_s = -std::numeric_limits<double>::infinity();
   double off_s = std::numeric_limits<double>::infinity();
+  bool operator==(const DisturbanceSpec&) const = default;
 };
 
 /// Open-loop voltage profile for system identification (instead of a controller).

@@ -100,6 +100,16 @@ class Simulator {
             const SimulationSettings& settings,
             ReferenceIntegratorFactory reference_integrator = nullptr);
 
+  /// The same with a tabulated reference shared with other simulators (sim::Assembly hands
+  /// every simulator it builds the one it built): sample k reads r(t_k) from the table instead
+  /// of evaluating it, bit-identically. A table built for another control period or period
+  /// count is not used (the simulator then evaluates its reference per tick); a null one is
+  /// refused (std::invalid_argument).
+  Simulator(const model::Plant& plant, std::shared_ptr<const TabulatedReference> reference,
+            Disturbance disturbance, const SensorParameters& sensors,
+            const ActuatorParameters& actuator, const SimulationSettings& settings,
+            ReferenceIntegratorFactory reference_integrator = nullptr);
+
   // Movable: the reference integrator is handed the plant and the disturbance on every call
   // and keeps no pointer into this object (tests/sim/simulator_test.cpp moves a CVODE one).
   Simulator(Simulator&&) noexcept = default;
@@ -110,7 +120,9 @@ class Simulator {
 
   [[nodiscard]] const SimulationSettings& settings() const noexcept { return settings_; }
   [[nodiscard]] const model::Plant& plant() const noexcept { return plant_; }
-  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
+  [[nodiscard]] const Reference& reference() const noexcept { return reference_->reference(); }
+  /// True when sample k reads the reference from a table (see the constructor).
+  [[nodiscard]] bool reference_tabulated() const noexcept { return reference_->tabulated(); }
   [[nodiscard]] const Disturbance& disturbance() const noexcept { return disturbance_; }
   /// Number of control periods K = round(duration / T_c); K + 1 instants are recorded.
   [[nodiscard]] std::int64_t period_count() const noexcept { return periods_; }
@@ -127,6 +139,52 @@ class Simulator {
     NullObserver none;
     return run(controller, none);
   }
+
+  // --- a run as a sequence of ticks ------------------------------------------------------
+  // `run` is begin_run, then advance_run until it returns false; advance_run is observe_tick
+  // (steps 1-5) then finish_tick (steps 6-7). A loop that steps several runs in lockstep
+  // (analysis::run_lockstep) calls the same functions, with the plant steps of its runs done
+  // together by step_lockstep, so each of its runs is bit-identical to `run`.
+
+  /// A run in progress.
+  struct RunCursor {
+    model::PlantState state;
+    RunResult result;
+    std::int64_t next_tick = 0;   ///< k of the tick observe_tick does next
+    double held_voltage_V = 0.0;  ///< u_k of the tick observe_tick did last
+    bool finished = false;
+  };
+  /// What `run` does before its first tick: checks the controller's period (throws
+  /// std::invalid_argument), resets the controller, starts the plant and the sensors.
+  template <control::ControllerLike C>
+  [[nodiscard]] RunCursor begin_run(C& controller);
+  /// Steps 1-5 of the cursor's tick k. Returns false when k was the last instant (the run is
+  /// then over: `cursor.finished`, `cursor.result` is what `run` returns), true when the
+  /// plant step of the tick (finish_tick, or step_lockstep then conclude_tick) comes next.
+  template <control::ControllerLike C, class Observer>
+  bool observe_tick(RunCursor& cursor, C& controller, Observer& observer);
+  /// Steps 6-7 of the tick observe_tick began. Returns false when the run stops there.
+  bool finish_tick(RunCursor& cursor) noexcept {
+    return conclude_tick(cursor, step(cursor.state, cursor.next_tick, cursor.held_voltage_V));
+  }
+  /// Records the outcome of steps 6-7 (what `step` returned for the cursor's state) and moves
+  /// the cursor to the next tick. Returns false when the run stops there.
+  bool conclude_tick(RunCursor& cursor, RunStatus status) noexcept;
+  /// One whole tick: observe_tick, then finish_tick. Allocates nothing (with an observer that
+  /// allocates nothing).
+  template <control::ControllerLike C, class Observer>
+  bool advance_run(RunCursor& cursor, C& controller, Observer& observer) {
+    return observe_tick(cursor, controller, observer) && finish_tick(cursor);
+  }
+  /// `step` of each simulator for its cursor's tick (the cursors' held voltages), statuses[i]
+  /// for simulators[i]: the RK4 sub-steps of all the runs are taken stage by stage together,
+  /// so the dependency chains of the independent runs overlap on the core. Bit-identical to
+  /// calling simulators[i]->step(...) one by one. At most kMaxLockstepRuns runs (more: each
+  /// steps alone); no allocation.
+  static constexpr std::size_t kMaxLockstepRuns = 16;
+  static void step_lockstep(std::span<Simulator* const> simulators,
+                            std::span<RunCursor* const> cursors,
+                            std::span<RunStatus> statuses) noexcept;
 
   /// Throws std::invalid_argument unless `controller_period_s` is this simulator's control
   /// period T_c (to a relative 1e-9: the same configured value, whatever its rounding path).
@@ -172,9 +230,19 @@ class Simulator {
 
  private:
   [[nodiscard]] RunStatus check(const model::PlantState& state) const noexcept;
+  /// The plant's rate at an integrator stage at `t_s` of a step that starts at
+  /// `step_start_s`, with the held voltage. Stages after the step's start see the force's
+  /// left limit, so a force window that opens or closes on a step boundary acts on the steps
+  /// inside it only (no first-order error).
+  [[nodiscard]] model::PlantState stage_rate(double t_s, double step_start_s,
+                                             const model::PlantState& x,
+                                             double voltage_V) const noexcept {
+    const double force = disturbance_.evaluate_in_step(t_s, step_start_s).force_N;
+    return plant_.derivative(x, model::PlantInput{voltage_V, force});
+  }
 
   model::Plant plant_;
-  Reference reference_;
+  std::shared_ptr<const TabulatedReference> reference_;  ///< never null
   Disturbance disturbance_;
   Sensors sensors_;
   ActuatorParameters actuator_;
@@ -184,38 +252,61 @@ class Simulator {
   std::unique_ptr<ReferenceIntegrator> reference_integrator_;  ///< set when integrator is kCvode
 };
 
-template <control::ControllerLike C, class Observer>
-RunResult Simulator::run(C& controller, Observer& observer) {
+template <control::ControllerLike C>
+Simulator::RunCursor Simulator::begin_run(C& controller) {
   require_control_period(controller.control_period_s());
   controller.reset();
-  model::PlantState state = start();
-  RunResult result;
-  const double tc = settings_.control_period_s;
-  for (std::int64_t k = 0; k <= periods_; ++k) {
-    const Sample s = sample(k, state);
-    const control::Command command = controller.update(s.measurement, s.reference);
-    const double voltage = actuate_command(command.voltage_V);
-    const auto signals = controller.signals();
-    observer.on_tick(TickRecord{k, s.time_s, state, s.acceleration_m_per_s2, s.reference,
-                                s.measurement, command, voltage, s.disturbance},
-                     std::span<const double>(signals));
-    result.ticks_recorded = k + 1;
-    result.stop_time_s = s.time_s;
-    result.final_state = state;
-    if (k == periods_) break;
-    const RunStatus status = step(state, k, voltage);
-    if (status != RunStatus::kCompleted) {
-      result.status = status;
-      // An integrator failure stops at the last good instant; a bad state at the instant it
-      // was reached.
-      if (status != RunStatus::kIntegratorFailure) {
-        result.stop_time_s = static_cast<double>(k + 1) * tc;
-      }
-      result.final_state = state;
-      return result;
-    }
+  RunCursor cursor;
+  cursor.state = start();
+  return cursor;
+}
+
+template <control::ControllerLike C, class Observer>
+bool Simulator::observe_tick(RunCursor& cursor, C& controller, Observer& observer) {
+  if (cursor.finished) return false;
+  const std::int64_t k = cursor.next_tick;
+  const model::PlantState& state = cursor.state;
+  const Sample s = sample(k, state);
+  const control::Command command = controller.update(s.measurement, s.reference);
+  const double voltage = actuate_command(command.voltage_V);
+  const auto signals = controller.signals();
+  observer.on_tick(TickRecord{k, s.time_s, state, s.acceleration_m_per_s2, s.reference,
+                              s.measurement, command, voltage, s.disturbance},
+                   std::span<const double>(signals));
+  cursor.result.ticks_recorded = k + 1;
+  cursor.result.stop_time_s = s.time_s;
+  cursor.result.final_state = state;
+  cursor.held_voltage_V = voltage;
+  if (k >= periods_) {
+    cursor.finished = true;
+    return false;
   }
-  return result;
+  return true;
+}
+
+inline bool Simulator::conclude_tick(RunCursor& cursor, RunStatus status) noexcept {
+  if (status != RunStatus::kCompleted) {
+    cursor.result.status = status;
+    // An integrator failure stops at the last good instant; a bad state at the instant it
+    // was reached.
+    if (status != RunStatus::kIntegratorFailure) {
+      cursor.result.stop_time_s =
+          static_cast<double>(cursor.next_tick + 1) * settings_.control_period_s;
+    }
+    cursor.result.final_state = cursor.state;
+    cursor.finished = true;
+    return false;
+  }
+  ++cursor.next_tick;
+  return true;
+}
+
+template <control::ControllerLike C, class Observer>
+RunResult Simulator::run(C& controller, Observer& observer) {
+  RunCursor cursor = begin_run(controller);
+  while (advance_run(cursor, controller, observer)) {
+  }
+  return cursor.result;
 }
 
 }  // namespace hydrosteer::sim
