@@ -8,9 +8,9 @@
 ///
 /// What it gains is measured, not assumed (bench/README.md, "Campaigns":
 /// BM_CampaignRunInterleaved against BM_CampaignRun): on this project's 2-vCPU machine the
-/// nominal run already retires about 2.8 instructions per cycle (callgrind counts ~3 500
+/// nominal run already retires about 2 instructions per cycle (callgrind counts ~3 500
 /// instructions per tick), so a single run is bound by instruction throughput rather than by
-/// latency, and K runs in lockstep take nearly K times one run. It is kept as the way to run
+/// latency, and K runs in lockstep gain only 1.1-1.2x over K single runs. It is kept as the way to run
 /// groups (correct, allocation-free, bit-identical), and as the place where SIMD lanes over
 /// the K runs would go.
 ///
