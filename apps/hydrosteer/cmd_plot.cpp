@@ -6,11 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
-
 #include "commands.hpp"
 #include "python_script.hpp"
-#include "script_path.hpp"
 
 namespace hydrosteer::cli {
 
@@ -23,25 +20,10 @@ bool has_trace(const std::filesystem::path& dir) {
          std::filesystem::is_regular_file(dir / "trace.csv");
 }
 
-/// Runs plot_run.py with `args` and ends the subcommand with its exit status: its own 0 or 2
-/// (invalid input, it said why), anything else (it could not start, a signal, a Python
-/// traceback's 1) as a failure of the tool. A script that is not there is invalid input.
+/// Runs plot_run.py with `args`, ending the subcommand with its status (python_script.hpp).
 void run_plot_script(const char* name, const PythonScripts& scripts,
                      const std::vector<std::string>& args) {
-  std::filesystem::path script;
-  try {
-    script = script_path(kScript, scripts.dir);
-  } catch (const std::exception& error) {
-    std::cerr << "hydrosteer " << name << ": " << error.what() << "\n";
-    finish(kExitInvalidInput);
-  }
-  const int status = run_python_script(scripts.python, script, args);
-  if (status == kExitOk) return;
-  if (status == kExitInvalidInput) finish(status);
-  std::cerr << fmt::format("hydrosteer {}: {} {} failed (exit status {}); does the interpreter "
-                           "have numpy, scipy and matplotlib?\n",
-                           name, scripts.python, script.string(), status);
-  finish(kExitInternalError);
+  run_script_or_finish(name, kScript, scripts, args);
 }
 
 struct PlotOptions {

@@ -3,7 +3,13 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <exception>
 #include <iostream>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "script_path.hpp"
 
 namespace hydrosteer::cli {
 
@@ -33,6 +39,24 @@ int run_python_script(const std::string& python, const std::filesystem::path& sc
   const int status = std::system(command.c_str());  // NOLINT: the figures are drawn by Python
   if (status == -1 || !WIFEXITED(status)) return -1;
   return WEXITSTATUS(status);
+}
+
+void run_script_or_finish(const std::string& command, const std::string& script_name,
+                          const PythonScripts& scripts, const std::vector<std::string>& args) {
+  std::filesystem::path script;
+  try {
+    script = script_path(script_name, scripts.dir);
+  } catch (const std::exception& error) {
+    std::cerr << "hydrosteer " << command << ": " << error.what() << "\n";
+    finish(kExitInvalidInput);
+  }
+  const int status = run_python_script(scripts.python, script, args);
+  if (status == kExitOk) return;
+  if (status == kExitInvalidInput) finish(status);
+  std::cerr << fmt::format("hydrosteer {}: {} {} failed (exit status {}); does the interpreter "
+                           "have numpy, scipy and matplotlib?\n",
+                           command, scripts.python, script.string(), status);
+  finish(kExitInternalError);
 }
 
 }  // namespace hydrosteer::cli

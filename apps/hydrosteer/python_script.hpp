@@ -24,4 +24,12 @@ void add_python_options(CLI::App* cmd, PythonScripts& scripts);
 int run_python_script(const std::string& python, const std::filesystem::path& script,
                       const std::vector<std::string>& args);
 
+/// Runs script `script_name` of `scripts` with `args` for subcommand `command` ("plot",
+/// "campaign report") and ends the subcommand with its exit status: the script's own 0 or 2
+/// (invalid input, it said why), anything else (it could not start, a signal, a Python
+/// traceback's 1) as a failure of the tool (exit 3). A script that is not there is invalid
+/// input (exit 2).
+void run_script_or_finish(const std::string& command, const std::string& script_name,
+                          const PythonScripts& scripts, const std::vector<std::string>& args);
+
 }  // namespace hydrosteer::cli
