@@ -32,6 +32,7 @@ add_subdirectory(io)
 add_subdirectory(analysis)
 add_subdirectory(rt)
 add_subdirectory(plot)  # `hydrosteer plot` and `compare` through the binary
+add_subdirectory(campaign_report)  # `hydrosteer campaign report` on synthetic databases
 add_subdirectory(layering)  # include order of the layers, and the install/consumer test
 add_subdirectory(install)   # the installed CLI (and Python module) run from a scratch prefix
 if(HYDROSTEER_BUILD_PYTHON AND HYDROSTEER_BUILD_APPS)

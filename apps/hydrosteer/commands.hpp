@@ -56,5 +56,6 @@ void register_compare(CLI::App& app);    // cmd_plot.cpp (table and figure of se
 /// Registers `campaign` (cmd_campaign.cpp); `campaign report` and `campaign replay` add
 /// themselves to it via app.get_subcommand("campaign"), so register_campaign comes first.
 void register_campaign(CLI::App& app);
+void register_campaign_report(CLI::App& app);  // cmd_campaign_report.cpp: `campaign report`
 
 }  // namespace hydrosteer::cli

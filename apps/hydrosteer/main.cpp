@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_plot(app);
   hydrosteer::cli::register_compare(app);
   hydrosteer::cli::register_campaign(app);  // before any `campaign <sub>` registration
+  hydrosteer::cli::register_campaign_report(app);
 
   try {
     app.parse(argc, argv);
