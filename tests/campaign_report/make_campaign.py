@@ -11,6 +11,7 @@ writes it). KIND:
             after_transient_rmse_m = 1e-4 * mass^1.5          (monotone in the mass only)
             after_transient_peak_abs_error_m = 0.01 / bandwidth (decreasing in the grid axis,
                                                              with ties)
+            *_samples: constant (so their rank correlations are undefined)
             every other metric: independent noise; whole_run_nrmse NULL every 7th run
           failures: absmc-do has 3 diverged + 2 faulted (5 of N), abc 1 rejected, pid none;
           the runs that did not complete have NULL metrics.
@@ -29,7 +30,8 @@ import sys
 
 import numpy as np
 
-FIELDS = ["peak_abs_error_m", "rmse_m", "max_abs_reference_m", "nrmse", "iae_m_s",
+# As analysis::metric_columns(): per window the sample count, then the ten reals.
+FIELDS = ["samples", "peak_abs_error_m", "rmse_m", "max_abs_reference_m", "nrmse", "iae_m_s",
           "peak_abs_command_V", "rms_command_V", "command_total_variation_V_per_s",
           "command_increment_rms_V", "saturated_fraction"]
 METRICS = [f"{w}_{f}" for w in ("whole_run", "after_transient") for f in FIELDS]
@@ -68,6 +70,8 @@ def insert(db, keys, rows):
 
 def metric_values(rng, mass, bandwidth, run_index):
     values = {m: float(rng.uniform(0.1, 1.0)) for m in METRICS}
+    values["whole_run_samples"] = 6001.0  # the same for every run: no rank correlation
+    values["after_transient_samples"] = 5001.0
     values["after_transient_rmse_m"] = 1e-4 * mass ** 1.5
     values["after_transient_peak_abs_error_m"] = 0.01 / bandwidth
     values["after_transient_command_increment_rms_V"] = float(rng.uniform(0.01, 0.05))
