@@ -1,0 +1,149 @@
+#include "hydrosteer/io/campaign_runner.hpp"
+
+#include <chrono>
+#include <exception>
+#include <span>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hydrosteer/analysis/campaign.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
+
+namespace hydrosteer::io {
+namespace {
+
+const char* status_name(sim::RunStatus status) noexcept {
+  switch (status) {
+    case sim::RunStatus::kCompleted: return "completed";
+    case sim::RunStatus::kNonFiniteState:
+    case sim::RunStatus::kDiverged: return "diverged";
+    case sim::RunStatus::kIntegratorFailure: return "faulted";
+  }
+  return "faulted";
+}
+
+std::string first_error(const std::vector<FieldError>& errors) {
+  std::string message = fmt::format("{}: {}", errors.front().key, errors.front().message);
+  if (errors.size() > 1) message += fmt::format(" (and {} more)", errors.size() - 1);
+  return message;
+}
+
+/// The record's fixed columns and parameters, before the run.
+CampaignRunRecord record_head(const CampaignRunner& runner, std::size_t run_index) {
+  const Campaign& c = runner.campaign();
+  CampaignRunRecord record;
+  record.run_index = run_index;
+  record.sample_index = runner.sample_of(run_index);
+  record.controller_index = runner.controller_of(run_index);
+  record.seed = c.plan.sample_seed(record.sample_index);
+  record.parameters.resize(c.fields.size());
+  c.plan.sample(record.sample_index, record.parameters);
+  record.metrics.assign(analysis::metric_columns().size(),
+                        std::numeric_limits<double>::quiet_NaN());
+  return record;
+}
+
+analysis::RunOptions run_options(const Campaign& campaign, bool trace) {
+  analysis::RunOptions options;
+  options.transient_s = campaign.transient_s;
+  options.record_trace = trace;
+  options.compound_disturbance = false;
+  return options;
+}
+
+}  // namespace
+
+CampaignRunner::CampaignRunner(const Campaign& campaign) : campaign_(campaign) {
+  if (campaign_.controllers.empty()) {
+    throw std::invalid_argument("CampaignRunner: a campaign needs at least one controller");
+  }
+}
+
+std::size_t CampaignRunner::sample_of(std::size_t run_index) const noexcept {
+  return run_index / campaign_.controllers.size();
+}
+
+std::size_t CampaignRunner::controller_of(std::size_t run_index) const noexcept {
+  return run_index % campaign_.controllers.size();
+}
+
+sim::Scenario CampaignRunner::scenario(std::size_t run_index) const {
+  if (run_index >= run_count()) {
+    throw std::out_of_range(fmt::format("run {} is not in this campaign (it has {} runs: 0 to {})",
+                                        run_index, run_count(), run_count() - 1));
+  }
+  sim::Scenario s = sample_scenario(campaign_, sample_of(run_index));
+  s.open_loop = false;
+  s.controller = campaign_.controllers[controller_of(run_index)].config;
+  return s;
+}
+
+CampaignRunRecord make_run_record(const CampaignRunner& runner, std::size_t run_index,
+                                  const RunOutcome& outcome) {
+  CampaignRunRecord record = record_head(runner, run_index);
+  record.status = status_name(outcome.result.status);
+  if (!outcome.result.ok()) record.message = describe_end(outcome.result);
+  const auto columns = analysis::metric_columns();
+  for (std::size_t m = 0; m < columns.size(); ++m) {
+    record.metrics[m] = columns[m].value(outcome.metrics);
+  }
+  return record;
+}
+
+CampaignRunRecord CampaignRunner::run(std::size_t run_index) const {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const sim::Scenario s = scenario(run_index);
+  if (const auto errors = sim::validate(s); !errors.empty()) {
+    CampaignRunRecord record = record_head(*this, run_index);
+    record.status = "rejected";
+    record.message = first_error(errors);
+    record.wall_time_s = elapsed();
+    return record;
+  }
+  try {
+    const analysis::Experiment experiment = analysis::make_experiment(s, campaign_.inputs);
+    CampaignRunRecord record =
+        make_run_record(*this, run_index, analysis::run(experiment, run_options(campaign_, false)));
+    record.wall_time_s = elapsed();
+    return record;
+  } catch (const std::invalid_argument& e) {  // the sample's design plant rejects the gains
+    CampaignRunRecord record = record_head(*this, run_index);
+    record.status = "rejected";
+    record.message = e.what();
+    record.wall_time_s = elapsed();
+    return record;
+  }
+}
+
+RunOutcome CampaignRunner::replay(std::size_t run_index) const {
+  const sim::Scenario s = scenario(run_index);
+  if (const auto errors = sim::validate(s); !errors.empty()) {
+    throw InputError({}, errors.front().key,
+                     fmt::format("run {} was rejected: {}", run_index, first_error(errors)));
+  }
+  try {
+    const analysis::Experiment experiment = analysis::make_experiment(s, campaign_.inputs);
+    return analysis::run(experiment, run_options(campaign_, true));
+  } catch (const std::invalid_argument& e) {
+    throw InputError({}, "controllers",
+                     fmt::format("run {} was rejected: {}", run_index, e.what()));
+  }
+}
+
+CampaignLayout CampaignRunner::layout() const {
+  CampaignLayout layout;
+  layout.name = campaign_.name;
+  layout.run_count = run_count();
+  layout.parameter_keys = campaign_.plan.parameter_keys();
+  for (const auto& column : analysis::metric_columns()) {
+    layout.metric_names.emplace_back(column.name);
+  }
+  for (const auto& controller : campaign_.controllers) layout.controllers.push_back(controller.label);
+  return layout;
+}
+
+}  // namespace hydrosteer::io
