@@ -21,6 +21,7 @@
 #include "hydrosteer/analysis/campaign.hpp"
 #include "hydrosteer/io/campaign_config.hpp"
 #include "hydrosteer/io/campaign_engine.hpp"
+#include "hydrosteer/io/campaign_mpi.hpp"
 #include "hydrosteer/io/campaign_runner.hpp"
 #include "hydrosteer/io/campaign_store.hpp"
 #include "hydrosteer/io/error.hpp"
@@ -135,46 +136,68 @@ io::Campaign load_for_run(const RunOptions& o) {
                             {.draws = o.runs});
 }
 
+/// Opens (--resume) or creates the database; throws InputError / OutputError.
+io::CampaignStore open_store(const RunOptions& o, const io::Campaign& campaign) {
+  const fs::path db = database_path(o.out_dir);
+  if (o.resume) return io::CampaignStore::resume(db, campaign.resolved_toml);
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec) {
+    throw io::OutputError(
+        fmt::format("{}: cannot create the directory: {}", o.out_dir.string(), ec.message()));
+  }
+  return io::CampaignStore::create(db, campaign.resolved_toml,
+                                   io::CampaignRunner(campaign).layout());
+}
+
 int run_campaign_command(const RunOptions& o) {
+  // Under mpirun every rank loads the campaign (the same file gives the same runs); rank 0
+  // alone opens the database and prints.
+  std::optional<io::MpiWorld> world;
+  if (io::started_by_mpi()) {
+    try {
+      world.emplace(io::MpiWorld::start());
+    } catch (const io::OutputError& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return kExitInvalidInput;
+    }
+  }
+  const bool root = !world || world->rank() == 0;
+  auto say_error = [&](const char* what) {
+    if (root) std::fprintf(stderr, "error: %s\n", what);
+  };
   if (o.config.empty() && !o.resume) {
-    std::fprintf(stderr, "error: campaign needs --config FILE (or --resume --out DIR)\n");
+    say_error("campaign needs --config FILE (or --resume --out DIR)");
     return kExitInvalidInput;
   }
   std::optional<io::Campaign> campaign;
   std::optional<io::CampaignStore> store;
+  bool opened = true;
   try {
     campaign.emplace(load_for_run(o));
-    const fs::path db = database_path(o.out_dir);
-    if (o.resume) {
-      store.emplace(io::CampaignStore::resume(db, campaign->resolved_toml));
-    } else {
-      std::error_code ec;
-      fs::create_directories(o.out_dir, ec);
-      if (ec) {
-        throw io::OutputError(fmt::format("{}: cannot create the directory: {}",
-                                          o.out_dir.string(), ec.message()));
-      }
-      const io::CampaignRunner layout_of(*campaign);
-      store.emplace(io::CampaignStore::create(db, campaign->resolved_toml, layout_of.layout()));
-    }
+    if (root) store.emplace(open_store(o, *campaign));
   } catch (const io::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return kExitInvalidInput;
+    say_error(e.what());
+    opened = false;
   } catch (const io::OutputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return kExitInvalidInput;
+    say_error(e.what());
+    opened = false;
   }
+  if (world && !world->agree(opened)) return kExitInvalidInput;
+  if (!opened) return kExitInvalidInput;
   const io::CampaignRunner runner(*campaign);
-  const std::size_t before = store->stored_runs();
-  std::printf("campaign   %s: %zu runs (%zu samples x %zu controllers), %zu stored already\n",
-              campaign->name.c_str(), runner.run_count(), campaign->plan.sample_count(),
-              campaign->controllers.size(), before);
-  std::fflush(stdout);
+  if (root) {
+    std::printf("campaign   %s: %zu runs (%zu samples x %zu controllers), %zu stored already%s\n",
+                campaign->name.c_str(), runner.run_count(), campaign->plan.sample_count(),
+                campaign->controllers.size(), store->stored_runs(),
+                world ? fmt::format("; {} MPI ranks", world->size()).c_str() : "");
+    std::fflush(stdout);
+  }
   io::CampaignEngineResult result;
   double elapsed_s = 0;
   {
     const StopOnSignals signals;
-    CampaignProgressPrinter printer(o.quiet);
+    CampaignProgressPrinter printer(o.quiet || !root);
     io::CampaignEngineOptions engine{.threads = o.threads,
                                      .batch_runs = o.batch,
                                      .stop = &g_stop_requested,
@@ -184,18 +207,25 @@ int run_campaign_command(const RunOptions& o) {
                                        printer(s, t, n, e);
                                      }};
     try {
-      result = io::run_campaign(runner, *store, engine);
+      result = world ? io::run_campaign_mpi(*world, runner, root ? &*store : nullptr, engine)
+                     : io::run_campaign(runner, *store, engine);
     } catch (const io::OutputError& e) {
-      std::fprintf(stderr, "\nerror: %s\nthe %zu runs stored before are kept; continue with "
-                           "--resume --out %s\n",
-                   e.what(), store->stored_runs(), o.out_dir.c_str());
+      std::fprintf(stderr, "\nerror: %s\n", e.what());
+      if (root) {
+        std::fprintf(stderr, "the %zu runs stored before are kept; continue with --resume --out %s\n",
+                     store->stored_runs(), o.out_dir.c_str());
+      }
+      if (world) world->abort(kExitInvalidInput);  // the other ranks wait for work otherwise
       return kExitInvalidInput;
     }
   }
+  if (!root) return kExitOk;
   std::printf("stored     %zu runs now (%zu of %zu in the database) in %.3g s%s\n",
               result.stored_now, result.stored_total, runner.run_count(), elapsed_s,
               result.stored_now > 0 && elapsed_s > 0
-                  ? fmt::format(", {:.0f} runs/s", static_cast<double>(result.stored_now) / elapsed_s).c_str()
+                  ? fmt::format(", {:.0f} runs/s", static_cast<double>(result.stored_now) /
+                                                       elapsed_s)
+                        .c_str()
                   : "");
   std::printf("database   %s\n", database_path(o.out_dir).c_str());
   if (result.interrupted) {

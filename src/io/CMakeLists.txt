@@ -8,7 +8,8 @@ hydrosteer_add_component(io
   csv_writer.cpp mat_writer.cpp mat_file.cpp summary.cpp run_outputs.cpp scenario_runner.cpp
   scenario_toml.cpp gains_file.cpp parameter_docs.cpp simulate.cpp comedi_rig.cpp
   runtime_config.cpp run_budget.cpp preflight.cpp
-  campaign_config.cpp campaign_store.cpp campaign_runner.cpp campaign_engine.cpp)  # campaigns
+  campaign_config.cpp campaign_store.cpp campaign_runner.cpp campaign_engine.cpp  # campaigns
+  campaign_mpi.cpp plugin_loader.cpp)
 target_link_libraries(hydrosteer_io PUBLIC hydrosteer_analysis hydrosteer_rt ${CMAKE_DL_LIBS}
   PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
           SQLite::SQLite3)
@@ -36,3 +37,22 @@ target_link_options(hydrosteer_io INTERFACE
   "$<INSTALL_INTERFACE:LINKER:-rpath,$<INSTALL_PREFIX>/${HYDROSTEER_MAT_PLUGIN_DIR}>")
 # Whoever links io writes .mat files only if the plug-in is built: build it with io.
 add_dependencies(hydrosteer_io hydrosteer_matio)
+
+# The MPI plug-in (mpi_plugin_abi.h): the campaign engine's transport, the only code that calls
+# MPI, loaded by campaign_mpi.cpp when a campaign runs under mpirun. Built when CMake finds MPI
+# (Debian's Open MPI, scripts/install-deps.sh); without it an MPI campaign is refused with a
+# message, and every other command is unaffected.
+find_package(MPI COMPONENTS C QUIET)
+set(HYDROSTEER_MPI_PLUGIN_FILE ${CMAKE_SHARED_MODULE_PREFIX}hydrosteer_mpi${CMAKE_SHARED_MODULE_SUFFIX})
+if(MPI_C_FOUND)
+  add_library(hydrosteer_mpi MODULE mpi_plugin.cpp)
+  target_link_libraries(hydrosteer_mpi PRIVATE MPI::MPI_C hydrosteer_warnings hydrosteer_sanitizers)
+  set_target_properties(hydrosteer_mpi PROPERTIES
+    OUTPUT_NAME hydrosteer_mpi CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY ${plugin_build_dir})
+  install(TARGETS hydrosteer_mpi LIBRARY DESTINATION ${HYDROSTEER_MAT_PLUGIN_DIR})
+  add_dependencies(hydrosteer_io hydrosteer_mpi)
+endif()
+set(HYDROSTEER_HAVE_MPI ${MPI_C_FOUND} PARENT_SCOPE)
+set_source_files_properties(campaign_mpi.cpp PROPERTIES COMPILE_DEFINITIONS
+  "HYDROSTEER_MPI_PLUGIN_FILE=\"${HYDROSTEER_MPI_PLUGIN_FILE}\";HYDROSTEER_PLUGIN_RELATIVE_DIR=\"${plugin_relative_dir}\";HYDROSTEER_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/hydrosteer\";HYDROSTEER_PLUGIN_BUILD_DIR=\"${plugin_build_dir}\"")

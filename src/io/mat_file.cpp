@@ -14,6 +14,7 @@
 
 #include "hydrosteer/io/error.hpp"
 #include "mat_plugin_abi.h"
+#include "plugin_loader.hpp"
 
 #ifndef HYDROSTEER_MAT_PLUGIN_FILE
 #error "HYDROSTEER_MAT_PLUGIN_FILE (the plug-in's file name) is set by src/io/CMakeLists.txt"
@@ -28,66 +29,22 @@ struct Plugin {
   hydrosteer_mat_write_fn write = nullptr;
 };
 
-/// The directory of the running executable (/proc/self/exe), or empty.
-std::filesystem::path executable_directory() {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::path{} : exe.parent_path();
-}
-
-/// Where to look, in order (docs/architecture.md, "The matio plug-in"):
-///  1. $HYDROSTEER_MATIO_PLUGIN, a file, when set (and then only there);
-///  2. next to the executable's lib dir: <bin>/../lib/hydrosteer/ (the installed CLI, and every
-///     program of the build tree, whose bin/ and lib/hydrosteer/ mirror the install);
-///  3. the bare file name: LD_LIBRARY_PATH and the program's RUNPATH (a program linking the
-///     installed hydrosteer::io gets <prefix>/lib/hydrosteer there from the exported target);
-///  4. the configured install directory, then the build tree's (programs elsewhere, e.g. a
-///     Python interpreter loading an extension).
-std::vector<std::string> candidates() {
-  if (const char* explicit_file = std::getenv("HYDROSTEER_MATIO_PLUGIN");
-      explicit_file != nullptr && *explicit_file != '\0') {
-    return {explicit_file};
-  }
-  std::vector<std::string> out;
-  if (const auto bin = executable_directory(); !bin.empty()) {
-    out.push_back((bin / HYDROSTEER_MAT_PLUGIN_RELATIVE_DIR / HYDROSTEER_MAT_PLUGIN_FILE)
-                      .lexically_normal()
-                      .string());
-  }
-  out.emplace_back(HYDROSTEER_MAT_PLUGIN_FILE);
-  out.push_back(std::string(HYDROSTEER_MAT_PLUGIN_INSTALL_DIR "/") + HYDROSTEER_MAT_PLUGIN_FILE);
-  out.push_back(std::string(HYDROSTEER_MAT_PLUGIN_BUILD_DIR "/") + HYDROSTEER_MAT_PLUGIN_FILE);
-  return out;
-}
-
 Plugin load_plugin() {
+  // Where to look (docs/architecture.md, "Plug-ins"): $HYDROSTEER_MATIO_PLUGIN when set; the
+  // executable's <bin>/../lib/hydrosteer/ (the installed CLI, and every program of the build
+  // tree); LD_LIBRARY_PATH and RUNPATH (a program linking the installed hydrosteer::io); the
+  // install directory, then the build tree's (e.g. a Python interpreter loading an extension).
+  const PluginSearch search{"HYDROSTEER_MATIO_PLUGIN",        HYDROSTEER_MAT_PLUGIN_FILE,
+                            HYDROSTEER_MAT_PLUGIN_RELATIVE_DIR, HYDROSTEER_MAT_PLUGIN_INSTALL_DIR,
+                            HYDROSTEER_MAT_PLUGIN_BUILD_DIR,  HYDROSTEER_MAT_PLUGIN_ABI_SYMBOL,
+                            HYDROSTEER_MAT_PLUGIN_ABI};
+  std::string where;
   std::string tried;
-  for (const auto& candidate : candidates()) {
-    void* handle = ::dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (handle == nullptr) {
-      const char* error = ::dlerror();
-      std::string_view why = error != nullptr ? error : "not loadable";
-      if (why.starts_with(candidate + ": ")) why.remove_prefix(candidate.size() + 2);
-      tried += fmt::format("\n  {}: {}", candidate, why);
-      continue;
-    }
-    // Never dlclose'd: it stays loaded for the rest of the process, like a linked library.
-    const auto abi = reinterpret_cast<hydrosteer_mat_plugin_abi_fn>(
-        ::dlsym(handle, HYDROSTEER_MAT_PLUGIN_ABI_SYMBOL));
+  if (void* handle = open_plugin(search, where, tried); handle != nullptr) {
     const auto write = reinterpret_cast<hydrosteer_mat_write_fn>(
         ::dlsym(handle, HYDROSTEER_MAT_PLUGIN_WRITE_SYMBOL));
-    if (abi == nullptr || write == nullptr || abi() != HYDROSTEER_MAT_PLUGIN_ABI) {
-      tried += fmt::format("\n  {}: not a hydrosteer matio plug-in of ABI {}", candidate,
-                           HYDROSTEER_MAT_PLUGIN_ABI);
-      ::dlclose(handle);
-      continue;
-    }
-    Dl_info info{};
-    std::filesystem::path where = candidate;
-    if (::dladdr(reinterpret_cast<void*>(write), &info) != 0 && info.dli_fname != nullptr) {
-      where = info.dli_fname;
-    }
-    return {where, write};
+    if (write != nullptr) return {where, write};
+    tried += fmt::format("\n  {}: has no {}", where, HYDROSTEER_MAT_PLUGIN_WRITE_SYMBOL);
   }
   throw OutputError(fmt::format(
       "cannot write .mat files: the matio plug-in {} could not be loaded (it is installed in "
