@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "hydrosteer/analysis/batch.hpp"
 #include "hydrosteer/control/controller_config.hpp"
 
 namespace hydrosteer::analysis {
@@ -295,6 +296,58 @@ TunedController tune(const Experiment& experiment, const control::ControllerConf
   TunedController tuned;
   tuned.search = minimise(space, point_of(start), cost, settings, progress);
   tuned.start_cost = tuned.search.cost_history.front();  // minimise evaluates the start first
+  tuned.gains = with_point(start, tuned.search.best_point);
+  return tuned;
+}
+
+double robust_statistic(std::span<double> costs, RobustStatistic statistic) {
+  if (costs.empty()) throw std::invalid_argument("robust_statistic: no costs");
+  switch (statistic) {
+    case RobustStatistic::kMean: {
+      double sum = 0.0;
+      for (double c : costs) sum += c;
+      return sum / static_cast<double>(costs.size());
+    }
+    case RobustStatistic::kMax: return *std::max_element(costs.begin(), costs.end());
+    case RobustStatistic::kP95: {
+      // numpy's default ("linear"): position q (n - 1) between the order statistics.
+      std::sort(costs.begin(), costs.end());
+      const double position = 0.95 * static_cast<double>(costs.size() - 1);
+      const auto below = static_cast<std::size_t>(std::floor(position));
+      const std::size_t above = std::min(below + 1, costs.size() - 1);
+      const double fraction = position - static_cast<double>(below);
+      return costs[below] + fraction * (costs[above] - costs[below]);
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+TunedController tune_robust(std::span<const Experiment> samples,
+                            const control::ControllerConfig& start,
+                            const RobustTuningSettings& settings, const RunOptions& options,
+                            const TuningProgress& progress) {
+  if (samples.empty()) throw std::invalid_argument("tune_robust: no sample experiments");
+  RunOptions quiet = options;
+  quiet.record_trace = false;
+  const auto space = search_space(start);
+  const BatchOptions threads{.threads = settings.threads};
+  const auto cost = [&](std::span<const double> point) {
+    const control::ControllerConfig gains = with_point(start, point);
+    std::vector<double> costs = run_batch(
+        samples.size(), 0, [](std::size_t i, SplitMix64&) { return i; },
+        [&](std::size_t i) {
+          try {
+            return tuning_cost(run(samples[i], gains, quiet));
+          } catch (const std::invalid_argument&) {  // gains this sample's plant rejects
+            return kFailedRunCost_m;
+          }
+        },
+        threads);
+    return robust_statistic(costs, settings.statistic);
+  };
+  TunedController tuned;
+  tuned.search = minimise(space, point_of(start), cost, settings.search, progress);
+  tuned.start_cost = tuned.search.cost_history.front();
   tuned.gains = with_point(start, tuned.search.best_point);
   return tuned;
 }

@@ -134,6 +134,19 @@ RunOutcome CampaignRunner::replay(std::size_t run_index) const {
   }
 }
 
+analysis::Experiment CampaignRunner::sample_experiment(std::size_t sample_index) const {
+  if (sample_index >= campaign_.plan.sample_count()) {
+    throw std::out_of_range(fmt::format("sample {} is not in this campaign (it has {})",
+                                        sample_index, campaign_.plan.sample_count()));
+  }
+  const sim::Scenario s = scenario(sample_index * campaign_.controllers.size());
+  if (const auto errors = sim::validate(s); !errors.empty()) {
+    throw InputError({}, errors.front().key,
+                     fmt::format("sample {} is rejected: {}", sample_index, first_error(errors)));
+  }
+  return analysis::make_experiment(s, campaign_.inputs);
+}
+
 CampaignLayout CampaignRunner::layout() const {
   CampaignLayout layout;
   layout.name = campaign_.name;

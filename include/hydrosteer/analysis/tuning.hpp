@@ -95,4 +95,31 @@ struct TunedController {
                                    const TuningSettings& settings, const RunOptions& options = {},
                                    const TuningProgress& progress = {});
 
+/// The statistic robust tuning minimises over a fixed sample of runs.
+enum class RobustStatistic {
+  kMean,  ///< the mean cost
+  kP95,   ///< the 95th percentile (linear interpolation between order statistics, as numpy)
+  kMax,   ///< the worst run
+};
+
+/// `statistic` of `costs` (non-empty; reordered in place).
+[[nodiscard]] double robust_statistic(std::span<double> costs, RobustStatistic statistic);
+
+struct RobustTuningSettings {
+  TuningSettings search;  ///< the same optimiser and budget rule as `tune`
+  RobustStatistic statistic = RobustStatistic::kMean;
+  int threads = 0;  ///< the samples of one evaluation run in parallel (analysis::run_batch)
+};
+
+/// Robust tuning: minimises `statistic` of tuning_cost over the experiments `samples` (one per
+/// sampled plant, noise and disturbance: a campaign's samples). The samples are fixed for the
+/// whole search (common random numbers), so two gain points are compared on the same runs and
+/// the cost surface is deterministic. Exactly settings.search.evaluations evaluations, each
+/// samples.size() runs. A run whose gains the sample rejects costs kFailedRunCost_m.
+[[nodiscard]] TunedController tune_robust(std::span<const Experiment> samples,
+                                          const control::ControllerConfig& start,
+                                          const RobustTuningSettings& settings,
+                                          const RunOptions& options = {},
+                                          const TuningProgress& progress = {});
+
 }  // namespace hydrosteer::analysis

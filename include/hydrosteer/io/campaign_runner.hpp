@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <string>
 
+#include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/io/campaign_config.hpp"
 #include "hydrosteer/io/campaign_store.hpp"
 #include "hydrosteer/io/scenario_runner.hpp"
@@ -46,6 +47,11 @@ class CampaignRunner {
   /// Runs it again with the trace recorded: the outcome `simulate` would write for scenario(i).
   /// Throws InputError if the run's scenario is rejected.
   [[nodiscard]] RunOutcome replay(std::size_t run_index) const;
+
+  /// The experiment of sample `sample_index` (its plant, noise and disturbance; the controller
+  /// is chosen when it runs): what robust tuning evaluates every gain point on. Throws
+  /// InputError if the sample breaks a cross-field rule.
+  [[nodiscard]] analysis::Experiment sample_experiment(std::size_t sample_index) const;
 
   /// The layout of this campaign's database (parameters, metrics, controllers).
   [[nodiscard]] CampaignLayout layout() const;
