@@ -14,6 +14,7 @@ packages=(
   python3-numpy python3-scipy python3-matplotlib python3-dev pybind11-dev
   cmark cmark-gfm
   doxygen
+  libopenmpi-dev openmpi-bin  # MPI campaigns (the plug-in and mpirun; docs/campaigns.md)
 )
 
 # One dpkg-query call for the whole list (tens of ms): apt runs only when something is missing,
