@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -126,6 +127,34 @@ struct RunOptions {
 
 fs::path database_path(const fs::path& dir) { return dir / "campaign.sqlite"; }
 
+/// Bytes a stored run takes in the database, estimated from its columns: SQLite stores a REAL
+/// in 8 bytes plus a header byte, the run's fixed columns (indices, seed text, status, label)
+/// take about 64 bytes, and b-tree pages are about 3/4 full; the primary-key index is the
+/// table itself (INTEGER PRIMARY KEY), the (controller, status) index adds about 24 bytes.
+std::uintmax_t estimated_run_bytes(const io::CampaignRunner& runner) {
+  const std::size_t reals = runner.campaign().fields.size() + analysis::metric_columns().size() + 1;
+  constexpr std::size_t kFixedColumnBytes = 64;
+  constexpr std::size_t kIndexBytes = 24;
+  return (kFixedColumnBytes + 9 * reals) * 4 / 3 + kIndexBytes;
+}
+
+/// Refuses, before any run, a campaign whose database would not fit on the disk that holds it:
+/// better than failing hours later (which would lose nothing, but waste the hours).
+void require_disk_space(const io::CampaignRunner& runner, std::size_t pending,
+                        const fs::path& dir) {
+  std::error_code ec;
+  const fs::space_info space = fs::space(dir, ec);
+  if (ec) return;  // unknown: the store reports a full disk if it happens
+  const std::uintmax_t needed = estimated_run_bytes(runner) * pending;
+  if (needed > space.available) {
+    throw io::OutputError(fmt::format(
+        "{}: the {} runs to store need about {:.3g} MB, but only {:.3g} MB are free there; "
+        "free space, choose another --out, or fewer --runs",
+        dir.string(), pending, static_cast<double>(needed) / 1e6,
+        static_cast<double>(space.available) / 1e6));
+  }
+}
+
 /// The campaign to run: the file (with --runs), or, on --resume without --config, the one the
 /// database holds.
 io::Campaign load_for_run(const RunOptions& o) {
@@ -139,15 +168,25 @@ io::Campaign load_for_run(const RunOptions& o) {
 /// Opens (--resume) or creates the database; throws InputError / OutputError.
 io::CampaignStore open_store(const RunOptions& o, const io::Campaign& campaign) {
   const fs::path db = database_path(o.out_dir);
-  if (o.resume) return io::CampaignStore::resume(db, campaign.resolved_toml);
+  const io::CampaignRunner runner(campaign);
+  if (o.resume) {
+    io::CampaignStore store = io::CampaignStore::resume(db, campaign.resolved_toml);
+    require_disk_space(runner, runner.run_count() - store.stored_runs(), o.out_dir);
+    return store;
+  }
+  // The nearest existing ancestor holds the space the new directory will use.
+  fs::path existing = fs::absolute(o.out_dir);
+  while (!existing.empty() && !fs::exists(existing) && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  require_disk_space(runner, runner.run_count(), existing);
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) {
     throw io::OutputError(
         fmt::format("{}: cannot create the directory: {}", o.out_dir.string(), ec.message()));
   }
-  return io::CampaignStore::create(db, campaign.resolved_toml,
-                                   io::CampaignRunner(campaign).layout());
+  return io::CampaignStore::create(db, campaign.resolved_toml, runner.layout());
 }
 
 int run_campaign_command(const RunOptions& o) {
