@@ -1,0 +1,28 @@
+# Campaigns (docs/campaigns.md): the runner and the threaded engine (campaign_tests), and, through
+# the built binary, kill -9 and resume, thread and rank invariance, replay and robust tuning.
+hydrosteer_add_test_suite(campaign_tests campaign_engine_test.cpp)
+target_compile_definitions(campaign_tests PRIVATE
+  HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+
+if(TARGET hydrosteer_cli)
+  set(cli $<TARGET_FILE:hydrosteer_cli>)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+  set(here ${CMAKE_CURRENT_SOURCE_DIR})
+  file(MAKE_DIRECTORY ${out})
+  # kill -9 at seeded random moments, resume until complete: every run once, each identical to
+  # an uninterrupted campaign's.
+  add_test(NAME campaign.kill_9_and_resume
+           COMMAND sh ${here}/kill_and_resume.sh ${cli} ${here}/data/kill.toml ${out}/kill 7)
+  set_tests_properties(campaign.kill_9_and_resume PROPERTIES TIMEOUT 300)
+  # replay writes the run's trace and checks its metrics against the database bit for bit.
+  add_test(NAME campaign.replay_is_bit_identical
+           COMMAND sh -c "rm -rf '${out}/replay' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/replay/c' --quiet && '${cli}' campaign replay '${out}/replay/c' --run 13 --out '${out}/replay/r13' --trace csv > '${out}/replay.txt' && cat '${out}/replay.txt' && grep -q 'bit-identical to the stored run' '${out}/replay.txt' && test -s '${out}/replay/r13/trace.csv' && test -s '${out}/replay/r13/summary.json'")
+  # An existing campaign is never overwritten: a second run into it exits 2 and keeps every row.
+  add_test(NAME campaign.existing_database_is_not_overwritten
+           COMMAND sh -c "rm -rf '${out}/again' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet && cp '${out}/again/campaign.sqlite' '${out}/again.before' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet 2>'${out}/again.err'; code=$?; cat '${out}/again.err'; test $code -eq 2 && grep -q -- '--resume' '${out}/again.err' && /usr/bin/python3 '${here}/compare_databases.py' '${out}/again.before' '${out}/again/campaign.sqlite' --expect-runs 24")
+  if(HYDROSTEER_HAVE_MPI)
+    add_test(NAME campaign.thread_and_rank_invariance
+             COMMAND sh ${here}/mpi_invariance.sh ${cli} ${here}/data/invariance.toml ${out}/ranks)
+    set_tests_properties(campaign.thread_and_rank_invariance PROPERTIES TIMEOUT 600)
+  endif()
+endif()
