@@ -132,7 +132,8 @@ fs::path database_path(const fs::path& dir) { return dir / "campaign.sqlite"; }
 /// take about 64 bytes, and b-tree pages are about 3/4 full; the primary-key index is the
 /// table itself (INTEGER PRIMARY KEY), the (controller, status) index adds about 24 bytes.
 std::uintmax_t estimated_run_bytes(const io::CampaignRunner& runner) {
-  const std::size_t reals = runner.campaign().fields.size() + analysis::metric_columns().size() + 1;
+  const std::size_t reals = runner.layout().parameter_keys.size() +
+                            runner.layout().metric_names.size() + 1;
   constexpr std::size_t kFixedColumnBytes = 64;
   constexpr std::size_t kIndexBytes = 24;
   return (kFixedColumnBytes + 9 * reals) * 4 / 3 + kIndexBytes;

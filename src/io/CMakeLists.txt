@@ -42,17 +42,20 @@ add_dependencies(hydrosteer_io hydrosteer_matio)
 # MPI, loaded by campaign_mpi.cpp when a campaign runs under mpirun. Built when CMake finds MPI
 # (Debian's Open MPI, scripts/install-deps.sh); without it an MPI campaign is refused with a
 # message, and every other command is unaffected.
-find_package(MPI COMPONENTS C QUIET)
+# The C API through the CXX component (the project enables no C compiler); MPI's deprecated C++
+# bindings (libmpi_cxx) are not needed and not linked.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
 set(HYDROSTEER_MPI_PLUGIN_FILE ${CMAKE_SHARED_MODULE_PREFIX}hydrosteer_mpi${CMAKE_SHARED_MODULE_SUFFIX})
-if(MPI_C_FOUND)
+if(MPI_CXX_FOUND)
   add_library(hydrosteer_mpi MODULE mpi_plugin.cpp)
-  target_link_libraries(hydrosteer_mpi PRIVATE MPI::MPI_C hydrosteer_warnings hydrosteer_sanitizers)
+  target_link_libraries(hydrosteer_mpi PRIVATE MPI::MPI_CXX hydrosteer_warnings hydrosteer_sanitizers)
   set_target_properties(hydrosteer_mpi PROPERTIES
     OUTPUT_NAME hydrosteer_mpi CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY ${plugin_build_dir})
   install(TARGETS hydrosteer_mpi LIBRARY DESTINATION ${HYDROSTEER_MAT_PLUGIN_DIR})
   add_dependencies(hydrosteer_io hydrosteer_mpi)
 endif()
-set(HYDROSTEER_HAVE_MPI ${MPI_C_FOUND} PARENT_SCOPE)
+set(HYDROSTEER_HAVE_MPI ${MPI_CXX_FOUND} PARENT_SCOPE)
 set_source_files_properties(campaign_mpi.cpp PROPERTIES COMPILE_DEFINITIONS
   "HYDROSTEER_MPI_PLUGIN_FILE=\"${HYDROSTEER_MPI_PLUGIN_FILE}\";HYDROSTEER_PLUGIN_RELATIVE_DIR=\"${plugin_relative_dir}\";HYDROSTEER_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/hydrosteer\";HYDROSTEER_PLUGIN_BUILD_DIR=\"${plugin_build_dir}\"")

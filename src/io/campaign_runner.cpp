@@ -29,6 +29,12 @@ std::string first_error(const std::vector<FieldError>& errors) {
   return message;
 }
 
+/// The metrics the campaign stores ([store] metrics; all when the campaign names none).
+std::span<const analysis::MetricColumn> stored_metrics(const Campaign& campaign) noexcept {
+  if (campaign.metrics.empty()) return analysis::metric_columns();
+  return campaign.metrics;
+}
+
 /// The record's fixed columns and parameters, before the run.
 CampaignRunRecord record_head(const CampaignRunner& runner, std::size_t run_index) {
   const Campaign& c = runner.campaign();
@@ -39,8 +45,7 @@ CampaignRunRecord record_head(const CampaignRunner& runner, std::size_t run_inde
   record.seed = c.plan.sample_seed(record.sample_index);
   record.parameters.resize(c.fields.size());
   c.plan.sample(record.sample_index, record.parameters);
-  record.metrics.assign(analysis::metric_columns().size(),
-                        std::numeric_limits<double>::quiet_NaN());
+  record.metrics.assign(stored_metrics(c).size(), std::numeric_limits<double>::quiet_NaN());
   return record;
 }
 
@@ -84,7 +89,7 @@ CampaignRunRecord make_run_record(const CampaignRunner& runner, std::size_t run_
   CampaignRunRecord record = record_head(runner, run_index);
   record.status = status_name(outcome.result.status);
   if (!outcome.result.ok()) record.message = describe_end(outcome.result);
-  const auto columns = analysis::metric_columns();
+  const auto columns = stored_metrics(runner.campaign());
   for (std::size_t m = 0; m < columns.size(); ++m) {
     record.metrics[m] = columns[m].value(outcome.metrics);
   }
@@ -152,9 +157,7 @@ CampaignLayout CampaignRunner::layout() const {
   layout.name = campaign_.name;
   layout.run_count = run_count();
   layout.parameter_keys = campaign_.plan.parameter_keys();
-  for (const auto& column : analysis::metric_columns()) {
-    layout.metric_names.emplace_back(column.name);
-  }
+  for (const auto& column : stored_metrics(campaign_)) layout.metric_names.emplace_back(column.name);
   for (const auto& controller : campaign_.controllers) layout.controllers.push_back(controller.label);
   return layout;
 }

@@ -80,7 +80,12 @@ TEST(CampaignRunner, IndexingIsSampleMajorWithEveryControllerPerSample) {
   EXPECT_EQ(a.seed, b.seed);
   EXPECT_EQ(a.parameters, b.parameters);
   EXPECT_EQ(a.status, "completed");
-  EXPECT_LT(a.metrics[0], 1.0);  // a sane error, not the NaN of an unrun record
+  const auto names = runner.layout().metric_names;
+  const auto rmse = std::find(names.begin(), names.end(), "after_transient_rmse_m");
+  ASSERT_NE(rmse, names.end());
+  const double rmse_m = a.metrics[static_cast<std::size_t>(rmse - names.begin())];
+  EXPECT_GT(rmse_m, 0.0);   // a run happened: not the NaN of an unrun record
+  EXPECT_LT(rmse_m, 1e-3);  // ABSMC-DO tracks within a millimetre
 }
 
 TEST(CampaignEngine, OneAndTwoThreadsStoreTheSameRecords) {
