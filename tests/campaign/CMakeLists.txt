@@ -14,6 +14,10 @@ if(TARGET hydrosteer_cli)
   add_test(NAME campaign.kill_9_and_resume
            COMMAND sh ${here}/kill_and_resume.sh ${cli} ${here}/data/kill.toml ${out}/kill 7)
   set_tests_properties(campaign.kill_9_and_resume PROPERTIES TIMEOUT 300)
+  # SIGINT stops after the batch in flight (exit 130, "interrupted"); --resume (the stored config,
+  # no --config) completes it, identical to an uninterrupted campaign.
+  add_test(NAME campaign.sigint_stops_and_resume_completes
+           COMMAND sh -c "rm -rf '${out}/sigint' && mkdir -p '${out}/sigint' && { '${cli}' campaign --config '${here}/data/kill.toml' --out '${out}/sigint/a' --quiet 2>'${out}/sigint/err' & pid=$!; sleep 0.4; kill -INT $pid; wait $pid; code=$?; }; cat '${out}/sigint/err'; test $code -eq 130 && grep -q '^interrupted: ' '${out}/sigint/err' && '${cli}' campaign --resume --out '${out}/sigint/a' --quiet && '${cli}' campaign --config '${here}/data/kill.toml' --out '${out}/sigint/b' --quiet && /usr/bin/python3 '${here}/compare_databases.py' '${out}/sigint/a/campaign.sqlite' '${out}/sigint/b/campaign.sqlite' --expect-runs 600")
   # replay writes the run's trace and checks its metrics against the database bit for bit.
   add_test(NAME campaign.replay_is_bit_identical
            COMMAND sh -c "rm -rf '${out}/replay' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/replay/c' --quiet && '${cli}' campaign replay '${out}/replay/c' --run 13 --out '${out}/replay/r13' --trace csv > '${out}/replay.txt' && cat '${out}/replay.txt' && grep -q 'bit-identical to the stored run' '${out}/replay.txt' && test -s '${out}/replay/r13/trace.csv' && test -s '${out}/replay/r13/summary.json'")
