@@ -24,6 +24,9 @@ if(TARGET hydrosteer_cli)
   # An existing campaign is never overwritten: a second run into it exits 2 and keeps every row.
   add_test(NAME campaign.existing_database_is_not_overwritten
            COMMAND sh -c "rm -rf '${out}/again' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet && cp '${out}/again/campaign.sqlite' '${out}/again.before' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet 2>'${out}/again.err'; code=$?; cat '${out}/again.err'; test $code -eq 2 && grep -q -- '--resume' '${out}/again.err' && /usr/bin/python3 '${here}/compare_databases.py' '${out}/again.before' '${out}/again/campaign.sqlite' --expect-runs 24")
+  # tune --campaign writes a gains file that lowers the statistic it was asked for.
+  add_test(NAME campaign.tune_over_a_campaign
+           COMMAND sh -c "rm -rf '${out}/tune' && '${cli}' tune --campaign '${here}/data/tune.toml' --evaluations 8 --statistic p95 --out '${out}/tune/gains.json' --quiet > '${out}/tune.txt' && cat '${out}/tune.txt' && grep -q '^PID       start p95 cost ' '${out}/tune.txt' && grep -q '\"type\": \"pid\"' '${out}/tune/gains.json'")
   if(HYDROSTEER_HAVE_MPI)
     add_test(NAME campaign.thread_and_rank_invariance
              COMMAND sh ${here}/mpi_invariance.sh ${cli} ${here}/data/invariance.toml ${out}/ranks)

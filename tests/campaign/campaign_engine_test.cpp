@@ -158,6 +158,37 @@ TEST(CampaignRunner, TheResolvedConfigGivesTheSameRuns) {
   for (std::size_t i : {1U, 12U, 22U}) expect_same_record(a.run(i), b.run(i));
 }
 
+TEST(RobustTuning, TheBestCostIsTheStatisticOverTheFixedSamples) {
+  const Campaign campaign = load_campaign(source_dir() / "tests/campaign/data/tune.toml");
+  const CampaignRunner runner(campaign);
+  std::vector<analysis::Experiment> samples;
+  for (std::size_t s = 0; s < campaign.plan.sample_count(); ++s) {
+    samples.push_back(runner.sample_experiment(s));
+  }
+  ASSERT_EQ(samples.size(), 4U);
+  analysis::RobustTuningSettings settings;
+  settings.search.evaluations = 8;
+  settings.statistic = analysis::RobustStatistic::kP95;
+  settings.threads = 2;
+  analysis::RunOptions options;
+  options.transient_s = campaign.transient_s;
+  const analysis::TunedController tuned =
+      analysis::tune_robust(samples, campaign.controllers[0].config, settings, options);
+  EXPECT_EQ(tuned.search.evaluations, 8);
+  EXPECT_LT(tuned.search.best_cost, tuned.start_cost);
+  // Common random numbers: the tuned gains' cost, recomputed on the same samples, is exactly
+  // the best cost the search saw (the samples did not change between evaluations).
+  std::vector<double> costs;
+  for (const auto& sample : samples) {
+    costs.push_back(analysis::tuning_cost(analysis::run(sample, tuned.gains, options)));
+  }
+  EXPECT_EQ(analysis::robust_statistic(costs, analysis::RobustStatistic::kP95),
+            tuned.search.best_cost);
+  // ... and it is the statistic over the samples, not one sample's cost.
+  EXPECT_GT(*std::max_element(costs.begin(), costs.end()),
+            *std::min_element(costs.begin(), costs.end()));
+}
+
 TEST(RobustStatistic, MeanP95AndMaxAsNumpy) {
   std::vector<double> costs{5.0, 1.0, 3.0, 2.0, 4.0};
   EXPECT_DOUBLE_EQ(analysis::robust_statistic(costs, analysis::RobustStatistic::kMean), 3.0);
