@@ -31,5 +31,12 @@ if(TARGET hydrosteer_cli)
     add_test(NAME campaign.thread_and_rank_invariance
              COMMAND sh ${here}/mpi_invariance.sh ${cli} ${here}/data/invariance.toml ${out}/ranks)
     set_tests_properties(campaign.thread_and_rank_invariance PROPERTIES TIMEOUT 600)
+    if(HYDROSTEER_SANITIZE)
+      # Open MPI does not free what MPI_Init allocates before exit, which LeakSanitizer would
+      # report for every rank; leaks of hydrosteer's own campaign code are checked by the other
+      # campaign tests, which run the same engine code paths without MPI.
+      set_tests_properties(campaign.thread_and_rank_invariance PROPERTIES ENVIRONMENT
+                           "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
   endif()
 endif()
