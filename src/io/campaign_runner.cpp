@@ -59,10 +59,26 @@ analysis::RunOptions run_options(const Campaign& campaign, bool trace) {
 
 }  // namespace
 
-CampaignRunner::CampaignRunner(const Campaign& campaign) : campaign_(campaign) {
-  if (campaign_.controllers.empty()) {
+namespace {
+/// The base scenario's assembly, checked like any run's (the loader validated it already; a
+/// campaign built in code may not have been).
+analysis::Experiment base_experiment(const Campaign& campaign) {
+  if (campaign.controllers.empty()) {
     throw std::invalid_argument("CampaignRunner: a campaign needs at least one controller");
   }
+  if (const auto errors = sim::validate(campaign.base); !errors.empty()) {
+    throw InputError({}, errors.front().key,
+                     fmt::format("the base scenario is rejected: {}", first_error(errors)));
+  }
+  return analysis::make_experiment(campaign.base, campaign.inputs);
+}
+}  // namespace
+
+CampaignRunner::CampaignRunner(const Campaign& campaign)
+    : campaign_(campaign), base_(base_experiment(campaign)) {}
+
+analysis::Experiment CampaignRunner::experiment(const sim::Scenario& scenario) const {
+  return analysis::Experiment(base_, scenario);
 }
 
 std::size_t CampaignRunner::sample_of(std::size_t run_index) const noexcept {
@@ -110,9 +126,8 @@ CampaignRunRecord CampaignRunner::run(std::size_t run_index) const {
     return record;
   }
   try {
-    const analysis::Experiment experiment = analysis::make_experiment(s, campaign_.inputs);
-    CampaignRunRecord record =
-        make_run_record(*this, run_index, analysis::run(experiment, run_options(campaign_, false)));
+    CampaignRunRecord record = make_run_record(
+        *this, run_index, analysis::run(experiment(s), run_options(campaign_, false)));
     record.wall_time_s = elapsed();
     return record;
   } catch (const std::invalid_argument& e) {  // the sample's design plant rejects the gains
@@ -131,8 +146,7 @@ RunOutcome CampaignRunner::replay(std::size_t run_index) const {
                      fmt::format("run {} was rejected: {}", run_index, first_error(errors)));
   }
   try {
-    const analysis::Experiment experiment = analysis::make_experiment(s, campaign_.inputs);
-    return analysis::run(experiment, run_options(campaign_, true));
+    return analysis::run(experiment(s), run_options(campaign_, true));
   } catch (const std::invalid_argument& e) {
     throw InputError({}, "controllers",
                      fmt::format("run {} was rejected: {}", run_index, e.what()));
@@ -149,7 +163,7 @@ analysis::Experiment CampaignRunner::sample_experiment(std::size_t sample_index)
     throw InputError({}, errors.front().key,
                      fmt::format("sample {} is rejected: {}", sample_index, first_error(errors)));
   }
-  return analysis::make_experiment(s, campaign_.inputs);
+  return experiment(s);
 }
 
 CampaignLayout CampaignRunner::layout() const {

@@ -148,6 +148,21 @@ TEST(CampaignRunner, ReplayGivesTheStoredMetricsWithATrace) {
   }
 }
 
+TEST(CampaignRunner, ARunFromTheBaseAssemblyEqualsOneBuiltFromScratch) {
+  // The runner builds each run's assembly from the base one (reusing the reference and the
+  // random force when the sample leaves them alone); a fresh build of the run's scenario must
+  // give the same record, bit for bit.
+  const Campaign campaign = invariance_campaign();
+  const CampaignRunner runner(campaign);
+  for (std::size_t i : {0U, 9U, 21U}) {
+    const analysis::Experiment fresh = analysis::make_experiment(runner.scenario(i), campaign.inputs);
+    analysis::RunOptions options;
+    options.transient_s = campaign.transient_s;
+    CampaignRunRecord scratch = make_run_record(runner, i, analysis::run(fresh, options));
+    expect_same_record(scratch, runner.run(i));
+  }
+}
+
 TEST(CampaignRunner, TheResolvedConfigGivesTheSameRuns) {
   // Replay and resume read the database's resolved config, not the file.
   const Campaign campaign = invariance_campaign();

@@ -6,12 +6,15 @@
 /// the record the database stores. Nothing here depends on which thread, rank or order runs
 /// it, so run(i) is bit-identical wherever it is computed and `replay` reproduces it.
 ///
-/// Per run:
+/// Built once: the base scenario's assembly (its reference and disturbance, their tables and
+/// scans). Per run:
 ///   1. scenario = io::sample_scenario(campaign, sample) with the controller's configuration;
 ///   2. sim::validate(scenario): a broken cross-field rule makes the run "rejected" (the
 ///      message says which), since a sample may break a rule no single bound catches;
-///   3. the experiment is built and the controller designed (gains the sampled design plant
-///      rejects: "rejected");
+///   3. the run's assembly is built from the base one (sim::Assembly(base, varied): the
+///      reference and disturbance are reused when the sample leaves their specs alone, and the
+///      result is bit-identical to building it from scratch) and the controller designed
+///      (gains the sampled design plant rejects: "rejected");
 ///   4. the closed loop runs, metrics only; the simulator's status gives "completed",
 ///      "diverged" (diverged or non-finite state) or "faulted" (integrator failure).
 
@@ -28,7 +31,8 @@ namespace hydrosteer::io {
 
 class CampaignRunner {
  public:
-  /// Keeps a reference: `campaign` must outlive the runner.
+  /// Keeps a reference: `campaign` must outlive the runner. Builds the base assembly (throws
+  /// InputError if the base scenario itself breaks a rule).
   explicit CampaignRunner(const Campaign& campaign);
 
   [[nodiscard]] const Campaign& campaign() const noexcept { return campaign_; }
@@ -57,7 +61,11 @@ class CampaignRunner {
   [[nodiscard]] CampaignLayout layout() const;
 
  private:
+  /// The run's assembly, from the base one (sim::Assembly(base, varied)).
+  [[nodiscard]] analysis::Experiment experiment(const sim::Scenario& scenario) const;
+
   const Campaign& campaign_;
+  analysis::Experiment base_;
 };
 
 /// The record of a run from its outcome (status, metrics in analysis::metric_columns order).
