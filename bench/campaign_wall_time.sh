@@ -1,6 +1,6 @@
 #!/bin/sh
 # Wall time of a whole campaign as a user runs it: `hydrosteer campaign` on
-# scenarios/campaigns/nominal_10k.toml (10,000 runs of the paper's nominal 6 s scenario,
+# bench/campaigns/nominal_10k.toml (10,000 runs of the paper's nominal 6 s scenario,
 # ABSMC-DO, rig sensors, every metric stored in SQLite), with the threads engine and with MPI
 # (2 ranks), back to back, so the MPI/threads ratio comes from one sitting.
 # Usage: bench/campaign_wall_time.sh [BUILD_DIR] [RUNS]   (defaults: build, 10000)
@@ -8,7 +8,7 @@ set -eu
 build=${1:-build}
 runs=${2:-10000}
 cli=$build/bin/hydrosteer
-config=$(dirname "$0")/../scenarios/campaigns/nominal_10k.toml
+config=$(dirname "$0")/campaigns/nominal_10k.toml
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
