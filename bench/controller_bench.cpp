@@ -8,6 +8,7 @@
 
 #include "hydrosteer/control/abc.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/arc_leso.hpp"
 #include "hydrosteer/control/pid.hpp"
 #include "hydrosteer/control/proportional.hpp"
 #include "support/allocation_meter.hpp"
@@ -74,6 +75,14 @@ void BM_ControllerUpdate_AbsmcDo(benchmark::State& state) {
   controller_update(state, nominal_controller<control::AbsmcDo>(control::AbsmcDoGains{}));
 }
 BENCHMARK(BM_ControllerUpdate_AbsmcDo);
+
+// ARC-LESO with the realistic rig's one-period latency (the prediction loop runs once).
+void BM_ControllerUpdate_ArcLeso(benchmark::State& state) {
+  control::ArcLesoGains gains;
+  gains.latency_periods = 1;
+  controller_update(state, nominal_controller<control::ArcLeso>(gains));
+}
+BENCHMARK(BM_ControllerUpdate_ArcLeso);
 
 }  // namespace
 }  // namespace hydrosteer::bench

@@ -244,6 +244,19 @@ struct Searched<control::AbsmcDoGains> {
   }};
 };
 
+/// ARC-LESO: the feedback gain, the observer bandwidth, the robust term's amplitude and the
+/// adaptation rate; the robust width, the projection box and the latency are design choices.
+template <>
+struct Searched<control::ArcLesoGains> {
+  using G = control::ArcLesoGains;
+  static constexpr std::array<SearchedGain<G>, 4> gains{{
+      {"position_gain_per_s", &G::position_gain_per_s, 5.0, 400.0, true},
+      {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 20.0, 2000.0, true},
+      {"robust_gain_m_per_s", &G::robust_gain_m_per_s, 1.0e-5, 0.05, true},
+      {"adaptation_rate_per_s", &G::adaptation_rate_per_s, 1.0e-2, 50.0, true},
+  }};
+};
+
 template <class F>
 decltype(auto) visit_gains(const control::ControllerConfig& config, F&& f) {
   return std::visit(

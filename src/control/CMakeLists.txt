@@ -5,6 +5,7 @@ hydrosteer_add_component(control
   backstepping_core.cpp
   abc.cpp
   absmc_do.cpp
+  arc_leso.cpp
   state_estimator.cpp
   stability_certificate.cpp
   any_controller.cpp)

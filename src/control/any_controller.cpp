@@ -26,6 +26,9 @@ AnyController make_controller(const ControllerConfig& config,
           [&](const AbsmcDoGains& g) -> AnyController {
             return AbsmcDo(g, nominal, control_period_s, range);
           },
+          [&](const ArcLesoGains& g) -> AnyController {
+            return ArcLeso(g, nominal, control_period_s, range);
+          },
       },
       config);
 }
@@ -35,6 +38,7 @@ std::vector<FieldError> validate(const ControllerConfig& config, double control_
       Overloaded{
           [&](const PidGains& g) { return validate(g, control_period_s); },
           [&](const AbcGains& g) { return validate(g); },
+          [&](const ArcLesoGains& g) { return validate(g); },
           [&](const auto& g) { return bound_errors(g); },
       },
       config);
@@ -56,6 +60,7 @@ std::string_view type_name(const AnyController& controller) noexcept {
           [](const Pid&) noexcept { return PidGains::kTypeName; },
           [](const Abc&) noexcept { return AbcGains::kTypeName; },
           [](const AbsmcDo&) noexcept { return AbsmcDoGains::kTypeName; },
+          [](const ArcLeso&) noexcept { return ArcLesoGains::kTypeName; },
       },
       controller);
 }

@@ -21,7 +21,10 @@ AnyController make(const ControllerConfig& config) {
   return make_controller(config, model::PlantParameters{}, kPeriod);
 }
 
-const ControllerConfig kConfigs[] = {ProportionalGains{}, PidGains{}, AbcGains{}, AbsmcDoGains{}};
+const ControllerConfig kConfigs[] = {ProportionalGains{}, PidGains{}, AbcGains{}, AbsmcDoGains{},
+                                     ArcLesoGains{}};
+/// ARC-LESO holds its last command through a bad sample (the observer predicts through it).
+constexpr int kHoldsThroughBadSamples = 4;
 
 Measurement good_measurement(double t) {
   Measurement m;
@@ -69,8 +72,10 @@ TEST_P(EveryController, BadMeasurementsNullTheValveAndRaiseTheRightFault) {
     }
     Measurement bad = good_measurement(0.02);
     c.corrupt(bad);
+    const double last_voltage_V = step(controller, good_measurement(0.019), reference(0.019)).voltage_V;
     const Command command = step(controller, bad, reference(0.02));
-    EXPECT_EQ(command.voltage_V, 0.0) << c.what;
+    EXPECT_EQ(command.voltage_V, GetParam() == kHoldsThroughBadSamples ? last_voltage_V : 0.0)
+        << c.what;
     EXPECT_EQ(command.fault, c.expected) << c.what;
     // And it recovers on the next good sample with a finite command and no fault.
     const Command next = step(controller, good_measurement(0.021), reference(0.021));
@@ -123,11 +128,11 @@ TEST_P(EveryController, TenThousandUpdatesAllocateNothing) {
 }
 
 std::string controller_name(const ::testing::TestParamInfo<int>& param) {
-  static const char* const kNames[] = {"Proportional", "Pid", "Abc", "AbsmcDo"};
+  static const char* const kNames[] = {"Proportional", "Pid", "Abc", "AbsmcDo", "ArcLeso"};
   return kNames[param.param];
 }
 
-INSTANTIATE_TEST_SUITE_P(Controllers, EveryController, ::testing::Range(0, 4), controller_name);
+INSTANTIATE_TEST_SUITE_P(Controllers, EveryController, ::testing::Range(0, 5), controller_name);
 
 TEST(ControllerConstruction, InvalidGainsNameTheFieldAndTheRange) {
   AbsmcDoGains bad;

@@ -19,7 +19,7 @@
 
 namespace hydrosteer::control {
 
-using AnyController = std::variant<Proportional, Pid, Abc, AbsmcDo>;
+using AnyController = std::variant<Proportional, Pid, Abc, AbsmcDo, ArcLeso>;
 
 /// Builds the controller for `config`; the model-based laws use `nominal` as their design
 /// model (the plant the controller believes in, not necessarily the simulated one).

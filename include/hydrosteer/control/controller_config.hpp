@@ -10,12 +10,14 @@
 
 #include "hydrosteer/control/abc.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/arc_leso.hpp"
 #include "hydrosteer/control/pid.hpp"
 #include "hydrosteer/control/proportional.hpp"
 
 namespace hydrosteer::control {
 
 /// The laws hydrosteer knows.
-using ControllerConfig = std::variant<ProportionalGains, PidGains, AbcGains, AbsmcDoGains>;
+using ControllerConfig = std::variant<ProportionalGains, PidGains, AbcGains, AbsmcDoGains,
+                                      ArcLesoGains>;
 
 }  // namespace hydrosteer::control

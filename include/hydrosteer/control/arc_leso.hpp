@@ -1,0 +1,182 @@
+#pragma once
+/// \file
+/// ARC-LESO: hydrosteer's own position controller, designed for the rig as it really is (a
+/// 150 rad/s spool, one period of I/O latency, biased pressure sensors, a noisy position
+/// sensor). docs/controllers.md, "ARC-LESO", derives it and gives its stability argument.
+///
+/// Design model: the valve-controlled cylinder as a flow source. Below the hydraulic natural
+/// frequency (omega_h = sqrt(4 beta A^2 / (V_t m)) = 765 rad/s for Table 1) the piston
+/// velocity follows the load flow, so with the spool position x_v expressed in volts
+///   y' = theta b(r) x_v + d,     x_v'' = omega_v^2 (u - x_v) - 2 zeta_v omega_v x_v'
+/// with b(r) = K_v sqrt(p_s - sgn(u) p_Ld) / A the nominal velocity gain evaluated at the
+/// DESIRED load pressure p_Ld = (m r'' + B r' + k_s r) / A (no pressure sensor enters the law:
+/// their offsets cannot bias it), theta an unknown gain multiplier in [theta_min, theta_max]
+/// and d everything else (leakage, compressibility, friction, external force, model error).
+///
+/// Per period:
+///  1. a linear extended-state observer (LESO) of (y, d), bandwidth-parameterised (a double
+///     pole at exp(-omega_o T)), corrected with the position sample, which is L periods old;
+///  2. a Smith-type prediction of y from the sample's instant to now through the L commands
+///     sent since, with the nominal spool model;
+///  3. the command u = (w + 2 zeta_v/omega_v w' + w''/omega_v^2 + k_p e + k_r tanh(e/eps) - d^)
+///     / (theta^ b(r)), with w = r' + (T/2) r'' the desired velocity at the middle of the
+///     coming hold period: the feedforward inverts the spool lag from the reference's own
+///     derivatives (noise-free), the feedback acts on e = r - y^ (predicted);
+///  4. theta^ adapts with the desired-trajectory regressor w (noise does not enter it):
+///     theta^+ = Proj(theta^ + T gamma w d^ / (w_0^2 + w^2)), so the part of d^ that is
+///     proportional to the commanded velocity moves into the model;
+///  5. the LESO and the spool model are advanced with the command actually applied (saturated).
+/// A bad sample (screen() fault) skips the correction only: the observer predicts through it,
+/// the last command is held and the event is counted.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+#include "hydrosteer/control/types.hpp"
+#include "hydrosteer/model/parameter_table.hpp"
+#include "hydrosteer/model/parameters.hpp"
+
+namespace hydrosteer::control {
+
+struct ArcLesoGains {
+  static constexpr std::string_view kTypeName = "arc-leso";
+  /// Largest latency the Smith prediction holds commands for (the history is a fixed array).
+  static constexpr int kMaxLatencyPeriods = 4;
+  double position_gain_per_s = 60.0;             ///< k_p
+  double observer_bandwidth_rad_per_s = 200.0;   ///< omega_o: LESO double pole exp(-omega_o T)
+  double robust_gain_m_per_s = 0.0;              ///< k_r of the smooth robust term
+  double robust_width_m = 1.0e-4;                ///< eps of tanh(e / eps)
+  double adaptation_rate_per_s = 2.0;            ///< gamma
+  double adaptation_velocity_m_per_s = 0.02;     ///< w_0, normalises the regressor
+  double min_gain_ratio = 0.5;                   ///< theta_min
+  double max_gain_ratio = 1.5;                   ///< theta_max
+  double min_radicand_fraction = 0.05;           ///< floor of (p_s - sgn(u) p_Ld) / p_s
+  double output_limit_V = 10.0;
+  int latency_periods = 0;                       ///< L: age of the position sample, periods
+};
+
+/// Every rule the gains must satisfy (table bounds; theta_min < 1 < theta_max); empty: valid.
+[[nodiscard]] std::vector<FieldError> validate(const ArcLesoGains& gains);
+
+class ArcLeso {
+ public:
+  static constexpr std::array<std::string_view, 10> kSignalNames{
+      "e_m", "position_estimate_m", "predicted_position_m", "disturbance_estimate_m_per_s",
+      "gain_estimate", "velocity_gain_m_per_s_V", "feedforward_m_per_s", "feedback_m_per_s",
+      "unsaturated_V", "dropped_samples"};
+
+  /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, the last command and the
+  /// command history.
+  static constexpr std::size_t kStateSize = 6 + ArcLesoGains::kMaxLatencyPeriods;
+
+  /// Validates the gains against their table and `validate`; the nominal plant gives the
+  /// flow gain, the load model of p_Ld and the spool model (static valve: no spool lag).
+  /// Throws std::invalid_argument.
+  ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nominal,
+          double control_period_s, const MeasurementRange& range = {});
+
+  void reset() noexcept;
+  [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
+  [[nodiscard]] std::array<double, 10> signals() const noexcept { return signals_; }
+
+  /// Replaces the gains between updates; false (old gains kept) when out of bounds or when the
+  /// latency or the observer bandwidth (the observer's discretisation) would change.
+  bool set_gains(const ArcLesoGains& gains) noexcept;
+  [[nodiscard]] const ArcLesoGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
+  /// Bad samples seen since reset().
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return dropped_samples_; }
+
+  /// The internal state as a flat vector (sampled-loop analysis, analysis/sampled_loop.hpp).
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
+  void set_state(const std::array<double, kStateSize>& state) noexcept;
+
+ private:
+  /// Spool model over one period with the command held: x_v+ = Phi x_v + Gamma u, and the
+  /// integral of x_v over the period, q = c . x_v + c_u u (exact, from exp of the augmented
+  /// matrix). A static valve has Phi = 0, Gamma = (1, 0), c = 0, c_u = T.
+  struct SpoolStep {
+    std::array<double, 4> phi{};  ///< row-major 2x2
+    std::array<double, 2> gamma{};
+    std::array<double, 2> integral{};
+    double integral_u = 0.0;
+  };
+  struct Spool {
+    double position_V = 0.0;
+    double rate_V_per_s = 0.0;
+  };
+  [[nodiscard]] double spool_integral(const Spool& x, double u) const noexcept;
+  [[nodiscard]] Spool spool_advance(const Spool& x, double u) const noexcept;
+  [[nodiscard]] double velocity_gain(double sign_u, const ReferenceSample& r) const noexcept;
+
+  ArcLesoGains gains_;
+  double period_s_;
+  MeasurementRange range_;
+  SpoolStep spool_step_;
+  double spool_lead_s_ = 0.0;     ///< 2 zeta_v / omega_v (0 for a static valve)
+  double spool_lead_s2_ = 0.0;    ///< 1 / omega_v^2
+  double flow_gain_per_area_ = 0.0;  ///< K_v / A, m/(s V sqrt(Pa))
+  double supply_pressure_Pa_ = 0.0;
+  double mass_kg_ = 0.0;
+  double damping_N_s_per_m_ = 0.0;
+  double stiffness_N_per_m_ = 0.0;
+  double area_m2_ = 0.0;
+  double observer_gain_position_ = 0.0;      ///< l1 = 1 - p^2
+  double observer_gain_disturbance_per_s_ = 0.0;  ///< l2 = (1 - p)^2 / T
+
+  // State (reset() restores it).
+  double position_estimate_m_ = 0.0;         ///< y^ at the sample's instant (prior)
+  double disturbance_estimate_m_per_s_ = 0.0;
+  Spool spool_;                              ///< spool model at the sample's instant
+  double gain_estimate_ = 1.0;               ///< theta^
+  double last_command_V_ = 0.0;
+  double last_velocity_gain_ = 0.0;  ///< theta^ b used for the last command, m/(s V)
+  std::array<double, ArcLesoGains::kMaxLatencyPeriods> history_V_{};  ///< oldest first
+  bool initialised_ = false;
+  std::int64_t dropped_samples_ = 0;
+  std::array<double, 10> signals_{};
+};
+
+}  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+template <>
+struct Describe<control::ArcLesoGains> {
+  using G = control::ArcLesoGains;
+  static constexpr std::string_view section = "controller";
+  static constexpr auto fields = std::array<FieldInfo<G>, 10>{{
+      {"position_gain_per_s", "1/s", &G::position_gain_per_s, kPositive,
+       "Feedback gain k_p on the predicted position error: the loop's crossover."},
+      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, kPositive,
+       "LESO bandwidth omega_o: the (position, disturbance) observer's double pole sits at "
+       "exp(-omega_o T)."},
+      {"robust_gain_m_per_s", "m/s", &G::robust_gain_m_per_s, kNonNegative,
+       "Amplitude k_r of the smooth robust term k_r tanh(e / eps); 0 disables it."},
+      {"robust_width_m", "m", &G::robust_width_m, kPositive,
+       "Width eps of the robust term's tanh(e / eps)."},
+      {"adaptation_rate_per_s", "1/s", &G::adaptation_rate_per_s, kNonNegative,
+       "Adaptation rate gamma of the velocity-gain multiplier theta; 0 keeps theta = 1."},
+      {"adaptation_velocity_m_per_s", "m/s", &G::adaptation_velocity_m_per_s, kPositive,
+       "Normalisation w_0 of the adaptation: theta' = gamma w d^ / (w_0^2 + w^2)."},
+      {"min_gain_ratio", "1", &G::min_gain_ratio, {0.0, 1.0, true, true},
+       "Lower end theta_min of the projection box of theta (< 1)."},
+      {"max_gain_ratio", "1", &G::max_gain_ratio, {1.0, 10.0, true, false},
+       "Upper end theta_max of the projection box of theta (> 1)."},
+      {"min_radicand_fraction", "1", &G::min_radicand_fraction, {0.0, 1.0, true, false},
+       "Floor of (p_s - sgn(u) p_Ld) / p_s in the velocity gain, keeps 1/b finite."},
+      {"output_limit_V", "V", &G::output_limit_V, kPositive,
+       "Command limit |u| <= output_limit_V."},
+  }};
+  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
+      {"latency_periods", "1", &G::latency_periods, 0, G::kMaxLatencyPeriods,
+       "Age L of the position sample in control periods (the loop's I/O latency); the "
+       "observer corrects at the sample's instant and predicts through the L commands sent "
+       "since."},
+  }};
+};
+
+}  // namespace hydrosteer

@@ -1,0 +1,228 @@
+// ARC-LESO (control/arc_leso.hpp): each part of the design is pinned by a run in which it
+// matters -- the latency prediction, the spool-lag inversion, the gain adaptation -- plus the
+// dropped-sample behaviour and the LESO's pole placement.
+//
+// The rig of these runs: the default plant with the spool as Table 1's 150 rad/s second-order
+// lag, sensors one period late (delay_samples = 1) and noise-free so that what is measured is
+// the controller's deterministic error, the paper's 20 mm 1 Hz feasible sine.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "closed_loop_support.hpp"
+#include "hydrosteer/control/arc_leso.hpp"
+
+namespace hydrosteer::control {
+namespace {
+
+constexpr double kPeriod = 1.0e-3;
+
+model::PlantParameters dynamic_valve_plant() {
+  model::PlantParameters p;
+  p.valve.dynamics = model::ValveDynamics::kSecondOrder;
+  return p;
+}
+
+struct LoopOptions {
+  model::PlantParameters plant = dynamic_valve_plant();
+  model::PlantParameters design = dynamic_valve_plant();
+  int sensor_delay = 1;
+  ArcLesoGains gains = [] {
+    ArcLesoGains g;
+    g.latency_periods = 1;
+    return g;
+  }();
+};
+
+struct LoopResult {
+  double rms_error_m = 0.0;
+  double max_abs_error_m = 0.0;
+  double final_gain_estimate = 0.0;
+  bool ok = false;
+};
+
+LoopResult run_loop(const LoopOptions& o) {
+  sim::SimulationSettings settings;
+  settings.duration_s = 4.0;
+  sim::SensorParameters sensors;
+  for (sim::ChannelParameters* c : {&sensors.position, &sensors.pressure1, &sensors.pressure2}) {
+    c->noise_std = 0.0;
+    c->adc_bits = 0;
+    c->delay_samples = o.sensor_delay;
+  }
+  sensors.pressure1.min_value = sensors.pressure2.min_value = -1.0e6;
+  sensors.pressure1.max_value = sensors.pressure2.max_value = 3.0e7;
+  sim::Simulator simulator(model::Plant(o.plant), sim::SineReference{0.02, 1.0, 0.0, 0.0},
+                           sim::Disturbance{}, sensors, sim::ActuatorParameters{}, settings);
+  AnyController controller = make_controller(o.gains, o.design, kPeriod);
+  testing::TrackingRecorder recorder;
+  const sim::RunResult result = sim::run_closed_loop(simulator, controller, recorder);
+  const testing::TrackingStats stats = recorder.finish();
+  LoopResult r;
+  r.ok = result.ok();
+  r.rms_error_m = stats.rms_error_m;
+  r.max_abs_error_m = stats.max_abs_error_m;
+  r.final_gain_estimate = std::get<ArcLeso>(controller).signals()[4];
+  return r;
+}
+
+TEST(ArcLeso, TracksTheRealisticLoopToWithinMicrometres) {
+  const LoopResult r = run_loop({});
+  ASSERT_TRUE(r.ok);
+  RecordProperty("rms_error_um", std::to_string(r.rms_error_m * 1e6));
+  RecordProperty("max_abs_error_um", std::to_string(r.max_abs_error_m * 1e6));
+  // The deterministic error left by the feedforward (flow model, spool inversion, prediction)
+  // on a 126 mm/s sine: measured 0.39 um RMS, 0.86 um peak (of a 20 mm amplitude).
+  EXPECT_LT(r.rms_error_m, 1.5e-6);
+  EXPECT_LT(r.max_abs_error_m, 4.0e-6);
+}
+
+TEST(ArcLeso, PredictingThroughTheLatencyMatters) {
+  LoopOptions unaware;
+  unaware.gains.latency_periods = 0;  // the sample is one period old, the law thinks it is new
+  const LoopResult aware = run_loop({});
+  const LoopResult naive = run_loop(unaware);
+  ASSERT_TRUE(aware.ok && naive.ok);
+  RecordProperty("aware_rms_um", std::to_string(aware.rms_error_m * 1e6));
+  RecordProperty("naive_rms_um", std::to_string(naive.rms_error_m * 1e6));
+  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);  // measured: 0.39 vs 90 um
+}
+
+TEST(ArcLeso, InvertingTheSpoolLagMatters) {
+  LoopOptions static_design;
+  static_design.design.valve.dynamics = model::ValveDynamics::kStatic;  // no lead, no spool model
+  const LoopResult aware = run_loop({});
+  const LoopResult naive = run_loop(static_design);
+  ASSERT_TRUE(aware.ok && naive.ok);
+  RecordProperty("aware_rms_um", std::to_string(aware.rms_error_m * 1e6));
+  RecordProperty("naive_rms_um", std::to_string(naive.rms_error_m * 1e6));
+  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);  // measured: 0.39 vs 1600 um
+}
+
+TEST(ArcLeso, AdaptationFindsTheVelocityGainOfALowerSupplyPressure) {
+  // The plant runs at 80 % of the design supply pressure: its velocity gain is sqrt(0.8) =
+  // 0.894 of the model's (less the small load-pressure term, which the model evaluates at the
+  // same desired load pressure). The desired-trajectory adaptation must find it.
+  LoopOptions o;
+  o.plant.fluid.supply_pressure_Pa *= 0.8;
+  o.gains.adaptation_rate_per_s = 20.0;
+  const LoopResult r = run_loop(o);
+  ASSERT_TRUE(r.ok);
+  RecordProperty("gain_estimate", std::to_string(r.final_gain_estimate));
+  EXPECT_NEAR(r.final_gain_estimate, std::sqrt(0.8), 0.02);
+  LoopOptions frozen = o;
+  frozen.gains.adaptation_rate_per_s = 0.0;
+  EXPECT_NEAR(run_loop(frozen).final_gain_estimate, 1.0, 1e-12);
+}
+
+Measurement sample(double position_m) {
+  Measurement m;
+  m.position_m = position_m;
+  m.pressure1_Pa = 7.5e6;
+  m.pressure2_Pa = 7.5e6;
+  return m;
+}
+
+ReferenceSample ramp(double t) { return {0.01 * t, 0.01, 0.0, 0.0}; }
+
+/// The plant of the controller's own design model (static valve, no latency): y' = b u + d,
+/// with b the velocity gain the controller reports for the command (signals()[5]).
+struct ModelPlant {
+  double position_m = -1.0e-4;
+  double drift_m_per_s = 0.0;
+  void advance(const ArcLeso& c, double u) {
+    position_m += kPeriod * (c.signals()[5] * u + drift_m_per_s);
+  }
+};
+
+TEST(ArcLeso, ADroppedSampleHoldsTheCommandPredictsThroughAndIsCounted) {
+  ArcLesoGains g;
+  g.adaptation_rate_per_s = 0.0;
+  ArcLeso c(g, model::PlantParameters{}, kPeriod);
+  ModelPlant plant;
+  plant.drift_m_per_s = 2.0e-3;
+  double last = 0.0;
+  const auto bad = [](int k) { return k == 100 || (k >= 150 && k < 153); };
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * kPeriod;
+    Measurement m = sample(plant.position_m);
+    if (bad(k)) m.position_m = std::numeric_limits<double>::quiet_NaN();
+    const Command u = c.update(m, ramp(t));
+    if (bad(k)) {
+      EXPECT_EQ(u.fault, Fault::kNonFiniteMeasurement);
+      EXPECT_EQ(u.voltage_V, last) << "k = " << k;  // held, not 0 V
+    } else {
+      EXPECT_EQ(u.fault, Fault::kNone);
+      last = u.voltage_V;
+      if (k == 101 || k == 153) {
+        // The observer predicted through the gap with the command that was applied, so it is
+        // where the plant is: an observer that skipped the periods would be late by the 12 mm/s
+        // travel of each missed period, 12 um per period.
+        EXPECT_NEAR(c.signals()[1], plant.position_m, 0.5e-6) << "k = " << k;
+      }
+    }
+    plant.advance(c, u.voltage_V);
+  }
+  EXPECT_EQ(c.dropped_samples(), 4);
+  EXPECT_EQ(c.signals()[9], 4.0);
+  c.reset();
+  EXPECT_EQ(c.dropped_samples(), 0);
+}
+
+TEST(ArcLeso, ObserverFindsAConstantDisturbanceAtItsPlacedPole) {
+  // An unknown constant velocity d on the model plant: the LESO's error obeys e_{k+1} =
+  // F (I - l H) e_k with a double pole p = exp(-omega_o T): after n steps it is (a + b n) p^n,
+  // with omega_o = 200 rad/s p^60 = exp(-12) = 6e-6. Slower poles leave more after 60 steps.
+  for (const double bandwidth : {200.0, 40.0}) {
+    ArcLesoGains g;
+    g.observer_bandwidth_rad_per_s = bandwidth;
+    g.adaptation_rate_per_s = 0.0;
+    ArcLeso c(g, model::PlantParameters{}, kPeriod);
+    ModelPlant plant;
+    plant.drift_m_per_s = 1.0e-3;
+    for (int k = 0; k < 60; ++k) {
+      const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
+      plant.advance(c, u.voltage_V);
+    }
+    const double error = std::abs(c.signals()[3] - 1.0e-3);
+    if (bandwidth == 200.0) {
+      EXPECT_LT(error, 2.0e-5);
+    } else {
+      EXPECT_GT(error, 1.0e-4);  // exp(-2.4) (1 + 2.4) = 0.3 of the initial error remains
+    }
+  }
+}
+
+TEST(ArcLeso, InvalidGainsAreRefusedWithTheirRule) {
+  ArcLesoGains g;
+  g.max_gain_ratio = 1.0;
+  EXPECT_FALSE(validate(g).empty());
+  EXPECT_THROW(ArcLeso(g, model::PlantParameters{}, kPeriod), std::invalid_argument);
+  ArcLesoGains late;
+  late.latency_periods = ArcLesoGains::kMaxLatencyPeriods + 1;
+  EXPECT_THROW(ArcLeso(late, model::PlantParameters{}, kPeriod), std::invalid_argument);
+  ArcLeso ok(ArcLesoGains{}, model::PlantParameters{}, kPeriod);
+  ArcLesoGains other_latency;
+  other_latency.latency_periods = 2;
+  EXPECT_FALSE(ok.set_gains(other_latency));
+  ArcLesoGains stiffer;
+  stiffer.position_gain_per_s = 80.0;
+  EXPECT_TRUE(ok.set_gains(stiffer));
+}
+
+TEST(ArcLeso, StateRoundTrips) {
+  ArcLesoGains g;
+  g.latency_periods = 2;
+  ArcLeso a(g, model::PlantParameters{}, kPeriod);
+  for (int k = 0; k < 30; ++k) (void)a.update(sample(0.001 * k), ramp(k * kPeriod));
+  ArcLeso b(g, model::PlantParameters{}, kPeriod);
+  b.set_state(a.state());
+  const Command ca = a.update(sample(0.03), ramp(0.03));
+  const Command cb = b.update(sample(0.03), ramp(0.03));
+  EXPECT_EQ(ca.voltage_V, cb.voltage_V);
+}
+
+}  // namespace
+}  // namespace hydrosteer::control
