@@ -78,9 +78,7 @@ BENCHMARK(BM_ControllerUpdate_AbsmcDo);
 
 // ARC-LESO with the realistic rig's one-period latency (the prediction loop runs once).
 void BM_ControllerUpdate_ArcLeso(benchmark::State& state) {
-  control::ArcLesoGains gains;
-  gains.latency_periods = 1;
-  controller_update(state, nominal_controller<control::ArcLeso>(gains));
+  controller_update(state, nominal_controller<control::ArcLeso>(control::ArcLesoGains{}));
 }
 BENCHMARK(BM_ControllerUpdate_ArcLeso);
 

@@ -64,16 +64,15 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
   if (!(flow_gain_per_area_ > 0.0) || !(supply_pressure_Pa_ > 0.0)) {
     throw std::invalid_argument("arc-leso: the nominal plant has no positive velocity gain");
   }
-  const model::ValveParameters& valve = nominal.valve;
-  if (valve.dynamics == model::ValveDynamics::kSecondOrder) {
-    const Discretised d =
-        discretise_spool(valve.natural_frequency_rad_per_s, valve.damping_ratio, period_s_);
+  const double spool_w = gains_.spool_bandwidth_rad_per_s;
+  if (spool_w > 0.0) {
+    const Discretised d = discretise_spool(spool_w, gains_.spool_damping_ratio, period_s_);
     spool_step_.phi = {d.m(1, 1), d.m(1, 2), d.m(2, 1), d.m(2, 2)};
     spool_step_.gamma = {d.m(1, 3), d.m(2, 3)};
     spool_step_.integral = {d.m(0, 1), d.m(0, 2)};
     spool_step_.integral_u = d.m(0, 3);
-    spool_lead_s_ = 2.0 * valve.damping_ratio / valve.natural_frequency_rad_per_s;
-    spool_lead_s2_ = 1.0 / (valve.natural_frequency_rad_per_s * valve.natural_frequency_rad_per_s);
+    spool_lead_s_ = 2.0 * gains_.spool_damping_ratio / spool_w;
+    spool_lead_s2_ = 1.0 / (spool_w * spool_w);
   } else {
     spool_step_.gamma = {1.0, 0.0};  // x_v = u at once
     spool_step_.integral_u = period_s_;
@@ -103,7 +102,9 @@ void ArcLeso::reset() noexcept {
 bool ArcLeso::set_gains(const ArcLesoGains& gains) noexcept {
   if (!gains_within_bounds(gains) || !(gains.min_gain_ratio < 1.0 && gains.max_gain_ratio > 1.0) ||
       gains.latency_periods != gains_.latency_periods ||
-      gains.observer_bandwidth_rad_per_s != gains_.observer_bandwidth_rad_per_s) {
+      gains.observer_bandwidth_rad_per_s != gains_.observer_bandwidth_rad_per_s ||
+      gains.spool_bandwidth_rad_per_s != gains_.spool_bandwidth_rad_per_s ||
+      gains.spool_damping_ratio != gains_.spool_damping_ratio) {
     return false;
   }
   gains_ = gains;

@@ -27,13 +27,9 @@ model::PlantParameters dynamic_valve_plant() {
 
 struct LoopOptions {
   model::PlantParameters plant = dynamic_valve_plant();
-  model::PlantParameters design = dynamic_valve_plant();
+  model::PlantParameters design{};  // the paper's nominal model: the spool is in the gains
   int sensor_delay = 1;
-  ArcLesoGains gains = [] {
-    ArcLesoGains g;
-    g.latency_periods = 1;
-    return g;
-  }();
+  ArcLesoGains gains{};  // the defaults: Table 1's spool, one period of latency
 };
 
 struct LoopResult {
@@ -92,7 +88,7 @@ TEST(ArcLeso, PredictingThroughTheLatencyMatters) {
 
 TEST(ArcLeso, InvertingTheSpoolLagMatters) {
   LoopOptions static_design;
-  static_design.design.valve.dynamics = model::ValveDynamics::kStatic;  // no lead, no spool model
+  static_design.gains.spool_bandwidth_rad_per_s = 0.0;  // no lead, no spool model
   const LoopResult aware = run_loop({});
   const LoopResult naive = run_loop(static_design);
   ASSERT_TRUE(aware.ok && naive.ok);
@@ -137,9 +133,17 @@ struct ModelPlant {
   }
 };
 
-TEST(ArcLeso, ADroppedSampleHoldsTheCommandPredictsThroughAndIsCounted) {
+/// Gains for the model plant above: a static valve and a fresh sample.
+ArcLesoGains model_plant_gains() {
   ArcLesoGains g;
+  g.spool_bandwidth_rad_per_s = 0.0;
+  g.latency_periods = 0;
   g.adaptation_rate_per_s = 0.0;
+  return g;
+}
+
+TEST(ArcLeso, ADroppedSampleHoldsTheCommandPredictsThroughAndIsCounted) {
+  const ArcLesoGains g = model_plant_gains();
   ArcLeso c(g, model::PlantParameters{}, kPeriod);
   ModelPlant plant;
   plant.drift_m_per_s = 2.0e-3;
@@ -176,9 +180,8 @@ TEST(ArcLeso, ObserverFindsAConstantDisturbanceAtItsPlacedPole) {
   // F (I - l H) e_k with a double pole p = exp(-omega_o T): after n steps it is (a + b n) p^n,
   // with omega_o = 200 rad/s p^60 = exp(-12) = 6e-6. Slower poles leave more after 60 steps.
   for (const double bandwidth : {200.0, 40.0}) {
-    ArcLesoGains g;
+    ArcLesoGains g = model_plant_gains();
     g.observer_bandwidth_rad_per_s = bandwidth;
-    g.adaptation_rate_per_s = 0.0;
     ArcLeso c(g, model::PlantParameters{}, kPeriod);
     ModelPlant plant;
     plant.drift_m_per_s = 1.0e-3;
@@ -206,6 +209,9 @@ TEST(ArcLeso, InvalidGainsAreRefusedWithTheirRule) {
   ArcLeso ok(ArcLesoGains{}, model::PlantParameters{}, kPeriod);
   ArcLesoGains other_latency;
   other_latency.latency_periods = 2;
+  ArcLesoGains other_spool;
+  other_spool.spool_bandwidth_rad_per_s = 100.0;
+  EXPECT_FALSE(ok.set_gains(other_spool));
   EXPECT_FALSE(ok.set_gains(other_latency));
   ArcLesoGains stiffer;
   stiffer.position_gain_per_s = 80.0;

@@ -41,6 +41,9 @@
 
 namespace hydrosteer::control {
 
+/// The defaults describe the DCM rig as it is (Table 1's 150 rad/s spool, the xPC target's
+/// one-period A/D-compute-D/A latency); on the paper's idealised plant (static valve, no delay)
+/// set spool_bandwidth_rad_per_s = 0 and latency_periods = 0.
 struct ArcLesoGains {
   static constexpr std::string_view kTypeName = "arc-leso";
   /// Largest latency the Smith prediction holds commands for (the history is a fixed array).
@@ -55,7 +58,12 @@ struct ArcLesoGains {
   double max_gain_ratio = 1.5;                   ///< theta_max
   double min_radicand_fraction = 0.05;           ///< floor of (p_s - sgn(u) p_Ld) / p_s
   double output_limit_V = 10.0;
-  int latency_periods = 0;                       ///< L: age of the position sample, periods
+  /// The spool lag the law inverts: natural frequency (Table 1: 150 rad/s; 0: static valve)
+  /// and damping ratio. The law's own design data, independent of the design plant's
+  /// `valve.dynamics` switch (which only says how a plant is simulated).
+  double spool_bandwidth_rad_per_s = 150.0;
+  double spool_damping_ratio = 0.7;
+  int latency_periods = 1;                       ///< L: age of the position sample, periods
 };
 
 /// Every rule the gains must satisfy (table bounds; theta_min < 1 < theta_max); empty: valid.
@@ -73,7 +81,7 @@ class ArcLeso {
   static constexpr std::size_t kStateSize = 6 + ArcLesoGains::kMaxLatencyPeriods;
 
   /// Validates the gains against their table and `validate`; the nominal plant gives the
-  /// flow gain, the load model of p_Ld and the spool model (static valve: no spool lag).
+  /// flow gain and the load model of p_Ld, the gains the spool model.
   /// Throws std::invalid_argument.
   ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nominal,
           double control_period_s, const MeasurementRange& range = {});
@@ -83,7 +91,8 @@ class ArcLeso {
   [[nodiscard]] std::array<double, 10> signals() const noexcept { return signals_; }
 
   /// Replaces the gains between updates; false (old gains kept) when out of bounds or when the
-  /// latency or the observer bandwidth (the observer's discretisation) would change.
+  /// latency, the observer bandwidth or the spool model (the observer's discretisation) would
+  /// change.
   bool set_gains(const ArcLesoGains& gains) noexcept;
   [[nodiscard]] const ArcLesoGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
@@ -148,7 +157,7 @@ template <>
 struct Describe<control::ArcLesoGains> {
   using G = control::ArcLesoGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 10>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 12>{{
       {"position_gain_per_s", "1/s", &G::position_gain_per_s, kPositive,
        "Feedback gain k_p on the predicted position error: the loop's crossover."},
       {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, kPositive,
@@ -170,6 +179,11 @@ struct Describe<control::ArcLesoGains> {
        "Floor of (p_s - sgn(u) p_Ld) / p_s in the velocity gain, keeps 1/b finite."},
       {"output_limit_V", "V", &G::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V."},
+      {"spool_bandwidth_rad_per_s", "rad/s", &G::spool_bandwidth_rad_per_s, kNonNegative,
+       "Natural frequency of the spool lag the feedforward inverts and the observer models "
+       "(Table 1: 150 rad/s); 0: a static valve."},
+      {"spool_damping_ratio", "1", &G::spool_damping_ratio, kPositive,
+       "Damping ratio of that spool lag (typical 0.7)."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
       {"latency_periods", "1", &G::latency_periods, 0, G::kMaxLatencyPeriods,
