@@ -86,8 +86,9 @@ void register_reproduce(CLI::App& app) {
   add_python_options(cmd, o->scripts);
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->add_option("--export-scenarios", o->export_scenarios,
-                  "Write the four paper scenarios as TOML (and the cutting-load CSV) into this "
-                  "directory and stop (how scenarios/paper_*.toml were made)");
+                  "Write the four paper scenarios and their realistic-rig versions as TOML (and the "
+                  "cutting-load CSV) into this directory and stop (how scenarios/paper_*.toml "
+                  "and scenarios/realistic_*.toml were made)");
   cmd->footer(kExitCodeHelp);
   cmd->callback([o, cmd] {
     if (!o->export_scenarios.empty()) {
@@ -96,10 +97,12 @@ void register_reproduce(CLI::App& app) {
         std::filesystem::create_directories(to);
         io::AtomicFileSet files;
         for (const auto e : analysis::kPaperExperiments) {
-          const sim::Scenario s = analysis::paper_scenario(e);
-          std::ofstream f(files.add(to / (s.name + ".toml")));
-          f << io::scenario_to_toml(s);
-          if (!f) throw io::OutputError("cannot write " + s.name + ".toml");
+          for (const sim::Scenario& s :
+               {analysis::paper_scenario(e), analysis::realistic_scenario(e)}) {
+            std::ofstream f(files.add(to / (s.name + ".toml")));
+            f << io::scenario_to_toml(s);
+            if (!f) throw io::OutputError("cannot write " + s.name + ".toml");
+          }
         }
         std::ofstream f(files.add(to / analysis::kCuttingLoadFileName));
         write_cutting_load_csv(f, analysis::synthesise_cutting_load());

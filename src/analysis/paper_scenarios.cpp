@@ -96,4 +96,50 @@ sim::Scenario paper_scenario(PaperExperiment experiment, std::string cutting_loa
   return s;
 }
 
+std::string_view realistic_scenario_name(PaperExperiment experiment) noexcept {
+  switch (experiment) {
+    case PaperExperiment::kNoDisturbance: return "realistic_4_2_1_no_disturbance";
+    case PaperExperiment::kUncertainParameters: return "realistic_4_2_2_uncertain_parameters";
+    case PaperExperiment::kExternalDisturbance: return "realistic_4_2_3_external_disturbance";
+    case PaperExperiment::kPrototype: return "realistic_4_2_4_prototype";
+  }
+  return "unknown";
+}
+
+model::PlantParameters realistic_plant() {
+  model::PlantParameters p = paper_nominal_plant();
+  p.valve.dynamics = model::ValveDynamics::kSecondOrder;  // omega_sv: Table 1's 150 rad/s
+  p.valve.damping_ratio = kRealisticSpoolDamping;
+  p.load.coulomb_friction_N = kRealisticCoulombFriction_N;
+  p.load.static_friction_N = kRealisticStaticFriction_N;
+  return p;
+}
+
+sim::Scenario realistic_scenario(PaperExperiment experiment, std::string cutting_load_csv) {
+  sim::Scenario s = paper_scenario(experiment, std::move(cutting_load_csv));
+  s.name = std::string(realistic_scenario_name(experiment));
+  const double added_mass_kg = s.plant.load.mass_kg - paper_nominal_plant().load.mass_kg;
+  s.plant = realistic_plant();
+  s.plant.load.mass_kg += added_mass_kg;  // 4.2.2's 20 kg, 0 elsewhere
+  s.design_plant = paper_nominal_plant();
+  for (sim::ChannelParameters* channel :
+       {&s.sensors.position, &s.sensors.pressure1, &s.sensors.pressure2}) {
+    channel->delay_samples = kRealisticLatency_periods;
+  }
+  s.sensors.pressure1.offset = kRealisticPressure1Offset_Pa;
+  s.sensors.pressure2.offset = kRealisticPressure2Offset_Pa;
+  s.sensors.position.lowpass_cutoff_Hz = 0.0;  // 4.2.4's filter smoothed the display only
+  if (experiment == PaperExperiment::kPrototype) {
+    s.description =
+        "Ji & Liu 2021, 4.2.4: prototype test with the synthesised cutting-load record (see "
+        "docs/experiments.md); the paper's 25 Hz low-pass smoothed the displayed signal and is "
+        "not in the loop (Table 3 analogue, evaluated by NRMSE).";
+  }
+  s.description =
+      "Realistic rig (150 rad/s spool, seal friction 300/450 N, 1 ms I/O latency, pressure "
+      "offsets +60/-40 kPa; controllers designed on the nominal model). " +
+      s.description;
+  return s;
+}
+
 }  // namespace hydrosteer::analysis

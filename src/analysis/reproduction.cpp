@@ -114,8 +114,8 @@ std::vector<RigEffect> rig_effects() {
        }},
       {"friction", "seal friction: Coulomb 300 N, breakaway 450 N (about 0.6 % of stall force)",
        [](sim::Scenario& s, control::ControllerConfig&) {
-         s.plant.load.coulomb_friction_N = 300.0;
-         s.plant.load.static_friction_N = 450.0;
+         s.plant.load.coulomb_friction_N = kRealisticCoulombFriction_N;
+         s.plant.load.static_friction_N = kRealisticStaticFriction_N;
        }},
       {"load_stiffness", "elastic load of 2e5 N/m (6 kN at 30 mm) that the design model omits",
        [](sim::Scenario& s, control::ControllerConfig&) {

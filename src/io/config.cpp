@@ -266,12 +266,16 @@ constexpr std::array<analysis::PaperExperiment, 3> kBuiltinPaperExperiments{
 std::vector<std::string_view> builtin_scenario_names() {
   std::vector<std::string_view> names{"nominal", "open_loop"};
   for (const auto e : kBuiltinPaperExperiments) names.push_back(analysis::scenario_name(e));
+  for (const auto e : kBuiltinPaperExperiments) {
+    names.push_back(analysis::realistic_scenario_name(e));
+  }
   return names;
 }
 
 sim::Scenario builtin_scenario(std::string_view name) {
   for (const auto e : kBuiltinPaperExperiments) {
     if (name == analysis::scenario_name(e)) return analysis::paper_scenario(e);
+    if (name == analysis::realistic_scenario_name(e)) return analysis::realistic_scenario(e);
   }
   sim::Scenario scenario;
   if (name == "nominal") {

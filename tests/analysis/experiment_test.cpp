@@ -37,6 +37,63 @@ TEST(PaperScenarios, EachExperimentChangesOnlyWhatThePaperChanges) {
   EXPECT_DOUBLE_EQ(nominal.sensors.position.lowpass_cutoff_Hz, 0.0);
 }
 
+TEST(RealisticScenarios, AddTheRigEffectsToThePaperExperimentAndKeepTheNominalDesign) {
+  for (const PaperExperiment e : kPaperExperiments) {
+    const sim::Scenario paper = paper_scenario(e);
+    const sim::Scenario rig = realistic_scenario(e);
+    SCOPED_TRACE(std::string(realistic_scenario_name(e)));
+    EXPECT_EQ(rig.name.substr(0, 14), "realistic_4_2_");
+    EXPECT_EQ(rig.name.substr(10), paper.name.substr(6));  // same experiment, same stem
+    // The plant: Table 1's 150 rad/s spool as a second-order lag, seal friction.
+    EXPECT_EQ(rig.plant.valve.dynamics, model::ValveDynamics::kSecondOrder);
+    EXPECT_DOUBLE_EQ(rig.plant.valve.natural_frequency_rad_per_s, 150.0);
+    EXPECT_DOUBLE_EQ(rig.plant.valve.damping_ratio, 0.7);
+    EXPECT_DOUBLE_EQ(rig.plant.load.coulomb_friction_N, 300.0);
+    EXPECT_DOUBLE_EQ(rig.plant.load.static_friction_N, 450.0);
+    EXPECT_DOUBLE_EQ(rig.plant.load.mass_kg, paper.plant.load.mass_kg);  // 4.2.2: 120 kg
+    // The controllers are designed on the paper's nominal model, as 4.2.2 does.
+    ASSERT_TRUE(rig.design_plant.has_value());
+    EXPECT_EQ(rig.design_plant->valve.dynamics, model::ValveDynamics::kStatic);
+    EXPECT_DOUBLE_EQ(rig.design_plant->load.mass_kg, 100.0);
+    EXPECT_DOUBLE_EQ(rig.design_plant->load.coulomb_friction_N, 0.0);
+    // The sensors: one period of latency everywhere, pressure biases inside +-0.5 % FS.
+    for (const auto* channel :
+         {&rig.sensors.position, &rig.sensors.pressure1, &rig.sensors.pressure2}) {
+      EXPECT_EQ(channel->delay_samples, 1);
+      EXPECT_EQ(channel->adc_bits, 16);
+    }
+    EXPECT_DOUBLE_EQ(rig.sensors.pressure1.offset, 60.0e3);
+    EXPECT_DOUBLE_EQ(rig.sensors.pressure2.offset, -40.0e3);
+    EXPECT_LE(std::abs(rig.sensors.pressure1.offset), 0.005 * rig.sensors.pressure1.max_value);
+    EXPECT_LE(std::abs(rig.sensors.pressure2.offset), 0.005 * rig.sensors.pressure2.max_value);
+    EXPECT_DOUBLE_EQ(rig.sensors.position.offset, 0.0);
+    EXPECT_DOUBLE_EQ(rig.sensors.position.noise_std, 3.0e-5);
+    EXPECT_DOUBLE_EQ(rig.sensors.position.lowpass_cutoff_Hz, 0.0);  // 4.2.4's: display only
+    EXPECT_EQ(rig.actuator.dac_bits, 12);
+    EXPECT_FALSE(rig.sensors.ideal);
+    // Everything else is the paper's experiment: reference, run, disturbance.
+    EXPECT_EQ(rig.simulation.duration_s, paper.simulation.duration_s);
+    EXPECT_EQ(rig.simulation.initial_position_m, paper.simulation.initial_position_m);
+    EXPECT_EQ(rig.disturbance.profile.index(), paper.disturbance.profile.index());
+    EXPECT_TRUE(sim::validate(rig).empty());
+  }
+}
+
+TEST(RealisticScenarios, EachRunsToTheEndWithThePapersController) {
+  LoadedInputs inputs;
+  inputs.force = synthesise_cutting_load();
+  for (const PaperExperiment e : kPaperExperiments) {
+    const Experiment experiment = make_experiment(realistic_scenario(e), inputs);
+    const RunOutcome out = run(experiment);
+    SCOPED_TRACE(std::string(realistic_scenario_name(e)));
+    ASSERT_TRUE(out.result.ok()) << sim::to_string(out.result.status);
+    EXPECT_EQ(out.metrics.whole_run.samples, 6001);
+    EXPECT_TRUE(std::isfinite(out.metrics.after_transient.rmse_m));
+    // The rig is harder than the paper's model: the error is not zero.
+    EXPECT_GT(out.metrics.after_transient.rmse_m, 1.0e-6);
+  }
+}
+
 TEST(PaperScenarios, TheExternalForceHasThePapersAmplitudeInsideItsWindowOnly) {
   const auto scenario = paper_scenario(PaperExperiment::kExternalDisturbance);
   const Experiment e = make_experiment(scenario);

@@ -32,6 +32,26 @@ TEST(PaperScenarioFiles, EachFileLoadsToTheBuiltInScenario) {
   }
 }
 
+TEST(PaperScenarioFiles, EachRealisticFileLoadsToTheBuiltInScenario) {
+  const auto dir = scenario_dir();
+  for (const PaperExperiment e : kPaperExperiments) {
+    const auto file = dir / (std::string(realistic_scenario_name(e)) + ".toml");
+    ASSERT_TRUE(std::filesystem::exists(file)) << file;
+    const sim::Scenario loaded = io::load_scenario(file);
+    const sim::Scenario built = realistic_scenario(e, (dir / kCuttingLoadFileName).string());
+    EXPECT_EQ(io::scenario_to_toml(loaded), io::scenario_to_toml(built)) << file;
+  }
+}
+
+TEST(PaperScenarioFiles, RealisticNamesResolveToTheBuiltInScenarios) {
+  for (const PaperExperiment e :
+       {PaperExperiment::kNoDisturbance, PaperExperiment::kUncertainParameters,
+        PaperExperiment::kExternalDisturbance}) {
+    const sim::Scenario resolved = io::builtin_scenario(realistic_scenario_name(e));
+    EXPECT_EQ(io::scenario_to_toml(resolved), io::scenario_to_toml(realistic_scenario(e)));
+  }
+}
+
 TEST(PaperScenarioFiles, ShippedCuttingLoadIsTheSeededSynthesis) {
   const auto shipped =
       io::read_csv_column(scenario_dir() / kCuttingLoadFileName, kCuttingLoadColumn);

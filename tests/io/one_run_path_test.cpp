@@ -24,17 +24,19 @@ namespace {
 
 std::filesystem::path scenarios_dir() { return testing::source_dir() / "scenarios"; }
 
-/// The scenario `reproduce` builds for a shipped file's stem (the built-in paper scenario with
-/// the synthesised cutting load), or the built-in of that name.
+/// The scenario `reproduce` builds for a shipped file's stem (the built-in paper or realistic
+/// scenario with the synthesised cutting load), or the built-in of that name.
 analysis::Experiment reproduction_experiment(const std::string& stem) {
   for (const auto e : analysis::kPaperExperiments) {
-    if (analysis::scenario_name(e) != stem) continue;
+    const bool realistic = analysis::realistic_scenario_name(e) == stem;
+    if (analysis::scenario_name(e) != stem && !realistic) continue;
     sim::LoadedInputs inputs;
     if (e == analysis::PaperExperiment::kPrototype) {
       inputs.force = analysis::synthesise_cutting_load();
     }
+    const std::string csv = (scenarios_dir() / analysis::kCuttingLoadFileName).string();
     return analysis::make_experiment(
-        analysis::paper_scenario(e, (scenarios_dir() / analysis::kCuttingLoadFileName).string()),
+        realistic ? analysis::realistic_scenario(e, csv) : analysis::paper_scenario(e, csv),
         inputs);
   }
   return analysis::make_experiment(builtin_scenario(stem));
@@ -47,7 +49,8 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
   for (const auto& entry : std::filesystem::directory_iterator(scenarios_dir())) {
     if (entry.path().extension() == ".toml") files.push_back(entry.path());
   }
-  ASSERT_EQ(files.size(), 6u) << "nominal, open_loop and the four paper scenarios";
+  ASSERT_EQ(files.size(), 10u)
+      << "nominal, open_loop, the four paper scenarios and their four realistic versions";
   for (const auto& file : files) {
     const std::string stem = file.stem().string();
     const analysis::Experiment experiment = reproduction_experiment(stem);

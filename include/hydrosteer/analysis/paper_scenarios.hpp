@@ -70,4 +70,42 @@ inline constexpr double kPrototypeLowpass_Hz = 25.0;
                                            std::string cutting_load_csv =
                                                std::string(kCuttingLoadFileName));
 
+// --- the realistic rig (issue 11; docs/experiments.md, "The realistic rig") ----------------
+//
+// The same four experiments on the rig as Section 4.1 and Table 1 describe it, with the effects
+// the paper's model leaves out switched on; the controllers keep the paper's nominal design model
+// (static valve, no friction, 100 kg), as 4.2.2 does. Shipped as scenarios/realistic_4_2_*.toml.
+
+/// Spool damping ratio of the second-order valve (Table 1 gives only omega_sv = 150 rad/s):
+/// 0.7, the middle of the 0.5-0.9 that fits proportional/servo valve responses, and the value
+/// whose -90 degree point is omega_sv.
+inline constexpr double kRealisticSpoolDamping = 0.7;
+/// Transport delay of every sensor channel, in control periods: the xPC's A/D - compute - D/A
+/// cycle plus the sensor's own update, rounded up to the simulator's period grid. With the
+/// zero-order hold the loop's total delay is 1.5 T_c (docs/experiments.md).
+inline constexpr int kRealisticLatency_periods = 1;
+/// Pressure-transducer biases, inside the +-0.5 % FS (+-100 kPa on 0-20 MPa) of Section 4.1, of
+/// opposite sign so the measured load pressure p1 - p2 is off by 100 kPa (0.36 kN of force).
+inline constexpr double kRealisticPressure1Offset_Pa = 60.0e3;
+inline constexpr double kRealisticPressure2Offset_Pa = -40.0e3;
+/// Seal friction of a servo cylinder with low-friction seals at 15 MPa: about 0.6 % (Coulomb) and
+/// 0.8 % (breakaway) of the 54 kN stall force A_p p_s (the sensitivity study uses the same).
+inline constexpr double kRealisticCoulombFriction_N = 300.0;
+inline constexpr double kRealisticStaticFriction_N = 450.0;
+
+/// "realistic_4_2_1_no_disturbance" etc.: the realistic scenario's name and its file's stem.
+[[nodiscard]] std::string_view realistic_scenario_name(PaperExperiment experiment) noexcept;
+
+/// The realistic plant: paper_nominal_plant() with the second-order spool and seal friction.
+[[nodiscard]] model::PlantParameters realistic_plant();
+
+/// paper_scenario(experiment) on the realistic rig: realistic_plant() (plus 4.2.2's 20 kg),
+/// one period of latency on every sensor channel, the pressure offsets above, the paper's
+/// sensors and D/A otherwise (16-bit A/D, 12-bit D/A, 30 um and 33 kPa noise), the controllers
+/// designed on paper_nominal_plant(). 4.2.4's 25 Hz low-pass is not in the loop: it smoothed the
+/// paper's displayed signal (docs/experiments.md argues it); the metrics use the true position.
+[[nodiscard]] sim::Scenario realistic_scenario(PaperExperiment experiment,
+                                               std::string cutting_load_csv =
+                                                   std::string(kCuttingLoadFileName));
+
 }  // namespace hydrosteer::analysis

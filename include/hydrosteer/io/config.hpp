@@ -36,7 +36,8 @@ namespace hydrosteer::io {
 /// loop on a 20 mm, 1 Hz sine), "open_loop" (a 1 V, 1 Hz sine voltage into the valve, no
 /// controller: a system-identification run), and the paper's experiments 4.2.1-4.2.3 by their
 /// names (analysis::paper_scenario, as scenarios/paper_*.toml; 4.2.4 reads a CSV and is a file
-/// only). `simulate` without --config runs "paper_4_2_1_no_disturbance".
+/// only), and the same three on the realistic rig (analysis::realistic_scenario, as
+/// scenarios/realistic_*.toml). `simulate` without --config runs "paper_4_2_1_no_disturbance".
 [[nodiscard]] std::vector<std::string_view> builtin_scenario_names();
 /// Throws InputError for an unknown name (listing the valid ones).
 [[nodiscard]] sim::Scenario builtin_scenario(std::string_view name);
