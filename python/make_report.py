@@ -677,29 +677,49 @@ class Report:
         self.w("Settling: the time after which the signal stays within 5 % of its range around "
                "its mean over the last 0.5 s.")
         self.w()
-        self.w("Stability certificate of the ABSMC-DO gains (paper Section 3.3 corrected: Q of "
-               "eq. 33 with c1^2, c2^2; condition (30) with k3; the switching gain must exceed "
-               "the observer's steady error bound for the measured bound on |D'|):")
+        self.w("Gain certificate of the ABSMC-DO gains on each scenario, as `hydrosteer check "
+               "gains` prints it (both come from analysis::certify_gains). Continuous-time "
+               "conditions of the paper (Section 3.3 corrected: Q of eq. 33 with c1^2, c2^2; "
+               "condition (30) with k3; eps against the observer's steady error for rho); the "
+               "ultimate bound on abs(e1) that rho implies (continuous time); and the sampled-loop "
+               "analysis: the spectral radius of the code's linearised one-period map at "
+               "operating points of a noise-free run, its gain margin and delay margin:")
         self.w()
         self.w("| scenario | gains | eig(Q) | cond. (30) | rho = bound on abs(D') (m/s^4) | "
-               "observer bound on abs(z2 - D) | eps | largest rho eps covers | passes |")
-        self.w("|---|---|---|---|---|---|---|---|---|")
+               "eps > abs(z2 - D) | largest rho eps covers | bound on abs(e1) (m) | "
+               "worst rho(J) | gain margin | delay margin (periods) | result |")
+        self.w("|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in m["runs"]:
             c = r.get("certificate")
             if not c:
                 continue
-            eig = ", ".join(fmt(e, 4) for e in c["eigenvalues"])
+            eig = ", ".join(fmt(e, 4) for e in c.get("eigenvalues", []))
+            sl = c["sampled_loop"]
+            ub = c.get("ultimate_bound")
+            bound = "n/a"
+            if ub:
+                bound = fmt(ub["position_error_bound_m"]) if ub["in_linear_zone"] else \
+                    "none (outside fal's linear zone)"
+            gain = ("> +60 dB" if sl["gain_margin_beyond_scan"]
+                    else fmt(sl["min_gain_margin_upper_dB"]) + " dB")
             self.w(f"| {SCENARIO_TITLES[r['scenario']]} | {r['gains_source']} | {eig} | "
-                   f"{fmt(c['condition30'], 4)} | {fmt(c['disturbance_rate_bound_m_per_s4'])} | "
-                   f"{fmt(c['observer_error_bound_m_per_s3'])} | "
-                   f"{fmt(c['switching_gain_m_per_s3'])} | "
-                   f"{fmt(c['max_covered_disturbance_rate_m_per_s4'])} | "
-                   f"{'yes' if c['passes'] else 'no'} |")
+                   f"{fmt(c.get('condition30'), 4)} | {fmt(c['disturbance_rate_bound_m_per_s4'])} | "
+                   f"{c.get('switching_gain_verdict', 'n/a')} | "
+                   f"{fmt(c.get('max_covered_disturbance_rate_m_per_s4'))} | {bound} | "
+                   f"{fmt(sl['worst_spectral_radius'], 6)} ({sl['spectral_radius_verdict']}) | "
+                   f"{gain} ({sl['gain_margin_verdict']}) | "
+                   f"{sl['min_delay_margin_periods']} ({sl['delay_margin_verdict']}) | "
+                   f"{c['result']} |")
         self.w()
-        self.w("Q > 0 and condition (30) are properties of the gains alone; the robustness "
-               "condition eps > abs(z2 - D) also needs a bound rho on abs(D'), here the 99th "
-               "percentile of the true D's rate along each run. 'largest rho eps covers' is the "
-               "rate bound for which the configured eps would still suffice.")
+        self.w("Q > 0 and condition (30) are properties of the gains alone; the eps condition and "
+               "the ultimate bound need a bound rho on abs(D'), here the 99th percentile of the "
+               "true D's rate along a noise-free run of the scenario. 'largest rho eps covers' is "
+               "the rate bound for which the configured eps would still suffice. The sampled-loop "
+               "figures are a frozen-time linearisation (necessary, not sufficient, for local "
+               "stability along the reference; docs/controllers.md); the gain margin is the "
+               "smallest over the operating points, required >= 6 dB, the delay margin the added "
+               "whole periods of command delay tolerated, required >= 1. PASS means only what the "
+               "line checked; the assumptions `check gains` lists stay unchecked.")
         self.w()
 
         self.w("## Sensitivity study: unmodelled rig effects")

@@ -4,6 +4,7 @@ hydrosteer_add_component(analysis
   metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp
   reproduction.cpp reproduction_json.cpp  # experiments
   stability_report.cpp         # `check gains` text
+  sampled_loop.cpp             # linearised one-period map of the sampled loop
   batch.cpp interleaved.cpp    # parallel reproducible batches, interleaved runs (perf)
   campaign.cpp                 # campaign sampling plans, distributions, metric columns
   decay_ratio_tuning.cpp)      # attenuation-curve PID tuning (control)

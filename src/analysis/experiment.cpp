@@ -1,6 +1,7 @@
 #include "hydrosteer/analysis/experiment.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <type_traits>
 
@@ -46,6 +47,15 @@ std::vector<double> compound_disturbance(const model::Plant& truth,
     d[k] = jerk - predicted;
   }
   return d;
+}
+
+double disturbance_rate_bound(const std::vector<double>& d, double period_s) {
+  if (d.size() < 3) return 0.0;
+  std::vector<double> rates(d.size() - 1);
+  for (std::size_t k = 0; k + 1 < d.size(); ++k) rates[k] = std::abs(d[k + 1] - d[k]) / period_s;
+  const auto nth = rates.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(rates.size() - 1));
+  std::nth_element(rates.begin(), nth, rates.end());
+  return *nth;
 }
 
 RunOutcome run(const Experiment& experiment, const control::ControllerConfig& config,

@@ -45,18 +45,11 @@ void set_default_state_acquisition(control::ControllerConfig& config) {
       config);
 }
 
-/// 99th percentile of |D_{k+1} - D_k| / T: a bound on |D'| that ignores the few samples where
-/// D jumps (switching of the external force, saturation edges).
-double rate_bound(const std::vector<double>& d, double period_s) {
-  if (d.size() < 3) return 0.0;
-  std::vector<double> rates(d.size() - 1);
-  for (std::size_t k = 0; k + 1 < d.size(); ++k) rates[k] = std::abs(d[k + 1] - d[k]) / period_s;
-  const auto nth = rates.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(rates.size() - 1));
-  std::nth_element(rates.begin(), nth, rates.end());
-  return *nth;
-}
-
 }  // namespace
+
+bool certified_in_report(const control::ControllerConfig& config) noexcept {
+  return std::holds_alternative<control::AbsmcDoGains>(config);
+}
 
 std::string controller_label(const control::ControllerConfig& config) {
   return std::visit(
@@ -208,6 +201,13 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
         } catch (const std::invalid_argument&) {
           r.outcome.result.status = sim::RunStatus::kIntegratorFailure;  // gains rejected
         }
+        if (certified_in_report(config)) {
+          try {
+            r.certificate = certify_gains(x, config, out.controllers[r.controller].gains_source);
+          } catch (const std::invalid_argument&) {
+            // gains rejected: the run above failed for the same reason and says so
+          }
+        }
         if (r.outcome.trace) {
           const auto& trace = *r.outcome.trace;
           const auto time = trace.column("time_s");
@@ -230,7 +230,7 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
             }
           }
           r.disturbance_rate_bound_m_per_s4 =
-              rate_bound(d, x.scenario().simulation.control_period_s);
+              disturbance_rate_bound(d, x.scenario().simulation.control_period_s);
           r.observer_error_rms_m_per_s3 = std::numeric_limits<double>::quiet_NaN();
           if (std::holds_alternative<control::AbsmcDoGains>(config)) {
             const auto z2 = trace.column("controller_z2_m_per_s3");

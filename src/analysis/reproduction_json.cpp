@@ -47,20 +47,77 @@ json feasibility_json(const FeasibilityReport& f) {
               {"max_force_N", number(f.plant.max_force_N)}};
 }
 
-json certificate_json(const control::AbsmcDoGains& gains, double rho) {
-  const control::StabilityCertificate c = control::certify(gains, rho);
-  return json{{"eigenvalues", {number(c.eigenvalues[0]), number(c.eigenvalues[1]),
-                               number(c.eigenvalues[2])}},
-              {"positive_definite", c.positive_definite},
-              {"condition30", number(c.condition30)},
-              {"condition30_holds", c.condition30_holds},
-              {"disturbance_rate_bound_m_per_s4", number(rho)},
-              {"observer_error_bound_m_per_s3", number(c.observer.disturbance_error_m_per_s3)},
-              {"switching_gain_m_per_s3", number(gains.switching_gain_m_per_s3)},
-              {"switching_gain_sufficient", c.observer.switching_gain_sufficient},
-              {"max_covered_disturbance_rate_m_per_s4",
-               number(c.observer.max_covered_disturbance_rate_m_per_s4)},
-              {"passes", c.passes()}};
+/// The certificate object of a run: the same GainCertificate `check gains` prints.
+json certificate_json(const GainCertificate& g) {
+  json lines = json::array();
+  for (const auto& l : g.lines) {
+    lines.push_back({{"condition", l.condition},
+                     {"verdict", std::string(to_string(l.verdict))},
+                     {"detail", l.detail},
+                     {"assumption", l.assumption}});
+  }
+  const SampledLoopAnalysis& a = g.sampled;
+  json points = json::array();
+  for (const auto& p : a.points) {
+    points.push_back({{"time_s", number(p.time_s)},
+                      {"spectral_radius", number(p.spectral_radius)},
+                      {"gain_margin_upper_dB", number(p.gain_margin_upper_dB)},
+                      {"gain_margin_lower_dB", number(p.gain_margin_lower_dB)},
+                      {"delay_margin_periods", p.delay_margin_periods},
+                      {"command_saturated", p.command_saturated}});
+  }
+  const auto verdict_of = [&](std::string_view prefix) {
+    for (const auto& l : g.lines) {
+      if (l.condition.rfind(prefix, 0) == 0) return std::string(to_string(l.verdict));
+    }
+    return std::string(to_string(Verdict::kNotChecked));
+  };
+  json out = {{"result", std::string(to_string(g.result))},
+              {"lines", lines},
+              {"disturbance_rate_bound_m_per_s4",
+               g.disturbance_rate_bound_m_per_s4 ? number(*g.disturbance_rate_bound_m_per_s4)
+                                                 : json()},
+              {"rho_origin", g.rho_origin},
+              {"sampled_loop",
+               {{"analysed", a.analysed},
+                {"not_analysed_reason", a.not_analysed_reason},
+                {"control_period_s", number(a.control_period_s)},
+                {"sensor_delay_periods", a.sensor_delay_periods},
+                {"worst_spectral_radius", number(a.worst_spectral_radius)},
+                {"worst_time_s", number(a.worst_time_s)},
+                {"spectral_radius_verdict", verdict_of("spectral radius")},
+                {"min_gain_margin_upper_dB", number(a.min_gain_margin_upper_dB)},
+                {"max_gain_margin_lower_dB", number(a.max_gain_margin_lower_dB)},
+                {"gain_margin_beyond_scan", std::isinf(a.min_gain_margin_upper_dB)},
+                {"gain_margin_verdict", verdict_of("gain margin")},
+                {"min_delay_margin_periods", a.min_delay_margin_periods},
+                {"delay_margin_verdict", verdict_of("delay margin")},
+                {"unstable_points", a.unstable_points},
+                {"saturated_points", a.saturated_points},
+                {"held_switching", a.held_switching},
+                {"points", points}}}};
+  if (g.lyapunov) {
+    const control::StabilityCertificate& c = *g.lyapunov;
+    out["eigenvalues"] = {number(c.eigenvalues[0]), number(c.eigenvalues[1]),
+                          number(c.eigenvalues[2])};
+    out["positive_definite"] = c.positive_definite;
+    out["condition30"] = number(c.condition30);
+    out["condition30_holds"] = c.condition30_holds;
+    out["observer_error_bound_m_per_s3"] =
+        g.disturbance_rate_bound_m_per_s4 ? number(c.observer.disturbance_error_m_per_s3) : json();
+    out["switching_gain_verdict"] = verdict_of("switching gain");
+    out["max_covered_disturbance_rate_m_per_s4"] =
+        number(c.observer.max_covered_disturbance_rate_m_per_s4);
+  }
+  if (g.ultimate) {
+    const control::UltimateBound& u = *g.ultimate;
+    out["ultimate_bound"] = {{"sliding_error_bound_m_per_s2", number(u.sliding_error_bound_m_per_s2)},
+                             {"disturbance_error_bound_m_per_s3", number(u.disturbance_error_bound_m_per_s3)},
+                             {"in_linear_zone", u.in_linear_zone},
+                             {"surface_bound_m_per_s2", number(u.surface_bound_m_per_s2)},
+                             {"position_error_bound_m", number(u.position_error_bound_m)}};
+  }
+  return out;
 }
 
 }  // namespace
@@ -159,8 +216,11 @@ std::string reproduction_json(const Reproduction& r,
                   {"disturbance_rate_bound_m_per_s4",
                    number(run.disturbance_rate_bound_m_per_s4)},
                   {"trace", trace_stem(run)}};
-    if (const auto* g = std::get_if<control::AbsmcDoGains>(&c.config)) {
-      entry["certificate"] = certificate_json(*g, run.disturbance_rate_bound_m_per_s4);
+    if (run.certificate) {
+      entry["certificate"] = certificate_json(*run.certificate);
+      if (const auto* g = std::get_if<control::AbsmcDoGains>(&c.config)) {
+        entry["certificate"]["switching_gain_m_per_s3"] = number(g->switching_gain_m_per_s3);
+      }
     }
     runs.push_back(entry);
   }

@@ -1,5 +1,6 @@
 #include "hydrosteer/control/absmc_do.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -24,6 +25,8 @@ AbsmcDo::AbsmcDo(const AbsmcDoGains& gains, const model::PlantParameters& nomina
 void AbsmcDo::reset() noexcept {
   core_.reset();
   observer_.reset();
+  switching_held_ = false;
+  last_switching_m_per_s3_ = 0.0;
   signals_.fill(0.0);
 }
 
@@ -37,7 +40,31 @@ bool AbsmcDo::set_gains(const AbsmcDoGains& gains) noexcept {
   return true;
 }
 
+std::array<double, AbsmcDo::kStateSize> AbsmcDo::state() const noexcept {
+  std::array<double, kStateSize> x{};
+  const auto estimator = core_.estimator_state();
+  const auto eso = observer_.state();
+  std::copy(estimator.begin(), estimator.end(), x.begin());
+  std::copy(eso.begin(), eso.end(), x.begin() + estimator.size());
+  return x;
+}
+
+void AbsmcDo::set_state(const std::array<double, kStateSize>& x) noexcept {
+  std::array<double, StateEstimator::kStateSize> estimator{};
+  std::copy(x.begin(), x.begin() + estimator.size(), estimator.begin());
+  core_.set_estimator_state(estimator);
+  observer_.set_state({x[estimator.size()], x[estimator.size() + 1]});
+}
+
+bool AbsmcDo::hold_switching(bool hold) noexcept {
+  const bool jumps =
+      gains_.sign_function == SignFunction::kExact && gains_.switching_gain_m_per_s3 > 0.0;
+  switching_held_ = hold && jumps;
+  return jumps;
+}
+
 double AbsmcDo::switching(double s) const noexcept {
+  if (switching_held_) return last_switching_m_per_s3_;
   const double direction = gains_.sign_function == SignFunction::kExact
                                ? sign(s)
                                : saturated_sign(s, gains_.boundary_layer_width_m_per_s2);
@@ -61,7 +88,9 @@ Command AbsmcDo::update(const Measurement& m, const ReferenceSample& r) noexcept
   const double f0 = core_.design_model().drift(x.position_m, x.velocity_m_per_s, x.acceleration_m_per_s2);
   // Everything in s' that the model knows, except g0 u (eq. 20).
   const double known = gains_.c1_per_s2 * e.de1 + gains_.c2_per_s * e.de2 + f0 - e.da2;
-  const double reaching = -switching(s) - gains_.k3_per_s * s;  // eq. (19)
+  const double switching_term = switching(s);
+  last_switching_m_per_s3_ = switching_term;
+  const double reaching = -switching_term - gains_.k3_per_s * s;  // eq. (19)
   const double numerator = reaching - known - observer_.z2();   // g0 u, eq. (21) corrected
   const double g0 = input_gain(sign(numerator), load_pressure_Pa);
   const double unsaturated = numerator / g0;
@@ -75,7 +104,7 @@ Command AbsmcDo::update(const Measurement& m, const ReferenceSample& r) noexcept
   command.saturated = command.voltage_V != unsaturated;
 
   signals_ = {e.e1, e.e2, e.e3, s, observer_.z1(), observer_.z2(), x.velocity_m_per_s,
-              x.acceleration_m_per_s2, g0, unsaturated, switching(s)};
+              x.acceleration_m_per_s2, g0, unsaturated, switching_term};
 
   // The observer sees the input actually applied (saturated), so it stays consistent when the
   // valve saturates.

@@ -16,6 +16,7 @@
 #include <variant>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "field_reader.hpp"
@@ -530,5 +531,32 @@ std::vector<control::ControllerConfig> load_gains_file(const std::filesystem::pa
   return parse_gains_json(read_text_file(file, "gains file", kMaxGainsFileBytes), file.string(),
                           control_period_s, layout);
 }
+
+void apply_gains_file(sim::Scenario& scenario, const std::filesystem::path& file) {
+  const auto gains = load_gains_file(file, scenario.simulation.control_period_s);
+  const auto type = [](const control::ControllerConfig& c) {
+    return std::visit([](const auto& g) { return std::string(g.kTypeName); }, c);
+  };
+  if (gains.size() == 1) {
+    scenario.controller = gains.front();
+    scenario.open_loop = false;
+    return;
+  }
+  std::vector<std::string> types;
+  for (const auto& g : gains) {
+    types.push_back(type(g));
+    if (!scenario.open_loop && g.index() == scenario.controller.index()) {
+      scenario.controller = g;
+      return;
+    }
+  }
+  throw InputError({file.string()}, "controllers",
+                   fmt::format("no controller of type '{}' in the file (it has: {}); choose one "
+                               "with --controller",
+                               scenario.open_loop ? std::string("(open loop)")
+                                                  : type(scenario.controller),
+                               fmt::join(types, ", ")));
+}
+
 
 }  // namespace hydrosteer::io

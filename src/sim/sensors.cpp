@@ -84,6 +84,38 @@ void Sensors::reset() noexcept {
   }
 }
 
+std::size_t Sensors::memory_size() const noexcept {
+  if (parameters_.ideal) return 0;
+  std::size_t n = 0;
+  for (const Channel& c : channels_) n += (c.delay_line.size() - 1) + (c.filter_alpha < 1.0 ? 1 : 0);
+  return n;
+}
+
+// After `process`, `head` is the slot the next sample overwrites (its value was just returned);
+// the slots after it, in ring order, hold what the next delay_samples samples return.
+void Sensors::read_memory(std::span<double> out) const noexcept {
+  if (out.size() != memory_size() || parameters_.ideal) return;
+  std::size_t i = 0;
+  for (const Channel& c : channels_) {
+    const std::size_t n = c.delay_line.size();
+    for (std::size_t j = 1; j < n; ++j) out[i++] = c.delay_line[(c.head + j) % n];
+    if (c.filter_alpha < 1.0) out[i++] = c.filter_state;
+  }
+}
+
+void Sensors::write_memory(std::span<const double> in) noexcept {
+  if (in.size() != memory_size() || parameters_.ideal) return;
+  std::size_t i = 0;
+  for (Channel& c : channels_) {
+    const std::size_t n = c.delay_line.size();
+    for (std::size_t j = 1; j < n; ++j) c.delay_line[(c.head + j) % n] = in[i++];
+    if (c.filter_alpha < 1.0) {
+      c.filter_state = in[i++];
+      c.filter_primed = true;
+    }
+  }
+}
+
 double Sensors::process(Channel& c, double truth) noexcept {
   // Delay: the line holds the last delay_samples + 1 values; before it fills, the oldest
   // available value (the first sample) is returned.

@@ -4,6 +4,7 @@ hydrosteer_add_test_suite(control_tests
   signal_math_test.cpp
   state_estimation_test.cpp
   stability_certificate_test.cpp
+  controller_state_test.cpp
   gain_mailbox_test.cpp
   closed_loop_test.cpp
   pid_test.cpp

@@ -87,10 +87,15 @@ if(TARGET hydrosteer_cli)
   # commit with git itself; "-dirty" when tracked files are modified), and exits 0.
   add_test(NAME cli.version_prints_release_and_commit
            COMMAND sh -c "v=$('${cli}' --version) || exit 1; echo \"$v\"; c=$(git -C '${PROJECT_SOURCE_DIR}' rev-parse HEAD 2>/dev/null || echo unknown); case \"$v\" in 'hydrosteer ${PROJECT_VERSION} (commit '$c')'|'hydrosteer ${PROJECT_VERSION} (commit '$c'-dirty)') exit 0;; *) exit 1;; esac")
-  # The certificate of the paper's ABSMC-DO gains passes with the corrected Q's eigenvalues; a
-  # gain set with an indefinite Q fails with exit 1.
-  add_test(NAME cli.check_gains_paper_passes
-           COMMAND sh -c "'${cli}' check gains > '${out}.gains'; code=$?; cat '${out}.gains'; test $code -eq 0 && grep -q '22.8256  216.9191  520.2553' '${out}.gains' && grep -q 'Result: PASS' '${out}.gains'")
+  # The certificate of the paper's ABSMC-DO gains on the paper's rig: Q (corrected eigenvalues)
+  # and condition (30) pass, the switching-gain condition for the scenario's rho and the
+  # sampled loop's 6 dB gain margin fail: exit 1. A gain set with an indefinite Q fails too. A
+  # controller whose conditions cannot be checked (ABC: no certificate, no state) prints no
+  # PASS and exits 4.
+  add_test(NAME cli.check_gains_paper_fails_switching_and_margin
+           COMMAND sh -c "'${cli}' check gains > '${out}.gains'; code=$?; cat '${out}.gains'; test $code -eq 1 && grep -q '22.8256  216.9191  520.2553' '${out}.gains' && grep -q '\\[PASS\\] Q positive definite' '${out}.gains' && grep -q '\\[FAIL\\] switching gain' '${out}.gains' && grep -q '\\[PASS\\] spectral radius' '${out}.gains' && grep -q '\\[FAIL\\] gain margin' '${out}.gains' && grep -q 'Result: FAIL' '${out}.gains'")
   add_test(NAME cli.check_gains_indefinite_fails_exit_1
            COMMAND sh -c "'${cli}' check gains --k1 1 --k2 0.01 --k3 0.1 --c1 3 --c2 0.01; test $? -eq 1")
+  add_test(NAME cli.check_gains_unchecked_is_never_pass_exit_4
+           COMMAND sh -c "'${cli}' check gains --controller abc > '${out}.abc'; code=$?; cat '${out}.abc'; test $code -eq 4 && grep -q 'NOT CHECKED' '${out}.abc' && ! grep -q 'PASS' '${out}.abc'")
 endif()

@@ -60,6 +60,12 @@ struct RunOutcome {
                                                        const model::DesignModel& design,
                                                        const sim::TraceRecorder& trace);
 
+/// The bound rho on |D'| along a compound disturbance sampled at `period_s`: the 99th
+/// percentile of |D_k+1 - D_k| / T (the largest few rates are the D jumps of a force window's
+/// edges and of saturation, which no smooth bound covers). 0 for fewer than 3 samples.
+[[nodiscard]] double disturbance_rate_bound(const std::vector<double>& disturbance_m_per_s3,
+                                            double period_s);
+
 /// Runs one concrete controller on the experiment.
 template <control::ControllerLike C>
 RunOutcome run_controller(const Experiment& experiment, C& controller, const RunOptions& options);

@@ -15,6 +15,7 @@
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/stability_report.hpp"
 #include "hydrosteer/analysis/tuning.hpp"
 
 namespace hydrosteer::analysis {
@@ -79,7 +80,13 @@ struct ScenarioRun {
   double observer_error_rms_m_per_s3 = 0.0;
   /// max |D'| along the run (finite differences of the true D), m/s^4.
   double disturbance_rate_bound_m_per_s4 = 0.0;
+  /// The gain certificate of the controller on the run's scenario (certify_gains, what
+  /// `check gains` prints), for the controllers `certified_in_report` names.
+  std::optional<GainCertificate> certificate;
 };
+
+/// The controllers whose certificate the report shows: ABSMC-DO (the paper's proof is for it).
+[[nodiscard]] bool certified_in_report(const control::ControllerConfig& config) noexcept;
 
 struct SensitivityRun {
   std::size_t effect;      ///< 0: ideal baseline, 1..7: rig_effects()[i-1] alone, 8: all

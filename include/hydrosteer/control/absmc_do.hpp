@@ -79,6 +79,16 @@ class AbsmcDo {
     return core_.design_model();
   }
 
+  /// The controller's memory (controller_state.hpp): the state estimator's kinematic observer
+  /// {p (m), v (m/s), b (m/s^2)} and differentiator {z0 (m), z1 (m/s)}, then the ESO's
+  /// {z1 (m/s^2), z2 (m/s^3)} (eqs. 22-24).
+  static constexpr std::size_t kStateSize = StateEstimator::kStateSize + 2;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
+  void set_state(const std::array<double, kStateSize>& x) noexcept;
+  /// Holds eps sgn(s) (eq. 19) at its value of the last update (controller_state.hpp); true
+  /// when there is such a jump to hold (exact sign and eps > 0).
+  bool hold_switching(bool hold) noexcept;
+
  private:
   [[nodiscard]] double switching(double s) const noexcept;
   [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa) const noexcept;
@@ -86,6 +96,8 @@ class AbsmcDo {
   AbsmcDoGains gains_;
   BacksteppingCore core_;
   ExtendedStateObserver observer_;
+  bool switching_held_ = false;
+  double last_switching_m_per_s3_ = 0.0;  ///< eps sgn(s) of the last update
   std::array<double, 11> signals_{};
 };
 

@@ -6,6 +6,7 @@
 /// x = [x1, x2, x3], form the backstepping errors of steps 1-2 (eqs. 10, 11, 16) -- and the
 /// floored input gain g_n(x, sgn u) both laws divide by.
 
+#include <array>
 #include <string_view>
 
 #include "hydrosteer/control/backstepping_errors.hpp"
@@ -39,6 +40,14 @@ class BacksteppingCore {
   void require_invertible_design_model(std::string_view law) const;
 
   void reset() noexcept { estimator_.reset(); }
+
+  /// The estimator's memory (StateEstimator::state, controller_state.hpp).
+  [[nodiscard]] std::array<double, StateEstimator::kStateSize> estimator_state() const noexcept {
+    return estimator_.state();
+  }
+  void set_estimator_state(const std::array<double, StateEstimator::kStateSize>& x) noexcept {
+    estimator_.set_state(x);
+  }
 
   /// The opening of update(): on kNone, `x` and `e` hold the estimate and the errors.
   struct Opening {

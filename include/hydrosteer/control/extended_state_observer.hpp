@@ -18,6 +18,8 @@
 /// h^2 b2' < 2 (2 + h b1) -- any beta1, and for the paper's gains at h = 1 ms the eigenvalues
 /// are 0.982 and 0.204 (docs/controllers.md). Explicit Euler would need h < 2/beta1 = 0.5 ms.
 
+#include <array>
+
 #include "hydrosteer/control/signal_math.hpp"
 
 namespace hydrosteer::control {
@@ -59,6 +61,14 @@ class ExtendedStateObserver {
   void set_gains(const ObserverGains& gains) noexcept { gains_ = gains; }
   [[nodiscard]] double z1() const noexcept { return z1_; }
   [[nodiscard]] double z2() const noexcept { return z2_; }
+
+  /// {z1, z2} (m/s^2, m/s^3), as controller_state.hpp asks; set_state leaves it primed.
+  [[nodiscard]] std::array<double, 2> state() const noexcept { return {z1_, z2_}; }
+  void set_state(const std::array<double, 2>& x) noexcept {
+    z1_ = x[0];
+    z2_ = x[1];
+    primed_ = true;
+  }
 
  private:
   ObserverGains gains_;

@@ -15,6 +15,7 @@
 /// pressure sensors, and the bias state removes the steady velocity error a constant load
 /// force would otherwise cause.
 
+#include <array>
 #include <cmath>
 
 namespace hydrosteer::control {
@@ -56,6 +57,15 @@ class KinematicObserver {
   [[nodiscard]] double position() const noexcept { return p_; }
   [[nodiscard]] double velocity() const noexcept { return v_; }
   [[nodiscard]] double bias() const noexcept { return b_; }
+
+  /// {p, v, b} (m, m/s, m/s^2), as controller_state.hpp asks; set_state leaves it primed.
+  [[nodiscard]] std::array<double, 3> state() const noexcept { return {p_, v_, b_}; }
+  void set_state(const std::array<double, 3>& x) noexcept {
+    p_ = x[0];
+    v_ = x[1];
+    b_ = x[2];
+    primed_ = true;
+  }
 
  private:
   double period_s_ = 1.0e-3;

@@ -16,6 +16,7 @@
 /// velocity error is O(sqrt(L eps)). No sub-steps are needed: the sampled sgn() is the
 /// intended behaviour, not an instability.
 
+#include <array>
 #include <cmath>
 
 #include "hydrosteer/control/signal_math.hpp"
@@ -59,6 +60,14 @@ class LevantDifferentiator {
 
   [[nodiscard]] double value() const noexcept { return z0_; }
   [[nodiscard]] double derivative() const noexcept { return z1_; }
+
+  /// {z0, z1} (m, m/s), as controller_state.hpp asks; set_state leaves it primed.
+  [[nodiscard]] std::array<double, 2> state() const noexcept { return {z0_, z1_}; }
+  void set_state(const std::array<double, 2>& x) noexcept {
+    z0_ = x[0];
+    z1_ = x[1];
+    primed_ = true;
+  }
 
  private:
   double lipschitz_ = 1.0;

@@ -75,6 +75,20 @@ class Pid {
   [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
 
+  /// The controller's memory (controller_state.hpp): {previous position y_k-1 (m), filtered
+  /// velocity v_f (m/s), integral I (V)}.
+  static constexpr std::size_t kStateSize = 3;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept {
+    return {previous_position_m_, filtered_velocity_m_per_s_, integral_V_};
+  }
+  void set_state(const std::array<double, kStateSize>& x) noexcept {
+    previous_position_m_ = x[0];
+    filtered_velocity_m_per_s_ = x[1];
+    integral_V_ = x[2];
+    primed_ = true;
+    preset_pending_ = false;
+  }
+
  private:
   PidGains gains_;
   double period_s_;

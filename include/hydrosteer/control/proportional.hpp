@@ -33,6 +33,11 @@ class Proportional {
   [[nodiscard]] const ProportionalGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
 
+  /// The law is static: no memory (controller_state.hpp).
+  static constexpr std::size_t kStateSize = 0;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept { return {}; }
+  void set_state(const std::array<double, kStateSize>&) noexcept {}
+
  private:
   ProportionalGains gains_;
   double period_s_;

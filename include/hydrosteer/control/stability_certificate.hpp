@@ -44,6 +44,40 @@ struct StabilityCertificate {
   }
 };
 
+/// The ultimate bound that a disturbance-rate bound |D'| <= rho implies, in continuous time and
+/// in fal's linear zone (docs/controllers.md, "Ultimate bound"):
+///   ESO error (eqs. 25-27, linear zone, b2' = beta2 / delta^(1-a)):
+///     (z1 - s)' = (z2 - D) - beta1 (z1 - s),   (z2 - D)' = -b2' (z1 - s) - D'
+///     so |z2 - D| <= ||h_{D' -> z2 - D}||_1 rho, |z1 - s| <= ||h_{D' -> z1 - s}||_1 rho
+///     (the L1 norms of the impulse responses; for real poles they equal the steady values
+///     beta1 rho / b2' and rho / b2' of observer_error_bound);
+///   sliding variable: s' = -k3 s - eps sgn(s) + (D - z2), so ultimately
+///     |s| <= max(0, |z2 - D| - eps) / k3;
+///   position error: e1' = -k1 e1 + e2, e2' = -(1 + c1) e1 - (k2 + c2) e2 + s (eqs. 10-18), so
+///     |e1| <= ||h_{s -> e1}||_1 |s|.
+/// It holds when |z1 - s| stays in the linear zone (|z1 - s| <= delta, `in_linear_zone`); it
+/// assumes the true state, exact g0 and continuous time, which the sampled-loop analysis
+/// (analysis/sampled_loop.hpp) and not this bound addresses.
+struct UltimateBound {
+  double disturbance_rate_bound_m_per_s4 = 0.0;        ///< rho
+  double observer_sliding_gain_s2 = 0.0;               ///< ||h_{D' -> z1 - s}||_1
+  double observer_disturbance_gain_s = 0.0;            ///< ||h_{D' -> z2 - D}||_1
+  double sliding_error_bound_m_per_s2 = 0.0;           ///< |z1 - s| <=
+  double disturbance_error_bound_m_per_s3 = 0.0;       ///< |z2 - D| <=
+  bool in_linear_zone = false;                         ///< |z1 - s| bound <= delta
+  double surface_bound_m_per_s2 = 0.0;                 ///< |s| <=
+  double position_gain_s2 = 0.0;                       ///< ||h_{s -> e1}||_1
+  double position_error_bound_m = 0.0;                 ///< |e1| <=
+};
+
+/// L1 norm of the impulse response c exp(A t) b of a stable 2x2 system (infinity when A is not
+/// Hurwitz), integrated on a grid fine against its fastest mode and long against its slowest.
+[[nodiscard]] double impulse_response_l1_norm(const Eigen::Matrix2d& a, const Eigen::Vector2d& b,
+                                              const Eigen::RowVector2d& c);
+
+[[nodiscard]] UltimateBound ultimate_bound(const AbsmcDoGains& gains,
+                                           double disturbance_rate_bound_m_per_s4);
+
 [[nodiscard]] Eigen::Matrix3d lyapunov_matrix(const AbsmcDoGains& gains) noexcept;
 [[nodiscard]] double condition30(const AbsmcDoGains& gains) noexcept;
 [[nodiscard]] ObserverErrorBound observer_error_bound(const AbsmcDoGains& gains,

@@ -85,6 +85,19 @@ class StateEstimator {
 
   [[nodiscard]] StateAcquisition mode() const noexcept { return mode_; }
 
+  /// The estimator's memory (controller_state.hpp): the kinematic observer's {p, v, b} then the
+  /// differentiator's {z0, z1}; the mode not selected leaves its entries untouched (inert).
+  static constexpr std::size_t kStateSize = 5;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept {
+    const auto o = observer_.state();
+    const auto d = differentiator_.state();
+    return {o[0], o[1], o[2], d[0], d[1]};
+  }
+  void set_state(const std::array<double, kStateSize>& x) noexcept {
+    observer_.set_state({x[0], x[1], x[2]});
+    differentiator_.set_state({x[3], x[4]});
+  }
+
  private:
   StateAcquisition mode_;
   LevantDifferentiator differentiator_;

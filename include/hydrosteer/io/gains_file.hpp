@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "hydrosteer/control/controller_config.hpp"
+#include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
 
@@ -36,5 +37,11 @@ enum class GainsLayout {
 [[nodiscard]] std::vector<control::ControllerConfig> load_gains_file(
     const std::filesystem::path& file, double control_period_s,
     GainsLayout layout = GainsLayout::kList);
+
+/// The controller for `scenario` from a gains file (read for its control period): the one of
+/// the scenario's type, or the file's only controller (whose type it then sets, closing an
+/// open loop). `simulate --gains` and `check gains --gains` use it. Throws InputError when
+/// the file has several controllers and none of the scenario's type.
+void apply_gains_file(sim::Scenario& scenario, const std::filesystem::path& file);
 
 }  // namespace hydrosteer::io

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "hydrosteer/control/types.hpp"
@@ -67,6 +68,16 @@ class Sensors {
                                             double true_acceleration_m_per_s2) noexcept;
 
   [[nodiscard]] const SensorParameters& parameters() const noexcept { return parameters_; }
+
+  /// The chain's memory as a flat vector, for the sampled-loop analysis (analysis/
+  /// sampled_loop.hpp), which perturbs it: per channel (position, pressure 1, pressure 2) the
+  /// delay_samples values the next samples will return, oldest first (channel unit, offset
+  /// included), then the low-pass state when the channel has a filter. Ideal sensors: none.
+  /// write_memory leaves the chain as after delay_samples good samples (line full, filter
+  /// primed); both need spans of memory_size() entries (others are ignored).
+  [[nodiscard]] std::size_t memory_size() const noexcept;
+  void read_memory(std::span<double> out) const noexcept;
+  void write_memory(std::span<const double> in) noexcept;
 
  private:
   struct Channel {

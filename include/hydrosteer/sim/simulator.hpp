@@ -225,7 +225,13 @@ class Simulator {
   [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
                                    double voltage_V) noexcept;
 
- /// Sub-steps used for the period starting in `state` with the held voltage (N_k above).
+  /// The sensor chain's memory (delay lines, low-pass states; Sensors::read_memory), which the
+  /// sampled-loop analysis (analysis/sampled_loop.hpp) treats as part of the loop's state.
+  [[nodiscard]] std::size_t sensor_memory_size() const noexcept { return sensors_.memory_size(); }
+  void read_sensor_memory(std::span<double> out) const noexcept { sensors_.read_memory(out); }
+  void write_sensor_memory(std::span<const double> in) noexcept { sensors_.write_memory(in); }
+
+  /// Sub-steps used for the period starting in `state` with the held voltage (N_k above).
   [[nodiscard]] int substeps_for(const model::PlantState& state, double voltage_V) const noexcept;
 
  private:
