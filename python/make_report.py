@@ -461,6 +461,7 @@ class Report:
         self.results()
         self.tuning_section()
         self.later_sections()
+        self.realistic_section()
         with open(os.path.join(self.dir, "report.md"), "w") as f:
             f.write("\n".join(self.lines) + "\n")
 
@@ -809,6 +810,134 @@ class Report:
         self.w("- The paper's PID gains have no units and its tuning budget is unknown; here "
                "every controller gets the same optimiser and budget.")
         self.w()
+
+    # --- the realistic rig ---------------------------------------------------------------------
+
+    @staticmethod
+    def spread_text(s, scale=1e3, digits=3):
+        """mean (min-max) of a spread object, scaled (mm by default)."""
+        if not s or s["mean"] is None:
+            return "fail"
+        if s["n"] == 1:
+            return fmt(s["mean"] * scale, digits)
+        return (f"{fmt(s['mean'] * scale, digits)} ({fmt(s['min'] * scale, digits)}-"
+                f"{fmt(s['max'] * scale, digits)})")
+
+    @staticmethod
+    def separated(a, b):
+        """True when a's worst seed beats b's best seed: the difference exceeds the spread."""
+        # One seed has no spread: nothing can be claimed from it.
+        return (a["n"] > 1 and b["n"] > 1 and a["max"] is not None and b["min"] is not None
+                and a["max"] < b["min"])
+
+    def ranking_sentence(self, rows, key):
+        ok = [r for r in rows if r["noisy"][key]["mean"] is not None]
+        if len(ok) < 2:
+            return "Too few runs completed to rank."
+        ok.sort(key=lambda r: r["noisy"][key]["mean"])
+        best, second = ok[0], ok[1]
+        if self.separated(best["noisy"][key], second["noisy"][key]):
+            return (f"Best: **{best['controller']}**; its worst seed beats the best seed of the "
+                    f"runner-up {second['controller']}, so the ranking holds over the fresh seeds.")
+        tied = [r["controller"] for r in ok[1:]
+                if not self.separated(best["noisy"][key], r["noisy"][key])]
+        return (f"Lowest mean: {best['controller']}, but not separable within the spread over "
+                f"seeds from {', '.join(tied)} (their min-max ranges overlap): no 'best' is "
+                "claimed.")
+
+    def realistic_section(self):
+        r = self.m.get("realistic")
+        if not r:
+            return
+        st = r["settings"]
+        self.w("## The realistic rig")
+        self.w()
+        self.w("The same four experiments on the rig as Section 4.1 and Table 1 describe it "
+               "(scenarios/realistic_4_2_*.toml; docs/experiments.md, 'The realistic rig'): "
+               "150 rad/s second-order spool, seal friction, one control period of I/O latency, "
+               "pressure-sensor offsets, 16-bit A/D and 12-bit D/A, the controllers designed on "
+               "the nominal model. Every controller is tuned here again, by its own protocol:")
+        self.w()
+        self.w(f"- Budget rule: {st['budget_rule']}, with {st['evaluations_per_gain']} per "
+               "gain; the same optimiser (Latin hypercube + Subplex) and seed "
+               f"{st['search_seed']} for every controller.")
+        self.w(f"- Tuning runs: {st['tuning_scenarios']}; tuning seeds "
+               f"{', '.join(str(s) for s in st['tuning_seeds'])} ({st['seed_meaning']}); "
+               f"statistic: the {st['statistic']} cost over those runs.")
+        self.w(f"- Cost: {st['cost_definition']}; increment limit "
+               f"{fmt(st['increment_limit_V'])} V per period, weight "
+               f"{fmt(st['increment_weight'])}.")
+        self.w(f"- Every number below comes from the fresh seeds "
+               f"{', '.join(str(s) for s in st['fresh_seeds'])}, never from a tuning seed; "
+               "cells give the mean over the seeds and (min-max). 'Noise-free' reruns the same "
+               "seeds with the sensors' white noise off (offsets, latency, A/D and D/A kept): "
+               "what remains is the deterministic error.")
+        self.w()
+        for c in r["controllers"]:
+            at_bound = [d["key"] for d in c["searched"]
+                        if c["gains"][d["key"]] >= d["upper"] * (1 - 1e-9)
+                        or c["gains"][d["key"]] <= d["lower"] * (1 + 1e-9)]
+            gains = ", ".join(f"{d['key']} = {fmt(c['gains'][d['key']], 4)}"
+                              for d in c["searched"])
+            held = f" (held: {', '.join(c['held'])})" if c["held"] else ""
+            self.w(f"- {c['label']}: {len(c['searched'])} gains searched{held}, budget "
+                   f"{c['budget']}; cost {mm(c['start_cost_m'])} mm at the start gains -> "
+                   f"{mm(c['best_cost_m'])} mm; {gains}"
+                   + (f"; **at a search bound: {', '.join(at_bound)}**" if at_bound else "")
+                   + ".")
+        self.w()
+        for sc in r["scenarios"]:
+            prototype = sc["section"] == "4.2.4"
+            table = "Table 3" if prototype else "Table 2"
+            tuned = "tuned on" if sc["tuned_on"] else "not in the tuning set"
+            self.w(f"### Realistic {sc['section']} ({table} analogue; {tuned})")
+            self.w()
+            if prototype:
+                self.w("| controller | NRMSE (%) | RMSE (mm) | peak abs(e) (mm) | RMSE noise-free "
+                       "(mm) | increment RMS (V) | failed runs |")
+                self.w("|---|---|---|---|---|---|---|")
+            else:
+                self.w("| controller | peak abs(e) (mm) | RMSE (mm) | RMSE std (mm) | RMSE "
+                       "noise-free (mm) | increment RMS (V) | failed runs |")
+                self.w("|---|---|---|---|---|---|---|")
+            for row in sc["controllers"]:
+                n, f = row["noisy"], row["noise_free"]
+                failed = n["failed_runs"] + f["failed_runs"]
+                if prototype:
+                    self.w(f"| {row['controller']} | {self.spread_text(n['nrmse'], 100)} | "
+                           f"{self.spread_text(n['rmse_m'])} | "
+                           f"{self.spread_text(n['peak_abs_error_m'])} | "
+                           f"{self.spread_text(f['rmse_m'])} | "
+                           f"{self.spread_text(n['command_increment_rms_V'], 1)} | {failed} |")
+                else:
+                    sd = n["rmse_m"]["std"]
+                    self.w(f"| {row['controller']} | {self.spread_text(n['peak_abs_error_m'])} | "
+                           f"{self.spread_text(n['rmse_m'])} | "
+                           f"{fmt(sd * 1e3) if sd is not None else 'fail'} | "
+                           f"{self.spread_text(f['rmse_m'])} | "
+                           f"{self.spread_text(n['command_increment_rms_V'], 1)} | {failed} |")
+            self.w()
+            self.w(self.ranking_sentence(sc["controllers"], "rmse_m"))
+            self.w()
+            parts = []
+            for row in sc["controllers"]:
+                noisy, clean = row["noisy"]["rmse_m"]["mean"], row["noise_free"]["rmse_m"]["mean"]
+                if noisy and clean is not None and noisy > 0:
+                    share = max(0.0, 1.0 - (clean / noisy) ** 2)
+                    parts.append(f"{row['controller']} {fmt(100 * share, 2)} % "
+                                 f"({mm(clean)} of {mm(noisy)} mm is deterministic)")
+            if parts:
+                self.w("Noise floor: share of the mean square error that the sensor noise adds "
+                       "(1 - (RMSE noise-free / RMSE)^2): " + "; ".join(parts) + ".")
+                self.w()
+            over = [row["controller"] for row in sc["controllers"]
+                    if row["noisy"]["command_increment_rms_V"]["mean"] is not None
+                    and row["noisy"]["command_increment_rms_V"]["mean"]
+                    > st["increment_limit_V"] * 1.05]
+            if over:
+                self.w(f"Above the increment bound ({fmt(st['increment_limit_V'])} V) by more "
+                       f"than 5 % on the fresh seeds: {', '.join(over)}.")
+                self.w()
 
     def sensitivity_sentence(self, effects):
         """Which effect moves each controller's no-disturbance RMSE most, from the cells."""

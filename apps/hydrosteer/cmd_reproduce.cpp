@@ -66,7 +66,9 @@ void register_reproduce(CLI::App& app) {
       "reproduce",
       "Rerun the paper's experiments (4.2.1-4.2.4) with PID, ABC and ABSMC-DO: equal-budget "
       "tuning on the nominal scenario, tuned and printed gains on every scenario, a "
-      "sensitivity study of unmodelled rig effects; writes traces (CSV, MAT), metrics.json, "
+      "sensitivity study of unmodelled rig effects; then every controller (PID, PID+FF, ABC, "
+      "ABSMC-DO, ARC-LESO) tuned and compared on the realistic rig on fresh seeds; writes "
+      "traces (CSV, MAT), metrics.json, "
       "gains_tuned.json, figures and DIR/report.md (docs/experiments.md).");
   cmd->add_option("--out", o->out, "Output directory")->capture_default_str();
   cmd->add_option("--gains", o->gains,
@@ -121,6 +123,12 @@ void register_reproduce(CLI::App& app) {
     settings.tuning.evaluations =
         (o->quick && cmd->count("--evaluations") == 0) ? 6 : o->evaluations;
     settings.tuning.seed = o->seed;
+    if (o->quick) {
+      // Smoke test: the realistic protocol with the smallest budget and one seed each.
+      settings.realistic->evaluations_per_gain = 2;
+      settings.realistic->tuning_seeds = {settings.realistic->tuning_seeds.front()};
+      settings.realistic->fresh_seeds = {settings.realistic->fresh_seeds.front()};
+    }
     settings.threads = o->threads;
     analysis::ReproductionInputs inputs;
     std::filesystem::path report_script;

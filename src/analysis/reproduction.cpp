@@ -295,6 +295,15 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
         return r;
       },
       batch);
+
+  if (settings.realistic) {
+    RealisticSettings realistic = *settings.realistic;
+    realistic.threads = settings.threads;
+    realistic.transient_s = settings.transient_s;
+    if (settings.quick) realistic.duration_s = kQuickDuration_s;
+    out.realistic = compare_realistic(realistic, inputs.cutting_load, inputs.cutting_load_path,
+                                      progress);
+  }
   return out;
 }
 

@@ -1,6 +1,7 @@
 // The reproduction as one JSON document, and the tuned-gains file format.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "gains_json.hpp"
@@ -118,6 +119,114 @@ json certificate_json(const GainCertificate& g) {
                              {"position_error_bound_m", number(u.position_error_bound_m)}};
   }
   return out;
+}
+
+/// Mean, standard deviation (n - 1; 0 for one value), min and max of `values` over the runs
+/// that completed; null when none did.
+json spread_json(const std::vector<double>& values) {
+  std::vector<double> v;
+  for (double x : values) {
+    if (std::isfinite(x)) v.push_back(x);
+  }
+  if (v.empty()) return json{{"n", 0}, {"mean", json()}, {"std", json()}, {"min", json()},
+                             {"max", json()}};
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  const double mean = sum / static_cast<double>(v.size());
+  double squares = 0.0;
+  for (double x : v) squares += (x - mean) * (x - mean);
+  const double sd = v.size() > 1 ? std::sqrt(squares / static_cast<double>(v.size() - 1)) : 0.0;
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return json{{"n", v.size()}, {"mean", mean}, {"std", sd}, {"min", *lo}, {"max", *hi}};
+}
+
+/// The per-seed runs of one cell and their spread, for the reported metrics.
+json realistic_runs_json(const std::vector<RealisticRun>& runs) {
+  json per_seed = json::array();
+  std::vector<double> peak, rmse, nrmse, increment;
+  for (const auto& run : runs) {
+    const bool ok = run.status == sim::RunStatus::kCompleted;
+    per_seed.push_back({{"seed", run.seed},
+                        {"status", sim::to_string(run.status)},
+                        {"after_transient", metrics_json(run.metrics)}});
+    peak.push_back(ok ? run.metrics.peak_abs_error_m : std::nan(""));
+    rmse.push_back(ok ? run.metrics.rmse_m : std::nan(""));
+    nrmse.push_back(ok ? run.metrics.nrmse : std::nan(""));
+    increment.push_back(ok ? run.metrics.command_increment_rms_V : std::nan(""));
+  }
+  const auto failed = static_cast<std::size_t>(std::count_if(
+      runs.begin(), runs.end(),
+      [](const RealisticRun& r) { return r.status != sim::RunStatus::kCompleted; }));
+  return json{{"runs", per_seed},
+              {"failed_runs", failed},
+              {"peak_abs_error_m", spread_json(peak)},
+              {"rmse_m", spread_json(rmse)},
+              {"nrmse", spread_json(nrmse)},
+              {"command_increment_rms_V", spread_json(increment)}};
+}
+
+json realistic_json(const RealisticComparison& c) {
+  const auto& st = c.settings;
+  json controllers = json::array();
+  for (const auto& t : c.controllers) {
+    json space = json::array();
+    for (const auto& d : t.space) {
+      space.push_back({{"key", d.key}, {"lower", d.lower}, {"upper", d.upper},
+                       {"log_scale", d.log_scale}});
+    }
+    json history = json::array();
+    for (double x : t.tuned.search.cost_history) history.push_back(number(x));
+    controllers.push_back({{"label", t.label},
+                           {"type", detail::config_to_json(t.tuned.gains)["type"]},
+                           {"gains", detail::config_to_json(t.tuned.gains)},
+                           {"held", t.held},
+                           {"searched", space},
+                           {"budget", t.budget},
+                           {"evaluations", t.tuned.search.evaluations},
+                           {"start_cost_m", number(t.tuned.start_cost)},
+                           {"best_cost_m", number(t.tuned.search.best_cost)},
+                           {"cost_history_m", history}});
+  }
+  json scenarios = json::array();
+  for (std::size_t i = 0; i < c.scenarios.size(); ++i) {
+    json per_controller = json::array();
+    for (const auto& cell : c.cells) {
+      if (cell.scenario != i) continue;
+      per_controller.push_back({{"controller", c.controllers[cell.controller].label},
+                                {"noisy", realistic_runs_json(cell.noisy)},
+                                {"noise_free", realistic_runs_json(cell.noise_free)}});
+    }
+    scenarios.push_back({{"name", c.scenarios[i].name},
+                         {"section", std::string(paper_section(kPaperExperiments[i]))},
+                         {"description", c.scenarios[i].description},
+                         {"tuned_on", kPaperExperiments[i] != PaperExperiment::kPrototype},
+                         {"controllers", per_controller}});
+  }
+  return json{
+      {"settings",
+       {{"evaluations_per_gain", st.evaluations_per_gain},
+        {"budget_rule", "evaluations = evaluations_per_gain x number of searched gains"},
+        {"search_seed", st.search_seed},
+        {"tuning_seeds", st.tuning_seeds},
+        {"fresh_seeds", st.fresh_seeds},
+        {"seed_meaning", "a seed sets the sensors' noise seed and 4.2.3's random-force seed"},
+        {"tuning_scenarios", "the realistic 4.2.1, 4.2.2 and 4.2.3 together, every tuning seed"},
+        {"statistic", st.statistic == RobustStatistic::kMean  ? "mean"
+                      : st.statistic == RobustStatistic::kMax ? "max"
+                                                              : "p95"},
+        {"increment_limit_V", st.cost.increment_limit_V},
+        {"increment_weight", st.cost.increment_weight},
+        {"saturation_weight", st.cost.saturation_weight},
+        {"chattering_weight", st.cost.chattering_weight},
+        {"cost_definition",
+         "per run: RMSE after the transient x (1 + saturation_weight x saturated fraction + "
+         "increment_weight x max(0, command-increment RMS / increment_limit - 1)); the "
+         "statistic over the tuning runs"},
+        {"transient_s", st.transient_s},
+        {"duration_s", st.duration_s},
+        {"spread", "std is the sample standard deviation over the fresh seeds (n - 1)"}}},
+      {"controllers", controllers},
+      {"scenarios", scenarios}};
 }
 
 }  // namespace
@@ -268,6 +377,7 @@ std::string reproduction_json(const Reproduction& r,
                         {"distance_definition",
                          "root mean square of ln(simulated / paper) over the 18 peak and RMSE "
                          "cells of Table 2 (after the transient window); a failed run counts as ln(1000)"}};
+  if (r.realistic) doc["realistic"] = realistic_json(*r.realistic);
   return doc.dump(1);
 }
 

@@ -166,14 +166,31 @@ SearchResult minimise(std::span<const SearchDimension> space, std::span<const do
   return search.result;
 }
 
-double tuning_cost(const RunOutcome& outcome) noexcept {
+CostSettings bounded_increment_cost() noexcept {
+  CostSettings c;
+  c.chattering_weight = 0.0;
+  c.increment_limit_V = kValveIncrementLimit_V;
+  c.increment_weight = kIncrementWeight;
+  return c;
+}
+
+double tuning_cost(const RunOutcome& outcome, const CostSettings& cost) noexcept {
   const auto& m = outcome.metrics.after_transient;
   if (!outcome.result.ok() || !std::isfinite(m.rmse_m) || m.samples == 0) return kFailedRunCost_m;
   const double excess_variation =
-      std::max(0.0, m.command_total_variation_V_per_s / kSmoothCommandVariation_V_per_s - 1.0);
-  const double c = m.rmse_m * (1.0 + kChatteringWeight * excess_variation +
-                               kSaturationWeight * m.saturated_fraction);
-  return std::min(c, kFailedRunCost_m);
+      std::max(0.0, m.command_total_variation_V_per_s / cost.smooth_variation_V_per_s - 1.0);
+  double factor = 1.0 + cost.chattering_weight * excess_variation +
+                  cost.saturation_weight * m.saturated_fraction;
+  if (cost.increment_limit_V > 0.0) {
+    factor += cost.increment_weight *
+              std::max(0.0, m.command_increment_rms_V / cost.increment_limit_V - 1.0);
+  }
+  const double c = m.rmse_m * factor;
+  return std::isfinite(c) ? std::min(c, kFailedRunCost_m) : kFailedRunCost_m;
+}
+
+int tuning_budget(std::size_t searched_gains, int evaluations_per_gain) noexcept {
+  return std::max(2, static_cast<int>(searched_gains) * evaluations_per_gain);
 }
 
 // --- search spaces ----------------------------------------------------------------------------
@@ -204,13 +221,19 @@ struct Searched<control::ProportionalGains> {
 
 /// PID: the three gains the paper's attenuation-curve tuning sets. K_d's lower bound is
 /// small rather than zero (log scale); the filter and anti-windup stay at their defaults.
+/// The feedforward gains (PID+FF): K_v around the ideal 1 / K_v,valve = 1 / 0.027 m/s/V = 37
+/// V s/m within a decade and a half either way; K_a from negligible to far above what a 1 Hz
+/// reference's acceleration can use. Held at 0 for the plain PID row.
 template <>
 struct Searched<control::PidGains> {
   using G = control::PidGains;
-  static constexpr std::array<SearchedGain<G>, 3> gains{{
+  static constexpr std::array<SearchedGain<G>, 5> gains{{
       {"proportional_V_per_m", &G::proportional_V_per_m, 10.0, 5000.0, true},
       {"integral_V_per_m_s", &G::integral_V_per_m_s, 1.0, 1.0e6, true},
       {"derivative_V_s_per_m", &G::derivative_V_s_per_m, 1.0e-3, 20.0, true},
+      {"velocity_feedforward_V_s_per_m", &G::velocity_feedforward_V_s_per_m, 1.0, 1000.0, true},
+      {"acceleration_feedforward_V_s2_per_m", &G::acceleration_feedforward_V_s2_per_m, 1.0e-3,
+       10.0, true},
   }};
 };
 
@@ -219,11 +242,12 @@ struct Searched<control::PidGains> {
 template <>
 struct Searched<control::AbcGains> {
   using G = control::AbcGains;
-  static constexpr std::array<SearchedGain<G>, 4> gains{{
+  static constexpr std::array<SearchedGain<G>, 5> gains{{
       {"k1_per_s", &G::k1_per_s, 5.0, 2000.0, true},
       {"k2_per_s", &G::k2_per_s, 5.0, 2000.0, true},
       {"k3_per_s", &G::k3_per_s, 5.0, 2000.0, true},
       {"disturbance_adaptation_per_s2", &G::disturbance_adaptation_per_s2, 10.0, 1.0e6, true},
+      {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 50.0, 3000.0, true},
   }};
 };
 
@@ -232,7 +256,7 @@ struct Searched<control::AbcGains> {
 template <>
 struct Searched<control::AbsmcDoGains> {
   using G = control::AbsmcDoGains;
-  static constexpr std::array<SearchedGain<G>, 8> gains{{
+  static constexpr std::array<SearchedGain<G>, 9> gains{{
       {"k1_per_s", &G::k1_per_s, 5.0, 2000.0, true},
       {"k2_per_s", &G::k2_per_s, 5.0, 2000.0, true},
       {"k3_per_s", &G::k3_per_s, 5.0, 2000.0, true},
@@ -241,6 +265,7 @@ struct Searched<control::AbsmcDoGains> {
       {"c2_per_s", &G::c2_per_s, 0.1, 500.0, true},
       {"beta1_per_s", &G::beta1_per_s, 100.0, 2.0e4, true},
       {"beta2", &G::beta2, 1.0, 1.0e6, true},
+      {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 50.0, 3000.0, true},
   }};
 };
 
@@ -269,32 +294,67 @@ decltype(auto) visit_gains(const control::ControllerConfig& config, F&& f) {
 
 }  // namespace
 
-std::vector<SearchDimension> search_space(const control::ControllerConfig& config) {
-  return visit_gains(config, [](const auto&, const auto& table) {
+namespace {
+/// The rows of `table` that are searched: all but the `held` keys (each must be a row).
+template <class Table>
+std::vector<std::size_t> searched_rows(const Table& table, std::span<const std::string> held) {
+  for (const auto& key : held) {
+    if (std::none_of(table.begin(), table.end(), [&](const auto& row) { return key == row.key; })) {
+      throw std::invalid_argument("tuning: '" + key + "' is not a searchable gain");
+    }
+  }
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    if (std::find(held.begin(), held.end(), table[i].key) == held.end()) rows.push_back(i);
+  }
+  return rows;
+}
+}  // namespace
+
+std::vector<SearchDimension> search_space(const control::ControllerConfig& config,
+                                          std::span<const std::string> held) {
+  return visit_gains(config, [&](const auto&, const auto& table) {
     std::vector<SearchDimension> space;
-    for (const auto& row : table) space.push_back({row.key, row.lower, row.upper, row.log_scale});
+    for (const std::size_t i : searched_rows(table, held)) {
+      space.push_back({table[i].key, table[i].lower, table[i].upper, table[i].log_scale});
+    }
     return space;
   });
 }
 
-std::vector<double> point_of(const control::ControllerConfig& config) {
-  return visit_gains(config, [](const auto& gains, const auto& table) {
+std::vector<double> point_of(const control::ControllerConfig& config,
+                             std::span<const std::string> held) {
+  return visit_gains(config, [&](const auto& gains, const auto& table) {
     std::vector<double> point;
-    for (const auto& row : table) point.push_back(gains.*(row.member));
+    for (const std::size_t i : searched_rows(table, held)) point.push_back(gains.*(table[i].member));
     return point;
   });
 }
 
 control::ControllerConfig with_point(const control::ControllerConfig& config,
-                                     std::span<const double> point) {
+                                     std::span<const double> point,
+                                     std::span<const std::string> held) {
   return visit_gains(config, [&](const auto& gains, const auto& table) {
-    if (point.size() != table.size()) {
+    const auto rows = searched_rows(table, held);
+    if (point.size() != rows.size()) {
       throw std::invalid_argument("tuning: point has the wrong number of gains");
     }
     auto tuned = gains;
-    for (std::size_t i = 0; i < table.size(); ++i) tuned.*(table[i].member) = point[i];
+    for (std::size_t j = 0; j < rows.size(); ++j) tuned.*(table[rows[j]].member) = point[j];
     return control::ControllerConfig{tuned};
   });
+}
+
+std::vector<std::string> held_by_default(const control::ControllerConfig& config) {
+  if (std::holds_alternative<control::PidGains>(config)) {
+    return {"velocity_feedforward_V_s_per_m", "acceleration_feedforward_V_s2_per_m"};
+  }
+  return {};
+}
+
+std::vector<std::string> held_gains(const control::ControllerConfig& config,
+                                    const TuningSettings& settings) {
+  return settings.held ? *settings.held : held_by_default(config);
 }
 
 TunedController tune(const Experiment& experiment, const control::ControllerConfig& start,
@@ -302,14 +362,15 @@ TunedController tune(const Experiment& experiment, const control::ControllerConf
                      const TuningProgress& progress) {
   RunOptions quiet = options;
   quiet.record_trace = false;
-  const auto space = search_space(start);
+  const auto held = held_gains(start, settings);
+  const auto space = search_space(start, held);
   const auto cost = [&](std::span<const double> point) {
-    return tuning_cost(run(experiment, with_point(start, point), quiet));
+    return tuning_cost(run(experiment, with_point(start, point, held), quiet));
   };
   TunedController tuned;
-  tuned.search = minimise(space, point_of(start), cost, settings, progress);
+  tuned.search = minimise(space, point_of(start, held), cost, settings, progress);
   tuned.start_cost = tuned.search.cost_history.front();  // minimise evaluates the start first
-  tuned.gains = with_point(start, tuned.search.best_point);
+  tuned.gains = with_point(start, tuned.search.best_point, held);
   return tuned;
 }
 
@@ -342,15 +403,16 @@ TunedController tune_robust(std::span<const Experiment> samples,
   if (samples.empty()) throw std::invalid_argument("tune_robust: no sample experiments");
   RunOptions quiet = options;
   quiet.record_trace = false;
-  const auto space = search_space(start);
+  const auto held = held_gains(start, settings.search);
+  const auto space = search_space(start, held);
   const BatchOptions threads{.threads = settings.threads};
   const auto cost = [&](std::span<const double> point) {
-    const control::ControllerConfig gains = with_point(start, point);
+    const control::ControllerConfig gains = with_point(start, point, held);
     std::vector<double> costs = run_batch(
         samples.size(), 0, [](std::size_t i, SplitMix64&) { return i; },
         [&](std::size_t i) {
           try {
-            return tuning_cost(run(samples[i], gains, quiet));
+            return tuning_cost(run(samples[i], gains, quiet), settings.cost);
           } catch (const std::invalid_argument&) {  // gains this sample's plant rejects
             return kFailedRunCost_m;
           }
@@ -359,9 +421,9 @@ TunedController tune_robust(std::span<const Experiment> samples,
     return robust_statistic(costs, settings.statistic);
   };
   TunedController tuned;
-  tuned.search = minimise(space, point_of(start), cost, settings.search, progress);
+  tuned.search = minimise(space, point_of(start, held), cost, settings.search, progress);
   tuned.start_cost = tuned.search.cost_history.front();
-  tuned.gains = with_point(start, tuned.search.best_point);
+  tuned.gains = with_point(start, tuned.search.best_point, held);
   return tuned;
 }
 

@@ -36,6 +36,8 @@ void Pid::reset() noexcept {
   primed_ = false;
   preset_pending_ = false;
   previous_position_m_ = 0.0;
+  last_reference_velocity_m_per_s_ = 0.0;
+  last_reference_acceleration_m_per_s2_ = 0.0;
   filtered_velocity_m_per_s_ = 0.0;
   integral_V_ = 0.0;
   last_output_V_ = 0.0;
@@ -47,9 +49,11 @@ bool Pid::set_gains(const PidGains& gains) noexcept {
   gains_ = gains;
   if (primed_) {
     // Bumpless: choose I so that the new gains give the last applied output at the last
-    // sample: u_last = K_p' e_last + I' - K_d' v_f.
+    // sample: u_last = K_p' e_last + I' - K_d' v_f + K_v' r'_last + K_a' r''_last.
     const double derivative = -gains_.derivative_V_s_per_m * filtered_velocity_m_per_s_;
-    integral_V_ = last_output_V_ - gains_.proportional_V_per_m * error_m_ - derivative;
+    integral_V_ = last_output_V_ - gains_.proportional_V_per_m * error_m_ - derivative -
+                  feedforward(last_reference_velocity_m_per_s_,
+                              last_reference_acceleration_m_per_s2_);
   }
   return true;
 }
@@ -80,11 +84,14 @@ Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
   error_m_ = r.position_m - y;
   proportional_V_ = gains_.proportional_V_per_m * error_m_;
   derivative_V_ = -gains_.derivative_V_s_per_m * filtered_velocity_m_per_s_;
+  last_reference_velocity_m_per_s_ = r.velocity_m_per_s;
+  last_reference_acceleration_m_per_s2_ = r.acceleration_m_per_s2;
+  const double feedforward_V = feedforward(r.velocity_m_per_s, r.acceleration_m_per_s2);
   if (preset_pending_) {
-    integral_V_ = preset_V_ - proportional_V_ - derivative_V_;
+    integral_V_ = preset_V_ - proportional_V_ - derivative_V_ - feedforward_V;
     preset_pending_ = false;
   }
-  unsaturated_V_ = proportional_V_ + integral_V_ + derivative_V_;
+  unsaturated_V_ = proportional_V_ + integral_V_ + derivative_V_ + feedforward_V;
   const double limit = gains_.output_limit_V;
   double output = clamp_symmetric(unsaturated_V_, limit);
   if (!is_finite(unsaturated_V_) || !is_finite(integral_V_)) {

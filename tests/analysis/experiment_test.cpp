@@ -6,6 +6,7 @@
 
 #include "hydrosteer/analysis/cutting_load.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/realistic_comparison.hpp"
 #include "hydrosteer/control/proportional.hpp"
 
 namespace hydrosteer::analysis {
@@ -92,6 +93,63 @@ TEST(RealisticScenarios, EachRunsToTheEndWithThePapersController) {
     // The rig is harder than the paper's model: the error is not zero.
     EXPECT_GT(out.metrics.after_transient.rmse_m, 1.0e-6);
   }
+}
+
+TEST(RealisticComparison, SeedsSetNoiseAndForceAndNoiseOffKeepsEverythingElse) {
+  const sim::Scenario forced = realistic_scenario(PaperExperiment::kExternalDisturbance);
+  const sim::Scenario seeded = with_seed(forced, 2003);
+  EXPECT_EQ(seeded.sensors.seed, 2003u);
+  EXPECT_EQ(std::get<sim::RandomForceSpec>(seeded.disturbance.profile).seed, 2003u);
+  const sim::Scenario quiet = without_noise(seeded);
+  EXPECT_EQ(quiet.sensors.position.noise_std, 0.0);
+  EXPECT_EQ(quiet.sensors.pressure1.noise_std, 0.0);
+  EXPECT_EQ(quiet.sensors.pressure2.noise_std, 0.0);
+  EXPECT_EQ(quiet.sensors.pressure1.offset, seeded.sensors.pressure1.offset);
+  EXPECT_EQ(quiet.sensors.position.delay_samples, 1);
+  EXPECT_EQ(quiet.sensors.position.adc_bits, 16);
+}
+
+TEST(RealisticComparison, RefusesFreshSeedsThatWereTunedOn) {
+  RealisticSettings settings;
+  settings.tuning_seeds = {5, 6};
+  settings.fresh_seeds = {6, 7};
+  EXPECT_THROW((void)compare_realistic(settings, synthesise_cutting_load(), "x.csv"),
+               std::invalid_argument);
+  settings.fresh_seeds.clear();
+  EXPECT_THROW((void)compare_realistic(settings, synthesise_cutting_load(), "x.csv"),
+               std::invalid_argument);
+}
+
+TEST(RealisticComparison, TunesEveryControllerWithItsBudgetAndReportsFreshSeedsOnly) {
+  RealisticSettings settings;
+  settings.evaluations_per_gain = 1;  // the smallest budget: the protocol, not the result
+  settings.tuning_seeds = {11};
+  settings.fresh_seeds = {21, 22};
+  settings.duration_s = 2.0;  // --quick's runs: 4.2.3's force window is cut at 2 s
+  settings.transient_s = 0.2;
+  const RealisticComparison c = compare_realistic(settings, synthesise_cutting_load(), "x.csv");
+  const auto controllers = realistic_controllers();
+  ASSERT_EQ(c.controllers.size(), controllers.size());
+  for (std::size_t i = 0; i < controllers.size(); ++i) {
+    const auto& t = c.controllers[i];
+    EXPECT_EQ(t.label, controllers[i].label);
+    EXPECT_EQ(t.budget, tuning_budget(t.space.size(), 1));
+    EXPECT_EQ(t.tuned.search.evaluations, t.budget);
+  }
+  EXPECT_EQ(c.controllers[0].space.size() + 2, c.controllers[1].space.size());  // PID vs PID+FF
+  ASSERT_EQ(c.cells.size(), 4 * controllers.size());
+  for (const auto& cell : c.cells) {
+    ASSERT_EQ(cell.noisy.size(), 2u);
+    ASSERT_EQ(cell.noise_free.size(), 2u);
+    EXPECT_EQ(cell.noisy[0].seed, 21u);
+    EXPECT_EQ(cell.noisy[1].seed, 22u);
+    EXPECT_EQ(cell.noise_free[1].seed, 22u);
+    EXPECT_EQ(cell.noisy[0].metrics.samples, 1801);
+  }
+  // Different noise, different error; no noise, no seed dependence outside 4.2.3's force.
+  const auto& nominal_pid = c.cells[0];
+  EXPECT_NE(nominal_pid.noisy[0].metrics.rmse_m, nominal_pid.noisy[1].metrics.rmse_m);
+  EXPECT_EQ(nominal_pid.noise_free[0].metrics.rmse_m, nominal_pid.noise_free[1].metrics.rmse_m);
 }
 
 TEST(PaperScenarios, TheExternalForceHasThePapersAmplitudeInsideItsWindowOnly) {

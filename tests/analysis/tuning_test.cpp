@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "hydrosteer/analysis/paper_scenarios.hpp"
@@ -70,6 +71,51 @@ TEST(TuningCost, RmseInflatedByChatteringAndSaturationFailedRunsCapped) {
               1e-15);
   out.result.status = sim::RunStatus::kDiverged;
   EXPECT_DOUBLE_EQ(tuning_cost(out), kFailedRunCost_m);
+}
+
+TEST(TuningCost, TheIncrementBoundPenalisesOnlyAboveTheLimit) {
+  RunOutcome out;
+  out.metrics.after_transient.samples = 10;
+  out.metrics.after_transient.rmse_m = 1.0e-4;
+  out.metrics.after_transient.command_total_variation_V_per_s = 5000.0;  // ignored by the bound
+  out.metrics.after_transient.saturated_fraction = 0.0;
+  const CostSettings bounded = bounded_increment_cost();
+  EXPECT_DOUBLE_EQ(bounded.increment_limit_V, kValveIncrementLimit_V);
+  out.metrics.after_transient.command_increment_rms_V = 0.9 * kValveIncrementLimit_V;
+  EXPECT_DOUBLE_EQ(tuning_cost(out, bounded), 1.0e-4);
+  out.metrics.after_transient.command_increment_rms_V = 1.1 * kValveIncrementLimit_V;
+  EXPECT_NEAR(tuning_cost(out, bounded), 1.0e-4 * (1.0 + 0.1 * kIncrementWeight), 1e-15);
+  // The paper tuning's default cost has no increment bound but the chattering penalty.
+  EXPECT_GT(tuning_cost(out), tuning_cost(out, bounded));
+}
+
+TEST(TuningBudget, ScalesWithTheSearchedGainsAndHeldGainsAreNotSearched) {
+  EXPECT_EQ(tuning_budget(3, kEvaluationsPerGain), 3 * kEvaluationsPerGain);
+  EXPECT_EQ(tuning_budget(1, 1), 2);  // minimise's minimum
+  const control::ControllerConfig pid = control::PidGains{};
+  // By default PID holds its feedforward gains (the paper's PID has none) ...
+  EXPECT_EQ(held_gains(pid, TuningSettings{}).size(), 2u);
+  const auto all = search_space(pid);
+  ASSERT_EQ(all.size(), 5u);
+  const auto plain = search_space(pid, held_by_default(pid));
+  ASSERT_EQ(plain.size(), 3u);
+  for (const auto& d : plain) EXPECT_EQ(d.key.find("feedforward"), std::string::npos);
+  // ... and a point sets only the searched gains.
+  const auto feedforward = with_point(pid, std::vector<double>{100.0, 10.0, 0.1, 37.0, 0.2});
+  EXPECT_DOUBLE_EQ(std::get<control::PidGains>(feedforward).velocity_feedforward_V_s_per_m, 37.0);
+  const auto held = with_point(pid, std::vector<double>{100.0, 10.0, 0.1}, held_by_default(pid));
+  EXPECT_DOUBLE_EQ(std::get<control::PidGains>(held).velocity_feedforward_V_s_per_m, 0.0);
+  EXPECT_DOUBLE_EQ(std::get<control::PidGains>(held).proportional_V_per_m, 100.0);
+  const std::vector<std::string> unknown{"no_such_gain"};
+  EXPECT_THROW((void)search_space(pid, unknown), std::invalid_argument);
+  // The observer bandwidths are searched.
+  for (const control::ControllerConfig& c : {control::ControllerConfig{control::AbcGains{}},
+                                            control::ControllerConfig{control::AbsmcDoGains{}}}) {
+    const auto space = search_space(c);
+    EXPECT_TRUE(std::any_of(space.begin(), space.end(), [](const SearchDimension& d) {
+      return d.key == "observer_bandwidth_rad_per_s";
+    }));
+  }
 }
 
 TEST(Tune, ProportionalGainImprovesOnItsStartWithinTheBudget) {

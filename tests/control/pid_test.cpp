@@ -40,6 +40,27 @@ TEST(Pid, ParallelFormWithDerivativeOnMeasurement) {
   EXPECT_NEAR(kick.update(at(0.0), to(0.01)).voltage_V, 1.0, 1e-12);
 }
 
+TEST(Pid, FeedforwardAddsVelocityAndAccelerationTermsAndIsOffByDefault) {
+  PidGains g;
+  g.proportional_V_per_m = 100.0;
+  g.integral_V_per_m_s = 0.0;
+  const ReferenceSample moving{0.01, 0.05, 0.4, 0.0};
+  Pid plain(g, kT);
+  EXPECT_DOUBLE_EQ(plain.update(at(0.0), moving).voltage_V, 1.0);  // defaults: no feedforward
+  g.velocity_feedforward_V_s_per_m = 36.0;
+  g.acceleration_feedforward_V_s2_per_m = 0.5;
+  Pid pid(g, kT);
+  EXPECT_NEAR(pid.update(at(0.0), moving).voltage_V, 1.0 + 36.0 * 0.05 + 0.5 * 0.4, 1e-12);
+  // A gain change stays bumpless with the feedforward in the output.
+  (void)pid.update(at(1.0e-4), moving);
+  const double before = pid.update(at(2.0e-4), moving).voltage_V;
+  PidGains other = g;
+  other.velocity_feedforward_V_s_per_m = 10.0;
+  other.proportional_V_per_m = 300.0;
+  ASSERT_TRUE(pid.set_gains(other));
+  EXPECT_NEAR(pid.update(at(2.0e-4), moving).voltage_V, before, 1e-9);
+}
+
 TEST(Pid, DerivativeFilterIsFirstOrderWithItsTimeConstant) {
   // A position ramp of 0.1 m/s: the filtered velocity approaches 0.1 m/s as 1 - exp(-t/T_f)
   // (backward Euler: (T_f/(T_f+T))^k).

@@ -15,6 +15,7 @@
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/realistic_comparison.hpp"
 #include "hydrosteer/analysis/stability_report.hpp"
 #include "hydrosteer/analysis/tuning.hpp"
 
@@ -62,6 +63,8 @@ struct ReproductionSettings {
   bool quick = false;            ///< 2 s runs (smoke tests; the force window is cut at 2 s)
   /// Tuned gains given by the user (--gains): skips tuning. One per paper controller.
   std::optional<std::vector<control::ControllerConfig>> given_gains;
+  /// The realistic-rig comparison (its own tuning protocol); nullopt: not run.
+  std::optional<RealisticSettings> realistic = RealisticSettings{};
 };
 
 /// The records the runs need from files, loaded by the caller.
@@ -107,6 +110,8 @@ struct Reproduction {
   std::vector<std::string> effect_names;             ///< "ideal", effects..., "all"
   std::vector<std::string> effect_descriptions;
   std::vector<SensitivityRun> sensitivity;
+  /// The comparison on the realistic rig (absent when settings.realistic is off).
+  std::optional<RealisticComparison> realistic;
 };
 
 /// progress(stage, done, total): stage is "tuning PID" etc., "runs", "sensitivity".

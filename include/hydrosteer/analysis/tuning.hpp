@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -40,6 +41,8 @@ struct TuningSettings {
   int evaluations = 300;              ///< the budget: cost evaluations per controller
   std::uint64_t seed = 1;             ///< seeds the Latin hypercube
   double exploration_fraction = 0.3;  ///< share of the budget spent on phase 1
+  /// Searchable gains kept at the start's value; absent: held_by_default(start).
+  std::optional<std::vector<std::string>> held;
 };
 
 /// Called after each evaluation with (evaluations done, budget, best cost so far).
@@ -71,17 +74,60 @@ inline constexpr double kChatteringWeight = 0.05;
 /// Weight of the saturation penalty per unit fraction of samples in saturation.
 inline constexpr double kSaturationWeight = 1.0;
 
-/// cost = RMSE_after_transient * (1 + w_c max(0, TV/TV_smooth - 1) + w_s f_sat), in m; a
-/// failed run (status not completed, or a fault) costs kFailedRunCost_m.
-[[nodiscard]] double tuning_cost(const RunOutcome& outcome) noexcept;
+/// Command-increment bound of the realistic tuning (docs/experiments.md, "Fair tuning on the
+/// realistic rig"): sqrt(mean (u_k - u_k-1)^2) <= 0.3 V per 1 ms period. It is the increment RMS
+/// of a 0.5 V (5 % of full scale) sine dither at 150 Hz, 2 sin(pi 150 Hz T) 0.5 V / sqrt 2 = 0.32 V:
+/// what proportional-valve amplifiers superimpose continuously and valves of this class are
+/// rated to carry; above it the command's high-frequency energy only heats the solenoids and
+/// wears the spool.
+inline constexpr double kValveIncrementLimit_V = 0.3;
+/// Weight of the increment penalty per unit fraction beyond the bound: 10 % over doubles the cost.
+inline constexpr double kIncrementWeight = 10.0;
 
-/// The searched gains of each controller kind, with bounds (in the gains' units).
-[[nodiscard]] std::vector<SearchDimension> search_space(const control::ControllerConfig& config);
+/// What a run's cost penalises besides its RMSE after the transient.
+struct CostSettings {
+  double smooth_variation_V_per_s = kSmoothCommandVariation_V_per_s;
+  double chattering_weight = kChatteringWeight;  ///< 0: no total-variation penalty
+  double saturation_weight = kSaturationWeight;
+  double increment_limit_V = 0.0;  ///< bound on the command-increment RMS; 0: none
+  double increment_weight = kIncrementWeight;
+};
+
+/// The realistic tuning's cost: the increment bound kValveIncrementLimit_V instead of the
+/// total-variation penalty, and the saturation penalty.
+[[nodiscard]] CostSettings bounded_increment_cost() noexcept;
+
+/// cost = RMSE_after_transient * (1 + w_c max(0, TV/TV_smooth - 1) + w_s f_sat
+///                                  + w_i max(0, increment_rms / increment_limit - 1)), in m
+/// (the last term only with an increment limit); a failed run (status not completed, or a
+/// fault) costs kFailedRunCost_m. The default settings are the paper tuning's cost.
+[[nodiscard]] double tuning_cost(const RunOutcome& outcome,
+                                 const CostSettings& cost = {}) noexcept;
+
+/// The budget rule of the realistic tuning: this many cost evaluations per searched gain.
+inline constexpr int kEvaluationsPerGain = 40;
+/// evaluations_per_gain x searched_gains (at least 2, minimise's minimum).
+[[nodiscard]] int tuning_budget(std::size_t searched_gains, int evaluations_per_gain) noexcept;
+
+/// The searchable gains of each controller kind, with bounds (in the gains' units), except the
+/// keys in `held` (they keep the configuration's value). An unknown held key throws
+/// std::invalid_argument.
+[[nodiscard]] std::vector<SearchDimension> search_space(const control::ControllerConfig& config,
+                                                        std::span<const std::string> held = {});
 /// Current values of the searched gains.
-[[nodiscard]] std::vector<double> point_of(const control::ControllerConfig& config);
+[[nodiscard]] std::vector<double> point_of(const control::ControllerConfig& config,
+                                           std::span<const std::string> held = {});
 /// `config` with the searched gains set to `point`.
 [[nodiscard]] control::ControllerConfig with_point(const control::ControllerConfig& config,
-                                                   std::span<const double> point);
+                                                   std::span<const double> point,
+                                                   std::span<const std::string> held = {});
+
+/// The searchable gains a tuning holds unless told otherwise: PID's feedforward gains (the
+/// paper's PID has none; the realistic comparison's "PID+FF" row searches them).
+[[nodiscard]] std::vector<std::string> held_by_default(const control::ControllerConfig& config);
+/// settings.held, or held_by_default(config) when it is absent.
+[[nodiscard]] std::vector<std::string> held_gains(const control::ControllerConfig& config,
+                                                  const TuningSettings& settings);
 
 struct TunedController {
   control::ControllerConfig gains;
@@ -109,9 +155,11 @@ struct RobustTuningSettings {
   TuningSettings search;  ///< the same optimiser and budget rule as `tune`
   RobustStatistic statistic = RobustStatistic::kMean;
   int threads = 0;  ///< the samples of one evaluation run in parallel (analysis::run_batch)
+  CostSettings cost;  ///< each sample's tuning_cost
 };
 
-/// Robust tuning: minimises `statistic` of tuning_cost over the experiments `samples` (one per
+/// Robust tuning: minimises `statistic` of tuning_cost (with settings.cost) over the experiments
+/// `samples` (one per
 /// sampled plant, noise and disturbance: a campaign's samples). The samples are fixed for the
 /// whole search (common random numbers), so two gain points are compared on the same runs and
 /// the cost surface is deterministic. Exactly settings.search.evaluations evaluations, each

@@ -1,8 +1,11 @@
 #pragma once
 /// \file
 /// PID position controller, the paper's baseline (Section 4.1), in parallel form:
-///   u = K_p e + I + D,   e = r - y,
+///   u = K_p e + I + D + F,   e = r - y,   F = K_v r' + K_a r''  (reference feedforward)
 ///   I' = K_i e (+ anti-windup term),   T_f D' + D = -K_d y'   (derivative on measurement)
+/// F is the industrial servo-drive feedforward: velocity feedforward K_v r' supplies the flow the
+/// reference velocity needs (ideal K_v = 1 / the valve's velocity gain, V s/m), acceleration
+/// feedforward K_a r'' the pressure to accelerate the load. Both default to 0 (plain PID).
 /// Derivative on the measurement avoids the derivative kick of reference steps; the
 /// first-order filter (time constant T_f) limits the gain on sensor noise to K_d / T_f.
 /// Discretisation at the control period T: the filter by backward Euler (stable for any T_f,
@@ -44,6 +47,8 @@ struct PidGains {
   double tracking_time_constant_s = 0.02;        ///< T_t of back-calculation, s
   double output_limit_V = 10.0;                  ///< |u| <= limit, V
   AntiWindup anti_windup = AntiWindup::kBackCalculation;
+  double velocity_feedforward_V_s_per_m = 0.0;       ///< K_v on r', V s/m (0: none)
+  double acceleration_feedforward_V_s2_per_m = 0.0;  ///< K_a on r'', V s^2/m (0: none)
 };
 
 /// Every rule the gains must satisfy at control period T_c (the table's bounds, and the
@@ -90,6 +95,11 @@ class Pid {
   }
 
  private:
+  [[nodiscard]] double feedforward(double reference_velocity_m_per_s,
+                                   double reference_acceleration_m_per_s2) const noexcept {
+    return gains_.velocity_feedforward_V_s_per_m * reference_velocity_m_per_s +
+           gains_.acceleration_feedforward_V_s2_per_m * reference_acceleration_m_per_s2;
+  }
   PidGains gains_;
   double period_s_;
   MeasurementRange range_;
@@ -98,6 +108,8 @@ class Pid {
   bool preset_pending_ = false;
   double preset_V_ = 0.0;
   double previous_position_m_ = 0.0;
+  double last_reference_velocity_m_per_s_ = 0.0;
+  double last_reference_acceleration_m_per_s2_ = 0.0;
   double filtered_velocity_m_per_s_ = 0.0;
   double integral_V_ = 0.0;
   double last_output_V_ = 0.0;
@@ -116,7 +128,7 @@ template <>
 struct Describe<control::PidGains> {
   using G = control::PidGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 6>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 8>{{
       {"proportional_V_per_m", "V/m", &G::proportional_V_per_m, kNonNegative,
        "Proportional gain K_p."},
       {"integral_V_per_m_s", "V/(m*s)", &G::integral_V_per_m_s, kNonNegative,
@@ -129,6 +141,12 @@ struct Describe<control::PidGains> {
        "Tracking time constant T_t of back-calculation anti-windup."},
       {"output_limit_V", "V", &G::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V."},
+      {"velocity_feedforward_V_s_per_m", "V*s/m", &G::velocity_feedforward_V_s_per_m,
+       kNonNegative,
+       "Velocity feedforward K_v: adds K_v r' to the command (0: none; ideal: 1 / the valve's "
+       "velocity gain)."},
+      {"acceleration_feedforward_V_s2_per_m", "V*s^2/m", &G::acceleration_feedforward_V_s2_per_m,
+       kNonNegative, "Acceleration feedforward K_a: adds K_a r'' to the command (0: none)."},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<G, control::AntiWindup, 3>{
