@@ -155,7 +155,8 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     Spool spool = spool_;
     for (int j = 0; j < latency; ++j) {
       const double uj = history_V_[static_cast<std::size_t>(j)];
-      predicted_m += gain_estimate_ * velocity_gain(sign(uj), r) * spool_integral(spool, uj) +
+      const double q = spool_integral(spool, uj);
+      predicted_m += gain_estimate_ * velocity_gain(sign(q), r) * q +
                      period * disturbance_estimate_m_per_s_;
       spool = spool_advance(spool, uj);
     }
@@ -193,8 +194,16 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
   // command applied then (u itself when L = 0), and shift the history.
   const double applied = latency > 0 ? history_V_[0] : u;
   if (initialised_) {
-    position_estimate_m_ += velocity_gain_used * spool_integral(spool_, applied) +
-                            period * disturbance_estimate_m_per_s_;
+    // The flow gain depends on the sign of the spool opening, so b is taken with the sign of
+    // the opening's integral q over the period: b(sgn q) q is continuous through q = 0 (both
+    // sides vanish), where b(sgn u) q would jump when u changes sign with the spool still open.
+    // Through a bad sample (the reference may be non-finite) the gain of the last command
+    // stands in for b(r).
+    const double q = spool_integral(spool_, applied);
+    const double gain = command.fault == Fault::kNone
+                            ? gain_estimate_ * velocity_gain(sign(q), r)
+                            : velocity_gain_used;
+    position_estimate_m_ += gain * q + period * disturbance_estimate_m_per_s_;
     spool_ = spool_advance(spool_, applied);
   }
   for (int j = 0; j + 1 < latency; ++j) {
