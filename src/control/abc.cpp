@@ -58,6 +58,11 @@ Abc::Estimates Abc::nominal_estimates() const noexcept {
 }
 
 void Abc::reset() noexcept {
+  restart();
+  core_.reset_dropped_samples();
+}
+
+void Abc::restart() noexcept {
   core_.reset();
   estimates_ = nominal_estimates();
   signals_.fill(0.0);
@@ -82,8 +87,9 @@ double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept 
 Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   const BacksteppingCore::Opening opening = core_.open(m, r, gains_);
-  command.fault = opening.fault;
-  if (command.fault != Fault::kNone) return command;
+  // A dropped sample: the estimator predicted through it; the estimates are frozen (no e3 to
+  // adapt on) and the last command is held.
+  if (opening.fault != Fault::kNone) return core_.held(opening.fault);
   const StateEstimate& x = opening.x;
   const BacksteppingErrors& e = opening.e;
   const double load_pressure_Pa = opening.load_pressure_Pa;
@@ -95,12 +101,13 @@ Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   const double gain = th.input_gain_ratio * nominal_gain(sign(desired), load_pressure_Pa);
   const double unsaturated = desired / gain;
   if (!is_finite(unsaturated)) {
-    reset();
+    restart();
     command.fault = Fault::kNonFiniteComputation;
     return command;
   }
   command.voltage_V = clamp_symmetric(unsaturated, gains_.output_limit_V);
   command.saturated = command.voltage_V != unsaturated;
+  core_.remember(command);
 
   signals_ = {e.e1, e.e2, e.e3, th.theta2_per_s2, th.theta3_per_s, th.disturbance_m_per_s3,
               th.input_gain_ratio, x.velocity_m_per_s, x.acceleration_m_per_s2, gain, unsaturated};

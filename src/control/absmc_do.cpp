@@ -23,10 +23,16 @@ AbsmcDo::AbsmcDo(const AbsmcDoGains& gains, const model::PlantParameters& nomina
 }
 
 void AbsmcDo::reset() noexcept {
+  restart();
+  core_.reset_dropped_samples();
+}
+
+void AbsmcDo::restart() noexcept {
   core_.reset();
   observer_.reset();
   switching_held_ = false;
   last_switching_m_per_s3_ = 0.0;
+  last_known_rate_ = 0.0;
   signals_.fill(0.0);
 }
 
@@ -78,8 +84,12 @@ double AbsmcDo::input_gain(double sign_u, double load_pressure_Pa) const noexcep
 Command AbsmcDo::update(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   const BacksteppingCore::Opening opening = core_.open(m, r, gains_);
-  command.fault = opening.fault;
-  if (command.fault != Fault::kNone) return command;  // valve to null, state untouched
+  if (opening.fault != Fault::kNone) {
+    // A dropped sample: no s to correct with, so the ESO predicts with the last known rate
+    // phi (the held command's), and the last command is held.
+    observer_.predict(last_known_rate_);
+    return core_.held(opening.fault);
+  }
   const StateEstimate& x = opening.x;
   const BacksteppingErrors& e = opening.e;
   const double load_pressure_Pa = opening.load_pressure_Pa;
@@ -95,13 +105,14 @@ Command AbsmcDo::update(const Measurement& m, const ReferenceSample& r) noexcept
   const double g0 = input_gain(sign(numerator), load_pressure_Pa);
   const double unsaturated = numerator / g0;
   if (!is_finite(unsaturated) || !is_finite(observer_.z2())) {
-    reset();
+    restart();
     command.fault = Fault::kNonFiniteComputation;
     return command;
   }
   const double limit = gains_.output_limit_V;
   command.voltage_V = clamp_symmetric(unsaturated, limit);
   command.saturated = command.voltage_V != unsaturated;
+  core_.remember(command);
 
   signals_ = {e.e1, e.e2, e.e3, s, observer_.z1(), observer_.z2(), x.velocity_m_per_s,
               x.acceleration_m_per_s2, g0, unsaturated, switching_term};
@@ -109,7 +120,8 @@ Command AbsmcDo::update(const Measurement& m, const ReferenceSample& r) noexcept
   // The observer sees the input actually applied (saturated), so it stays consistent when the
   // valve saturates.
   const double applied_gain = input_gain(sign(command.voltage_V), load_pressure_Pa);
-  observer_.propagate(s, known + applied_gain * command.voltage_V);
+  last_known_rate_ = known + applied_gain * command.voltage_V;
+  observer_.propagate(s, last_known_rate_);
   return command;
 }
 

@@ -27,10 +27,15 @@ BacksteppingCore::Opening BacksteppingCore::open(const Measurement& m, const Ref
                                                  const BacksteppingGains& gains) noexcept {
   Opening out;
   out.fault = screen(m, r, range_);
-  if (out.fault != Fault::kNone) return out;  // valve to null, estimator untouched
+  if (out.fault != Fault::kNone) {
+    estimator_.predict_through();  // stay on the sampling grid: no skipped period
+    ++dropped_samples_;
+    return out;
+  }
   out.x = estimator_.update(m);
   if (!is_finite(out.x.velocity_m_per_s) || !is_finite(out.x.acceleration_m_per_s2)) {
-    out.fault = Fault::kNonFiniteMeasurement;  // e.g. ideal mode without truth fields
+    out.fault = Fault::kNonFiniteMeasurement;  // ideal mode without truth fields (no state)
+    ++dropped_samples_;
     return out;
   }
   out.e = backstepping_errors(out.x, r, gains.k1_per_s, gains.k2_per_s);

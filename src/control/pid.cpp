@@ -41,6 +41,8 @@ void Pid::reset() noexcept {
   filtered_velocity_m_per_s_ = 0.0;
   integral_V_ = 0.0;
   last_output_V_ = 0.0;
+  last_command_ = {};
+  dropped_samples_ = 0;
   error_m_ = proportional_V_ = derivative_V_ = unsaturated_V_ = 0.0;
 }
 
@@ -67,7 +69,14 @@ void Pid::preset_output(double output_V) noexcept {
 Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   command.fault = screen(m, r, range_);
-  if (command.fault != Fault::kNone) return command;  // valve to null, state untouched
+  if (command.fault != Fault::kNone) {
+    // A dropped sample: hold the last command and the integrator; the derivative filter holds
+    // its velocity and the position it differences against is predicted with it, so the next
+    // good sample's difference spans one period again (no skipped period, no derivative kick).
+    ++dropped_samples_;
+    if (primed_) previous_position_m_ += period_s_ * filtered_velocity_m_per_s_;
+    return held_command(last_command_, command.fault);
+  }
 
   const double y = m.position_m;
   const double tf = gains_.derivative_filter_time_constant_s;
@@ -95,7 +104,9 @@ Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
   const double limit = gains_.output_limit_V;
   double output = clamp_symmetric(unsaturated_V_, limit);
   if (!is_finite(unsaturated_V_) || !is_finite(integral_V_)) {
+    const std::int64_t dropped = dropped_samples_;
     reset();
+    dropped_samples_ = dropped;  // the restart is not a new run
     command.fault = Fault::kNonFiniteComputation;
     return command;
   }
@@ -120,6 +131,7 @@ Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
   }
   last_output_V_ = output;
   command.voltage_V = output;
+  last_command_ = command;
   return command;
 }
 

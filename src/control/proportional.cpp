@@ -35,12 +35,16 @@ Proportional::Proportional(const ProportionalGains& gains, double control_period
 Command Proportional::update(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   command.fault = screen(m, r, range_);
-  if (command.fault != Fault::kNone) return command;  // valve to null
+  if (command.fault != Fault::kNone) {  // a dropped sample: hold the last command
+    ++dropped_samples_;
+    return held_command(last_command_, command.fault);
+  }
   error_m_ = r.position_m - m.position_m;
   const double raw = gains_.proportional_V_per_m * error_m_;
   const double limit = gains_.output_limit_V;
   command.saturated = raw > limit || raw < -limit;
   command.voltage_V = raw > limit ? limit : (raw < -limit ? -limit : raw);
+  last_command_ = command;
   return command;
 }
 

@@ -49,7 +49,8 @@ StateEstimate StateEstimator::update(const Measurement& m) noexcept {
           observer_.bias();
       // The measured position is kept as x1 (the controller's error is the sensor's); the
       // prediction uses the force balance, which the held pressures fix for this period.
-      observer_.predict(x.acceleration_m_per_s2 - observer_.bias());
+      last_drift_m_per_s2_ = x.acceleration_m_per_s2 - observer_.bias();
+      observer_.predict(last_drift_m_per_s2_);
       return x;
     }
     case StateAcquisition::kAidedDifferentiator: {
@@ -57,6 +58,7 @@ StateEstimate StateEstimator::update(const Measurement& m) noexcept {
       // (z1 advanced to t_k at the previous sample).
       const double w = force_balance_acceleration(m.position_m, differentiator_.derivative(),
                                                   load_pressure_Pa);
+      last_drift_m_per_s2_ = w;
       x.velocity_m_per_s = differentiator_.update(m.position_m, w);
       break;
     }
@@ -64,6 +66,22 @@ StateEstimate StateEstimator::update(const Measurement& m) noexcept {
   x.acceleration_m_per_s2 =
       force_balance_acceleration(m.position_m, x.velocity_m_per_s, load_pressure_Pa);
   return x;
+}
+
+void StateEstimator::predict_through() noexcept {
+  switch (mode_) {
+    case StateAcquisition::kIdeal:
+      return;
+    case StateAcquisition::kDifferentiator:
+      differentiator_.predict(0.0);
+      return;
+    case StateAcquisition::kAidedDifferentiator:
+      differentiator_.predict(last_drift_m_per_s2_);
+      return;
+    case StateAcquisition::kObserver:
+      observer_.predict(last_drift_m_per_s2_);
+      return;
+  }
 }
 
 }  // namespace hydrosteer::control

@@ -72,6 +72,7 @@ std::string rt_stats_json(const RunDescription& run, const LoopResult& loop,
   doc["ticks_planned"] = run.ticks_planned;
   doc["overruns"] = loop.overruns;
   doc["skipped_ticks"] = loop.skipped_ticks;
+  doc["dropped_samples"] = loop.dropped_samples;
   doc["overrun_policy"] = std::string(policy_name(run.overrun_policy));
   doc["log_records_lost"] = loop.records_lost;
   doc["log_events_lost"] = loop.events_lost;

@@ -67,19 +67,30 @@ std::uint32_t Supervisor::violations(const SupervisorInput& in) noexcept {
   if (static_cast<double>(in.lateness_ns) > settings_.max_stall_s * kNsPerSecond) {
     found |= kReasonOverrun;
   }
-  if (in.controller_fault != 0) found |= kReasonController;
+  const auto controller_fault = static_cast<control::Fault>(in.controller_fault);
+  const bool dropped_by_controller = control::is_dropped_sample(controller_fault);
+  if (in.controller_fault != 0 && !dropped_by_controller) found |= kReasonController;
 
+  // A bad sample: the controller held its command and predicted through it. Ride through up
+  // to max_bad_samples in a row; the sample itself carries no information for the checks
+  // below (nor for their history).
   const std::array<double, 3> value{m.position_m, m.pressure1_Pa, m.pressure2_Pa};
-  bool all_finite = true;
+  std::uint32_t bad = kReasonNone;
   for (std::size_t c = 0; c < 3; ++c) {
     if (!finite(value[c])) {
-      all_finite = false;
-      found |= kReasonSensorNonFinite;
+      bad |= kReasonSensorNonFinite;
     } else if (value[c] < plant_.channel_min[c] || value[c] > plant_.channel_max[c]) {
-      found |= kReasonSensorOutOfRange;
+      bad |= kReasonSensorOutOfRange;
     }
   }
-  if (!all_finite) return found;  // the physical checks need numbers
+  if (bad == kReasonNone && dropped_by_controller) bad = kReasonController;
+  if (bad != kReasonNone) {
+    ++bad_samples_;
+    ++consecutive_bad_;
+    if (consecutive_bad_ > settings_.max_bad_samples) found |= bad;
+    return found;
+  }
+  consecutive_bad_ = 0;
 
   if (std::abs(m.position_m) > envelope_m_) found |= kReasonPositionEnvelope;
   const double ps = plant_.supply_pressure_Pa;
@@ -143,6 +154,8 @@ void Supervisor::clear() noexcept {
   history_count_ = 0;
   history_head_ = 0;
   rejected_ticks_ = 0;
+  bad_samples_ = 0;
+  consecutive_bad_ = 0;
 }
 
 double Supervisor::check(const SupervisorInput& input) noexcept {

@@ -23,8 +23,6 @@ AnyController make(const ControllerConfig& config) {
 
 const ControllerConfig kConfigs[] = {ProportionalGains{}, PidGains{}, AbcGains{}, AbsmcDoGains{},
                                      ArcLesoGains{}};
-/// ARC-LESO holds its last command through a bad sample (the observer predicts through it).
-constexpr int kHoldsThroughBadSamples = 4;
 
 Measurement good_measurement(double t) {
   Measurement m;
@@ -48,7 +46,7 @@ Command step(AnyController& c, const Measurement& m, const ReferenceSample& r) {
 
 class EveryController : public ::testing::TestWithParam<int> {};
 
-TEST_P(EveryController, BadMeasurementsNullTheValveAndRaiseTheRightFault) {
+TEST_P(EveryController, BadMeasurementsHoldTheLastCommandCountAndRaiseTheRightFault) {
   struct Case {
     const char* what;
     void (*corrupt)(Measurement&);
@@ -66,17 +64,19 @@ TEST_P(EveryController, BadMeasurementsNullTheValveAndRaiseTheRightFault) {
   for (const Case& c : cases) {
     AnyController controller = make(kConfigs[GetParam()]);
     // Run a few good samples first so internal states are non-trivial.
+    Command last;
     for (int k = 0; k < 20; ++k) {
       const double t = k * kPeriod;
-      (void)step(controller, good_measurement(t), reference(t));
+      last = step(controller, good_measurement(t), reference(t));
     }
+    ASSERT_NE(last.voltage_V, 0.0) << c.what;  // else held and nulled look alike
     Measurement bad = good_measurement(0.02);
     c.corrupt(bad);
-    const double last_voltage_V = step(controller, good_measurement(0.019), reference(0.019)).voltage_V;
+    last = step(controller, good_measurement(0.019), reference(0.019));
     const Command command = step(controller, bad, reference(0.02));
-    EXPECT_EQ(command.voltage_V, GetParam() == kHoldsThroughBadSamples ? last_voltage_V : 0.0)
-        << c.what;
+    EXPECT_EQ(command.voltage_V, last.voltage_V) << c.what;
     EXPECT_EQ(command.fault, c.expected) << c.what;
+    std::visit([&](const auto& x) { EXPECT_EQ(x.dropped_samples(), 1) << c.what; }, controller);
     // And it recovers on the next good sample with a finite command and no fault.
     const Command next = step(controller, good_measurement(0.021), reference(0.021));
     EXPECT_EQ(next.fault, Fault::kNone) << c.what;
@@ -89,7 +89,7 @@ TEST_P(EveryController, NonFiniteReferenceFaults) {
   ReferenceSample r = reference(0.0);
   r.jerk_m_per_s3 = kNaN;
   const Command command = step(controller, good_measurement(0.0), r);
-  EXPECT_EQ(command.voltage_V, 0.0);
+  EXPECT_EQ(command.voltage_V, 0.0);  // the first sample: no command to hold yet
   EXPECT_EQ(command.fault, Fault::kNonFiniteMeasurement);
 }
 

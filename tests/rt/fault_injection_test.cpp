@@ -23,13 +23,14 @@ struct FaultRun {
   LogContents log;
 };
 
-FaultRun run_with(const FaultKind& kind, const SupervisorSettings& supervisor = {}) {
+FaultRun run_with(const FaultKind& kind, const SupervisorSettings& supervisor = {},
+                  double duration_s = 0.0) {
   const sim::Scenario scenario = testing::nominal_scenario(kDuration);
   testing::TempDir dir;
   SessionConfig config = testing::session_for(scenario, dir.path());
   config.supervisor = supervisor;
   config.supervisor.max_stall_s = 1.0;  // isolate the injected fault from host stalls
-  config.faults.push_back({"injected", kind, kOnset, 0.0});
+  config.faults.push_back({"injected", kind, kOnset, duration_s});
   std::optional<sim::Simulator> supply_loss;
   if (std::holds_alternative<SupplyLossFault>(kind)) {
     supply_loss.emplace(testing::make_simulator(
@@ -86,8 +87,29 @@ void expect_safe_within(const FaultRun& run, std::uint32_t reason_bit, std::int6
   EXPECT_TRUE(injected);
 }
 
-TEST(FaultInjection, SensorNanIsCaughtAtOnce) {
-  expect_safe_within(run_with(SensorNanFault{SensorChannel::kPressure1}), kReasonSensorNonFinite, 0);
+TEST(FaultInjection, PersistentSensorNanIsCaughtAfterMaxBadSamples) {
+  // max_bad_samples = 3: three NaN samples are ridden through, the 4th (onset + 3) latches.
+  expect_safe_within(run_with(SensorNanFault{SensorChannel::kPressure1}), kReasonSensorNonFinite, 3);
+}
+
+TEST(FaultInjection, SensorNanBurstShorterThanMaxBadSamplesIsRiddenThroughOnTheHeldCommand) {
+  // 3 ms of NaN position: the controller holds its last command for the 3 ticks, the
+  // supervisor counts and does not latch, and the loop runs on.
+  const FaultRun run = run_with(SensorNanFault{SensorChannel::kPosition}, {}, 0.003);
+  for (const auto& e : run.session.events) EXPECT_NE(e.kind, EventKind::kFaultLatched);
+  ASSERT_EQ(run.log.records.size(), 501u);
+  const double before = run.log.records[kOnsetTick - 1].command_V;
+  ASSERT_NE(before, 0.0);
+  for (std::int64_t k = kOnsetTick; k < kOnsetTick + 3; ++k) {
+    const LogRecord& r = run.log.records[static_cast<std::size_t>(k)];
+    EXPECT_EQ(r.written_V, before) << "tick " << k;
+    EXPECT_EQ(r.controller_fault,
+              static_cast<std::uint8_t>(control::Fault::kNonFiniteMeasurement));
+  }
+  EXPECT_EQ(run.log.records[kOnsetTick + 3].controller_fault, 0);
+  EXPECT_EQ(run.session.loop.dropped_samples, 3);
+  EXPECT_EQ(run.log.records.back().supervisor_state,
+            static_cast<std::uint8_t>(SupervisorState::kRunning));
 }
 
 TEST(FaultInjection, SensorDropoutIsCaughtAfterMaxStaleTicks) {

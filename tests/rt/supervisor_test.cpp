@@ -59,6 +59,10 @@ TEST(Supervisor, EachCheckLatchesItsReasonAtTheStatedTick) {
   SupervisorSettings stuck;
   stuck.stuck_ticks = 20;
   SupervisorSettings with_defaults;
+  SupervisorSettings chamber;
+  chamber.max_chamber_pressure_fraction = 1.2;
+  SupervisorSettings first_bad_latches;
+  first_bad_latches.max_bad_samples = 0;
   const Case cases[] = {
       {"envelope", kReasonPositionEnvelope, 100,
        [](int k) { return healthy(k < 100 ? 1e-6 * k : 0.076, k); }, with_defaults},
@@ -69,11 +73,13 @@ TEST(Supervisor, EachCheckLatchesItsReasonAtTheStatedTick) {
        with_defaults},
       {"chamber pressure", kReasonChamberPressure, 50,
        [](int k) {
+         // 1.25 p_s = 18.75 MPa: above the limit, inside the sensor's 20 MPa range (a reading
+         // beyond the range is a bad sample, ridden through for max_bad_samples ticks).
          ReadResult r = moving(k);
-         if (k >= 50) r.measurement.pressure1_Pa = 1.6 * kSupply;
+         if (k >= 50) r.measurement.pressure1_Pa = 1.25 * kSupply;
          return r;
        },
-       with_defaults},
+       chamber},
       {"supply", kReasonSupplyPressure, 50,
        [](int k) {
          ReadResult r = moving(k);
@@ -87,6 +93,13 @@ TEST(Supervisor, EachCheckLatchesItsReasonAtTheStatedTick) {
          if (k == 30) r.measurement.pressure2_Pa = std::numeric_limits<double>::quiet_NaN();
          return r;
        },
+       first_bad_latches},
+      {"nan run", kReasonSensorNonFinite, 33,  // 3 ridden through (max_bad_samples), the 4th
+       [](int k) {
+         ReadResult r = moving(k);
+         if (k >= 30) r.measurement.position_m = std::numeric_limits<double>::quiet_NaN();
+         return r;
+       },
        with_defaults},
       {"out of range", kReasonSensorOutOfRange, 30,
        [](int k) {
@@ -94,7 +107,7 @@ TEST(Supervisor, EachCheckLatchesItsReasonAtTheStatedTick) {
          if (k == 30) r.measurement.pressure1_Pa = -1.0;
          return r;
        },
-       with_defaults},
+       first_bad_latches},
       {"stuck", kReasonSensorStuck, 60,
        [](int k) { return healthy(k < 40 ? 1e-6 * k : 40e-6, k); }, stuck},
       {"rate", kReasonSensorRate, 70,
@@ -136,9 +149,59 @@ TEST(Supervisor, AStallBeyondTheLimitIsAnOverrunFault) {
   EXPECT_EQ(s.first_reason(), kReasonOverrun);
 }
 
+TEST(Supervisor, RidesThroughUpToMaxBadSamplesInARowAndCountsThem) {
+  // Bursts of 1, 2 and 3 bad samples (NaN, out of range, a controller's dropped sample) with
+  // good ones between: the controller's (held) command passes; a 4th in a row latches.
+  Supervisor s({}, {}, kPeriod, 0.0);
+  const auto bad = [](int k, int kind) {
+    ReadResult r = moving(k);
+    if (kind == 0) r.measurement.position_m = std::numeric_limits<double>::quiet_NaN();
+    if (kind == 1) r.measurement.pressure2_Pa = 30.0e6;  // above the 20 MPa sensor range
+    return r;
+  };
+  hydrosteer::testing::AllocationScope scope;
+  int k = 0;
+  int expected_bad = 0;
+  for (int burst = 1; burst <= 3; ++burst) {
+    for (int i = 0; i < burst; ++i, ++k, ++expected_bad) {
+      const ReadResult r = bad(k, i % 3);
+      const std::uint8_t fault =
+          i % 3 == 2 ? static_cast<std::uint8_t>(control::Fault::kOutOfRangeMeasurement) : 0;
+      EXPECT_EQ(s.check({k, &r, 0, fault, 1.0, 0}), 1.0) << "burst " << burst << " #" << i;
+    }
+    EXPECT_EQ(s.consecutive_bad_samples(), burst);
+    for (int i = 0; i < 5; ++i, ++k) {
+      const ReadResult r = moving(k);
+      EXPECT_EQ(s.check({k, &r, 0, 0, 1.0, 0}), 1.0);
+    }
+    EXPECT_EQ(s.consecutive_bad_samples(), 0);
+  }
+  EXPECT_EQ(s.bad_samples(), expected_bad);
+  EXPECT_FALSE(s.faulted());
+  for (int i = 0; i < 3; ++i, ++k) {
+    const ReadResult r = bad(k, 0);
+    EXPECT_EQ(s.check({k, &r, 0, 0, 1.0, 0}), 1.0);
+  }
+  const ReadResult fourth = bad(k, 0);
+  EXPECT_EQ(s.check({k, &fourth, 0, 0, 1.0, 0}), 0.0);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(s.first_reason(), kReasonSensorNonFinite);
+  EXPECT_EQ(s.fault_tick(), k);
+}
+
+TEST(Supervisor, AControllerComputationFaultLatchesAtOnce) {
+  Supervisor s({}, {}, kPeriod, 0.0);
+  const ReadResult r = healthy(0.0, 0);
+  const auto computation = static_cast<std::uint8_t>(control::Fault::kNonFiniteComputation);
+  EXPECT_EQ(s.check({0, &r, 0, computation, 0.0, 0}), 0.0);
+  EXPECT_EQ(s.first_reason(), kReasonController);
+  EXPECT_EQ(s.bad_samples(), 0);
+}
+
 TEST(Supervisor, LatchesUntilClearedAndRampsWhenAsked) {
   SupervisorSettings settings;
   settings.safe_ramp_V_per_s = 1000.0;  // 1 V per tick
+  settings.max_bad_samples = 0;         // the first bad sample latches
   Supervisor s(settings, {}, kPeriod, 0.0);
   ReadResult r = healthy(0.0, 0);
   EXPECT_EQ(s.check({0, &r, 0, 0, 3.5, 0}), 3.5);

@@ -66,6 +66,7 @@ struct NanAfter {
   double calls = 0.0;
   void reset() noexcept { calls = 0.0; }
   [[nodiscard]] double control_period_s() const noexcept { return SimulationSettings{}.control_period_s; }
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return 0; }
   control::Command update(const control::Measurement& m, const control::ReferenceSample&) noexcept {
     calls += 1.0;
     return {m.time_s > 0.3 ? std::numeric_limits<double>::quiet_NaN() : 1.0,

@@ -24,6 +24,7 @@
 /// static feedback terms (no integrator to re-initialise).
 
 #include <array>
+#include <cstdint>
 #include <string_view>
 #include <tuple>
 #include <vector>
@@ -75,6 +76,7 @@ class Abc {
   bool set_gains(const AbcGains& gains) noexcept;
   [[nodiscard]] const AbcGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return core_.period_s(); }
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return core_.dropped_samples(); }
 
   struct Estimates {
     double theta2_per_s2;
@@ -94,6 +96,7 @@ class Abc {
  private:
   [[nodiscard]] double nominal_gain(double sign_u, double load_pressure_Pa) const noexcept;
   [[nodiscard]] Estimates nominal_estimates() const noexcept;
+  void restart() noexcept;  ///< reset() keeping the dropped-sample count
 
   AbcGains gains_;
   BacksteppingCore core_;

@@ -75,6 +75,7 @@ class AbsmcDo {
   bool set_gains(const AbsmcDoGains& gains) noexcept;
   [[nodiscard]] const AbsmcDoGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return core_.period_s(); }
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return core_.dropped_samples(); }
   [[nodiscard]] const model::DesignModel& design_model() const noexcept {
     return core_.design_model();
   }
@@ -92,12 +93,14 @@ class AbsmcDo {
  private:
   [[nodiscard]] double switching(double s) const noexcept;
   [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa) const noexcept;
+  void restart() noexcept;  ///< reset() keeping the dropped-sample count
 
   AbsmcDoGains gains_;
   BacksteppingCore core_;
   ExtendedStateObserver observer_;
   bool switching_held_ = false;
   double last_switching_m_per_s3_ = 0.0;  ///< eps sgn(s) of the last update
+  double last_known_rate_ = 0.0;  ///< phi of the last good update, m/s^3 (dropped samples)
   std::array<double, 11> signals_{};
 };
 

@@ -7,6 +7,7 @@
 /// floored input gain g_n(x, sgn u) both laws divide by.
 
 #include <array>
+#include <cstdint>
 #include <string_view>
 
 #include "hydrosteer/control/backstepping_errors.hpp"
@@ -39,7 +40,14 @@ class BacksteppingCore {
   /// the design model cannot be inverted.
   void require_invertible_design_model(std::string_view law) const;
 
-  void reset() noexcept { estimator_.reset(); }
+  /// Back to the initial state: estimator unprimed, last command 0 V. The dropped-sample
+  /// count is kept (a controller's reset() clears it with reset_dropped_samples(); its
+  /// non-finite-computation restart does not).
+  void reset() noexcept {
+    estimator_.reset();
+    last_command_ = {};
+  }
+  void reset_dropped_samples() noexcept { dropped_samples_ = 0; }
 
   /// The estimator's memory (StateEstimator::state, controller_state.hpp).
   [[nodiscard]] std::array<double, StateEstimator::kStateSize> estimator_state() const noexcept {
@@ -56,10 +64,20 @@ class BacksteppingCore {
     BacksteppingErrors e;
     double load_pressure_Pa = 0.0;  ///< measured p1 - p2
   };
-  /// Screens (measurement, reference) against the range, advances the estimator (only when the
-  /// screen passes) and forms the errors with the current k1, k2. Allocation-free.
+  /// Screens (measurement, reference) against the range. When the screen passes, advances
+  /// the estimator with the sample and forms the errors with the current k1, k2. When it fails
+  /// (a dropped sample: `fault` set, x and e unset), the estimator predicts through the period
+  /// and the drop is counted; the law then returns `held(fault)`. Allocation-free.
   [[nodiscard]] Opening open(const Measurement& m, const ReferenceSample& r,
                              const BacksteppingGains& gains) noexcept;
+
+  /// The command of a dropped sample: the last one remembered, with `fault`.
+  [[nodiscard]] Command held(Fault fault) const noexcept {
+    return held_command(last_command_, fault);
+  }
+  /// The law's command of a good sample, held by the next dropped one.
+  void remember(const Command& command) noexcept { last_command_ = command; }
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return dropped_samples_; }
 
   /// g_n(x, sgn u) with the radicand floored at `min_radicand_fraction` p_s.
   [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa,
@@ -84,6 +102,8 @@ class BacksteppingCore {
   double period_s_;
   MeasurementRange range_;
   StateEstimator estimator_;
+  Command last_command_{};
+  std::int64_t dropped_samples_ = 0;
 };
 
 }  // namespace hydrosteer::control

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <concepts>
+#include <cstdint>
 #include <string_view>
 
 #include "hydrosteer/control/types.hpp"
@@ -22,6 +23,8 @@ concept ControllerLike = requires(C controller, const C const_controller, const 
   { controller.reset() } noexcept;
   /// The control period T_c, s, the controller was built for.
   { const_controller.control_period_s() } noexcept -> std::same_as<double>;
+  /// Samples dropped (bad measurement, command held, estimators predicted) since reset().
+  { const_controller.dropped_samples() } noexcept -> std::same_as<std::int64_t>;
   /// Names of the internal signals, fixed at compile time.
   { C::kSignalNames } -> std::convertible_to<std::array<std::string_view, C::kSignalNames.size()>>;
   /// Their values after the last update, in the same order.

@@ -58,6 +58,13 @@ class ExtendedStateObserver {
     }
   }
 
+  /// A period without s (a dropped sample): the time update z1' = z2 + phi, z2' = 0 alone,
+  /// over the N sub-steps, with phi held; nothing before the first sample.
+  void predict(double phi) noexcept {
+    if (!primed_) return;
+    z1_ += substep_s_ * static_cast<double>(substeps_) * (z2_ + phi);
+  }
+
   void set_gains(const ObserverGains& gains) noexcept { gains_ = gains; }
   [[nodiscard]] double z1() const noexcept { return z1_; }
   [[nodiscard]] double z2() const noexcept { return z2_; }

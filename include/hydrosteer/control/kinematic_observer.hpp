@@ -46,8 +46,11 @@ class KinematicObserver {
     b_ += l3_ * innovation;
   }
 
-  /// Predicts to the next sample with the acceleration a_k held over the period.
+  /// Predicts to the next sample with the acceleration a_k held over the period. Called alone
+  /// (no correct() before it) for a period without a usable sample: x_k+1|k-1 = F x_k|k-1 + G a.
+  /// Before the first sample there is no state to predict.
   void predict(double acceleration_m_per_s2) noexcept {
+    if (!primed_) return;
     const double T = period_s_;
     const double a = acceleration_m_per_s2 + b_;
     p_ += T * v_ + 0.5 * T * T * a;

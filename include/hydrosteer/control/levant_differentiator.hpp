@@ -58,6 +58,14 @@ class LevantDifferentiator {
     return estimate;
   }
 
+  /// A period without a sample: integrates the model z0' = z1, z1' = w without the
+  /// correction (the sgn/sqrt terms need f(t_k)), so the state stays on the sampling grid.
+  void predict(double known_second_derivative = 0.0) noexcept {
+    if (!primed_) return;
+    z0_ += period_s_ * z1_ + 0.5 * period_s_ * period_s_ * known_second_derivative;
+    z1_ += period_s_ * known_second_derivative;
+  }
+
   [[nodiscard]] double value() const noexcept { return z0_; }
   [[nodiscard]] double derivative() const noexcept { return z1_; }
 

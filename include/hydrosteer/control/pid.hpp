@@ -79,6 +79,7 @@ class Pid {
   void preset_output(double output_V) noexcept;
   [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return dropped_samples_; }
 
   /// The controller's memory (controller_state.hpp): {previous position y_k-1 (m), filtered
   /// velocity v_f (m/s), integral I (V)}.
@@ -113,6 +114,8 @@ class Pid {
   double filtered_velocity_m_per_s_ = 0.0;
   double integral_V_ = 0.0;
   double last_output_V_ = 0.0;
+  Command last_command_{};  ///< held on a dropped sample
+  std::int64_t dropped_samples_ = 0;
   // signals
   double error_m_ = 0.0;
   double proportional_V_ = 0.0;

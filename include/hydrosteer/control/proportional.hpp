@@ -4,6 +4,7 @@
 /// closed loop, used as a smoke test of the simulator and for identification runs.
 
 #include <array>
+#include <cstdint>
 #include <string_view>
 
 #include "hydrosteer/control/types.hpp"
@@ -27,11 +28,16 @@ class Proportional {
   Proportional(const ProportionalGains& gains, double control_period_s,
                const MeasurementRange& range = {});
 
-  void reset() noexcept { error_m_ = 0.0; }
+  void reset() noexcept {
+    error_m_ = 0.0;
+    last_command_ = {};
+    dropped_samples_ = 0;
+  }
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] std::array<double, 1> signals() const noexcept { return {error_m_}; }
   [[nodiscard]] const ProportionalGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return dropped_samples_; }
 
   /// The law is static: no memory (controller_state.hpp).
   static constexpr std::size_t kStateSize = 0;
@@ -43,6 +49,8 @@ class Proportional {
   double period_s_;
   MeasurementRange range_;
   double error_m_ = 0.0;
+  Command last_command_{};  ///< held on a dropped sample
+  std::int64_t dropped_samples_ = 0;
 };
 
 }  // namespace hydrosteer::control

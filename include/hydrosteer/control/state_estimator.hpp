@@ -70,10 +70,19 @@ class StateEstimator {
   void reset() noexcept {
     differentiator_.reset();
     observer_.reset();
+    last_drift_m_per_s2_ = 0.0;
   }
 
   /// One sample; allocation-free. In ideal mode the result may be non-finite (rig data).
   [[nodiscard]] StateEstimate update(const Measurement& m) noexcept;
+
+  /// A period without a usable sample (dropped, NaN, out of range): the time update alone,
+  /// so the estimator stays on the sampling grid instead of skipping a period. The observer
+  /// predicts with the force-balance acceleration of its last good sample (the held pressures
+  /// of a zero-order hold); the differentiators integrate z1 (and the aided one its known drift
+  /// of the last good sample) without the sgn/sqrt correction. Ideal mode has no state. Before
+  /// the first good sample there is nothing to predict. Allocation-free.
+  void predict_through() noexcept;
 
   /// Nominal force-balance acceleration (A p_L - B v - k_s x) / m, m/s^2.
   [[nodiscard]] double force_balance_acceleration(double position_m, double velocity_m_per_s,
@@ -102,6 +111,7 @@ class StateEstimator {
   StateAcquisition mode_;
   LevantDifferentiator differentiator_;
   KinematicObserver observer_;
+  double last_drift_m_per_s2_ = 0.0;  ///< force-balance acceleration of the last good sample
   double area_m2_;
   double damping_N_s_per_m_;
   double stiffness_N_per_m_;

@@ -6,9 +6,18 @@
 ///  - construction (or `configure`) validates gains and may allocate;
 ///  - `reset()` returns to the initial internal state, noexcept;
 ///  - `update(measurement, reference) -> Command` runs once per control period, is noexcept,
-///    allocates nothing, has bounded time, and never returns a non-finite voltage: on a
-///    non-finite or out-of-range measurement it commands the valve to null and raises a fault;
-///  - internal signals are readable after each update for traces (`signals()`).
+///    allocates nothing, has bounded time, and never returns a non-finite voltage;
+///  - a bad sample (a non-finite or out-of-range measurement or reference: `screen()`) is a
+///    dropped sample: the controller holds its last command (0 V before the first good one),
+///    its estimators predict through the period (time update without the measurement
+///    correction, so they do not skip a period), adaptation and integrators are frozen, the
+///    fault names the cause (kNonFiniteMeasurement / kOutOfRangeMeasurement) and
+///    `dropped_samples()` counts it. Whether a run of dropped samples is tolerated is the
+///    caller's decision (the real-time supervisor: SupervisorSettings::max_bad_samples);
+///  - a non-finite result of the law itself (kNonFiniteComputation) resets the controller and
+///    commands 0 V: its state is no longer trustworthy, so holding would hold garbage;
+///  - internal signals are readable after each update for traces (`signals()`); after a
+///    dropped sample they are those of the last good update.
 /// `ControllerLike` in controller.hpp checks this at compile time.
 
 #include <cstdint>
@@ -35,7 +44,8 @@ struct ReferenceSample {
   double jerk_m_per_s3 = 0.0;
 };
 
-/// Why a controller refused to act on a sample.
+/// Why a controller refused to act on a sample. The two measurement faults are dropped samples
+/// (the last command is held); kNonFiniteComputation nulls the output.
 enum class Fault : std::uint8_t {
   kNone = 0,
   kNonFiniteMeasurement,   ///< NaN or inf in a measurement or the reference
@@ -43,12 +53,23 @@ enum class Fault : std::uint8_t {
   kNonFiniteComputation,   ///< the control law produced a non-finite value (output nulled)
 };
 
+/// A dropped sample: the measurement (or reference) could not be used, the command was held.
+[[nodiscard]] constexpr bool is_dropped_sample(Fault fault) noexcept {
+  return fault == Fault::kNonFiniteMeasurement || fault == Fault::kOutOfRangeMeasurement;
+}
+
+
 /// The controller's output for one period.
 struct Command {
   double voltage_V = 0.0;  ///< valve command, already limited to the output range
   Fault fault = Fault::kNone;
   bool saturated = false;  ///< the unconstrained law asked for more than the output range
 };
+
+/// The held command of a dropped sample: the last command's voltage and saturation flag.
+[[nodiscard]] constexpr Command held_command(const Command& last, Fault fault) noexcept {
+  return Command{last.voltage_V, fault, last.saturated};
+}
 
 /// Physical range a plausible measurement lies in; outside it the controller faults.
 struct MeasurementRange {

@@ -33,7 +33,7 @@ struct Describe<io::RuntimeSettings> {
   using S = io::RuntimeSettings;
   static constexpr std::string_view section = "runtime";
   static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 4>{{
+  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 5>{{
       {"fifo_priority", "1", &S::fifo_priority, 0, 99,
        "SCHED_FIFO priority of the loop thread (1..99); 0 keeps SCHED_OTHER. Without the "
        "privilege the loop runs without it (one warning, recorded in rt_stats.json)."},
@@ -76,7 +76,7 @@ struct Describe<rt::SupervisorSettings> {
       {"safe_ramp_V_per_s", "V/s", &S::safe_ramp_V_per_s, kNonNegative,
        "Ramp from the last command to the safe command at this rate; 0: at once."},
   }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 4>{{
+  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 5>{{
       {"velocity_window_ticks", "1", &S::velocity_window_ticks, 1, 1000,
        "Ticks over which the velocity is differenced (noise / window)."},
       {"stuck_ticks", "1", &S::stuck_ticks, 0, 1000000,
@@ -85,6 +85,10 @@ struct Describe<rt::SupervisorSettings> {
       {"max_stale_ticks", "1", &S::max_stale_ticks, 0, 1000000,
        "Ticks without a fresh sample (sensor dropout, lost packets) before the link counts as "
        "lost."},
+      {"max_bad_samples", "1", &S::max_bad_samples, 0, 1000000,
+       "Consecutive bad samples (NaN/inf or outside the sensor's range, or a controller's "
+       "dropped-sample fault) ridden through on the held command; the next one latches. 0: "
+       "the first latches."},
       {"rejected_packets_to_latch", "1", &S::rejected_packets_to_latch, 0, 1000000,
        "Ticks with a rejected packet (forged, corrupted, replayed, reordered), since the last "
        "clear, that latch a link-integrity fault; 0 disables."},

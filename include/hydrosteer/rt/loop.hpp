@@ -68,6 +68,8 @@ struct LoopControl {
   std::atomic<std::int64_t> ticks{0};
   std::atomic<std::int64_t> overruns{0};
   std::atomic<std::int64_t> records_lost{0};
+  /// Ticks on which the controller dropped the sample (held its command; control::Fault).
+  std::atomic<std::int64_t> dropped_samples{0};
   std::atomic<std::uint32_t> supervisor_state{0};
   std::atomic<std::uint32_t> supervisor_reason{0};
   std::atomic<std::int64_t> fault_tick{-1};
@@ -98,6 +100,10 @@ struct LoopResult {
   std::int64_t overruns = 0;
   std::int64_t skipped_ticks = 0;
   std::int64_t records_lost = 0;   ///< ring full: must be 0
+  /// Ticks on which the controller dropped a bad sample: it held its last command and
+  /// predicted its estimators through the period (control/types.hpp); the supervisor rides
+  /// through up to max_bad_samples of them in a row.
+  std::int64_t dropped_samples = 0;
   std::int64_t events_lost = 0;
   StopReason stop_reason = StopReason::kNone;
   std::int64_t gains_applied = 0;
@@ -219,6 +225,10 @@ LoopResult run_loop(H& hardware, C& controller, const sim::Reference& reference,
     const control::ReferenceSample ref = sim::evaluate(reference, t_k);
     const std::int64_t controller_start = monotonic_now_ns();
     const control::Command command = controller.update(read.measurement, ref);
+    if (control::is_dropped_sample(command.fault)) {
+      ++result.dropped_samples;
+      control.dropped_samples.store(result.dropped_samples, std::memory_order_relaxed);
+    }
     const double to_write = supervisor.check(SupervisorInput{
         k, &read, write_flags, static_cast<std::uint8_t>(command.fault), command.voltage_V,
         wake - due});

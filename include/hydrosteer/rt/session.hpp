@@ -110,6 +110,7 @@ class ControlHandler {
             {"ticks", control_.ticks.load(std::memory_order_relaxed)},
             {"overruns", control_.overruns.load(std::memory_order_relaxed)},
             {"log_records_lost", control_.records_lost.load(std::memory_order_relaxed)},
+            {"dropped_samples", control_.dropped_samples.load(std::memory_order_relaxed)},
             {"records_written", s.records_written},
             {"supervisor",
              {{"state", std::string(state_name(static_cast<SupervisorState>(

@@ -14,8 +14,12 @@
 ///   chamber pressure    p1, p2 <= max_chamber_pressure_fraction * p_s            (0: off)
 ///   supply pressure     p1 + p2 >= min_pressure_sum_fraction * p_s (a symmetric
 ///                       valve-controlled cylinder keeps p1 + p2 near p_s)         (0: off)
-///   plausibility        NaN/inf; outside the sensor's range [min_value, max_value];
-///                       unchanged for stuck_ticks fresh samples (0: off); a jump
+///   bad samples         NaN/inf or outside the sensor's range [min_value, max_value] in any
+///                       channel, or a controller that reports a dropped sample: the
+///                       controller holds its command and predicts through it, so up to
+///                       max_bad_samples consecutive bad samples are counted and ridden
+///                       through; the next one latches (0: the first latches)
+///   plausibility        unchanged for stuck_ticks fresh samples (0: off); a jump
 ///                       |x_k - x_{k-1}| / T > max_position_rate_m_per_s (0: off)
 ///   link / dropout      no fresh sample for more than max_stale_ticks ticks
 ///   link integrity      rejected_packets_to_latch ticks, since the last clear, on which the
@@ -44,6 +48,13 @@ struct SupervisorSettings {
   int stuck_ticks = 0;
   double max_position_rate_m_per_s = 2.0;
   int max_stale_ticks = 3;
+  /// Consecutive bad samples (non-finite or out of the sensor's range, or a controller's
+  /// dropped-sample fault) ridden through on the held command before the next one latches.
+  /// 3 as max_stale_ticks: 3 ms at 1 kHz is short against the loop's time constants (1/k1 =
+  /// 5-10 ms, the observer's 1/omega = 2.5 ms), and a held command of at most 10 V moves the
+  /// piston at most 0.27 m/s * 3 ms = 0.8 mm, inside the 5 mm envelope margin
+  /// (docs/realtime.md). 0: latch on the first bad sample.
+  int max_bad_samples = 3;
   /// A packet that fails authentication or arrives replayed or out of order means the link is
   /// being tampered with or is corrupting data: the backend never applies it (it holds the last
   /// sample), and the supervisor goes safe on the first such tick by default.
@@ -121,6 +132,9 @@ class Supervisor {
   /// Every reason seen since the last clear.
   [[nodiscard]] std::uint32_t reasons() const noexcept { return reasons_; }
   [[nodiscard]] double safe_voltage() const noexcept { return safe_V_; }
+  /// Bad samples seen since construction or the last clear, and how many in a row now.
+  [[nodiscard]] std::int64_t bad_samples() const noexcept { return bad_samples_; }
+  [[nodiscard]] int consecutive_bad_samples() const noexcept { return consecutive_bad_; }
 
  private:
   [[nodiscard]] std::uint32_t violations(const SupervisorInput& input) noexcept;
@@ -144,6 +158,8 @@ class Supervisor {
   int history_count_ = 0;
   int history_head_ = 0;
   int rejected_ticks_ = 0;  ///< ticks with kPacketRejected since the last clear
+  std::int64_t bad_samples_ = 0;
+  int consecutive_bad_ = 0;
 };
 
 }  // namespace hydrosteer::rt

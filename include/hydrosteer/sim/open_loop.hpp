@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <string_view>
 
 #include "hydrosteer/control/controller.hpp"
@@ -21,6 +22,8 @@ class OpenLoopVoltage {
       : profile_(std::move(profile)), limit_V_(limit_V), period_s_(control_period_s) {}
   void reset() noexcept { last_V_ = 0.0; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
+  /// The profile ignores the measurement, so no sample is ever dropped.
+  [[nodiscard]] std::int64_t dropped_samples() const noexcept { return 0; }
   [[nodiscard]] control::Command update(const control::Measurement& m,
                                         const control::ReferenceSample&) noexcept {
     last_V_ = evaluate(profile_, m.time_s).position_m;
