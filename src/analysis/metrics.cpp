@@ -85,6 +85,9 @@ double settling_time(std::span<const double> time_s, std::span<const double> sig
       ++count;
     }
   }
+  // A constant signal has settled from the start; its mean may differ from it by rounding,
+  // which a zero band would otherwise call an excursion at the last sample.
+  if (hi == lo) return time_s.front();
   const double final_value = sum / static_cast<double>(count);
   const double band = std::max(spec.absolute_band, spec.relative_band * (hi - lo));
   // Walk back from the end to the last sample outside the band.

@@ -114,6 +114,10 @@ TEST(Settling, LastExitFromTheBandAroundTheFinalValue) {
   EXPECT_DOUBLE_EQ(settling_time(t, x, {2.5, 0.0, 1.5}), 2.0);
   const std::vector<double> flat(t.size(), 3.0);
   EXPECT_DOUBLE_EQ(settling_time(t, flat), 0.0);
+  // A constant whose final-window mean rounds away from it ((0.1 + 0.1 + 0.1) / 3 != 0.1):
+  // still settled from the start, not at the last sample (the zero band of a zero range).
+  const std::vector<double> flat_tenth(t.size(), 0.1);
+  EXPECT_DOUBLE_EQ(settling_time(t, flat_tenth, {2.5, 0.05, 0.0}), 0.0);
   EXPECT_TRUE(std::isnan(settling_time({}, {})));
   EXPECT_THROW((void)settling_time(t, std::vector<double>{1.0}), std::invalid_argument);
 }
