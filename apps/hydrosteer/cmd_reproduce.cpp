@@ -123,12 +123,6 @@ void register_reproduce(CLI::App& app) {
     settings.tuning.evaluations =
         (o->quick && cmd->count("--evaluations") == 0) ? 6 : o->evaluations;
     settings.tuning.seed = o->seed;
-    if (o->quick) {
-      // Smoke test: the realistic protocol with the smallest budget and one seed each.
-      settings.realistic->evaluations_per_gain = 2;
-      settings.realistic->tuning_seeds = {settings.realistic->tuning_seeds.front()};
-      settings.realistic->fresh_seeds = {settings.realistic->fresh_seeds.front()};
-    }
     settings.threads = o->threads;
     analysis::ReproductionInputs inputs;
     std::filesystem::path report_script;

@@ -14,6 +14,9 @@ namespace {
 
 /// Length of the quick (smoke-test) runs: long enough that the 4.2.3 force is switched on.
 constexpr double kQuickDuration_s = 2.0;
+/// The quick realistic comparison's budget rule: the protocol runs end to end, the result is
+/// not meant to be tuned.
+constexpr int kQuickEvaluationsPerGain = 2;
 
 /// Signals whose settling the report shows: the ABC's parameter estimates (Figure 7) and the
 /// ABSMC-DO observer's disturbance estimate.
@@ -300,7 +303,13 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
     RealisticSettings realistic = *settings.realistic;
     realistic.threads = settings.threads;
     realistic.transient_s = settings.transient_s;
-    if (settings.quick) realistic.duration_s = kQuickDuration_s;
+    if (settings.quick) {
+      realistic.duration_s = kQuickDuration_s;
+      realistic.evaluations_per_gain = kQuickEvaluationsPerGain;
+      // At most the first of each (an empty list stays empty, for compare_realistic to refuse).
+      realistic.tuning_seeds.resize(std::min<std::size_t>(1, realistic.tuning_seeds.size()));
+      realistic.fresh_seeds.resize(std::min<std::size_t>(1, realistic.fresh_seeds.size()));
+    }
     out.realistic = compare_realistic(realistic, inputs.cutting_load, inputs.cutting_load_path,
                                       progress);
   }

@@ -60,7 +60,9 @@ struct ReproductionSettings {
   TuningSettings tuning;         ///< budget and seed, the same for every controller
   double transient_s = 0.5;      ///< metrics also reported after this time
   int threads = 0;               ///< 0: all hardware threads
-  bool quick = false;            ///< 2 s runs (smoke tests; the force window is cut at 2 s)
+  /// Smoke test: 2 s runs (the force window is cut at 2 s), and the realistic protocol at its
+  /// smallest: 2 evaluations per searched gain, only the first tuning and fresh seed.
+  bool quick = false;
   /// Tuned gains given by the user (--gains): skips tuning. One per paper controller.
   std::optional<std::vector<control::ControllerConfig>> given_gains;
   /// The realistic-rig comparison (its own tuning protocol); nullopt: not run.
