@@ -619,8 +619,8 @@ class Report:
                      if v is None or v >= end - 0.5]
         parts = []
         if settled:
-            parts.append("Settled (within 5 % of its range around its final mean): "
-                         + ", ".join(settled) + ".")
+            parts.append("Settled (within 5 % of its range, or 1 % of its projection box, "
+                         "around its final mean): " + ", ".join(settled) + ".")
         if unsettled:
             parts.append(f"Not settled within the {fmt(end)} s run: " + ", ".join(unsettled)
                          + " (still moving in the last 0.5 s).")
@@ -675,8 +675,10 @@ class Report:
                    f"| {settling or 'n/a'} | {fmt(r['observer_error_rms_m_per_s3'])} | "
                    f"{fmt(r['whole_run']['command_total_variation_V_per_s'])} |")
         self.w()
-        self.w("Settling: the time after which the signal stays within 5 % of its range around "
-               "its mean over the last 0.5 s.")
+        self.w("Settling: the time after which the signal stays within a band around its mean "
+               "over the last 0.5 s: an ABC estimate 5 % of its range or 1 % of its projection "
+               "box's width, whichever is larger (analysis::estimate_settling); the ABSMC-DO "
+               "observer's error z2 - D 5 % of D's range.")
         self.w()
         self.w("Gain certificate of the ABSMC-DO gains on each scenario, as `hydrosteer check "
                "gains` prints it (both come from analysis::certify_gains). Continuous-time "
@@ -922,8 +924,13 @@ class Report:
             parts = []
             for row in sc["controllers"]:
                 noisy, clean = row["noisy"]["rmse_m"]["mean"], row["noise_free"]["rmse_m"]["mean"]
-                if noisy and clean is not None and noisy > 0:
-                    share = max(0.0, 1.0 - (clean / noisy) ** 2)
+                if noisy and clean is not None and noisy > 0 and clean > noisy:
+                    # The noise lowers the error: a dead zone or a held state the noise keeps
+                    # moving (e.g. ABC's dead-zoned adaptation, docs/controllers.md).
+                    parts.append(f"{row['controller']} none: its noise-free RMSE "
+                                 f"{mm(clean)} mm exceeds the noisy {mm(noisy)} mm")
+                elif noisy and clean is not None and noisy > 0:
+                    share = 1.0 - (clean / noisy) ** 2
                     parts.append(f"{row['controller']} {fmt(100 * share, 2)} % "
                                  f"({mm(clean)} of {mm(noisy)} mm is deterministic)")
             if parts:

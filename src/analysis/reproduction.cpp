@@ -6,8 +6,11 @@
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
+#include <variant>
 
 #include "hydrosteer/analysis/batch.hpp"
+#include "hydrosteer/control/any_controller.hpp"
 
 namespace hydrosteer::analysis {
 namespace {
@@ -17,17 +20,6 @@ constexpr double kQuickDuration_s = 2.0;
 /// The quick realistic comparison's budget rule: the protocol runs end to end, the result is
 /// not meant to be tuned.
 constexpr int kQuickEvaluationsPerGain = 2;
-
-/// Signals whose settling the report shows: the ABC's parameter estimates (Figure 7) and the
-/// ABSMC-DO observer's disturbance estimate.
-std::vector<std::string> adaptive_signals(const control::ControllerConfig& config) {
-  if (std::holds_alternative<control::AbcGains>(config)) {
-    return {"theta2_estimate_per_s2", "theta3_estimate_per_s", "disturbance_estimate_m_per_s3",
-            "input_gain_ratio_estimate"};
-  }
-  if (std::holds_alternative<control::AbsmcDoGains>(config)) return {"z2_m_per_s3"};
-  return {};
-}
 
 void set_state_acquisition(control::ControllerConfig& config, control::StateAcquisition mode) {
   std::visit(
@@ -49,6 +41,22 @@ void set_default_state_acquisition(control::ControllerConfig& config) {
 }
 
 }  // namespace
+
+std::vector<EstimateSettling> estimate_settling(const sim::Assembly& experiment,
+                                                const control::ControllerConfig& config) {
+  if (!std::holds_alternative<control::AbcGains>(config)) return {};
+  const control::AnyController any = experiment.controller(config);
+  const auto& abc = std::get<control::Abc>(any);
+  const auto judged = [](std::string signal, const control::ProjectionBox& box) {
+    SettlingSpec spec;
+    spec.absolute_band = kEstimateBoxBandFraction * (box.upper - box.lower);
+    return EstimateSettling{std::move(signal), spec};
+  };
+  return {judged("theta2_estimate_per_s2", abc.theta2_box()),
+          judged("theta3_estimate_per_s", abc.theta3_box()),
+          judged("disturbance_estimate_m_per_s3", abc.disturbance_box()),
+          judged("input_gain_ratio_estimate", abc.input_gain_box())};
+}
 
 bool certified_in_report(const control::ControllerConfig& config) noexcept {
   return std::holds_alternative<control::AbsmcDoGains>(config);
@@ -227,9 +235,9 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
             spec.absolute_band = d.empty() ? 0.0 : 0.05 * (*hi - *lo);
             r.settling_s.emplace_back("observer_error_z2_minus_D", settling_time(time, error, spec));
           } else {
-            for (const auto& name : adaptive_signals(config)) {
-              r.settling_s.emplace_back(name,
-                                        settling_time(time, trace.column("controller_" + name)));
+            for (const auto& [name, spec] : estimate_settling(x, config)) {
+              r.settling_s.emplace_back(
+                  name, settling_time(time, trace.column("controller_" + name), spec));
             }
           }
           r.disturbance_rate_bound_m_per_s4 =

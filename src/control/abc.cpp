@@ -1,5 +1,6 @@
 #include "hydrosteer/control/abc.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -80,6 +81,26 @@ bool Abc::set_gains(const AbcGains& gains) noexcept {
   return true;
 }
 
+std::array<double, Abc::kStateSize> Abc::state() const noexcept {
+  std::array<double, kStateSize> x{};
+  const auto estimator = core_.estimator_state();
+  std::copy(estimator.begin(), estimator.end(), x.begin());
+  const std::size_t n = estimator.size();
+  x[n] = estimates_.theta2_per_s2;
+  x[n + 1] = estimates_.theta3_per_s;
+  x[n + 2] = estimates_.disturbance_m_per_s3;
+  x[n + 3] = estimates_.input_gain_ratio;
+  return x;
+}
+
+void Abc::set_state(const std::array<double, kStateSize>& x) noexcept {
+  std::array<double, StateEstimator::kStateSize> estimator{};
+  std::copy(x.begin(), x.begin() + estimator.size(), estimator.begin());
+  core_.set_estimator_state(estimator);
+  const std::size_t n = estimator.size();
+  estimates_ = {x[n], x[n + 1], x[n + 2], x[n + 3]};
+}
+
 double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept {
   return core_.input_gain(sign_u, load_pressure_Pa, gains_.min_radicand_fraction);
 }
@@ -93,11 +114,21 @@ Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   const StateEstimate& x = opening.x;
   const BacksteppingErrors& e = opening.e;
   const double load_pressure_Pa = opening.load_pressure_Pa;
+  const model::DesignModel& model = core_.design_model();
   Estimates& th = estimates_;
+  // Regressors of theta2^, theta3^ (and below of b^): on the reference (desired-trajectory
+  // regressors, the default) or on the estimated state. The remainder x - phi is compensated
+  // with the nominal theta_n, so at theta^ = theta_n both give the same law.
+  const bool on_reference = gains_.adaptation_regressor == AdaptationRegressor::kReference;
+  const double phi2 = on_reference ? r.velocity_m_per_s : x.velocity_m_per_s;
+  const double phi3 = on_reference ? r.acceleration_m_per_s2 : x.acceleration_m_per_s2;
+  const double model_term = model.theta1_per_s3 * x.position_m + th.theta2_per_s2 * phi2 +
+                            model.theta2_per_s2 * (x.velocity_m_per_s - phi2) +
+                            th.theta3_per_s * phi3 +
+                            model.theta3_per_s * (x.acceleration_m_per_s2 - phi3) +
+                            th.disturbance_m_per_s3;
   // Desired b^ w (step 3).
-  const double desired = -gains_.k3_per_s * e.e3 - e.e2 + e.da2 -
-                         core_.design_model().theta1_per_s3 * x.position_m - th.theta2_per_s2 * x.velocity_m_per_s -
-                         th.theta3_per_s * x.acceleration_m_per_s2 - th.disturbance_m_per_s3;
+  const double desired = -gains_.k3_per_s * e.e3 - e.e2 + e.da2 - model_term;
   const double gain = th.input_gain_ratio * nominal_gain(sign(desired), load_pressure_Pa);
   const double unsaturated = desired / gain;
   if (!is_finite(unsaturated)) {
@@ -112,18 +143,37 @@ Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   signals_ = {e.e1, e.e2, e.e3, th.theta2_per_s2, th.theta3_per_s, th.disturbance_m_per_s3,
               th.input_gain_ratio, x.velocity_m_per_s, x.acceleration_m_per_s2, gain, unsaturated};
 
-  // Adaptation (Lyapunov step 3) with the input actually applied.
-  const double w = nominal_gain(sign(command.voltage_V), load_pressure_Pa) * command.voltage_V;
+  // Adaptation (Lyapunov step 3), made robust (Ioannou & Sun, ch. 8): on the dead-zoned e3
+  // (delta = 0 by default) and with the sigma-modification -sigma (theta^ - theta_n). e3 and
+  // the state regressors share the sensor noise, so e3 phi has a non-zero mean even at the true
+  // parameters; integrated, that mean was a drift, with the leakage it is a bounded offset.
+  const double e3 = dead_zone(e.e3, gains_.adaptation_dead_zone_m_per_s2);
+  // b's regressor: the applied input w, or on the reference the nominal input the reference
+  // needs, w_d = yd''' - theta1 yd - theta2_n yd' - theta3_n yd'' (m/s^3).
+  const double w =
+      on_reference ? r.jerk_m_per_s3 - model.theta1_per_s3 * r.position_m -
+                         model.theta2_per_s2 * r.velocity_m_per_s -
+                         model.theta3_per_s * r.acceleration_m_per_s2
+                   : nominal_gain(sign(command.voltage_V), load_pressure_Pa) * command.voltage_V;
   const double T = core_.period_s();
+  const double sigma = gains_.adaptation_leakage_per_s;
+  const Estimates nominal = nominal_estimates();
   th.theta2_per_s2 = projected_step(
-      th.theta2_per_s2, gains_.theta2_adaptation_per_m2 * e.e3 * x.velocity_m_per_s, T, theta2_box_);
+      th.theta2_per_s2,
+      gains_.theta2_adaptation_per_m2 * e3 * phi2 - sigma * (th.theta2_per_s2 - nominal.theta2_per_s2),
+      T, theta2_box_);
   th.theta3_per_s = projected_step(
-      th.theta3_per_s, gains_.theta3_adaptation_s2_per_m2 * e.e3 * x.acceleration_m_per_s2, T,
-      theta3_box_);
+      th.theta3_per_s,
+      gains_.theta3_adaptation_s2_per_m2 * e3 * phi3 - sigma * (th.theta3_per_s - nominal.theta3_per_s),
+      T, theta3_box_);
   th.disturbance_m_per_s3 = projected_step(
-      th.disturbance_m_per_s3, gains_.disturbance_adaptation_per_s2 * e.e3, T, disturbance_box_);
+      th.disturbance_m_per_s3,
+      gains_.disturbance_adaptation_per_s2 * e3 - sigma * (th.disturbance_m_per_s3 - nominal.disturbance_m_per_s3),
+      T, disturbance_box_);
   th.input_gain_ratio = projected_step(
-      th.input_gain_ratio, gains_.input_gain_adaptation_s4_per_m2 * e.e3 * w, T, input_gain_box_);
+      th.input_gain_ratio,
+      gains_.input_gain_adaptation_s4_per_m2 * e3 * w - sigma * (th.input_gain_ratio - nominal.input_gain_ratio),
+      T, input_gain_box_);
   return command;
 }
 

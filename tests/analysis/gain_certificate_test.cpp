@@ -62,17 +62,21 @@ TEST(GainCertificate, AGivenRhoThatEpsCoversPassesTheSwitchingCondition) {
   EXPECT_GE(assumptions, 3u);
 }
 
-// What cannot be checked is NOT CHECKED, never PASS: ABC exposes no state (no sampled-loop
-// analysis) and has no continuous-time certificate here; ABSMC-DO with a sliding-mode
-// differentiator cannot be linearised.
+// What cannot be checked is NOT CHECKED, never PASS: ABC has no continuous-time certificate
+// here, and with a sliding-mode differentiator (its sgn is not held) its sampled loop cannot be
+// linearised either; nor can ABSMC-DO's with one. With its observer, ABC's sampled loop is
+// analysed (it exposes its state).
 TEST(GainCertificate, AnUncheckedConditionIsNotCheckedNeverPass) {
   const Experiment x = make_experiment(paper_scenario(PaperExperiment::kNoDisturbance));
-  const GainCertificate abc = certify_gains(x, control::AbcGains{}, "the paper's gains");
+  control::AbcGains abc_sliding;
+  abc_sliding.state_acquisition = control::StateAcquisition::kDifferentiator;
+  const GainCertificate abc = certify_gains(x, abc_sliding, "test");
   EXPECT_EQ(line(abc, "spectral radius").verdict, Verdict::kNotChecked);
   EXPECT_EQ(line(abc, "gain margin").verdict, Verdict::kNotChecked);
   EXPECT_EQ(abc.result, Verdict::kNotChecked);
   EXPECT_EQ(abc.text.find("[PASS]"), std::string::npos) << abc.text;
-  EXPECT_NE(abc.text.find("does not expose its state"), std::string::npos);
+  const GainCertificate abc_observer = certify_gains(x, control::AbcGains{}, "the paper's gains");
+  EXPECT_NE(line(abc_observer, "spectral radius").verdict, Verdict::kNotChecked);
 
   control::AbsmcDoGains sliding;
   sliding.state_acquisition = control::StateAcquisition::kDifferentiator;

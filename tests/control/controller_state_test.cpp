@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "hydrosteer/control/abc.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
 #include "hydrosteer/control/arc_leso.hpp"
 #include "hydrosteer/control/pid.hpp"
@@ -16,6 +17,7 @@
 namespace hydrosteer::control {
 namespace {
 
+static_assert(ControllerWithState<Abc>);
 static_assert(ControllerWithState<AbsmcDo>);
 static_assert(ControllerWithState<ArcLeso>);
 static_assert(ControllerWithState<Pid>);
@@ -83,6 +85,11 @@ TEST(ControllerState, AFreshControllerGivenTheStateContinuesBitForBit) {
   continues_bit_for_bit(Pid(pid, kPeriod_s));
   continues_bit_for_bit(Proportional(ProportionalGains{}, kPeriod_s));
   continues_bit_for_bit(ArcLeso(ArcLesoGains{}, plant, kPeriod_s));
+  continues_bit_for_bit(Abc(AbcGains{}, plant, kPeriod_s));
+  AbcGains classical;  // the state regressors and no dead zone: every estimate moves each step
+  classical.adaptation_regressor = AdaptationRegressor::kState;
+  classical.adaptation_dead_zone_m_per_s2 = 0.0;
+  continues_bit_for_bit(Abc(classical, plant, kPeriod_s));
 }
 
 TEST(ControllerState, HoldSwitchingFreezesEpsSgnSAtTheLastUpdatesValue) {

@@ -163,7 +163,7 @@ void expect_predicted_through(const C& prototype, std::size_t velocity_signal,
 // Measured at this drop (velocity gap on the first good sample after it, new / emulated old
 // contract; RMS error after 1 s relative to the twin, new / old, for 1 and 3 NaN samples):
 //   PID       8.5 / 46.5 mm/s (3 NaN: 11.4 / 49.0); RMS +0.0 / +0.3 % (3 NaN: -0.0 / +1.5 %)
-//   ABC       0.9 / 23.1 mm/s (3 NaN:  0.7 / 27.0); RMS +0.5 / +2.5 % (3 NaN: +3.2 / +12 %)
+//   ABC       0.5 / 26.3 mm/s (3 NaN:  0.1 / 27.6); RMS +0.6 / +1.8 % (3 NaN: +0.8 / +19 %)
 //   ABSMC-DO  0.5 / 28.5 mm/s (3 NaN:  3.1 / 35.7); RMS -3.6 / -0.9 % (3 NaN: +3.0 / +22 %)
 // (PID's gap is its filtered velocity's noise: T_f = 2 ms on 30 um position noise.)
 TEST(DroppedSample, PidHoldsItsCommandAndIntegratorAndPredictsItsDerivativeFilter) {

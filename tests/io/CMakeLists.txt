@@ -97,5 +97,5 @@ if(TARGET hydrosteer_cli)
   add_test(NAME cli.check_gains_indefinite_fails_exit_1
            COMMAND sh -c "'${cli}' check gains --k1 1 --k2 0.01 --k3 0.1 --c1 3 --c2 0.01; test $? -eq 1")
   add_test(NAME cli.check_gains_unchecked_is_never_pass_exit_4
-           COMMAND sh -c "'${cli}' check gains --controller abc > '${out}.abc'; code=$?; cat '${out}.abc'; test $code -eq 4 && grep -q 'NOT CHECKED' '${out}.abc' && ! grep -q 'PASS' '${out}.abc'")
+           COMMAND sh -c "printf '[controller]\\ntype = \"abc\"\\nstate_acquisition = \"differentiator\"\\n' | '${cli}' check gains --config - > '${out}.abc'; code=$?; cat '${out}.abc'; test $code -eq 4 && grep -q 'NOT CHECKED' '${out}.abc' && ! grep -q 'PASS' '${out}.abc'")
 endif()

@@ -28,6 +28,20 @@ struct ComparedController {
   control::ControllerConfig config;
 };
 
+/// How the report judges the settling of a controller's adaptive estimates: each estimate (its
+/// trace column without "controller_") with the band it must stay in around its final mean,
+/// the larger of 5 % of its range and kEstimateBoxBandFraction of its projection box's width.
+/// An estimate confined to 1 % of the prior uncertainty its box states has settled, even while
+/// the sensor noise moves it inside that band; a drift leaves the band. ABC only: ABSMC-DO's
+/// observer is judged against the true disturbance, the other laws adapt nothing.
+inline constexpr double kEstimateBoxBandFraction = 0.01;
+struct EstimateSettling {
+  std::string signal;
+  SettlingSpec spec;
+};
+[[nodiscard]] std::vector<EstimateSettling> estimate_settling(
+    const sim::Assembly& experiment, const control::ControllerConfig& config);
+
 /// The paper's printed gains (Section 4.1) as configurations. PID's kp = 0.0005, ki = 0.04,
 /// kd = 1.5 have no stated units: they are taken literally in SI (V/m, V/(m s), V s/m), which
 /// makes the loop almost open; the report says so. ABC (k1 100, k2 30, k3 50) and ABSMC-DO

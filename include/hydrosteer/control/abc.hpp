@@ -15,6 +15,11 @@
 ///   theta2^' = Proj(gamma2 e3 x2),  theta3^' = Proj(gamma3 e3 x3),  d^' = Proj(gamma_d e3),
 ///   b^' = Proj(gamma_b e3 w)
 /// gives V3' = -k1 e1^2 - k2 e2^2 - k3 e3^2 (+ a non-positive projection term).
+/// Robust adaptation (Ioannou & Sun ch. 8): each law also gets the sigma-modification
+/// -sigma (estimate - nominal) (default sigma = 10/s), optionally a dead zone on e3, and the
+/// regressors may be the reference's instead of the estimated state's (docs/controllers.md,
+/// "ABC": e3 and x2, x3, w share the sensor noise, which without the leakage made the estimates
+/// drift for the whole run).
 /// Projection boxes: theta2, theta3 in [r theta_n, theta_n / r] (both negative, r = the bound
 /// ratio), |d| <= d_max, b in [b_min, b_max] with b_min > 0 so the law is never singular.
 /// The estimates are integrated by explicit Euler at the control period and clamped (the
@@ -38,6 +43,12 @@
 
 namespace hydrosteer::control {
 
+/// What the adaptation laws multiply e3 by (docs/controllers.md, "ABC").
+enum class AdaptationRegressor : std::uint8_t {
+  kState = 0,      ///< the estimated x2, x3 and the applied w (the classical law, default)
+  kReference = 1,  ///< desired-trajectory regressors yd', yd'', w_d: no measurement noise
+};
+
 /// The shared gains (backstepping_core.hpp) with the paper's k1 = 100, k2 = 30, and ABC's own.
 struct AbcGains : BacksteppingGains {
   static constexpr std::string_view kTypeName = "abc";
@@ -51,6 +62,12 @@ struct AbcGains : BacksteppingGains {
   double max_abs_disturbance_m_per_s3 = 5000.0;   ///< d_max
   double min_input_gain_ratio = 0.5;              ///< b_min
   double max_input_gain_ratio = 2.0;              ///< b_max
+  // Robust adaptation (docs/controllers.md, "Robust adaptation"): sigma = 10/s, a memory of
+  // 0.1 s, settled every estimate in the measured sweep and lowered the RMSE; a dead zone
+  // (delta > 0) also stops the drift but costs tracking where the noise is low, so it is off.
+  double adaptation_leakage_per_s = 10.0;      ///< sigma of the sigma-modification, 1/s
+  double adaptation_dead_zone_m_per_s2 = 0.0;  ///< delta: no adaptation while |e3| <= delta, m/s^2
+  AdaptationRegressor adaptation_regressor = AdaptationRegressor::kState;
 };
 
 /// Every rule the gains must satisfy (the table's bounds; the input-gain ratio box ordered and
@@ -85,6 +102,12 @@ class Abc {
     double input_gain_ratio;
   };
   [[nodiscard]] Estimates estimates() const noexcept { return estimates_; }
+
+  /// The controller's memory (controller_state.hpp): the state estimator's, then theta2^
+  /// (1/s^2), theta3^ (1/s), d^ (m/s^3) and b^ (1).
+  static constexpr std::size_t kStateSize = StateEstimator::kStateSize + 4;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
+  void set_state(const std::array<double, kStateSize>& x) noexcept;
   [[nodiscard]] const model::DesignModel& design_model() const noexcept {
     return core_.design_model();
   }
@@ -113,7 +136,7 @@ template <>
 struct Describe<control::AbcGains> {
   using G = control::AbcGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 15>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 17>{{
       {"k1_per_s", "1/s", &G::k1_per_s, kPositive, "Backstepping gain k1 (paper: 100)."},
       {"k2_per_s", "1/s", &G::k2_per_s, kPositive, "Backstepping gain k2 (paper: 30)."},
       {"k3_per_s", "1/s", &G::k3_per_s, kPositive, "Backstepping gain k3 (paper: 50)."},
@@ -142,10 +165,25 @@ struct Describe<control::AbcGains> {
        kPositive, control::kObserverBandwidthDoc},
       {"output_limit_V", "V", &G::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V."},
+      {"adaptation_leakage_per_s", "1/s", &G::adaptation_leakage_per_s, {0.0, 1.0e3},
+       "sigma of the sigma-modification: every law gets -sigma (estimate - nominal), so the "
+       "noise-driven bias of e3 times its regressor makes a bounded offset instead of a drift "
+       "(0: the classical law; estimates then forget within about 3/sigma s)."},
+      {"adaptation_dead_zone_m_per_s2", "m/s^2", &G::adaptation_dead_zone_m_per_s2,
+       kNonNegative,
+       "Dead zone delta of the adaptation: the laws integrate e3 - sat(e3, delta), so an e3 "
+       "within the noise band |e3| <= delta adapts nothing (0: the classical law)."},
   }};
-  static constexpr auto choices = std::tuple{ChoiceFieldInfo<G, control::StateAcquisition, 4>{
-      "state_acquisition", &G::state_acquisition, control::kStateAcquisitionNames,
-      control::kStateAcquisitionDoc}};
+  static constexpr auto choices = std::tuple{
+      ChoiceFieldInfo<G, control::StateAcquisition, 4>{
+          "state_acquisition", &G::state_acquisition, control::kStateAcquisitionNames,
+          control::kStateAcquisitionDoc},
+      ChoiceFieldInfo<G, control::AdaptationRegressor, 2>{
+          "adaptation_regressor", &G::adaptation_regressor, {"state", "reference"},
+          "Regressors of the adaptation: 'state' (default: the estimated x2, x3 and the applied "
+          "input w) or 'reference' (the reference's yd', yd'' and the nominal input w_d it "
+          "needs, so measurement noise does not enter them; under an external force the "
+          "estimates run to their box faces, docs/controllers.md)."}};
 };
 
 }  // namespace hydrosteer

@@ -31,4 +31,11 @@ struct ProjectionBox {
   return clamp_to(estimate + step_s * project_rate(estimate, rate, box), box.lower, box.upper);
 }
 
+/// Continuous dead zone: 0 for |x| <= width, x -+ width beyond (Ioannou & Sun sec. 8.5.4).
+/// Adaptation on dead_zone(e, delta) stops inside the band the noise alone fills, and keeps
+/// the sign and the Lyapunov argument of the law outside it.
+[[nodiscard]] inline double dead_zone(double x, double width) noexcept {
+  return x - clamp_symmetric(x, width);
+}
+
 }  // namespace hydrosteer::control
