@@ -33,7 +33,7 @@ struct Describe<io::RuntimeSettings> {
   using S = io::RuntimeSettings;
   static constexpr std::string_view section = "runtime";
   static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 5>{{
+  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 4>{{
       {"fifo_priority", "1", &S::fifo_priority, 0, 99,
        "SCHED_FIFO priority of the loop thread (1..99); 0 keeps SCHED_OTHER. Without the "
        "privilege the loop runs without it (one warning, recorded in rt_stats.json)."},

@@ -116,17 +116,40 @@ void for_each_row(const Rows& rows, F&& f) {
   std::apply([&](const auto&... row) { (f(row), ...); }, rows);
 }
 
+/// True when every row of `rows` has a key and a member. A std::array declared with more rows
+/// than it is given value-initialises the rest (empty key, null member pointer), and
+/// dereferencing such a row is undefined behaviour; for_each_table refuses it at compile time.
+template <class Rows>
+[[nodiscard]] constexpr bool rows_complete(const Rows& rows) {
+  return std::apply(
+      [](const auto&... row) { return ((!row.key.empty() && row.member != nullptr) && ...); },
+      rows);
+}
+
 /// Calls f(rows) for each row container `Describe<S>` has (fields, then the optional int_fields,
 /// choices, bool_fields and string_fields): the one walk every loader, writer and doc generator
 /// shares.
 template <class S, class F>
 void for_each_table(F&& f) {
   using D = Describe<S>;
+  static_assert(rows_complete(D::fields), "a fields row without key or member: array too long?");
   f(D::fields);
-  if constexpr (requires { D::int_fields; }) f(D::int_fields);
-  if constexpr (requires { D::choices; }) f(D::choices);
-  if constexpr (requires { D::bool_fields; }) f(D::bool_fields);
-  if constexpr (requires { D::string_fields; }) f(D::string_fields);
+  if constexpr (requires { D::int_fields; }) {
+    static_assert(rows_complete(D::int_fields), "an int_fields row without key or member");
+    f(D::int_fields);
+  }
+  if constexpr (requires { D::choices; }) {
+    static_assert(rows_complete(D::choices), "a choices row without key or member");
+    f(D::choices);
+  }
+  if constexpr (requires { D::bool_fields; }) {
+    static_assert(rows_complete(D::bool_fields), "a bool_fields row without key or member");
+    f(D::bool_fields);
+  }
+  if constexpr (requires { D::string_fields; }) {
+    static_assert(rows_complete(D::string_fields), "a string_fields row without key or member");
+    f(D::string_fields);
+  }
 }
 
 /// The spelling that selects variant alternative T: T::kTypeName (controllers) or
