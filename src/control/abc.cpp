@@ -116,8 +116,8 @@ Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   const double load_pressure_Pa = opening.load_pressure_Pa;
   const model::DesignModel& model = core_.design_model();
   Estimates& th = estimates_;
-  // Regressors of theta2^, theta3^ (and below of b^): on the reference (desired-trajectory
-  // regressors, the default) or on the estimated state. The remainder x - phi is compensated
+  // Regressors of theta2^, theta3^ (and below of b^): on the estimated state (the default) or
+  // on the reference (desired-trajectory regressors). The remainder x - phi is compensated
   // with the nominal theta_n, so at theta^ = theta_n both give the same law.
   const bool on_reference = gains_.adaptation_regressor == AdaptationRegressor::kReference;
   const double phi2 = on_reference ? r.velocity_m_per_s : x.velocity_m_per_s;
@@ -158,22 +158,19 @@ Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
   const double T = core_.period_s();
   const double sigma = gains_.adaptation_leakage_per_s;
   const Estimates nominal = nominal_estimates();
-  th.theta2_per_s2 = projected_step(
-      th.theta2_per_s2,
-      gains_.theta2_adaptation_per_m2 * e3 * phi2 - sigma * (th.theta2_per_s2 - nominal.theta2_per_s2),
-      T, theta2_box_);
-  th.theta3_per_s = projected_step(
-      th.theta3_per_s,
-      gains_.theta3_adaptation_s2_per_m2 * e3 * phi3 - sigma * (th.theta3_per_s - nominal.theta3_per_s),
-      T, theta3_box_);
-  th.disturbance_m_per_s3 = projected_step(
-      th.disturbance_m_per_s3,
-      gains_.disturbance_adaptation_per_s2 * e3 - sigma * (th.disturbance_m_per_s3 - nominal.disturbance_m_per_s3),
-      T, disturbance_box_);
-  th.input_gain_ratio = projected_step(
-      th.input_gain_ratio,
-      gains_.input_gain_adaptation_s4_per_m2 * e3 * w - sigma * (th.input_gain_ratio - nominal.input_gain_ratio),
-      T, input_gain_box_);
+  // One explicit Euler step of theta^' = Proj(gradient - sigma (theta^ - theta_n)).
+  const auto adapt = [&](double estimate, double nominal_value, double gradient,
+                         const ProjectionBox& box) noexcept {
+    return projected_step(estimate, gradient - sigma * (estimate - nominal_value), T, box);
+  };
+  th.theta2_per_s2 = adapt(th.theta2_per_s2, nominal.theta2_per_s2,
+                           gains_.theta2_adaptation_per_m2 * e3 * phi2, theta2_box_);
+  th.theta3_per_s = adapt(th.theta3_per_s, nominal.theta3_per_s,
+                          gains_.theta3_adaptation_s2_per_m2 * e3 * phi3, theta3_box_);
+  th.disturbance_m_per_s3 = adapt(th.disturbance_m_per_s3, nominal.disturbance_m_per_s3,
+                                  gains_.disturbance_adaptation_per_s2 * e3, disturbance_box_);
+  th.input_gain_ratio = adapt(th.input_gain_ratio, nominal.input_gain_ratio,
+                              gains_.input_gain_adaptation_s4_per_m2 * e3 * w, input_gain_box_);
   return command;
 }
 
