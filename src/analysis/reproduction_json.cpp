@@ -84,6 +84,7 @@ json certificate_json(const GainCertificate& g) {
                 {"not_analysed_reason", a.not_analysed_reason},
                 {"control_period_s", number(a.control_period_s)},
                 {"sensor_delay_periods", a.sensor_delay_periods},
+                {"actuator_delay_periods", a.actuator_delay_periods},
                 {"worst_spectral_radius", number(a.worst_spectral_radius)},
                 {"worst_time_s", number(a.worst_time_s)},
                 {"spectral_radius_verdict", verdict_of("spectral radius")},

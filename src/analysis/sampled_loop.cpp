@@ -229,7 +229,12 @@ SampledLoopAnalysis analyse_sampled_loop(const sim::Assembly& experiment,
   const sim::Scenario& scenario = quiet.scenario();
   SampledLoopAnalysis out;
   out.control_period_s = scenario.simulation.control_period_s;
-  out.sensor_delay_periods = scenario.sensors.ideal ? 0 : scenario.sensors.position.delay_samples;
+  const double period_s = scenario.simulation.control_period_s;
+  out.sensor_delay_periods =
+      scenario.sensors.ideal ? 0.0
+                             : scenario.sensors.position.delay_samples +
+                                   scenario.sensors.position.delay_s / period_s;
+  out.actuator_delay_periods = scenario.actuator.delay_s / period_s;
   out.dynamic_valve = scenario.plant.valve.dynamics == model::ValveDynamics::kSecondOrder;
   out.max_added_delay_periods = settings.max_added_delay_periods;
   const bool sliding_differentiator = std::visit(

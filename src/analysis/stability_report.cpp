@@ -163,9 +163,13 @@ std::string points_text(const SampledLoopAnalysis& a) {
 void sampled_lines(const CertificateOptions& options, GainCertificate& c, std::string& text) {
   const SampledLoopAnalysis& a = c.sampled;
   text += fmt::format(
-      "Sampled-loop analysis (the code's one-period map at T = {:g} ms, sensor delay {} "
-      "period(s), {} valve; noise and quantisation off; analysis/sampled_loop.hpp)\n",
-      a.control_period_s * 1e3, a.sensor_delay_periods, a.dynamic_valve ? "second-order" : "static");
+      "Sampled-loop analysis (the code's one-period map at T = {:g} ms, sensor delay {:g} "
+      "period(s){}, {} valve; noise and quantisation off; analysis/sampled_loop.hpp)\n",
+      a.control_period_s * 1e3, a.sensor_delay_periods,
+      a.actuator_delay_periods > 0.0
+          ? fmt::format(", actuator delay {:g} period(s)", a.actuator_delay_periods)
+          : std::string(),
+      a.dynamic_valve ? "second-order" : "static");
   std::vector<CertificateLine> lines;
   const std::string conditions[3] = {
       "spectral radius of the frozen one-period Jacobian < 1 at every operating point",

@@ -50,7 +50,19 @@ std::vector<FieldError> validate(const Scenario& s) {
       {"position", &s.sensors.position},
       {"pressure1", &s.sensors.pressure1},
       {"pressure2", &s.sensors.pressure2}};
+  const double period_s = s.simulation.control_period_s;
+  const auto check_delay = [&](const std::string& key, int whole, double delay_s) {
+    if (!(period_s > 0.0) || delay_s == 0.0) return;
+    const double periods = static_cast<double>(whole) + delay_s / period_s;
+    if (!(periods <= static_cast<double>(kMaxDelayPeriods))) {
+      errors.push_back({key, delay_s,
+                        fmt::format("the delay is {:g} control periods of {:g} s in all; at most "
+                                    "{} are allowed",
+                                    periods, period_s, kMaxDelayPeriods)});
+    }
+  };
   for (const auto& [name, channel] : channels) {
+    check_delay(fmt::format("sensors.{}.delay_s", name), channel->delay_samples, channel->delay_s);
     if (!(channel->max_value > channel->min_value)) {
       errors.push_back({fmt::format("sensors.{}.max_value", name), channel->max_value,
                         fmt::format("must exceed min_value ({:g})", channel->min_value)});
@@ -61,6 +73,7 @@ std::vector<FieldError> validate(const Scenario& s) {
                                     channel->max_value - channel->min_value)});
     }
   }
+  check_delay("actuator.delay_s", 0, s.actuator.delay_s);
   if (!(s.actuator.max_voltage_V > s.actuator.min_voltage_V)) {
     errors.push_back({"actuator.max_voltage_V", s.actuator.max_voltage_V,
                       fmt::format("must exceed min_voltage_V ({:g} V)", s.actuator.min_voltage_V)});

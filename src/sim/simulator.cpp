@@ -1,5 +1,6 @@
 #include "hydrosteer/sim/simulator.hpp"
 
+#include <algorithm>
 #include <array>
 #include <stdexcept>
 
@@ -37,6 +38,7 @@ Simulator::Simulator(const model::Plant& plant, std::shared_ptr<const TabulatedR
       disturbance_(std::move(disturbance)),
       sensors_(sensors, settings.control_period_s),
       actuator_(actuator),
+      actuator_delay_(actuator, settings.control_period_s),
       settings_(settings) {
   if (!(settings.duration_s > 0.0) || !std::isfinite(settings.duration_s)) {
     throw std::invalid_argument("simulation.duration_s must be finite and > 0 s");
@@ -102,9 +104,28 @@ void Simulator::require_control_period(double controller_period_s) const {
 
 model::PlantState Simulator::start() noexcept {
   sensors_.reset();
+  actuator_delay_.reset();
   model::PlantState state = plant_.rest_state(settings_.initial_position_m);
   plant_.constrain(state, model::PlantInput{0.0, 0.0});
+  // Before t = 0 the plant rests in this state: what a delayed channel reads first.
+  for (std::size_t c = 0; c < Sensors::kChannels; ++c) {
+    if (sensors_.tap_offset_s(c) > 0.0) sensors_.record_tap(c, state);
+  }
   return state;
+}
+
+void Simulator::read_sensor_memory(std::span<double> out) const noexcept {
+  if (out.size() != sensor_memory_size()) return;
+  const std::size_t n = sensors_.memory_size();
+  sensors_.read_memory(out.first(n));
+  actuator_delay_.read_memory(out.subspan(n));
+}
+
+void Simulator::write_sensor_memory(std::span<const double> in) noexcept {
+  if (in.size() != sensor_memory_size()) return;
+  const std::size_t n = sensors_.memory_size();
+  sensors_.write_memory(in.first(n));
+  actuator_delay_.write_memory(in.subspan(n));
 }
 
 Simulator::Sample Simulator::sample(std::int64_t k, const model::PlantState& state) noexcept {
@@ -118,19 +139,65 @@ Simulator::Sample Simulator::sample(std::int64_t k, const model::PlantState& sta
 }
 
 RunStatus Simulator::step(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
-  if (!advance_plant(state, k, voltage_V)) return RunStatus::kIntegratorFailure;
+  if (!integrate_period(state, k, actuator_delay_.push(voltage_V))) {
+    return RunStatus::kIntegratorFailure;
+  }
   return check(state);
 }
 
 bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
+  return integrate_period(state, k, ActuatorDelayLine::Held{voltage_V, voltage_V, 0.0});
+}
+
+bool Simulator::integrate_period(model::PlantState& state, std::int64_t k,
+                                 const ActuatorDelayLine::Held& held) noexcept {
   const double tc = settings_.control_period_s;
+  const bool split = held.switch_offset_s > 0.0;
   if (settings_.integrator == PlantIntegrator::kCvode) {
-    const bool ok = reference_integrator_->advance(plant_, disturbance_, state,
-                                                   static_cast<double>(k) * tc,
-                                                   static_cast<double>(k + 1) * tc, voltage_V);
-    plant_.constrain(state, model::PlantInput{voltage_V, 0.0});
-    return ok;
+    if (!split) return integrate_segment_cvode(state, k, 0.0, tc, held.after_V);
+    return integrate_segment_cvode(state, k, 0.0, held.switch_offset_s, held.before_V) &&
+           integrate_segment_cvode(state, k, held.switch_offset_s, tc, held.after_V);
   }
+  if (split) {
+    integrate_segment(state, k, 0.0, held.switch_offset_s, held.before_V);
+    integrate_segment(state, k, held.switch_offset_s, tc, held.after_V);
+  } else {
+    integrate_segment(state, k, 0.0, tc, held.after_V);
+  }
+  return true;
+}
+
+bool Simulator::integrate_segment_cvode(model::PlantState& state, std::int64_t k, double begin_s,
+                                        double end_s, double voltage_V) noexcept {
+  const double t_k = static_cast<double>(k) * settings_.control_period_s;
+  const model::PlantInput held{voltage_V, 0.0};
+  // Stop at each tap instant inside the segment, in time order (at most one per channel).
+  double from_s = begin_s;
+  for (;;) {
+    double next_s = end_s;
+    for (std::size_t c = 0; c < Sensors::kChannels; ++c) {
+      const double tap = sensors_.tap_offset_s(c);
+      if (tap > from_s && tap < next_s) next_s = tap;
+    }
+    const double t1 = next_s == settings_.control_period_s
+                          ? static_cast<double>(k + 1) * settings_.control_period_s
+                          : t_k + next_s;
+    const bool ok = reference_integrator_->advance(plant_, disturbance_, state, t_k + from_s, t1,
+                                                   voltage_V);
+    plant_.constrain(state, held);
+    if (!ok) return false;
+    for (std::size_t c = 0; c < Sensors::kChannels; ++c) {
+      const double tap = sensors_.tap_offset_s(c);
+      if (tap > from_s && tap <= next_s) sensors_.record_tap(c, state);
+    }
+    if (next_s >= end_s) return true;
+    from_s = next_s;
+  }
+}
+
+void Simulator::integrate_segment(model::PlantState& state, std::int64_t k, double begin_s,
+                                  double end_s, double voltage_V) noexcept {
+  const double tc = settings_.control_period_s;
   double step_start = 0.0;
   const auto rate = [this, voltage_V, &step_start](double t,
                                                    const model::PlantState& x) noexcept {
@@ -138,17 +205,61 @@ bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double v
   };
   const model::PlantInput held{voltage_V, 0.0};
   plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
-  const int n = substeps_for(state, voltage_V);
-  const double h = tc / n;
+  const int per_period = substeps_for(state, voltage_V);
+  // A whole period: N_k sub-steps of T/N_k. A part of one (the actuator's switch splits the
+  // period): the same step length or shorter, at least one sub-step.
+  const bool whole = begin_s == 0.0 && end_s == tc;
+  const int n = whole ? per_period
+                      : std::max(1, static_cast<int>(std::ceil(per_period * (end_s - begin_s) / tc)));
+  const double h = whole ? tc / n : (end_s - begin_s) / n;
+  const bool euler = settings_.integrator == PlantIntegrator::kEuler;
+  const bool taps = sensors_.has_taps();
   for (int j = 0; j < n; ++j) {
-    // Sub-step start time from integer indices: t = t_k + j h, no accumulation.
-    const double t = static_cast<double>(k) * tc + static_cast<double>(j) * h;
+    // Sub-step start time from integer indices: t = t_k + begin + j h, no accumulation.
+    const double offset = begin_s + static_cast<double>(j) * h;
+    const double t = static_cast<double>(k) * tc + offset;
     step_start = t;
-    state = settings_.integrator == PlantIntegrator::kEuler ? euler_step(rate, t, state, h)
-                                                            : rk4_step(rate, t, state, h);
+    const double offset_end = j + 1 == n ? end_s : begin_s + static_cast<double>(j + 1) * h;
+    bool tapped = false;
+    if (taps) {
+      for (std::size_t c = 0; c < Sensors::kChannels; ++c) {
+        const double tap = sensors_.tap_offset_s(c);
+        tapped = tapped || (tap > offset && tap <= offset_end);
+      }
+    }
+    if (!tapped) {
+      state = euler ? euler_step(rate, t, state, h) : rk4_step(rate, t, state, h);
+      plant_.constrain(state, held);
+      continue;
+    }
+    // The same step with its first slope kept, and the slope at its end (the left limit of the
+    // force): the two slopes and two states of RK4's cubic Hermite dense output.
+    const model::PlantState x0 = state;
+    const model::PlantState f0 = rate(t, x0);
+    state = euler ? euler_step_from(x0, h, f0) : rk4_step_from(rate, t, x0, h, f0);
     plant_.constrain(state, held);
+    const model::PlantState f1 = rate(t + h, state);
+    record_taps(offset, offset_end, h, x0, f0, state, f1);
   }
-  return true;
+}
+
+void Simulator::record_taps(double offset_s, double offset_end_s, double h,
+                            const model::PlantState& x0, const model::PlantState& f0,
+                            const model::PlantState& x1, const model::PlantState& f1) noexcept {
+  for (std::size_t c = 0; c < Sensors::kChannels; ++c) {
+    const double tap = sensors_.tap_offset_s(c);
+    if (!(tap > offset_s && tap <= offset_end_s)) continue;
+    // Cubic Hermite basis at theta in (0, 1]: x(theta) = h00 x0 + h10 h f0 + h01 x1 + h11 h f1.
+    const double theta = std::min(1.0, (tap - offset_s) / h);
+    const double t2 = theta * theta;
+    const double t3 = t2 * theta;
+    const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+    const double h10 = t3 - 2.0 * t2 + theta;
+    const double h01 = -2.0 * t3 + 3.0 * t2;
+    const double h11 = t3 - t2;
+    const model::PlantState at_tap(h00 * x0 + (h10 * h) * f0 + h01 * x1 + (h11 * h) * f1);
+    sensors_.record_tap(c, at_tap);
+  }
 }
 
 void Simulator::step_lockstep(std::span<Simulator* const> simulators,
@@ -173,7 +284,9 @@ void Simulator::step_lockstep(std::span<Simulator* const> simulators,
   for (std::size_t i = 0; i < count; ++i) {
     Simulator& s = *simulators[i];
     RunCursor& c = *cursors[i];
-    if (s.settings_.integrator != PlantIntegrator::kRk4 || lane_count == kMaxLockstepRuns) {
+    // A run with delays inside the period (actuator switch, sensor taps) steps alone.
+    if (s.settings_.integrator != PlantIntegrator::kRk4 || lane_count == kMaxLockstepRuns ||
+        s.delays_inside_period()) {
       statuses[i] = s.step(c.state, c.next_tick, c.held_voltage_V);
       continue;
     }

@@ -72,9 +72,7 @@ TEST(SampledLoop, TheCommandRowOfAProportionalLoopIsMinusItsGainOnWhatTheLawRead
 // The product of the frozen Jacobians along the run predicts what happens to a small
 // perturbation of the real (nonlinear) loop over 20 periods: the finite differences are right,
 // sensor memory and controller state included.
-TEST(SampledLoop, JacobiansPredictTheSimulatedGrowthOfASmallPerturbation) {
-  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
-  s.sensors.position.delay_samples = 1;  // the delay line takes part
+void expect_jacobians_predict_the_simulated_growth(const sim::Scenario& s) {
   const sim::Assembly x(noise_free(s));
   const control::AbsmcDo law(control::AbsmcDoGains{}, x.design_plant(), 1e-3);
   SampledLoopMap<control::AbsmcDo> map(x, law);
@@ -105,6 +103,23 @@ TEST(SampledLoop, JacobiansPredictTheSimulatedGrowthOfASmallPerturbation) {
     EXPECT_NEAR(simulated[i], predicted[i], 1e-3 * scale) << "coordinate " << i;
   }
   EXPECT_GT(predicted.norm(), 0.0);
+}
+
+TEST(SampledLoop, JacobiansPredictTheSimulatedGrowthOfASmallPerturbation) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.sensors.position.delay_samples = 1;  // the delay line takes part
+  expect_jacobians_predict_the_simulated_growth(s);
+}
+
+// The same with delays inside the period: the position's tap and the actuator's delayed
+// commands are loop state too (sim::Simulator::read_sensor_memory).
+TEST(SampledLoop, JacobiansPredictTheGrowthWithFractionalSensorAndActuatorDelays) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.sensors.position.delay_s = 1.5e-3;  // one line entry and one tap
+  s.actuator.delay_s = 0.4e-3;          // one command still to reach the valve
+  const sim::Assembly x(noise_free(s));
+  ASSERT_EQ(x.simulator().sensor_memory_size(), 3U);
+  expect_jacobians_predict_the_simulated_growth(s);
 }
 
 // The stable case: the paper's ABSMC-DO gains on the paper's rig at 1 kHz (static valve). The

@@ -101,7 +101,9 @@ struct SampledLoopAnalysis {
   bool analysed = false;
   std::string not_analysed_reason;  ///< why not, when !analysed
   double control_period_s = 0.0;
-  int sensor_delay_periods = 0;     ///< the position channel's delay_samples
+  /// The position channel's delay, in periods (delay_samples + delay_s / T: may be fractional).
+  double sensor_delay_periods = 0.0;
+  double actuator_delay_periods = 0.0;  ///< the actuator's delay_s / T
   bool dynamic_valve = false;
   std::size_t plant_states = 0, sensor_states = 0, controller_states = 0, inert_states = 0;
   /// Held discontinuous term, e.g. "eps sgn(s) (eq. 19)"; empty when none was held.

@@ -34,14 +34,27 @@ template <class State>
 }
 }  // namespace rk4
 
-/// One classical RK4 step of size h from (t, x); fourth-order accurate.
+/// One classical RK4 step of size h from (t, x) whose first slope k1 = f(t, x) the caller has
+/// already (a step that also interpolates inside itself needs it: Simulator's sensor taps).
 template <class State, class System>
-[[nodiscard]] State rk4_step(const System& f, double t, const State& x, double h) noexcept {
-  const State k1 = f(t, x);
+[[nodiscard]] State rk4_step_from(const System& f, double t, const State& x, double h,
+                                  const State& k1) noexcept {
   const State k2 = f(rk4::stage_time(t, h, 1), rk4::stage_state(x, h, 1, k1));
   const State k3 = f(rk4::stage_time(t, h, 2), rk4::stage_state(x, h, 2, k2));
   const State k4 = f(rk4::stage_time(t, h, 3), rk4::stage_state(x, h, 3, k3));
   return rk4::combine(x, h, k1, k2, k3, k4);
+}
+
+/// One classical RK4 step of size h from (t, x); fourth-order accurate.
+template <class State, class System>
+[[nodiscard]] State rk4_step(const System& f, double t, const State& x, double h) noexcept {
+  return rk4_step_from(f, t, x, h, State(f(t, x)));
+}
+
+/// One explicit Euler step from its slope k1 = f(t, x).
+template <class State>
+[[nodiscard]] State euler_step_from(const State& x, double h, const State& k1) noexcept {
+  return State(x + h * k1);
 }
 
 /// One explicit Euler step; first-order accurate.

@@ -11,7 +11,12 @@
 ///   5. record tick k (state, reference, measurement, command, u_k, F_L(t_k), controller signals)
 ///   6. hold u_k and integrate the plant over [t_k, t_k+1] in N_k sub-steps (N, or more when the
 ///      adaptive rule asks for it), the external force evaluated at every integrator stage;
-///      project the state (cavitation, spool travel) after each sub-step
+///      project the state (cavitation, spool travel) after each sub-step. With an actuator
+///      delay (ActuatorParameters::delay_s) the valve holds the delayed commands instead: the
+///      period is integrated in two segments split at the switch instant when the delay has a
+///      fraction of a period. A sensor channel with a fractional delay has the state at its tap
+///      instant recorded on the way (Sensors::record_tap; docs/model.md, "Sensor and actuator
+///      latency").
 ///   7. check the state: a non-finite or diverging state stops the run, reporting the time and
 ///      the state; what was recorded so far is kept
 /// After the last period the final instant t_K = duration is sampled and recorded (1-5) too.
@@ -215,27 +220,55 @@ class Simulator {
   [[nodiscard]] double actuate_command(double command_V) const noexcept {
     return actuate(command_V, actuator_);
   }
-  /// Steps 6-7: hold `voltage_V` over [t_k, t_k+1] and check the new state. kCompleted when
-  /// the state is good; otherwise why the run must stop (`state` is then the offending one).
+  /// Steps 6-7: enter `voltage_V` (u_k, the D/A output of tick k) into the actuator's delay
+  /// line, integrate [t_k, t_k+1] with what the valve holds then (u_k itself without an
+  /// actuator delay) and check the new state. kCompleted when the state is good; otherwise why
+  /// the run must stop (`state` is then the offending one). Steps must come in tick order
+  /// from start(): the delay line and the sensors' taps carry over from one to the next.
   [[nodiscard]] RunStatus step(model::PlantState& state, std::int64_t k,
                                double voltage_V) noexcept;
 
-  /// Advances the plant over one control period [t_k, t_k+1] with the held voltage.
-  /// Public so open-loop tools and tests can drive the plant exactly as the loop does.
+  /// Advances the plant over one control period [t_k, t_k+1] with `voltage_V` held at the
+  /// valve from t_k (no actuator delay line: open-loop tools and tests that drive the plant
+  /// directly). Sensor taps are recorded as by `step`.
   [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
                                    double voltage_V) noexcept;
 
-  /// The sensor chain's memory (delay lines, low-pass states; Sensors::read_memory), which the
-  /// sampled-loop analysis (analysis/sampled_loop.hpp) treats as part of the loop's state.
-  [[nodiscard]] std::size_t sensor_memory_size() const noexcept { return sensors_.memory_size(); }
-  void read_sensor_memory(std::span<double> out) const noexcept { sensors_.read_memory(out); }
-  void write_sensor_memory(std::span<const double> in) noexcept { sensors_.write_memory(in); }
+  /// The I/O chain's memory, which the sampled-loop analysis (analysis/sampled_loop.hpp)
+  /// treats as part of the loop's state: the sensors' (delay lines, taps, low-pass states;
+  /// Sensors::read_memory), then the actuator's delay line (ActuatorDelayLine::read_memory).
+  [[nodiscard]] std::size_t sensor_memory_size() const noexcept {
+    return sensors_.memory_size() + actuator_delay_.memory_size();
+  }
+  void read_sensor_memory(std::span<double> out) const noexcept;
+  void write_sensor_memory(std::span<const double> in) noexcept;
+  /// True when a sensor channel or the actuator is delayed by a fraction of a period, or the
+  /// actuator by whole periods: step() then does more than hold u_k over one integration.
+  [[nodiscard]] bool delays_inside_period() const noexcept {
+    return sensors_.has_taps() || !actuator_delay_.immediate();
+  }
 
   /// Sub-steps used for the period starting in `state` with the held voltage (N_k above).
   [[nodiscard]] int substeps_for(const model::PlantState& state, double voltage_V) const noexcept;
 
  private:
   [[nodiscard]] RunStatus check(const model::PlantState& state) const noexcept;
+  /// Integrates [t_k, t_k+1] with what the valve holds (one segment, or two split at the
+  /// actuator's switch instant), recording the sensors' taps.
+  [[nodiscard]] bool integrate_period(model::PlantState& state, std::int64_t k,
+                                      const ActuatorDelayLine::Held& held) noexcept;
+  /// The fixed-step integration of [t_k + begin_s, t_k + end_s] with `voltage_V` held.
+  void integrate_segment(model::PlantState& state, std::int64_t k, double begin_s, double end_s,
+                         double voltage_V) noexcept;
+  /// The same with CVODE, stopping at each tap instant inside the segment.
+  [[nodiscard]] bool integrate_segment_cvode(model::PlantState& state, std::int64_t k,
+                                             double begin_s, double end_s,
+                                             double voltage_V) noexcept;
+  /// Records the taps of the sub-step [t0, t0 + h] (offsets (offset_s, offset_end_s] into the
+  /// period) from its end states and slopes: cubic Hermite interpolation, RK4's dense output.
+  void record_taps(double offset_s, double offset_end_s, double h, const model::PlantState& x0,
+                   const model::PlantState& f0, const model::PlantState& x1,
+                   const model::PlantState& f1) noexcept;
   /// The plant's rate at an integrator stage at `t_s` of a step that starts at
   /// `step_start_s`, with the held voltage. Stages after the step's start see the force's
   /// left limit, so a force window that opens or closes on a step boundary acts on the steps
@@ -252,6 +285,7 @@ class Simulator {
   Disturbance disturbance_;
   Sensors sensors_;
   ActuatorParameters actuator_;
+  ActuatorDelayLine actuator_delay_;
   SimulationSettings settings_;
   DivergenceLimits limits_;
   std::int64_t periods_;
