@@ -10,8 +10,14 @@ SimBackend::SimBackend(sim::Simulator simulator, std::optional<sim::Simulator> s
 ReadResult SimBackend::read(std::int64_t tick) noexcept {
   ReadResult result;
   while (status_ == sim::RunStatus::kCompleted && plant_tick_ < tick) {
-    sim::Simulator& integrating = supply_lost_ && supply_loss_ ? *supply_loss_ : simulator_;
-    status_ = integrating.step(state_, plant_tick_, held_V_);
+    if (supply_lost_ && supply_loss_) {
+      // The twin integrates with the delay lines and taps of the run this simulator samples.
+      supply_loss_->take_step_memory(simulator_);
+      status_ = supply_loss_->step(state_, plant_tick_, held_V_);
+      simulator_.take_step_memory(*supply_loss_);
+    } else {
+      status_ = simulator_.step(state_, plant_tick_, held_V_);
+    }
     ++plant_tick_;
   }
   if (status_ != sim::RunStatus::kCompleted) {

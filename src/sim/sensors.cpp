@@ -112,6 +112,12 @@ void ActuatorDelayLine::write_memory(std::span<const double> in) noexcept {
   for (std::size_t j = 0; j < ring_.size(); ++j) ring_[(head_ + j) % ring_.size()] = in[j];
 }
 
+void ActuatorDelayLine::copy_from(const ActuatorDelayLine& other) noexcept {
+  if (other.ring_.size() != ring_.size()) return;
+  std::copy(other.ring_.begin(), other.ring_.end(), ring_.begin());
+  head_ = other.head_;
+}
+
 Sensors::Sensors(const SensorParameters& parameters, double control_period_s)
     : parameters_(parameters) {
   if (!(control_period_s > 0.0)) throw std::invalid_argument("control period must be > 0 s");
@@ -169,6 +175,14 @@ double channel_truth(std::size_t channel, const model::PlantState& state) noexce
 
 void Sensors::record_tap(std::size_t channel, const model::PlantState& state) noexcept {
   if (channel < channels_.size()) channels_[channel].tap = channel_truth(channel, state);
+}
+
+void Sensors::copy_taps_from(const Sensors& other) noexcept {
+  for (std::size_t c = 0; c < channels_.size(); ++c) {
+    if (channels_[c].tap_offset_s > 0.0 && other.channels_[c].tap_offset_s > 0.0) {
+      channels_[c].tap = other.channels_[c].tap;
+    }
+  }
 }
 
 std::size_t Sensors::memory_size() const noexcept {

@@ -378,6 +378,42 @@ TEST(FractionalLatency, TheDelayLinesArePartOfTheLoopMemory) {
 namespace hydrosteer::sim {
 namespace {
 
+TEST(FractionalLatency, AStepOnATwinSimulatorCarriesTheDelayLinesAcross) {
+  // The rt sim backend integrates some periods on a twin (its supply-loss plant) while the main
+  // simulator samples: with the step memory handed across, a twin of the same plant gives the
+  // run of one simulator alone, bit for bit.
+  SensorParameters sensors = exact_sensors();
+  sensors.position.delay_s = 1.3e-3;
+  ActuatorParameters actuator{-10.0, 10.0, 0, 1.5e-3};
+  SimulationSettings settings;
+  settings.duration_s = 0.05;
+  const model::Plant plant{model::PlantParameters{}};
+  const auto make = [&] {
+    return Simulator(plant, SineReference{0.0, 1.0, 0.0}, Disturbance{}, sensors, actuator,
+                     settings);
+  };
+  const auto command = [](std::int64_t k) { return k >= 10 ? 1.0 : 0.0; };
+  Simulator alone = make();
+  Simulator main = make();
+  Simulator twin = make();
+  model::PlantState a = alone.start();
+  model::PlantState b = main.start();
+  (void)twin.start();
+  for (std::int64_t k = 0; k < 40; ++k) {
+    ASSERT_EQ(alone.sample(k, a).measurement.position_m, main.sample(k, b).measurement.position_m)
+        << k;
+    ASSERT_EQ(alone.step(a, k, command(k)), RunStatus::kCompleted);
+    if (k >= 12 && k < 20) {  // these periods on the twin
+      twin.take_step_memory(main);
+      ASSERT_EQ(twin.step(b, k, command(k)), RunStatus::kCompleted);
+      main.take_step_memory(twin);
+    } else {
+      ASSERT_EQ(main.step(b, k, command(k)), RunStatus::kCompleted);
+    }
+    ASSERT_EQ(a, b) << k;
+  }
+}
+
 TEST(FractionalLatency, ScenarioValidationBoundsTheDelayInPeriods) {
   Scenario s;
   s.simulation.control_period_s = 1.0e-4;

@@ -111,6 +111,8 @@ class ActuatorDelayLine {
   [[nodiscard]] std::size_t memory_size() const noexcept { return ring_.size(); }
   void read_memory(std::span<double> out) const noexcept;
   void write_memory(std::span<const double> in) noexcept;
+  /// Takes `other`'s pending commands (a line of the same length; otherwise nothing).
+  void copy_from(const ActuatorDelayLine& other) noexcept;
 
  private:
   DelaySplit split_;
@@ -146,6 +148,8 @@ class Sensors {
   /// there; the channel takes its own entry). The next `sample` uses it instead of the state
   /// it is given. start() records the initial state: before t = 0 the plant rests there.
   void record_tap(std::size_t channel, const model::PlantState& state) noexcept;
+  /// Takes `other`'s recorded taps (the channels both have a tap on).
+  void copy_taps_from(const Sensors& other) noexcept;
 
   /// The chain's memory as a flat vector, for the sampled-loop analysis (analysis/
   /// sampled_loop.hpp), which perturbs it: per channel (position, pressure 1, pressure 2) the

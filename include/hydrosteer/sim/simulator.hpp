@@ -242,6 +242,14 @@ class Simulator {
   }
   void read_sensor_memory(std::span<double> out) const noexcept;
   void write_sensor_memory(std::span<const double> in) noexcept;
+  /// Takes the memory a step carries into the next from `other`, a simulator of the same
+  /// sensors and actuator on another plant (the rt sim backend's supply-loss twin integrates
+  /// some periods of a run this simulator samples): the actuator's pending commands and the
+  /// sensors' taps. Allocates nothing.
+  void take_step_memory(const Simulator& other) noexcept {
+    actuator_delay_.copy_from(other.actuator_delay_);
+    sensors_.copy_taps_from(other.sensors_);
+  }
   /// True when a sensor channel or the actuator is delayed by a fraction of a period, or the
   /// actuator by whole periods: step() then does more than hold u_k over one integration.
   [[nodiscard]] bool delays_inside_period() const noexcept {
