@@ -132,6 +132,7 @@ void BM_HilRoundTrip(benchmark::State& state) {
       options.period_count = 9000;
       options.round_trip_capacity = kTicks + 16;
       rt::HilBackend hil(key, options);
+      rt::bring_up(hil);
       gross.clear();
       timespec next{};
       clock_gettime(CLOCK_MONOTONIC, &next);

@@ -78,17 +78,19 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
   }
   std::vector<std::pair<std::int64_t, typename SampledLoopMap<C>::State>> snapshots;
   sim::NullObserver none;
-  sim::Simulator::RunCursor cursor = simulator.begin_run(controller);
+  sim::Stepper stepper = simulator.begin_run(controller);
   std::size_t next = 0;
   for (;;) {
-    if (next < grid.size() && cursor.next_tick == grid[next]) {
-      snapshots.emplace_back(cursor.next_tick, map.pack(cursor.state, simulator, controller));
+    if (next < grid.size() && stepper.tick() == grid[next]) {
+      snapshots.emplace_back(stepper.tick(), map.pack(stepper.state(), simulator, controller));
       ++next;
     }
-    if (!simulator.advance_run(cursor, controller, none)) break;
+    if (!stepper.close_loop(controller, none) || stepper.advance() != sim::RunStatus::kCompleted) {
+      break;
+    }
   }
-  out.run_status = cursor.result.status;
-  out.run_stop_time_s = cursor.result.stop_time_s;
+  out.run_status = stepper.result().status;
+  out.run_stop_time_s = stepper.result().stop_time_s;
   if (snapshots.empty()) return;
 
   // Steps relative to each coordinate's scale along the run (its largest magnitude), so a

@@ -32,10 +32,10 @@ double measure_seconds_per_period(const sim::Assembly& assembly) {
     const std::int64_t timed = std::clamp<std::int64_t>(
         kTimedSubsteps / std::max(1, assembly.scenario().simulation.plant_substeps), 1,
         std::max<std::int64_t>(1, std::min<std::int64_t>(kTimedPeriods, simulator.period_count())));
-    model::PlantState state = simulator.start();
+    sim::Stepper stepper(simulator);  // at rest, 0 V held
     const auto begin = std::chrono::steady_clock::now();
     for (std::int64_t k = 0; k < timed; ++k) {
-      if (!simulator.advance_plant(state, k, 0.0)) break;
+      if (stepper.advance() != sim::RunStatus::kCompleted) break;
     }
     const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - begin;
     return elapsed.count() / static_cast<double>(timed);

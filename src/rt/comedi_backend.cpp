@@ -107,7 +107,11 @@ struct ComediBackend::Device {
 };
 
 ComediBackend::ComediBackend(const ComediRig& rig, double control_period_s)
-    : rig_(rig), control_period_s_(control_period_s), device_(std::make_unique<Device>()) {
+    : rig_(rig), control_period_s_(control_period_s), device_(std::make_unique<Device>()) {}
+
+void ComediBackend::configure() {
+  const ComediRig& rig = rig_;
+  if (device_->handle != nullptr) return;  // configured already
   std::error_code ec;
   if (!std::filesystem::exists(rig.device, ec)) {
     throw std::runtime_error(fmt::format(
@@ -199,19 +203,30 @@ ComediBackend::ComediBackend(const ComediRig& rig, double control_period_s)
     }
   } catch (...) {
     release();
+    comedi_close(device_->handle);
+    device_->handle = nullptr;
     throw;
   }
   release();
-  // The first thing that moves: the valve goes to its safe command.
-  if ((write(0, rig.safe_voltage_V).flags & kWriteFailed) != 0) {
-    throw std::runtime_error(fmt::format("comedi: cannot write the safe voltage to '{}': {}",
-                                         rig.device, comedi_error()));
-  }
 }
 
-ComediBackend::~ComediBackend() {
+void ComediBackend::activate() {
+  if (device_->handle == nullptr) {
+    throw std::logic_error("comedi: activate() before configure()");
+  }
+  // The first thing that moves: the valve goes to its safe command.
+  if ((write(0, rig_.safe_voltage_V).flags & kWriteFailed) != 0) {
+    throw std::runtime_error(fmt::format("comedi: cannot write the safe voltage to '{}': {}",
+                                         rig_.device, comedi_error()));
+  }
+  stale_ticks_ = 0;
+}
+
+void ComediBackend::deactivate() noexcept {
   if (device_ && device_->handle != nullptr) (void)write(0, rig_.safe_voltage_V);
 }
+
+ComediBackend::~ComediBackend() { deactivate(); }
 
 ReadResult ComediBackend::read(std::int64_t tick) noexcept {
   const ComediChannel* const channels[] = {&rig_.position, &rig_.pressure1, &rig_.pressure2};

@@ -41,12 +41,20 @@ void validate(const HilBackendOptions& o) {
 
 HilBackend::HilBackend(const PreSharedKey& key, const HilBackendOptions& options)
     : options_((validate(options), options)),
-      socket_(UdpSocket::connect(options.plant)),
       link_(key),
       transmitter_(options.faults),
       round_trips_(options.round_trip_capacity, 0),
       applied_(std::min(static_cast<std::size_t>(options.period_count) + 2, kMaxAppliedRing), kNaN) {
   last_.tick = -1;
+}
+
+void HilBackend::configure() {
+  if (!socket_) socket_.emplace(UdpSocket::connect(options_.plant));
+}
+
+void HilBackend::activate() {
+  if (!socket_) throw std::logic_error("hil: activate() before configure()");
+  const HilBackendOptions& options = options_;
   link_.begin_session(SecureLink::random_session(), 0);
   HelloPayload hello;
   hello.mode = options.mode;
@@ -69,10 +77,10 @@ HilBackend::HilBackend(const PreSharedKey& key, const HilBackendOptions& options
     }
     if (now >= next_hello) {
       const std::size_t size = link_.seal(PacketType::kHello, hello, out);
-      link_.count_send(socket_.send(std::span<const std::uint8_t>(out.data(), size)));
+      link_.count_send(socket_->send(std::span<const std::uint8_t>(out.data(), size)));
       next_hello = now + kHelloRetryNs;
     }
-    if (socket_.wait_readable(std::min(deadline, next_hello) - now)) {
+    if (socket_->wait_readable(std::min(deadline, next_hello) - now)) {
       (void)drain(monotonic_now_ns());
     }
   }
@@ -106,7 +114,7 @@ void HilBackend::accept(const MeasurementPayload& m, std::int64_t now_ns) noexce
 std::uint32_t HilBackend::drain(std::int64_t now_ns) noexcept {
   std::uint32_t flags = kHardwareOk;
   std::array<std::uint8_t, kMaxWireSize + 1> buffer{};
-  while (const auto size = socket_.receive(buffer)) {
+  while (const auto size = socket_->receive(buffer)) {
     const auto opened = link_.open(std::span<const std::uint8_t>(
         buffer.data(), std::min(*size, buffer.size())));
     if (!opened) {
@@ -155,7 +163,7 @@ ReadResult HilBackend::result_for(std::int64_t tick, bool fresh, std::uint32_t f
 
 ReadResult HilBackend::read(std::int64_t tick) noexcept {
   std::uint32_t flags = transmitter_.flush(monotonic_now_ns(), [this](auto d) noexcept {
-    return socket_.send(d);
+    return socket_->send(d);
   }) ? kHardwareOk : kWriteFailed;
   flags |= drain(monotonic_now_ns()) | pending_read_flags_;
   pending_read_flags_ = kHardwareOk;
@@ -165,7 +173,7 @@ ReadResult HilBackend::read(std::int64_t tick) noexcept {
     for (;;) {
       const std::int64_t now = monotonic_now_ns();
       if (newest_tick_ >= tick || now >= deadline) break;
-      if (socket_.wait_readable(deadline - now)) flags |= drain(monotonic_now_ns());
+      if (socket_->wait_readable(deadline - now)) flags |= drain(monotonic_now_ns());
     }
   }
   return result_for(tick, newest_tick_ > consumed_tick_, flags);
@@ -186,7 +194,7 @@ WriteResult HilBackend::write(std::int64_t tick, double voltage_V) noexcept {
   }
   const bool ok = transmitter_.send(tick, std::span<const std::uint8_t>(out.data(), size),
                                     command.controller_send_time_ns,
-                                    [this](auto d) noexcept { return socket_.send(d); });
+                                    [this](auto d) noexcept { return socket_->send(d); });
   link_.count_send(ok);
   if (options_.mode == HilMode::kLockstep && ok) {
     // Wait for the plant's answer to this command (measurement tick+1, or the final packet).
@@ -195,7 +203,7 @@ WriteResult HilBackend::write(std::int64_t tick, double voltage_V) noexcept {
       const std::int64_t now = monotonic_now_ns();
       if (now >= deadline) break;
       // What this wait saw (a rejected packet) is reported by the next read.
-      if (socket_.wait_readable(deadline - now)) pending_read_flags_ |= drain(monotonic_now_ns());
+      if (socket_->wait_readable(deadline - now)) pending_read_flags_ |= drain(monotonic_now_ns());
     }
   }
   return {ok ? kHardwareOk : kWriteFailed};
@@ -257,13 +265,13 @@ bool HilBackend::await_measurement(double timeout_s) noexcept {
   while (newest_tick_ == before) {
     const std::int64_t now = monotonic_now_ns();
     if (now >= deadline) return false;
-    if (socket_.wait_readable(deadline - now)) (void)drain(monotonic_now_ns());
+    if (socket_->wait_readable(deadline - now)) (void)drain(monotonic_now_ns());
   }
   return true;
 }
 
 void HilBackend::close() noexcept {
-  if (closed_) return;
+  if (closed_ || !socket_ || newest_tick_ < 0) return;
   closed_ = true;
   if (options_.mode == HilMode::kLockstep && last_written_tick_ >= options_.period_count) {
     // Wait (bounded) for the final packet with the last command's applied voltage.
@@ -271,18 +279,18 @@ void HilBackend::close() noexcept {
     while (!plant_complete_ && !plant_stopped_) {
       const std::int64_t now = monotonic_now_ns();
       if (now >= deadline) break;
-      if (socket_.wait_readable(deadline - now)) (void)drain(monotonic_now_ns());
+      if (socket_->wait_readable(deadline - now)) (void)drain(monotonic_now_ns());
     }
   }
   (void)transmitter_.flush(std::numeric_limits<std::int64_t>::max(),
-                           [this](auto d) noexcept { return socket_.send(d); });
+                           [this](auto d) noexcept { return socket_->send(d); });
   CommandPayload bye;
   bye.tick = last_written_tick_;
   bye.voltage_V = options_.safe_voltage_V;
   bye.controller_send_time_ns = monotonic_now_ns();
   std::array<std::uint8_t, kMaxWireSize> out{};
   const std::size_t size = link_.seal(PacketType::kGoodbye, bye, out);
-  if (size > 0) link_.count_send(socket_.send(std::span<const std::uint8_t>(out.data(), size)));
+  if (size > 0) link_.count_send(socket_->send(std::span<const std::uint8_t>(out.data(), size)));
 }
 
 }  // namespace hydrosteer::rt

@@ -126,9 +126,8 @@ std::string rt_stats_json(const RunDescription& run, const LoopResult& loop,
   }
   doc["faults"] = {{"injected", injected},
                    {"supervisor",
-                    {{"state", std::string(state_name(
-                                   static_cast<SupervisorState>(stats.supervisor_state)))},
-                     {"reasons_seen", reasons_list(stats.supervisor_reasons)},
+                    {{"state", std::string(state_name(loop.supervisor_state))},
+                     {"reasons_seen", reasons_list(loop.supervisor_reasons)},
                      {"history", history}}}};
   json gain_list = json::array();
   for (const auto& g : gains) {

@@ -34,7 +34,8 @@ PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,
       link_(key),
       options_(options),
       transmitter_(options.faults),
-      control_period_ns_(to_ns(simulator.settings().control_period_s)) {
+      control_period_ns_(to_ns(simulator.settings().control_period_s)),
+      stepper_(simulator, 0, model::PlantState{}) {
   if (!(options.session_idle_timeout_s > 0.0) || !std::isfinite(options.session_idle_timeout_s)) {
     throw std::invalid_argument("plant-server: the session idle timeout must be finite and > 0 s");
   }
@@ -138,8 +139,8 @@ void PlantServer::begin_session(const OpenedPacket& hello, const HelloPayload& p
   ++stats_.sessions;
   period_count_ = std::min(payload.period_count, simulator_.period_count());
   tick_ = 0;
-  state_ = simulator_.start();
-  sample_ = simulator_.sample(0, state_);
+  stepper_ = sim::Stepper(simulator_);
+  sample_ = stepper_.sample();
   held_voltage_V_ = 0.0;
   pending_voltage_V_ = 0.0;
   pending_tick_ = -1;
@@ -158,7 +159,8 @@ void PlantServer::end_session() noexcept {
 }
 
 bool PlantServer::step_period(double voltage_V) noexcept {
-  const sim::RunStatus status = simulator_.step(state_, tick_, voltage_V);
+  stepper_.hold(voltage_V);
+  const sim::RunStatus status = stepper_.advance();
   ++stats_.periods_stepped;
   ++tick_;
   if (status != sim::RunStatus::kCompleted) {
@@ -166,7 +168,7 @@ bool PlantServer::step_period(double voltage_V) noexcept {
     sample_.time_s = static_cast<double>(tick_) * simulator_.settings().control_period_s;
     return false;
   }
-  sample_ = simulator_.sample(tick_, state_);
+  sample_ = stepper_.sample();
   return true;
 }
 
@@ -267,7 +269,7 @@ void PlantServer::send_measurement(std::int64_t tick, std::uint32_t flags,
   m.pressure2_Pa = sampled ? sample_.measurement.pressure2_Pa : kNaN;
   m.true_velocity_m_per_s = sample_.measurement.true_velocity_m_per_s;
   m.true_acceleration_m_per_s2 = sample_.measurement.true_acceleration_m_per_s2;
-  for (int i = 0; i < model::PlantState::kSize; ++i) m.true_state[static_cast<std::size_t>(i)] = state_[i];
+  for (int i = 0; i < model::PlantState::kSize; ++i) m.true_state[static_cast<std::size_t>(i)] = stepper_.state()[i];
   m.external_force_N = sample_.disturbance.force_N;
   m.external_force_rate_N_per_s = sample_.disturbance.rate_N_per_s;
   m.applied_voltage_V = held_voltage_V_;

@@ -1,43 +1,59 @@
 #include "hydrosteer/rt/sim_backend.hpp"
 
+#include <stdexcept>
+
 namespace hydrosteer::rt {
 
 SimBackend::SimBackend(sim::Simulator simulator, std::optional<sim::Simulator> supply_loss)
-    : simulator_(std::move(simulator)), supply_loss_(std::move(supply_loss)) {
-  state_ = simulator_.start();
+    : simulator_(std::move(simulator)), supply_loss_(std::move(supply_loss)),
+      stepper_(simulator_, 0, model::PlantState{}) {}
+
+void SimBackend::configure() {
+  if (supply_loss_ && supply_loss_->settings().control_period_s !=
+                          simulator_.settings().control_period_s) {
+    throw std::invalid_argument(
+        "sim backend: the supply-loss plant must run at the scenario's control period");
+  }
+}
+
+void SimBackend::activate() {
+  stepper_ = sim::Stepper(simulator_);
+  supply_lost_ = false;
+  last_measurement_ = {};
+  truth_ = {};
 }
 
 ReadResult SimBackend::read(std::int64_t tick) noexcept {
   ReadResult result;
-  while (status_ == sim::RunStatus::kCompleted && plant_tick_ < tick) {
-    sim::Simulator& integrating = supply_lost_ && supply_loss_ ? *supply_loss_ : simulator_;
-    status_ = integrating.step(state_, plant_tick_, held_V_);
-    ++plant_tick_;
+  while (!stepper_.stopped() && stepper_.tick() < tick) {
+    (void)stepper_.advance(supply_lost_ && supply_loss_ ? *supply_loss_ : simulator_);
   }
-  if (status_ != sim::RunStatus::kCompleted) {
+  if (stepper_.stopped()) {
     result.measurement = last_measurement_;
     result.flags = kPlantStopped | kMeasurementStale;
-    result.stale_ticks = static_cast<std::uint32_t>(std::max<std::int64_t>(1, tick - plant_tick_));
+    result.stale_ticks =
+        static_cast<std::uint32_t>(std::max<std::int64_t>(1, tick - stepper_.tick()));
     return result;
   }
-  const sim::Simulator::Sample s = simulator_.sample(tick, state_);
+  const sim::Simulator::Sample s = stepper_.sample();
+  const model::PlantState& state = stepper_.state();
   result.measurement = s.measurement;
   last_measurement_ = s.measurement;
   truth_ = PlantTruth{true,
-                      state_.position(),
-                      state_.velocity(),
+                      state.position(),
+                      state.velocity(),
                       s.acceleration_m_per_s2,
-                      state_.pressure1(),
-                      state_.pressure2(),
-                      state_.spool_position(),
-                      state_.spool_velocity(),
+                      state.pressure1(),
+                      state.pressure2(),
+                      state.spool_position(),
+                      state.spool_velocity(),
                       s.disturbance.force_N,
                       s.disturbance.rate_N_per_s};
   return result;
 }
 
 WriteResult SimBackend::write(std::int64_t, double voltage_V) noexcept {
-  held_V_ = simulator_.actuate_command(voltage_V);
+  (void)stepper_.actuate(voltage_V);
   return {};
 }
 

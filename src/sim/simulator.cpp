@@ -123,112 +123,134 @@ RunStatus Simulator::step(model::PlantState& state, std::int64_t k, double volta
 }
 
 bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
-  const double tc = settings_.control_period_s;
   if (settings_.integrator == PlantIntegrator::kCvode) {
+    const double tc = settings_.control_period_s;
     const bool ok = reference_integrator_->advance(plant_, disturbance_, state,
                                                    static_cast<double>(k) * tc,
                                                    static_cast<double>(k + 1) * tc, voltage_V);
     plant_.constrain(state, model::PlantInput{voltage_V, 0.0});
     return ok;
   }
-  double step_start = 0.0;
-  const auto rate = [this, voltage_V, &step_start](double t,
-                                                   const model::PlantState& x) noexcept {
-    return stage_rate(t, step_start, x, voltage_V);
-  };
-  const model::PlantInput held{voltage_V, 0.0};
-  plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
-  const int n = substeps_for(state, voltage_V);
-  const double h = tc / n;
-  for (int j = 0; j < n; ++j) {
-    // Sub-step start time from integer indices: t = t_k + j h, no accumulation.
-    const double t = static_cast<double>(k) * tc + static_cast<double>(j) * h;
-    step_start = t;
-    state = settings_.integrator == PlantIntegrator::kEuler ? euler_step(rate, t, state, h)
-                                                            : rk4_step(rate, t, state, h);
-    plant_.constrain(state, held);
-  }
+  std::array<PeriodLane, 1> lane{lane_for(state, k, voltage_V)};
+  integrate_period(lane, 1);
   return true;
 }
 
-void Simulator::step_lockstep(std::span<Simulator* const> simulators,
-                              std::span<RunCursor* const> cursors,
-                              std::span<RunStatus> statuses) noexcept {
-  const std::size_t count = simulators.size();
-  // What advance_plant does for one run, for the RK4 runs of the group together: each lane is
-  // one run with its own plant, force, period, sub-step count and state.
-  struct Lane {
-    Simulator* simulator;
-    model::PlantState* state;
-    std::size_t index;
-    std::int64_t k;
-    double voltage_V;
-    double tc;
-    double h;
-    int substeps;
-  };
-  std::array<Lane, kMaxLockstepRuns> lanes;
-  std::size_t lane_count = 0;
+Simulator::PeriodLane Simulator::lane_for(model::PlantState& state, std::int64_t k,
+                                          double voltage_V) const noexcept {
+  plant_.constrain(state, model::PlantInput{voltage_V, 0.0});  // the spool takes u_k at t_k
+  const int n = substeps_for(state, voltage_V);
+  const double tc = settings_.control_period_s;
+  return PeriodLane{this, &state, k, voltage_V, tc, tc / n, n,
+                    settings_.integrator == PlantIntegrator::kEuler};
+}
+
+template <std::size_t N>
+void Simulator::integrate_period(std::array<PeriodLane, N>& lanes, std::size_t count) noexcept {
   int most_substeps = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    Simulator& s = *simulators[i];
-    RunCursor& c = *cursors[i];
-    if (s.settings_.integrator != PlantIntegrator::kRk4 || lane_count == kMaxLockstepRuns) {
-      statuses[i] = s.step(c.state, c.next_tick, c.held_voltage_V);
-      continue;
-    }
-    const model::PlantInput held{c.held_voltage_V, 0.0};
-    s.plant_.constrain(c.state, held);  // as advance_plant: the spool takes the new command
-    const int n = s.substeps_for(c.state, c.held_voltage_V);
-    const double tc = s.settings_.control_period_s;
-    lanes[lane_count++] = Lane{&s, &c.state, i, c.next_tick, c.held_voltage_V, tc, tc / n, n};
-    most_substeps = n > most_substeps ? n : most_substeps;
+  for (std::size_t l = 0; l < count; ++l) {
+    most_substeps = lanes[l].substeps > most_substeps ? lanes[l].substeps : most_substeps;
   }
-  std::array<model::PlantState, kMaxLockstepRuns> k1;
-  std::array<model::PlantState, kMaxLockstepRuns> k2;
-  std::array<model::PlantState, kMaxLockstepRuns> k3;
-  std::array<model::PlantState, kMaxLockstepRuns> k4;
-  std::array<double, kMaxLockstepRuns> t;
+  // RK4's stages as rk4_step takes them (integrators.hpp: the same parts, the same operations),
+  // Euler's one stage as euler_step takes it; each lane with its own plant, force and period.
+  std::array<model::PlantState, N> k1;
+  std::array<model::PlantState, N> k2;
+  std::array<model::PlantState, N> k3;
+  std::array<model::PlantState, N> k4;
+  std::array<double, N> t{};
   for (int j = 0; j < most_substeps; ++j) {
     // A lane whose period needs fewer sub-steps than another's is done after its own.
-    const auto active = [&](const Lane& lane) { return j < lane.substeps; };
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
+    const auto active = [j](const PeriodLane& lane) { return j < lane.substeps; };
+    const auto rk4_active = [&](const PeriodLane& lane) { return active(lane) && !lane.euler; };
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
       if (!active(lane)) continue;
-      // As advance_plant: t = t_k + j h from integer indices; the step starts there.
-      t[l] = static_cast<double>(lane.k) * lane.tc + static_cast<double>(j) * lane.h;
+      // Sub-step start time from integer indices: t = t_k + j h, no accumulation.
+      t[l] = static_cast<double>(lane.k) * lane.control_period_s +
+             static_cast<double>(j) * lane.substep_s;
       k1[l] = lane.simulator->stage_rate(t[l], t[l], *lane.state, lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
-      if (!active(lane)) continue;
-      k2[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 1), t[l],
-                                         rk4::stage_state(*lane.state, lane.h, 1, k1[l]),
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
+      if (!rk4_active(lane)) continue;
+      k2[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.substep_s, 1), t[l],
+                                         rk4::stage_state(*lane.state, lane.substep_s, 1, k1[l]),
                                          lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
-      if (!active(lane)) continue;
-      k3[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 2), t[l],
-                                         rk4::stage_state(*lane.state, lane.h, 2, k2[l]),
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
+      if (!rk4_active(lane)) continue;
+      k3[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.substep_s, 2), t[l],
+                                         rk4::stage_state(*lane.state, lane.substep_s, 2, k2[l]),
                                          lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
-      if (!active(lane)) continue;
-      k4[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 3), t[l],
-                                         rk4::stage_state(*lane.state, lane.h, 3, k3[l]),
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
+      if (!rk4_active(lane)) continue;
+      k4[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.substep_s, 3), t[l],
+                                         rk4::stage_state(*lane.state, lane.substep_s, 3, k3[l]),
                                          lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
       if (!active(lane)) continue;
-      *lane.state = rk4::combine(*lane.state, lane.h, k1[l], k2[l], k3[l], k4[l]);
-      lane.simulator->plant_.constrain(*lane.state, model::PlantInput{lane.voltage_V, 0.0});
+      model::PlantState& x = *lane.state;
+      x = lane.euler ? model::PlantState(x + lane.substep_s * k1[l])
+                     : rk4::combine(x, lane.substep_s, k1[l], k2[l], k3[l], k4[l]);
+      lane.simulator->plant_.constrain(x, model::PlantInput{lane.voltage_V, 0.0});
     }
   }
-  for (std::size_t l = 0; l < lane_count; ++l) {
-    statuses[lanes[l].index] = lanes[l].simulator->check(*lanes[l].state);
+}
+
+// --- Stepper ---------------------------------------------------------------------------------
+
+Stepper::Stepper(Simulator& simulator) noexcept
+    : simulator_(&simulator), state_(simulator.start()) {}
+
+Stepper::Stepper(Simulator& simulator, std::int64_t k, const model::PlantState& state) noexcept
+    : simulator_(&simulator), state_(state), tick_(k) {}
+
+RunStatus Stepper::advance(Simulator& plant) noexcept {
+  if (stopped()) return status_;
+  return conclude(plant.step(state_, tick_, held_V_));
+}
+
+RunStatus Stepper::conclude(RunStatus status) noexcept {
+  if (status == RunStatus::kCompleted) {
+    ++tick_;
+    return status;
+  }
+  status_ = status;
+  result_.status = status;
+  // An integrator failure stops at the last good instant; a bad state at the instant it was
+  // reached.
+  if (status != RunStatus::kIntegratorFailure) {
+    result_.stop_time_s =
+        static_cast<double>(tick_ + 1) * simulator_->settings().control_period_s;
+  }
+  result_.final_state = state_;
+  return status;
+}
+
+void Stepper::advance_together(std::span<Stepper* const> steppers) noexcept {
+  constexpr std::size_t kLanes = Simulator::kMaxLockstepRuns;
+  std::array<Simulator::PeriodLane, kLanes> lanes;
+  std::array<Stepper*, kLanes> owners;
+  std::size_t count = 0;
+  for (Stepper* stepper : steppers) {
+    if (stepper->stopped()) continue;
+    Simulator& s = *stepper->simulator_;
+    if (s.settings_.integrator == PlantIntegrator::kCvode || count == kLanes) {
+      (void)stepper->advance();
+      continue;
+    }
+    lanes[count] = s.lane_for(stepper->state_, stepper->tick_, stepper->held_V_);
+    owners[count] = stepper;
+    ++count;
+  }
+  Simulator::integrate_period(lanes, count);
+  for (std::size_t l = 0; l < count; ++l) {
+    (void)owners[l]->conclude(owners[l]->simulator_->check(owners[l]->state_));
   }
 }
 

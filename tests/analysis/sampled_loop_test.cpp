@@ -21,9 +21,12 @@ typename SampledLoopMap<C>::State state_before(const sim::Assembly& experiment,
   sim::Simulator simulator = experiment.simulator();
   C controller = prototype;
   sim::NullObserver none;
-  auto cursor = simulator.begin_run(controller);
-  while (cursor.next_tick < k) EXPECT_TRUE(simulator.advance_run(cursor, controller, none));
-  return map.pack(cursor.state, simulator, controller);
+  sim::Stepper stepper = simulator.begin_run(controller);
+  while (stepper.tick() < k) {
+    EXPECT_TRUE(stepper.close_loop(controller, none));
+    EXPECT_EQ(stepper.advance(), sim::RunStatus::kCompleted);
+  }
+  return map.pack(stepper.state(), simulator, controller);
 }
 
 double rmse_noise_free(const sim::Scenario& scenario, const control::ControllerConfig& config) {

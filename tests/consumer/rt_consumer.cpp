@@ -23,6 +23,7 @@ int main() {
                           settings);
   };
   rt::SimBackend backend(make_simulator());
+  rt::bring_up(backend);
   control::Pid controller(control::PidGains{}, kPeriod_s);
   rt::SupervisorSettings supervisor_settings;
   supervisor_settings.max_stall_s = 100.0;  // a loaded build machine must not latch the loop
@@ -43,6 +44,7 @@ int main() {
     rt::ComediRig rig;
     rig.device = "/nonexistent/comedi0";
     rt::ComediBackend daq(rig, kPeriod_s);
+    rt::bring_up(daq);
   } catch (const std::runtime_error&) {
     comedi_refused = true;
   }

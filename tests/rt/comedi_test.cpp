@@ -84,7 +84,8 @@ TEST(ComediBackend, AMissingDeviceIsAClearErrorBeforeAnythingMoves) {
   ComediRig rig;
   rig.device = "/dev/comedi-hydrosteer-test-absent";
   try {
-    ComediBackend backend(rig, 1e-3);
+    ComediBackend backend(rig, 1e-3);  // holds the rig; opens nothing
+    backend.configure();
     FAIL() << "opened a device that does not exist";
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();

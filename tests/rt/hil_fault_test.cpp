@@ -56,6 +56,7 @@ TEST(HilFaults, BurstOfLostMeasurementsRaisesLinkLostAfterMaxStaleTicksThenRecov
   faults.loss_ticks = 20;
   ServedPlant plant(scenario, key, faults);
   HilBackend hil(key, lockstep_options(scenario, plant.endpoint()));
+  bring_up(hil);
   const TickLog log = run_lockstep(hil, 120);
   // Ticks 50..69 get no measurement: held, flagged stale, for kMaxStale ticks; then link lost.
   EXPECT_EQ(first_tick_with(log, kMeasurementStale), 50);
@@ -81,6 +82,7 @@ TEST(HilFaults, BurstOfLostCommandsHoldsTheValveAndRaisesLinkLost) {
   faults.loss_start_tick = 30;
   faults.loss_ticks = 10;
   HilBackend hil(key, lockstep_options(scenario, plant.endpoint(), faults));
+  bring_up(hil);
   const TickLog log = run_lockstep(hil, 80);
   // Command 30 is lost, so measurement 31 never comes: stale from 31, link lost from 31 + 3.
   EXPECT_EQ(first_tick_with(log, kMeasurementStale), 31);
@@ -99,6 +101,7 @@ TEST(HilFaults, CorruptedMeasurementIsRejectedAndFlaggedNeverApplied) {
   faults.corrupt_tick = 40;
   ServedPlant plant(scenario, key, faults);
   HilBackend hil(key, lockstep_options(scenario, plant.endpoint()));
+  bring_up(hil);
   const TickLog log = run_lockstep(hil, 60);
   EXPECT_EQ(first_tick_with(log, kPacketRejected), 40);
   EXPECT_NE(log.flags[40] & kMeasurementStale, 0u);
@@ -116,6 +119,7 @@ TEST(HilFaults, ReplayedMeasurementIsRejectedAndTheNewerOneKept) {
   faults.replay_tick = 25;  // measurement 24 is sent again right after 25
   ServedPlant plant(scenario, key, faults);
   HilBackend hil(key, lockstep_options(scenario, plant.endpoint()));
+  bring_up(hil);
   const TickLog log = run_lockstep(hil, 40);
   for (std::int64_t k = 0; k < 40; ++k) EXPECT_EQ(log.measured_tick[k], k) << k;
   // The replay arrives after measurement 25 was read, so tick 26's read reports it.
@@ -132,6 +136,7 @@ TEST(HilFaults, ReplayedCommandIsRejectedByThePlant) {
   LinkFaultSpec faults;
   faults.replay_tick = 20;
   HilBackend hil(key, lockstep_options(scenario, plant.endpoint(), faults));
+  bring_up(hil);
   const TickLog log = run_lockstep(hil, 40);
   for (std::int64_t k = 0; k < 40; ++k) EXPECT_EQ(log.flags[k], kHardwareOk) << k;
   plant.stop();
@@ -147,6 +152,7 @@ TEST(HilFaults, DelaySpikeOfMeasurementsRaisesLinkLostThenTheBurstIsSuperseded) 
   faults.delay_s = 0.300;  // with 30 ms reply waits about 10 ticks of silence
   ServedPlant plant(scenario, key, faults);
   HilBackend hil(key, lockstep_options(scenario, plant.endpoint()));
+  bring_up(hil);
   const TickLog log = run_lockstep(hil, 200);
   EXPECT_EQ(first_tick_with(log, kMeasurementStale), 50);
   EXPECT_EQ(first_tick_with(log, kLinkLost), 50 + kMaxStale);

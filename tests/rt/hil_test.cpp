@@ -18,6 +18,7 @@ TEST(Hil, LockstepRunReproducesTheOfflineSimulationBitForBit) {
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
   HilBackend hil(key, options_for(scenario, plant.endpoint(), HilMode::kLockstep));
+  bring_up(hil);
   auto controller = make_controller(scenario);
   controller.reset();
   const sim::Reference& reference = offline.reference();
@@ -59,6 +60,7 @@ TEST(Hil, ReadAndWriteAllocateNothing) {
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
   HilBackend hil(key, options_for(scenario, plant.endpoint(), HilMode::kLockstep));
+  bring_up(hil);
   hydrosteer::testing::AllocationScope scope;
   for (std::int64_t k = 0; k < 100; ++k) {
     (void)hil.read(k);
@@ -75,6 +77,7 @@ TEST(Hil, NoPlantServerGivesAClearErrorWithinTheConnectTimeout) {
   o.connect_timeout_s = 0.3;
   try {
     HilBackend hil(generate_key(), o);
+    bring_up(hil);
     ADD_FAILURE() << "connected to nobody";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no plant-server answered"), std::string::npos);
@@ -86,7 +89,7 @@ TEST(Hil, AControllerWithAnotherKeyIsNeverServed) {
   ServedPlant plant(scenario, generate_key());
   HilBackendOptions o = options_for(scenario, plant.endpoint(), HilMode::kLockstep);
   o.connect_timeout_s = 0.3;
-  EXPECT_THROW(HilBackend(generate_key(), o), std::runtime_error);
+  EXPECT_THROW({ HilBackend hil(generate_key(), o); bring_up(hil); }, std::runtime_error);
   plant.stop();
   EXPECT_EQ(plant.server().stats().sessions, 0u);
   EXPECT_GE(plant.server().packet_counters().rejected_for(RejectReason::kAuthenticationFailed), 1u);
@@ -99,7 +102,7 @@ TEST(Hil, AHelloWithAnotherControlPeriodIsRefused) {
   HilBackendOptions o = options_for(scenario, plant.endpoint(), HilMode::kLockstep);
   o.control_period_s = 2e-3;
   o.connect_timeout_s = 0.3;
-  EXPECT_THROW(HilBackend(key, o), std::runtime_error);
+  EXPECT_THROW({ HilBackend hil(key, o); bring_up(hil); }, std::runtime_error);
   plant.stop();
   EXPECT_GE(plant.server().stats().hellos_refused, 1u);
 }

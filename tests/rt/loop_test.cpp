@@ -39,6 +39,7 @@ TEST(RealTimeLoop, TheSimBackendRecordsExactlyWhatTheSimulatorRecords) {
   ASSERT_TRUE(offline.run(offline_controller, expected).ok());
   // Real time: the same plant behind the sim backend, the same controller type.
   SimBackend backend(testing::make_simulator(scenario));
+  bring_up(backend);
   control::AbsmcDo controller(control::AbsmcDoGains{}, scenario.plant, kPeriod);
   SupervisorSettings relaxed;
   relaxed.max_stall_s = 100.0;  // a scheduling stall must not override the controller here
@@ -68,6 +69,7 @@ TEST(RealTimeLoop, ATickAllocatesNothingAndKeepsTheAbsoluteSchedule) {
   const sim::Reference reference = testing::make_reference(scenario);
   SimBackend backend(testing::make_simulator(scenario));
   FaultInjector<SimBackend> hardware(backend, {}, kPeriod);
+  bring_up(hardware);
   control::Proportional controller({}, 1.0e-3);
   Supervisor supervisor({}, testing::plant_of(scenario), kPeriod, 0.0);
   SpscRing<LogRecord> records(1024);
@@ -118,6 +120,9 @@ struct StallingBackend {
     return {};
   }
   double safe_voltage() const noexcept { return 0.0; }
+  void configure() {}
+  void activate() {}
+  void deactivate() noexcept {}
 };
 static_assert(HardwareInterface<StallingBackend>);
 

@@ -14,9 +14,9 @@
 /// groups (correct, allocation-free, bit-identical), and as the place where SIMD lanes over
 /// the K runs would go.
 ///
-/// Every run is stepped by the functions `Simulator::run` itself is made of (observe_tick, then
-/// the plant step, conclude_tick); the plant steps of the group are taken together, stage by
-/// stage (Simulator::step_lockstep), which is where the overlap comes from. Run i's outcome is
+/// Every run is a sim::Stepper taken through the steps `Simulator::run` itself takes
+/// (close_loop, then the plant step); the plant steps of the group are taken together, stage by
+/// stage (Stepper::advance_together), which is where the overlap comes from. Run i's outcome is
 /// bit-identical to running it alone (tests/analysis/interleaved_test.cpp). A run that ends
 /// earlier (shorter, diverged) drops out of the lockstep; the others go on.
 ///
@@ -25,6 +25,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <type_traits>
 #include <span>
 #include <variant>
@@ -77,63 +78,43 @@ void run_lockstep(std::span<sim::Simulator> simulators, std::span<Controller> co
                   std::span<Observer> observers, std::span<sim::RunResult> results) {
   detail::require_same_sizes(simulators.size(), controllers.size(), observers.size(),
                              results.size());
-  using Cursor = sim::Simulator::RunCursor;
   const std::size_t count = simulators.size();
   // Per-run bookkeeping: fixed arrays for the group sizes a core overlaps (up to
   // kMaxLockstepRuns), vectors allocated before the first tick beyond that.
   constexpr std::size_t kOnStack = sim::Simulator::kMaxLockstepRuns;
-  std::array<Cursor, kOnStack> cursors_on_stack;
-  std::array<sim::Simulator*, kOnStack> stepping_on_stack;
-  std::array<Cursor*, kOnStack> stepping_cursors_on_stack;
-  std::array<sim::RunStatus, kOnStack> statuses_on_stack;
-  std::vector<Cursor> cursors_on_heap;
-  std::vector<sim::Simulator*> stepping_on_heap;
-  std::vector<Cursor*> stepping_cursors_on_heap;
-  std::vector<sim::RunStatus> statuses_on_heap;
-  Cursor* cursors = cursors_on_stack.data();
-  sim::Simulator** stepping = stepping_on_stack.data();
-  Cursor** stepping_cursors = stepping_cursors_on_stack.data();
-  sim::RunStatus* statuses = statuses_on_stack.data();
+  std::array<std::optional<sim::Stepper>, kOnStack> steppers_on_stack;
+  std::array<sim::Stepper*, kOnStack> stepping_on_stack;
+  std::vector<std::optional<sim::Stepper>> steppers_on_heap;
+  std::vector<sim::Stepper*> stepping_on_heap;
+  std::optional<sim::Stepper>* steppers = steppers_on_stack.data();
+  sim::Stepper** stepping = stepping_on_stack.data();
   if (count > kOnStack) {
-    cursors_on_heap.resize(count);
+    steppers_on_heap.resize(count);
     stepping_on_heap.resize(count);
-    stepping_cursors_on_heap.resize(count);
-    statuses_on_heap.resize(count);
-    cursors = cursors_on_heap.data();
+    steppers = steppers_on_heap.data();
     stepping = stepping_on_heap.data();
-    stepping_cursors = stepping_cursors_on_heap.data();
-    statuses = statuses_on_heap.data();
   }
   for (std::size_t i = 0; i < count; ++i) {
-    cursors[i] = detail::visit_controller(
-        controllers[i], [&](auto& c) { return simulators[i].begin_run(c); });
+    steppers[i].emplace(detail::visit_controller(
+        controllers[i], [&](auto& c) { return simulators[i].begin_run(c); }));
   }
   for (;;) {
-    // Steps 1-5 of this tick for every run still going (Simulator::observe_tick) ...
+    // Steps 1-5 of this tick for every run still going (Stepper::close_loop) ...
     std::size_t going = 0;
     for (std::size_t i = 0; i < count; ++i) {
       const bool step_next = detail::visit_controller(controllers[i], [&](auto& c) {
-        return simulators[i].observe_tick(cursors[i], c, observers[i]);
+        return steppers[i]->close_loop(c, observers[i]);
       });
-      if (step_next) {
-        stepping[going] = &simulators[i];
-        stepping_cursors[going] = &cursors[i];
-        ++going;
-      }
+      if (step_next) stepping[going++] = &*steppers[i];
     }
     if (going == 0) break;
     // ... then their plant steps together (steps 6-7), kMaxLockstepRuns at a time.
     for (std::size_t first = 0; first < going; first += kOnStack) {
       const std::size_t n = going - first < kOnStack ? going - first : kOnStack;
-      sim::Simulator::step_lockstep(std::span(stepping + first, n),
-                                    std::span(stepping_cursors + first, n),
-                                    std::span(statuses + first, n));
-    }
-    for (std::size_t j = 0; j < going; ++j) {
-      (void)stepping[j]->conclude_tick(*stepping_cursors[j], statuses[j]);
+      sim::Stepper::advance_together(std::span(stepping + first, n));
     }
   }
-  for (std::size_t i = 0; i < count; ++i) results[i] = cursors[i].result;
+  for (std::size_t i = 0; i < count; ++i) results[i] = steppers[i]->result();
 }
 
 }  // namespace hydrosteer::analysis

@@ -7,10 +7,10 @@
 ///   z = [plant state (6: x, v, p1, p2, spool position and velocity)
 ///        | the sensor chain's memory (delay lines, low-pass states: sim::Sensors::read_memory)
 ///        | the controller's memory (control/controller_state.hpp)],
-/// and one evaluation of the map is exactly one tick of sim::Simulator: sample(k) (sensors with
-/// their delay), controller update, D/A (actuate_command), step(k) (the same integrator and
-/// sub-steps, the zero-order-held voltage, the valve's spool states when it is dynamic). No plant
-/// or controller equation is re-derived here. Noise and quantisation are switched off (the
+/// and one evaluation of the map is exactly one tick of a sim::Stepper placed at (k, x):
+/// sample (sensors with their delay), controller update, D/A (actuate), advance (the same
+/// integrator and sub-steps, the zero-order-held voltage, the valve's spool states when it is
+/// dynamic). No plant or controller equation is re-derived here. Noise and quantisation are switched off (the
 /// scenario is copied with noise_std = 0 and adc/dac bits = 0); ranges, offsets, delays, low-pass
 /// filters, saturation and the external force stay.
 ///
@@ -201,15 +201,16 @@ class SampledLoopMap {
       std::copy(z.begin() + static_cast<std::ptrdiff_t>(controller_offset()), z.end(), cs.begin());
       controller_.set_state(cs);
     }
-    const sim::Simulator::Sample s = simulator_.sample(k, x);
+    sim::Stepper stepper(simulator_, k, x);
+    const sim::Simulator::Sample s = stepper.sample();
     const control::Command command = controller_.update(s.measurement, s.reference);
     Step out;
-    out.command_V = simulator_.actuate_command(command.voltage_V);
+    out.command_V = stepper.actuate(command.voltage_V);
     out.saturated = command.saturated;
     out.ok = command.fault == control::Fault::kNone;
-    out.ok = simulator_.step(x, k, out.command_V + input_offset_V) == sim::RunStatus::kCompleted &&
-             out.ok;
-    out.next = pack(x, simulator_, controller_);
+    stepper.hold(out.command_V + input_offset_V);
+    out.ok = stepper.advance() == sim::RunStatus::kCompleted && out.ok;
+    out.next = pack(stepper.state(), simulator_, controller_);
     return out;
   }
 

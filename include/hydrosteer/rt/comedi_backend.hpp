@@ -3,12 +3,13 @@
 /// The comedi backend (Debian's libcomedi): reads the position and the two chamber pressures
 /// from the A/D, writes the valve command to the D/A, as rt::ComediRig maps them.
 ///
-/// Opening (the constructor) checks everything before anything moves: the device file exists
-/// and opens, every subdevice / channel / range exists, the calibration asked for is available;
-/// then it writes the safe voltage. Any problem throws std::runtime_error naming the device, the
-/// channel and what to do. read/write are noexcept, allocate nothing (comedi_data_read /
-/// comedi_data_write are one ioctl each) and report failures through flags; the destructor
-/// writes the safe voltage again.
+/// Lifecycle (hardware.hpp): configure checks everything before anything moves: the device
+/// file exists and opens, every subdevice / channel / range exists, the calibration asked for
+/// is available; activate writes the safe voltage (the first thing that moves). Any problem
+/// throws std::runtime_error naming the device, the channel and what to do. read/write are
+/// noexcept, allocate nothing (comedi_data_read / comedi_data_write are one ioctl each) and
+/// report failures through flags; deactivate (and the destructor) writes the safe voltage
+/// again.
 ///
 /// Raw counts <-> volts go through comedilib's own functions, wrapped in ChannelConverter so
 /// they are unit-tested without a device.
@@ -71,10 +72,15 @@ class ChannelConverter {
 
 class ComediBackend {
  public:
-  /// Opens and checks the rig (throws std::runtime_error); `control_period_s` stamps the
-  /// measurements' time (t_k = k T_c).
+  /// Holds the rig; `control_period_s` stamps the measurements' time (t_k = k T_c).
   ComediBackend(const ComediRig& rig, double control_period_s);
   ~ComediBackend();
+  /// Opens and checks the rig (throws std::runtime_error); nothing is written.
+  void configure();
+  /// Writes the safe voltage (throws std::runtime_error if the D/A refuses it).
+  void activate();
+  /// Writes the safe voltage.
+  void deactivate() noexcept;
   ComediBackend(const ComediBackend&) = delete;
   ComediBackend& operator=(const ComediBackend&) = delete;
 

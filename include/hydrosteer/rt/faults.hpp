@@ -134,9 +134,14 @@ concept FaultAwareBackend = requires(H& h, const H& ch, const FaultKind& kind, s
 template <HardwareInterface H>
 class FaultInjector {
  public:
-  /// Throws std::invalid_argument if a fault needs the backend and the backend cannot apply it.
+  /// Holds the schedule (throws std::invalid_argument for more than kMaxFaults entries).
   FaultInjector(H& hardware, std::vector<FaultSpec> faults, double period_s)
-      : hardware_(hardware), faults_(std::move(faults)), windows_(fault_windows(faults_, period_s)) {
+      : hardware_(hardware), faults_(std::move(faults)), windows_(fault_windows(faults_, period_s)) {}
+
+  /// Configures the backend, then refuses (std::invalid_argument) a fault that needs the
+  /// backend when the backend cannot apply it.
+  void configure() {
+    hardware_.configure();
     for (const auto& f : faults_) {
       if (applied_by_injector(f.kind)) continue;
       bool accepted = false;
@@ -148,6 +153,11 @@ class FaultInjector {
       }
     }
   }
+  void activate() {
+    hardware_.activate();
+    active_ = 0;
+  }
+  void deactivate() noexcept { hardware_.deactivate(); }
 
   [[nodiscard]] ReadResult read(std::int64_t tick) noexcept {
     update_active(tick);

@@ -2,8 +2,9 @@
 /// \file
 /// The controller side of the HIL link, a HardwareInterface backend (hardware.hpp): `read`
 /// takes the newest authentic measurement from the plant server, `write` seals and sends the
-/// command. Opening (the constructor) sends a hello and waits, bounded, for the plant's first
-/// measurement; it throws std::runtime_error with a clear message if none comes.
+/// command. Lifecycle (hardware.hpp): the constructor validates the options; configure opens
+/// the socket; activate sends a hello and waits, bounded, for the plant's first measurement
+/// (std::runtime_error with a clear message if none comes); deactivate ends the session.
 ///
 ///  - lockstep: write(k) sends command k and waits, up to `lockstep_reply_timeout_s`, for the
 ///    plant's answer (the measurement of instant k+1, carrying the D/A output it applied), so
@@ -18,6 +19,7 @@
 /// read and write are noexcept, allocate nothing, lock nothing.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "hydrosteer/rt/faults.hpp"
@@ -47,10 +49,16 @@ struct HilBackendOptions {
 
 class HilBackend {
  public:
-  /// Validates the options, connects and performs the hello (throws std::invalid_argument or
-  /// std::runtime_error).
+  /// Validates the options (throws std::invalid_argument).
   HilBackend(const PreSharedKey& key, const HilBackendOptions& options);
   ~HilBackend();
+  /// Opens the socket (throws std::runtime_error).
+  void configure();
+  /// The hello, and the plant's first measurement within connect_timeout_s (throws
+  /// std::runtime_error).
+  void activate();
+  /// Ends the session (close()).
+  void deactivate() noexcept { close(); }
   HilBackend(const HilBackend&) = delete;
   HilBackend& operator=(const HilBackend&) = delete;
 
@@ -114,7 +122,7 @@ class HilBackend {
                                       std::uint32_t flags) noexcept;
 
   HilBackendOptions options_;
-  UdpSocket socket_;
+  std::optional<UdpSocket> socket_;  ///< opened by configure
   SecureLink link_;
   FaultyTransmitter transmitter_;
   MeasurementPayload last_{};

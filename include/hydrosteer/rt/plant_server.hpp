@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// The HIL plant side: the simulated plant behind the authenticated UDP link, stepped with the
-/// same Simulator calls `Simulator::run` is written with (start / sample / actuate_command /
-/// step), so a lockstep session reproduces `simulate` bit for bit (doubles travel bit-exact).
+/// The HIL plant side: the simulated plant behind the authenticated UDP link, driven by a
+/// sim::Stepper as `Simulator::run` drives its own (sample / actuate / advance), so a lockstep
+/// session reproduces `simulate` bit for bit (doubles travel bit-exact).
 ///
 /// A session begins with an authentic hello (mode, control period, number of periods; the
 /// period must equal the scenario's) and ends with a goodbye, the last instant, a plant stop,
@@ -103,7 +103,7 @@ class PlantServer {
   UdpEndpoint peer_;
   std::int64_t period_count_ = 0;  ///< K of this session
   std::int64_t tick_ = 0;          ///< j: the instant the plant stands at
-  model::PlantState state_;
+  sim::Stepper stepper_;  ///< the plant at instant tick_ (the one way to drive the simulator)
   sim::Simulator::Sample sample_{};
   double held_voltage_V_ = 0.0;
   std::int64_t last_command_time_ns_ = 0;     ///< controller's send time of the applied command

@@ -3,8 +3,11 @@
 /// One real-time run with every piece wired: fault injection around the backend, the
 /// supervisor, the log rings and writer thread, the optional control socket, the loop on its
 /// own thread with the requested OS options. Backend-agnostic (a template over the
-/// HardwareInterface), so the sim, hil and comedi backends share it. Configure errors (bad
-/// faults for this backend, no log file, socket in use) throw before the loop starts.
+/// HardwareInterface), so the sim, hil and comedi backends share it, and it drives the backend's
+/// lifecycle (hardware.hpp): configure, activate, the loop, deactivate. Configure and activate
+/// errors (bad faults for this backend, an absent device or plant server) throw before anything
+/// is created (the log file's directory included); output errors (no log file, socket in use)
+/// throw before the loop starts.
 
 #include <cstddef>
 #include <filesystem>
@@ -163,11 +166,24 @@ class ControlHandler {
 template <HardwareInterface H, control::ControllerLike C>
 SessionResult run_session(H& backend, C& controller, const sim::Reference& reference,
                           const SessionConfig& config, LoopControl& control) {
+  // Configure-time work first: a refused fault, a bad setting, an absent device or peer throws
+  // here, before anything is created on disk.
   FaultInjector<H> hardware(backend, config.faults, config.loop.period_s);
+  hardware.configure();
   Supervisor supervisor(config.supervisor, config.plant, config.loop.period_s,
                         hardware.safe_voltage());
   SpscRing<LogRecord> records(config.ring_capacity);
   SpscRing<LogEvent> events(4096);
+  hardware.activate();
+  // From here the backend is active: whatever happens, it is deactivated (the valve safe, the
+  // HIL session closed) when this function returns or throws.
+  struct Deactivate {
+    FaultInjector<H>& hardware;
+    ~Deactivate() { hardware.deactivate(); }
+  } deactivate{hardware};
+  if (config.log_file.has_parent_path()) {
+    std::filesystem::create_directories(config.log_file.parent_path());
+  }
   LogWriter writer(config.log_file, config.header_json, records, events, config.loop.period_s);
   detail::ControlHandler handler(control, writer, config);
   std::optional<ControlServer> server;

@@ -1,15 +1,18 @@
 #pragma once
 /// \file
-/// The sim backend: the plant integrated in-process, tick by tick, with the simulator's own
-/// start / sample / actuate / step (sim/simulator.hpp), so a run without faults and without
-/// skipped ticks records exactly what `hydrosteer simulate` records for the same scenario. The
-/// loop paces it in real time (for demos and soak tests).
+/// The sim backend: the plant integrated in-process, tick by tick, by a sim::Stepper (the one
+/// way to drive a simulator, sim/simulator.hpp), so a run without faults and without skipped
+/// ticks records exactly what `hydrosteer simulate` records for the same scenario. The loop
+/// paces it in real time (for demos and soak tests).
 ///
 /// The plant keeps moving when the loop falls behind: `read(k)` first advances the plant from
 /// the instant it stands at to t_k with the last applied voltage (the held D/A output), so
 /// skipped ticks cost plant time as they would on the rig. The supply_loss fault switches the
 /// integration to a second simulator whose plant has the reduced supply pressure (the sensors,
 /// the reference and the time stay the primary simulator's).
+///
+/// Lifecycle (hardware.hpp): configure checks the two simulators agree; activate puts the
+/// plant at rest at instant 0 (sensors re-seeded); deactivate does nothing (no device).
 
 #include <optional>
 
@@ -27,6 +30,15 @@ class SimBackend {
   /// fault (build it with the same settings); without it that fault kind is refused.
   explicit SimBackend(sim::Simulator simulator,
                       std::optional<sim::Simulator> supply_loss = std::nullopt);
+  // The stepper refers to the simulators held here.
+  SimBackend(const SimBackend&) = delete;
+  SimBackend& operator=(const SimBackend&) = delete;
+
+  /// Throws std::invalid_argument if the supply-loss plant runs at another control period.
+  void configure();
+  /// The plant at rest at instant 0, 0 V held.
+  void activate();
+  void deactivate() noexcept {}
 
   [[nodiscard]] ReadResult read(std::int64_t tick) noexcept;
   [[nodiscard]] WriteResult write(std::int64_t tick, double voltage_V) noexcept;
@@ -35,10 +47,10 @@ class SimBackend {
 
   /// The true plant at the instant of the last read, and the voltage the D/A applied last.
   [[nodiscard]] const PlantTruth& truth() const noexcept { return truth_; }
-  [[nodiscard]] double applied_voltage() const noexcept { return held_V_; }
+  [[nodiscard]] double applied_voltage() const noexcept { return stepper_.held_voltage_V(); }
   /// Why the plant stopped (kCompleted while it runs).
-  [[nodiscard]] sim::RunStatus plant_status() const noexcept { return status_; }
-  [[nodiscard]] const model::PlantState& state() const noexcept { return state_; }
+  [[nodiscard]] sim::RunStatus plant_status() const noexcept { return stepper_.status(); }
+  [[nodiscard]] const model::PlantState& state() const noexcept { return stepper_.state(); }
   [[nodiscard]] const sim::Simulator& simulator() const noexcept { return simulator_; }
 
   [[nodiscard]] bool accepts_fault(const FaultKind& kind) const noexcept;
@@ -48,10 +60,7 @@ class SimBackend {
   sim::Simulator simulator_;
   std::optional<sim::Simulator> supply_loss_;
   bool supply_lost_ = false;
-  model::PlantState state_;
-  std::int64_t plant_tick_ = 0;  ///< the instant state_ is at
-  double held_V_ = 0.0;
-  sim::RunStatus status_ = sim::RunStatus::kCompleted;
+  sim::Stepper stepper_;  ///< the plant at the instant it stands at
   control::Measurement last_measurement_{};
   PlantTruth truth_{};
 };

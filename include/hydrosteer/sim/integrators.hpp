@@ -15,7 +15,7 @@ enum class PlantIntegrator {
 
 /// Classical RK4 (Butcher tableau c = 0, 1/2, 1/2, 1; b = 1/6, 1/3, 1/3, 1/6), written as its
 /// parts so that rk4_step and a loop that takes the stages of several independent steps
-/// together (Simulator::step_lockstep) compute the same numbers with the same operations.
+/// together (Simulator::integrate_period, for one run or several) compute the same numbers with the same operations.
 namespace rk4 {
 /// Time of stage s (0-based) of a step of size h from t.
 [[nodiscard]] inline double stage_time(double t, double h, int stage) noexcept {

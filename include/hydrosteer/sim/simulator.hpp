@@ -15,9 +15,13 @@
 ///   7. check the state: a non-finite or diverging state stops the run, reporting the time and
 ///      the state; what was recorded so far is kept
 /// After the last period the final instant t_K = duration is sampled and recorded (1-5) too.
+/// A sim::Stepper (below) takes these steps; it is the one way to drive a simulator (`run`,
+/// the lockstep runs of analysis/interleaved.hpp, the runtime's sim backend, the HIL plant
+/// server, the sampled-loop analysis).
 
 #include "hydrosteer/model/parameter_table.hpp"
 #include "hydrosteer/sim/parameter_limits.hpp"
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -89,6 +93,8 @@ struct DivergenceLimits {
   double max_abs_pressure_Pa = 1.0e9;
 };
 
+class Stepper;
+
 class Simulator {
  public:
   /// Validates the settings (throws std::invalid_argument). Copies the plant (it is small and
@@ -140,62 +146,26 @@ class Simulator {
     return run(controller, none);
   }
 
-  // --- a run as a sequence of ticks ------------------------------------------------------
-  // `run` is begin_run, then advance_run until it returns false; advance_run is observe_tick
-  // (steps 1-5) then finish_tick (steps 6-7). A loop that steps several runs in lockstep
-  // (analysis::run_lockstep) calls the same functions, with the plant steps of its runs done
-  // together by step_lockstep, so each of its runs is bit-identical to `run`.
+  // --- driving it ------------------------------------------------------------------------
+  // There is one way to drive a simulator: a sim::Stepper (below) holds a run's state (the
+  // plant at instant k, the voltage held over [t_k, t_k+1], why the plant stopped) and steps
+  // it. `run` is begin_run, then, tick after tick, the stepper's close_loop (steps 1-5) and
+  // advance (steps 6-7). analysis::run_lockstep does the same for a group of runs with their
+  // plant steps taken together (Stepper::advance_together); the real-time runtime's sim
+  // backend and the HIL plant server drive a stepper from outside (sample, actuate, advance).
+  // Every one of them integrates a period with the one sub-step loop (integrate_period), so
+  // each computes a run bit for bit as `run` does.
 
-  /// A run in progress.
-  struct RunCursor {
-    model::PlantState state;
-    RunResult result;
-    std::int64_t next_tick = 0;   ///< k of the tick observe_tick does next
-    double held_voltage_V = 0.0;  ///< u_k of the tick observe_tick did last
-    bool finished = false;
-  };
   /// What `run` does before its first tick: checks the controller's period (throws
-  /// std::invalid_argument), resets the controller, starts the plant and the sensors.
+  /// std::invalid_argument), resets the controller, and returns a stepper at rest at instant
+  /// 0 (sensors re-seeded).
   template <control::ControllerLike C>
-  [[nodiscard]] RunCursor begin_run(C& controller);
-  /// Steps 1-5 of the cursor's tick k. Returns false when k was the last instant (the run is
-  /// then over: `cursor.finished`, `cursor.result` is what `run` returns), true when the
-  /// plant step of the tick (finish_tick, or step_lockstep then conclude_tick) comes next.
-  template <control::ControllerLike C, class Observer>
-  bool observe_tick(RunCursor& cursor, C& controller, Observer& observer);
-  /// Steps 6-7 of the tick observe_tick began. Returns false when the run stops there.
-  bool finish_tick(RunCursor& cursor) noexcept {
-    return conclude_tick(cursor, step(cursor.state, cursor.next_tick, cursor.held_voltage_V));
-  }
-  /// Records the outcome of steps 6-7 (what `step` returned for the cursor's state) and moves
-  /// the cursor to the next tick. Returns false when the run stops there.
-  bool conclude_tick(RunCursor& cursor, RunStatus status) noexcept;
-  /// One whole tick: observe_tick, then finish_tick. Allocates nothing (with an observer that
-  /// allocates nothing).
-  template <control::ControllerLike C, class Observer>
-  bool advance_run(RunCursor& cursor, C& controller, Observer& observer) {
-    return observe_tick(cursor, controller, observer) && finish_tick(cursor);
-  }
-  /// `step` of each simulator for its cursor's tick (the cursors' held voltages), statuses[i]
-  /// for simulators[i]: the RK4 sub-steps of all the runs are taken stage by stage together,
-  /// so the dependency chains of the independent runs overlap on the core. Bit-identical to
-  /// calling simulators[i]->step(...) one by one. At most kMaxLockstepRuns runs (more: each
-  /// steps alone); no allocation.
-  static constexpr std::size_t kMaxLockstepRuns = 16;
-  static void step_lockstep(std::span<Simulator* const> simulators,
-                            std::span<RunCursor* const> cursors,
-                            std::span<RunStatus> statuses) noexcept;
+  [[nodiscard]] Stepper begin_run(C& controller);
 
   /// Throws std::invalid_argument unless `controller_period_s` is this simulator's control
   /// period T_c (to a relative 1e-9: the same configured value, whatever its rounding path).
   /// `run` calls it; a loop that steps the plant from outside calls it once before starting.
   void require_control_period(double controller_period_s) const;
-
-  // --- stepping from outside -------------------------------------------------------------
-  // `run` is written with these three calls, so a loop that drives the plant tick by tick from
-  // outside (the real-time runtime's sim backend, the HIL plant server) steps it exactly as
-  // `run` does, bit for bit: start(), then per tick k: sample(k) -> update -> actuate ->
-  // step(k) (no step after the last instant).
 
   /// What the plant side produces at instant k (steps 1-2 of a tick).
   struct Sample {
@@ -206,24 +176,19 @@ class Simulator {
     control::ReferenceSample reference;
   };
 
-  /// The initial state of a run (rest at the initial position, constrained); re-seeds the
-  /// sensors so every run from start() sees the same noise.
-  [[nodiscard]] model::PlantState start() noexcept;
-  /// Steps 1-2 of tick k on the true state: sensors and reference at t_k = k T_c.
-  [[nodiscard]] Sample sample(std::int64_t k, const model::PlantState& state) noexcept;
   /// Step 4: the D/A stage (saturate, quantise) applied to a controller's command.
   [[nodiscard]] double actuate_command(double command_V) const noexcept {
     return actuate(command_V, actuator_);
   }
-  /// Steps 6-7: hold `voltage_V` over [t_k, t_k+1] and check the new state. kCompleted when
-  /// the state is good; otherwise why the run must stop (`state` is then the offending one).
-  [[nodiscard]] RunStatus step(model::PlantState& state, std::int64_t k,
-                               double voltage_V) noexcept;
 
-  /// Advances the plant over one control period [t_k, t_k+1] with the held voltage.
-  /// Public so open-loop tools and tests can drive the plant exactly as the loop does.
+  /// Integrates `state` over one control period [t_k, t_k+1] with the held voltage: the
+  /// integration a stepper's advance does, without its state check. Public for open-loop
+  /// tools, benchmarks and tests that drive the plant's integration alone.
   [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
                                    double voltage_V) noexcept;
+
+  /// Runs a Stepper::advance_together takes stage by stage together (more: each alone).
+  static constexpr std::size_t kMaxLockstepRuns = 16;
 
   /// The sensor chain's memory (delay lines, low-pass states; Sensors::read_memory), which the
   /// sampled-loop analysis (analysis/sampled_loop.hpp) treats as part of the loop's state.
@@ -235,6 +200,40 @@ class Simulator {
   [[nodiscard]] int substeps_for(const model::PlantState& state, double voltage_V) const noexcept;
 
  private:
+  friend class Stepper;
+
+  /// The initial state of a run (rest at the initial position, constrained); re-seeds the
+  /// sensors so every run from start() sees the same noise.
+  [[nodiscard]] model::PlantState start() noexcept;
+  /// Steps 1-2 of tick k on the true state: sensors and reference at t_k = k T_c.
+  [[nodiscard]] Sample sample(std::int64_t k, const model::PlantState& state) noexcept;
+  /// Steps 6-7: hold `voltage_V` over [t_k, t_k+1] and check the new state. kCompleted when
+  /// the state is good; otherwise why the run must stop (`state` is then the offending one).
+  [[nodiscard]] RunStatus step(model::PlantState& state, std::int64_t k,
+                               double voltage_V) noexcept;
+
+  /// One period [t_k, t_k+1] of one run's explicit (rk4 or euler) integration.
+  struct PeriodLane {
+    const Simulator* simulator;
+    model::PlantState* state;
+    std::int64_t k;
+    double voltage_V;
+    double control_period_s;
+    double substep_s;  ///< h = T_c / N_k
+    int substeps;      ///< N_k
+    bool euler;
+  };
+  /// Constrains `state` for the held voltage (a static valve's spool takes the new command at
+  /// t_k) and describes its period: the sub-step count N_k is chosen on the constrained state.
+  [[nodiscard]] PeriodLane lane_for(model::PlantState& state, std::int64_t k,
+                                    double voltage_V) const noexcept;
+  /// The sub-step loop, written once: the first `count` lanes' periods, each in its own N_k
+  /// sub-steps at t = t_k + j h (integer indices, no accumulation), every sub-step's stages
+  /// taken lane by lane so independent runs overlap on the core, the state projected
+  /// (cavitation, spool travel) after each sub-step. One lane is advance_plant; several are
+  /// Stepper::advance_together.
+  template <std::size_t N>
+  static void integrate_period(std::array<PeriodLane, N>& lanes, std::size_t count) noexcept;
   [[nodiscard]] RunStatus check(const model::PlantState& state) const noexcept;
   /// The plant's rate at an integrator stage at `t_s` of a step that starts at
   /// `step_start_s`, with the held voltage. Stages after the step's start see the force's
@@ -258,61 +257,111 @@ class Simulator {
   std::unique_ptr<ReferenceIntegrator> reference_integrator_;  ///< set when integrator is kCvode
 };
 
+/// A run of a Simulator in progress, and the one way to drive one (in Drake's terms the
+/// Context of a run with Simulator::AdvanceTo in one small object): the plant state at instant
+/// tick() = k, the voltage held over the period [t_k, t_k+1] that starts there, and the run's
+/// status. Per tick (the order of the file comment): sample() (steps 1-2), the controller (3),
+/// actuate() (4), recording (5), advance() (6-7); close_loop() is steps 1-5 with a controller
+/// and an observer, as Simulator::run takes them. It refers to its simulator (which must
+/// outlive it and holds the sensors' state); it allocates nothing.
+class Stepper {
+ public:
+  /// A run from rest (the sensors re-seeded) at instant 0 with 0 V held.
+  explicit Stepper(Simulator& simulator) noexcept;
+  /// The plant in `state` at instant k with the sensors as they stand (the sampled-loop
+  /// analysis steps the loop from states it sets).
+  Stepper(Simulator& simulator, std::int64_t k, const model::PlantState& state) noexcept;
+
+  [[nodiscard]] std::int64_t tick() const noexcept { return tick_; }
+  [[nodiscard]] const model::PlantState& state() const noexcept { return state_; }
+  [[nodiscard]] double held_voltage_V() const noexcept { return held_V_; }
+  /// kCompleted while the plant runs; otherwise why it stopped (state() is the offending
+  /// state, and the stepper no longer moves).
+  [[nodiscard]] RunStatus status() const noexcept { return status_; }
+  [[nodiscard]] bool stopped() const noexcept { return status_ != RunStatus::kCompleted; }
+  [[nodiscard]] Simulator& simulator() const noexcept { return *simulator_; }
+
+  /// Steps 1-2 at the current instant t_k: sensors on the true state, the reference.
+  [[nodiscard]] Simulator::Sample sample() noexcept { return simulator_->sample(tick_, state_); }
+  /// Step 4: the command through the D/A stage; the output is held over [t_k, t_k+1] and
+  /// returned.
+  double actuate(double command_V) noexcept {
+    held_V_ = simulator_->actuate_command(command_V);
+    return held_V_;
+  }
+  /// Holds a voltage that already went through the D/A (or one the caller perturbs) over
+  /// [t_k, t_k+1].
+  void hold(double voltage_V) noexcept { held_V_ = voltage_V; }
+  /// Steps 6-7: integrates [t_k, t_k+1] with the held voltage and checks the state; on
+  /// success moves to instant k+1. Returns status().
+  RunStatus advance() noexcept { return advance(*simulator_); }
+  /// The same with the plant model of `plant`, a simulator of the same rig with other plant
+  /// parameters (the runtime's supply_loss fault); the sensors, the reference and the time
+  /// stay this stepper's.
+  RunStatus advance(Simulator& plant) noexcept;
+  /// advance() of each stepper (a stopped one stays put), the explicit-integrator ones taken
+  /// sub-step by sub-step and stage by stage together, so the dependency chains of the
+  /// independent runs overlap on the core. Bit-identical to advancing them one by one. At
+  /// most Simulator::kMaxLockstepRuns together (more: each alone); no allocation.
+  static void advance_together(std::span<Stepper* const> steppers) noexcept;
+
+  // --- the closed loop as Simulator::run takes it -------------------------------------------
+  /// Steps 1-5 at the current instant with `controller` and `observer`. Returns false when
+  /// the run is over (t_k was the last instant K, or the plant had stopped), true when
+  /// advance() comes next. Allocates nothing (with an observer that allocates nothing).
+  template <control::ControllerLike C, class Observer>
+  bool close_loop(C& controller, Observer& observer);
+  /// What Simulator::run returns for the run so far.
+  [[nodiscard]] const RunResult& result() const noexcept { return result_; }
+
+ private:
+  /// Records the outcome of steps 6-7 and moves to the next instant if the state is good.
+  RunStatus conclude(RunStatus status) noexcept;
+
+  Simulator* simulator_;
+  model::PlantState state_;
+  std::int64_t tick_ = 0;
+  double held_V_ = 0.0;
+  RunStatus status_ = RunStatus::kCompleted;
+  bool last_instant_seen_ = false;  ///< close_loop observed instant K
+  RunResult result_;
+};
+
 template <control::ControllerLike C>
-Simulator::RunCursor Simulator::begin_run(C& controller) {
+Stepper Simulator::begin_run(C& controller) {
   require_control_period(controller.control_period_s());
   controller.reset();
-  RunCursor cursor;
-  cursor.state = start();
-  return cursor;
+  return Stepper(*this);
 }
 
 template <control::ControllerLike C, class Observer>
-bool Simulator::observe_tick(RunCursor& cursor, C& controller, Observer& observer) {
-  if (cursor.finished) return false;
-  const std::int64_t k = cursor.next_tick;
-  const model::PlantState& state = cursor.state;
-  const Sample s = sample(k, state);
+bool Stepper::close_loop(C& controller, Observer& observer) {
+  if (last_instant_seen_ || stopped()) return false;
+  const std::int64_t k = tick_;
+  const Simulator::Sample s = sample();
   const control::Command command = controller.update(s.measurement, s.reference);
-  const double voltage = actuate_command(command.voltage_V);
+  const double voltage = actuate(command.voltage_V);
   const auto signals = controller.signals();
-  observer.on_tick(TickRecord{k, s.time_s, state, s.acceleration_m_per_s2, s.reference,
+  observer.on_tick(TickRecord{k, s.time_s, state_, s.acceleration_m_per_s2, s.reference,
                               s.measurement, command, voltage, s.disturbance},
                    std::span<const double>(signals));
-  cursor.result.ticks_recorded = k + 1;
-  cursor.result.stop_time_s = s.time_s;
-  cursor.result.final_state = state;
-  cursor.held_voltage_V = voltage;
-  if (k >= periods_) {
-    cursor.finished = true;
+  result_.ticks_recorded = k + 1;
+  result_.stop_time_s = s.time_s;
+  result_.final_state = state_;
+  if (k >= simulator_->period_count()) {
+    last_instant_seen_ = true;
     return false;
   }
-  return true;
-}
-
-inline bool Simulator::conclude_tick(RunCursor& cursor, RunStatus status) noexcept {
-  if (status != RunStatus::kCompleted) {
-    cursor.result.status = status;
-    // An integrator failure stops at the last good instant; a bad state at the instant it
-    // was reached.
-    if (status != RunStatus::kIntegratorFailure) {
-      cursor.result.stop_time_s =
-          static_cast<double>(cursor.next_tick + 1) * settings_.control_period_s;
-    }
-    cursor.result.final_state = cursor.state;
-    cursor.finished = true;
-    return false;
-  }
-  ++cursor.next_tick;
   return true;
 }
 
 template <control::ControllerLike C, class Observer>
 RunResult Simulator::run(C& controller, Observer& observer) {
-  RunCursor cursor = begin_run(controller);
-  while (advance_run(cursor, controller, observer)) {
+  Stepper stepper = begin_run(controller);
+  while (stepper.close_loop(controller, observer) &&
+         stepper.advance() == RunStatus::kCompleted) {
   }
-  return cursor.result;
+  return stepper.result();
 }
 
 }  // namespace hydrosteer::sim
