@@ -64,7 +64,7 @@ void BM_PacketCodec(benchmark::State& state) {
 template <class P>
 void BM_LinkSeal(benchmark::State& state) {
   rt::SecureLink link(rt::generate_key());
-  link.begin_session(1, 2);
+  link.begin_session(1, 2, link.derive_session_key(1, 2, {}, {}));
   P payload{};
   std::array<std::uint8_t, rt::kMaxWireSize> out{};
   for (auto _ : state) {
@@ -79,8 +79,9 @@ void BM_LinkSealOpen(benchmark::State& state) {
   const rt::PreSharedKey key = rt::generate_key();
   rt::SecureLink sender(key);
   rt::SecureLink receiver(key);
-  sender.begin_session(1, 2);
-  receiver.begin_session(2, 1);
+  const rt::SessionKey session = sender.derive_session_key(1, 2, {}, {});
+  sender.begin_session(1, 2, session);
+  receiver.begin_session(2, 1, session);
   P payload{};
   std::array<std::uint8_t, rt::kMaxWireSize> out{};
   std::size_t rejected = 0;

@@ -69,6 +69,7 @@ int run_hil(RunContext& context) {
   // The backend flags the link lost where the supervisor's dropout rule acts.
   options.max_stale_ticks =
       static_cast<std::uint32_t>(std::max(1, context.config.supervisor.max_stale_ticks));
+  options.reply_window_periods = request.hil_reply_window;
   rt::HilBackend backend(key, options);
   return execute_run<rt::HilBackend>(context, backend, [](const rt::HilBackend& b) {
     return b.plant_stopped() ? sim::RunStatus::kDiverged : sim::RunStatus::kCompleted;
@@ -127,6 +128,13 @@ void register_run(CLI::App& app) {
                   "hil: lockstep (the plant advances one period per command; equals simulate "
                   "bit for bit) or free (both sides keep their own clocks)")
       ->check(CLI::IsMember({"lockstep", "free"}))
+      ->capture_default_str();
+  cmd->add_option("--hil-reply-window", r.hil_reply_window,
+                  "hil: how long after its due time a tick waits for the plant, in control "
+                  "periods (a lost or late packet costs one stale tick, never more); lockstep "
+                  "reproduces simulate bit for bit when every answer comes within it (e.g. 1000 "
+                  "on a loaded host)")
+      ->check(CLI::Range(1.0e-3, 1.0e6))
       ->capture_default_str();
   cmd->add_option("--rig", r.rig,
                   "comedi: the rig file (device, channels, ranges, calibration), e.g. "

@@ -170,12 +170,8 @@ RunContext prepare_run(const RunRequest& request) {
                      socket_text)
               << std::flush;
   };
-  std::error_code ec;
-  std::filesystem::create_directories(request.out_dir, ec);
-  if (ec) {
-    throw io::OutputError(
-        fmt::format("cannot create directory {}: {}", request.out_dir.string(), ec.message()));
-  }
+  // Nothing is created here: the session creates the output directory once the backend is
+  // configured and active, so a refused run (exit 2) leaves no --out behind.
   return context;
 }
 
@@ -204,7 +200,14 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
     rt::replay(log.records, both);
     outcome.metrics = metrics.result();
     outcome.trace.emplace(std::move(trace));
-    outcome.result.status = plant_status;
+    // A run with a planned end that stopped before it (a signal, `ctl stop`, the overrun
+    // policy) was interrupted, whatever the plant did meanwhile.
+    const bool interrupted = context.session.loop.last_tick >= 0 &&
+                             session.loop.last_tick < context.session.loop.last_tick &&
+                             session.loop.stop_reason != rt::StopReason::kDurationReached;
+    outcome.result.status =
+        plant_status == sim::RunStatus::kCompleted && interrupted ? sim::RunStatus::kInterrupted
+                                                                   : plant_status;
     outcome.result.ticks_recorded = static_cast<std::int64_t>(log.records.size());
     outcome.result.stop_time_s =
         log.records.empty() ? 0.0 : static_cast<double>(log.records.back().tick) * period;
@@ -265,7 +268,7 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
                              session.log_ok ? "" : "; ", session.log_error);
     return kExitRunFailed;
   }
-  return plant_status == sim::RunStatus::kCompleted ? kExitOk : kExitRunFailed;
+  return outcome.result.status == sim::RunStatus::kCompleted ? kExitOk : kExitRunFailed;
 }
 
 int run_probe_command(const RunRequest& request) {

@@ -36,6 +36,7 @@ struct RunRequest {
   std::string connect;             ///< plant-server address, e.g. 127.0.0.1:47000
   std::filesystem::path key;       ///< pre-shared key file (hydrosteer keygen)
   std::string hil_mode = "free";   ///< lockstep | free
+  double hil_reply_window = 0.5;   ///< control periods a tick waits for the plant (lockstep)
   // comedi backend
   std::filesystem::path rig;       ///< rig file (channels, ranges, calibration)
 };
@@ -59,7 +60,8 @@ struct RunContext {
                                              double supply_fraction = 1.0);
 
 /// After the loop: converts the log and writes the outputs; prints the summary. Returns the
-/// exit code (0 ok, 1 records lost or the plant stopped, 2 outputs not writable).
+/// exit code (0 ok, 1 records lost, the plant stopped or the run was interrupted, 2 outputs not
+/// writable).
 [[nodiscard]] int finish_run(const RunContext& context, const rt::SessionResult& session,
                              sim::RunStatus plant_status,
                              const std::optional<model::PlantState>& final_state);

@@ -18,7 +18,8 @@ const char* status_name(sim::RunStatus status) noexcept {
     case sim::RunStatus::kCompleted: return "completed";
     case sim::RunStatus::kNonFiniteState:
     case sim::RunStatus::kDiverged: return "diverged";
-    case sim::RunStatus::kIntegratorFailure: return "faulted";
+    case sim::RunStatus::kIntegratorFailure:
+    case sim::RunStatus::kInterrupted: return "faulted";  // (a campaign run is never interrupted)
   }
   return "faulted";
 }

@@ -98,10 +98,12 @@ ControlServer::ControlServer(std::filesystem::path socket_path, Handler handler)
   }
   listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (listen_fd_ < 0) throw std::runtime_error(sys_error("socket"));
-  const mode_t old_mask = ::umask(0077);  // the socket file is created 0600
+  // A socket file takes 0777 & ~umask: with umask 0177 it is created 0600 (owner read and
+  // write, what connect needs; no execute bit), so no other user can connect in between.
+  const mode_t old_mask = ::umask(0177);
   const int bound = ::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address));
   ::umask(old_mask);
-  if (bound != 0 || ::listen(listen_fd_, 8) != 0) {
+  if (bound != 0 || ::chmod(path_.c_str(), 0600) != 0 || ::listen(listen_fd_, 8) != 0) {
     const std::string message = sys_error("cannot listen on " + path_.string());
     ::close(listen_fd_);
     listen_fd_ = -1;

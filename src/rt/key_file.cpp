@@ -98,7 +98,14 @@ void write_key_file(const std::filesystem::path& path, const PreSharedKey& key,
 
 PreSharedKey read_key_file(const std::filesystem::path& path) {
   ensure_sodium();
-  FileDescriptor file{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  // O_NOFOLLOW: a symbolic link is refused, never followed (whoever can replace the link
+  // chooses the key; ssh refuses such key files too).
+  FileDescriptor file{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW)};
+  if (file.fd < 0 && errno == ELOOP) {
+    throw KeyFileError(fmt::format(
+        "key file '{}' is a symbolic link; refusing to use it (give the key file itself)",
+        path.string()));
+  }
   if (file.fd < 0) {
     throw KeyFileError(fmt::format("cannot open key file '{}': {} (create one with "
                                    "`hydrosteer keygen --out {}`)",
@@ -152,6 +159,17 @@ PreSharedKey read_key_file(const std::filesystem::path& path) {
     throw malformed();
   }
   sodium_memzero(text.data(), text.size());
+  // A key whose 32 bytes are all one value (all zero, say) is a placeholder, not a key: a
+  // random one is that with probability 2^-248.
+  bool uniform = true;
+  for (const std::uint8_t b : key.bytes) uniform = uniform && b == key.bytes[0];
+  if (uniform) {
+    sodium_memzero(key.bytes.data(), key.bytes.size());
+    throw KeyFileError(fmt::format(
+        "key file '{}' holds a key whose 32 bytes are all the same value: not a secret; "
+        "refusing to use it (create a key with `hydrosteer keygen --out {}`)",
+        path.string(), path.string()));
+  }
   return key;
 }
 

@@ -21,6 +21,9 @@ void validate(const LinkFaultSpec& spec, double control_period_s) {
     throw bad("replay_packet_tick", "must be -1 (none) or >= 1 (it resends the tick before)");
   }
   if (spec.delay_tick < -1) throw bad("delay_spike_tick", "must be -1 (none) or >= 0");
+  if (!(spec.loss_probability >= 0.0 && spec.loss_probability < 1.0)) {
+    throw bad("packet_loss_probability", "must lie in [0, 1)");
+  }
   if (!(spec.delay_s >= 0.0) || !std::isfinite(spec.delay_s)) {
     throw bad("delay_spike_s", "must be finite and >= 0 s");
   }

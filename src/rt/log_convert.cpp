@@ -73,6 +73,10 @@ std::string rt_stats_json(const RunDescription& run, const LoopResult& loop,
   doc["overruns"] = loop.overruns;
   doc["skipped_ticks"] = loop.skipped_ticks;
   doc["dropped_samples"] = loop.dropped_samples;
+  doc["stale_ticks"] = loop.stale_ticks;
+  doc["loop_cpu_fraction"] = loop.wall_time_ns > 0 ? static_cast<double>(loop.cpu_time_ns) /
+                                                          static_cast<double>(loop.wall_time_ns)
+                                                    : 0.0;
   doc["overrun_policy"] = std::string(policy_name(run.overrun_policy));
   doc["log_records_lost"] = loop.records_lost;
   doc["log_events_lost"] = loop.events_lost;
@@ -91,6 +95,8 @@ std::string rt_stats_json(const RunDescription& run, const LoopResult& loop,
   doc["packets"] = {{"sent", l.sent},
                     {"received", l.received},
                     {"lost", l.lost},
+                    {"late", l.late},
+                    {"stale_reads", l.stale_reads},
                     {"rejected",
                      {{"authentication", l.rejected_authentication},
                       {"replay", l.rejected_replay},

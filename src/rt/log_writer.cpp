@@ -1,7 +1,10 @@
 #include "hydrosteer/rt/log_writer.hpp"
 
+#include <bit>
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <stdexcept>
 
@@ -11,8 +14,6 @@ namespace {
 constexpr char kMagic[8] = {'H', 'S', 'R', 'T', 'L', 'O', 'G', '1'};
 constexpr char kRecordTag = 'R';
 constexpr char kEventTag = 'E';
-/// The writer wakes this often when both rings are empty (a 1 kHz loop fills 2 records).
-constexpr auto kIdleSleep = std::chrono::milliseconds(2);
 constexpr std::size_t kFileBufferBytes = std::size_t{1} << 20;
 }  // namespace
 
@@ -96,8 +97,19 @@ std::size_t LogWriter::drain() {
 }
 
 void LogWriter::run() {
+  auto last_flush = std::chrono::steady_clock::now();
   while (!finishing_.load(std::memory_order_acquire)) {
-    if (drain() == 0) std::this_thread::sleep_for(kIdleSleep);
+    const bool idle = drain() == 0;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_flush >= kLogFlushInterval) {
+      // To the kernel: what a killed process wrote so far survives it.
+      std::lock_guard lock(mutex_);
+      if (std::fflush(file_) != 0 && error_.empty()) {
+        error_ = "write to " + path_.string() + " failed: " + std::strerror(errno);
+      }
+      last_flush = now;
+    }
+    if (idle) std::this_thread::sleep_for(kLogDrainInterval);
   }
   drain();  // what the producer pushed before finish()
 }
@@ -135,7 +147,37 @@ std::string LogWriter::error() const {
   return error_;
 }
 
-LogContents read_log(const std::filesystem::path& file) {
+namespace {
+/// Puts each plant-reported D/A output where it belongs (read_log's comment).
+void resolve_applied_voltages(LogContents& log) {
+  if (log.records.empty()) return;
+  const std::int64_t first = log.records.front().tick;
+  const std::int64_t last = log.records.back().tick;
+  if (last < first) return;
+  std::vector<double> reported(static_cast<std::size_t>(last - first + 1),
+                               std::numeric_limits<double>::quiet_NaN());
+  const auto put = [&](std::int64_t tick, double v) {
+    if (tick >= first && tick <= last) reported[static_cast<std::size_t>(tick - first)] = v;
+  };
+  for (const LogRecord& r : log.records) {
+    if (r.reported_applied.first_tick < 0) continue;
+    for (std::size_t i = 0; i < AppliedReport::kTicks; ++i) {
+      const double v = r.reported_applied.voltage_V[i];
+      if (!std::isnan(v)) put(r.reported_applied.first_tick + static_cast<std::int64_t>(i), v);
+    }
+  }
+  for (const LogEvent& e : log.events) {
+    if (e.kind == EventKind::kAppliedVoltage) put(e.tick, std::bit_cast<double>(e.detail));
+  }
+  for (LogRecord& r : log.records) {
+    if (std::isnan(r.applied_V) && r.tick >= first && r.tick <= last) {
+      r.applied_V = reported[static_cast<std::size_t>(r.tick - first)];
+    }
+  }
+}
+}  // namespace
+
+LogContents read_log(const std::filesystem::path& file, LogTail tail) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read log file " + file.string());
   char magic[8];
@@ -151,22 +193,37 @@ LogContents read_log(const std::filesystem::path& file) {
   in.read(contents.header_json.data(), static_cast<std::streamsize>(sizes[2]));
   const auto size = std::filesystem::file_size(file);
   contents.records.reserve(static_cast<std::size_t>(size / (sizeof(LogRecord) + 1)));
+  if (!in) {
+    if (tail == LogTail::kMayBeCut) return contents;  // killed before the header was flushed
+    throw std::runtime_error(file.string() + ": truncated header");
+  }
   char tag = 0;
+  const auto cut = [&](const char* what) {
+    if (tail != LogTail::kMayBeCut) throw std::runtime_error(file.string() + ": truncated " + what);
+    contents.cut_tail_bytes = static_cast<std::size_t>(in.gcount()) + 1;
+  };
   while (in.get(tag)) {
     if (tag == kRecordTag) {
       LogRecord r;
       in.read(reinterpret_cast<char*>(&r), sizeof(r));
-      if (!in) throw std::runtime_error(file.string() + ": truncated record");
+      if (!in) {
+        cut("record");
+        break;
+      }
       contents.records.push_back(r);
     } else if (tag == kEventTag) {
       LogEvent e;
       in.read(reinterpret_cast<char*>(&e), sizeof(e));
-      if (!in) throw std::runtime_error(file.string() + ": truncated event");
+      if (!in) {
+        cut("event");
+        break;
+      }
       contents.events.push_back(e);
     } else {
       throw std::runtime_error(file.string() + ": unknown frame tag");
     }
   }
+  resolve_applied_voltages(contents);
   return contents;
 }
 

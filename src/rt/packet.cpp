@@ -14,6 +14,9 @@ class LittleEndianWriter {
   void u64(std::uint64_t v) noexcept { bytes(v, 8); }
   void i64(std::int64_t v) noexcept { u64(static_cast<std::uint64_t>(v)); }
   void f64(double v) noexcept { u64(std::bit_cast<std::uint64_t>(v)); }
+  void bytes16(const HandshakeNonce& v) noexcept {
+    for (const std::uint8_t b : v) out_[at_++] = b;
+  }
   void zeros(std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) out_[at_++] = 0;
   }
@@ -37,6 +40,11 @@ class LittleEndianReader {
   std::int64_t i64() noexcept { return static_cast<std::int64_t>(u64()); }
   double f64() noexcept { return std::bit_cast<double>(u64()); }
   void skip(std::size_t n) noexcept { at_ += n; }
+  HandshakeNonce bytes16() noexcept {
+    HandshakeNonce v{};
+    for (std::uint8_t& b : v) b = in_[at_++];
+    return v;
+  }
 
  private:
   std::uint64_t bytes(int n) noexcept {
@@ -50,7 +58,7 @@ class LittleEndianReader {
 
 [[nodiscard]] bool known_type(std::uint8_t t) noexcept {
   return t >= static_cast<std::uint8_t>(PacketType::kHello) &&
-         t <= static_cast<std::uint8_t>(PacketType::kGoodbye);
+         t <= static_cast<std::uint8_t>(PacketType::kConfirm);
 }
 
 }  // namespace
@@ -91,6 +99,20 @@ void encode(const HelloPayload& p, std::span<std::uint8_t, HelloPayload::kWireSi
   w.zeros(7);
   w.i64(p.control_period_ns);
   w.i64(p.period_count);
+  w.bytes16(p.controller_nonce);
+}
+
+void encode(const ChallengePayload& p,
+            std::span<std::uint8_t, ChallengePayload::kWireSize> out) noexcept {
+  LittleEndianWriter w(out);
+  w.bytes16(p.controller_nonce);
+  w.bytes16(p.plant_nonce);
+}
+
+void encode(const ConfirmPayload& p, std::span<std::uint8_t, ConfirmPayload::kWireSize> out) noexcept {
+  LittleEndianWriter w(out);
+  w.bytes16(p.controller_nonce);
+  w.bytes16(p.plant_nonce);
 }
 
 void encode(const MeasurementPayload& p,
@@ -110,6 +132,7 @@ void encode(const MeasurementPayload& p,
   w.f64(p.external_force_N);
   w.f64(p.external_force_rate_N_per_s);
   w.f64(p.applied_voltage_V);
+  for (const double v : p.earlier_applied_V) w.f64(v);
 }
 
 void encode(const CommandPayload& p, std::span<std::uint8_t, CommandPayload::kWireSize> out) noexcept {
@@ -120,6 +143,7 @@ void encode(const CommandPayload& p, std::span<std::uint8_t, CommandPayload::kWi
   w.u32(p.controller_flags);
   w.u32(p.reserved);
   w.f64(p.voltage_V);
+  w.i64(p.send_lateness_ns);
 }
 
 std::optional<HelloPayload> decode_hello(std::span<const std::uint8_t> in) noexcept {
@@ -132,6 +156,25 @@ std::optional<HelloPayload> decode_hello(std::span<const std::uint8_t> in) noexc
   r.skip(7);
   p.control_period_ns = r.i64();
   p.period_count = r.i64();
+  p.controller_nonce = r.bytes16();
+  return p;
+}
+
+std::optional<ChallengePayload> decode_challenge(std::span<const std::uint8_t> in) noexcept {
+  if (in.size() != ChallengePayload::kWireSize) return std::nullopt;
+  LittleEndianReader r(in);
+  ChallengePayload p;
+  p.controller_nonce = r.bytes16();
+  p.plant_nonce = r.bytes16();
+  return p;
+}
+
+std::optional<ConfirmPayload> decode_confirm(std::span<const std::uint8_t> in) noexcept {
+  if (in.size() != ConfirmPayload::kWireSize) return std::nullopt;
+  LittleEndianReader r(in);
+  ConfirmPayload p;
+  p.controller_nonce = r.bytes16();
+  p.plant_nonce = r.bytes16();
   return p;
 }
 
@@ -155,6 +198,7 @@ std::optional<MeasurementPayload> decode_measurement(std::span<const std::uint8_
   p.external_force_N = r.f64();
   p.external_force_rate_N_per_s = r.f64();
   p.applied_voltage_V = r.f64();
+  for (double& v : p.earlier_applied_V) v = r.f64();
   return p;
 }
 
@@ -168,6 +212,7 @@ std::optional<CommandPayload> decode_command(std::span<const std::uint8_t> in) n
   p.controller_flags = r.u32();
   p.reserved = r.u32();
   p.voltage_V = r.f64();
+  p.send_lateness_ns = r.i64();
   return p;
 }
 

@@ -52,12 +52,9 @@ void PlantServer::serve(const std::atomic<bool>& stop) {
       return;
     }
     std::int64_t now = monotonic_now_ns();
-    // Wake at the next free-running tick, or to look at the stop flag.
+    // Wake at the next free-running instant, or to look at the stop flag.
     std::int64_t wait = kStopPollNs;
-    if (phase_ == Phase::kFree) {
-      const std::int64_t due = free_start_ns_ + (tick_ + 1) * control_period_ns_;
-      wait = std::min(wait, due - now);
-    }
+    if (phase_ == Phase::kFree) wait = std::min(wait, next_free_due_ns() - now);
     if (wait > 0 && socket_.wait_readable(wait)) {
       UdpEndpoint from;
       while (const auto size = socket_.receive(buffer, &from)) {
@@ -70,40 +67,42 @@ void PlantServer::serve(const std::atomic<bool>& stop) {
     (void)transmitter_.flush(now, [this](std::span<const std::uint8_t> d) noexcept {
       return socket_.send_to(d, peer_);
     });
-    if (phase_ == Phase::kFree) {
-      // Every tick that is due (several after a stall: the schedule is absolute, no drift).
-      while (phase_ == Phase::kFree && now >= free_start_ns_ + (tick_ + 1) * control_period_ns_) {
-        free_tick(now);
-      }
-    }
+    // Every instant that is due (several after a stall: the schedule is absolute, no drift).
+    while (phase_ == Phase::kFree && now >= next_free_due_ns()) free_tick(now);
     if (phase_ != Phase::kIdle && now - last_activity_ns_ > idle_ns) end_session();
   }
+}
+
+std::int64_t PlantServer::next_free_due_ns() const noexcept {
+  if (!free_aligned_) return std::numeric_limits<std::int64_t>::max();
+  // Half a period before the controller's tick: the measurement is there when it reads.
+  return free_t0_ns_ + (tick_ + 1) * control_period_ns_ - control_period_ns_ / 2;
 }
 
 void PlantServer::handle_datagram(std::span<const std::uint8_t> datagram, const UdpEndpoint& from,
                                   std::int64_t now_ns) {
   // Route by the (unauthenticated) header; each path authenticates before using anything.
   const auto header = decode_header(datagram);
-  if (header && header->type == PacketType::kHello) {
-    const auto opened = link_.open_hello(datagram);
+  if (header && SecureLink::is_handshake(header->type)) {
+    const auto opened = link_.open_handshake(datagram);
     if (!opened) return;
-    const auto hello = decode_hello(opened->payload());
-    if (!hello) {
-      link_.count_rejection(RejectReason::kMalformedPayload);
-      return;
+    if (opened->header.type == PacketType::kHello) {
+      const auto hello = decode_hello(opened->payload());
+      if (!hello) {
+        link_.count_rejection(RejectReason::kMalformedPayload);
+        return;
+      }
+      on_hello(*opened, *hello, from, now_ns);
+    } else if (opened->header.type == PacketType::kConfirm) {
+      const auto confirm = decode_confirm(opened->payload());
+      if (!confirm) {
+        link_.count_rejection(RejectReason::kMalformedPayload);
+        return;
+      }
+      on_confirm(*opened, *confirm, from, now_ns);
+    } else {
+      link_.count_rejection(RejectReason::kUnexpectedType);  // a challenge is the plant's own
     }
-    const bool live = phase_ != Phase::kIdle;
-    if (live && opened->header.sender_session == link_.peer_session()) {
-      // The controller repeats its hello: our first answer was lost or is still on its way.
-      if (tick_ == 0) send_measurement(0, kPlantOk, now_ns);
-      return;
-    }
-    if (live || hello->control_period_ns != control_period_ns_ || hello->period_count < 1) {
-      ++stats_.hellos_refused;
-      if (live) link_.count_rejection(RejectReason::kWrongSession);
-      return;
-    }
-    begin_session(*opened, *hello, from, now_ns);
     return;
   }
   if (phase_ == Phase::kIdle) {
@@ -130,35 +129,95 @@ void PlantServer::handle_datagram(std::span<const std::uint8_t> datagram, const 
   on_command(*command, now_ns);
 }
 
-void PlantServer::begin_session(const OpenedPacket& hello, const HelloPayload& payload,
-                                const UdpEndpoint& from, std::int64_t now_ns) {
-  std::uint64_t own = SecureLink::random_session();
-  while (own == hello.header.sender_session) own = SecureLink::random_session();
-  link_.begin_session(own, hello.header.sender_session, hello.header.sequence);
-  peer_ = from;
-  ++stats_.sessions;
-  period_count_ = std::min(payload.period_count, simulator_.period_count());
-  tick_ = 0;
-  stepper_ = sim::Stepper(simulator_);
-  sample_ = stepper_.sample();
-  held_voltage_V_ = 0.0;
-  pending_voltage_V_ = 0.0;
-  pending_tick_ = -1;
-  fresh_command_ = false;
-  last_command_time_ns_ = 0;
-  last_command_arrival_ns_ = now_ns;
-  last_activity_ns_ = now_ns;
-  free_start_ns_ = now_ns;
-  phase_ = payload.mode == HilMode::kLockstep ? Phase::kLockstep : Phase::kFree;
-  send_measurement(0, kPlantOk, now_ns);
+void PlantServer::on_hello(const OpenedPacket& opened, const HelloPayload& hello,
+                           const UdpEndpoint& from, std::int64_t now_ns) {
+  // A session is live, the period is not the scenario's, or no instant would be run: refused,
+  // and counted as refused (never as accepted). No challenge: nothing to confirm.
+  if (phase_ != Phase::kIdle || hello.control_period_ns != control_period_ns_ ||
+      hello.period_count < 1) {
+    ++stats_.hellos_refused;
+    link_.count_rejection(RejectReason::kHelloRefused);
+    return;
+  }
+  // A challenge bound to this hello: fresh plant session and nonce, kept until confirmed or
+  // expired. A replayed hello only draws a challenge its sender cannot confirm.
+  PendingChallenge& slot = pending_[next_pending_];
+  next_pending_ = (next_pending_ + 1) % pending_.size();
+  slot.used = false;
+  slot.controller_session = opened.header.sender_session;
+  slot.plant_session = SecureLink::random_session();
+  while (slot.plant_session == slot.controller_session) slot.plant_session = SecureLink::random_session();
+  slot.controller_nonce = hello.controller_nonce;
+  slot.plant_nonce = SecureLink::random_nonce();
+  slot.hello = hello;
+  slot.expires_ns = now_ns + to_ns(kChallengeLifetime_s);
+  ChallengePayload challenge{hello.controller_nonce, slot.plant_nonce};
+  std::array<std::uint8_t, kMaxWireSize> out{};
+  const std::size_t size = link_.seal_handshake(PacketType::kChallenge, challenge,
+                                                slot.plant_session, slot.controller_session, out);
+  link_.count_send(size > 0 && socket_.send_to(std::span<const std::uint8_t>(out.data(), size), from));
+  ++stats_.challenges_sent;
+}
+
+void PlantServer::on_confirm(const OpenedPacket& opened, const ConfirmPayload& confirm,
+                             const UdpEndpoint& from, std::int64_t now_ns) {
+  const PacketHeader& h = opened.header;
+  if (phase_ != Phase::kIdle) {
+    // The live controller repeats its confirm: the measurement of instant 0 was lost or is on
+    // its way. Anything else is refused.
+    if (h.sender_session == link_.peer_session() && h.receiver_session == link_.own_session() &&
+        tick_ == 0) {
+      send_measurement(0, kPlantOk, now_ns);
+      return;
+    }
+    ++stats_.confirms_refused;
+    link_.count_rejection(RejectReason::kStaleHandshake);
+    return;
+  }
+  for (PendingChallenge& slot : pending_) {
+    if (slot.used || slot.expires_ns < now_ns || slot.controller_session != h.sender_session ||
+        slot.plant_session != h.receiver_session || slot.controller_nonce != confirm.controller_nonce ||
+        slot.plant_nonce != confirm.plant_nonce) {
+      continue;
+    }
+    slot.used = true;  // once
+    link_.count_accepted();
+    const SessionKey key = link_.derive_session_key(slot.controller_session, slot.plant_session,
+                                                    slot.controller_nonce, slot.plant_nonce);
+    link_.begin_session(slot.plant_session, slot.controller_session, key);
+    peer_ = from;
+    ++stats_.sessions;
+    period_count_ = std::min(slot.hello.period_count, simulator_.period_count());
+    tick_ = 0;
+    stepper_ = sim::Stepper(simulator_);
+    sample_ = stepper_.sample();
+    held_voltage_V_ = 0.0;
+    step_history_V_.fill(std::numeric_limits<double>::quiet_NaN());
+    pending_voltage_V_ = 0.0;
+    pending_tick_ = -1;
+    fresh_command_ = false;
+    last_command_time_ns_ = 0;
+    last_command_arrival_ns_ = now_ns;
+    last_activity_ns_ = now_ns;
+    free_aligned_ = false;
+    free_t0_ns_ = 0;
+    stopped_ = false;
+    phase_ = slot.hello.mode == HilMode::kLockstep ? Phase::kLockstep : Phase::kFree;
+    send_measurement(0, kPlantOk, now_ns);
+    return;
+  }
+  ++stats_.confirms_refused;
+  link_.count_rejection(RejectReason::kStaleHandshake);
 }
 
 void PlantServer::end_session() noexcept {
   phase_ = Phase::kIdle;
-  link_.begin_session(0, 0);  // nothing is accepted until the next hello
+  link_.end_session();  // nothing is accepted until the next handshake
 }
 
 bool PlantServer::step_period(double voltage_V) noexcept {
+  for (std::size_t i = step_history_V_.size() - 1; i > 0; --i) step_history_V_[i] = step_history_V_[i - 1];
+  step_history_V_[0] = voltage_V;
   stepper_.hold(voltage_V);
   const sim::RunStatus status = stepper_.advance();
   ++stats_.periods_stepped;
@@ -174,10 +233,22 @@ bool PlantServer::step_period(double voltage_V) noexcept {
 
 void PlantServer::on_command(const CommandPayload& command, std::int64_t now_ns) noexcept {
   if (phase_ == Phase::kComplete) {  // the plant stopped or ran to its end
+    if (!stopped_ && command.tick == period_count_) {
+      // The command of the last instant (free mode): no step after it; report its D/A output.
+      held_voltage_V_ = simulator_.actuate_command(command.voltage_V);
+      ++stats_.commands_applied;
+      send_measurement(period_count_ + 1, kPlantRunComplete, now_ns);
+      return;
+    }
     ++stats_.commands_late;
     return;
   }
   if (phase_ == Phase::kFree) {
+    // When the controller's tick 0 was due, as this clock sees it; the earliest estimate is the
+    // least delayed one.
+    const std::int64_t t0 = now_ns - command.tick * control_period_ns_ - command.send_lateness_ns;
+    if (!free_aligned_ || t0 < free_t0_ns_) free_t0_ns_ = t0;
+    free_aligned_ = true;
     if (command.tick >= pending_tick_) {  // the newest command wins
       pending_tick_ = command.tick;
       pending_voltage_V_ = simulator_.actuate_command(command.voltage_V);
@@ -216,6 +287,7 @@ void PlantServer::on_command(const CommandPayload& command, std::int64_t now_ns)
     if (!step_period(held_voltage_V_)) {
       send_measurement(tick_, kPlantRunStopped, now_ns);
       phase_ = Phase::kComplete;
+      stopped_ = true;
       return;
     }
   }
@@ -228,6 +300,7 @@ void PlantServer::on_command(const CommandPayload& command, std::int64_t now_ns)
   if (!step_period(voltage)) {
     send_measurement(tick_, kPlantRunStopped, now_ns);
     phase_ = Phase::kComplete;
+    stopped_ = true;
     return;
   }
   send_measurement(tick_, kPlantOk, monotonic_now_ns());
@@ -245,6 +318,7 @@ void PlantServer::free_tick(std::int64_t now_ns) noexcept {
   if (!step_period(held_voltage_V_)) {
     send_measurement(tick_, flags | kPlantRunStopped, now_ns);
     phase_ = Phase::kComplete;
+    stopped_ = true;
     return;
   }
   if (tick_ >= period_count_) {
@@ -273,9 +347,16 @@ void PlantServer::send_measurement(std::int64_t tick, std::uint32_t flags,
   m.external_force_N = sample_.disturbance.force_N;
   m.external_force_rate_N_per_s = sample_.disturbance.rate_N_per_s;
   m.applied_voltage_V = held_voltage_V_;
+  // Periods before the one applied_voltage_V reports: a measurement of instant j reports
+  // [j-1, j], the last step's; the final packet (after the last instant) the command of K.
+  const std::size_t skip = tick > tick_ ? 0 : 1;
+  for (std::size_t i = 0; i < m.earlier_applied_V.size(); ++i) {
+    m.earlier_applied_V[i] = step_history_V_[i + skip];
+  }
   if (transmitter_.spec().any() && (tick == transmitter_.spec().corrupt_tick ||
                                     tick == transmitter_.spec().replay_tick ||
                                     tick == transmitter_.spec().delay_tick ||
+                                    transmitter_.spec().randomly_lost(tick) ||
                                     (tick >= transmitter_.spec().loss_start_tick &&
                                      tick < transmitter_.spec().loss_start_tick +
                                                 transmitter_.spec().loss_ticks))) {

@@ -57,6 +57,7 @@ std::uint32_t Supervisor::violations(const SupervisorInput& in) noexcept {
   if ((r.flags & kLinkLost) || static_cast<int>(r.stale_ticks) > settings_.max_stale_ticks) {
     found |= kReasonLinkLoss;
   }
+  if ((r.flags & kMeasurementStale) != 0 || r.stale_ticks > 0) ++stale_samples_;
   if (r.flags & kPacketRejected) {
     ++rejected_ticks_;
     if (settings_.rejected_packets_to_latch > 0 &&
@@ -111,11 +112,15 @@ std::uint32_t Supervisor::violations(const SupervisorInput& in) noexcept {
         std::abs(m.position_m - last_value_[0]) > settings_.max_position_rate_m_per_s * period_s_) {
       found |= kReasonSensorRate;
     }
-    for (std::size_t c = 0; c < 3; ++c) {
-      unchanged_[c] = value[c] == last_value_[c] ? unchanged_[c] + 1 : 0;
-      if (settings_.stuck_ticks > 0 && unchanged_[c] >= settings_.stuck_ticks) {
-        found |= kReasonSensorStuck;
-      }
+    // The position must move while the valve is open; an unchanged reading is counted only
+    // then (and starts afresh whenever the reading changes).
+    if (value[0] != last_value_[0]) {
+      unchanged_[0] = 0;
+    } else if (std::abs(in.command_V) >= settings_.stuck_min_command_V) {
+      ++unchanged_[0];
+    }
+    if (settings_.stuck_ticks > 0 && unchanged_[0] >= settings_.stuck_ticks) {
+      found |= kReasonSensorStuck;
     }
   }
   last_value_ = value;
@@ -155,6 +160,7 @@ void Supervisor::clear() noexcept {
   history_head_ = 0;
   rejected_ticks_ = 0;
   bad_samples_ = 0;
+  stale_samples_ = 0;
   consecutive_bad_ = 0;
 }
 

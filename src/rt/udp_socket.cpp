@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -79,7 +80,8 @@ UdpSocket UdpSocket::connect(const UdpEndpoint& remote) {
   return socket;
 }
 
-UdpSocket::UdpSocket(UdpSocket&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+UdpSocket::UdpSocket(UdpSocket&& other) noexcept
+    : fd_(std::exchange(other.fd_, -1)), errors_seen_(other.errors_seen_) {}
 
 UdpSocket& UdpSocket::operator=(UdpSocket&& other) noexcept {
   if (this != &other) {
@@ -127,12 +129,25 @@ std::optional<std::size_t> UdpSocket::receive(std::span<std::uint8_t> buffer,
 
 bool UdpSocket::wait_readable(std::int64_t timeout_ns) noexcept {
   if (timeout_ns < 0) timeout_ns = 0;
-  pollfd entry{fd_, POLLIN, 0};
-  // ppoll takes nanoseconds; poll would round to milliseconds.
-  const timespec timeout{static_cast<time_t>(timeout_ns / 1'000'000'000),
-                         static_cast<long>(timeout_ns % 1'000'000'000)};
-  const int ready = ::ppoll(&entry, 1, &timeout, nullptr);
-  return ready > 0 && (entry.revents & POLLIN) != 0;
+  const std::int64_t deadline = monotonic_now_ns() + timeout_ns;
+  for (;;) {
+    pollfd entry{fd_, POLLIN, 0};
+    const std::int64_t left = std::max<std::int64_t>(0, deadline - monotonic_now_ns());
+    // ppoll takes nanoseconds; poll would round to milliseconds.
+    const timespec timeout{static_cast<time_t>(left / 1'000'000'000),
+                           static_cast<long>(left % 1'000'000'000)};
+    const int ready = ::ppoll(&entry, 1, &timeout, nullptr);
+    if (ready <= 0) return false;  // the time is up (or a signal: the caller looks again)
+    if ((entry.revents & POLLIN) != 0) return true;
+    if ((entry.revents & POLLERR) == 0 || left == 0) return false;
+    // A pending socket error (an ICMP "port unreachable": the peer is gone) makes ppoll return
+    // at once until it is read; read it and wait out the rest of the time, so a dead peer
+    // never turns a bounded wait into a busy one.
+    int error = 0;
+    socklen_t size = sizeof error;
+    (void)::getsockopt(fd_, SOL_SOCKET, SO_ERROR, &error, &size);
+    ++errors_seen_;
+  }
 }
 
 }  // namespace hydrosteer::rt

@@ -105,6 +105,22 @@ std::vector<FieldError> validate(const Scenario& s) {
     }
   }
   if (!s.open_loop) {
+    // A command limit beyond what the D/A can put out cannot be right (1e6 V was accepted).
+    const double dac_range_V = std::max(std::abs(s.actuator.min_voltage_V),
+                                        std::abs(s.actuator.max_voltage_V));
+    std::visit(
+        [&](const auto& g) {
+          if constexpr (requires { g.output_limit_V; }) {
+            if (g.output_limit_V > dac_range_V) {
+              errors.push_back({"controller.output_limit_V", g.output_limit_V,
+                                fmt::format("must not exceed the D/A's range, max(|{:g}|, |{:g}|) "
+                                            "= {:g} V (actuator.min_voltage_V, max_voltage_V)",
+                                            s.actuator.min_voltage_V, s.actuator.max_voltage_V,
+                                            dac_range_V)});
+            }
+          }
+        },
+        s.controller);
     // The controller's own rules at the scenario's control period, as its constructor
     // checks them.
     for (auto e : control::validate(s.controller, sim.control_period_s)) {

@@ -15,6 +15,7 @@ const char* to_string(RunStatus status) noexcept {
     case RunStatus::kNonFiniteState: return "non_finite_state";
     case RunStatus::kDiverged: return "diverged";
     case RunStatus::kIntegratorFailure: return "integrator_failure";
+    case RunStatus::kInterrupted: return "interrupted";
   }
   return "unknown";
 }

@@ -1,7 +1,8 @@
 # The HIL link and the DAQ backend (hydrosteer::hil: libsodium; hydrosteer::comedi: comedilib),
 # and the runtime's configuration files ([runtime]/[supervisor]/[faults], the comedi rig: io).
 hydrosteer_add_test_suite(rt_link_tests packet_test.cpp secure_link_test.cpp key_file_test.cpp
-                          hil_test.cpp hil_fault_test.cpp hil_session_fault_test.cpp comedi_test.cpp
+                          hil_test.cpp hil_fault_test.cpp hil_session_fault_test.cpp hil_link_test.cpp
+                          comedi_test.cpp
                           link_faults_test.cpp runtime_config_test.cpp)
 target_compile_definitions(rt_link_tests PRIVATE
   HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
@@ -10,7 +11,7 @@ target_compile_definitions(rt_link_tests PRIVATE
 # (model, control, sim, threads), so `make test-tsan` builds only those layers under TSan.
 hydrosteer_add_test_suite(rt_tests spsc_ring_test.cpp latency_histogram_test.cpp
                           supervisor_test.cpp loop_test.cpp fault_injection_test.cpp
-                          control_socket_test.cpp soak_test.cpp
+                          control_socket_test.cpp soak_test.cpp log_durability_test.cpp
                           COMPONENTS hydrosteer::rt)
 
 # End-to-end through the binary: `run` on the sim backend writes simulate's trace byte for byte;
@@ -32,4 +33,15 @@ if(TARGET hydrosteer_cli)
                    $<TARGET_FILE:hydrosteer_cli> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/hil_lockstep)
   set_tests_properties(hil_lockstep_equals_simulate PROPERTIES TIMEOUT 300)
+# Refused runs exit 2 and create nothing; the HIL link through the CLI ends on time through lost
+# packets and a killed plant-server; an interrupted run says so.
+  add_test(NAME cli.run_refusals_exit_2_and_create_no_out
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_refusals_cli_test.sh
+                   $<TARGET_FILE:hydrosteer_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/run_refusals)
+  add_test(NAME cli.hil_link_ends_on_time_and_interrupts_are_reported
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_link_cli_test.sh
+                   $<TARGET_FILE:hydrosteer_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/hil_link_cli)
+  set_tests_properties(cli.hil_link_ends_on_time_and_interrupts_are_reported PROPERTIES TIMEOUT 300)
 endif()

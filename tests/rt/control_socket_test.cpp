@@ -1,5 +1,7 @@
 // The control socket of a running session: stats, set-gains (validated off the loop, applied
 // at a tick boundary, bumpless for PID, refused with the reason), clear-fault, stop.
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -114,6 +116,50 @@ TEST(ControlSocket, StatsGainsClearFaultAndStop) {
   EXPECT_TRUE(latched);
   EXPECT_TRUE(cleared);
   EXPECT_FALSE(std::filesystem::exists(config.control_socket));  // removed at the end
+}
+
+TEST(ControlSocket, ARefusedSetGainsIsListedInGainChangesWithItsReasonAndSequence) {
+  const sim::Scenario scenario = testing::nominal_scenario(30.0);  // stopped by ctl
+  testing::TempDir dir;
+  SessionConfig config = testing::session_for(scenario, dir.path());
+  config.control_socket = dir.path() / "ctl.sock";
+  // As `hydrosteer run` validates a gains file: the loader throws io::InputError, a
+  // std::runtime_error, not a std::invalid_argument.
+  config.validate_gains = [](const std::string&, const std::string& source) -> control::ControllerConfig {
+    throw std::runtime_error(source + ":1: gains.kp: unknown key (did you mean 'kp_V_per_m'?)");
+  };
+  SimBackend backend(testing::make_simulator(scenario));
+  control::Pid controller(control::PidGains{}, scenario.simulation.control_period_s);
+  LoopControl control;
+  SessionResult result;
+  std::thread loop([&] {
+    result = run_session(backend, controller, testing::make_reference(scenario), config, control);
+  });
+  (void)ask_when_up(config.control_socket, {{"command", "stats"}});
+  const json refused = ask(config.control_socket,
+                           {{"command", "set-gains"}, {"source", "typo.json"}, {"text", "{}"}});
+  EXPECT_FALSE(refused["ok"].get<bool>());
+  ASSERT_TRUE(refused.contains("sequence")) << refused.dump();
+  EXPECT_EQ(refused["sequence"].get<std::uint32_t>(), 1u);
+  EXPECT_TRUE(ask(config.control_socket, {{"command", "stop"}})["ok"].get<bool>());
+  loop.join();
+  ASSERT_EQ(result.gains.size(), 1u);
+  EXPECT_EQ(result.gains[0].sequence, 1u);
+  EXPECT_NE(result.gains[0].outcome.find("rejected: typo.json:1: gains.kp: unknown key"),
+            std::string::npos)
+      << result.gains[0].outcome;
+}
+
+TEST(ControlSocket, TheSocketFileIsMode0600) {
+  testing::TempDir dir;
+  const auto path = dir.path() / "ctl.sock";
+  const mode_t old_mask = ::umask(0022);  // a usual umask, not the strict one the server uses
+  ControlServer server(path, [](const std::string&) { return std::string("{}"); });
+  ::umask(old_mask);
+  struct stat info {};
+  ASSERT_EQ(::stat(path.c_str(), &info), 0);
+  EXPECT_TRUE(S_ISSOCK(info.st_mode));
+  EXPECT_EQ(info.st_mode & 07777, 0600u) << std::oct << (info.st_mode & 07777);
 }
 
 TEST(ControlSocket, ASecondServerOnALiveSocketIsRefused) {

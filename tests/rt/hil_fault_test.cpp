@@ -36,7 +36,7 @@ HilBackendOptions lockstep_options(const sim::Scenario& s, const UdpEndpoint& pl
                                    LinkFaultSpec command_faults = {}) {
   HilBackendOptions o = options_for(s, plant, HilMode::kLockstep);
   o.max_stale_ticks = kMaxStale;
-  o.lockstep_reply_timeout_s = 0.030;  // a lost reply costs 30 ms here, not the default 1 s
+  o.reply_window_periods = 30.0;  // 30 ms: a loaded host must not add stale ticks here
   o.faults = command_faults;
   return o;
 }

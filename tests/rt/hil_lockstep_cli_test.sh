@@ -30,7 +30,10 @@ while [ ! -s "$work/port" ]; do
   sleep 0.05
 done
 port=$(cat "$work/port")
+# A reply window of 1000 periods (1 s): lockstep equals simulate bit for bit only if every answer
+# comes within the window, and this shared machine can stall plant-server for milliseconds.
 timeout 120 "$bin" run --config "$scenario" --backend hil --hil-mode lockstep \
+  --hil-reply-window 1000 \
   --connect "127.0.0.1:$port" --key "$work/link.key" --out "$work/hil"
 timeout 120 "$bin" simulate --config "$src/scenarios/paper_4_2_1_no_disturbance.toml" \
   --trace csv --out "$work/sim" >/dev/null

@@ -29,7 +29,7 @@ SessionRun run_hil_session(const LinkFaultSpec& measurement_faults,
   testing::ServedPlant plant(scenario, key, measurement_faults);
   HilBackendOptions options = testing::options_for(scenario, plant.endpoint(), HilMode::kLockstep);
   options.max_stale_ticks = kMaxStale;
-  options.lockstep_reply_timeout_s = 0.030;
+  options.reply_window_periods = 30.0;  // 30 ms: a loaded host must not add stale ticks here
   options.faults = command_faults;
   HilBackend backend(key, options);
   control::AbsmcDo controller = testing::make_controller(scenario);

@@ -17,7 +17,9 @@ TEST(Hil, LockstepRunReproducesTheOfflineSimulationBitForBit) {
 
   const PreSharedKey key = generate_key();
   ServedPlant plant(scenario, key);
-  HilBackend hil(key, options_for(scenario, plant.endpoint(), HilMode::kLockstep));
+  HilBackendOptions o = options_for(scenario, plant.endpoint(), HilMode::kLockstep);
+  o.reply_window_periods = 1000.0;  // bit for bit needs every answer: wait up to 1 s for one
+  HilBackend hil(key, o);
   bring_up(hil);
   auto controller = make_controller(scenario);
   controller.reset();
@@ -105,6 +107,20 @@ TEST(Hil, AHelloWithAnotherControlPeriodIsRefused) {
   EXPECT_THROW({ HilBackend hil(key, o); bring_up(hil); }, std::runtime_error);
   plant.stop();
   EXPECT_GE(plant.server().stats().hellos_refused, 1u);
+  // Refused, so never counted as accepted (issue 22 item 8), and no challenge was drawn.
+  EXPECT_EQ(plant.server().packet_counters().accepted, 0u);
+  EXPECT_GE(plant.server().packet_counters().rejected_for(RejectReason::kHelloRefused), 1u);
+  EXPECT_EQ(plant.server().stats().challenges_sent, 0u);
+  EXPECT_EQ(plant.server().stats().sessions, 0u);
+}
+
+TEST(Hil, TheLinkIsLostAfterTheSupervisorsStaleCount) {
+  // One count, one default: the backend flags kLinkLost where the supervisor's dropout rule
+  // acts (docs/realtime.md: after max_stale_ticks = 3 stale ticks; the backend's own default
+  // was 5 while the supervisor latched after 3).
+  EXPECT_EQ(HilBackendOptions{}.max_stale_ticks,
+            static_cast<std::uint32_t>(SupervisorSettings{}.max_stale_ticks));
+  EXPECT_EQ(SupervisorSettings{}.max_stale_ticks, 3);
 }
 
 }  // namespace

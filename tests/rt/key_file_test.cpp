@@ -84,7 +84,8 @@ TEST(KeyFile, MissingOrMalformedFilesAreClearErrors) {
     ::chmod(p.c_str(), 0600);
     return p;
   };
-  const std::string hex(64, 'a');
+  std::string hex;
+  for (int i = 0; i < 4; ++i) hex += "0123456789abcdef";
   EXPECT_NO_THROW((void)read_key_file(write("ok.key", "hydrosteer-psk-v1 " + hex + "\n")));
   EXPECT_THROW((void)read_key_file(write("short.key", "hydrosteer-psk-v1 " + hex.substr(2) + "\n")),
                KeyFileError);
@@ -94,6 +95,39 @@ TEST(KeyFile, MissingOrMalformedFilesAreClearErrors) {
   EXPECT_THROW((void)read_key_file(write("nonhex.key", "hydrosteer-psk-v1 " + std::string(64, 'z') + "\n")),
                KeyFileError);
   EXPECT_THROW((void)read_key_file(dir.path()), KeyFileError);  // a directory
+}
+
+TEST(KeyFile, ASymbolicLinkToAKeyFileIsRefusedNeverFollowed) {
+  TempDir dir;
+  const auto real = dir.path() / "real.key";
+  write_key_file(real, generate_key());
+  const auto link = dir.path() / "link.key";
+  std::filesystem::create_symlink(real, link);
+  EXPECT_NO_THROW((void)read_key_file(real));
+  try {
+    (void)read_key_file(link);
+    ADD_FAILURE() << "a symlinked key file was accepted";
+  } catch (const KeyFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("symbolic link"), std::string::npos) << e.what();
+  }
+}
+
+TEST(KeyFile, AnAllZeroOrUniformKeyIsRefused) {
+  TempDir dir;
+  for (const char digit : {'0', 'f', 'a'}) {
+    const auto p = dir.path() / (std::string("uniform_") + digit + ".key");
+    std::ofstream(p) << "hydrosteer-psk-v1 " << std::string(64, digit) << "\n";
+    ::chmod(p.c_str(), 0600);
+    try {
+      (void)read_key_file(p);
+      ADD_FAILURE() << "the key of all " << digit << " digits was accepted";
+    } catch (const KeyFileError& e) {
+      EXPECT_NE(std::string(e.what()).find("all the same value"), std::string::npos) << e.what();
+    }
+  }
+  PreSharedKey zero;  // all zero
+  EXPECT_NO_THROW(write_key_file(dir.path() / "zero.key", zero));  // writing is not the check
+  EXPECT_THROW((void)read_key_file(dir.path() / "zero.key"), KeyFileError);
 }
 
 }  // namespace

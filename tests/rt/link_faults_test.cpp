@@ -99,5 +99,27 @@ TEST(LinkFaults, SendingAllocatesNothingAndValidationNamesTheKey) {
   EXPECT_THROW(validate(LinkFaultSpec{-1, 0, -1, -1, 3, 10.0}, 1e-3), std::invalid_argument);
 }
 
+TEST(LinkFaults, RandomLossIsReproducibleAtItsRateAndSparesTheHandshakesTick) {
+  LinkFaultSpec spec;
+  spec.loss_probability = 0.01;
+  spec.loss_seed = 22;
+  std::int64_t lost = 0;
+  for (std::int64_t k = 0; k < 100000; ++k) {
+    const bool a = spec.randomly_lost(k);
+    EXPECT_EQ(a, spec.randomly_lost(k));  // the same every time
+    lost += a ? 1 : 0;
+  }
+  // 1 % of 100000: 1000, binomial sd 31.5; 5 sd either side.
+  EXPECT_NEAR(static_cast<double>(lost), 1000.0, 160.0);
+  EXPECT_FALSE(spec.randomly_lost(0));  // tick 0 answers the handshake
+  LinkFaultSpec other = spec;
+  other.loss_seed = 23;
+  std::int64_t same = 0;
+  for (std::int64_t k = 1; k < 100000; ++k) same += spec.randomly_lost(k) && other.randomly_lost(k);
+  EXPECT_LT(same, 40);  // independent seeds: about 10 common drops expected
+  EXPECT_THROW(validate(LinkFaultSpec{.loss_probability = 1.0}, 1e-3), std::invalid_argument);
+  EXPECT_THROW(validate(LinkFaultSpec{.loss_probability = -0.1}, 1e-3), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace hydrosteer::rt

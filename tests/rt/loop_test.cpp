@@ -1,6 +1,7 @@
 #include "hydrosteer/rt/loop.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -182,6 +183,21 @@ TEST(RealTimeLoop, StopSafelyPolicyEndsTheRunWithTheValveSafe) {
   EXPECT_LE(run.result.last_tick, 10);
   EXPECT_NE(run.supervisor.reasons() & kReasonOverrun, 0u);
   EXPECT_EQ(run.backend.last_written, 0.0);  // the stop write
+}
+
+TEST(RealTimeLoop, StopSafelyReportsTheLatchedStateInRtStats) {
+  // Issue 22 item 8: rt_stats.json said state running, reasons_seen none, while its history
+  // showed the overrun latch (the last record was pushed before the policy latched).
+  const StallRun run = run_with_stall(OverrunPolicy::kStopSafely, 1.0);
+  ASSERT_FALSE(run.records.empty());
+  EXPECT_EQ(run.records.back().supervisor_state, static_cast<std::uint8_t>(SupervisorState::kSafe));
+  RunStatistics stats;  // as the writer keeps it: from the last record
+  stats.supervisor_state = run.records.back().supervisor_state;
+  stats.supervisor_reasons = run.records.back().supervisor_reasons;
+  const nlohmann::json j =
+      nlohmann::json::parse(rt_stats_json(RunDescription{}, run.result, stats, {}, {}));
+  EXPECT_EQ(j["faults"]["supervisor"]["state"], "safe") << j["faults"].dump();
+  EXPECT_EQ(j["faults"]["supervisor"]["reasons_seen"], "overrun") << j["faults"].dump();
 }
 
 TEST(RealTimeLoop, AStopRequestEndsTheLoopAndMakesTheValveSafe) {

@@ -126,5 +126,37 @@ TEST(Packet, CommandAndHelloRoundTripAndRefuseWrongSizesAndModes) {
   EXPECT_FALSE(decode_hello(hb));
 }
 
+TEST(Packet, HandshakePayloadsAndTheCommandsLatenessRoundTrip) {
+  HelloPayload h{HilMode::kFree, 1'000'000, 6000};
+  for (std::size_t i = 0; i < h.controller_nonce.size(); ++i) h.controller_nonce[i] = static_cast<std::uint8_t>(i + 1);
+  std::array<std::uint8_t, HelloPayload::kWireSize> hb{};
+  encode(h, hb);
+  EXPECT_EQ(hb[24], 1);  // the nonce follows the three fields, byte for byte
+  EXPECT_EQ(decode_hello(hb)->controller_nonce, h.controller_nonce);
+  ChallengePayload c{h.controller_nonce, {}};
+  c.plant_nonce[15] = 0xEE;
+  std::array<std::uint8_t, ChallengePayload::kWireSize> cb{};
+  encode(c, cb);
+  EXPECT_EQ(cb[31], 0xEE);
+  const auto cback = decode_challenge(cb);
+  ASSERT_TRUE(cback);
+  EXPECT_EQ(cback->controller_nonce, c.controller_nonce);
+  EXPECT_EQ(cback->plant_nonce, c.plant_nonce);
+  EXPECT_FALSE(decode_challenge(std::span<const std::uint8_t>(cb.data(), cb.size() - 1)));
+  ConfirmPayload f{c.controller_nonce, c.plant_nonce};
+  std::array<std::uint8_t, ConfirmPayload::kWireSize> fb{};
+  encode(f, fb);
+  EXPECT_EQ(decode_confirm(fb)->plant_nonce, c.plant_nonce);
+  CommandPayload command;
+  command.send_lateness_ns = -12345;
+  std::array<std::uint8_t, CommandPayload::kWireSize> b{};
+  encode(command, b);
+  EXPECT_EQ(decode_command(b)->send_lateness_ns, -12345);
+  EXPECT_EQ(kWireSizeOf<HelloPayload>, 88u);
+  EXPECT_EQ(kWireSizeOf<ChallengePayload>, 80u);
+  EXPECT_EQ(kWireSizeOf<ConfirmPayload>, 80u);
+  EXPECT_EQ(kWireSizeOf<CommandPayload>, 96u);
+}
+
 }  // namespace
 }  // namespace hydrosteer::rt

@@ -69,6 +69,22 @@ TEST(RuntimeConfig, SimulateAcceptsAndValidatesTheRuntimeTablesToo) {
   EXPECT_THROW((void)parse_scenario("[supervisor]\nstuck = 5\n", "s.toml"), InputError);
 }
 
+TEST(RuntimeConfig, GainsAndOutputLimitsThatCannotBeRightAreRefused) {
+  // Issue 22 item 9: gains of 1e300 and output_limit_V = 1e6 were accepted.
+  const std::string huge_gain =
+      error_of("[controller]\ntype = \"absmc-do\"\nk1_per_s = 1e300\n");
+  EXPECT_NE(huge_gain.find("k1_per_s"), std::string::npos) << huge_gain;
+  EXPECT_NE(huge_gain.find("at most 1e+12"), std::string::npos) << huge_gain;
+  const std::string huge_pid = error_of("[controller]\ntype = \"pid\"\nproportional_V_per_m = 1e300\n");
+  EXPECT_NE(huge_pid.find("proportional_V_per_m"), std::string::npos) << huge_pid;
+  const std::string limit = error_of("[controller]\ntype = \"pid\"\noutput_limit_V = 1e6\n");
+  EXPECT_NE(limit.find("controller.output_limit_V"), std::string::npos) << limit;
+  EXPECT_NE(limit.find("D/A's range"), std::string::npos) << limit;
+  // What can be right still loads: the paper's gains, a limit inside the D/A's range.
+  EXPECT_EQ(error_of("[controller]\ntype = \"pid\"\noutput_limit_V = 8.0\n"), "");
+  EXPECT_EQ(error_of("[controller]\ntype = \"absmc-do\"\nk1_per_s = 1e6\n"), "");
+}
+
 TEST(RuntimeConfig, CommandLineFaultsUseTheSameLoader) {
   const rt::FaultSpec f =
       parse_fault_option("sensor_offset:channel=position,offset=0.002,start_s=2", "cli_1");

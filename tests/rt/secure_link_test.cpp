@@ -22,8 +22,9 @@ struct LinkPair {
   SecureLink controller{key};
   SecureLink plant{key};
   LinkPair() {
-    controller.begin_session(11, 22);
-    plant.begin_session(22, 11);
+    const SessionKey k = controller.derive_session_key(11, 22, {}, {});
+    controller.begin_session(11, 22, k);
+    plant.begin_session(22, 11, k);
   }
 };
 
@@ -55,7 +56,8 @@ TEST(SecureLink, AnAuthenticPacketOpensToWhatWasSealed) {
 TEST(SecureLink, AttackForgedPacketUnderAnotherKeyIsRejected) {
   LinkPair p;
   SecureLink attacker(generate_key());
-  attacker.begin_session(11, 22);  // even with the right sessions and sequence
+  // Even with the right sessions and sequence, and a key derived as the session's is.
+  attacker.begin_session(11, 22, attacker.derive_session_key(11, 22, {}, {}));
   RejectReason why{};
   EXPECT_FALSE(receive(p.plant, command(attacker, 0, 10.0), &why));
   EXPECT_EQ(why, RejectReason::kAuthenticationFailed);
@@ -151,32 +153,55 @@ TEST(SecureLink, AttackPacketFromAnEarlierSessionIsRejected) {
   LinkPair p;
   const Datagram recorded = command(p.controller, 1, 5.0);
   EXPECT_EQ(receive(p.plant, recorded), 5.0);
-  // A new session (fresh numbers on both sides): the recording no longer applies, although
-  // its tag is genuine.
-  p.controller.begin_session(33, 44);
-  p.plant.begin_session(44, 33);
+  // A new session (fresh numbers and nonces on both sides, so a new key): the recording no
+  // longer even authenticates, although its tag was genuine in its own session.
+  HandshakeNonce n{};
+  n[0] = 1;
+  const SessionKey next = p.controller.derive_session_key(33, 44, n, n);
+  p.controller.begin_session(33, 44, next);
+  p.plant.begin_session(44, 33, next);
   RejectReason why{};
   EXPECT_FALSE(receive(p.plant, recorded, &why));
+  EXPECT_EQ(why, RejectReason::kAuthenticationFailed);
+  // Even in a new session under the old key, its session numbers are not the session's.
+  p.plant.begin_session(44, 33, p.controller.derive_session_key(11, 22, {}, {}));
+  EXPECT_FALSE(receive(p.plant, recorded, &why));
   EXPECT_EQ(why, RejectReason::kWrongSession);
+  p.plant.begin_session(44, 33, next);
   EXPECT_EQ(receive(p.plant, command(p.controller, 1, 6.0)), 6.0);
 }
 
-TEST(SecureLink, AHelloIsOnlyOpenedAsAHelloAndItsReplayIsRefused) {
+TEST(SecureLink, HandshakePacketsAreSealedUnderTheKeyAndOpenedOnlyAsHandshakes) {
   const PreSharedKey key = generate_key();
   SecureLink controller(key);
   SecureLink plant(key);
-  controller.begin_session(5, 0);
+  SecureLink stranger(generate_key());
   std::array<std::uint8_t, kMaxWireSize> out{};
-  const std::size_t size = controller.seal(PacketType::kHello, HelloPayload{}, out);
+  const std::size_t size = controller.seal_handshake(PacketType::kHello, HelloPayload{}, 5, 0, out);
+  ASSERT_EQ(size, kWireSizeOf<HelloPayload>);
   const Datagram hello(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(size));
   RejectReason why{};
-  EXPECT_FALSE(plant.open(hello, &why));  // addressed to session 0: not a session packet
-  EXPECT_EQ(why, RejectReason::kWrongSession);
-  const auto opened = plant.open_hello(hello);
-  ASSERT_TRUE(opened);
-  plant.begin_session(6, opened->header.sender_session, opened->header.sequence);
-  EXPECT_FALSE(plant.open_hello(hello, &why));
-  EXPECT_EQ(why, RejectReason::kReplayed);
+  EXPECT_FALSE(plant.open(hello, &why));  // not a session packet
+  EXPECT_EQ(why, RejectReason::kUnexpectedType);
+  EXPECT_TRUE(plant.open_handshake(hello));
+  EXPECT_FALSE(stranger.open_handshake(hello, &why));
+  EXPECT_EQ(why, RejectReason::kAuthenticationFailed);
+  // No session data is sealed or opened before a session key exists.
+  EXPECT_EQ(controller.seal(PacketType::kCommand, CommandPayload{}, out), 0u);
+  // A data type is never sealed as a handshake.
+  EXPECT_EQ(controller.seal_handshake(PacketType::kCommand, CommandPayload{}, 5, 6, out), 0u);
+  // Session keys depend on every input of the handshake.
+  HandshakeNonce a{};
+  HandshakeNonce b{};
+  b[15] = 1;
+  const auto k = [&](std::uint64_t c, std::uint64_t p, const HandshakeNonce& x,
+                     const HandshakeNonce& y) { return controller.derive_session_key(c, p, x, y).bytes; };
+  EXPECT_NE(k(1, 2, a, a), k(1, 3, a, a));
+  EXPECT_NE(k(1, 2, a, a), k(4, 2, a, a));
+  EXPECT_NE(k(1, 2, a, a), k(1, 2, b, a));
+  EXPECT_NE(k(1, 2, a, a), k(1, 2, a, b));
+  EXPECT_NE(k(1, 2, a, a), stranger.derive_session_key(1, 2, a, a).bytes);
+  EXPECT_NE(SecureLink::random_nonce(), SecureLink::random_nonce());
 }
 
 TEST(SecureLink, NoncesNeverRepeatAcrossDirectionsPacketsAndSessions) {
@@ -191,7 +216,8 @@ TEST(SecureLink, NoncesNeverRepeatAcrossDirectionsPacketsAndSessions) {
     record(command(p.controller, i, 0.0));  // controller -> plant
     record(command(p.plant, i, 0.0));       // plant -> controller (same payload, other nonce)
   }
-  p.controller.begin_session(SecureLink::random_session(), 22);
+  p.controller.begin_session(SecureLink::random_session(), 22,
+                             p.controller.derive_session_key(1, 22, {}, {}));
   for (int i = 0; i < 100; ++i) record(command(p.controller, i, 0.0));
   EXPECT_EQ(nonces.size(), 300u);
   // Same plaintext, different nonce: different ciphertext.

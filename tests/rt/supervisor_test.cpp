@@ -139,6 +139,42 @@ TEST(Supervisor, EachCheckLatchesItsReasonAtTheStatedTick) {
   }
 }
 
+TEST(Supervisor, AFrozenPositionSensorIsCaughtByDefault) {
+  // Default settings (issue 22 item 9: stuck_ticks was 0, a frozen sensor was never caught):
+  // the reading freezes at tick 100 while the valve is commanded 1 V open.
+  Supervisor s(SupervisorSettings{}, {}, kPeriod, 0.0);
+  const std::int64_t latched = first_override(
+      s, 1000, [](int k) { return healthy(k < 100 ? 1e-5 * k : 1e-3, k); });
+  EXPECT_EQ(latched, 100 + SupervisorSettings{}.stuck_ticks);
+  EXPECT_EQ(s.first_reason(), kReasonSensorStuck);
+}
+
+TEST(Supervisor, APistonAtRestBehindAQuantisingSensorIsNotStuck) {
+  // The same unchanging reading with the valve (about) closed: a piston at rest reads one value.
+  Supervisor s(SupervisorSettings{}, {}, kPeriod, 0.0);
+  for (int k = 0; k < 5000; ++k) {
+    const ReadResult r = healthy(2.0e-3, k);
+    (void)s.check({k, &r, 0, 0, 0.05, 0});
+  }
+  EXPECT_FALSE(s.faulted()) << reason_name(s.first_reason());
+}
+
+TEST(Supervisor, CountsEveryStaleTick) {
+  Supervisor s(SupervisorSettings{}, {}, kPeriod, 0.0);
+  int stale = 0;
+  for (int k = 0; k < 100; ++k) {
+    ReadResult r = moving(k);
+    if (k % 10 == 3) {  // one stale tick in ten: ridden through
+      r.flags = kMeasurementStale;
+      r.stale_ticks = 1;
+      ++stale;
+    }
+    (void)s.check({k, &r, 0, 0, 1.0, 0});
+  }
+  EXPECT_EQ(s.stale_samples(), stale);
+  EXPECT_FALSE(s.faulted());
+}
+
 TEST(Supervisor, AStallBeyondTheLimitIsAnOverrunFault) {
   SupervisorSettings settings;
   settings.max_stall_s = 0.004;

@@ -4,6 +4,7 @@
 /// step (all violations in one message, each naming the key and the valid range) and a noexcept
 /// form for gain replacement on the real-time path (no strings, no allocation).
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -15,10 +16,18 @@
 
 namespace hydrosteer::control {
 
+/// No gain of a controller here is meant beyond this magnitude in its SI unit: the largest
+/// defaults are 1e6 (the ABC's adaptation rates, 1/m^2), and the laws multiply up to three
+/// gains, which stays finite (1e36) far inside a double's range. A value beyond it cannot be
+/// right: a typo or an attack (gains of 1e300 made a running loop's command switch between its
+/// limits every few ticks, with no fault). Every gains table is held to it (bound_errors).
+inline constexpr double kMaxGainMagnitude = 1.0e12;
+
 template <class Gains>
 [[nodiscard]] bool gains_within_bounds(const Gains& gains) noexcept {
   for (const auto& row : Describe<Gains>::fields) {
-    if (!row.bounds.contains(gains.*(row.member))) return false;
+    const double value = gains.*(row.member);
+    if (!row.bounds.contains(value) || !(std::abs(value) <= kMaxGainMagnitude)) return false;
   }
   if constexpr (requires { Describe<Gains>::int_fields; }) {
     for (const auto& row : Describe<Gains>::int_fields) {
@@ -33,6 +42,14 @@ template <class Gains>
 template <class Gains>
 [[nodiscard]] std::vector<FieldError> bound_errors(const Gains& gains) {
   std::vector<FieldError> errors = validate_fields(gains, Describe<Gains>::fields);
+  for (const auto& row : Describe<Gains>::fields) {
+    const double value = gains.*(row.member);
+    if (row.bounds.contains(value) && !(std::abs(value) <= kMaxGainMagnitude)) {
+      errors.push_back({std::string(row.key), value,
+                        fmt::format("{} must be at most {:g} {} (no gain is meant beyond that)",
+                                    row.key, kMaxGainMagnitude, row.unit)});
+    }
+  }
   if constexpr (requires { Describe<Gains>::int_fields; }) {
     for (const auto& row : Describe<Gains>::int_fields) {
       const auto value = gains.*(row.member);

@@ -59,7 +59,7 @@ template <>
 struct Describe<rt::SupervisorSettings> {
   using S = rt::SupervisorSettings;
   static constexpr std::string_view section = "supervisor";
-  static constexpr auto fields = std::array<FieldInfo<S>, 7>{{
+  static constexpr auto fields = std::array<FieldInfo<S>, 8>{{
       {"envelope_margin_m", "m", &S::envelope_margin_m, {0.0, 1.0},
        "Position envelope: |x| <= stroke/2 - margin (the measured position)."},
       {"max_velocity_m_per_s", "m/s", &S::max_velocity_m_per_s, kNonNegative,
@@ -75,13 +75,16 @@ struct Describe<rt::SupervisorSettings> {
        "A tick that wakes later than this after its due time is an overrun fault."},
       {"safe_ramp_V_per_s", "V/s", &S::safe_ramp_V_per_s, kNonNegative,
        "Ramp from the last command to the safe command at this rate; 0: at once."},
+      {"stuck_min_command_V", "V", &S::stuck_min_command_V, kNonNegative,
+       "The stuck rule counts an unchanged position reading only while |command| is at least "
+       "this (the valve open: the piston must move)."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<S>, 5>{{
       {"velocity_window_ticks", "1", &S::velocity_window_ticks, 1, 1000,
        "Ticks over which the velocity is differenced (noise / window)."},
       {"stuck_ticks", "1", &S::stuck_ticks, 0, 1000000,
-       "A channel unchanged for this many fresh samples is stuck; 0 disables (a piston at rest "
-       "behind a quantising A/D reads the same value)."},
+       "The position reading unchanged for this many fresh samples while the valve is open "
+       "(stuck_min_command_V) is a stuck sensor; 0 disables."},
       {"max_stale_ticks", "1", &S::max_stale_ticks, 0, 1000000,
        "Ticks without a fresh sample (sensor dropout, lost packets) before the link counts as "
        "lost."},

@@ -202,6 +202,16 @@ class FaultInjector {
   {
     return hardware_.link_counters();
   }
+  [[nodiscard]] AppliedReport reported_applied() const noexcept
+    requires requires(const H& h) { { h.reported_applied() } -> std::convertible_to<AppliedReport>; }
+  {
+    return hardware_.reported_applied();
+  }
+  void on_schedule(std::int64_t t0_ns, std::int64_t period_ns) noexcept
+    requires requires(H& h) { h.on_schedule(t0_ns, period_ns); }
+  {
+    hardware_.on_schedule(t0_ns, period_ns);
+  }
 
   /// Bit i: fault i active this tick.
   [[nodiscard]] std::uint32_t active_faults() const noexcept { return active_; }

@@ -2,7 +2,8 @@
 /// \file
 /// The HIL link's pre-shared key and its file. The file is one line,
 /// `hydrosteer-psk-v1 <64 hex digits>`, mode 0600. As ssh does with private keys, a key file
-/// that its group or others may read (or write) is refused, and so is one owned by another user.
+/// that its group or others may read (or write) is refused, and so is one owned by another user,
+/// a symbolic link (never followed) and a key whose bytes are all one value (all zero).
 /// `write_key_file` writes atomically (a temporary in the same directory, then a link or rename),
 /// so a reader never sees half a key and an existing key is never replaced unless asked.
 

@@ -4,6 +4,8 @@
 /// its own outgoing datagrams, keyed by the tick a datagram belongs to. The receiver's rules
 /// (secure_link.hpp) and the supervisor must then cope:
 ///   - a burst of packet loss: every datagram of ticks [loss_start_tick, + loss_ticks) is dropped;
+///   - random loss: each tick's datagrams dropped with probability loss_probability, decided by
+///     a hash of (loss_seed, tick), so a run's losses are the same every time;
 ///   - a corrupted packet: the datagram of corrupt_tick has one ciphertext byte flipped (the
 ///     receiver rejects it as authentication_failed);
 ///   - a replayed packet: at replay_tick the datagram of the previous tick is sent again, byte
@@ -32,8 +34,20 @@ struct LinkFaultSpec {
   std::int64_t replay_tick = -1;      ///< -1: none (must be >= 1: it replays tick - 1)
   std::int64_t delay_tick = -1;       ///< -1: no delay spike
   double delay_s = 0.0;               ///< length of the spike, s (bounded by kMaxDelayed packets)
+  double loss_probability = 0.0;      ///< random loss per tick, [0, 1)
+  std::uint64_t loss_seed = 1;        ///< the random loss's seed
   [[nodiscard]] bool any() const noexcept {
-    return loss_start_tick >= 0 || corrupt_tick >= 0 || replay_tick >= 0 || delay_tick >= 0;
+    return loss_start_tick >= 0 || corrupt_tick >= 0 || replay_tick >= 0 || delay_tick >= 0 ||
+           loss_probability > 0.0;
+  }
+  /// Whether random loss drops the datagrams of `tick` (splitmix64 of seed and tick).
+  [[nodiscard]] bool randomly_lost(std::int64_t tick) const noexcept {
+    if (!(loss_probability > 0.0) || tick < 1) return false;  // tick 0 answers the handshake
+    std::uint64_t z = loss_seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(tick) + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53 < loss_probability;
   }
 };
 
@@ -64,8 +78,9 @@ class FaultyTransmitter {
   bool send(std::int64_t tick, std::span<const std::uint8_t> datagram, std::int64_t now_ns,
             Transmit&& transmit) noexcept {
     bool ok = flush(now_ns, transmit);
-    const bool in_loss = drop_ || (spec_.loss_start_tick >= 0 && tick >= spec_.loss_start_tick &&
-                                   tick < spec_.loss_start_tick + spec_.loss_ticks);
+    const bool in_loss = drop_ || spec_.randomly_lost(tick) ||
+                         (spec_.loss_start_tick >= 0 && tick >= spec_.loss_start_tick &&
+                          tick < spec_.loss_start_tick + spec_.loss_ticks);
     std::array<std::uint8_t, kMaxWireSize> bytes{};
     const std::size_t size = datagram.size() < bytes.size() ? datagram.size() : bytes.size();
     for (std::size_t i = 0; i < size; ++i) bytes[i] = datagram[i];

@@ -55,7 +55,8 @@ struct RunDescription {
 };
 
 /// rt_stats.json (pretty-printed). Keys: format, version, git_commit, backend, controller, period_s,
-/// ticks, ticks_planned, overruns, skipped_ticks, dropped_samples, overrun_policy, log_records_lost,
+/// ticks, ticks_planned, overruns, skipped_ticks, dropped_samples, stale_ticks, loop_cpu_fraction,
+/// overrun_policy, log_records_lost,
 /// log_events_lost, records_written, wakeup_latency_us, period_jitter_us, tet_us,
 /// controller_tet_us (each {p50, p99, p999, max}), realtime_options, packets, faults
 /// {injected, supervisor {state, history}}, gain_changes, stop.

@@ -6,6 +6,13 @@
 /// period jitter, TET: log-linear histograms). It never touches the loop's thread: a slow disk
 /// only fills the ring, and a full ring is counted by the loop as lost records (must be 0).
 ///
+/// Durability. The writer drains the rings every kLogDrainInterval when they are empty and
+/// hands what it wrote to the kernel (fflush: write(2)) at least every kLogFlushInterval, so a
+/// process killed outright (SIGKILL, a crash) loses at most the records of the last
+/// kLogFlushInterval + kLogDrainInterval (about 52 ms; docs/realtime.md states 100 ms for a
+/// writer thread the host delays); a stop by SIGINT, SIGTERM or `ctl stop` loses none (the
+/// loop ends, the writer drains everything and closes the file).
+///
 /// Log file layout (little-endian, this machine's struct layout; read back only by
 /// `read_log` at the end of the same run):
 ///   "HSRTLOG1" | u32 record_size | u32 event_size | u32 header_size | header (JSON text:
@@ -13,6 +20,7 @@
 ///   frame: u8 tag ('R' record | 'E' event) | the struct's bytes.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +49,10 @@ struct RunStatistics {
   std::uint8_t supervisor_state = 0;
   std::uint32_t supervisor_reasons = 0;
 };
+
+/// The writer's rhythm (the durability bound above).
+inline constexpr std::chrono::milliseconds kLogDrainInterval{2};
+inline constexpr std::chrono::milliseconds kLogFlushInterval{50};
 
 class LogWriter {
  public:
@@ -92,9 +104,18 @@ struct LogContents {
   std::string header_json;
   std::vector<LogRecord> records;
   std::vector<LogEvent> events;
+  std::size_t cut_tail_bytes = 0;  ///< kMayBeCut: bytes of a last frame the writer never finished
 };
 
-/// Reads a log written by LogWriter; throws std::runtime_error for a malformed file.
-[[nodiscard]] LogContents read_log(const std::filesystem::path& file);
+/// kComplete: a log its run finished (a cut frame is an error). kMayBeCut: a log whose process
+/// was killed while writing (the records up to the cut are returned).
+enum class LogTail { kComplete, kMayBeCut };
+
+/// Reads a log written by LogWriter; throws std::runtime_error for a malformed file. A record
+/// whose D/A output was not known when it was logged (a free-running HIL plant applies a command
+/// after its tick) gets it from the plant's later report (LogRecord::reported_applied, the
+/// kAppliedVoltage event of the final command).
+[[nodiscard]] LogContents read_log(const std::filesystem::path& file,
+                                   LogTail tail = LogTail::kComplete);
 
 }  // namespace hydrosteer::rt

@@ -118,6 +118,13 @@ struct LoopResult {
   /// The supervisor when the loop ended (after the overrun policy's latch, if any).
   SupervisorState supervisor_state = SupervisorState::kRunning;
   std::uint32_t supervisor_reasons = 0;
+  /// Ticks the supervisor saw a stale sample on (no fresh measurement: a lost or late packet,
+  /// a dropout), since the start.
+  std::int64_t stale_ticks = 0;
+  /// CPU time the loop's thread used, and the wall time of the loop, ns (a loop that waits,
+  /// never spins, uses a small fraction).
+  std::int64_t cpu_time_ns = 0;
+  std::int64_t wall_time_ns = 0;
 };
 
 namespace detail {
@@ -132,6 +139,9 @@ void fill_backend_fields(const H& hardware, LogRecord& record) noexcept {
   if constexpr (requires { { hardware.link_counters() } -> std::convertible_to<LinkCounters>; }) {
     record.link = hardware.link_counters();
   }
+  if constexpr (requires { { hardware.reported_applied() } -> std::convertible_to<AppliedReport>; }) {
+    record.reported_applied = hardware.reported_applied();
+  }
   if constexpr (requires { { hardware.active_faults() } -> std::convertible_to<std::uint32_t>; }) {
     record.active_faults = hardware.active_faults();
   }
@@ -145,6 +155,18 @@ template <class H>
     return 0;
   }
 }
+
+/// Tells a backend that paces itself by the loop's schedule (the HIL link's per-tick
+/// deadlines) when tick 0 is due.
+template <class H>
+void announce_schedule(H& hardware, std::int64_t t0_ns, std::int64_t period_ns) noexcept {
+  if constexpr (requires { hardware.on_schedule(t0_ns, period_ns); }) {
+    hardware.on_schedule(t0_ns, period_ns);
+  }
+}
+
+/// CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID), ns.
+[[nodiscard]] std::int64_t thread_cpu_time_ns() noexcept;
 
 /// Hands new gains to the controller if it takes gains of that type.
 template <class C>
@@ -405,6 +427,10 @@ LoopResult run_loop(H& hardware, C& controller, const sim::Reference& reference,
   const loop::Schedule schedule(settings.period_s);
   loop::OverrunRule overrun(settings, schedule);
   result.t0_ns = schedule.t0_ns();
+  const std::int64_t cpu_start = detail::thread_cpu_time_ns();
+  const std::int64_t wall_start = monotonic_now_ns();
+  detail::announce_schedule(hardware, schedule.t0_ns(), schedule.period_ns());
+  logger.event(0, EventKind::kLoopStarted, 0, schedule.t0_ns());
   std::uint32_t previous_write_flags = 0;
   for (std::int64_t k = 0; k >= 0;) {
     result.stop_reason = requests.stop_before(k, settings.last_tick);
@@ -415,6 +441,7 @@ LoopResult run_loop(H& hardware, C& controller, const sim::Reference& reference,
     requests.apply(k, controller, supervisor, logger, statistics);
 
     const ReadResult read = hardware.read(k);                     // read
+    if ((read.flags & kMeasurementStale) != 0 || read.stale_ticks > 0) ++result.stale_ticks;
     logger.fault_injection_edges(k, detail::active_faults_of(hardware));
 
     const control::ReferenceSample ref =                           // update
@@ -446,6 +473,8 @@ LoopResult run_loop(H& hardware, C& controller, const sim::Reference& reference,
   (void)hardware.write(result.last_tick + 1, hardware.safe_voltage());
   result.supervisor_state = supervisor.state();
   result.supervisor_reasons = supervisor.reasons();
+  result.cpu_time_ns = detail::thread_cpu_time_ns() - cpu_start;
+  result.wall_time_ns = monotonic_now_ns() - wall_start;
   return result;
 }
 

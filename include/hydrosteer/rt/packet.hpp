@@ -20,10 +20,14 @@
 /// The payloads (all integers little-endian, doubles as their IEEE-754 bit pattern in a u64, so
 /// they travel bit-exact):
 ///   Hello       (controller -> plant) mode, the control period and the number of periods the
-///               controller will run, so both sides agree before the plant moves;
+///               controller will run, so both sides agree before the plant moves, and the
+///               controller's fresh random nonce;
+///   Challenge   (plant -> controller) the controller's nonce echoed and the plant's fresh
+///               random nonce;
+///   Confirm     (controller -> plant) both nonces: proves the controller holds the key now;
 ///   Measurement (plant -> controller) the tick, timestamps, the sensors and the plant's truth;
 ///   Command     (controller -> plant) the tick, timestamps, the valve command.
-/// secure_link.hpp seals and opens them (nonce, keys, replay rules).
+/// secure_link.hpp seals and opens them (the handshake, nonces, keys, replay rules).
 
 #include <array>
 #include <bit>
@@ -35,14 +39,21 @@
 namespace hydrosteer::rt {
 
 inline constexpr std::uint32_t kPacketMagic = 0x4C545348u;  // bytes 'H' 'S' 'T' 'L'
-inline constexpr std::uint16_t kProtocolVersion = 1;
+/// 2: the challenge-response handshake and per-session keys (docs/realtime.md, "HIL link:
+/// security rules"); 1 accepted a replayed hello.
+inline constexpr std::uint16_t kProtocolVersion = 2;
 
 enum class PacketType : std::uint8_t {
   kHello = 1,
   kMeasurement = 2,
   kCommand = 3,
   kGoodbye = 4,  ///< the controller ends its session (payload: a Command with the final tick)
+  kChallenge = 5,  ///< the plant's answer to a hello: its nonce, to be echoed (handshake)
+  kConfirm = 6,    ///< the controller's answer to a challenge (handshake)
 };
+
+/// The handshake's random nonces (libsodium's CSPRNG), 128 bits each.
+using HandshakeNonce = std::array<std::uint8_t, 16>;
 
 enum class HilMode : std::uint8_t {
   kFree = 0,      ///< both sides keep their own clocks
@@ -73,7 +84,22 @@ struct HelloPayload {
   HilMode mode = HilMode::kFree;
   std::int64_t control_period_ns = 1'000'000;
   std::int64_t period_count = 0;  ///< K: instants 0..K, as Simulator::period_count
-  static constexpr std::size_t kWireSize = 24;
+  HandshakeNonce controller_nonce{};
+  static constexpr std::size_t kWireSize = 24 + 16;
+};
+
+/// The plant's answer to a hello it would serve.
+struct ChallengePayload {
+  HandshakeNonce controller_nonce{};  ///< the hello's, echoed
+  HandshakeNonce plant_nonce{};       ///< fresh for this challenge, kept by the plant
+  static constexpr std::size_t kWireSize = 32;
+};
+
+/// The controller's answer to a challenge.
+struct ConfirmPayload {
+  HandshakeNonce controller_nonce{};
+  HandshakeNonce plant_nonce{};  ///< the challenge's, echoed
+  static constexpr std::size_t kWireSize = 32;
 };
 
 /// What the plant side measured at instant t_k, plus the simulated plant's truth (a rig
@@ -97,7 +123,10 @@ struct MeasurementPayload {
   double external_force_N = 0.0;
   double external_force_rate_N_per_s = 0.0;
   double applied_voltage_V = 0.0;  ///< the D/A output of the last command applied (0 before any)
-  static constexpr std::size_t kWireSize = 40 + 15 * 8;
+  /// The D/A outputs over the three periods before that one (NaN before the run), so a
+  /// controller that lost up to three measurements in a row still learns every period's.
+  std::array<double, 3> earlier_applied_V{};
+  static constexpr std::size_t kWireSize = 40 + 18 * 8;
 };
 
 struct CommandPayload {
@@ -107,7 +136,10 @@ struct CommandPayload {
   std::uint32_t controller_flags = 0;
   std::uint32_t reserved = 0;
   double voltage_V = 0.0;
-  static constexpr std::size_t kWireSize = 40;
+  /// How long after its tick's due time the command was sent (ns; the controller's clock). The
+  /// free-running plant aligns its instants with the controller's ticks from it (plant_server.hpp).
+  std::int64_t send_lateness_ns = 0;
+  static constexpr std::size_t kWireSize = 48;
 };
 
 inline constexpr std::size_t kAuthTagSize = 16;
@@ -121,12 +153,15 @@ inline constexpr std::size_t kWireSizeOf = PacketHeader::kWireSize + P::kWireSiz
 inline constexpr std::size_t kMaxWireSize = kWireSizeOf<MeasurementPayload>;
 
 static_assert(PacketHeader::kWireSize == 4 + 2 + 1 + 1 + 8 + 8 + 8);
-static_assert(HelloPayload::kWireSize == 1 + 7 + 8 + 8);
-static_assert(MeasurementPayload::kWireSize == 8 + 8 + 8 + 8 + 4 + 4 + 8 * (6 + 6 + 3));
-static_assert(CommandPayload::kWireSize == 8 + 8 + 8 + 4 + 4 + 8);
-static_assert(kWireSizeOf<MeasurementPayload> == 208);
-static_assert(kWireSizeOf<CommandPayload> == 88);
-static_assert(kWireSizeOf<HelloPayload> == 72);
+static_assert(HelloPayload::kWireSize == 1 + 7 + 8 + 8 + 16);
+static_assert(ChallengePayload::kWireSize == 16 + 16);
+static_assert(ConfirmPayload::kWireSize == 16 + 16);
+static_assert(MeasurementPayload::kWireSize == 8 + 8 + 8 + 8 + 4 + 4 + 8 * (6 + 6 + 3 + 3));
+static_assert(CommandPayload::kWireSize == 8 + 8 + 8 + 4 + 4 + 8 + 8);
+static_assert(kWireSizeOf<MeasurementPayload> == 232);
+static_assert(kWireSizeOf<CommandPayload> == 96);
+static_assert(kWireSizeOf<HelloPayload> == 88);
+static_assert(kWireSizeOf<ChallengePayload> == 80);
 static_assert(std::endian::native == std::endian::little || std::endian::native == std::endian::big,
               "mixed-endian hosts are not supported");
 
@@ -137,6 +172,8 @@ static_assert(std::endian::native == std::endian::little || std::endian::native 
     case PacketType::kMeasurement: return MeasurementPayload::kWireSize;
     case PacketType::kCommand:
     case PacketType::kGoodbye: return CommandPayload::kWireSize;
+    case PacketType::kChallenge: return ChallengePayload::kWireSize;
+    case PacketType::kConfirm: return ConfirmPayload::kWireSize;
   }
   return 0;
 }
@@ -151,10 +188,16 @@ void encode(const HelloPayload& p, std::span<std::uint8_t, HelloPayload::kWireSi
 void encode(const MeasurementPayload& p,
             std::span<std::uint8_t, MeasurementPayload::kWireSize> out) noexcept;
 void encode(const CommandPayload& p, std::span<std::uint8_t, CommandPayload::kWireSize> out) noexcept;
+void encode(const ChallengePayload& p,
+            std::span<std::uint8_t, ChallengePayload::kWireSize> out) noexcept;
+void encode(const ConfirmPayload& p, std::span<std::uint8_t, ConfirmPayload::kWireSize> out) noexcept;
 
 [[nodiscard]] std::optional<HelloPayload> decode_hello(std::span<const std::uint8_t> in) noexcept;
 [[nodiscard]] std::optional<MeasurementPayload> decode_measurement(
     std::span<const std::uint8_t> in) noexcept;
 [[nodiscard]] std::optional<CommandPayload> decode_command(std::span<const std::uint8_t> in) noexcept;
+[[nodiscard]] std::optional<ChallengePayload> decode_challenge(
+    std::span<const std::uint8_t> in) noexcept;
+[[nodiscard]] std::optional<ConfirmPayload> decode_confirm(std::span<const std::uint8_t> in) noexcept;
 
 }  // namespace hydrosteer::rt

@@ -4,21 +4,31 @@
 /// sim::Stepper as `Simulator::run` drives its own (sample / actuate / advance), so a lockstep
 /// session reproduces `simulate` bit for bit (doubles travel bit-exact).
 ///
-/// A session begins with an authentic hello (mode, control period, number of periods; the
-/// period must equal the scenario's) and ends with a goodbye, the last instant, a plant stop,
-/// or `session_idle_timeout_s` without a command. One session at a time: a hello from another
-/// controller while a session is live is refused (wrong_session).
+/// A session begins with the handshake of secure_link.hpp: an authentic hello (mode, control
+/// period, number of periods; the period must equal the scenario's, otherwise the hello is
+/// refused and counted under hello_refused, never as accepted), the plant's challenge, the
+/// controller's confirm. It ends with a goodbye, the last instant, a plant stop, or
+/// `session_idle_timeout_s` without a command. One session at a time: a hello while a session
+/// is live is refused (hello_refused), and no captured packet can open a session.
 ///
-///  - lockstep: the plant answers the hello with the measurement of instant 0. A command for
+///  - lockstep: the plant answers the confirm with the measurement of instant 0. A command for
 ///    tick k (the plant waiting at instant j <= k) holds the last applied voltage over the
 ///    periods j..k-1 whose commands were lost (as a valve holds its input), applies the command's
 ///    D/A output over [t_k, t_k+1] and answers with the measurement of instant k+1. A command
 ///    for the last instant K is answered with a final packet (tick K+1, kPlantRunComplete)
 ///    carrying its applied voltage. Commands for ticks already passed are ignored (counted).
-///  - free: the plant keeps its own clock (t0 = the hello's arrival, ticks at t0 + j T_c on an
-///    absolute schedule), applies the newest command received before each tick, and sends the
-///    measurement of every instant whether or not a command came (kPlantCommandMissed).
+///  - free: the plant keeps its own clock, aligned with the controller's ticks: it answers the
+///    confirm with the measurement of instant 0 and waits; each command tells when its tick was
+///    due on the controller (its arrival minus k T_c minus the send lateness it carries), and
+///    the earliest such estimate is the plant's tick 0, t0 (a later, more delayed packet never
+///    moves it). Instant j >= 1 is then stepped at t0 + j T_c - T_c / 2 on an absolute
+///    schedule: half a period before the controller's tick j, so its measurement is there when
+///    the controller reads (both ends agree on tick 0, and time_s matches the reference). The
+///    plant applies the newest command received before each instant and sends the measurement
+///    of every instant whether or not a command came (kPlantCommandMissed). A command for the
+///    last instant K is answered with the final packet, as in lockstep.
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 
@@ -47,9 +57,15 @@ struct PlantServerOptions {
   LinkFaultSpec faults;                ///< applied to the plant's outgoing measurements
 };
 
+/// Challenges the plant keeps waiting for their confirm, and how long each stays valid.
+inline constexpr std::size_t kPendingChallenges = 16;
+inline constexpr double kChallengeLifetime_s = 1.0;
+
 struct PlantServerStats {
   std::uint64_t sessions = 0;
   std::uint64_t hellos_refused = 0;      ///< wrong period, or another session is live
+  std::uint64_t challenges_sent = 0;     ///< hellos answered with a challenge
+  std::uint64_t confirms_refused = 0;    ///< confirms for no pending challenge (replays, late)
   std::uint64_t periods_stepped = 0;
   std::uint64_t commands_applied = 0;
   std::uint64_t commands_late = 0;       ///< lockstep: for a tick already passed
@@ -81,14 +97,31 @@ class PlantServer {
 
   void handle_datagram(std::span<const std::uint8_t> datagram, const UdpEndpoint& from,
                        std::int64_t now_ns);
-  void begin_session(const OpenedPacket& hello, const HelloPayload& payload,
-                     const UdpEndpoint& from, std::int64_t now_ns);
+  void on_hello(const OpenedPacket& hello, const HelloPayload& payload, const UdpEndpoint& from,
+                std::int64_t now_ns);
+  void on_confirm(const OpenedPacket& confirm, const ConfirmPayload& payload,
+                  const UdpEndpoint& from, std::int64_t now_ns);
   void end_session() noexcept;
   void on_command(const CommandPayload& command, std::int64_t now_ns) noexcept;
   /// Steps period [t_j, t_j+1] with `voltage_V`; false (and the session ends) if the plant stops.
   bool step_period(double voltage_V) noexcept;
   void send_measurement(std::int64_t tick, std::uint32_t flags, std::int64_t now_ns) noexcept;
   void free_tick(std::int64_t now_ns) noexcept;
+  /// Free mode: when instant tick_ + 1 is due (INT64_MAX before the first command aligned t0).
+  [[nodiscard]] std::int64_t next_free_due_ns() const noexcept;
+
+  /// A challenge sent, waiting for its confirm.
+  struct PendingChallenge {
+    bool used = true;  ///< free slot
+    std::uint64_t controller_session = 0;
+    std::uint64_t plant_session = 0;
+    HandshakeNonce controller_nonce{};
+    HandshakeNonce plant_nonce{};
+    HelloPayload hello{};
+    std::int64_t expires_ns = 0;
+  };
+  std::array<PendingChallenge, kPendingChallenges> pending_{};
+  std::size_t next_pending_ = 0;  ///< the slot the next challenge takes (oldest first)
 
   sim::Simulator& simulator_;
   UdpSocket socket_;
@@ -106,10 +139,15 @@ class PlantServer {
   sim::Stepper stepper_;  ///< the plant at instant tick_ (the one way to drive the simulator)
   sim::Simulator::Sample sample_{};
   double held_voltage_V_ = 0.0;
+  /// The voltages of the last steps, newest first (NaN before the run): what a measurement
+  /// reports of the periods before its own (MeasurementPayload::earlier_applied_V).
+  std::array<double, 4> step_history_V_{};
   std::int64_t last_command_time_ns_ = 0;     ///< controller's send time of the applied command
   std::int64_t last_command_arrival_ns_ = 0;  ///< when it arrived here
   std::int64_t last_activity_ns_ = 0;
-  std::int64_t free_start_ns_ = 0;
+  std::int64_t free_t0_ns_ = 0;      ///< free: the controller's tick 0, as this clock sees it
+  bool free_aligned_ = false;        ///< free: t0 known (a command arrived)
+  bool stopped_ = false;             ///< the plant stopped (non-finite or diverged state)
   bool fresh_command_ = false;                ///< free: a command arrived since the last tick
   double pending_voltage_V_ = 0.0;            ///< free: the newest command's D/A output
   std::int64_t pending_tick_ = -1;

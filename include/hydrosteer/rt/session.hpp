@@ -9,6 +9,7 @@
 /// is created (the log file's directory included); output errors (no log file, socket in use)
 /// throw before the loop starts.
 
+#include <bit>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -143,7 +144,7 @@ class ControlHandler {
               {"sequence", change.sequence},
               {"message", "gains for '" + change.type +
                               "' validated; applied at the next tick boundary"}};
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::exception& e) {  // invalid_argument, a loader's InputError, ...
       change.outcome = std::string("rejected: ") + e.what();
       changes_.push_back(change);
       return {{"ok", false},
@@ -203,6 +204,17 @@ SessionResult run_session(H& backend, C& controller, const sim::Reference& refer
                            LogSink{records, events}, control, config.loop);
   });
   loop_thread.join();
+  // The backend's end of the run before the log closes: a HIL plant's final packet reports the
+  // last command's D/A output, which a free-running link knows only now.
+  hardware.deactivate();
+  if constexpr (requires { { backend.applied_voltage(std::int64_t{0}) } -> std::convertible_to<double>; }) {
+    const std::int64_t last = result.loop.last_tick;
+    const double applied = last >= 0 ? backend.applied_voltage(last) : 0.0;
+    if (last >= 0 && applied == applied) {  // known (not NaN)
+      (void)events.try_push(LogEvent{last, EventKind::kAppliedVoltage, 0,
+                                     std::bit_cast<std::int64_t>(applied)});
+    }
+  }
   if (server) server->stop();
   result.log_ok = writer.finish();
   result.log_error = writer.error();

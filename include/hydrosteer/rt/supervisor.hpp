@@ -19,8 +19,10 @@
 ///                       controller holds its command and predicts through it, so up to
 ///                       max_bad_samples consecutive bad samples are counted and ridden
 ///                       through; the next one latches (0: the first latches)
-///   plausibility        unchanged for stuck_ticks fresh samples (0: off); a jump
-///                       |x_k - x_{k-1}| / T > max_position_rate_m_per_s (0: off)
+///   plausibility        the position reading unchanged for stuck_ticks fresh samples while
+///                       the valve is open (|command| >= stuck_min_command_V: the piston must
+///                       move) (0: off); a jump |x_k - x_{k-1}| / T > max_position_rate_m_per_s
+///                       (0: off)
 ///   link / dropout      no fresh sample for more than max_stale_ticks ticks
 ///   link integrity      rejected_packets_to_latch ticks, since the last clear, on which the
 ///                       backend rejected a packet (forged, corrupted, replayed, reordered)
@@ -45,7 +47,15 @@ struct SupervisorSettings {
   int velocity_window_ticks = 10;
   double max_chamber_pressure_fraction = 1.5;
   double min_pressure_sum_fraction = 0.5;
-  int stuck_ticks = 0;
+  /// A frozen position sensor: its reading bit-identical for this many fresh samples while the
+  /// valve is open. On by default: at |u| >= 1 V the paper's piston moves at about 27 mm/s
+  /// without load (0.27 m/s at 10 V), 0.54 mm in 20 ms at 1 kHz, about 70 steps of its 16-bit
+  /// A/D over 0.5 m, so a reading that does not change is a sensor that does not work
+  /// (docs/realtime.md, "Supervisor rules").
+  int stuck_ticks = 20;
+  /// The command magnitude from which the valve counts as open for the stuck rule (a piston at
+  /// rest behind a quantising A/D reads one value, and is commanded about 0 V).
+  double stuck_min_command_V = 1.0;
   double max_position_rate_m_per_s = 2.0;
   int max_stale_ticks = 3;
   /// Consecutive bad samples (non-finite or out of the sensor's range, or a controller's
@@ -134,6 +144,8 @@ class Supervisor {
   [[nodiscard]] double safe_voltage() const noexcept { return safe_V_; }
   /// Bad samples seen since construction or the last clear, and how many in a row now.
   [[nodiscard]] std::int64_t bad_samples() const noexcept { return bad_samples_; }
+  /// Ticks with a stale sample (no fresh measurement), since construction or the last clear.
+  [[nodiscard]] std::int64_t stale_samples() const noexcept { return stale_samples_; }
   [[nodiscard]] int consecutive_bad_samples() const noexcept { return consecutive_bad_; }
 
  private:
@@ -159,6 +171,7 @@ class Supervisor {
   int history_head_ = 0;
   int rejected_ticks_ = 0;  ///< ticks with kPacketRejected since the last clear
   std::int64_t bad_samples_ = 0;
+  std::int64_t stale_samples_ = 0;
   int consecutive_bad_ = 0;
 };
 

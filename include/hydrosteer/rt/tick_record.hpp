@@ -43,8 +43,20 @@ struct LinkCounters {
   std::uint64_t rejected_replay = 0;
   std::uint64_t rejected_reorder = 0;
   std::uint64_t rejected_malformed = 0;
-  std::uint64_t lost = 0;
+  std::uint64_t lost = 0;        ///< never arrived (gaps in the peer's sequence numbers)
+  std::uint64_t late = 0;        ///< arrived after the tick they belong to was read
+  std::uint64_t stale_reads = 0; ///< ticks read without their instant's measurement
   std::int64_t round_trip_ns = -1;  ///< command-to-measurement round trip this tick, -1: none
+};
+
+/// What a plant has reported applying, as a networked backend knows it at a tick: the D/A
+/// outputs for the commands of ticks first_tick .. first_tick + kTicks - 1 (NaN: not known). A
+/// free-running HIL plant applies a command after the tick that wrote it and reports it with a
+/// later measurement; read_log puts each report on its tick.
+struct AppliedReport {
+  static constexpr std::size_t kTicks = 8;
+  std::int64_t first_tick = -1;  ///< -1: nothing reported
+  std::array<double, kTicks> voltage_V{};
 };
 
 /// One tick of the loop.
@@ -59,6 +71,7 @@ struct LogRecord {
   double command_V = 0.0;            ///< the controller's output
   double written_V = 0.0;            ///< what the supervisor let through to write()
   double applied_V = std::numeric_limits<double>::quiet_NaN();  ///< after the D/A (sim: exact)
+  AppliedReport reported_applied;  ///< a plant's report of an earlier tick's D/A output
   PlantTruth truth;
   LinkCounters link;
   std::uint32_t read_flags = 0;      ///< HardwareFlag bits of read()
@@ -85,6 +98,8 @@ enum class EventKind : std::uint8_t {
   kFaultInjectionEnded = 6,
   kStopRequested = 7,  ///< code: 1 duration reached, 2 signal, 3 ctl stop, 4 overrun policy
   kOverrun = 8,        ///< detail: ticks skipped (policy skip) or 0
+  kLoopStarted = 9,    ///< detail: t0, the absolute CLOCK_MONOTONIC time of tick 0 (ns)
+  kAppliedVoltage = 10,  ///< tick: a command's tick; detail: the bits of its D/A output (double)
 };
 
 struct LogEvent {

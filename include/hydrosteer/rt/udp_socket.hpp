@@ -52,12 +52,17 @@ class UdpSocket {
   /// `buffer.size()` (the datagram was longer and is cut: the caller rejects it).
   [[nodiscard]] std::optional<std::size_t> receive(std::span<std::uint8_t> buffer,
                                                    UdpEndpoint* from = nullptr) noexcept;
-  /// Waits until a datagram is queued or `timeout_ns` passed; true if one is queued.
+  /// Waits until a datagram is queued or `timeout_ns` passed; true if one is queued. Never
+  /// returns early for a socket error (an ICMP error of a peer that is gone): it is read, counted
+  /// (errors_seen) and the wait goes on, so waiting never spins.
   [[nodiscard]] bool wait_readable(std::int64_t timeout_ns) noexcept;
+  /// Socket errors read by wait_readable (e.g. "port unreachable": nobody listens at the peer).
+  [[nodiscard]] std::uint64_t errors_seen() const noexcept { return errors_seen_; }
 
  private:
   explicit UdpSocket(int fd) noexcept : fd_(fd) {}
   int fd_ = -1;
+  std::uint64_t errors_seen_ = 0;
 };
 
 }  // namespace hydrosteer::rt

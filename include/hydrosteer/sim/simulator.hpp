@@ -75,7 +75,9 @@ struct NullObserver {
   void on_tick(const TickRecord&, std::span<const double>) noexcept {}
 };
 
-enum class RunStatus { kCompleted, kNonFiniteState, kDiverged, kIntegratorFailure };
+/// How a run ended. The simulator returns the first four; kInterrupted is the real-time
+/// runtime's: a run stopped before its planned end (a signal, `ctl stop`, the overrun policy).
+enum class RunStatus { kCompleted, kNonFiniteState, kDiverged, kIntegratorFailure, kInterrupted };
 
 struct RunResult {
   RunStatus status = RunStatus::kCompleted;
