@@ -31,6 +31,7 @@ add_subdirectory(sim)
 add_subdirectory(io)
 add_subdirectory(analysis)
 add_subdirectory(campaign)  # campaigns: runner, engines, kill -9, ranks
+add_subdirectory(bit_identity)  # shipped scenarios and reproduce --quick: the golden bytes
 add_subdirectory(rt)
 add_subdirectory(plot)  # `hydrosteer plot` and `compare` through the binary
 add_subdirectory(campaign_report)  # `hydrosteer campaign report` on synthetic databases
