@@ -49,8 +49,8 @@ find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunm
 find_package(TBB REQUIRED)                                         # analysis
 find_package(NLopt REQUIRED)                                       # analysis
 find_package(nlohmann_json 3.10 REQUIRED)                          # analysis, io (header-only)
-find_package(tomlplusplus REQUIRED)                                # io
-find_package(SQLite3 REQUIRED)                                     # io (the campaign database)
+find_package(tomlplusplus REQUIRED)                                # io, campaign
+find_package(SQLite3 REQUIRED)                                     # campaign (the database)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)            # io's plug-in (dlopen'ed)
 if(HYDROSTEER_BUILD_APPS)
@@ -89,7 +89,7 @@ endif()
 
 # --- the library: one exported component per layer ---------------------------------------------
 # Layer order (docs/architecture.md): model < control < sim < {cvode, rt < {hil, comedi}}
-# < analysis < io < apps (analysis uses cvode, io uses rt).
+# < analysis < io < campaign < app < apps (analysis uses cvode, io uses rt).
 # Each layer is a static library hydrosteer_<layer>, exported as hydrosteer::<layer>, that links
 # the layer below PUBLIC and its own third-party libraries PRIVATE; tests/layering checks that no
 # header or source includes a layer above its own.
@@ -123,13 +123,17 @@ add_subdirectory(src/rt)        # hydrosteer::rt        + sim, threads (the real
 add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
 add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json;
                                 # the .mat plug-in libhydrosteer_matio.so links matio
+add_subdirectory(src/campaign)  # hydrosteer::campaign  + io, SQLite, toml++; the MPI plug-in
+                                # libhydrosteer_mpi.so links MPI
+add_subdirectory(src/app)       # hydrosteer::app       + campaign, hil, comedi (the pipelines)
 
 # hydrosteer::hydrosteer: everything (what the CLI, the tests and the benchmarks link).
 add_library(hydrosteer INTERFACE)
 add_library(hydrosteer::hydrosteer ALIAS hydrosteer)
 target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control hydrosteer_sim
                                            hydrosteer_cvode hydrosteer_rt hydrosteer_hil
-                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_io)
+                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_io
+                                           hydrosteer_campaign hydrosteer_app)
 set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
 
 # --- the API reference from the headers (Doxygen, Debian's doxygen; no Graphviz) ----------------

@@ -1,9 +1,9 @@
-/// The campaign database (io::CampaignStore, docs/campaigns.md "The database"): rows stored per
+/// The campaign database (campaign::CampaignStore, docs/campaigns.md "The database"): rows stored per
 /// second, one store() (one transaction; synchronous = NORMAL: no fsync per commit, one per
 /// checkpoint) per batch.
 ///
 ///   BM_CampaignStore/batch:N   stores batches of N runs shaped like a real campaign's rows:
-///                              7 sampled parameters, every metric of analysis::metric_columns()
+///                              7 sampled parameters, every metric of campaign::metric_columns()
 ///                              (22), 3 controllers; items_per_second = rows stored per second
 ///
 /// The file lives in the temporary directory (on this machine the same disk as the build);
@@ -16,14 +16,14 @@
 #include <string>
 #include <vector>
 
-#include "hydrosteer/analysis/campaign.hpp"
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/sampling.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
 namespace hydrosteer::bench {
 namespace {
 
-io::CampaignLayout bench_layout() {
-  io::CampaignLayout layout;
+campaign::CampaignLayout bench_layout() {
+  campaign::CampaignLayout layout;
   layout.name = "bench";
   layout.run_count = std::size_t{1} << 40;  // never the limit: indices only grow
   layout.parameter_keys = {"plant.load.mass_kg",       "plant.fluid.bulk_modulus_Pa",
@@ -31,7 +31,7 @@ io::CampaignLayout bench_layout() {
                            "plant.friction.viscous_Ns_per_m",
                            "plant.cylinder.internal_leakage_m3_per_s_Pa",
                            "sensors.position.offset_m"};
-  for (const auto& column : analysis::metric_columns()) {
+  for (const auto& column : campaign::metric_columns()) {
     layout.metric_names.emplace_back(column.name);
   }
   layout.controllers = {"pid", "abc", "absmc-do"};
@@ -40,14 +40,14 @@ io::CampaignLayout bench_layout() {
 
 void BM_CampaignStore(benchmark::State& state) {
   const auto batch_size = static_cast<std::size_t>(state.range(0));
-  const io::CampaignLayout layout = bench_layout();
+  const campaign::CampaignLayout layout = bench_layout();
   const std::filesystem::path file = std::filesystem::temp_directory_path() /
                                      ("hydrosteer-bench-store-" + std::to_string(::getpid()) +
                                       ".sqlite");
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
-  std::vector<io::CampaignRunRecord> batch(batch_size);
+  std::vector<campaign::CampaignRunRecord> batch(batch_size);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    io::CampaignRunRecord& run = batch[i];
+    campaign::CampaignRunRecord& run = batch[i];
     run.controller_index = i % 3;
     run.seed = 0x9E3779B97F4A7C15ULL * (i + 1);
     for (std::size_t p = 0; p < layout.parameter_keys.size(); ++p) {
@@ -62,7 +62,7 @@ void BM_CampaignStore(benchmark::State& state) {
   }
   std::size_t next = 0;
   {
-    io::CampaignStore store = io::CampaignStore::create(file, "[campaign]\n", layout);
+    campaign::CampaignStore store = campaign::CampaignStore::create(file, "[campaign]\n", layout);
     for (auto _ : state) {
       state.PauseTiming();
       for (auto& run : batch) {

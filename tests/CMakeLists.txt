@@ -30,7 +30,8 @@ add_subdirectory(control)
 add_subdirectory(sim)
 add_subdirectory(io)
 add_subdirectory(analysis)
-add_subdirectory(campaign)  # campaigns: runner, engines, kill -9, ranks
+add_subdirectory(campaign)  # campaigns: sampling, file, store, runner, engines, kill -9, ranks
+add_subdirectory(app)       # the pipelines (simulate's run path)
 add_subdirectory(bit_identity)  # shipped scenarios and reproduce --quick: the golden bytes
 add_subdirectory(rt)
 add_subdirectory(plot)  # `hydrosteer plot` and `compare` through the binary

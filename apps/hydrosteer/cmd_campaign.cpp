@@ -19,12 +19,12 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "hydrosteer/analysis/campaign.hpp"
-#include "hydrosteer/io/campaign_config.hpp"
-#include "hydrosteer/io/campaign_engine.hpp"
-#include "hydrosteer/io/campaign_mpi.hpp"
-#include "hydrosteer/io/campaign_runner.hpp"
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/sampling.hpp"
+#include "hydrosteer/campaign/config.hpp"
+#include "hydrosteer/campaign/engine.hpp"
+#include "hydrosteer/campaign/mpi.hpp"
+#include "hydrosteer/campaign/runner.hpp"
+#include "hydrosteer/campaign/store.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
 
@@ -131,7 +131,7 @@ fs::path database_path(const fs::path& dir) { return dir / "campaign.sqlite"; }
 /// in 8 bytes plus a header byte, the run's fixed columns (indices, seed text, status, label)
 /// take about 64 bytes, and b-tree pages are about 3/4 full; the primary-key index is the
 /// table itself (INTEGER PRIMARY KEY), the (controller, status) index adds about 24 bytes.
-std::uintmax_t estimated_run_bytes(const io::CampaignRunner& runner) {
+std::uintmax_t estimated_run_bytes(const campaign::CampaignRunner& runner) {
   const std::size_t reals = runner.layout().parameter_keys.size() +
                             runner.layout().metric_names.size() + 1;
   constexpr std::size_t kFixedColumnBytes = 64;
@@ -141,7 +141,7 @@ std::uintmax_t estimated_run_bytes(const io::CampaignRunner& runner) {
 
 /// Refuses, before any run, a campaign whose database would not fit on the disk that holds it:
 /// better than failing hours later (which would lose nothing, but waste the hours).
-void require_disk_space(const io::CampaignRunner& runner, std::size_t pending,
+void require_disk_space(const campaign::CampaignRunner& runner, std::size_t pending,
                         const fs::path& dir) {
   std::error_code ec;
   const fs::space_info space = fs::space(dir, ec);
@@ -158,20 +158,20 @@ void require_disk_space(const io::CampaignRunner& runner, std::size_t pending,
 
 /// The campaign to run: the file (with --runs), or, on --resume without --config, the one the
 /// database holds.
-io::Campaign load_for_run(const RunOptions& o) {
-  if (!o.config.empty()) return io::load_campaign(o.config, {.draws = o.runs});
-  const io::CampaignStore stored = io::CampaignStore::open_read_only(database_path(o.out_dir));
-  return io::parse_campaign(stored.resolved_config(),
+campaign::Campaign load_for_run(const RunOptions& o) {
+  if (!o.config.empty()) return campaign::load_campaign(o.config, {.draws = o.runs});
+  const campaign::CampaignStore stored = campaign::CampaignStore::open_read_only(database_path(o.out_dir));
+  return campaign::parse_campaign(stored.resolved_config(),
                             database_path(o.out_dir).string() + " (stored config)", ".",
                             {.draws = o.runs});
 }
 
 /// Opens (--resume) or creates the database; throws InputError / OutputError.
-io::CampaignStore open_store(const RunOptions& o, const io::Campaign& campaign) {
+campaign::CampaignStore open_store(const RunOptions& o, const campaign::Campaign& campaign) {
   const fs::path db = database_path(o.out_dir);
-  const io::CampaignRunner runner(campaign);
+  const campaign::CampaignRunner runner(campaign);
   if (o.resume) {
-    io::CampaignStore store = io::CampaignStore::resume(db, campaign.resolved_toml);
+    campaign::CampaignStore store = campaign::CampaignStore::resume(db, campaign.resolved_toml);
     require_disk_space(runner, runner.run_count() - store.stored_runs(), o.out_dir);
     return store;
   }
@@ -187,16 +187,16 @@ io::CampaignStore open_store(const RunOptions& o, const io::Campaign& campaign) 
     throw io::OutputError(
         fmt::format("{}: cannot create the directory: {}", o.out_dir.string(), ec.message()));
   }
-  return io::CampaignStore::create(db, campaign.resolved_toml, runner.layout());
+  return campaign::CampaignStore::create(db, campaign.resolved_toml, runner.layout());
 }
 
 int run_campaign_command(const RunOptions& o) {
   // Under mpirun every rank loads the campaign (the same file gives the same runs); rank 0
   // alone opens the database and prints.
-  std::optional<io::MpiWorld> world;
-  if (io::started_by_mpi()) {
+  std::optional<campaign::MpiWorld> world;
+  if (campaign::started_by_mpi()) {
     try {
-      world.emplace(io::MpiWorld::start());
+      world.emplace(campaign::MpiWorld::start());
     } catch (const io::OutputError& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return kExitInvalidInput;
@@ -210,8 +210,8 @@ int run_campaign_command(const RunOptions& o) {
     say_error("campaign needs --config FILE (or --resume --out DIR)");
     return kExitInvalidInput;
   }
-  std::optional<io::Campaign> campaign;
-  std::optional<io::CampaignStore> store;
+  std::optional<campaign::Campaign> campaign;
+  std::optional<campaign::CampaignStore> store;
   bool opened = true;
   try {
     campaign.emplace(load_for_run(o));
@@ -225,7 +225,7 @@ int run_campaign_command(const RunOptions& o) {
   }
   if (world && !world->agree(opened)) return kExitInvalidInput;
   if (!opened) return kExitInvalidInput;
-  const io::CampaignRunner runner(*campaign);
+  const campaign::CampaignRunner runner(*campaign);
   if (root) {
     std::printf("campaign   %s: %zu runs (%zu samples x %zu controllers), %zu stored already%s\n",
                 campaign->name.c_str(), runner.run_count(), campaign->plan.sample_count(),
@@ -233,12 +233,12 @@ int run_campaign_command(const RunOptions& o) {
                 world ? fmt::format("; {} MPI ranks", world->size()).c_str() : "");
     std::fflush(stdout);
   }
-  io::CampaignEngineResult result;
+  campaign::CampaignEngineResult result;
   double elapsed_s = 0;
   {
     const StopOnSignals signals;
     CampaignProgressPrinter printer(o.quiet || !root);
-    io::CampaignEngineOptions engine{.threads = o.threads,
+    campaign::CampaignEngineOptions engine{.threads = o.threads,
                                      .batch_runs = o.batch,
                                      .stop = &g_stop_requested,
                                      .progress = [&](std::size_t s, std::size_t t, std::size_t n,
@@ -247,8 +247,8 @@ int run_campaign_command(const RunOptions& o) {
                                        printer(s, t, n, e);
                                      }};
     try {
-      result = world ? io::run_campaign_mpi(*world, runner, root ? &*store : nullptr, engine)
-                     : io::run_campaign(runner, *store, engine);
+      result = world ? campaign::run_campaign_mpi(*world, runner, root ? &*store : nullptr, engine)
+                     : campaign::run_campaign(runner, *store, engine);
     } catch (const io::OutputError& e) {
       std::fprintf(stderr, "\nerror: %s\n", e.what());
       if (root) {
@@ -302,18 +302,18 @@ int replay_command(const ReplayOptions& o) {
                                                       {"all", io::TraceFormat::kAll}};
   try {
     io::check_output_directory(o.out_dir, io::run_output_names(traces.at(o.trace)));
-    const io::CampaignStore store = io::CampaignStore::open_read_only(database_path(o.dir));
-    const io::Campaign campaign = io::parse_campaign(
+    const campaign::CampaignStore store = campaign::CampaignStore::open_read_only(database_path(o.dir));
+    const campaign::Campaign campaign = campaign::parse_campaign(
         store.resolved_config(), database_path(o.dir).string() + " (stored config)");
-    const io::CampaignRunner runner(campaign);
+    const campaign::CampaignRunner runner(campaign);
     if (o.run >= runner.run_count()) {
       throw io::InputError({}, "--run",
                            fmt::format("run {} is not in the campaign: it has runs 0 to {}",
                                        o.run, runner.run_count() - 1));
     }
-    const io::CampaignRunRecord stored = store.load_run(o.run);
-    const io::RunOutcome outcome = runner.replay(o.run);
-    const io::CampaignRunRecord again = io::make_run_record(runner, o.run, outcome);
+    const campaign::CampaignRunRecord stored = store.load_run(o.run);
+    const analysis::RunOutcome outcome = runner.replay(o.run);
+    const campaign::CampaignRunRecord again = campaign::make_run_record(runner, o.run, outcome);
     const auto files = io::write_run_outputs(o.out_dir, runner.scenario(o.run), outcome,
                                              io::MatVersion::kV5, {}, nullptr, traces.at(o.trace));
     std::printf("replayed   run %zu (sample %zu, controller %s): %s\n", o.run,

@@ -12,9 +12,9 @@
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
-#include "hydrosteer/io/preflight.hpp"
-#include "hydrosteer/io/run_budget.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/app/preflight.hpp"
+#include "hydrosteer/app/preflight.hpp"
+#include "hydrosteer/app/scenario_runner.hpp"
 
 namespace hydrosteer::cli {
 
@@ -109,13 +109,13 @@ void register_check(CLI::App& app) {
               : fmt::format("scenario '{}' from {}", scenario.name,
                             config->empty() ? "the built-in nominal" : *config);
       for (const auto& o : overrides) what += ", " + o.origin;
-      // The same assessment `simulate` warns with (io::preflight).
-      const auto report = io::assess_scenario(assembly);
+      // The same assessment `simulate` warns with (app::preflight).
+      const auto report = analysis::assess_scenario(assembly);
       feasible = report.feasible;
       text = render(report, what, horizon);
       if (!config->empty() || !overrides.empty()) {
         text += "\nRun budget (simulate, traced run)\n" +
-                io::describe_budget(io::scenario_budget(assembly), &where);
+                app::describe_budget(analysis::scenario_budget(assembly), &where);
       }
     } catch (const io::InputError& e) {
       std::cerr << "error: " << e.what() << "\n";

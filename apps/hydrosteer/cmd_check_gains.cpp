@@ -20,7 +20,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/gains_file.hpp"
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/simulate.hpp"
 
 namespace hydrosteer::cli {
 
@@ -73,7 +73,7 @@ void register_check_gains(CLI::App& app) {
           "linearised one-period map at operating points of a noise-free run, gain margin, delay "
           "margin) with the scenario's period, latency and valve. Each line is PASS, FAIL or NOT "
           "CHECKED. Without --config: {} (the paper's ABSMC-DO gains).",
-          io::kDefaultSimulateScenario));
+          app::kDefaultSimulateScenario));
   add_scenario_options(*cmd, o->config, o->sets);
   cmd->add_option("--controller", o->controller,
                   fmt::format("Replace the scenario's controller by this type with the paper's "
@@ -111,7 +111,7 @@ void register_check_gains(CLI::App& app) {
     std::string source = "the scenario's gains";
     try {
       scenario = io::resolve_scenario(
-          o->config.empty() ? std::string(io::kDefaultSimulateScenario) : o->config,
+          o->config.empty() ? std::string(app::kDefaultSimulateScenario) : o->config,
           parse_overrides(o->sets), &inputs);
       if (!o->controller.empty()) {
         io::override_controller(scenario, o->controller);

@@ -8,7 +8,7 @@
 
 #include "commands.hpp"
 #include "hydrosteer/io/config.hpp"
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/simulate.hpp"
 
 namespace hydrosteer::cli {
 
@@ -32,7 +32,7 @@ void register_simulate(CLI::App& app) {
                   "and write DIR/summary.json and the trace (--trace). Without --config: {}, "
                   "the paper's main result (ABSMC-DO, no disturbance, the reproduction's "
                   "feasible reference).",
-                  io::kDefaultSimulateScenario));
+                  app::kDefaultSimulateScenario));
   add_scenario_options(*cmd, options->config, options->sets);
   cmd->add_option("--out", options->out, "Output directory (created if missing)")
       ->capture_default_str();
@@ -51,7 +51,7 @@ void register_simulate(CLI::App& app) {
   cmd->add_flag("--mat73", options->mat73, "Write trace.mat as MATLAB 7.3 (HDF5) instead of v5");
   cmd->footer(kExitCodeHelp);
   cmd->callback([options] {
-    io::SimulateRequest request{options->config, options->out, options->controller,
+    app::SimulateRequest request{options->config, options->out, options->controller,
                                 options->mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5,
                                 [](const std::string& warning) { std::cerr << warning << std::flush; }};
     const std::map<std::string, io::TraceFormat> traces{{"none", io::TraceFormat::kNone},
@@ -66,7 +66,7 @@ void register_simulate(CLI::App& app) {
       std::cerr << "error: " << e.what() << "\n";
       finish(kExitInvalidInput);
     }
-    const io::SimulateReport report = io::simulate(request);
+    const app::SimulateReport report = app::simulate(request);
     (report.exit_code >= kExitInvalidInput ? std::cerr : std::cout) << report.text;
     finish(report.exit_code);
   });

@@ -15,8 +15,8 @@
 #include "hydrosteer/analysis/cutting_load.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
-#include "hydrosteer/io/campaign_config.hpp"
-#include "hydrosteer/io/campaign_runner.hpp"
+#include "hydrosteer/campaign/config.hpp"
+#include "hydrosteer/campaign/runner.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "progress_bar.hpp"
 
@@ -58,8 +58,8 @@ std::vector<analysis::TunedController> tune_nominal(const TuneOptions& o) {
 /// them, fixed: common random numbers) for the chosen statistic of the cost.
 std::vector<analysis::TunedController> tune_over_campaign(const TuneOptions& o,
                                                           std::vector<std::string>& labels) {
-  const io::Campaign campaign = io::load_campaign(o.campaign);
-  const io::CampaignRunner runner(campaign);
+  const campaign::Campaign campaign = campaign::load_campaign(o.campaign);
+  const campaign::CampaignRunner runner(campaign);
   std::vector<analysis::Experiment> samples;
   samples.reserve(campaign.plan.sample_count());
   for (std::size_t s = 0; s < campaign.plan.sample_count(); ++s) {

@@ -12,7 +12,7 @@
 #include "hydrosteer/io/gains_file.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/analysis/metrics.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/app/scenario_runner.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/rt/log_convert.hpp"
 #include "hydrosteer/rt/probe.hpp"
@@ -184,7 +184,7 @@ int finish_run(const RunContext& context, const rt::SessionResult& session,
   const io::RuntimeConfig& config = context.config;
   const double period = context.session.loop.period_s;
   std::vector<std::filesystem::path> files;
-  io::RunOutcome outcome;
+  analysis::RunOutcome outcome;
   outcome.controller_name = std::string(control::type_name(context.controller));
   std::string message;
   try {

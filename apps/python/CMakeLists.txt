@@ -16,7 +16,7 @@ set(HYDROSTEER_PYTHON_INSTALL_DIR
 # NO_EXTRAS: no link-time optimisation (it doubled the link time; the module only calls into
 # the static libraries) and no stripping.
 pybind11_add_module(hydrosteer_python MODULE NO_EXTRAS module.cpp)
-target_link_libraries(hydrosteer_python PRIVATE hydrosteer::io hydrosteer_warnings)
+target_link_libraries(hydrosteer_python PRIVATE hydrosteer::app hydrosteer_warnings)
 set_target_properties(hydrosteer_python PROPERTIES OUTPUT_NAME _hydrosteer
                       LIBRARY_OUTPUT_DIRECTORY ${HYDROSTEER_PYTHON_BUILD_DIR})
 # The pure-Python part is a symlink in the build tree (edits need no rebuild), a copy installed.

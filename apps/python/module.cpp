@@ -1,8 +1,8 @@
 // _hydrosteer, the C++ side of the Python module `hydrosteer` (docs/python.md). Thin bindings
 // over the io layer: a scenario is loaded by the one loader (io::resolve_scenario /
 // io::parse_scenario, so its errors are the same io::InputError messages), checked by the one
-// preflight (io::preflight: budget and feasibility, what `simulate` and `check` use) and run by
-// the one run path (io::run_scenario: scenario -> sim::Assembly -> analysis::run). Batches run
+// preflight (app::preflight: budget and feasibility, what `simulate` and `check` use) and run by
+// the one run path (app::run_scenario: scenario -> sim::Assembly -> analysis::run). Batches run
 // on analysis::run_batch's thread pool with the GIL released. The Python package
 // (hydrosteer/__init__.py) turns dicts and overrides into TOML text for the loader and wraps the
 // results.
@@ -18,9 +18,9 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/gains_file.hpp"
-#include "hydrosteer/io/preflight.hpp"
-#include "hydrosteer/io/run_budget.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/app/preflight.hpp"
+#include "hydrosteer/app/preflight.hpp"
+#include "hydrosteer/app/scenario_runner.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/version.hpp"
@@ -50,9 +50,9 @@ struct RunRequest {
 /// What a run gives: the scenario as run, what was known before it, its outcome.
 struct RunRecord {
   sim::Scenario scenario;
-  io::Preflight preflight;
-  io::RunOutcome outcome;
-  std::string warnings;  ///< e.g. an infeasible reference (io::feasibility_warning)
+  analysis::Preflight preflight;
+  analysis::RunOutcome outcome;
+  std::string warnings;  ///< e.g. an infeasible reference (app::feasibility_warning)
 };
 
 std::string type_name(const control::ControllerConfig& config) {
@@ -96,10 +96,10 @@ RunRecord execute(const RunRequest& request) {
   RunRecord record;
   record.scenario = request.loaded.scenario;
   apply_controller(record.scenario, request);
-  record.preflight = io::preflight(record.scenario, request.loaded.inputs);
-  io::require_budget(record.preflight.budget, request.loaded.positions);
-  record.warnings = io::feasibility_warning(record.preflight);
-  record.outcome = io::run_scenario(record.scenario, request.loaded.inputs);
+  record.preflight = app::preflight(record.scenario, request.loaded.inputs);
+  app::require_budget(record.preflight.budget, request.loaded.positions);
+  record.warnings = app::feasibility_warning(record.preflight);
+  record.outcome = app::run_scenario(record.scenario, request.loaded.inputs);
   return record;
 }
 
@@ -131,7 +131,7 @@ py::dict metrics_dict(const analysis::TrackingMetrics& m) {
 }
 
 /// The trace's columns in their recorded order, each copied into a numpy array.
-py::dict trace_columns(const io::RunOutcome& outcome) {
+py::dict trace_columns(const analysis::RunOutcome& outcome) {
   py::dict columns;
   if (!outcome.trace) return columns;
   const auto& trace = *outcome.trace;
@@ -143,7 +143,7 @@ py::dict trace_columns(const io::RunOutcome& outcome) {
   return columns;
 }
 
-py::dict feasibility_dict(const io::Preflight& checks) {
+py::dict feasibility_dict(const analysis::Preflight& checks) {
   py::dict d;
   d["assessed"] = checks.assessed;
   if (!checks.assessed) return d;
@@ -255,6 +255,6 @@ PYBIND11_MODULE(_hydrosteer, m) {
   m.def("run_batch", &execute_batch, py::arg("requests"), py::arg("threads") = 0,
         "Runs every request on analysis::run_batch's workers with the GIL released");
   m.def("check", [](const LoadedScenario& s) {
-    return feasibility_dict(io::preflight(s.scenario, s.inputs));
+    return feasibility_dict(app::preflight(s.scenario, s.inputs));
   });
 }

@@ -7,7 +7,7 @@ hydrosteer_add_component(analysis
   stability_report.cpp         # `check gains` text
   sampled_loop.cpp             # linearised one-period map of the sampled loop
   batch.cpp interleaved.cpp    # parallel reproducible batches, interleaved runs (perf)
-  campaign.cpp                 # campaign sampling plans, distributions, metric columns
+  preflight.cpp                # a run's budget and feasibility before it starts
   decay_ratio_tuning.cpp)      # attenuation-curve PID tuning (control)
 target_link_libraries(hydrosteer_analysis PUBLIC hydrosteer_sim hydrosteer_cvode
   PRIVATE TBB::tbb NLopt::nlopt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

@@ -97,10 +97,10 @@ void check_output_directory(const std::filesystem::path& directory,
 
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
-                                                     const RunOutcome& outcome,
+                                                     const analysis::RunOutcome& outcome,
                                                      MatVersion mat_version,
                                                      const std::vector<ExtraOutput>& extra,
-                                                     const Preflight* preflight,
+                                                     const analysis::Preflight* preflight,
                                                      TraceFormat traces) {
   std::vector<std::string> names = run_output_names(traces);
   const std::size_t own = names.size();

@@ -44,9 +44,19 @@ nlohmann::json finite_or_null(double value) {
 
 }  // namespace
 
+std::string describe_end(const sim::RunResult& r) {
+  if (r.ok()) return fmt::format("completed at t = {:g} s", r.stop_time_s);
+  const auto& x = r.final_state;
+  return fmt::format(
+      "run stopped at t = {:g} s: {}; state: position {:g} m, velocity {:g} m/s, p1 {:g} Pa, "
+      "p2 {:g} Pa, spool {:g} m, spool velocity {:g} m/s (the trace up to then is kept)",
+      r.stop_time_s, sim::to_string(r.status), x.position(), x.velocity(), x.pressure1(),
+      x.pressure2(), x.spool_position(), x.spool_velocity());
+}
+
 std::string settings_json(const sim::Scenario& scenario) { return settings(scenario).dump(2); }
 
-std::vector<std::string> run_warnings(const RunOutcome& outcome, const Preflight* preflight,
+std::vector<std::string> run_warnings(const analysis::RunOutcome& outcome, const analysis::Preflight* preflight,
                                       bool include_feasibility) {
   std::vector<std::string> warnings;
   if (include_feasibility && preflight != nullptr && preflight->assessed &&
@@ -72,8 +82,8 @@ std::vector<std::string> run_warnings(const RunOutcome& outcome, const Preflight
   return warnings;
 }
 
-std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome,
-                         const Preflight* preflight) {
+std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutcome& outcome,
+                         const analysis::Preflight* preflight) {
   const auto& r = outcome.result;
   const auto& x = r.final_state;
   const analysis::TrackingMetrics& metrics = outcome.metrics.whole_run;
@@ -123,7 +133,7 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
 }
 
 void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
-                        const RunOutcome& outcome, const Preflight* preflight) {
+                        const analysis::RunOutcome& outcome, const analysis::Preflight* preflight) {
   const std::string text = summary_json(scenario, outcome, preflight);
   std::ofstream out(file, std::ios::binary);
   out << text;

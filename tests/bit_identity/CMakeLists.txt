@@ -2,7 +2,7 @@
 # `reproduce --quick`'s metrics.json and gains_tuned.json, are the bytes recorded in
 # golden.sha256 (the per-build and per-run fields left out: outputs.py says which and why).
 # A change of behaviour that is meant regenerates golden.sha256 in a commit of its own.
-# About 40 s (11 scenarios and the quick reproduction); not in the sanitizer trees, whose
+# About 3 s (11 scenarios and the quick reproduction, measured); not in the sanitizer trees, whose
 # slower runs would only repeat the same comparison.
 if(TARGET hydrosteer_cli AND NOT HYDROSTEER_SANITIZE AND NOT HYDROSTEER_TSAN)
   add_test(NAME bit_identity.shipped_scenarios_and_reproduce_quick

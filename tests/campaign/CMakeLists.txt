@@ -1,8 +1,21 @@
-# Campaigns (docs/campaigns.md): the runner and the threaded engine (campaign_tests), and, through
+# Campaigns (docs/campaigns.md): sampling plans, the campaign file, the store, the runner and
+# the threaded engine (campaign_tests), and, through
 # the built binary, kill -9 and resume, thread and rank invariance, replay and robust tuning.
-hydrosteer_add_test_suite(campaign_tests campaign_engine_test.cpp)
+hydrosteer_add_test_suite(campaign_tests campaign_engine_test.cpp sampling_test.cpp
+                          campaign_config_test.cpp campaign_store_test.cpp)
 target_compile_definitions(campaign_tests PRIVATE
   HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+target_include_directories(campaign_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/io)  # io_test_support
+
+# campaign_store_test.cpp reads the database with SQLite's own API, and kills (SIGKILL) and
+# starves (RLIMIT_FSIZE) a writer process that stores synthetic runs.
+add_executable(campaign_store_writer campaign_store_writer.cpp)
+target_link_libraries(campaign_store_writer PRIVATE hydrosteer::campaign hydrosteer_warnings
+                                                    hydrosteer_sanitizers)
+target_link_libraries(campaign_tests PRIVATE SQLite::SQLite3)
+add_dependencies(campaign_tests campaign_store_writer)
+target_compile_definitions(campaign_tests PRIVATE
+  HYDROSTEER_CAMPAIGN_STORE_WRITER="$<TARGET_FILE:campaign_store_writer>")
 
 if(TARGET hydrosteer_cli)
   set(cli $<TARGET_FILE:hydrosteer_cli>)

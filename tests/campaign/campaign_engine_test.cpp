@@ -11,12 +11,12 @@
 #include <vector>
 
 #include "hydrosteer/analysis/tuning.hpp"
-#include "hydrosteer/io/campaign_config.hpp"
-#include "hydrosteer/io/campaign_engine.hpp"
-#include "hydrosteer/io/campaign_runner.hpp"
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/config.hpp"
+#include "hydrosteer/campaign/engine.hpp"
+#include "hydrosteer/campaign/runner.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 namespace {
 
 namespace fs = std::filesystem;
@@ -142,7 +142,7 @@ TEST(CampaignRunner, ReplayGivesTheStoredMetricsWithATrace) {
   const Campaign campaign = invariance_campaign();
   const CampaignRunner runner(campaign);
   for (std::size_t i : {0U, 7U, 23U}) {
-    const RunOutcome outcome = runner.replay(i);
+    const analysis::RunOutcome outcome = runner.replay(i);
     ASSERT_TRUE(outcome.trace.has_value());
     expect_same_record(make_run_record(runner, i, outcome), runner.run(i));
   }
@@ -216,4 +216,4 @@ TEST(RobustStatistic, MeanP95AndMaxAsNumpy) {
 }
 
 }  // namespace
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

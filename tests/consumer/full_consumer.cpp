@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <string>
 
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
 #include "hydrosteer/io/config.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/app/scenario_runner.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 
 int main(int argc, char** argv) {
@@ -17,14 +17,14 @@ int main(int argc, char** argv) {
   sim::Scenario scenario = io::resolve_scenario("nominal");
   scenario.simulation.duration_s = 1.0;
   scenario.simulation.integrator = sim::PlantIntegrator::kCvode;
-  const io::RunOutcome outcome = io::run_scenario(scenario);
+  const analysis::RunOutcome outcome = app::run_scenario(scenario);
   std::printf("full consumer: %s\n", sim::to_string(outcome.result.status));
   if (argc > 1) {
     io::write_trace_mat(argv[1], *outcome.trace);
-    io::CampaignLayout layout{"consumer", 1, {}, {"rms_error_m"}, {"absmc-do"}};
-    io::CampaignStore store =
-        io::CampaignStore::create(std::string(argv[1]) + ".sqlite", "consumer", layout);
-    const io::CampaignRunRecord run{0, 0, 0, 1, {}, "completed", "", {std::nan("")}, 0.0};
+    campaign::CampaignLayout layout{"consumer", 1, {}, {"rms_error_m"}, {"absmc-do"}};
+    campaign::CampaignStore store =
+        campaign::CampaignStore::create(std::string(argv[1]) + ".sqlite", "consumer", layout);
+    const campaign::CampaignRunRecord run{0, 0, 0, 1, {}, "completed", "", {std::nan("")}, 0.0};
     store.store({&run, 1});
     std::printf("full consumer: %zu run stored\n", store.stored_runs());
   }

@@ -1,8 +1,8 @@
 hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
-  writers_test.cpp simulate_test.cpp docs_test.cpp one_run_path_test.cpp robustness_test.cpp
+  writers_test.cpp docs_test.cpp robustness_test.cpp
   gains_file_test.cpp scenario_tables_test.cpp scenario_toml_test.cpp
-  overrides_test.cpp campaign_config_test.cpp campaign_store_test.cpp)
+  overrides_test.cpp)
 # writers_test.cpp writes value trees through io's private mat_file.hpp (the matio plug-in).
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 # The writer tests read the .mat files back with matio and parse JSON themselves; the scenario
@@ -11,16 +11,6 @@ target_link_libraries(io_tests PRIVATE PkgConfig::MATIO nlohmann_json::nlohmann_
                                        tomlplusplus::tomlplusplus)
 target_compile_definitions(io_tests PRIVATE
   HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
-
-# campaign_store_test.cpp reads the database with SQLite's own API, and kills (SIGKILL) and
-# starves (RLIMIT_FSIZE) a writer process that stores synthetic runs.
-add_executable(campaign_store_writer campaign_store_writer.cpp)
-target_link_libraries(campaign_store_writer PRIVATE hydrosteer::io hydrosteer_warnings
-                                                    hydrosteer_sanitizers)
-target_link_libraries(io_tests PRIVATE SQLite::SQLite3)
-add_dependencies(io_tests campaign_store_writer)
-target_compile_definitions(io_tests PRIVATE
-  HYDROSTEER_CAMPAIGN_STORE_WRITER="$<TARGET_FILE:campaign_store_writer>")
 
 # robustness_test.cpp starts the CLI as a child process (signals, file size limits).
 if(TARGET hydrosteer_cli)

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/simulate.hpp"
 
 namespace hydrosteer::testing {
 
@@ -52,11 +52,11 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-/// io::simulate writing every trace file (trace.csv, trace.mat, summary.json): the tests that
+/// app::simulate writing every trace file (trace.csv, trace.mat, summary.json): the tests that
 /// cover all outputs of a run (the CLI's default writes trace.mat only).
-inline io::SimulateReport simulate_all(io::SimulateRequest request) {
+inline app::SimulateReport simulate_all(app::SimulateRequest request) {
   request.traces = io::TraceFormat::kAll;
-  return io::simulate(request);
+  return app::simulate(request);
 }
 
 }  // namespace hydrosteer::testing

@@ -14,7 +14,7 @@
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/config.hpp"
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/simulate.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/version.hpp"
 #include "io_test_support.hpp"
@@ -86,13 +86,13 @@ nlohmann::json summary(const std::filesystem::path& dir) {
 
 TEST(SimulateOutputs, SummaryCarriesTheReproductionsMetricsVersionAndNoWarning) {
   testing::TempDir dir;
-  SimulateRequest request{"", dir.path(), "absmc-do"};
+  app::SimulateRequest request{"", dir.path(), "absmc-do"};
   request.traces = TraceFormat::kNone;
-  const SimulateReport report = simulate(request);
+  const app::SimulateReport report = app::simulate(request);
   ASSERT_EQ(report.exit_code, 0) << report.text;
   EXPECT_EQ(dir.entries(), 1u);
   const auto j = summary(dir.path());
-  EXPECT_EQ(j["scenario"]["name"], std::string(kDefaultSimulateScenario));
+  EXPECT_EQ(j["scenario"]["name"], std::string(app::kDefaultSimulateScenario));
   EXPECT_EQ(j["version"], std::string(hydrosteer::version()));
   EXPECT_EQ(j["git_commit"], std::string(hydrosteer::git_commit()));
   EXPECT_TRUE(j["warnings"].empty()) << j["warnings"];
@@ -117,12 +117,12 @@ TEST(SimulateOutputs, SummaryCarriesTheReproductionsMetricsVersionAndNoWarning) 
 
 TEST(SimulateOutputs, ASaturatedRunWarnsInTheSummaryAndThroughWarn) {
   testing::TempDir dir;
-  SimulateRequest request{"nominal", dir.path(), ""};
+  app::SimulateRequest request{"nominal", dir.path(), ""};
   request.traces = TraceFormat::kNone;
   request.overrides = {parse_override("reference.amplitude_m=0.2")};
   std::string warned;
   request.warn = [&](const std::string& w) { warned += w; };
-  const SimulateReport report = simulate(request);
+  const app::SimulateReport report = app::simulate(request);
   ASSERT_EQ(report.exit_code, 0) << report.text;
   const auto j = summary(dir.path());
   ASSERT_GE(j["metrics_windows"]["whole_run"]["saturated_fraction"].get<double>(),
@@ -158,9 +158,9 @@ std::string text_of(const matvar_t* v) {
 
 TEST(SimulateOutputs, TraceMatHoldsTheSettingsStructAndTheCommit) {
   testing::TempDir dir;
-  SimulateRequest request{"", dir.path(), ""};
+  app::SimulateRequest request{"", dir.path(), ""};
   request.overrides = {parse_override("plant.load.mass_kg=120")};
-  const SimulateReport report = simulate(request);  // the default: trace.mat + summary.json
+  const app::SimulateReport report = app::simulate(request);  // the default: trace.mat + summary.json
   ASSERT_EQ(report.exit_code, 0) << report.text;
   EXPECT_EQ(dir.entries(), 2u);
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open((dir.path() / "trace.mat").c_str(),

@@ -24,8 +24,8 @@
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
-#include "hydrosteer/io/preflight.hpp"
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/preflight.hpp"
+#include "hydrosteer/app/simulate.hpp"
 #include "io_test_support.hpp"
 
 namespace hydrosteer::io {
@@ -76,7 +76,7 @@ TEST(RunBudgetGuarantee, TheCombinationThatCrashedWithSigsegvIsRefused) {
   const auto config = scenario_file(dir, "segv.toml",
                                     "[simulation]\nduration_s = 729444.1739130436\n"
                                     "control_period_s = 9.094947017729282e-13\n");
-  const SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
   EXPECT_EQ(report.exit_code, 2) << report.text;
   EXPECT_TRUE(contains(report.text, "segv.toml:3:1: simulation.control_period_s: duration_s / "
                                     "control_period_s = 8.02e+17 periods, more than 2^53"))
@@ -87,7 +87,7 @@ TEST(RunBudgetGuarantee, TheCombinationThatCrashedWithSigsegvIsRefused) {
 TEST(RunBudgetGuarantee, TheLargestAdmissibleDurationIsRefusedNotAnInternalError) {
   testing::TempDir dir;
   const auto config = scenario_file(dir, "long.toml", "[simulation]\nduration_s = 1.0e6\n");
-  const SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
   EXPECT_EQ(report.exit_code, 2) << report.text;  // was 3: internal error: std::bad_alloc
   EXPECT_TRUE(contains(report.text, "long.toml:2:1: simulation.duration_s: a traced run of 1e+06 s"))
       << report.text;
@@ -105,7 +105,7 @@ TEST(RunBudgetGuarantee, TheRefusalNamesTheLineOfTheKey) {
       "\n"
       "   duration_s = 5.0e5   # too long to trace in memory\n";
   const auto config = scenario_file(dir, "far.toml", toml);
-  const SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
   EXPECT_EQ(report.exit_code, 2) << report.text;
   EXPECT_TRUE(contains(report.text, "error: " + config.string() + ":5:4: simulation.duration_s: "))
       << report.text;
@@ -114,14 +114,14 @@ TEST(RunBudgetGuarantee, TheRefusalNamesTheLineOfTheKey) {
   sim::LoadedInputs inputs;
   const sim::Scenario scenario = parse_scenario(toml, "far.toml", ".", &inputs, &where);
   const std::string lines =
-      describe_budget(scenario_budget(sim::Assembly(scenario, inputs)), &where);
+      app::describe_budget(analysis::scenario_budget(sim::Assembly(scenario, inputs)), &where);
   EXPECT_TRUE(contains(lines, "REFUSED by simulate: far.toml:5:4: simulation.duration_s: "))
       << lines;
   // A key the file does not set is located at its table.
   const sim::Scenario fine_period = parse_scenario(
       "\n[simulation]\ncontrol_period_s = 1.0e-8\n", "fine.toml", ".", nullptr, &where);
   try {
-    require_budget(scenario_budget(sim::Assembly(fine_period)), where);
+    app::require_budget(analysis::scenario_budget(sim::Assembly(fine_period)), where);
     ADD_FAILURE() << "6 s at 10 ns fits the trace budget?";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().line, 2u) << e.what();
@@ -146,17 +146,17 @@ TEST(RunBudgetGuarantee, ExtremeAdmissibleCombinationsRunOrAreRefusedNeverCrash)
           } catch (const InputError&) {
             continue;  // e.g. a duration that is not a multiple of the period
           }
-          const ScenarioBudget budget = scenario_budget(sim::Assembly(scenario));
+          const analysis::ScenarioBudget budget = analysis::scenario_budget(sim::Assembly(scenario));
           // Runs that fit and are short enough for a unit test are run; the others must be
           // refused by the budget, or at least have finite figures.
           if (budget.run.fits() && budget.run.plant_substeps_max <= 2.0e6) {
             const auto config = scenario_file(dir, "extreme.toml", toml);
-            const SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+            const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
             EXPECT_TRUE(report.exit_code == 0 || report.exit_code == 1) << toml << report.text;
             ++ran;
           } else if (!budget.run.fits()) {
             const auto config = scenario_file(dir, "extreme.toml", toml);
-            const SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out2", ""});
+            const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out2", ""});
             EXPECT_EQ(report.exit_code, 2) << toml << report.text;
             ++refused;
           } else {
@@ -172,7 +172,7 @@ TEST(RunBudgetGuarantee, ExtremeAdmissibleCombinationsRunOrAreRefusedNeverCrash)
 
 TEST(RunBudgetGuarantee, CheckOfTheLongestAdmissibleScenarioScansABoundedGridAndSaysSo) {
   sim::Scenario scenario = parse_scenario("[simulation]\nduration_s = 1.0e6\n", "longest.toml");
-  const auto report = assess_scenario(sim::Assembly(scenario));
+  const auto report = analysis::assess_scenario(sim::Assembly(scenario));
   EXPECT_DOUBLE_EQ(report.scan_step_s, 0.1);  // 10^7 intervals, not 10^10
   bool noted = false;
   for (const auto& line : report.findings) noted = noted || contains(line, "scanned every 100 ms");
@@ -186,7 +186,7 @@ class EarlierRun : public ::testing::Test {
   void SetUp() override {
     config_ = scenario_file(dir_, "short.toml", "[simulation]\nduration_s = 0.2\n");
     out_ = dir_.path() / "out";
-    const SimulateReport first = testing::simulate_all({config_.string(), out_, ""});
+    const app::SimulateReport first = testing::simulate_all({config_.string(), out_, ""});
     ASSERT_EQ(first.exit_code, 0) << first.text;
     earlier_ = snapshot(out_);
     ASSERT_EQ(earlier_.size(), 3u);
@@ -209,7 +209,7 @@ TEST_F(EarlierRun, AnOutputThatCannotBeReplacedKeepsTheWholeEarlierSet) {
   std::filesystem::remove(out_ / "trace.mat");
   std::filesystem::create_directories(out_ / "trace.mat" / "occupied");
   earlier_ = snapshot(out_);
-  const SimulateReport report = testing::simulate_all({config_.string(), out_, ""});
+  const app::SimulateReport report = testing::simulate_all({config_.string(), out_, ""});
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "trace.mat: it is a directory, not a regular file"))
       << report.text;
@@ -229,7 +229,7 @@ TEST_F(EarlierRun, OutputsAreNeverWrittenOverFifosSocketsOrDevices) {
                            (std::filesystem::remove(out_ / "trace.mat"),
                             ::mknod((out_ / "trace.mat").c_str(), S_IFCHR | 0600, makedev(1, 3)) == 0);
   const auto before = snapshot(out_);
-  SimulateReport report = testing::simulate_all({config_.string(), out_, ""});
+  app::SimulateReport report = testing::simulate_all({config_.string(), out_, ""});
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "trace.csv: it is a FIFO (named pipe), not a regular file"))
       << report.text;
@@ -254,7 +254,7 @@ TEST(OutputGuarantee, OutIsCheckedBeforeAnyWork) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   // A long refused scenario would be an input error; the --out error comes first.
   const auto refused = scenario_file(dir, "refused.toml", "[simulation]\nduration_s = 1.0e6\n");
-  SimulateReport report = testing::simulate_all({refused.string(), fifo, ""});
+  app::SimulateReport report = testing::simulate_all({refused.string(), fifo, ""});
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "cannot write to --out")) << report.text;
   EXPECT_TRUE(contains(report.text, "is a FIFO (named pipe), not a directory")) << report.text;
@@ -294,13 +294,13 @@ TEST(OutputGuarantee, AFullDiskGivesAClearErrorAndLeavesTheEarlierContents) {
   write_text(out / "summary.json", "{\"earlier\": true}\n");
   const auto before = snapshot(out);
   const auto config = scenario_file(dir, "short.toml", "[simulation]\nduration_s = 0.2\n");
-  const SimulateReport report = testing::simulate_all({config.string(), out, ""});
+  const app::SimulateReport report = testing::simulate_all({config.string(), out, ""});
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "No space left on device")) << report.text;
   EXPECT_TRUE(contains(report.text, (out / "trace").string())) << report.text;
   EXPECT_EQ(snapshot(out), before);
   // A fresh --out on the full disk is not left behind either.
-  const SimulateReport fresh = testing::simulate_all({config.string(), dir.path() / "disk" / "new" / "out", ""});
+  const app::SimulateReport fresh = testing::simulate_all({config.string(), dir.path() / "disk" / "new" / "out", ""});
   EXPECT_EQ(fresh.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "disk" / "new"));
 }
@@ -393,13 +393,13 @@ TEST(FeasibilityWarning, SimulateWarnsBeforeTheRunWithCheckFindingsAndStillRuns)
   const auto out = dir.path() / "out";
   bool out_empty_when_warned = false;
   std::string warned;
-  SimulateRequest request{config.string(), out, ""};
+  app::SimulateRequest request{config.string(), out, ""};
   request.warn = [&](const std::string& w) {
     if (!warned.empty()) return;  // the first: the feasibility warning, before the run
     warned = w;
     out_empty_when_warned = !std::filesystem::exists(out);
   };
-  const SimulateReport report = simulate(request);
+  const app::SimulateReport report = app::simulate(request);
   EXPECT_TRUE(report.exit_code == 0 || report.exit_code == 1) << report.text;
   EXPECT_TRUE(contains(warned, "warning: the reference is INFEASIBLE")) << warned;
   EXPECT_TRUE(contains(warned, "FAIL: valve utilisation")) << warned;
@@ -412,14 +412,14 @@ TEST(FeasibilityWarning, SimulateWarnsBeforeTheRunWithCheckFindingsAndStillRuns)
   // The same findings as `check --config` (one implementation).
   sim::LoadedInputs inputs;
   const sim::Scenario loaded = load_scenario(config, &inputs);
-  const auto expected = assess_scenario(sim::Assembly(loaded, inputs)).findings;
+  const auto expected = analysis::assess_scenario(sim::Assembly(loaded, inputs)).findings;
   EXPECT_EQ(j["feasibility"]["findings"].get<std::vector<std::string>>(), expected);
 }
 
 TEST(FeasibilityWarning, AFeasibleReferenceGivesNoWarning) {
   testing::TempDir dir;
   const auto config = scenario_file(dir, "short.toml", "[simulation]\nduration_s = 0.2\n");
-  const SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
   EXPECT_EQ(report.exit_code, 0);
   EXPECT_TRUE(report.warnings.empty()) << report.warnings;
 }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "hydrosteer/app/scenario_runner.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
@@ -28,7 +29,7 @@ struct ShortRun {
     s.simulation.duration_s = 0.1;
     return s;
   }();
-  RunOutcome outcome = run_scenario(scenario);
+  analysis::RunOutcome outcome = app::run_scenario(scenario);
 };
 
 TEST(TraceCsv, ReadsBackBitForBit) {

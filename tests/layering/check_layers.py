@@ -2,12 +2,15 @@
 """Fails when a file includes a hydrosteer header from a layer above its own.
 
 Layer order (docs/architecture.md, "Layers"):
-    model < control < sim < {cvode, rt < {hil, comedi}} < analysis < io < apps
+    model < control < sim < {cvode, rt < {hil, comedi}} < analysis < io < campaign < app < apps
 cvode (the CVODE reference integrator) and rt (the real-time runtime) both stand on sim and
 not on each other; hil (the HIL link, libsodium) and comedi (the DAQ backend, comedilib) stand
-on rt and not on each other; analysis uses cvode, not rt; io (which loads rt's configuration)
-uses cvode and rt but neither hil nor comedi. apps use only analysis, io, rt, hil and comedi
-(they do not reach past them into model, control or sim).
+on rt and not on each other; analysis uses cvode, not rt; io (formats and files; it loads rt's
+configuration) uses cvode and rt but neither hil nor comedi, and no pipeline: neither campaign
+nor app. campaign (config, sampling, runner, engines, store) stands on io and analysis; app (the
+pipelines) on everything below it, hil and comedi included. apps (the CLI and the Python
+module) use app and the layers whose types app's requests and results carry (campaign, io,
+analysis, rt); they do not reach past them into model, control or sim.
 
 A file's layer is the directory it lives in: include/hydrosteer/<layer>/, src/<layer>/ or
 apps/; a header directly in include/hydrosteer/ (version.hpp) is in layer model. A directory
@@ -34,7 +37,10 @@ ALLOWED = {
     "comedi": {"model", "control", "sim", "rt", "comedi"},
     "analysis": {"model", "control", "sim", "cvode", "analysis"},
     "io": {"model", "control", "sim", "cvode", "rt", "analysis", "io"},
-    "apps": {"analysis", "io", "rt", "hil", "comedi"},
+    "campaign": {"model", "control", "sim", "cvode", "rt", "analysis", "io", "campaign"},
+    "app": {"model", "control", "sim", "cvode", "rt", "hil", "comedi", "analysis", "io",
+            "campaign", "app"},
+    "apps": {"analysis", "io", "rt", "hil", "comedi", "campaign", "app"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]hydrosteer/([A-Za-z_]+)/([^">]+)[">]')
 SUFFIXES = {".hpp", ".h", ".cpp", ".cc", ".ipp"}
@@ -102,12 +108,14 @@ def check(root: pathlib.Path, sublayers=None) -> int:
 
 
 def self_test() -> int:
-    """A clean tree passes; the same tree with a model header including io fails, and so does
-    one where the runtime (rt) includes a header of the HIL link (hil, a sublayer of rt/)."""
+    """A clean tree passes; the same tree fails with a model header including io, with the
+    runtime (rt) including a header of the HIL link (hil, a sublayer of rt/), with io including
+    a pipeline (app) or the campaigns (campaign), and with campaign including app."""
     import tempfile
     with tempfile.TemporaryDirectory() as scratch:
         root = pathlib.Path(scratch)
-        for d in ("include/hydrosteer/model", "include/hydrosteer/rt", "src/io", "src/rt"):
+        for d in ("include/hydrosteer/model", "include/hydrosteer/rt", "src/io", "src/rt",
+                  "src/campaign", "src/app", "include/hydrosteer/app"):
             (root / d).mkdir(parents=True)
         sublayers = parse_sublayers(["rt/hil=packet.cpp,secure_link.cpp"])
         header = root / "include/hydrosteer/model/plant.hpp"
@@ -117,6 +125,11 @@ def self_test() -> int:
         loop.write_text('#include "hydrosteer/rt/supervisor.hpp"\n')
         (root / "src/rt/secure_link.cpp").write_text('#include "hydrosteer/rt/packet.hpp"\n'
                                                     '#include "hydrosteer/rt/loop.hpp"\n')
+        (root / "include/hydrosteer/app/simulate.hpp").write_text(
+            '#include "hydrosteer/io/config.hpp"\n#include "hydrosteer/campaign/store.hpp"\n'
+            '#include "hydrosteer/rt/packet.hpp"\n')
+        store = root / "src/campaign/store.cpp"
+        store.write_text('#include "hydrosteer/io/error.hpp"\n')
         if check(root, sublayers) != 0:
             print("self-test: a clean tree was reported")
             return 1
@@ -130,7 +143,21 @@ def self_test() -> int:
         if check(root, sublayers) != 1:
             print("self-test: the runtime including the HIL link was not reported")
             return 1
-    print("self-test: clean tree passes, planted upward includes (model -> io, rt -> hil) fail")
+        loop.write_text('#include "hydrosteer/rt/supervisor.hpp"\n')
+        config = root / "src/io/config.cpp"
+        clean_config = config.read_text()
+        for pipeline in ("app/simulate.hpp", "campaign/engine.hpp"):
+            config.write_text(clean_config + f'#include "hydrosteer/{pipeline}"\n')
+            if check(root, sublayers) != 1:
+                print(f"self-test: io including {pipeline} was not reported")
+                return 1
+        config.write_text(clean_config)
+        store.write_text(store.read_text() + '#include "hydrosteer/app/simulate.hpp"\n')
+        if check(root, sublayers) != 1:
+            print("self-test: campaign including app was not reported")
+            return 1
+    print("self-test: clean tree passes, planted upward includes (model -> io, rt -> hil, "
+          "io -> app, io -> campaign, campaign -> app) fail")
     return 0
 
 

@@ -12,7 +12,7 @@
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
 #include "hydrosteer/io/config.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/app/scenario_runner.hpp"
 #include "hydrosteer/rt/plant_server.hpp"
 #include "hydrosteer/sim/trace.hpp"
 #include "support/allocation_counter.hpp"

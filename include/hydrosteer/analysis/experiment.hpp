@@ -4,7 +4,7 @@
 /// true plant, the design plant, the reference and disturbance built once). Running a
 /// controller on it gives the run's outcome: its metrics (the one metrics implementation,
 /// analysis/metrics.hpp) and, on request, its trace and the true compound disturbance.
-/// `hydrosteer simulate` (io::run_scenario) and `hydrosteer reproduce` both run here.
+/// `hydrosteer simulate` (app::run_scenario) and `hydrosteer reproduce` both run here.
 ///
 /// No I/O here: a scenario whose reference or force comes from a CSV file gets the samples
 /// from the caller (the io layer loads them), in `sim::LoadedInputs`.

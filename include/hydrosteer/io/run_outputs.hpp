@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "hydrosteer/io/preflight.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/preflight.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 
 namespace hydrosteer::io {
@@ -47,10 +47,10 @@ void check_output_directory(const std::filesystem::path& directory,
 /// Throws io::OutputError, and leaves the directory as it was, if any cannot be written.
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
-                                                     const RunOutcome& outcome,
+                                                     const analysis::RunOutcome& outcome,
                                                      MatVersion mat_version = MatVersion::kV5,
                                                      const std::vector<ExtraOutput>& extra = {},
-                                                     const Preflight* preflight = nullptr,
+                                                     const analysis::Preflight* preflight = nullptr,
                                                      TraceFormat traces = TraceFormat::kAll);
 
 }  // namespace hydrosteer::io

@@ -33,8 +33,8 @@
 #include <string>
 #include <vector>
 
-#include "hydrosteer/io/preflight.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/preflight.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
 namespace hydrosteer::io {
@@ -47,21 +47,25 @@ inline constexpr double kSaturationWarningFraction = 0.05;
 /// stderr): an infeasible reference (the preflight's FAIL findings; left out with
 /// `include_feasibility` false, for a caller that printed it before the run), a failed run,
 /// saturation above kSaturationWarningFraction.
-[[nodiscard]] std::vector<std::string> run_warnings(const RunOutcome& outcome,
-                                                    const Preflight* preflight,
+[[nodiscard]] std::vector<std::string> run_warnings(const analysis::RunOutcome& outcome,
+                                                    const analysis::Preflight* preflight,
                                                     bool include_feasibility = true);
+
+/// One line for the user: how the run ended (the time and the state when it failed); the
+/// summary's run.message.
+[[nodiscard]] std::string describe_end(const sim::RunResult& result);
 
 /// The summary as JSON text (pretty-printed, 2-space indent).
 /// With `preflight`, also what was known before the run: its feasibility finding (the same as
 /// `check`'s) and its budget.
-[[nodiscard]] std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome,
-                                       const Preflight* preflight = nullptr);
+[[nodiscard]] std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutcome& outcome,
+                                       const analysis::Preflight* preflight = nullptr);
 
 /// The settings part alone (every scenario field by its TOML key).
 [[nodiscard]] std::string settings_json(const sim::Scenario& scenario);
 
 /// Writes summary_json to `file`; throws io::OutputError.
 void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
-                        const RunOutcome& outcome, const Preflight* preflight = nullptr);
+                        const analysis::RunOutcome& outcome, const analysis::Preflight* preflight = nullptr);
 
 }  // namespace hydrosteer::io

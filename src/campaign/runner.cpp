@@ -1,4 +1,4 @@
-#include "hydrosteer/io/campaign_runner.hpp"
+#include "hydrosteer/campaign/runner.hpp"
 
 #include <chrono>
 #include <exception>
@@ -7,10 +7,11 @@
 
 #include <fmt/format.h>
 
-#include "hydrosteer/analysis/campaign.hpp"
+#include "hydrosteer/campaign/sampling.hpp"
 #include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/io/summary.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 namespace {
 
 const char* status_name(sim::RunStatus status) noexcept {
@@ -30,8 +31,8 @@ std::string first_error(const std::vector<FieldError>& errors) {
 }
 
 /// The metrics the campaign stores ([store] metrics; all when the campaign names none).
-std::span<const analysis::MetricColumn> stored_metrics(const Campaign& campaign) noexcept {
-  if (campaign.metrics.empty()) return analysis::metric_columns();
+std::span<const campaign::MetricColumn> stored_metrics(const Campaign& campaign) noexcept {
+  if (campaign.metrics.empty()) return campaign::metric_columns();
   return campaign.metrics;
 }
 
@@ -67,7 +68,7 @@ analysis::Experiment base_experiment(const Campaign& campaign) {
     throw std::invalid_argument("CampaignRunner: a campaign needs at least one controller");
   }
   if (const auto errors = sim::validate(campaign.base); !errors.empty()) {
-    throw InputError({}, errors.front().key,
+    throw io::InputError({}, errors.front().key,
                      fmt::format("the base scenario is rejected: {}", first_error(errors)));
   }
   return analysis::make_experiment(campaign.base, campaign.inputs);
@@ -101,10 +102,10 @@ sim::Scenario CampaignRunner::scenario(std::size_t run_index) const {
 }
 
 CampaignRunRecord make_run_record(const CampaignRunner& runner, std::size_t run_index,
-                                  const RunOutcome& outcome) {
+                                  const analysis::RunOutcome& outcome) {
   CampaignRunRecord record = record_head(runner, run_index);
   record.status = status_name(outcome.result.status);
-  if (!outcome.result.ok()) record.message = describe_end(outcome.result);
+  if (!outcome.result.ok()) record.message = io::describe_end(outcome.result);
   const auto columns = stored_metrics(runner.campaign());
   for (std::size_t m = 0; m < columns.size(); ++m) {
     record.metrics[m] = columns[m].value(outcome.metrics);
@@ -139,16 +140,16 @@ CampaignRunRecord CampaignRunner::run(std::size_t run_index) const {
   }
 }
 
-RunOutcome CampaignRunner::replay(std::size_t run_index) const {
+analysis::RunOutcome CampaignRunner::replay(std::size_t run_index) const {
   const sim::Scenario s = scenario(run_index);
   if (const auto errors = sim::validate(s); !errors.empty()) {
-    throw InputError({}, errors.front().key,
+    throw io::InputError({}, errors.front().key,
                      fmt::format("run {} was rejected: {}", run_index, first_error(errors)));
   }
   try {
     return analysis::run(experiment(s), run_options(campaign_, true));
   } catch (const std::invalid_argument& e) {
-    throw InputError({}, "controllers",
+    throw io::InputError({}, "controllers",
                      fmt::format("run {} was rejected: {}", run_index, e.what()));
   }
 }
@@ -160,7 +161,7 @@ analysis::Experiment CampaignRunner::sample_experiment(std::size_t sample_index)
   }
   const sim::Scenario s = scenario(sample_index * campaign_.controllers.size());
   if (const auto errors = sim::validate(s); !errors.empty()) {
-    throw InputError({}, errors.front().key,
+    throw io::InputError({}, errors.front().key,
                      fmt::format("sample {} is rejected: {}", sample_index, first_error(errors)));
   }
   return experiment(s);
@@ -176,4 +177,4 @@ CampaignLayout CampaignRunner::layout() const {
   return layout;
 }
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

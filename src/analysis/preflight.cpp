@@ -1,4 +1,4 @@
-#include "hydrosteer/io/run_budget.hpp"
+#include "hydrosteer/analysis/preflight.hpp"
 
 #include <unistd.h>
 
@@ -6,13 +6,10 @@
 #include <chrono>
 #include <stdexcept>
 
-#include <fmt/format.h>
-
 #include "hydrosteer/control/any_controller.hpp"
-#include "hydrosteer/io/error.hpp"
 #include "hydrosteer/model/plant.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::analysis {
 
 namespace {
 
@@ -44,13 +41,6 @@ double measure_seconds_per_period(const sim::Assembly& assembly) {
   }
 }
 
-std::string describe_seconds(double s) {
-  if (s < 1.0) return fmt::format("{:.2g} s", s);
-  if (s < 120.0) return fmt::format("{:.3g} s", s);
-  if (s < 7200.0) return fmt::format("{:.3g} min", s / 60.0);
-  return fmt::format("{:.3g} h", s / 3600.0);
-}
-
 }  // namespace
 
 double trace_memory_budget_bytes() {
@@ -76,38 +66,20 @@ ScenarioBudget scenario_budget(const sim::Assembly& assembly) {
   return b;
 }
 
-void require_budget(const ScenarioBudget& budget, const KeyPositions& where) {
-  if (budget.run.fits()) return;
-  const auto& e = budget.run.errors.front();
-  throw InputError(where.locate(e.key), e.key, e.message);
+FeasibilityReport assess_scenario(const sim::Assembly& assembly) {
+  const sim::Scenario& s = assembly.scenario();
+  return assess(s.plant, assembly.reference(), assembly.disturbance(), s.simulation.duration_s);
 }
 
-std::string describe_budget(const ScenarioBudget& b, const KeyPositions* where) {
-  const auto& r = b.run;
-  if (!r.fits()) {
-    const auto& e = r.errors.front();
-    return where != nullptr
-               ? fmt::format("  REFUSED by simulate: {}: {}: {}\n",
-                             where->locate(e.key).describe(), e.key, e.message)
-               : fmt::format("  REFUSED by simulate: {}: {}\n", e.key, e.message);
+Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
+  Preflight p;
+  const sim::Assembly assembly(scenario, inputs);
+  p.budget = scenario_budget(assembly);
+  if (!scenario.open_loop && p.budget.run.fits()) {
+    p.feasibility = assess_scenario(assembly);
+    p.assessed = true;
   }
-  return fmt::format(
-      "  trace                                        {:.0f} rows x {} columns\n"
-      "  trace in memory (budget {})           {:>10}\n"
-      "  trace.csv (at most) + trace.mat on disk      {:>10} + {}\n"
-      "  plant sub-steps                              {:.4g}{}\n"
-      "  estimated run time on this machine           {:>10}{}\n",
-      r.trace_rows, r.trace_columns, sim::describe_bytes(r.max_trace_bytes),
-      sim::describe_bytes(r.trace_bytes), sim::describe_bytes(r.csv_bytes_max),
-      sim::describe_bytes(r.mat_bytes), r.plant_substeps_min,
-      r.plant_substeps_max > r.plant_substeps_min
-          ? fmt::format(" (up to {:.4g} if every period needs max_plant_substeps)",
-                        r.plant_substeps_max)
-          : std::string(),
-      describe_seconds(b.estimated_seconds),
-      b.estimated_seconds_max > b.estimated_seconds
-          ? fmt::format(" (up to {})", describe_seconds(b.estimated_seconds_max))
-          : std::string());
+  return p;
 }
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::analysis

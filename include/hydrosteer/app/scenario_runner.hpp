@@ -12,17 +12,11 @@
 #include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 
-namespace hydrosteer::io {
-
-/// The one run-outcome type; io runs always carry a trace.
-using RunOutcome = analysis::RunOutcome;
+namespace hydrosteer::app {
 
 /// Runs the scenario once (closed loop, or open loop if it says so) with the trace recorded.
 /// `inputs` are the CSV samples the loader read (io::load_scenario).
-[[nodiscard]] RunOutcome run_scenario(const sim::Scenario& scenario,
-                                      const sim::LoadedInputs& inputs = {});
+[[nodiscard]] analysis::RunOutcome run_scenario(const sim::Scenario& scenario,
+                                                const sim::LoadedInputs& inputs = {});
 
-/// One line for the user: how the run ended (the time and the state when it failed).
-[[nodiscard]] std::string describe_end(const sim::RunResult& result);
-
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::app

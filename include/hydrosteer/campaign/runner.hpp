@@ -8,7 +8,7 @@
 ///
 /// Built once: the base scenario's assembly (its reference and disturbance, their tables and
 /// scans). Per run:
-///   1. scenario = io::sample_scenario(campaign, sample) with the controller's configuration;
+///   1. scenario = campaign::sample_scenario(campaign, sample) with the controller's configuration;
 ///   2. sim::validate(scenario): a broken cross-field rule makes the run "rejected" (the
 ///      message says which), since a sample may break a rule no single bound catches;
 ///   3. the run's assembly is built from the base one (sim::Assembly(base, varied): the
@@ -23,16 +23,15 @@
 #include <string>
 
 #include "hydrosteer/analysis/experiment.hpp"
-#include "hydrosteer/io/campaign_config.hpp"
-#include "hydrosteer/io/campaign_store.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
+#include "hydrosteer/campaign/config.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 class CampaignRunner {
  public:
   /// Keeps a reference: `campaign` must outlive the runner. Builds the base assembly (throws
-  /// InputError if the base scenario itself breaks a rule).
+  /// io::InputError if the base scenario itself breaks a rule).
   explicit CampaignRunner(const Campaign& campaign);
 
   [[nodiscard]] const Campaign& campaign() const noexcept { return campaign_; }
@@ -49,12 +48,12 @@ class CampaignRunner {
   [[nodiscard]] CampaignRunRecord run(std::size_t run_index) const;
 
   /// Runs it again with the trace recorded: the outcome `simulate` would write for scenario(i).
-  /// Throws InputError if the run's scenario is rejected.
-  [[nodiscard]] RunOutcome replay(std::size_t run_index) const;
+  /// Throws io::InputError if the run's scenario is rejected.
+  [[nodiscard]] analysis::RunOutcome replay(std::size_t run_index) const;
 
   /// The experiment of sample `sample_index` (its plant, noise and disturbance; the controller
   /// is chosen when it runs): what robust tuning evaluates every gain point on. Throws
-  /// InputError if the sample breaks a cross-field rule.
+  /// io::InputError if the sample breaks a cross-field rule.
   [[nodiscard]] analysis::Experiment sample_experiment(std::size_t sample_index) const;
 
   /// The layout of this campaign's database (parameters, metrics, controllers).
@@ -68,8 +67,8 @@ class CampaignRunner {
   analysis::Experiment base_;
 };
 
-/// The record of a run from its outcome (status, metrics in analysis::metric_columns order).
+/// The record of a run from its outcome (status, metrics in campaign::metric_columns order).
 [[nodiscard]] CampaignRunRecord make_run_record(const CampaignRunner& runner,
-                                                std::size_t run_index, const RunOutcome& outcome);
+                                                std::size_t run_index, const analysis::RunOutcome& outcome);
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

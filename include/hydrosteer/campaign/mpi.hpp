@@ -18,9 +18,9 @@
 
 #include <memory>
 
-#include "hydrosteer/io/campaign_engine.hpp"
+#include "hydrosteer/campaign/engine.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 /// True when this process is a rank of an MPI job: mpirun/mpiexec (Open MPI, or a PMI-based
 /// launcher) set OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_RANK.
@@ -29,7 +29,7 @@ namespace hydrosteer::io {
 /// MPI_COMM_WORLD, through the plug-in: MPI_Init when created, MPI_Finalize when destroyed.
 class MpiWorld {
  public:
-  /// Loads the plug-in and initialises MPI. Throws OutputError if the plug-in is missing (a
+  /// Loads the plug-in and initialises MPI. Throws io::OutputError if the plug-in is missing (a
   /// build without MPI) or MPI fails to start.
   [[nodiscard]] static MpiWorld start();
   MpiWorld(MpiWorld&&) noexcept;
@@ -60,4 +60,4 @@ class MpiWorld {
                                                     CampaignStore* store,
                                                     const CampaignEngineOptions& options);
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

@@ -22,7 +22,7 @@
 
 #include "hydrosteer/analysis/metrics.hpp"
 
-namespace hydrosteer::analysis {
+namespace hydrosteer::campaign {
 
 enum class DistributionKind { normal, truncated_normal, uniform, log_uniform };
 
@@ -83,15 +83,15 @@ struct SamplingPlan {
   [[nodiscard]] std::uint64_t sample_seed(std::size_t sample_index) const noexcept;
 };
 
-/// One stored metric: a column of the runs table, read from a run's RunMetrics.
+/// One stored metric: a column of the runs table, read from a run's analysis::RunMetrics.
 struct MetricColumn {
   std::string_view name;  ///< "after_transient_rmse_m", "whole_run_peak_abs_error_m", ...
   std::string_view unit;
-  double (*value)(const RunMetrics&) noexcept;
+  double (*value)(const analysis::RunMetrics&) noexcept;
 };
 
 /// Every metric a campaign stores: each TrackingMetrics field of both windows (whole_run_*,
 /// after_transient_*), in a fixed order. One list, used by the store, the engines and the report.
 [[nodiscard]] std::span<const MetricColumn> metric_columns() noexcept;
 
-}  // namespace hydrosteer::analysis
+}  // namespace hydrosteer::campaign

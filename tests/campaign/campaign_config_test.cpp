@@ -1,7 +1,7 @@
 // Campaign files (io/campaign_config.hpp): what a valid file gives, that every refusal names
 // file:line and the key, that the resolved copy reads back to the same campaign, and that
 // sample_scenario sets the sampled values.
-#include "hydrosteer/io/campaign_config.hpp"
+#include "hydrosteer/campaign/config.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -16,7 +16,7 @@
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "io_test_support.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 namespace {
 
 const char* const kSource = "study.toml";
@@ -25,7 +25,7 @@ const char* const kSource = "study.toml";
 std::string gains_text(const control::ControllerConfig& config) {
   sim::Scenario s;
   s.controller = config;
-  return scenario_to_toml(s);
+  return io::scenario_to_toml(s);
 }
 
 /// A small valid campaign on the built-in nominal rig; `extra` is appended.
@@ -73,7 +73,7 @@ TEST(CampaignConfig, LoadsTheSamplingPlanControllersAndDefaults) {
   EXPECT_EQ(std::get<control::PidGains>(c.controllers[1].config).proportional_V_per_m, 2000.0);
   EXPECT_EQ(c.plan.draws, 8u);
   EXPECT_EQ(c.plan.seed, 42u);
-  EXPECT_EQ(c.plan.method, analysis::SamplingMethod::monte_carlo);
+  EXPECT_EQ(c.plan.method, campaign::SamplingMethod::monte_carlo);
   EXPECT_EQ(c.run_count(), 16u);
   ASSERT_EQ(c.plan.random.size(), 2u);
   // In the order of their keys (TOML tables are unordered), dotted or quoted alike.
@@ -87,7 +87,7 @@ TEST(CampaignConfig, LoadsTheSamplingPlanControllersAndDefaults) {
   EXPECT_EQ(c.fields[1].unit, "kg");
   EXPECT_EQ(c.transient_s, 0.5);
   EXPECT_TRUE(c.reseed_noise);
-  EXPECT_EQ(c.metrics.size(), analysis::metric_columns().size());
+  EXPECT_EQ(c.metrics.size(), campaign::metric_columns().size());
   const Campaign override = parse_campaign(campaign_text(), kSource, ".", {.draws = 3});
   EXPECT_EQ(override.plan.draws, 3u);
 }
@@ -105,7 +105,7 @@ metrics = ["after_transient_rmse_m", "whole_run_peak_abs_error_m"]
   // Parsed from elsewhere (no file next to it: everything is inline).
   const Campaign back = parse_campaign(c.resolved_toml, "resolved", "/");
   EXPECT_EQ(back.resolved_toml, c.resolved_toml);
-  EXPECT_EQ(scenario_to_toml(back.base), scenario_to_toml(c.base));
+  EXPECT_EQ(io::scenario_to_toml(back.base), io::scenario_to_toml(c.base));
   ASSERT_EQ(back.controllers.size(), c.controllers.size());
   for (std::size_t i = 0; i < c.controllers.size(); ++i) {
     EXPECT_EQ(back.controllers[i].label, c.controllers[i].label);
@@ -122,7 +122,7 @@ metrics = ["after_transient_rmse_m", "whole_run_peak_abs_error_m"]
     c.plan.sample(i, a);
     back.plan.sample(i, b);
     ASSERT_EQ(a, b) << i;  // bit-identical: every double written in full
-    EXPECT_EQ(scenario_to_toml(sample_scenario(back, i)), scenario_to_toml(sample_scenario(c, i)));
+    EXPECT_EQ(io::scenario_to_toml(sample_scenario(back, i)), io::scenario_to_toml(sample_scenario(c, i)));
   }
 }
 
@@ -208,7 +208,7 @@ TEST_P(BadCampaign, NamesFileLineKeyAndWhatIsValid) {
   try {
     (void)parse(c.text);
     FAIL() << c.name << " was accepted";
-  } catch (const InputError& e) {
+  } catch (const io::InputError& e) {
     const std::string what = e.what();
     EXPECT_EQ(e.where().file, kSource) << what;
     EXPECT_EQ(e.where().line, c.line) << what;
@@ -338,7 +338,7 @@ INSTANTIATE_TEST_SUITE_P(
 std::string refusal(const std::string& text) {
   try {
     (void)parse(text);
-  } catch (const InputError& e) {
+  } catch (const io::InputError& e) {
     return e.what();
   }
   return "(accepted)";
@@ -415,4 +415,4 @@ TEST(CampaignFiles, EveryShippedCampaignLoads) {
 }
 
 }  // namespace
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

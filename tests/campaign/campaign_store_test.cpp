@@ -2,7 +2,7 @@
 // as documented, read with SQLite's own API; records round trip; every refusal (duplicate run,
 // other config, corrupt file, not a campaign, locked, full disk) keeps what was committed; and a
 // writer killed with SIGKILL at random moments loses nothing committed and duplicates nothing.
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -28,7 +28,7 @@
 #include "hydrosteer/version.hpp"
 #include "io_test_support.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 namespace {
 
 using testing::synthetic_layout;
@@ -355,7 +355,7 @@ TEST(CampaignStore, CreateRefusesAnExistingFileAndOverwritesNothing) {
   EXPECT_TRUE(contains(error, file.string() + ": a campaign database exists already")) << error;
   EXPECT_TRUE(contains(error, "--resume")) << error;
   EXPECT_EQ(read_bytes(file), before);
-  EXPECT_THROW((void)make_store(file), InputError);
+  EXPECT_THROW((void)make_store(file), io::InputError);
   // Nothing left behind: no staging file, no lock file.
   EXPECT_EQ(dir.entries(), 1U);
   // A layout SQLite could not hold apart is refused, and creates no file.
@@ -390,7 +390,7 @@ TEST(CampaignStore, ResumeContinuesAndRefusesAnotherConfig) {
   EXPECT_TRUE(contains(error, "started with another configuration")) << error;
   EXPECT_TRUE(contains(error, "first differ at line 6 (stored: 'seed = 7', now: 'seed = 8')"))
       << error;
-  EXPECT_THROW((void)CampaignStore::resume(file, other), InputError);
+  EXPECT_THROW((void)CampaignStore::resume(file, other), io::InputError);
   const std::string missing =
       error_of([&] { (void)CampaignStore::resume(dir.path() / "none.sqlite", kSyntheticConfig); });
   EXPECT_TRUE(contains(missing, "without --resume")) << missing;
@@ -415,7 +415,7 @@ TEST(CampaignStore, CorruptFileIsRefused) {
   const std::string error = error_of([&] { (void)CampaignStore::resume(damaged, kSyntheticConfig); });
   EXPECT_TRUE(contains(error, damaged.string() + ": ")) << error;
   EXPECT_TRUE(contains(error, "corrupt")) << error;
-  EXPECT_THROW((void)CampaignStore::resume(damaged, kSyntheticConfig), InputError);
+  EXPECT_THROW((void)CampaignStore::resume(damaged, kSyntheticConfig), io::InputError);
   // A file of garbage from its first byte: not a SQLite file at all.
   const auto noise = dir.path() / "noise.sqlite";
   std::string random(8192, '\0');
@@ -423,7 +423,7 @@ TEST(CampaignStore, CorruptFileIsRefused) {
   std::ofstream(noise, std::ios::binary) << random;
   const std::string not_sqlite = error_of([&] { (void)CampaignStore::resume(noise, kSyntheticConfig); });
   EXPECT_TRUE(contains(not_sqlite, "corrupt or not a SQLite file")) << not_sqlite;
-  EXPECT_THROW((void)CampaignStore::open_read_only(noise), InputError);
+  EXPECT_THROW((void)CampaignStore::open_read_only(noise), io::InputError);
   // The original is untouched and still resumes.
   EXPECT_EQ(read_bytes(file), good);
   EXPECT_EQ(CampaignStore::resume(file, kSyntheticConfig).stored_runs(), 2000U);
@@ -440,7 +440,7 @@ TEST(CampaignStore, NotACampaignIsRefused) {
       std::ofstream(file, std::ios::binary).flush();  // an empty file is an empty database
     }
     const std::string error = error_of([&] { (void)CampaignStore::resume(file, kSyntheticConfig); });
-    EXPECT_THROW((void)CampaignStore::open_read_only(file), InputError) << name;
+    EXPECT_THROW((void)CampaignStore::open_read_only(file), io::InputError) << name;
     return error;
   };
   EXPECT_TRUE(contains(refusal("empty.sqlite", ""),
@@ -474,7 +474,7 @@ TEST(CampaignStore, SecondWriterIsRefusedWhileReadersRead) {
   const std::string error = error_of([&] { (void)CampaignStore::resume(file, kSyntheticConfig); });
   EXPECT_TRUE(contains(error, fmt::format("locked by another campaign (pid {})", ::getpid())))
       << error;
-  EXPECT_THROW((void)CampaignStore::resume(file, kSyntheticConfig), OutputError);
+  EXPECT_THROW((void)CampaignStore::resume(file, kSyntheticConfig), io::OutputError);
   // Readers are not writers: the read-only store and a raw connection read while it is held.
   CampaignStore reader = CampaignStore::open_read_only(file);
   EXPECT_EQ(reader.stored_runs(), 3U);
@@ -601,7 +601,7 @@ TEST(CampaignStoreCrash, FullDiskIsAnOutputErrorAndKeepsCommittedRuns) {
   const int status = wait_for(child);
   const std::string message = read_bytes(dir.path() / "writer.err");
   ASSERT_TRUE(WIFEXITED(status)) << status;
-  EXPECT_EQ(WEXITSTATUS(status), 3) << "3: OutputError with the store intact\n" << message;
+  EXPECT_EQ(WEXITSTATUS(status), 3) << "3: io::OutputError with the store intact\n" << message;
   EXPECT_TRUE(contains(message, file.string() + ": cannot store 4700 runs (run 300 to 4999)"))
       << message;
   EXPECT_TRUE(contains(message, "rolled back and every run committed before is kept")) << message;
@@ -615,4 +615,4 @@ TEST(CampaignStoreCrash, FullDiskIsAnOutputErrorAndKeepsCommittedRuns) {
 }
 
 }  // namespace
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

@@ -21,13 +21,13 @@
 #include <vector>
 
 #include "campaign_store_synthetic.hpp"
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/store.hpp"
 #include "hydrosteer/io/error.hpp"
 
 namespace {
 
-using hydrosteer::io::CampaignRunRecord;
-using hydrosteer::io::CampaignStore;
+using hydrosteer::campaign::CampaignRunRecord;
+using hydrosteer::campaign::CampaignStore;
 
 int limited_single_batch(CampaignStore& store, const std::vector<std::size_t>& pending,
                          rlim_t limit_bytes) {

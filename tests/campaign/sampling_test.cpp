@@ -1,6 +1,6 @@
 // Campaign sampling: the quantiles, the Latin hypercube's strata, the index-only determinism
 // and the metric columns (analysis/campaign.hpp).
-#include "hydrosteer/analysis/campaign.hpp"
+#include "hydrosteer/campaign/sampling.hpp"
 
 #include "hydrosteer/analysis/batch.hpp"
 
@@ -16,7 +16,7 @@
 
 #include "support/allocation_counter.hpp"
 
-namespace hydrosteer::analysis {
+namespace hydrosteer::campaign {
 namespace {
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
@@ -208,7 +208,7 @@ TEST(SamplingPlan, GridIndexingFirstAxisSlowestAndDrawsShareParametersAcrossPoin
     EXPECT_EQ(v[4], first[4]);
   }
   EXPECT_NE(plan.sample_seed(1), plan.sample_seed(5));  // noise differs per sample
-  EXPECT_EQ(plan.sample_seed(5), run_seed(plan.seed, 5));
+  EXPECT_EQ(plan.sample_seed(5), analysis::run_seed(plan.seed, 5));
 }
 
 TEST(SamplingPlan, MonteCarloDrawsAreUniformInDistribution) {
@@ -238,7 +238,7 @@ TEST(MetricColumns, EveryTrackingMetricOfBothWindowsOnceWithUnits) {
   // TrackingMetrics: samples and 10 reals besides start_s / end_s, for each of two windows.
   ASSERT_EQ(columns.size(), 22u);
   std::set<std::string_view> names;
-  RunMetrics m;
+  analysis::RunMetrics m;
   m.whole_run.samples = 6001;
   m.whole_run.rmse_m = 1.5e-3;
   m.after_transient.saturated_fraction = 0.25;
@@ -263,4 +263,4 @@ TEST(MetricColumns, EveryTrackingMetricOfBothWindowsOnceWithUnits) {
 }
 
 }  // namespace
-}  // namespace hydrosteer::analysis
+}  // namespace hydrosteer::campaign

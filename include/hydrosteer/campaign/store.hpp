@@ -25,14 +25,14 @@
 
 #include "hydrosteer/io/error.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 /// What the runs table holds besides the fixed columns.
 struct CampaignLayout {
   std::string name;
   std::size_t run_count = 0;
   std::vector<std::string> parameter_keys;  ///< one column each ("plant.load.mass_kg")
-  std::vector<std::string> metric_names;    ///< one column each (analysis::metric_columns)
+  std::vector<std::string> metric_names;    ///< one column each (campaign::metric_columns)
   std::vector<std::string> controllers;     ///< labels, in controller-index order
 };
 
@@ -51,7 +51,7 @@ struct CampaignRunRecord {
 
 class CampaignStore {
  public:
-  /// Creates `file` with its schema. Refuses (InputError) a file that exists: resume it or
+  /// Creates `file` with its schema. Refuses (io::InputError) a file that exists: resume it or
   /// choose another directory; nothing is overwritten.
   [[nodiscard]] static CampaignStore create(const std::filesystem::path& file,
                                             std::string_view resolved_config,
@@ -73,11 +73,11 @@ class CampaignStore {
   [[nodiscard]] std::vector<std::size_t> pending_runs() const;
   /// Number of stored runs.
   [[nodiscard]] std::size_t stored_runs() const;
-  /// Stores `runs` in one transaction (all or none). Throws OutputError (disk full, I/O
+  /// Stores `runs` in one transaction (all or none). Throws io::OutputError (disk full, I/O
   /// error, locked) or std::invalid_argument (a run index stored already or out of range, a
   /// record of the wrong width); the database keeps every earlier commit.
   void store(std::span<const CampaignRunRecord> runs);
-  /// Reads one stored run back (replay checks its metrics); throws InputError if absent.
+  /// Reads one stored run back (replay checks its metrics); throws io::InputError if absent.
   [[nodiscard]] CampaignRunRecord load_run(std::size_t run_index) const;
 
  private:
@@ -86,4 +86,4 @@ class CampaignStore {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

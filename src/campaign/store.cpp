@@ -2,7 +2,7 @@
 // locking in docs/campaigns.md, "The database"). SQLite through its C API: WAL mode, one
 // transaction per store() with one prepared INSERT reused for every row, identifiers quoted,
 // every value bound.
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
 #include <fcntl.h>
 #include <sqlite3.h>
@@ -28,7 +28,7 @@
 
 #include "hydrosteer/version.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 namespace {
 
@@ -37,7 +37,7 @@ constexpr int kSchemaVersion = 1;
 /// PRAGMA application_id ("HYDS"): lets `file` and other tools tell a campaign database apart.
 constexpr int kApplicationId = 0x48594453;
 /// How long a write waits for a lock another connection holds (a reader's checkpoint, a user
-/// writing through the sqlite3 CLI) before store() gives up with an OutputError.
+/// writing through the sqlite3 CLI) before store() gives up with an io::OutputError.
 constexpr int kBusyTimeout_ms = 2000;
 /// Every row's status, as the CHECK constraint of runs.status lists them.
 constexpr std::array<std::string_view, 4> kStatuses{"completed", "diverged", "faulted",
@@ -125,7 +125,7 @@ class WriterLock {
     for (int attempt = 0; attempt < 8; ++attempt) {
       const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
       if (fd < 0) {
-        throw OutputError(fmt::format("{}: cannot create the campaign's lock file {}: {}",
+        throw io::OutputError(fmt::format("{}: cannot create the campaign's lock file {}: {}",
                                       database.string(), path_, std::strerror(errno)));
       }
       if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -134,12 +134,12 @@ class WriterLock {
         const ssize_t n = ::pread(fd, owner.data(), owner.size() - 1, 0);
         ::close(fd);
         if (error != EWOULDBLOCK) {
-          throw OutputError(fmt::format("{}: cannot lock {}: {}", database.string(), path_,
+          throw io::OutputError(fmt::format("{}: cannot lock {}: {}", database.string(), path_,
                                         std::strerror(error)));
         }
         std::string pid = n > 0 ? std::string(owner.data(), static_cast<std::size_t>(n)) : "";
         while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-        throw OutputError(fmt::format(
+        throw io::OutputError(fmt::format(
             "{}: the database is locked by another campaign ({}); only one campaign may write "
             "it at a time: wait for it to finish or stop it (readers such as sqlite3 and the "
             "report are not affected)",
@@ -159,7 +159,7 @@ class WriterLock {
       }
       ::close(fd);  // unlinked by its previous owner after we opened it: take the new one
     }
-    throw OutputError(fmt::format("{}: cannot lock {}: it keeps being replaced",
+    throw io::OutputError(fmt::format("{}: cannot lock {}: it keeps being replaced",
                                   database.string(), path_));
   }
   WriterLock(WriterLock&& other) noexcept
@@ -262,15 +262,15 @@ struct CampaignStore::Impl {
   }
 
   [[noreturn]] void fail_output(int code, std::string_view what) const {
-    throw OutputError(fmt::format("{}: {}: {}", file.string(), what, describe(db.get(), code)));
+    throw io::OutputError(fmt::format("{}: {}: {}", file.string(), what, describe(db.get(), code)));
   }
   [[noreturn]] void fail_input(std::string_view what) const {
-    throw InputError(SourcePosition{file.string(), 0, 0}, "", std::string(what));
+    throw io::InputError(io::SourcePosition{file.string(), 0, 0}, "", std::string(what));
   }
   [[noreturn]] void not_a_campaign(std::string_view why) const {
     fail_input(fmt::format("not a hydrosteer campaign database ({})", why));
   }
-  /// Corruption is the file's fault (InputError); anything else an output failure.
+  /// Corruption is the file's fault (io::InputError); anything else an output failure.
   [[noreturn]] void fail(int code, std::string_view what) const {
     if (is_corruption(code)) {
       fail_input(fmt::format("{}: the database is corrupt or not a SQLite file ({})", what,
@@ -323,7 +323,7 @@ struct CampaignStore::Impl {
     if (rc != SQLITE_ROW) fail(rc, "cannot switch to WAL mode");
     const auto* journal = reinterpret_cast<const char*>(sqlite3_column_text(mode.get(), 0));
     if (journal == nullptr || fold_ascii(journal) != "wal") {
-      throw OutputError(fmt::format(
+      throw io::OutputError(fmt::format(
           "{}: cannot use WAL mode (the journal mode stays '{}'; is the directory on a file "
           "system without shared memory, such as NFS?)",
           file.string(), journal != nullptr ? journal : "?"));
@@ -583,7 +583,7 @@ struct CampaignStore::Impl {
       fail_input(fmt::format("{}: the database is corrupt ({})", what, why));
     }
     if ((code & 0xff) == SQLITE_NOMEM) throw std::bad_alloc();
-    throw OutputError(fmt::format("{}: {}: {}", file.string(), what, why));
+    throw io::OutputError(fmt::format("{}: {}: {}", file.string(), what, why));
   }
 };
 
@@ -600,7 +600,7 @@ CampaignStore CampaignStore::create(const std::filesystem::path& file,
       file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
   std::error_code error;
   if (!std::filesystem::is_directory(directory, error)) {
-    throw OutputError(fmt::format("{}: cannot create the campaign database: {} is not a directory",
+    throw io::OutputError(fmt::format("{}: cannot create the campaign database: {} is not a directory",
                                   file.string(), directory.string()));
   }
   auto impl = std::make_unique<Impl>();
@@ -640,7 +640,7 @@ CampaignStore CampaignStore::create(const std::filesystem::path& file,
   std::filesystem::rename(staging, file, error);
   if (error) {
     remove_staging();
-    throw OutputError(fmt::format("{}: cannot create the campaign database: {}", file.string(),
+    throw io::OutputError(fmt::format("{}: cannot create the campaign database: {}", file.string(),
                                   error.message()));
   }
   impl->open(SQLITE_OPEN_READWRITE);
@@ -792,4 +792,4 @@ CampaignRunRecord CampaignStore::load_run(std::size_t run_index) const {
   return run;
 }
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

@@ -1,4 +1,4 @@
-#include "hydrosteer/io/campaign_engine.hpp"
+#include "hydrosteer/campaign/engine.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +6,7 @@
 
 #include "hydrosteer/analysis/batch.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 std::size_t campaign_batch_runs(const CampaignEngineOptions& options) noexcept {
   if (options.batch_runs > 0) return options.batch_runs;
@@ -48,4 +48,4 @@ CampaignEngineResult run_campaign(const CampaignRunner& runner, CampaignStore& s
   return result;
 }
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

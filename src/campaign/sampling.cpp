@@ -1,4 +1,4 @@
-#include "hydrosteer/analysis/campaign.hpp"
+#include "hydrosteer/campaign/sampling.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,14 @@
 
 #include "hydrosteer/analysis/batch.hpp"
 
-namespace hydrosteer::analysis {
+namespace hydrosteer::campaign {
+
+// Sampling builds on analysis's seeded generator; the metric columns read analysis's metrics.
+using analysis::kSplitMix64Gamma;
+using analysis::RunMetrics;
+using analysis::run_seed;
+using analysis::splitmix64_mix;
+using analysis::TrackingMetrics;
 
 namespace {
 
@@ -278,4 +285,4 @@ constexpr std::array kMetricColumns{HYDROSTEER_WINDOW_COLUMNS("whole_run_", whol
 
 std::span<const MetricColumn> metric_columns() noexcept { return kMetricColumns; }
 
-}  // namespace hydrosteer::analysis
+}  // namespace hydrosteer::campaign

@@ -1,7 +1,7 @@
 // The campaign file (docs/campaigns.md, "The campaign file"): parsed with toml++ through the
-// scenario loader's machinery (LoadContext: file:line:column of every key; the same
+// scenario loader's machinery (io::detail::LoadContext: file:line:column of every key; the same
 // did-you-mean), then written back as one self-contained document (resolved_toml).
-#include "hydrosteer/io/campaign_config.hpp"
+#include "hydrosteer/campaign/config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -22,11 +22,11 @@
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 namespace {
 
-using detail::LoadContext;
+using io::detail::LoadContext;
 namespace fs = std::filesystem;
 
 // --- limits of what a campaign may imply (docs/campaigns.md) -----------------------------------
@@ -70,7 +70,7 @@ const std::vector<std::string_view> kStoreKeys{"metrics"};
 /// Reads the typed values of one table and rejects keys it does not know.
 class TableReader {
  public:
-  TableReader(const toml::table& table, const LoadContext& ctx, std::string prefix)
+  TableReader(const toml::table& table, const io::detail::LoadContext& ctx, std::string prefix)
       : table_(table), ctx_(ctx), prefix_(std::move(prefix)) {}
 
   void allow_only(const std::vector<std::string_view>& valid) const {
@@ -79,14 +79,14 @@ class TableReader {
       for (const auto v : valid) known = known || v == key.str();
       if (!known) {
         ctx_.fail(ctx_.position(key), path(key.str()),
-                  detail::unknown_key_message(key.str(), valid));
+                  io::detail::unknown_key_message(key.str(), valid));
       }
     }
   }
 
   [[nodiscard]] const toml::node* get(std::string_view key) const { return table_.get(key); }
   [[nodiscard]] std::string path(std::string_view key) const {
-    return detail::join_path(prefix_, key);
+    return io::detail::join_path(prefix_, key);
   }
   [[noreturn]] void fail(std::string_view key, const std::string& message) const {
     const toml::node* node = get(key);
@@ -97,13 +97,13 @@ class TableReader {
     const toml::node* node = get(key);
     if (node == nullptr) return std::nullopt;
     if (const auto* s = node->as_string()) return s->get();
-    fail(key, fmt::format("expected a string, got {}", detail::type_name(*node)));
+    fail(key, fmt::format("expected a string, got {}", io::detail::type_name(*node)));
   }
   [[nodiscard]] std::optional<double> number(std::string_view key, std::string_view unit) const {
     const toml::node* node = get(key);
     if (node == nullptr) return std::nullopt;
-    const detail::InputValue v = detail::input_value(*node);
-    if (v.kind != detail::InputValue::Kind::kFloat && v.kind != detail::InputValue::Kind::kInteger) {
+    const io::detail::InputValue v = io::detail::input_value(*node);
+    if (v.kind != io::detail::InputValue::Kind::kFloat && v.kind != io::detail::InputValue::Kind::kInteger) {
       fail(key, fmt::format("expected a number in {}, got {}", unit, v.type_name));
     }
     if (!std::isfinite(v.number)) fail(key, "must be finite");
@@ -115,7 +115,7 @@ class TableReader {
     if (node == nullptr) return std::nullopt;
     const auto* i = node->as_integer();
     if (i == nullptr) {
-      fail(key, fmt::format("expected an integer, got {}", detail::type_name(*node)));
+      fail(key, fmt::format("expected an integer, got {}", io::detail::type_name(*node)));
     }
     if (i->get() < lower || i->get() > upper) {
       fail(key, fmt::format("{} is out of range: must be an integer in [{}, {}]", i->get(), lower,
@@ -127,7 +127,7 @@ class TableReader {
     const toml::node* node = get(key);
     if (node == nullptr) return std::nullopt;
     if (const auto* b = node->as_boolean()) return b->get();
-    fail(key, fmt::format("expected a boolean (true or false), got {}", detail::type_name(*node)));
+    fail(key, fmt::format("expected a boolean (true or false), got {}", io::detail::type_name(*node)));
   }
   template <std::size_t N>
   [[nodiscard]] std::optional<std::size_t> choice(std::string_view key,
@@ -137,24 +137,24 @@ class TableReader {
     for (std::size_t k = 0; k < N; ++k) {
       if (names[k] == *text) return k;
     }
-    fail(key, detail::unknown_name_message(*text, names, "a valid choice"));
+    fail(key, io::detail::unknown_name_message(*text, names, "a valid choice"));
   }
   [[nodiscard]] const toml::table& table() const noexcept { return table_; }
-  [[nodiscard]] const LoadContext& ctx() const noexcept { return ctx_; }
+  [[nodiscard]] const io::detail::LoadContext& ctx() const noexcept { return ctx_; }
   [[nodiscard]] const std::string& prefix() const noexcept { return prefix_; }
 
  private:
   const toml::table& table_;
-  const LoadContext& ctx_;
+  const io::detail::LoadContext& ctx_;
   std::string prefix_;
 };
 
-const toml::table& require_table(const toml::node& node, const LoadContext& ctx,
+const toml::table& require_table(const toml::node& node, const io::detail::LoadContext& ctx,
                                  const std::string& path) {
   const auto* table = node.as_table();
   if (table == nullptr) {
     ctx.fail(ctx.position(node), path,
-             fmt::format("expected a table ([{}]), got {}", path, detail::type_name(node)));
+             fmt::format("expected a table ([{}]), got {}", path, io::detail::type_name(node)));
   }
   return *table;
 }
@@ -169,7 +169,7 @@ bool names_a_file(const std::string& text, const fs::path& base_dir) {
          fs::exists(base_dir / text, ec);
 }
 
-sim::Scenario load_base(const toml::table& root, const TableReader& campaign, LoadContext& ctx,
+sim::Scenario load_base(const toml::table& root, const TableReader& campaign, io::detail::LoadContext& ctx,
                         const fs::path& base_dir, sim::LoadedInputs& inputs) {
   const auto named = campaign.string("scenario");
   const toml::node* inline_table = root.get("scenario");
@@ -181,11 +181,11 @@ sim::Scenario load_base(const toml::table& root, const TableReader& campaign, Lo
     const auto& table = require_table(*inline_table, ctx, "scenario");
     // The inline tables are the scenario file's tables, one level down; errors keep this
     // file's line and column and name the key with its "scenario." prefix.
-    LoadContext inner(ctx.file());
+    io::detail::LoadContext inner(ctx.file());
     try {
-      return detail::load_scenario_document(table, inner, base_dir, inputs);
-    } catch (const InputError& e) {
-      throw InputError(e.where(), e.key().empty() ? "scenario" : "scenario." + e.key(),
+      return io::detail::load_scenario_document(table, inner, base_dir, inputs);
+    } catch (const io::InputError& e) {
+      throw io::InputError(e.where(), e.key().empty() ? "scenario" : "scenario." + e.key(),
                        e.message());
     }
   }
@@ -193,14 +193,14 @@ sim::Scenario load_base(const toml::table& root, const TableReader& campaign, Lo
     ctx.fail(ctx.locate("campaign"), "campaign.scenario",
              fmt::format("no base scenario: give campaign.scenario = \"FILE.toml\" (relative to "
                          "this file) or a built-in name ({}), or an inline [scenario] table",
-                         detail::join(builtin_scenario_names())));
+                         io::detail::join(io::builtin_scenario_names())));
   }
   try {
     if (names_a_file(*named, base_dir)) {
-      return load_scenario((base_dir / *named).lexically_normal(), &inputs);
+      return io::load_scenario((base_dir / *named).lexically_normal(), &inputs);
     }
-    return builtin_scenario(*named);
-  } catch (const InputError& e) {
+    return io::builtin_scenario(*named);
+  } catch (const io::InputError& e) {
     if (e.where().line != 0) throw;  // an error inside the scenario file: its own file:line
     campaign.fail("scenario", e.message().empty() ? e.what() : e.message());
   }
@@ -211,7 +211,7 @@ sim::Scenario load_base(const toml::table& root, const TableReader& campaign, Lo
 /// Alternative `type` of ControllerConfig with its Describe<> keys read from `table` (starting
 /// from that struct's defaults, as a gains file's object does).
 control::ControllerConfig inline_gains(const toml::table& table, std::string_view type,
-                                       LoadContext& ctx, const std::string& prefix) {
+                                       io::detail::LoadContext& ctx, const std::string& prefix) {
   control::ControllerConfig config;
   bool matched = false;
   [&]<std::size_t... I>(std::index_sequence<I...>) {
@@ -220,7 +220,7 @@ control::ControllerConfig inline_gains(const toml::table& table, std::string_vie
       if (matched || variant_name<Alt>() != type) return;
       matched = true;
       Alt value{};
-      detail::load_table(table, value, ctx, prefix);
+      io::detail::load_table(table, value, ctx, prefix);
       config = value;
     };
     (try_one(std::integral_constant<std::size_t, I>{}), ...);
@@ -233,7 +233,7 @@ std::string_view type_of(const control::ControllerConfig& config) {
                     config);
 }
 
-std::vector<CampaignController> load_controllers(const toml::table& root, LoadContext& ctx,
+std::vector<CampaignController> load_controllers(const toml::table& root, io::detail::LoadContext& ctx,
                                                  const fs::path& base_dir,
                                                  const sim::Scenario& base) {
   const toml::node* node = root.get("controllers");
@@ -245,7 +245,7 @@ std::vector<CampaignController> load_controllers(const toml::table& root, LoadCo
   if (array == nullptr || array->empty()) {
     ctx.fail(ctx.locate("campaign"), "controllers",
              fmt::format("a campaign needs at least one [[controllers]] with type = one of: {}",
-                         detail::join(controller_type_names())));
+                         io::detail::join(io::controller_type_names())));
   }
   if (base.open_loop) {
     ctx.fail(ctx.locate("scenario"), "scenario",
@@ -262,11 +262,11 @@ std::vector<CampaignController> load_controllers(const toml::table& root, LoadCo
     const auto type = reader.string("type");
     if (!type) {
       reader.fail("type", fmt::format("needs type = one of: {}",
-                                      detail::join(controller_type_names())));
+                                      io::detail::join(io::controller_type_names())));
     }
-    const auto names = controller_type_names();
+    const auto names = io::controller_type_names();
     if (std::find(names.begin(), names.end(), *type) == names.end()) {
-      reader.fail("type", detail::unknown_name_message(*type, names, "a known type"));
+      reader.fail("type", io::detail::unknown_name_message(*type, names, "a known type"));
     }
     CampaignController c;
     c.label = reader.string("label").value_or(*type);
@@ -281,14 +281,14 @@ std::vector<CampaignController> load_controllers(const toml::table& root, LoadCo
     const toml::node* gains = table.get("gains");
     if (gains == nullptr) {
       sim::Scenario paper = base;
-      override_controller(paper, *type);  // analysis::paper_gains
+      io::override_controller(paper, *type);  // analysis::paper_gains
       c.config = paper.controller;
     } else if (const auto* file = gains->as_string()) {
       const fs::path path = fs::absolute(base_dir / file->get()).lexically_normal();
       std::vector<control::ControllerConfig> configs;
       try {
-        configs = load_gains_file(path, period_s);
-      } catch (const InputError& e) {
+        configs = io::load_gains_file(path, period_s);
+      } catch (const io::InputError& e) {
         if (e.where().line != 0) throw;  // inside the gains file: its own file:line
         reader.fail("gains", e.what());
       }
@@ -302,7 +302,7 @@ std::vector<CampaignController> load_controllers(const toml::table& root, LoadCo
         reader.fail("gains", fmt::format("{} holds {} controller(s) of type '{}' (types: {}); "
                                          "it must hold exactly one",
                                          path.string(), of_type.size(), *type,
-                                         detail::join(types)));
+                                         io::detail::join(types)));
       }
       c.config = of_type.front();
       c.gains_file = path.string();
@@ -312,7 +312,7 @@ std::vector<CampaignController> load_controllers(const toml::table& root, LoadCo
     } else {
       reader.fail("gains", fmt::format("expected a gains file name (\"FILE.json\") or an inline "
                                        "table of gains, got {}",
-                                       detail::type_name(*gains)));
+                                       io::detail::type_name(*gains)));
     }
     if (table.get("gains_from") != nullptr && (gains == nullptr || !gains->is_table())) {
       reader.fail("gains_from", "is written only beside an inline gains table (the resolved "
@@ -333,16 +333,16 @@ std::vector<CampaignController> load_controllers(const toml::table& root, LoadCo
 /// A table under [parameters] or [grid] that holds one of `leaf_keys` is one key's entry;
 /// others are the dotted key's inner tables ([parameters.plant.load.mass_kg] without quotes).
 void collect_leaves(const toml::table& table, const std::string& prefix,
-                    std::string_view leaf_key, const LoadContext& ctx, std::string_view section,
+                    std::string_view leaf_key, const io::detail::LoadContext& ctx, std::string_view section,
                     std::vector<std::pair<std::string, const toml::table*>>& out) {
   for (const auto& [key, node] : table) {
-    const std::string path = detail::join_path(prefix, key.str());
+    const std::string path = io::detail::join_path(prefix, key.str());
     const std::string where = fmt::format("{}.\"{}\"", section, path);
     const auto* sub = node.as_table();
     if (sub == nullptr) {
       ctx.fail(ctx.position(key), std::string(section) + "." + path,
                fmt::format("expected a table [{}] with {} = ..., got {}", where, leaf_key,
-                           detail::type_name(node)));
+                           io::detail::type_name(node)));
     }
     bool leaf = false;
     for (const auto& [inner, value] : *sub) leaf = leaf || !value.is_table();
@@ -356,7 +356,7 @@ void collect_leaves(const toml::table& table, const std::string& prefix,
 
 /// The entries of [parameters] or [grid], each key once, in the order of their keys.
 std::vector<std::pair<std::string, const toml::table*>> leaves_in_file_order(
-    const toml::table& table, std::string_view leaf_key, const LoadContext& ctx,
+    const toml::table& table, std::string_view leaf_key, const io::detail::LoadContext& ctx,
     std::string_view section) {
   std::vector<std::pair<std::string, const toml::table*>> out;
   collect_leaves(table, "", leaf_key, ctx, section, out);
@@ -384,7 +384,7 @@ std::vector<std::pair<std::string, const toml::table*>> leaves_in_file_order(
 
 /// Resolves `key` in the base scenario; an unknown or integer key is an input error here.
 sim::ScenarioField resolve_field(const sim::Scenario& base, const std::string& key,
-                                 const LoadContext& ctx, const std::string& location) {
+                                 const io::detail::LoadContext& ctx, const std::string& location) {
   try {
     return sim::find_scenario_field(base, key);
   } catch (const std::invalid_argument& e) {
@@ -396,9 +396,9 @@ std::string bounds_text(const sim::ScenarioField& field) {
   return fmt::format("{} {}", field.bounds.describe(), field.unit);
 }
 
-analysis::RandomParameter load_parameter(const std::string& key, const toml::table& table,
+campaign::RandomParameter load_parameter(const std::string& key, const toml::table& table,
                                          const sim::Scenario& base, sim::ScenarioField& field,
-                                         LoadContext& ctx) {
+                                         io::detail::LoadContext& ctx) {
   const std::string prefix = fmt::format("parameters.{}", key);
   ctx.remember(prefix, ctx.position(table));
   TableReader reader(table, ctx, prefix);
@@ -407,10 +407,10 @@ analysis::RandomParameter load_parameter(const std::string& key, const toml::tab
   const auto kind = reader.choice("distribution", kDistributionNames);
   if (!kind) {
     reader.fail("distribution",
-                fmt::format("needs distribution = one of: {}", detail::join(kDistributionNames)));
+                fmt::format("needs distribution = one of: {}", io::detail::join(kDistributionNames)));
   }
-  analysis::Distribution d;
-  d.kind = static_cast<analysis::DistributionKind>(*kind);
+  campaign::Distribution d;
+  d.kind = static_cast<campaign::DistributionKind>(*kind);
   const bool relative = reader.boolean("relative").value_or(false);
   sim::Scenario probe = base;  // ref() reaches into a mutable scenario; read a copy
   const double base_value = field.ref(probe);
@@ -434,9 +434,9 @@ analysis::RandomParameter load_parameter(const std::string& key, const toml::tab
                                     kDistributionNames[*kind], name));
     }
   };
-  const bool has_mean = d.kind == analysis::DistributionKind::normal ||
-                        d.kind == analysis::DistributionKind::truncated_normal;
-  const bool has_bounds = d.kind != analysis::DistributionKind::normal;
+  const bool has_mean = d.kind == campaign::DistributionKind::normal ||
+                        d.kind == campaign::DistributionKind::truncated_normal;
+  const bool has_bounds = d.kind != campaign::DistributionKind::normal;
   if (has_mean) {
     d.mean = need("mean");
     d.std_dev = need("std_dev");
@@ -464,10 +464,10 @@ analysis::RandomParameter load_parameter(const std::string& key, const toml::tab
                 fmt::format("must exceed lower: [{:g}, {:g}] {} is empty or inverted", d.lower,
                             d.upper, field.unit));
   }
-  if (d.kind == analysis::DistributionKind::log_uniform && !(d.lower > 0.0)) {
+  if (d.kind == campaign::DistributionKind::log_uniform && !(d.lower > 0.0)) {
     reader.fail("lower", "a log-uniform distribution needs lower > 0");
   }
-  const auto [low, high] = analysis::support(d);
+  const auto [low, high] = campaign::support(d);
   if (!field.bounds.contains(low) || !field.bounds.contains(high)) {
     const bool unbounded = !std::isfinite(low) || !std::isfinite(high);
     reader.fail(has_bounds ? (field.bounds.contains(low) ? "upper" : "lower") : "distribution",
@@ -484,7 +484,7 @@ analysis::RandomParameter load_parameter(const std::string& key, const toml::tab
 
 std::vector<double> load_axis(const std::string& key, const toml::table& table,
                               const sim::Scenario& base, sim::ScenarioField& field,
-                              LoadContext& ctx) {
+                              io::detail::LoadContext& ctx) {
   const std::string prefix = fmt::format("grid.{}", key);
   ctx.remember(prefix, ctx.position(table));
   TableReader reader(table, ctx, prefix);
@@ -510,16 +510,16 @@ std::vector<double> load_axis(const std::string& key, const toml::table& table,
     const auto* array = list->as_array();
     if (array == nullptr) {
       reader.fail("values", fmt::format("expected an array of numbers in {}, got {}", unit,
-                                        detail::type_name(*list)));
+                                        io::detail::type_name(*list)));
     }
     if (array->empty()) reader.fail("values", "the grid axis is empty: give at least one value");
     if (std::cmp_greater(array->size(), kMaxAxisValues)) {
       reader.fail("values", fmt::format("more than {} values", kMaxAxisValues));
     }
     for (const auto& element : *array) {
-      const detail::InputValue v = detail::input_value(element);
-      if ((v.kind != detail::InputValue::Kind::kFloat &&
-           v.kind != detail::InputValue::Kind::kInteger) ||
+      const io::detail::InputValue v = io::detail::input_value(element);
+      if ((v.kind != io::detail::InputValue::Kind::kFloat &&
+           v.kind != io::detail::InputValue::Kind::kInteger) ||
           !std::isfinite(v.number)) {
         ctx.fail(ctx.position(element), prefix + ".values",
                  fmt::format("expected finite numbers in {}, got {}", unit, v.type_name));
@@ -573,12 +573,12 @@ toml::array numbers(const std::vector<double>& values) {
   return array;
 }
 
-/// The gains of `config` as [controller] writes them (scenario_to_toml), without `type`.
+/// The gains of `config` as [controller] writes them (io::scenario_to_toml), without `type`.
 toml::table gains_table(const sim::Scenario& base, const control::ControllerConfig& config) {
   sim::Scenario with = base;
   with.controller = config;
   with.design_plant.reset();
-  toml::table root = detail::scenario_to_table(with);
+  toml::table root = io::detail::scenario_to_table(with);
   toml::table gains = *root["controller"].as_table();
   gains.erase("type");
   return gains;
@@ -594,7 +594,7 @@ std::string resolved_document(const Campaign& c, const std::vector<std::string_v
   campaign.insert("transient_s", c.transient_s);
   campaign.insert("reseed_noise", c.reseed_noise);
   root.insert("campaign", std::move(campaign));
-  root.insert("scenario", detail::scenario_to_table(c.base));
+  root.insert("scenario", io::detail::scenario_to_table(c.base));
   toml::array controllers;
   for (const auto& controller : c.controllers) {
     toml::table entry;
@@ -611,12 +611,12 @@ std::string resolved_document(const Campaign& c, const std::vector<std::string_v
       toml::table entry;
       entry.insert("distribution",
                    std::string(kDistributionNames[static_cast<std::size_t>(p.distribution.kind)]));
-      if (p.distribution.kind == analysis::DistributionKind::normal ||
-          p.distribution.kind == analysis::DistributionKind::truncated_normal) {
+      if (p.distribution.kind == campaign::DistributionKind::normal ||
+          p.distribution.kind == campaign::DistributionKind::truncated_normal) {
         entry.insert("mean", p.distribution.mean);
         entry.insert("std_dev", p.distribution.std_dev);
       }
-      if (p.distribution.kind != analysis::DistributionKind::normal) {
+      if (p.distribution.kind != campaign::DistributionKind::normal) {
         entry.insert("lower", p.distribution.lower);
         entry.insert("upper", p.distribution.upper);
       }
@@ -648,7 +648,7 @@ std::string resolved_document(const Campaign& c, const std::vector<std::string_v
 
 // --- what the values imply together ------------------------------------------------------------------
 
-void check_size(const Campaign& c, const LoadContext& ctx) {
+void check_size(const Campaign& c, const io::detail::LoadContext& ctx) {
   double points = 1.0;
   for (const auto& axis : c.plan.grid) points *= static_cast<double>(axis.values.size());
   const double runs =
@@ -686,12 +686,12 @@ void check_size(const Campaign& c, const LoadContext& ctx) {
   }
 }
 
-std::vector<analysis::MetricColumn> load_metrics(const toml::table& root, LoadContext& ctx,
+std::vector<campaign::MetricColumn> load_metrics(const toml::table& root, io::detail::LoadContext& ctx,
                                                  std::vector<std::string_view>& names) {
-  const auto all = analysis::metric_columns();
+  const auto all = campaign::metric_columns();
   std::vector<std::string_view> valid;
   for (const auto& column : all) valid.push_back(column.name);
-  std::vector<analysis::MetricColumn> chosen(all.begin(), all.end());
+  std::vector<campaign::MetricColumn> chosen(all.begin(), all.end());
   names = valid;
   const toml::node* node = root.get("store");
   if (node == nullptr) return chosen;
@@ -708,7 +708,7 @@ std::vector<analysis::MetricColumn> load_metrics(const toml::table& root, LoadCo
   if (array == nullptr) {
     reader.fail("metrics", fmt::format("expected \"all\" or an array of metric names, got {}; "
                                        "valid names: {}",
-                                       detail::type_name(*metrics), detail::join(valid)));
+                                       io::detail::type_name(*metrics), io::detail::join(valid)));
   }
   if (array->empty()) reader.fail("metrics", "store at least one metric (or \"all\")");
   chosen.clear();
@@ -717,12 +717,12 @@ std::vector<analysis::MetricColumn> load_metrics(const toml::table& root, LoadCo
     const auto* text = element.as_string();
     if (text == nullptr) {
       ctx.fail(ctx.position(element), "store.metrics",
-               fmt::format("expected metric names (strings), got {}", detail::type_name(element)));
+               fmt::format("expected metric names (strings), got {}", io::detail::type_name(element)));
     }
     const auto it = std::find(valid.begin(), valid.end(), text->get());
     if (it == valid.end()) {
       ctx.fail(ctx.position(element), "store.metrics",
-               detail::unknown_name_message(text->get(), valid, "a metric"));
+               io::detail::unknown_name_message(text->get(), valid, "a metric"));
     }
     if (std::find(names.begin(), names.end(), *it) != names.end()) {
       ctx.fail(ctx.position(element), "store.metrics",
@@ -744,13 +744,13 @@ std::vector<analysis::MetricColumn> load_metrics(const toml::table& root, LoadCo
 
 Campaign parse_document(const toml::table& root, const std::string& source_name,
                         const fs::path& base_dir, const CampaignLoadOptions& options) {
-  LoadContext ctx(source_name);
+  io::detail::LoadContext ctx(source_name);
   for (const auto& [key, node] : root) {
     bool known = false;
     for (const auto v : kTopLevel) known = known || v == key.str();
     if (!known) {
       ctx.fail(ctx.position(key), std::string(key.str()),
-               detail::unknown_key_message(key.str(), kTopLevel, "table"));
+               io::detail::unknown_key_message(key.str(), kTopLevel, "table"));
     }
     ctx.remember(std::string(key.str()), ctx.position(key));
   }
@@ -774,7 +774,7 @@ Campaign parse_document(const toml::table& root, const std::string& source_name,
   c.plan.draws = static_cast<std::size_t>(campaign.integer("runs", 1, kMaxDraws).value_or(kDefaultDraws));
   if (options.draws) {
     if (*options.draws < 1 || *options.draws > static_cast<std::size_t>(kMaxDraws)) {
-      throw InputError({"--runs"}, "campaign.runs",
+      throw io::InputError({"--runs"}, "campaign.runs",
                        fmt::format("{} is out of range: must be an integer in [1, {}]",
                                    *options.draws, kMaxDraws));
     }
@@ -782,7 +782,7 @@ Campaign parse_document(const toml::table& root, const std::string& source_name,
   }
   c.plan.seed = static_cast<std::uint64_t>(
       campaign.integer("seed", 0, static_cast<std::int64_t>(sim::limits::kMaxSeed)).value_or(1));
-  c.plan.method = static_cast<analysis::SamplingMethod>(
+  c.plan.method = static_cast<campaign::SamplingMethod>(
       campaign.choice("method", kMethodNames).value_or(0));
   c.transient_s = campaign.number("transient_s", "s").value_or(kDefaultTransient_s);
   if (!(c.transient_s >= 0.0 && c.transient_s < c.base.simulation.duration_s)) {
@@ -836,14 +836,14 @@ Campaign parse_document(const toml::table& root, const std::string& source_name,
 
 Campaign parse_campaign(std::string_view toml_text, const std::string& source_name,
                         const fs::path& base_dir, const CampaignLoadOptions& options) {
-  require_text(toml_text, source_name, "campaign file");
-  const toml::table root = detail::parse_toml(toml_text, source_name);
+  io::require_text(toml_text, source_name, "campaign file");
+  const toml::table root = io::detail::parse_toml(toml_text, source_name);
   // Absolute, so that the resolved copy's paths (CSV profiles, gains files) load from anywhere.
   return parse_document(root, source_name, fs::absolute(base_dir).lexically_normal(), options);
 }
 
 Campaign load_campaign(const fs::path& file, const CampaignLoadOptions& options) {
-  const std::string text = read_text_file(file, "campaign file", kMaxScenarioFileBytes);
+  const std::string text = io::read_text_file(file, "campaign file", io::kMaxScenarioFileBytes);
   return parse_campaign(text, file.string(), file.parent_path().empty() ? "." : file.parent_path(),
                         options);
 }
@@ -868,4 +868,4 @@ sim::Scenario sample_scenario(const Campaign& campaign, std::size_t sample_index
   return scenario;
 }
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

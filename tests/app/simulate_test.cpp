@@ -1,5 +1,5 @@
 // The simulate pipeline: exit codes, and no output at all for invalid input.
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/simulate.hpp"
 
 #include <fstream>
 
@@ -8,7 +8,7 @@
 
 #include "io_test_support.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::app {
 namespace {
 
 TEST(Simulate, InvalidConfigWritesNothingAndExitsWith2) {
@@ -60,4 +60,4 @@ TEST(Simulate, BuiltinOpenLoopRunsWithoutAController) {
 }
 
 }  // namespace
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::app

@@ -1,5 +1,5 @@
 // The MPI engine (campaign_mpi.hpp) over the plug-in's byte-message transport.
-#include "hydrosteer/io/campaign_mpi.hpp"
+#include "hydrosteer/campaign/mpi.hpp"
 
 #include <dlfcn.h>
 
@@ -22,7 +22,7 @@
 #error "HYDROSTEER_MPI_PLUGIN_FILE (the plug-in's file name) is set by src/io/CMakeLists.txt"
 #endif
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 struct MpiWorld::Impl {
   const hydrosteer_mpi_api* api = nullptr;
@@ -42,7 +42,7 @@ constexpr std::size_t kChunkRuns = 4;
 constexpr int kChunksInFlight = 2;
 
 void check(int rc, const char* what) {
-  if (rc != 0) throw OutputError(fmt::format("MPI: {} failed (MPI error code {})", what, rc));
+  if (rc != 0) throw io::OutputError(fmt::format("MPI: {} failed (MPI error code {})", what, rc));
 }
 
 // --- packing: records as bytes (doubles bit for bit) ------------------------------------------
@@ -273,18 +273,18 @@ MpiWorld::~MpiWorld() {
 }
 
 MpiWorld MpiWorld::start() {
-  const detail::PluginSearch search{"HYDROSTEER_MPI_PLUGIN",          HYDROSTEER_MPI_PLUGIN_FILE,
+  const io::detail::PluginSearch search{"HYDROSTEER_MPI_PLUGIN",          HYDROSTEER_MPI_PLUGIN_FILE,
                                     HYDROSTEER_PLUGIN_RELATIVE_DIR,   HYDROSTEER_PLUGIN_INSTALL_DIR,
                                     HYDROSTEER_PLUGIN_BUILD_DIR,      HYDROSTEER_MPI_PLUGIN_ABI_SYMBOL,
                                     HYDROSTEER_MPI_PLUGIN_ABI};
   std::string where;
   std::string tried;
-  void* handle = detail::open_plugin(search, where, tried);
+  void* handle = io::detail::open_plugin(search, where, tried);
   const auto api_of = handle == nullptr ? nullptr
                                         : reinterpret_cast<hydrosteer_mpi_plugin_api_fn>(
                                               ::dlsym(handle, HYDROSTEER_MPI_PLUGIN_API_SYMBOL));
   if (api_of == nullptr) {
-    throw OutputError(fmt::format(
+    throw io::OutputError(fmt::format(
         "this process runs under mpirun, but the MPI plug-in {} could not be loaded (it is "
         "built when CMake finds MPI, and installed in <prefix>/lib/hydrosteer/; "
         "HYDROSTEER_MPI_PLUGIN=FILE names it explicitly); looked in:{}",
@@ -319,4 +319,4 @@ CampaignEngineResult run_campaign_mpi(const MpiWorld& world, const CampaignRunne
   return coordinate(api, world.size(), runner, *store, options);
 }
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

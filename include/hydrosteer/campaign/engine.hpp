@@ -15,10 +15,10 @@
 #include <cstddef>
 #include <functional>
 
-#include "hydrosteer/io/campaign_runner.hpp"
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/runner.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 /// Progress after each stored batch: runs stored in total, the campaign's run count, runs this
 /// invocation stored, seconds since it started.
@@ -47,4 +47,4 @@ struct CampaignEngineResult {
 /// Batch size the engines use for `options` (runs per transaction).
 [[nodiscard]] std::size_t campaign_batch_runs(const CampaignEngineOptions& options) noexcept;
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

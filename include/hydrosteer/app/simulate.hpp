@@ -17,7 +17,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::app {
 
 /// What `simulate` runs without --config: the paper's main result, ABSMC-DO on the nominal
 /// rig without disturbance (Section 4.2.1) with the reproduction's feasible reference.
@@ -27,15 +27,15 @@ struct SimulateRequest {
   std::string config;              ///< file, "-" (stdin) or built-in name; empty: the default
   std::filesystem::path out_dir;   ///< created if missing
   std::string controller;          ///< empty: as the scenario says; else its paper gains
-  MatVersion mat_version = MatVersion::kV5;
+  io::MatVersion mat_version = io::MatVersion::kV5;
   /// Called with each warning text (lines starting "warning: ") as soon as it is known (the
   /// reference's feasibility before the run, the others after it); may be empty.
   std::function<void(const std::string&)> warn = {};
-  std::vector<ScenarioOverride> overrides = {};  ///< --set, applied in order
+  std::vector<io::ScenarioOverride> overrides = {};  ///< --set, applied in order
   /// A gains JSON (`tune`/`reproduce` write one): the controller of the run's type from it
   /// (a file with one controller: that one, which also sets the type). Empty: none.
   std::filesystem::path gains_file = {};
-  TraceFormat traces = TraceFormat::kMat;  ///< summary.json is always written
+  io::TraceFormat traces = io::TraceFormat::kMat;  ///< summary.json is always written
 };
 
 struct SimulateReport {
@@ -49,4 +49,4 @@ struct SimulateReport {
 /// Never throws for bad input or a failed run: the report says what happened.
 [[nodiscard]] SimulateReport simulate(const SimulateRequest& request);
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::app

@@ -15,11 +15,11 @@
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
-#include "hydrosteer/io/scenario_runner.hpp"
-#include "hydrosteer/io/simulate.hpp"
+#include "hydrosteer/app/scenario_runner.hpp"
+#include "hydrosteer/app/simulate.hpp"
 #include "io_test_support.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::app {
 namespace {
 
 std::filesystem::path scenarios_dir() { return testing::source_dir() / "scenarios"; }
@@ -39,7 +39,7 @@ analysis::Experiment reproduction_experiment(const std::string& stem) {
         realistic ? analysis::realistic_scenario(e, csv) : analysis::paper_scenario(e, csv),
         inputs);
   }
-  return analysis::make_experiment(builtin_scenario(stem));
+  return analysis::make_experiment(io::builtin_scenario(stem));
 }
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -54,15 +54,15 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
   for (const auto& file : files) {
     const std::string stem = file.stem().string();
     const analysis::Experiment experiment = reproduction_experiment(stem);
-    for (const auto type : controller_type_names()) {
+    for (const auto type : io::controller_type_names()) {
       SCOPED_TRACE(stem + " / " + std::string(type));
       testing::TempDir dir;
       const SimulateReport report = testing::simulate_all({file.string(), dir.path(), std::string(type)});
       ASSERT_EQ(report.exit_code, 0) << report.text;
-      const CsvTable simulated = read_csv(dir.path() / "trace.csv");
+      const io::CsvTable simulated = io::read_csv(dir.path() / "trace.csv");
 
       sim::Scenario with_type = experiment.scenario();
-      override_controller(with_type, type);
+      io::override_controller(with_type, type);
       analysis::RunOptions traced;
       traced.record_trace = true;
       const analysis::RunOutcome reproduced =
@@ -88,7 +88,7 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
 TEST(OneRunPath, TheShipped422FileDesignsTheControllerOnTheNominalPlant) {
   sim::LoadedInputs inputs;
   sim::Scenario scenario =
-      load_scenario(scenarios_dir() / "paper_4_2_2_uncertain_parameters.toml", &inputs);
+      io::load_scenario(scenarios_dir() / "paper_4_2_2_uncertain_parameters.toml", &inputs);
   ASSERT_TRUE(scenario.design_plant.has_value());
   EXPECT_EQ(scenario.plant.load.mass_kg, 120.0);
   EXPECT_EQ(scenario.design_plant->load.mass_kg, 100.0);
@@ -96,7 +96,7 @@ TEST(OneRunPath, TheShipped422FileDesignsTheControllerOnTheNominalPlant) {
   analysis::idealise(scenario, config);
   scenario.controller = config;
 
-  const RunOutcome outcome = run_scenario(scenario, inputs);
+  const analysis::RunOutcome outcome = run_scenario(scenario, inputs);
   // The same run with a controller built by hand on the nominal plant.
   const analysis::Experiment experiment(scenario, inputs);
   control::AbsmcDo nominal(std::get<control::AbsmcDoGains>(config), analysis::paper_nominal_plant(),
@@ -108,7 +108,7 @@ TEST(OneRunPath, TheShipped422FileDesignsTheControllerOnTheNominalPlant) {
   // part of the scenario.
   sim::Scenario on_truth = scenario;
   on_truth.design_plant.reset();
-  const RunOutcome heavy = run_scenario(on_truth, inputs);
+  const analysis::RunOutcome heavy = run_scenario(on_truth, inputs);
 
   const std::string signal = "controller_input_gain_m_per_s3_V";
   const auto a = outcome.trace->column(signal);
@@ -122,4 +122,4 @@ TEST(OneRunPath, TheShipped422FileDesignsTheControllerOnTheNominalPlant) {
 }
 
 }  // namespace
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::app

@@ -15,14 +15,14 @@
 #include <string_view>
 #include <vector>
 
-#include "hydrosteer/analysis/campaign.hpp"
+#include "hydrosteer/campaign/sampling.hpp"
 #include "hydrosteer/control/controller_config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/scenario.hpp"
 #include "hydrosteer/sim/scenario_fields.hpp"
 
-namespace hydrosteer::io {
+namespace hydrosteer::campaign {
 
 /// One controller of a campaign: every sample runs once with each.
 struct CampaignController {
@@ -42,7 +42,7 @@ struct Campaign {
   sim::Scenario base;
   sim::LoadedInputs inputs;  ///< the base scenario's CSV samples
   std::vector<CampaignController> controllers;
-  analysis::SamplingPlan plan;
+  campaign::SamplingPlan plan;
   /// Resolved fields, parallel to plan.parameter_keys().
   std::vector<sim::ScenarioField> fields;
   double transient_s = 0.5;  ///< metrics "after transient" start here, s
@@ -50,9 +50,9 @@ struct Campaign {
   /// (sensor channels and random force get distinct seeds derived from it); false: the base
   /// scenario's seeds for every sample.
   bool reseed_noise = true;
-  /// What each run stores ([store] metrics), in analysis::metric_columns() order; all of them
+  /// What each run stores ([store] metrics), in campaign::metric_columns() order; all of them
   /// unless the file names some.
-  std::vector<analysis::MetricColumn> metrics;
+  std::vector<campaign::MetricColumn> metrics;
 
   [[nodiscard]] std::size_t run_count() const noexcept {
     return plan.sample_count() * controllers.size();
@@ -80,4 +80,4 @@ struct CampaignLoadOptions {
 /// sim::validate, since a sample can break a cross-field rule.
 [[nodiscard]] sim::Scenario sample_scenario(const Campaign& campaign, std::size_t sample_index);
 
-}  // namespace hydrosteer::io
+}  // namespace hydrosteer::campaign

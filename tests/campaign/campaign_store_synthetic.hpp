@@ -8,14 +8,14 @@
 #include <limits>
 #include <string>
 
-#include "hydrosteer/io/campaign_store.hpp"
+#include "hydrosteer/campaign/store.hpp"
 
 namespace hydrosteer::testing {
 
 /// Parameter keys and metric names chosen to need quoting: dots, an embedded double quote, a
 /// space and an SQL keyword.
-inline io::CampaignLayout synthetic_layout(std::size_t run_count) {
-  io::CampaignLayout layout;
+inline campaign::CampaignLayout synthetic_layout(std::size_t run_count) {
+  campaign::CampaignLayout layout;
   layout.name = "synthetic";
   layout.run_count = run_count;
   layout.parameter_keys = {"plant.load.mass_kg", "valve \"bandwidth\" Hz", "select"};
@@ -30,8 +30,8 @@ inline constexpr std::string_view kSyntheticConfig =
 /// Run `index` of synthetic_layout: every value exactly representable, seeds spread over the
 /// whole uint64 range (about half above 2^63), a NaN and an infinite metric now and then (both
 /// stored as NULL), every status (about 14 % of the runs fail).
-inline io::CampaignRunRecord synthetic_run(std::size_t index) {
-  io::CampaignRunRecord run;
+inline campaign::CampaignRunRecord synthetic_run(std::size_t index) {
+  campaign::CampaignRunRecord run;
   run.run_index = index;
   run.sample_index = index / 2;
   run.controller_index = index % 2;

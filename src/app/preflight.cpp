@@ -1,0 +1,73 @@
+#include "hydrosteer/app/preflight.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace hydrosteer::app {
+
+namespace {
+
+std::string describe_seconds(double s) {
+  if (s < 1.0) return fmt::format("{:.2g} s", s);
+  if (s < 120.0) return fmt::format("{:.3g} s", s);
+  if (s < 7200.0) return fmt::format("{:.3g} min", s / 60.0);
+  return fmt::format("{:.3g} h", s / 3600.0);
+}
+
+}  // namespace
+
+analysis::Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
+  try {
+    return analysis::preflight(scenario, inputs);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError({scenario.name}, "", e.what());  // settings the assembly rejects
+  }
+}
+
+void require_budget(const analysis::ScenarioBudget& budget, const io::KeyPositions& where) {
+  if (budget.run.fits()) return;
+  const auto& e = budget.run.errors.front();
+  throw io::InputError(where.locate(e.key), e.key, e.message);
+}
+
+std::string describe_budget(const analysis::ScenarioBudget& b, const io::KeyPositions* where) {
+  const auto& r = b.run;
+  if (!r.fits()) {
+    const auto& e = r.errors.front();
+    return where != nullptr
+               ? fmt::format("  REFUSED by simulate: {}: {}: {}\n",
+                             where->locate(e.key).describe(), e.key, e.message)
+               : fmt::format("  REFUSED by simulate: {}: {}\n", e.key, e.message);
+  }
+  return fmt::format(
+      "  trace                                        {:.0f} rows x {} columns\n"
+      "  trace in memory (budget {})           {:>10}\n"
+      "  trace.csv (at most) + trace.mat on disk      {:>10} + {}\n"
+      "  plant sub-steps                              {:.4g}{}\n"
+      "  estimated run time on this machine           {:>10}{}\n",
+      r.trace_rows, r.trace_columns, sim::describe_bytes(r.max_trace_bytes),
+      sim::describe_bytes(r.trace_bytes), sim::describe_bytes(r.csv_bytes_max),
+      sim::describe_bytes(r.mat_bytes), r.plant_substeps_min,
+      r.plant_substeps_max > r.plant_substeps_min
+          ? fmt::format(" (up to {:.4g} if every period needs max_plant_substeps)",
+                        r.plant_substeps_max)
+          : std::string(),
+      describe_seconds(b.estimated_seconds),
+      b.estimated_seconds_max > b.estimated_seconds
+          ? fmt::format(" (up to {})", describe_seconds(b.estimated_seconds_max))
+          : std::string());
+}
+
+std::string feasibility_warning(const analysis::Preflight& p) {
+  if (!p.assessed || p.feasibility.feasible) return {};
+  std::string text =
+      "warning: the reference is INFEASIBLE for this plant (the finding of `hydrosteer check`); "
+      "running anyway: the tracking error will be set by the valve, not by the controller\n";
+  for (const auto& line : p.feasibility.findings) {
+    if (line.rfind("FAIL", 0) == 0) text += "warning:   " + line + "\n";
+  }
+  return text;
+}
+
+}  // namespace hydrosteer::app
