@@ -16,6 +16,7 @@ const char* to_string(RunStatus status) noexcept {
     case RunStatus::kNonFiniteState: return "non_finite_state";
     case RunStatus::kDiverged: return "diverged";
     case RunStatus::kIntegratorFailure: return "integrator_failure";
+    case RunStatus::kInterrupted: return "interrupted";
   }
   return "unknown";
 }
@@ -138,38 +139,49 @@ Simulator::Sample Simulator::sample(std::int64_t k, const model::PlantState& sta
                 reference_->at(k)};
 }
 
-RunStatus Simulator::step(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
-  if (!integrate_period(state, k, actuator_delay_.push(voltage_V))) {
+RunStatus Simulator::step(Simulator& source, model::PlantState& state, std::int64_t k,
+                          double voltage_V) noexcept {
+  if (!delays_inside_period()) {
+    // The path of a rig without delays inside the period: the model's own period integration.
+    if (!source.advance_plant_immediate(state, k, voltage_V)) {
+      return RunStatus::kIntegratorFailure;
+    }
+    return source.check(state);
+  }
+  if (!integrate_delayed(source, state, k, actuator_delay_.push(voltage_V))) {
     return RunStatus::kIntegratorFailure;
   }
-  return check(state);
+  return source.check(state);
 }
 
 bool Simulator::advance_plant(model::PlantState& state, std::int64_t k, double voltage_V) noexcept {
-  return integrate_period(state, k, ActuatorDelayLine::Held{voltage_V, voltage_V, 0.0});
+  if (!sensors_.has_taps()) return advance_plant_immediate(state, k, voltage_V);
+  return integrate_delayed(*this, state, k, ActuatorDelayLine::Held{voltage_V, voltage_V, 0.0});
 }
 
-bool Simulator::integrate_period(model::PlantState& state, std::int64_t k,
-                                 const ActuatorDelayLine::Held& held) noexcept {
+bool Simulator::integrate_delayed(Simulator& source, model::PlantState& state,
+                                  std::int64_t k, const ActuatorDelayLine::Held& held) noexcept {
   const double tc = settings_.control_period_s;
   const bool split = held.switch_offset_s > 0.0;
-  if (settings_.integrator == PlantIntegrator::kCvode) {
-    if (!split) return integrate_segment_cvode(state, k, 0.0, tc, held.after_V);
-    return integrate_segment_cvode(state, k, 0.0, held.switch_offset_s, held.before_V) &&
-           integrate_segment_cvode(state, k, held.switch_offset_s, tc, held.after_V);
+  if (source.settings_.integrator == PlantIntegrator::kCvode) {
+    if (!split) return integrate_segment_cvode(source, state, k, 0.0, tc, held.after_V);
+    return integrate_segment_cvode(source, state, k, 0.0, held.switch_offset_s, held.before_V) &&
+           integrate_segment_cvode(source, state, k, held.switch_offset_s, tc, held.after_V);
   }
   if (split) {
-    integrate_segment(state, k, 0.0, held.switch_offset_s, held.before_V);
-    integrate_segment(state, k, held.switch_offset_s, tc, held.after_V);
+    integrate_segment(source, state, k, 0.0, held.switch_offset_s, held.before_V);
+    integrate_segment(source, state, k, held.switch_offset_s, tc, held.after_V);
   } else {
-    integrate_segment(state, k, 0.0, tc, held.after_V);
+    integrate_segment(source, state, k, 0.0, tc, held.after_V);
   }
   return true;
 }
 
-bool Simulator::integrate_segment_cvode(model::PlantState& state, std::int64_t k, double begin_s,
-                                        double end_s, double voltage_V) noexcept {
-  const double t_k = static_cast<double>(k) * settings_.control_period_s;
+bool Simulator::integrate_segment_cvode(Simulator& source, model::PlantState& state,
+                                        std::int64_t k, double begin_s, double end_s,
+                                        double voltage_V) noexcept {
+  const double tc = settings_.control_period_s;
+  const double t_k = static_cast<double>(k) * tc;
   const model::PlantInput held{voltage_V, 0.0};
   // Stop at each tap instant inside the segment, in time order (at most one per channel).
   double from_s = begin_s;
@@ -179,12 +191,10 @@ bool Simulator::integrate_segment_cvode(model::PlantState& state, std::int64_t k
       const double tap = sensors_.tap_offset_s(c);
       if (tap > from_s && tap < next_s) next_s = tap;
     }
-    const double t1 = next_s == settings_.control_period_s
-                          ? static_cast<double>(k + 1) * settings_.control_period_s
-                          : t_k + next_s;
-    const bool ok = reference_integrator_->advance(plant_, disturbance_, state, t_k + from_s, t1,
-                                                   voltage_V);
-    plant_.constrain(state, held);
+    const double t1 = next_s == tc ? static_cast<double>(k + 1) * tc : t_k + next_s;
+    const bool ok = source.reference_integrator_->advance(source.plant_, source.disturbance_, state,
+                                                         t_k + from_s, t1, voltage_V);
+    source.plant_.constrain(state, held);
     if (!ok) return false;
     for (std::size_t c = 0; c < Sensors::kChannels; ++c) {
       const double tap = sensors_.tap_offset_s(c);
@@ -195,24 +205,24 @@ bool Simulator::integrate_segment_cvode(model::PlantState& state, std::int64_t k
   }
 }
 
-void Simulator::integrate_segment(model::PlantState& state, std::int64_t k, double begin_s,
-                                  double end_s, double voltage_V) noexcept {
+void Simulator::integrate_segment(Simulator& source, model::PlantState& state, std::int64_t k,
+                                  double begin_s, double end_s, double voltage_V) noexcept {
   const double tc = settings_.control_period_s;
   double step_start = 0.0;
-  const auto rate = [this, voltage_V, &step_start](double t,
-                                                   const model::PlantState& x) noexcept {
-    return stage_rate(t, step_start, x, voltage_V);
+  const auto rate = [&source, voltage_V, &step_start](double t,
+                                                     const model::PlantState& x) noexcept {
+    return source.stage_rate(t, step_start, x, voltage_V);
   };
   const model::PlantInput held{voltage_V, 0.0};
-  plant_.constrain(state, held);  // static valve: the spool takes the new command at t_k
-  const int per_period = substeps_for(state, voltage_V);
+  source.plant_.constrain(state, held);  // static valve: the spool takes the new voltage here
+  const int per_period = source.substeps_for(state, voltage_V);
   // A whole period: N_k sub-steps of T/N_k. A part of one (the actuator's switch splits the
   // period): the same step length or shorter, at least one sub-step.
   const bool whole = begin_s == 0.0 && end_s == tc;
   const int n = whole ? per_period
                       : std::max(1, static_cast<int>(std::ceil(per_period * (end_s - begin_s) / tc)));
   const double h = whole ? tc / n : (end_s - begin_s) / n;
-  const bool euler = settings_.integrator == PlantIntegrator::kEuler;
+  const bool euler = source.settings_.integrator == PlantIntegrator::kEuler;
   const bool taps = sensors_.has_taps();
   for (int j = 0; j < n; ++j) {
     // Sub-step start time from integer indices: t = t_k + begin + j h, no accumulation.
@@ -227,19 +237,14 @@ void Simulator::integrate_segment(model::PlantState& state, std::int64_t k, doub
         tapped = tapped || (tap > offset && tap <= offset_end);
       }
     }
-    if (!tapped) {
-      state = euler ? euler_step(rate, t, state, h) : rk4_step(rate, t, state, h);
-      plant_.constrain(state, held);
-      continue;
-    }
-    // The same step with its first slope kept, and the slope at its end (the left limit of the
-    // force): the two slopes and two states of RK4's cubic Hermite dense output.
+    // The step with its first slope kept, and (where a tap falls in it) the slope at its end
+    // (the left limit of the force): the two slopes and two states of RK4's cubic Hermite
+    // dense output.
     const model::PlantState x0 = state;
     const model::PlantState f0 = rate(t, x0);
     state = euler ? euler_step_from(x0, h, f0) : rk4_step_from(rate, t, x0, h, f0);
-    plant_.constrain(state, held);
-    const model::PlantState f1 = rate(t + h, state);
-    record_taps(offset, offset_end, h, x0, f0, state, f1);
+    source.plant_.constrain(state, held);
+    if (tapped) record_taps(offset, offset_end, h, x0, f0, state, rate(t + h, state));
   }
 }
 
@@ -262,86 +267,138 @@ void Simulator::record_taps(double offset_s, double offset_end_s, double h,
   }
 }
 
-void Simulator::step_lockstep(std::span<Simulator* const> simulators,
-                              std::span<RunCursor* const> cursors,
-                              std::span<RunStatus> statuses) noexcept {
-  const std::size_t count = simulators.size();
-  // What advance_plant does for one run, for the RK4 runs of the group together: each lane is
-  // one run with its own plant, force, period, sub-step count and state.
-  struct Lane {
-    Simulator* simulator;
-    model::PlantState* state;
-    std::size_t index;
-    std::int64_t k;
-    double voltage_V;
-    double tc;
-    double h;
-    int substeps;
-  };
-  std::array<Lane, kMaxLockstepRuns> lanes;
-  std::size_t lane_count = 0;
-  int most_substeps = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    Simulator& s = *simulators[i];
-    RunCursor& c = *cursors[i];
-    // A run with delays inside the period (actuator switch, sensor taps) steps alone.
-    if (s.settings_.integrator != PlantIntegrator::kRk4 || lane_count == kMaxLockstepRuns ||
-        s.delays_inside_period()) {
-      statuses[i] = s.step(c.state, c.next_tick, c.held_voltage_V);
-      continue;
-    }
-    const model::PlantInput held{c.held_voltage_V, 0.0};
-    s.plant_.constrain(c.state, held);  // as advance_plant: the spool takes the new command
-    const int n = s.substeps_for(c.state, c.held_voltage_V);
-    const double tc = s.settings_.control_period_s;
-    lanes[lane_count++] = Lane{&s, &c.state, i, c.next_tick, c.held_voltage_V, tc, tc / n, n};
-    most_substeps = n > most_substeps ? n : most_substeps;
+bool Simulator::advance_plant_immediate(model::PlantState& state, std::int64_t k,
+                                        double voltage_V) noexcept {
+  if (settings_.integrator == PlantIntegrator::kCvode) {
+    const double tc = settings_.control_period_s;
+    const bool ok = reference_integrator_->advance(plant_, disturbance_, state,
+                                                   static_cast<double>(k) * tc,
+                                                   static_cast<double>(k + 1) * tc, voltage_V);
+    plant_.constrain(state, model::PlantInput{voltage_V, 0.0});
+    return ok;
   }
-  std::array<model::PlantState, kMaxLockstepRuns> k1;
-  std::array<model::PlantState, kMaxLockstepRuns> k2;
-  std::array<model::PlantState, kMaxLockstepRuns> k3;
-  std::array<model::PlantState, kMaxLockstepRuns> k4;
-  std::array<double, kMaxLockstepRuns> t;
+  std::array<PeriodLane, 1> lane{lane_for(state, k, voltage_V)};
+  integrate_period(lane, 1);
+  return true;
+}
+
+Simulator::PeriodLane Simulator::lane_for(model::PlantState& state, std::int64_t k,
+                                          double voltage_V) const noexcept {
+  plant_.constrain(state, model::PlantInput{voltage_V, 0.0});  // the spool takes u_k at t_k
+  const int n = substeps_for(state, voltage_V);
+  const double tc = settings_.control_period_s;
+  return PeriodLane{this, &state, k, voltage_V, tc, tc / n, n,
+                    settings_.integrator == PlantIntegrator::kEuler};
+}
+
+template <std::size_t N>
+void Simulator::integrate_period(std::array<PeriodLane, N>& lanes, std::size_t count) noexcept {
+  int most_substeps = 0;
+  for (std::size_t l = 0; l < count; ++l) {
+    most_substeps = lanes[l].substeps > most_substeps ? lanes[l].substeps : most_substeps;
+  }
+  // RK4's stages as rk4_step takes them (integrators.hpp: the same parts, the same operations),
+  // Euler's one stage as euler_step takes it; each lane with its own plant, force and period.
+  std::array<model::PlantState, N> k1;
+  std::array<model::PlantState, N> k2;
+  std::array<model::PlantState, N> k3;
+  std::array<model::PlantState, N> k4;
+  std::array<double, N> t{};
   for (int j = 0; j < most_substeps; ++j) {
     // A lane whose period needs fewer sub-steps than another's is done after its own.
-    const auto active = [&](const Lane& lane) { return j < lane.substeps; };
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
+    const auto active = [j](const PeriodLane& lane) { return j < lane.substeps; };
+    const auto rk4_active = [&](const PeriodLane& lane) { return active(lane) && !lane.euler; };
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
       if (!active(lane)) continue;
-      // As advance_plant: t = t_k + j h from integer indices; the step starts there.
-      t[l] = static_cast<double>(lane.k) * lane.tc + static_cast<double>(j) * lane.h;
+      // Sub-step start time from integer indices: t = t_k + j h, no accumulation.
+      t[l] = static_cast<double>(lane.k) * lane.control_period_s +
+             static_cast<double>(j) * lane.substep_s;
       k1[l] = lane.simulator->stage_rate(t[l], t[l], *lane.state, lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
-      if (!active(lane)) continue;
-      k2[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 1), t[l],
-                                         rk4::stage_state(*lane.state, lane.h, 1, k1[l]),
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
+      if (!rk4_active(lane)) continue;
+      k2[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.substep_s, 1), t[l],
+                                         rk4::stage_state(*lane.state, lane.substep_s, 1, k1[l]),
                                          lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
-      if (!active(lane)) continue;
-      k3[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 2), t[l],
-                                         rk4::stage_state(*lane.state, lane.h, 2, k2[l]),
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
+      if (!rk4_active(lane)) continue;
+      k3[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.substep_s, 2), t[l],
+                                         rk4::stage_state(*lane.state, lane.substep_s, 2, k2[l]),
                                          lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
-      if (!active(lane)) continue;
-      k4[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.h, 3), t[l],
-                                         rk4::stage_state(*lane.state, lane.h, 3, k3[l]),
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
+      if (!rk4_active(lane)) continue;
+      k4[l] = lane.simulator->stage_rate(rk4::stage_time(t[l], lane.substep_s, 3), t[l],
+                                         rk4::stage_state(*lane.state, lane.substep_s, 3, k3[l]),
                                          lane.voltage_V);
     }
-    for (std::size_t l = 0; l < lane_count; ++l) {
-      const Lane& lane = lanes[l];
+    for (std::size_t l = 0; l < count; ++l) {
+      const PeriodLane& lane = lanes[l];
       if (!active(lane)) continue;
-      *lane.state = rk4::combine(*lane.state, lane.h, k1[l], k2[l], k3[l], k4[l]);
-      lane.simulator->plant_.constrain(*lane.state, model::PlantInput{lane.voltage_V, 0.0});
+      model::PlantState& x = *lane.state;
+      x = lane.euler ? model::PlantState(x + lane.substep_s * k1[l])
+                     : rk4::combine(x, lane.substep_s, k1[l], k2[l], k3[l], k4[l]);
+      lane.simulator->plant_.constrain(x, model::PlantInput{lane.voltage_V, 0.0});
     }
   }
-  for (std::size_t l = 0; l < lane_count; ++l) {
-    statuses[lanes[l].index] = lanes[l].simulator->check(*lanes[l].state);
+}
+
+// --- Stepper ---------------------------------------------------------------------------------
+
+Stepper::Stepper(Simulator& simulator) noexcept
+    : simulator_(&simulator), state_(simulator.start()) {}
+
+Stepper::Stepper(Simulator& simulator, std::int64_t k, const model::PlantState& state) noexcept
+    : simulator_(&simulator), state_(state), tick_(k) {}
+
+RunStatus Stepper::advance(Simulator& plant) noexcept {
+  if (stopped()) return status_;
+  return conclude(simulator_->step(plant, state_, tick_, held_V_));
+}
+
+RunStatus Stepper::conclude(RunStatus status) noexcept {
+  if (status == RunStatus::kCompleted) {
+    ++tick_;
+    return status;
+  }
+  status_ = status;
+  result_.status = status;
+  // An integrator failure stops at the last good instant; a bad state at the instant it was
+  // reached.
+  if (status != RunStatus::kIntegratorFailure) {
+    result_.stop_time_s =
+        static_cast<double>(tick_ + 1) * simulator_->settings().control_period_s;
+  }
+  result_.final_state = state_;
+  return status;
+}
+
+void Stepper::advance_together(std::span<Stepper* const> steppers) noexcept {
+  constexpr std::size_t kLanes = Simulator::kMaxLockstepRuns;
+  std::array<Simulator::PeriodLane, kLanes> lanes;
+  std::array<Stepper*, kLanes> owners;
+  std::size_t count = 0;
+  for (Stepper* stepper : steppers) {
+    if (stepper->stopped()) continue;
+    Simulator& s = *stepper->simulator_;
+    // A run with delays inside the period (actuator switch, sensor taps) steps alone.
+    if (s.settings_.integrator == PlantIntegrator::kCvode || count == kLanes ||
+        s.delays_inside_period()) {
+      (void)stepper->advance();
+      continue;
+    }
+    lanes[count] = s.lane_for(stepper->state_, stepper->tick_, stepper->held_V_);
+    owners[count] = stepper;
+    ++count;
+  }
+  Simulator::integrate_period(lanes, count);
+  for (std::size_t l = 0; l < count; ++l) {
+    (void)owners[l]->conclude(owners[l]->simulator_->check(owners[l]->state_));
   }
 }
 

@@ -1,6 +1,7 @@
 #include "hydrosteer/rt/loop.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -39,6 +40,7 @@ TEST(RealTimeLoop, TheSimBackendRecordsExactlyWhatTheSimulatorRecords) {
   ASSERT_TRUE(offline.run(offline_controller, expected).ok());
   // Real time: the same plant behind the sim backend, the same controller type.
   SimBackend backend(testing::make_simulator(scenario));
+  bring_up(backend);
   control::AbsmcDo controller(control::AbsmcDoGains{}, scenario.plant, kPeriod);
   SupervisorSettings relaxed;
   relaxed.max_stall_s = 100.0;  // a scheduling stall must not override the controller here
@@ -68,6 +70,7 @@ TEST(RealTimeLoop, ATickAllocatesNothingAndKeepsTheAbsoluteSchedule) {
   const sim::Reference reference = testing::make_reference(scenario);
   SimBackend backend(testing::make_simulator(scenario));
   FaultInjector<SimBackend> hardware(backend, {}, kPeriod);
+  bring_up(hardware);
   control::Proportional controller({}, 1.0e-3);
   Supervisor supervisor({}, testing::plant_of(scenario), kPeriod, 0.0);
   SpscRing<LogRecord> records(1024);
@@ -118,6 +121,9 @@ struct StallingBackend {
     return {};
   }
   double safe_voltage() const noexcept { return 0.0; }
+  void configure() {}
+  void activate() {}
+  void deactivate() noexcept {}
 };
 static_assert(HardwareInterface<StallingBackend>);
 
@@ -177,6 +183,21 @@ TEST(RealTimeLoop, StopSafelyPolicyEndsTheRunWithTheValveSafe) {
   EXPECT_LE(run.result.last_tick, 10);
   EXPECT_NE(run.supervisor.reasons() & kReasonOverrun, 0u);
   EXPECT_EQ(run.backend.last_written, 0.0);  // the stop write
+}
+
+TEST(RealTimeLoop, StopSafelyReportsTheLatchedStateInRtStats) {
+  // Issue 22 item 8: rt_stats.json said state running, reasons_seen none, while its history
+  // showed the overrun latch (the last record was pushed before the policy latched).
+  const StallRun run = run_with_stall(OverrunPolicy::kStopSafely, 1.0);
+  ASSERT_FALSE(run.records.empty());
+  EXPECT_EQ(run.records.back().supervisor_state, static_cast<std::uint8_t>(SupervisorState::kSafe));
+  RunStatistics stats;  // as the writer keeps it: from the last record
+  stats.supervisor_state = run.records.back().supervisor_state;
+  stats.supervisor_reasons = run.records.back().supervisor_reasons;
+  const nlohmann::json j =
+      nlohmann::json::parse(rt_stats_json(RunDescription{}, run.result, stats, {}, {}));
+  EXPECT_EQ(j["faults"]["supervisor"]["state"], "safe") << j["faults"].dump();
+  EXPECT_EQ(j["faults"]["supervisor"]["reasons_seen"], "overrun") << j["faults"].dump();
 }
 
 TEST(RealTimeLoop, AStopRequestEndsTheLoopAndMakesTheValveSafe) {

@@ -116,13 +116,14 @@ std::vector<Tick> drive(const Rig& rig, const std::function<double(double)>& com
   Simulator simulator(model::Plant{p}, SineReference{0.0, 1.0, 0.0}, Disturbance{}, rig.sensors,
                       rig.actuator, settings, cvode::make_integrator);
   std::vector<Tick> out;
-  model::PlantState x = simulator.start();
+  Stepper stepper(simulator);
   for (std::int64_t k = 0;; ++k) {
-    const Simulator::Sample s = simulator.sample(k, x);
-    out.push_back({x, s.measurement});
+    const Simulator::Sample s = stepper.sample();
+    out.push_back({stepper.state(), s.measurement});
     if (k == simulator.period_count()) break;
     const double t = static_cast<double>(k) * rig.period_s;
-    EXPECT_EQ(simulator.step(x, k, simulator.actuate_command(command(t))), RunStatus::kCompleted);
+    (void)stepper.actuate(command(t));
+    EXPECT_EQ(stepper.advance(), RunStatus::kCompleted);
   }
   return out;
 }
@@ -353,11 +354,13 @@ TEST(FractionalLatency, TheDelayLinesArePartOfTheLoopMemory) {
   Simulator simulator(model::Plant{model::PlantParameters{}}, SineReference{0.0, 1.0, 0.0},
                       Disturbance{}, sensors, actuator, settings);
   EXPECT_EQ(simulator.sensor_memory_size(), 2U + 2U + 2U);
-  model::PlantState x = simulator.start();
+  Stepper stepper(simulator);
   for (std::int64_t k = 0; k < 5; ++k) {
-    (void)simulator.sample(k, x);
-    ASSERT_EQ(simulator.step(x, k, 0.5 * static_cast<double>(k)), RunStatus::kCompleted);
+    (void)stepper.sample();
+    stepper.hold(0.5 * static_cast<double>(k));
+    ASSERT_EQ(stepper.advance(), RunStatus::kCompleted);
   }
+  const model::PlantState x = stepper.state();
   ASSERT_EQ(simulator.sensor_memory_size(), 6U);
   std::array<double, 6> memory{};
   simulator.read_sensor_memory(memory);
@@ -379,9 +382,9 @@ namespace hydrosteer::sim {
 namespace {
 
 TEST(FractionalLatency, AStepOnATwinSimulatorCarriesTheDelayLinesAcross) {
-  // The rt sim backend integrates some periods on a twin (its supply-loss plant) while the main
-  // simulator samples: with the step memory handed across, a twin of the same plant gives the
-  // run of one simulator alone, bit for bit.
+  // The rt sim backend integrates some periods with a twin's plant (its supply-loss rig) while
+  // its own simulator samples: the delay line and the taps stay the run's, so a twin of the
+  // same plant gives the run of one simulator alone, bit for bit.
   SensorParameters sensors = exact_sensors();
   sensors.position.delay_s = 1.3e-3;
   ActuatorParameters actuator{-10.0, 10.0, 0, 1.5e-3};
@@ -396,21 +399,15 @@ TEST(FractionalLatency, AStepOnATwinSimulatorCarriesTheDelayLinesAcross) {
   Simulator alone = make();
   Simulator main = make();
   Simulator twin = make();
-  model::PlantState a = alone.start();
-  model::PlantState b = main.start();
-  (void)twin.start();
+  Stepper a(alone);
+  Stepper b(main);
   for (std::int64_t k = 0; k < 40; ++k) {
-    ASSERT_EQ(alone.sample(k, a).measurement.position_m, main.sample(k, b).measurement.position_m)
-        << k;
-    ASSERT_EQ(alone.step(a, k, command(k)), RunStatus::kCompleted);
-    if (k >= 12 && k < 20) {  // these periods on the twin
-      twin.take_step_memory(main);
-      ASSERT_EQ(twin.step(b, k, command(k)), RunStatus::kCompleted);
-      main.take_step_memory(twin);
-    } else {
-      ASSERT_EQ(main.step(b, k, command(k)), RunStatus::kCompleted);
-    }
-    ASSERT_EQ(a, b) << k;
+    ASSERT_EQ(a.sample().measurement.position_m, b.sample().measurement.position_m) << k;
+    a.hold(command(k));
+    b.hold(command(k));
+    ASSERT_EQ(a.advance(), RunStatus::kCompleted);
+    ASSERT_EQ(k >= 12 && k < 20 ? b.advance(twin) : b.advance(), RunStatus::kCompleted);
+    ASSERT_EQ(a.state(), b.state()) << k;
   }
 }
 
