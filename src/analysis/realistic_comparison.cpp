@@ -11,12 +11,14 @@ namespace hydrosteer::analysis {
 
 std::vector<RealisticController> realistic_controllers() {
   const std::vector<std::string> feedforward{"velocity_feedforward_V_s_per_m",
-                                             "acceleration_feedforward_V_s2_per_m"};
+                                             "acceleration_feedforward_V_s2_per_m",
+                                             "predictor_latency_s"};
+  const std::vector<std::string> predictor{"predictor_latency_s"};
   return {
       {"PID", control::PidGains{}, feedforward},
-      {"PID+FF", control::PidGains{}, {}},
-      {"ABC", control::AbcGains{}, {}},
-      {"ABSMC-DO", control::AbsmcDoGains{}, {}},
+      {"PID+FF", control::PidGains{}, predictor},
+      {"ABC", control::AbcGains{}, predictor},
+      {"ABSMC-DO", control::AbsmcDoGains{}, predictor},
       {"ARC-LESO", control::ArcLesoGains{}, {}},  // its defaults describe this rig (latency 1)
   };
 }

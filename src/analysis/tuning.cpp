@@ -209,6 +209,10 @@ struct SearchedGain {
 template <class Gains>
 struct Searched;
 
+/// The measurement predictor's horizon D_a is searched on [0, 3 ms] (linear: 0 is "off"):
+/// U's actuator latency is 0-2 ms (docs/experiments.md, "Robust control over U").
+constexpr double kMaxSearchedLatency_s = 3.0e-3;
+
 /// Proportional: the valve loop's velocity gain spans decades; beyond ~5000 V/m the
 /// discrete loop at 1 kHz turns oscillatory.
 template <>
@@ -227,13 +231,14 @@ struct Searched<control::ProportionalGains> {
 template <>
 struct Searched<control::PidGains> {
   using G = control::PidGains;
-  static constexpr std::array<SearchedGain<G>, 5> gains{{
+  static constexpr std::array<SearchedGain<G>, 6> gains{{
       {"proportional_V_per_m", &G::proportional_V_per_m, 10.0, 5000.0, true},
       {"integral_V_per_m_s", &G::integral_V_per_m_s, 1.0, 1.0e6, true},
       {"derivative_V_s_per_m", &G::derivative_V_s_per_m, 1.0e-3, 20.0, true},
       {"velocity_feedforward_V_s_per_m", &G::velocity_feedforward_V_s_per_m, 1.0, 1000.0, true},
       {"acceleration_feedforward_V_s2_per_m", &G::acceleration_feedforward_V_s2_per_m, 1.0e-3,
        10.0, true},
+      {"predictor_latency_s", &G::predictor_latency_s, 0.0, kMaxSearchedLatency_s, false},
   }};
 };
 
@@ -242,12 +247,13 @@ struct Searched<control::PidGains> {
 template <>
 struct Searched<control::AbcGains> {
   using G = control::AbcGains;
-  static constexpr std::array<SearchedGain<G>, 5> gains{{
+  static constexpr std::array<SearchedGain<G>, 6> gains{{
       {"k1_per_s", &G::k1_per_s, 5.0, 2000.0, true},
       {"k2_per_s", &G::k2_per_s, 5.0, 2000.0, true},
       {"k3_per_s", &G::k3_per_s, 5.0, 2000.0, true},
       {"disturbance_adaptation_per_s2", &G::disturbance_adaptation_per_s2, 10.0, 1.0e6, true},
       {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 50.0, 3000.0, true},
+      {"predictor_latency_s", &G::predictor_latency_s, 0.0, kMaxSearchedLatency_s, false},
   }};
 };
 
@@ -256,7 +262,7 @@ struct Searched<control::AbcGains> {
 template <>
 struct Searched<control::AbsmcDoGains> {
   using G = control::AbsmcDoGains;
-  static constexpr std::array<SearchedGain<G>, 9> gains{{
+  static constexpr std::array<SearchedGain<G>, 10> gains{{
       {"k1_per_s", &G::k1_per_s, 5.0, 2000.0, true},
       {"k2_per_s", &G::k2_per_s, 5.0, 2000.0, true},
       {"k3_per_s", &G::k3_per_s, 5.0, 2000.0, true},
@@ -266,19 +272,22 @@ struct Searched<control::AbsmcDoGains> {
       {"beta1_per_s", &G::beta1_per_s, 100.0, 2.0e4, true},
       {"beta2", &G::beta2, 1.0, 1.0e6, true},
       {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 50.0, 3000.0, true},
+      {"predictor_latency_s", &G::predictor_latency_s, 0.0, kMaxSearchedLatency_s, false},
   }};
 };
 
 /// ARC-LESO: the feedback gain, the observer bandwidth, the robust term's amplitude and the
-/// adaptation rate; the robust width, the projection box and the latency are design choices.
+/// two adaptation rates (velocity gain, extra lag); the robust width, the projection boxes,
+/// the spool model and the latency are design choices.
 template <>
 struct Searched<control::ArcLesoGains> {
   using G = control::ArcLesoGains;
-  static constexpr std::array<SearchedGain<G>, 4> gains{{
-      {"position_gain_per_s", &G::position_gain_per_s, 5.0, 400.0, true},
+  static constexpr std::array<SearchedGain<G>, 5> gains{{
+      {"position_gain_per_s", &G::position_gain_per_s, 2.0, 400.0, true},
       {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 20.0, 2000.0, true},
       {"robust_gain_m_per_s", &G::robust_gain_m_per_s, 1.0e-5, 0.05, true},
       {"adaptation_rate_per_s", &G::adaptation_rate_per_s, 1.0e-2, 50.0, true},
+      {"lag_adaptation_rate_per_s", &G::lag_adaptation_rate_per_s, 0.1, 300.0, true},
   }};
 };
 
@@ -347,7 +356,12 @@ control::ControllerConfig with_point(const control::ControllerConfig& config,
 
 std::vector<std::string> held_by_default(const control::ControllerConfig& config) {
   if (std::holds_alternative<control::PidGains>(config)) {
-    return {"velocity_feedforward_V_s_per_m", "acceleration_feedforward_V_s2_per_m"};
+    return {"velocity_feedforward_V_s_per_m", "acceleration_feedforward_V_s2_per_m",
+            "predictor_latency_s"};
+  }
+  if (std::holds_alternative<control::AbcGains>(config) ||
+      std::holds_alternative<control::AbsmcDoGains>(config)) {
+    return {"predictor_latency_s"};
   }
   return {};
 }

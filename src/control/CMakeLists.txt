@@ -6,6 +6,8 @@ hydrosteer_add_component(control
   abc.cpp
   absmc_do.cpp
   arc_leso.cpp
+  command_path.cpp
+  measurement_predictor.cpp
   state_estimator.cpp
   stability_certificate.cpp
   any_controller.cpp)

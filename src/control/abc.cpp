@@ -90,6 +90,7 @@ std::array<double, Abc::kStateSize> Abc::state() const noexcept {
   x[n + 1] = estimates_.theta3_per_s;
   x[n + 2] = estimates_.disturbance_m_per_s3;
   x[n + 3] = estimates_.input_gain_ratio;
+  core_.read_predictor_state(std::span<double>(x).subspan(n + 4));
   return x;
 }
 
@@ -99,6 +100,7 @@ void Abc::set_state(const std::array<double, kStateSize>& x) noexcept {
   core_.set_estimator_state(estimator);
   const std::size_t n = estimator.size();
   estimates_ = {x[n], x[n + 1], x[n + 2], x[n + 3]};
+  core_.write_predictor_state(std::span<const double>(x).subspan(n + 4));
 }
 
 double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept {
@@ -106,6 +108,15 @@ double Abc::nominal_gain(double sign_u, double load_pressure_Pa) const noexcept 
 }
 
 Command Abc::update(const Measurement& m, const ReferenceSample& r) noexcept {
+  Measurement seen = m;
+  ReferenceSample aim = r;
+  core_.predict(seen, aim);
+  const Command command = update_law(seen, aim);
+  core_.record(command.voltage_V, r);
+  return command;
+}
+
+Command Abc::update_law(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   const BacksteppingCore::Opening opening = core_.open(m, r, gains_);
   // A dropped sample: the estimator predicted through it; the estimates are frozen (no e3 to

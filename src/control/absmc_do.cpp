@@ -52,6 +52,7 @@ std::array<double, AbsmcDo::kStateSize> AbsmcDo::state() const noexcept {
   const auto eso = observer_.state();
   std::copy(estimator.begin(), estimator.end(), x.begin());
   std::copy(eso.begin(), eso.end(), x.begin() + estimator.size());
+  core_.read_predictor_state(std::span<double>(x).subspan(estimator.size() + eso.size()));
   return x;
 }
 
@@ -60,6 +61,7 @@ void AbsmcDo::set_state(const std::array<double, kStateSize>& x) noexcept {
   std::copy(x.begin(), x.begin() + estimator.size(), estimator.begin());
   core_.set_estimator_state(estimator);
   observer_.set_state({x[estimator.size()], x[estimator.size() + 1]});
+  core_.write_predictor_state(std::span<const double>(x).subspan(estimator.size() + 2));
 }
 
 bool AbsmcDo::hold_switching(bool hold) noexcept {
@@ -82,6 +84,15 @@ double AbsmcDo::input_gain(double sign_u, double load_pressure_Pa) const noexcep
 }
 
 Command AbsmcDo::update(const Measurement& m, const ReferenceSample& r) noexcept {
+  Measurement seen = m;
+  ReferenceSample aim = r;
+  core_.predict(seen, aim);
+  const Command command = update_law(seen, aim);
+  core_.record(command.voltage_V, r);
+  return command;
+}
+
+Command AbsmcDo::update_law(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   const BacksteppingCore::Opening opening = core_.open(m, r, gains_);
   if (opening.fault != Fault::kNone) {

@@ -19,7 +19,7 @@ AnyController make_controller(const ControllerConfig& config,
   return std::visit(
       Overloaded{
           [&](const ProportionalGains& g) -> AnyController { return Proportional(g, control_period_s, range); },
-          [&](const PidGains& g) -> AnyController { return Pid(g, control_period_s, range); },
+          [&](const PidGains& g) -> AnyController { return Pid(g, nominal, control_period_s, range); },
           [&](const AbcGains& g) -> AnyController {
             return Abc(g, nominal, control_period_s, range);
           },
@@ -33,12 +33,27 @@ AnyController make_controller(const ControllerConfig& config,
       config);
 }
 
+namespace {
+/// `errors` and the measurement predictor's own rules.
+template <class Gains>
+std::vector<FieldError> with_predictor(std::vector<FieldError> errors, const Gains& g,
+                                       double control_period_s) {
+  for (auto& e : validate(predictor_settings(g), control_period_s)) errors.push_back(std::move(e));
+  return errors;
+}
+}  // namespace
+
 std::vector<FieldError> validate(const ControllerConfig& config, double control_period_s) {
   return std::visit(
       Overloaded{
           [&](const PidGains& g) { return validate(g, control_period_s); },
-          [&](const AbcGains& g) { return validate(g); },
-          [&](const ArcLesoGains& g) { return validate(g); },
+          [&](const AbcGains& g) {
+            return with_predictor(validate(g), g, control_period_s);
+          },
+          [&](const AbsmcDoGains& g) {
+            return with_predictor(bound_errors(g), g, control_period_s);
+          },
+          [&](const ArcLesoGains& g) { return validate(g, control_period_s); },
           [&](const auto& g) { return bound_errors(g); },
       },
       config);

@@ -1,15 +1,14 @@
 #include "hydrosteer/control/arc_leso.hpp"
 
-#include <Eigen/Core>
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include <cmath>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "hydrosteer/control/controller.hpp"
 #include "hydrosteer/control/gain_validation.hpp"
 #include "hydrosteer/control/signal_math.hpp"
-#include "hydrosteer/model/design_model.hpp"
+#include "hydrosteer/model/cylinder.hpp"
 
 namespace hydrosteer::control {
 
@@ -25,61 +24,48 @@ std::vector<FieldError> validate(const ArcLesoGains& gains) {
   return errors;
 }
 
+std::vector<FieldError> validate(const ArcLesoGains& gains, double control_period_s) {
+  std::vector<FieldError> errors = validate(gains);
+  if (errors.empty() && control_period_s > 0.0) {
+    const double periods = gains.latency_periods + gains.actuator_latency_s / control_period_s;
+    if (!(periods < CommandPath::kMaxHistory - 1 + 1.0e-9)) {
+      errors.push_back({"actuator_latency_s", gains.actuator_latency_s,
+                        fmt::format("latency_periods + actuator_latency_s / T = {:g} periods at "
+                                    "T = {:g} s; the command history holds {}",
+                                    periods, control_period_s, CommandPath::kMaxHistory - 1)});
+    }
+  }
+  return errors;
+}
+
 namespace {
 
-/// Exact zero-order-hold discretisation of the spool x_v'' = w^2 (u - x_v) - 2 zeta w x_v',
-/// augmented with q' = x_v so that q(T) is the integral of x_v over the period: the
-/// exponential of [[A, B], [0, 0]] T (Eigen's Pade scaling and squaring, at construction).
-struct Discretised {
-  Eigen::Matrix4d m;
-};
-
-Discretised discretise_spool(double natural_frequency_rad_per_s, double damping_ratio,
-                             double period_s) {
-  const double w = natural_frequency_rad_per_s;
-  Eigen::Matrix4d a = Eigen::Matrix4d::Zero();  // state (q, x_v, x_v'), input u
-  a(0, 1) = 1.0;
-  a(1, 2) = 1.0;
-  a(2, 1) = -w * w;
-  a(2, 2) = -2.0 * damping_ratio * w;
-  a(2, 3) = w * w;
-  return {(a * period_s).exp()};
+CommandPathSettings path_settings(const ArcLesoGains& g) {
+  return {g.spool_bandwidth_rad_per_s, g.spool_damping_ratio, g.latency_periods,
+          g.actuator_latency_s};
 }
 
 }  // namespace
 
 ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nominal,
                  double control_period_s, const MeasurementRange& range)
-    : gains_(gains), period_s_(control_period_s), range_(range) {
-  throw_if_invalid(ArcLesoGains::kTypeName, validate(gains));
-  if (!(control_period_s > 0.0) || !std::isfinite(control_period_s)) {
-    throw std::invalid_argument("arc-leso: the control period must be positive and finite");
-  }
-  area_m2_ = nominal.cylinder.piston_area_m2;
-  mass_kg_ = nominal.load.mass_kg;
-  damping_N_s_per_m_ = nominal.load.viscous_damping_N_s_per_m;
-  stiffness_N_per_m_ = nominal.load.stiffness_N_per_m;
-  supply_pressure_Pa_ = nominal.fluid.supply_pressure_Pa - nominal.fluid.return_pressure_Pa;
-  flow_gain_per_area_ = model::load_flow_gain(nominal) / area_m2_;
-  if (!(flow_gain_per_area_ > 0.0) || !(supply_pressure_Pa_ > 0.0)) {
-    throw std::invalid_argument("arc-leso: the nominal plant has no positive velocity gain");
-  }
+    : gains_(gains),
+      period_s_(control_period_s),
+      range_(range),
+      flow_((throw_if_invalid(ArcLesoGains::kTypeName, validate(gains, control_period_s)), nominal),
+            gains.min_radicand_fraction),
+      path_(path_settings(gains), control_period_s) {
   const double spool_w = gains_.spool_bandwidth_rad_per_s;
   if (spool_w > 0.0) {
-    const Discretised d = discretise_spool(spool_w, gains_.spool_damping_ratio, period_s_);
-    spool_step_.phi = {d.m(1, 1), d.m(1, 2), d.m(2, 1), d.m(2, 2)};
-    spool_step_.gamma = {d.m(1, 3), d.m(2, 3)};
-    spool_step_.integral = {d.m(0, 1), d.m(0, 2)};
-    spool_step_.integral_u = d.m(0, 3);
     spool_lead_s_ = 2.0 * gains_.spool_damping_ratio / spool_w;
     spool_lead_s2_ = 1.0 / (spool_w * spool_w);
-  } else {
-    spool_step_.gamma = {1.0, 0.0};  // x_v = u at once
-    spool_step_.integral_u = period_s_;
   }
   // Current-estimator LESO on F = [[1, T], [0, 1]] (d enters y like a velocity), H = [1, 0]:
   // the error matrix F (I - l H) has characteristic polynomial z^2 - (2 - l1 - T l2) z +
   // (1 - l1); a double root at p = exp(-omega_o T) gives l1 = 1 - p^2, l2 = (1 - p)^2 / T.
+  cylinder_ = nominal.cylinder;
+  bulk_modulus_Pa_ = nominal.fluid.bulk_modulus_Pa;
+  pressure_alpha_ = 1.0 - std::exp(-gains_.pressure_rate_bandwidth_rad_per_s * period_s_);
   const double p = std::exp(-gains_.observer_bandwidth_rad_per_s * period_s_);
   observer_gain_position_ = 1.0 - p * p;
   observer_gain_disturbance_per_s_ = (1.0 - p) * (1.0 - p) / period_s_;
@@ -87,13 +73,17 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
 }
 
 void ArcLeso::reset() noexcept {
+  filtered_load_pressure_Pa_ = 0.0;
+  pressure_primed_ = false;
+  load_pressure_Pa_ = 0.0;
   position_estimate_m_ = 0.0;
   disturbance_estimate_m_per_s_ = 0.0;
   spool_ = {};
   gain_estimate_ = 1.0;
+  extra_lag_s_ = 0.0;
   last_command_V_ = 0.0;
-  last_velocity_gain_ = flow_gain_per_area_ * std::sqrt(supply_pressure_Pa_);
-  history_V_.fill(0.0);
+  last_velocity_gain_ = flow_.nominal_gain();
+  path_.reset();
   initialised_ = false;
   dropped_samples_ = 0;
   signals_.fill(0.0);
@@ -102,74 +92,110 @@ void ArcLeso::reset() noexcept {
 bool ArcLeso::set_gains(const ArcLesoGains& gains) noexcept {
   if (!gains_within_bounds(gains) || !(gains.min_gain_ratio < 1.0 && gains.max_gain_ratio > 1.0) ||
       gains.latency_periods != gains_.latency_periods ||
+      gains.actuator_latency_s != gains_.actuator_latency_s ||
       gains.observer_bandwidth_rad_per_s != gains_.observer_bandwidth_rad_per_s ||
       gains.spool_bandwidth_rad_per_s != gains_.spool_bandwidth_rad_per_s ||
-      gains.spool_damping_ratio != gains_.spool_damping_ratio) {
+      gains.spool_damping_ratio != gains_.spool_damping_ratio ||
+      gains.min_radicand_fraction != gains_.min_radicand_fraction) {
     return false;
   }
   gains_ = gains;
   gain_estimate_ = clamp_to(gain_estimate_, gains_.min_gain_ratio, gains_.max_gain_ratio);
+  extra_lag_s_ = clamp_to(extra_lag_s_, gains_.min_extra_lag_s, gains_.max_extra_lag_s);
   return true;
 }
 
-double ArcLeso::spool_integral(const Spool& x, double u) const noexcept {
-  return spool_step_.integral[0] * x.position_V + spool_step_.integral[1] * x.rate_V_per_s +
-         spool_step_.integral_u * u;
+double ArcLeso::displacement(const CommandPath::Motion& motion, double duration_s,
+                             const ReferenceSample& r) const noexcept {
+  // The flow gain depends on the sign of the spool opening, so b is taken with the sign of
+  // the opening's integral over the stretch: b(sgn q) q is continuous through q = 0 (both
+  // sides vanish), where b(sgn u) q would jump when u changes sign with the spool still open.
+  const double q = motion.integral_V_s - extra_lag_s_ * motion.change_V;
+  return gain_estimate_ * gain_at(sign(q), r) * q + duration_s * disturbance_estimate_m_per_s_;
 }
 
-ArcLeso::Spool ArcLeso::spool_advance(const Spool& x, double u) const noexcept {
-  const auto& f = spool_step_.phi;
-  return {f[0] * x.position_V + f[1] * x.rate_V_per_s + spool_step_.gamma[0] * u,
-          f[2] * x.position_V + f[3] * x.rate_V_per_s + spool_step_.gamma[1] * u};
+double ArcLeso::gain_at(double sign_q, const ReferenceSample& r) const noexcept {
+  const double w = gains_.measured_pressure_weight;
+  if (w == 0.0) return flow_.velocity_gain(sign_q, r);
+  return flow_.velocity_gain_at(
+      sign_q, w * filtered_load_pressure_Pa_ + (1.0 - w) * flow_.desired_load_pressure(r));
 }
 
-double ArcLeso::velocity_gain(double sign_u, const ReferenceSample& r) const noexcept {
-  // Desired load pressure from the reference alone (desired-trajectory regressor).
-  const double desired_load_pressure_Pa =
-      (mass_kg_ * r.acceleration_m_per_s2 + damping_N_s_per_m_ * r.velocity_m_per_s +
-       stiffness_N_per_m_ * r.position_m) /
-      area_m2_;
-  const double radicand = supply_pressure_Pa_ - sign_u * desired_load_pressure_Pa;
-  const double floor = gains_.min_radicand_fraction * supply_pressure_Pa_;
-  return flow_gain_per_area_ * std::sqrt(radicand > floor ? radicand : floor);
+double ArcLeso::compliance(double position_m) const noexcept {
+  const double half = 0.5 * cylinder_.stroke_m;
+  const double y = position_m > half ? half : (position_m < -half ? -half : position_m);
+  const model::cylinder::ChamberVolumes v = model::cylinder::chamber_volumes(y, cylinder_);
+  return v.chamber1_m3 * v.chamber2_m3 /
+         (cylinder_.piston_area_m2 * bulk_modulus_Pa_ * (v.chamber1_m3 + v.chamber2_m3));
 }
 
 Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   command.fault = screen(m, r, range_);
   const double period = period_s_;
-  const int latency = gains_.latency_periods;
   double u = last_command_V_;
   double velocity_gain_used = last_velocity_gain_;
   if (command.fault == Fault::kNone) {
+    const double measured_load_pressure = m.pressure1_Pa - m.pressure2_Pa;
+    const double deflection_m =
+        gains_.compliance_gain > 0.0
+            ? gains_.compliance_gain * compliance(m.position_m) * measured_load_pressure
+            : 0.0;
+    double pressure_rate = 0.0;
+    if (!pressure_primed_) {
+      filtered_load_pressure_Pa_ = measured_load_pressure;
+      pressure_primed_ = true;
+    } else if (pressure_alpha_ > 0.0) {
+      const double before = filtered_load_pressure_Pa_;
+      filtered_load_pressure_Pa_ += pressure_alpha_ * (measured_load_pressure - before);
+      pressure_rate = (filtered_load_pressure_Pa_ - before) / period;
+    } else {
+      filtered_load_pressure_Pa_ = measured_load_pressure;  // no filter: the flow gain's as read
+    }
+    load_pressure_Pa_ = measured_load_pressure;
+    const double flow_position_m = m.position_m + deflection_m;
     if (!initialised_) {
-      position_estimate_m_ = m.position_m;
+      position_estimate_m_ = flow_position_m;
       initialised_ = true;
     }
     // 1. Correct the LESO at the sample's instant t_k - L T.
-    const double innovation = m.position_m - position_estimate_m_;
+    const double innovation = flow_position_m - position_estimate_m_;
     position_estimate_m_ += observer_gain_position_ * innovation;
     disturbance_estimate_m_per_s_ += observer_gain_disturbance_per_s_ * innovation;
-    // 2. Predict the position to t_k through the L commands sent since the sample.
+    // 2. Predict the position to t_k + D_a, when the command of t_k reaches the valve,
+    // through the commands sent since the sample (L + m whole periods and a head of phi T).
     double predicted_m = position_estimate_m_;
     Spool spool = spool_;
-    for (int j = 0; j < latency; ++j) {
-      const double uj = history_V_[static_cast<std::size_t>(j)];
-      const double q = spool_integral(spool, uj);
-      predicted_m += gain_estimate_ * velocity_gain(sign(q), r) * q +
-                     period * disturbance_estimate_m_per_s_;
-      spool = spool_advance(spool, uj);
+    for (int p = 0; p < path_.whole_periods(); ++p) {
+      const CommandPath::Motion motion =
+          path_.period(spool, path_.before_voltage(p, u), path_.after_voltage(p, u));
+      predicted_m += displacement(motion, period, r);
+      spool = motion.end;
     }
-    // 3. Desired velocity at the middle of the hold period and the spool-lag inversion.
-    const double w = r.velocity_m_per_s + 0.5 * period * r.acceleration_m_per_s2;
-    const double w_rate = r.acceleration_m_per_s2 + 0.5 * period * r.jerk_m_per_s3;
-    const double feedforward = w + spool_lead_s_ * w_rate + spool_lead_s2_ * r.jerk_m_per_s3;
-    const double error_m = r.position_m - predicted_m;
+    if (path_.head_s() > 0.0) {
+      const CommandPath::Motion motion =
+          path_.head(spool, path_.before_voltage(path_.whole_periods(), u));
+      predicted_m += displacement(motion, path_.head_s(), r);
+    }
+    // 3. The reference where the command acts: the error at t_k + D_a, the desired velocity
+    // at the middle of the period the valve holds the command (D_a + T/2 ahead), and the
+    // inversion of the model lag on the reference's own derivatives.
+    const double lead = path_.preview_s();
+    const ReferenceSample target = preview(r, lead);
+    const ReferenceSample mid = preview(r, lead + 0.5 * period);
+    const double w = mid.velocity_m_per_s;
+    const double w_rate = mid.acceleration_m_per_s2;
+    const double lag = spool_lead_s_ + extra_lag_s_;
+    const double lag2 = spool_lead_s2_ + extra_lag_s_ * (spool_lead_s_ + extra_lag_s_);
+    const double feedforward = w + lag * w_rate + lag2 * r.jerk_m_per_s3;
+    const double error_m = target.position_m - (predicted_m - deflection_m);
     const double feedback = gains_.position_gain_per_s * error_m +
                             gains_.robust_gain_m_per_s * std::tanh(error_m / gains_.robust_width_m) -
                             disturbance_estimate_m_per_s_;
-    const double velocity_command = feedforward + feedback;
-    velocity_gain_used = gain_estimate_ * velocity_gain(sign(velocity_command), r);
+    const double compliance_rate =
+        gains_.compliance_gain * compliance(m.position_m) * pressure_rate;
+    const double velocity_command = feedforward + feedback + compliance_rate;
+    velocity_gain_used = gain_estimate_ * gain_at(sign(velocity_command), target);
     const double unsaturated = velocity_command / velocity_gain_used;
     if (!is_finite(unsaturated)) {
       reset();
@@ -178,38 +204,42 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     }
     u = clamp_symmetric(unsaturated, gains_.output_limit_V);
     command.saturated = u != unsaturated;
-    // 4. Adaptation on the desired-trajectory regressor w, projected onto the box.
+    // 4. Adaptation on the desired-trajectory regressors w and w', projected onto the boxes.
     const double w0 = gains_.adaptation_velocity_m_per_s;
     gain_estimate_ = clamp_to(gain_estimate_ + period * gains_.adaptation_rate_per_s * w *
                                                 disturbance_estimate_m_per_s_ / (w0 * w0 + w * w),
-                           gains_.min_gain_ratio, gains_.max_gain_ratio);
+                              gains_.min_gain_ratio, gains_.max_gain_ratio);
+    if (gains_.lag_adaptation_rate_per_s > 0.0) {
+      const double a0 = gains_.lag_adaptation_acceleration_m_per_s2;
+      extra_lag_s_ = clamp_to(extra_lag_s_ - period * gains_.lag_adaptation_rate_per_s * w_rate *
+                                                 disturbance_estimate_m_per_s_ /
+                                                 (a0 * a0 + w_rate * w_rate),
+                              gains_.min_extra_lag_s, gains_.max_extra_lag_s);
+    }
     signals_ = {error_m, position_estimate_m_, predicted_m, disturbance_estimate_m_per_s_,
-                gain_estimate_, velocity_gain_used, feedforward, feedback, unsaturated, 0.0};
+                gain_estimate_, velocity_gain_used, feedforward, feedback, unsaturated, 0.0,
+                extra_lag_s_};
   } else {
     ++dropped_samples_;  // predict through: no correction, the last command held
     command.saturated = false;
   }
   signals_[9] = static_cast<double>(dropped_samples_);
   // 5. Advance the LESO and the spool model from the sample's instant by one period with the
-  // command applied then (u itself when L = 0), and shift the history.
-  const double applied = latency > 0 ? history_V_[0] : u;
+  // valve voltage of that period (u itself when there is no latency), and shift the history.
   if (initialised_) {
-    // The flow gain depends on the sign of the spool opening, so b is taken with the sign of
-    // the opening's integral q over the period: b(sgn q) q is continuous through q = 0 (both
-    // sides vanish), where b(sgn u) q would jump when u changes sign with the spool still open.
-    // Through a bad sample (the reference may be non-finite) the gain of the last command
-    // stands in for b(r).
-    const double q = spool_integral(spool_, applied);
-    const double gain = command.fault == Fault::kNone
-                            ? gain_estimate_ * velocity_gain(sign(q), r)
-                            : velocity_gain_used;
-    position_estimate_m_ += gain * q + period * disturbance_estimate_m_per_s_;
-    spool_ = spool_advance(spool_, applied);
+    const CommandPath::Motion motion = path_.period(spool_, path_.before_voltage(0, u),
+                                                    path_.after_voltage(0, u));
+    if (command.fault == Fault::kNone) {
+      position_estimate_m_ += displacement(motion, period, r);
+    } else {
+      // Through a bad sample (the reference may be non-finite) the gain of the last command
+      // stands in for b(r).
+      const double q = motion.integral_V_s - extra_lag_s_ * motion.change_V;
+      position_estimate_m_ += velocity_gain_used * q + period * disturbance_estimate_m_per_s_;
+    }
+    spool_ = motion.end;
   }
-  for (int j = 0; j + 1 < latency; ++j) {
-    history_V_[static_cast<std::size_t>(j)] = history_V_[static_cast<std::size_t>(j) + 1];
-  }
-  if (latency > 0) history_V_[static_cast<std::size_t>(latency) - 1] = u;
+  path_.push(u);
   last_command_V_ = u;
   last_velocity_gain_ = velocity_gain_used;
   command.voltage_V = u;
@@ -223,8 +253,11 @@ std::array<double, ArcLeso::kStateSize> ArcLeso::state() const noexcept {
   s[2] = spool_.position_V;
   s[3] = spool_.rate_V_per_s;
   s[4] = gain_estimate_;
-  s[5] = last_command_V_;
-  for (std::size_t j = 0; j < history_V_.size(); ++j) s[6 + j] = history_V_[j];
+  s[5] = extra_lag_s_;
+  s[6] = last_command_V_;
+  s[7] = filtered_load_pressure_Pa_;
+  const auto& h = path_.history();
+  for (std::size_t j = 0; j < h.size(); ++j) s[8 + j] = h[j];
   return s;
 }
 
@@ -233,8 +266,13 @@ void ArcLeso::set_state(const std::array<double, kStateSize>& s) noexcept {
   disturbance_estimate_m_per_s_ = s[1];
   spool_ = {s[2], s[3]};
   gain_estimate_ = s[4];
-  last_command_V_ = s[5];
-  for (std::size_t j = 0; j < history_V_.size(); ++j) history_V_[j] = s[6 + j];
+  extra_lag_s_ = s[5];
+  last_command_V_ = s[6];
+  filtered_load_pressure_Pa_ = s[7];
+  pressure_primed_ = true;
+  std::array<double, CommandPath::kMaxHistory> h{};
+  for (std::size_t j = 0; j < h.size(); ++j) h[j] = s[8 + j];
+  path_.set_history(h);
   initialised_ = true;
 }
 

@@ -1,5 +1,7 @@
 #include "hydrosteer/control/backstepping_core.hpp"
 
+#include "hydrosteer/control/gain_validation.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -14,7 +16,11 @@ BacksteppingCore::BacksteppingCore(const BacksteppingGains& gains,
       period_s_(control_period_s),
       range_(range),
       estimator_(gains.state_acquisition, gains.differentiator_lipschitz_m_per_s2,
-                 gains.observer_bandwidth_rad_per_s, nominal, control_period_s) {}
+                 gains.observer_bandwidth_rad_per_s, nominal, control_period_s),
+      predictor_((throw_if_invalid("backstepping",
+                                   validate(predictor_settings(gains), control_period_s)),
+                  predictor_settings(gains)),
+                 nominal, control_period_s) {}
 
 void BacksteppingCore::require_invertible_design_model(std::string_view law) const {
   if (!(model_.nominal_input_gain() > 0.0) || !is_finite(model_.nominal_input_gain())) {

@@ -13,6 +13,7 @@ static_assert(ControllerLike<Pid>);
 
 std::vector<FieldError> validate(const PidGains& gains, double control_period_s) {
   std::vector<FieldError> errors = bound_errors(gains);
+  for (auto& e : validate(predictor_settings(gains), control_period_s)) errors.push_back(std::move(e));
   if (gains.tracking_time_constant_s < control_period_s) {
     // The sampled back-calculation I += T (u_sat - u_raw) / T_t overshoots for T_t < T.
     errors.push_back({"tracking_time_constant_s", gains.tracking_time_constant_s,
@@ -24,15 +25,60 @@ std::vector<FieldError> validate(const PidGains& gains, double control_period_s)
   return errors;
 }
 
-Pid::Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range)
-    : gains_(gains), period_s_(control_period_s), range_(range) {
+namespace {
+double checked_period(const PidGains& gains, double control_period_s) {
   if (!(control_period_s > 0.0) || !is_finite(control_period_s)) {
     throw std::invalid_argument("pid: control period must be finite and > 0 s");
   }
   throw_if_invalid(PidGains::kTypeName, validate(gains, control_period_s));
+  return control_period_s;
+}
+}  // namespace
+
+Pid::Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range)
+    : Pid(gains, model::PlantParameters{}, control_period_s, range) {
+  if (predictor_.active()) {
+    throw std::invalid_argument(
+        "pid: the measurement predictor needs the nominal plant (the constructor with it)");
+  }
+}
+
+Pid::Pid(const PidGains& gains, const model::PlantParameters& nominal, double control_period_s,
+         const MeasurementRange& range)
+    : gains_(gains),
+      period_s_(checked_period(gains, control_period_s)),
+      range_(range),
+      predictor_(predictor_settings(gains), nominal, control_period_s) {}
+
+Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
+  Measurement seen = m;
+  ReferenceSample aim = r;
+  predictor_.predict(seen, aim);
+  const Command command = update_law(seen, aim);
+  predictor_.record(command.voltage_V, r);
+  return command;
+}
+
+std::array<double, Pid::kStateSize> Pid::state() const noexcept {
+  std::array<double, kStateSize> x{};
+  x[0] = previous_position_m_;
+  x[1] = filtered_velocity_m_per_s_;
+  x[2] = integral_V_;
+  predictor_.read_state(std::span<double>(x).subspan(3));
+  return x;
+}
+
+void Pid::set_state(const std::array<double, kStateSize>& x) noexcept {
+  previous_position_m_ = x[0];
+  filtered_velocity_m_per_s_ = x[1];
+  integral_V_ = x[2];
+  predictor_.write_state(std::span<const double>(x).subspan(3));
+  primed_ = true;
+  preset_pending_ = false;
 }
 
 void Pid::reset() noexcept {
+  predictor_.reset();
   primed_ = false;
   preset_pending_ = false;
   previous_position_m_ = 0.0;
@@ -47,7 +93,10 @@ void Pid::reset() noexcept {
 }
 
 bool Pid::set_gains(const PidGains& gains) noexcept {
-  if (!gains_within_bounds(gains) || gains.tracking_time_constant_s < period_s_) return false;
+  if (!gains_within_bounds(gains) || gains.tracking_time_constant_s < period_s_ ||
+      !same_predictor(gains, gains_)) {
+    return false;
+  }
   gains_ = gains;
   if (primed_) {
     // Bumpless: choose I so that the new gains give the last applied output at the last
@@ -66,7 +115,7 @@ void Pid::preset_output(double output_V) noexcept {
   preset_V_ = clamp_symmetric(output_V, gains_.output_limit_V);
 }
 
-Command Pid::update(const Measurement& m, const ReferenceSample& r) noexcept {
+Command Pid::update_law(const Measurement& m, const ReferenceSample& r) noexcept {
   Command command;
   command.fault = screen(m, r, range_);
   if (command.fault != Fault::kNone) {

@@ -12,6 +12,7 @@ hydrosteer_add_test_suite(control_tests
   abc_test.cpp
   arc_leso_test.cpp
   dropped_sample_test.cpp
+  measurement_predictor_test.cpp
   decay_ratio_tuning_test.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(control_tests PRIVATE Threads::Threads)

@@ -29,6 +29,8 @@ struct LoopOptions {
   model::PlantParameters plant = dynamic_valve_plant();
   model::PlantParameters design{};  // the paper's nominal model: the spool is in the gains
   int sensor_delay = 1;
+  double actuator_delay_s = 0.0;
+  sim::Disturbance disturbance{};
   ArcLesoGains gains{};  // the defaults: Table 1's spool, one period of latency
 };
 
@@ -36,6 +38,7 @@ struct LoopResult {
   double rms_error_m = 0.0;
   double max_abs_error_m = 0.0;
   double final_gain_estimate = 0.0;
+  double final_extra_lag_s = 0.0;
   bool ok = false;
 };
 
@@ -50,8 +53,10 @@ LoopResult run_loop(const LoopOptions& o) {
   }
   sensors.pressure1.min_value = sensors.pressure2.min_value = -1.0e6;
   sensors.pressure1.max_value = sensors.pressure2.max_value = 3.0e7;
+  sim::ActuatorParameters actuator;
+  actuator.delay_s = o.actuator_delay_s;
   sim::Simulator simulator(model::Plant(o.plant), sim::SineReference{0.02, 1.0, 0.0, 0.0},
-                           sim::Disturbance{}, sensors, sim::ActuatorParameters{}, settings);
+                           o.disturbance, sensors, actuator, settings);
   AnyController controller = make_controller(o.gains, o.design, kPeriod);
   testing::TrackingRecorder recorder;
   const sim::RunResult result = sim::run_closed_loop(simulator, controller, recorder);
@@ -61,6 +66,7 @@ LoopResult run_loop(const LoopOptions& o) {
   r.rms_error_m = stats.rms_error_m;
   r.max_abs_error_m = stats.max_abs_error_m;
   r.final_gain_estimate = std::get<ArcLeso>(controller).signals()[4];
+  r.final_extra_lag_s = std::get<ArcLeso>(controller).signals()[10];
   return r;
 }
 
@@ -70,7 +76,7 @@ TEST(ArcLeso, TracksTheRealisticLoopToWithinMicrometres) {
   RecordProperty("rms_error_um", std::to_string(r.rms_error_m * 1e6));
   RecordProperty("max_abs_error_um", std::to_string(r.max_abs_error_m * 1e6));
   // The deterministic error left by the feedforward (flow model, spool inversion, prediction)
-  // on a 126 mm/s sine: measured 0.39 um RMS, 0.86 um peak (of a 20 mm amplitude).
+  // on a 126 mm/s sine: measured 0.44 um RMS, 0.92 um peak (of a 20 mm amplitude).
   EXPECT_LT(r.rms_error_m, 1.5e-6);
   EXPECT_LT(r.max_abs_error_m, 4.0e-6);
 }
@@ -83,18 +89,20 @@ TEST(ArcLeso, PredictingThroughTheLatencyMatters) {
   ASSERT_TRUE(aware.ok && naive.ok);
   RecordProperty("aware_rms_um", std::to_string(aware.rms_error_m * 1e6));
   RecordProperty("naive_rms_um", std::to_string(naive.rms_error_m * 1e6));
-  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);  // measured: 0.39 vs 90 um
+  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);  // measured: 0.44 vs 89 um
 }
 
 TEST(ArcLeso, InvertingTheSpoolLagMatters) {
   LoopOptions static_design;
   static_design.gains.spool_bandwidth_rad_per_s = 0.0;  // no lead, no spool model
+  // (the extra-lag adaptation, on by default, recovers part of the missing lead: 1600 um
+  // without it)
   const LoopResult aware = run_loop({});
   const LoopResult naive = run_loop(static_design);
   ASSERT_TRUE(aware.ok && naive.ok);
   RecordProperty("aware_rms_um", std::to_string(aware.rms_error_m * 1e6));
   RecordProperty("naive_rms_um", std::to_string(naive.rms_error_m * 1e6));
-  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);  // measured: 0.39 vs 1600 um
+  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);  // measured: 0.44 vs 110 um
 }
 
 TEST(ArcLeso, AdaptationFindsTheVelocityGainOfALowerSupplyPressure) {
@@ -111,6 +119,82 @@ TEST(ArcLeso, AdaptationFindsTheVelocityGainOfALowerSupplyPressure) {
   LoopOptions frozen = o;
   frozen.gains.adaptation_rate_per_s = 0.0;
   EXPECT_NEAR(run_loop(frozen).final_gain_estimate, 1.0, 1e-12);
+}
+
+TEST(ArcLeso, PredictingToTheValveThroughAFractionalActuatorLatency) {
+  // The latency on the other side: a fresh sample, the command reaching the valve 1.5 periods
+  // after it is computed (the switch inside the period). The law that knows it predicts to
+  // t_k + D_a and aims at the reference there; told nothing, it is late by D_a.
+  LoopOptions late;
+  late.sensor_delay = 0;
+  late.actuator_delay_s = 1.5e-3;
+  late.gains.latency_periods = 0;
+  late.gains.actuator_latency_s = 1.5e-3;
+  late.gains.lag_adaptation_rate_per_s = 0.0;  // the prediction alone
+  // Gains of the noise-limited kind a robust tuning picks (k_p 7 /s, omega_o 40 rad/s): the
+  // default 200 rad/s observer would absorb the missing 1.5 ms as a disturbance.
+  late.gains.position_gain_per_s = 7.0;
+  late.gains.observer_bandwidth_rad_per_s = 40.0;
+  LoopOptions unaware = late;
+  unaware.gains.actuator_latency_s = 0.0;
+  const LoopResult aware = run_loop(late);
+  const LoopResult naive = run_loop(unaware);
+  ASSERT_TRUE(aware.ok && naive.ok);
+  RecordProperty("aware_rms_um", std::to_string(aware.rms_error_m * 1e6));
+  RecordProperty("naive_rms_um", std::to_string(naive.rms_error_m * 1e6));
+  // Measured: 2.3 um against 39 um RMS.
+  EXPECT_LT(aware.rms_error_m, 4.0e-6);
+  EXPECT_LT(10.0 * aware.rms_error_m, naive.rms_error_m);
+}
+
+TEST(ArcLeso, TheExtraLagAdaptsToASlowerSpoolAndALongerLatency) {
+  // The rig's spool is 100 rad/s, damping 1.0, and its actuator latency 2 ms; the law's model
+  // has Table 1's 150 rad/s, 0.7 and 1 ms. The low-frequency lag of the plant is
+  // 2 zeta / omega + D_a = 22 ms against the model's 10.3 ms: the extra lag must go to the
+  // difference, 11.7 ms, and take the error with it.
+  LoopOptions o;
+  o.plant.valve.natural_frequency_rad_per_s = 100.0;
+  o.plant.valve.damping_ratio = 1.0;
+  o.sensor_delay = 0;
+  o.actuator_delay_s = 2.0e-3;
+  o.gains.latency_periods = 0;
+  o.gains.actuator_latency_s = 1.0e-3;
+  LoopOptions frozen = o;
+  frozen.gains.lag_adaptation_rate_per_s = 0.0;
+  const LoopResult adapted = run_loop(o);
+  const LoopResult fixed = run_loop(frozen);
+  ASSERT_TRUE(adapted.ok && fixed.ok);
+  RecordProperty("extra_lag_ms", std::to_string(adapted.final_extra_lag_s * 1e3));
+  RecordProperty("adapted_rms_um", std::to_string(adapted.rms_error_m * 1e6));
+  RecordProperty("fixed_rms_um", std::to_string(fixed.rms_error_m * 1e6));
+  // Measured: 11.72 ms; 10.9 um RMS against 1901 um with the lag frozen (the default gains'
+  // loop does not survive the 12 ms it does not know).
+  const double expected = (2.0 * 1.0 / 100.0 + 2.0e-3) - (2.0 * 0.7 / 150.0 + 1.0e-3);
+  EXPECT_NEAR(adapted.final_extra_lag_s, expected, 0.1 * expected);
+  EXPECT_EQ(fixed.final_extra_lag_s, 0.0);
+  EXPECT_LT(3.0 * adapted.rms_error_m, fixed.rms_error_m);
+}
+
+TEST(ArcLeso, TheOilColumnsComplianceFromTheMeasuredPressureTakesAForce) {
+  // A 1000 N force from 1 s deflects the oil column by F / K_h (17 um at the centre) and
+  // lowers the valve's flow by the load pressure: the law that reads both from the measured
+  // pressures (compliance_gain 1, the flow gain at the filtered measured load pressure) keeps
+  // the error under the force smaller than the one that sees only the position.
+  LoopOptions o;
+  o.disturbance.profile = sim::ConstantForce{1000.0};
+  o.disturbance.on_s = 1.0;
+  LoopOptions blind = o;
+  blind.gains.compliance_gain = 0.0;
+  blind.gains.pressure_rate_bandwidth_rad_per_s = 0.0;
+  blind.gains.measured_pressure_weight = 0.0;
+  const LoopResult reading = run_loop(o);
+  const LoopResult position_only = run_loop(blind);
+  ASSERT_TRUE(reading.ok && position_only.ok);
+  RecordProperty("reading_rms_um", std::to_string(reading.rms_error_m * 1e6));
+  RecordProperty("position_only_rms_um", std::to_string(position_only.rms_error_m * 1e6));
+  // Measured: 1.95 against 3.28 um RMS; the peak at the step itself (34 um) is the same for
+  // both (a force step is not seen before it acts).
+  EXPECT_LT(reading.rms_error_m, 0.7 * position_only.rms_error_m);
 }
 
 Measurement sample(double position_m) {

@@ -21,8 +21,21 @@ AnyController make(const ControllerConfig& config) {
   return make_controller(config, model::PlantParameters{}, kPeriod);
 }
 
-const ControllerConfig kConfigs[] = {ProportionalGains{}, PidGains{}, AbcGains{}, AbsmcDoGains{},
-                                     ArcLesoGains{}};
+/// The laws with the shared measurement predictor switched on (sensor age 1, actuator 1.5 ms,
+/// the 150 rad/s spool): the same contract holds with it.
+template <class G>
+G predicted() {
+  G g;
+  g.predictor_sample_age_periods = 1;
+  g.predictor_latency_s = 1.5e-3;
+  g.predictor_spool_bandwidth_rad_per_s = 150.0;
+  return g;
+}
+
+const ControllerConfig kConfigs[] = {ProportionalGains{},     PidGains{},
+                                     AbcGains{},              AbsmcDoGains{},
+                                     ArcLesoGains{},          predicted<PidGains>(),
+                                     predicted<AbcGains>(),   predicted<AbsmcDoGains>()};
 
 Measurement good_measurement(double t) {
   Measurement m;
@@ -128,11 +141,13 @@ TEST_P(EveryController, TenThousandUpdatesAllocateNothing) {
 }
 
 std::string controller_name(const ::testing::TestParamInfo<int>& param) {
-  static const char* const kNames[] = {"Proportional", "Pid", "Abc", "AbsmcDo", "ArcLeso"};
+  static const char* const kNames[] = {"Proportional", "Pid",          "Abc",
+                                       "AbsmcDo",      "ArcLeso",      "PidPredicted",
+                                       "AbcPredicted", "AbsmcDoPredicted"};
   return kNames[param.param];
 }
 
-INSTANTIATE_TEST_SUITE_P(Controllers, EveryController, ::testing::Range(0, 5), controller_name);
+INSTANTIATE_TEST_SUITE_P(Controllers, EveryController, ::testing::Range(0, 8), controller_name);
 
 TEST(ControllerConstruction, InvalidGainsNameTheFieldAndTheRange) {
   AbsmcDoGains bad;

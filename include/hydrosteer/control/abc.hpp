@@ -105,7 +105,8 @@ class Abc {
 
   /// The controller's memory (controller_state.hpp): the state estimator's, then theta2^
   /// (1/s^2), theta3^ (1/s), d^ (m/s^3) and b^ (1).
-  static constexpr std::size_t kStateSize = StateEstimator::kStateSize + 4;
+  static constexpr std::size_t kStateSize =
+      StateEstimator::kStateSize + 4 + MeasurementPredictor::kStateSize;
   [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
   void set_state(const std::array<double, kStateSize>& x) noexcept;
   [[nodiscard]] const model::DesignModel& design_model() const noexcept {
@@ -117,6 +118,8 @@ class Abc {
   [[nodiscard]] ProjectionBox input_gain_box() const noexcept { return input_gain_box_; }
 
  private:
+  /// The law itself, on the predicted measurement and the previewed reference.
+  [[nodiscard]] Command update_law(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] double nominal_gain(double sign_u, double load_pressure_Pa) const noexcept;
   [[nodiscard]] Estimates nominal_estimates() const noexcept;
   void restart() noexcept;  ///< reset() keeping the dropped-sample count
@@ -136,7 +139,7 @@ template <>
 struct Describe<control::AbcGains> {
   using G = control::AbcGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 17>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 19>{{
       {"k1_per_s", "1/s", &G::k1_per_s, kPositive, "Backstepping gain k1 (paper: 100)."},
       {"k2_per_s", "1/s", &G::k2_per_s, kPositive, "Backstepping gain k2 (paper: 30)."},
       {"k3_per_s", "1/s", &G::k3_per_s, kPositive, "Backstepping gain k3 (paper: 50)."},
@@ -173,6 +176,14 @@ struct Describe<control::AbcGains> {
        kNonNegative,
        "Dead zone delta of the adaptation: the laws integrate e3 - sat(e3, delta), so an e3 "
        "within the noise band |e3| <= delta adapts nothing (0: the classical law)."},
+      {"predictor_latency_s", "s", &G::predictor_latency_s, {0.0, 0.1},
+       control::kPredictorLatencyDoc},
+      {"predictor_spool_bandwidth_rad_per_s", "rad/s", &G::predictor_spool_bandwidth_rad_per_s,
+       kNonNegative, control::kPredictorSpoolDoc},
+  }};
+  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
+      {"predictor_sample_age_periods", "1", &G::predictor_sample_age_periods, 0, 7,
+       control::kPredictorSampleAgeDoc},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<G, control::StateAcquisition, 4>{

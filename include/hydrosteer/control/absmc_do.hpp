@@ -83,7 +83,8 @@ class AbsmcDo {
   /// The controller's memory (controller_state.hpp): the state estimator's kinematic observer
   /// {p (m), v (m/s), b (m/s^2)} and differentiator {z0 (m), z1 (m/s)}, then the ESO's
   /// {z1 (m/s^2), z2 (m/s^3)} (eqs. 22-24).
-  static constexpr std::size_t kStateSize = StateEstimator::kStateSize + 2;
+  static constexpr std::size_t kStateSize =
+      StateEstimator::kStateSize + 2 + MeasurementPredictor::kStateSize;
   [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
   void set_state(const std::array<double, kStateSize>& x) noexcept;
   /// Holds eps sgn(s) (eq. 19) at its value of the last update (controller_state.hpp); true
@@ -91,6 +92,8 @@ class AbsmcDo {
   bool hold_switching(bool hold) noexcept;
 
  private:
+  /// The law itself, on the predicted measurement and the previewed reference.
+  [[nodiscard]] Command update_law(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] double switching(double s) const noexcept;
   [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa) const noexcept;
   void restart() noexcept;  ///< reset() keeping the dropped-sample count
@@ -112,7 +115,7 @@ template <>
 struct Describe<control::AbsmcDoGains> {
   using G = control::AbsmcDoGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 15>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 17>{{
       {"k1_per_s", "1/s", &G::k1_per_s, kPositive, "Backstepping gain k1 (eq. 11)."},
       {"k2_per_s", "1/s", &G::k2_per_s, kPositive, "Backstepping gain k2 (eq. 16)."},
       {"k3_per_s", "1/s", &G::k3_per_s, kPositive,
@@ -139,10 +142,16 @@ struct Describe<control::AbsmcDoGains> {
        kPositive, control::kObserverBandwidthDoc},
       {"output_limit_V", "V", &G::output_limit_V, kPositive,
        "Command limit |u| <= output_limit_V."},
+      {"predictor_latency_s", "s", &G::predictor_latency_s, {0.0, 0.1},
+       control::kPredictorLatencyDoc},
+      {"predictor_spool_bandwidth_rad_per_s", "rad/s", &G::predictor_spool_bandwidth_rad_per_s,
+       kNonNegative, control::kPredictorSpoolDoc},
   }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
+  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 2>{{
       {"observer_substeps", "1", &G::observer_substeps, 1, 64,
        "Semi-implicit ESO sub-steps per control period (1 is stable for the paper's gains)."},
+      {"predictor_sample_age_periods", "1", &G::predictor_sample_age_periods, 0, 7,
+       control::kPredictorSampleAgeDoc},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<G, control::SignFunction, 2>{

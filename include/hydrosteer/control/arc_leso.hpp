@@ -13,18 +13,27 @@
 /// their offsets cannot bias it), theta an unknown gain multiplier in [theta_min, theta_max]
 /// and d everything else (leakage, compressibility, friction, external force, model error).
 ///
+/// The command path (control/command_path.hpp) is the law's model of the latency and the
+/// spool: the sample is L periods old, the command reaches the valve D_a after it is computed,
+/// and the spool is a second-order lag; an adaptive extra lag delta^ (the model velocity is
+/// theta^ b (x_v - delta^ x_v')) absorbs what the spool and the latency really are.
+///
 /// Per period:
 ///  1. a linear extended-state observer (LESO) of (y, d), bandwidth-parameterised (a double
-///     pole at exp(-omega_o T)), corrected with the position sample, which is L periods old;
-///  2. a Smith-type prediction of y from the sample's instant to now through the L commands
-///     sent since, with the nominal spool model;
-///  3. the command u = (w + 2 zeta_v/omega_v w' + w''/omega_v^2 + k_p e + k_r tanh(e/eps) - d^)
-///     / (theta^ b(r)), with w = r' + (T/2) r'' the desired velocity at the middle of the
-///     coming hold period: the feedforward inverts the spool lag from the reference's own
-///     derivatives (noise-free), the feedback acts on e = r - y^ (predicted);
-///  4. theta^ adapts with the desired-trajectory regressor w (noise does not enter it):
-///     theta^+ = Proj(theta^ + T gamma w d^ / (w_0^2 + w^2)), so the part of d^ that is
-///     proportional to the commanded velocity moves into the model;
+///     pole at exp(-omega_o T)), corrected with the position sample at the sample's instant;
+///  2. a Smith-type prediction of y from the sample's instant to t_k + D_a, when the command
+///     about to be computed reaches the valve, through the commands sent since (the model's
+///     velocity with theta^ and delta^);
+///  3. the command u = (w + (tau_v + delta^) w' + (sigma_v + tau_v delta^ + delta^2) w''
+///     + k_p e + k_r tanh(e/eps) - d^) / (theta^ b(r)), with w the desired velocity at the
+///     middle of the period the command will be held at the valve (D_a + T/2 ahead) and
+///     tau_v = 2 zeta_v / omega_v, sigma_v = 1 / omega_v^2: the feedforward inverts the model
+///     lag from the reference's own derivatives (noise-free), the feedback acts on
+///     e = r(t_k + D_a) - y^(t_k + D_a);
+///  4. theta^ and delta^ adapt with the desired-trajectory regressors w and w' (noise does
+///     not enter them): theta^+ = Proj(theta^ + T gamma w d^ / (w_0^2 + w^2)) and
+///     delta^+ = Proj(delta^ - T gamma_lag w' d^ / (a_0^2 + w'^2)), so the parts of d^ that
+///     are proportional to the commanded velocity and acceleration move into the model;
 ///  5. the LESO and the spool model are advanced with the command actually applied (saturated).
 /// A bad sample (screen() fault) skips the correction only: the observer predicts through it,
 /// the last command is held and the event is counted.
@@ -35,6 +44,7 @@
 #include <tuple>
 #include <vector>
 
+#include "hydrosteer/control/command_path.hpp"
 #include "hydrosteer/control/types.hpp"
 #include "hydrosteer/model/parameter_table.hpp"
 #include "hydrosteer/model/parameters.hpp"
@@ -63,22 +73,41 @@ struct ArcLesoGains {
   /// `valve.dynamics` switch (which only says how a plant is simulated).
   double spool_bandwidth_rad_per_s = 150.0;
   double spool_damping_ratio = 0.7;
+  /// D_a: from the command's instant to the valve, s (the computation and D/A side of the
+  /// latency; latency_periods is the sensor side).
+  double actuator_latency_s = 0.0;
+  /// gamma_lag of the extra lag delta^; 0 keeps delta^ = 0 (the model lag as given).
+  double lag_adaptation_rate_per_s = 10.0;
+  double lag_adaptation_acceleration_m_per_s2 = 0.5;  ///< a_0, normalises the regressor
+  double min_extra_lag_s = -0.008;                     ///< delta_min (< 0: less lag)
+  double max_extra_lag_s = 0.015;                      ///< delta_max (> 0)
+  /// kappa: the observer runs on z = y + kappa c_p p_L (c_p the design plant's oil-column
+  /// compliance, p_L the measured load pressure); 0: on y alone.
+  double compliance_gain = 1.0;
+  /// omega_p of the filtered load-pressure rate fed forward as kappa c_p p_L'; 0: none.
+  double pressure_rate_bandwidth_rad_per_s = 300.0;
+  /// w: the flow gain b at w p_L (measured) + (1 - w) p_Ld (desired); 0: desired only.
+  double measured_pressure_weight = 1.0;
   int latency_periods = 1;                       ///< L: age of the position sample, periods
 };
 
-/// Every rule the gains must satisfy (table bounds; theta_min < 1 < theta_max); empty: valid.
+/// Every rule the gains must satisfy (table bounds; theta_min < 1 < theta_max;
+/// delta_min <= 0 <= delta_max); empty: valid.
 [[nodiscard]] std::vector<FieldError> validate(const ArcLesoGains& gains);
+/// The same and, at control period T, a latency the command history holds:
+/// L + floor(D_a / T) <= CommandPath::kMaxHistory - 1.
+[[nodiscard]] std::vector<FieldError> validate(const ArcLesoGains& gains, double control_period_s);
 
 class ArcLeso {
  public:
-  static constexpr std::array<std::string_view, 10> kSignalNames{
+  static constexpr std::array<std::string_view, 11> kSignalNames{
       "e_m", "position_estimate_m", "predicted_position_m", "disturbance_estimate_m_per_s",
       "gain_estimate", "velocity_gain_m_per_s_V", "feedforward_m_per_s", "feedback_m_per_s",
-      "unsaturated_V", "dropped_samples"};
+      "unsaturated_V", "dropped_samples", "extra_lag_s"};
 
-  /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, the last command and the
-  /// command history.
-  static constexpr std::size_t kStateSize = 6 + ArcLesoGains::kMaxLatencyPeriods;
+  /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, delta^, the last command
+  /// and the command history.
+  static constexpr std::size_t kStateSize = 8 + CommandPath::kMaxHistory;
 
   /// Validates the gains against their table and `validate`; the nominal plant gives the
   /// flow gain and the load model of p_Ld, the gains the spool model.
@@ -88,11 +117,11 @@ class ArcLeso {
 
   void reset() noexcept;
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
-  [[nodiscard]] std::array<double, 10> signals() const noexcept { return signals_; }
+  [[nodiscard]] std::array<double, 11> signals() const noexcept { return signals_; }
 
   /// Replaces the gains between updates; false (old gains kept) when out of bounds or when the
-  /// latency, the observer bandwidth or the spool model (the observer's discretisation) would
-  /// change.
+  /// latencies, the observer bandwidth or the spool model (the observer's discretisation)
+  /// would change.
   bool set_gains(const ArcLesoGains& gains) noexcept;
   [[nodiscard]] const ArcLesoGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
@@ -104,35 +133,23 @@ class ArcLeso {
   void set_state(const std::array<double, kStateSize>& state) noexcept;
 
  private:
-  /// Spool model over one period with the command held: x_v+ = Phi x_v + Gamma u, and the
-  /// integral of x_v over the period, q = c . x_v + c_u u (exact, from exp of the augmented
-  /// matrix). A static valve has Phi = 0, Gamma = (1, 0), c = 0, c_u = T.
-  struct SpoolStep {
-    std::array<double, 4> phi{};  ///< row-major 2x2
-    std::array<double, 2> gamma{};
-    std::array<double, 2> integral{};
-    double integral_u = 0.0;
-  };
-  struct Spool {
-    double position_V = 0.0;
-    double rate_V_per_s = 0.0;
-  };
-  [[nodiscard]] double spool_integral(const Spool& x, double u) const noexcept;
-  [[nodiscard]] Spool spool_advance(const Spool& x, double u) const noexcept;
-  [[nodiscard]] double velocity_gain(double sign_u, const ReferenceSample& r) const noexcept;
+  using Spool = CommandPath::Spool;
+  /// The model's displacement over a stretch the spool moved as `motion` says: theta^ b
+  /// (integral - delta^ change) + duration d^, b with the sign of the effective opening.
+  [[nodiscard]] double displacement(const CommandPath::Motion& motion, double duration_s,
+                                    const ReferenceSample& r) const noexcept;
+  [[nodiscard]] double gain_at(double sign_q, const ReferenceSample& r) const noexcept;
+
+  /// c_p(y) = V1 V2 / (A beta (V1 + V2)), m/Pa.
+  [[nodiscard]] double compliance(double position_m) const noexcept;
 
   ArcLesoGains gains_;
   double period_s_;
   MeasurementRange range_;
-  SpoolStep spool_step_;
-  double spool_lead_s_ = 0.0;     ///< 2 zeta_v / omega_v (0 for a static valve)
-  double spool_lead_s2_ = 0.0;    ///< 1 / omega_v^2
-  double flow_gain_per_area_ = 0.0;  ///< K_v / A, m/(s V sqrt(Pa))
-  double supply_pressure_Pa_ = 0.0;
-  double mass_kg_ = 0.0;
-  double damping_N_s_per_m_ = 0.0;
-  double stiffness_N_per_m_ = 0.0;
-  double area_m2_ = 0.0;
+  FlowSource flow_;
+  CommandPath path_;
+  double spool_lead_s_ = 0.0;     ///< tau_v = 2 zeta_v / omega_v (0 for a static valve)
+  double spool_lead_s2_ = 0.0;    ///< sigma_v = 1 / omega_v^2
   double observer_gain_position_ = 0.0;      ///< l1 = 1 - p^2
   double observer_gain_disturbance_per_s_ = 0.0;  ///< l2 = (1 - p)^2 / T
 
@@ -141,12 +158,19 @@ class ArcLeso {
   double disturbance_estimate_m_per_s_ = 0.0;
   Spool spool_;                              ///< spool model at the sample's instant
   double gain_estimate_ = 1.0;               ///< theta^
+
+  double extra_lag_s_ = 0.0;                 ///< delta^
+  double filtered_load_pressure_Pa_ = 0.0;
+  bool pressure_primed_ = false;
+  double load_pressure_Pa_ = 0.0;   ///< the flow gain's load pressure this period
+  double pressure_alpha_ = 0.0;
+  model::CylinderParameters cylinder_{};
+  double bulk_modulus_Pa_ = 0.0;
   double last_command_V_ = 0.0;
   double last_velocity_gain_ = 0.0;  ///< theta^ b used for the last command, m/(s V)
-  std::array<double, ArcLesoGains::kMaxLatencyPeriods> history_V_{};  ///< oldest first
   bool initialised_ = false;
   std::int64_t dropped_samples_ = 0;
-  std::array<double, 10> signals_{};
+  std::array<double, 11> signals_{};
 };
 
 }  // namespace hydrosteer::control
@@ -157,7 +181,7 @@ template <>
 struct Describe<control::ArcLesoGains> {
   using G = control::ArcLesoGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 12>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 20>{{
       {"position_gain_per_s", "1/s", &G::position_gain_per_s, kPositive,
        "Feedback gain k_p on the predicted position error: the loop's crossover."},
       {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, kPositive,
@@ -184,6 +208,27 @@ struct Describe<control::ArcLesoGains> {
        "(Table 1: 150 rad/s); 0: a static valve."},
       {"spool_damping_ratio", "1", &G::spool_damping_ratio, kPositive,
        "Damping ratio of that spool lag (typical 0.7)."},
+      {"actuator_latency_s", "s", &G::actuator_latency_s, {0.0, 0.1},
+       "Delay D_a from the command's instant to the valve (computation, D/A write): the law "
+       "predicts to t_k + D_a and aims at the reference there; latency_periods is the sensor "
+       "side."},
+      {"lag_adaptation_rate_per_s", "1/s", &G::lag_adaptation_rate_per_s, kNonNegative,
+       "Adaptation rate gamma_lag of the extra model lag delta (the model velocity is "
+       "theta b (x_v - delta x_v')); 0 keeps delta = 0."},
+      {"lag_adaptation_acceleration_m_per_s2", "m/s^2", &G::lag_adaptation_acceleration_m_per_s2,
+       kPositive, "Normalisation a_0 of the lag adaptation: delta' = -gamma_lag a d^ / (a_0^2 + a^2)."},
+      {"min_extra_lag_s", "s", &G::min_extra_lag_s, {-0.1, 0.0},
+       "Lower end delta_min of the projection box of the extra lag (<= 0: less lag than the "
+       "model's spool and latency)."},
+      {"max_extra_lag_s", "s", &G::max_extra_lag_s, {0.0, 0.1},
+       "Upper end delta_max of the projection box of the extra lag (>= 0)."},
+      {"compliance_gain", "1", &G::compliance_gain, {0.0, 10.0},
+       "kappa: the observer runs on z = y + kappa c_p p_L (the oil column's compliance from "
+       "the measured load pressure); 0: on y alone."},
+      {"pressure_rate_bandwidth_rad_per_s", "rad/s", &G::pressure_rate_bandwidth_rad_per_s,
+       kNonNegative, "Bandwidth of the filtered load-pressure rate fed forward; 0: none."},
+      {"measured_pressure_weight", "1", &G::measured_pressure_weight, {0.0, 1.0},
+       "w: the flow gain at w p_L (measured) + (1 - w) p_Ld (desired)."},
   }};
   static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
       {"latency_periods", "1", &G::latency_periods, 0, G::kMaxLatencyPeriods,

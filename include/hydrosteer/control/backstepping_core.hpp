@@ -7,10 +7,12 @@
 /// floored input gain g_n(x, sgn u) both laws divide by.
 
 #include <array>
+#include <span>
 #include <cstdint>
 #include <string_view>
 
 #include "hydrosteer/control/backstepping_errors.hpp"
+#include "hydrosteer/control/measurement_predictor.hpp"
 #include "hydrosteer/control/state_estimator.hpp"
 #include "hydrosteer/control/types.hpp"
 #include "hydrosteer/model/design_model.hpp"
@@ -27,6 +29,10 @@ struct BacksteppingGains {
   double observer_bandwidth_rad_per_s = 400.0;
   double output_limit_V = 10.0;
   StateAcquisition state_acquisition = StateAcquisition::kObserver;
+  // The shared measurement predictor (measurement_predictor.hpp); off by default.
+  int predictor_sample_age_periods = 0;              ///< L, periods
+  double predictor_latency_s = 0.0;                  ///< D_a, s
+  double predictor_spool_bandwidth_rad_per_s = 0.0;  ///< 0: static valve model
 };
 
 class BacksteppingCore {
@@ -45,8 +51,17 @@ class BacksteppingCore {
   /// non-finite-computation restart does not).
   void reset() noexcept {
     estimator_.reset();
+    predictor_.reset();
     last_command_ = {};
   }
+
+  /// The measurement predictor around the law's update: `predict` before it (the position
+  /// carried to t_k + D_a, the reference previewed), `record` after it with the command sent.
+  void predict(Measurement& m, ReferenceSample& r) const noexcept { predictor_.predict(m, r); }
+  void record(double command_V, const ReferenceSample& r) noexcept { predictor_.record(command_V, r); }
+  /// The predictor's memory (MeasurementPredictor::kStateSize values).
+  void read_predictor_state(std::span<double> out) const noexcept { predictor_.read_state(out); }
+  void write_predictor_state(std::span<const double> in) noexcept { predictor_.write_state(in); }
   void reset_dropped_samples() noexcept { dropped_samples_ = 0; }
 
   /// The estimator's memory (StateEstimator::state, controller_state.hpp).
@@ -86,12 +101,14 @@ class BacksteppingCore {
   }
 
   /// True when `next` keeps what a gain replacement between updates cannot change: the state
-  /// acquisition and its filter constants (the estimator is built from them).
+  /// acquisition and its filter constants (the estimator is built from them) and the
+  /// measurement predictor.
   [[nodiscard]] static bool same_estimator(const BacksteppingGains& current,
                                            const BacksteppingGains& next) noexcept {
     return next.state_acquisition == current.state_acquisition &&
            next.differentiator_lipschitz_m_per_s2 == current.differentiator_lipschitz_m_per_s2 &&
-           next.observer_bandwidth_rad_per_s == current.observer_bandwidth_rad_per_s;
+           next.observer_bandwidth_rad_per_s == current.observer_bandwidth_rad_per_s &&
+           same_predictor(current, next);
   }
 
   [[nodiscard]] const model::DesignModel& design_model() const noexcept { return model_; }
@@ -102,6 +119,7 @@ class BacksteppingCore {
   double period_s_;
   MeasurementRange range_;
   StateEstimator estimator_;
+  MeasurementPredictor predictor_;
   Command last_command_{};
   std::int64_t dropped_samples_ = 0;
 };

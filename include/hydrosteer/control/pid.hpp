@@ -31,8 +31,10 @@
 #include <tuple>
 #include <vector>
 
+#include "hydrosteer/control/measurement_predictor.hpp"
 #include "hydrosteer/control/types.hpp"
 #include "hydrosteer/model/parameter_table.hpp"
+#include "hydrosteer/model/parameters.hpp"
 
 namespace hydrosteer::control {
 
@@ -49,6 +51,10 @@ struct PidGains {
   AntiWindup anti_windup = AntiWindup::kBackCalculation;
   double velocity_feedforward_V_s_per_m = 0.0;       ///< K_v on r', V s/m (0: none)
   double acceleration_feedforward_V_s2_per_m = 0.0;  ///< K_a on r'', V s^2/m (0: none)
+  // The shared measurement predictor (measurement_predictor.hpp); off by default.
+  int predictor_sample_age_periods = 0;              ///< L, periods
+  double predictor_latency_s = 0.0;                  ///< D_a, s
+  double predictor_spool_bandwidth_rad_per_s = 0.0;  ///< 0: static valve model
 };
 
 /// Every rule the gains must satisfy at control period T_c (the table's bounds, and the
@@ -62,8 +68,12 @@ class Pid {
       "error_m", "proportional_V", "integral_V", "derivative_V", "filtered_velocity_m_per_s",
       "unsaturated_V"};
 
-  /// Validates the gains (std::invalid_argument naming the field and its valid range).
+  /// Validates the gains (std::invalid_argument naming the field and its valid range). The
+  /// nominal plant is the measurement predictor's model (its velocity gain); without one
+  /// (the first form) the predictor must be off.
   Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range = {});
+  Pid(const PidGains& gains, const model::PlantParameters& nominal, double control_period_s,
+      const MeasurementRange& range = {});
 
   void reset() noexcept;
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
@@ -82,20 +92,14 @@ class Pid {
   [[nodiscard]] std::int64_t dropped_samples() const noexcept { return dropped_samples_; }
 
   /// The controller's memory (controller_state.hpp): {previous position y_k-1 (m), filtered
-  /// velocity v_f (m/s), integral I (V)}.
-  static constexpr std::size_t kStateSize = 3;
-  [[nodiscard]] std::array<double, kStateSize> state() const noexcept {
-    return {previous_position_m_, filtered_velocity_m_per_s_, integral_V_};
-  }
-  void set_state(const std::array<double, kStateSize>& x) noexcept {
-    previous_position_m_ = x[0];
-    filtered_velocity_m_per_s_ = x[1];
-    integral_V_ = x[2];
-    primed_ = true;
-    preset_pending_ = false;
-  }
+  /// velocity v_f (m/s), integral I (V)}, then the measurement predictor's.
+  static constexpr std::size_t kStateSize = 3 + MeasurementPredictor::kStateSize;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
+  void set_state(const std::array<double, kStateSize>& x) noexcept;
 
  private:
+  /// The law itself, on the predicted measurement and the previewed reference.
+  [[nodiscard]] Command update_law(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] double feedforward(double reference_velocity_m_per_s,
                                    double reference_acceleration_m_per_s2) const noexcept {
     return gains_.velocity_feedforward_V_s_per_m * reference_velocity_m_per_s +
@@ -104,6 +108,7 @@ class Pid {
   PidGains gains_;
   double period_s_;
   MeasurementRange range_;
+  MeasurementPredictor predictor_;
   // state
   bool primed_ = false;
   bool preset_pending_ = false;
@@ -131,7 +136,7 @@ template <>
 struct Describe<control::PidGains> {
   using G = control::PidGains;
   static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 8>{{
+  static constexpr auto fields = std::array<FieldInfo<G>, 10>{{
       {"proportional_V_per_m", "V/m", &G::proportional_V_per_m, kNonNegative,
        "Proportional gain K_p."},
       {"integral_V_per_m_s", "V/(m*s)", &G::integral_V_per_m_s, kNonNegative,
@@ -150,6 +155,14 @@ struct Describe<control::PidGains> {
        "velocity gain)."},
       {"acceleration_feedforward_V_s2_per_m", "V*s^2/m", &G::acceleration_feedforward_V_s2_per_m,
        kNonNegative, "Acceleration feedforward K_a: adds K_a r'' to the command (0: none)."},
+      {"predictor_latency_s", "s", &G::predictor_latency_s, {0.0, 0.1},
+       control::kPredictorLatencyDoc},
+      {"predictor_spool_bandwidth_rad_per_s", "rad/s", &G::predictor_spool_bandwidth_rad_per_s,
+       kNonNegative, control::kPredictorSpoolDoc},
+  }};
+  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
+      {"predictor_sample_age_periods", "1", &G::predictor_sample_age_periods, 0, 7,
+       control::kPredictorSampleAgeDoc},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<G, control::AntiWindup, 3>{
