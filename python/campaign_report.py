@@ -40,7 +40,7 @@ plt = None
 matplotlib = None
 
 EXIT_INVALID_INPUT = 2
-STATUSES = ["completed", "diverged", "faulted", "rejected"]
+STATUSES = ["completed", "diverged", "faulted", "rejected", "oscillating"]
 CAMPAIGN_COLUMNS = ["name", "resolved_config", "version", "git_commit", "run_count",
                     "parameter_keys", "metric_names", "controllers", "created_utc",
                     "schema_version"]

@@ -442,6 +442,7 @@ class Report:
             ("fig11", self.prototype_figure()),
             ("tuning", self.tuning_figure()),
             ("sensitivity", self.sensitivity_figure()),
+            ("uncertainty_ecdf", self.uncertainty_figure()),
         ]
         self.number_figures(paths)
 
@@ -462,6 +463,7 @@ class Report:
         self.tuning_section()
         self.later_sections()
         self.realistic_section()
+        self.uncertainty_section()
         with open(os.path.join(self.dir, "report.md"), "w") as f:
             f.write("\n".join(self.lines) + "\n")
 
@@ -945,6 +947,125 @@ class Report:
                 self.w(f"Above the increment bound ({fmt(st['increment_limit_V'])} V) by more "
                        f"than 5 % on the fresh seeds: {', '.join(over)}.")
                 self.w()
+
+    # --- robust control over the uncertainty set U ------------------------------------------
+
+    def uncertainty_figure(self):
+        """ECDFs of every controller's held-out RMSE (after the transient) over U."""
+        u = self.m.get("uncertainty")
+        if not u:
+            return None
+        fig, ax = plt.subplots(figsize=(6.4, 3.6))
+        for c in u["controllers"]:
+            values = np.sort([run[2] for run in c["runs"] if run[2] is not None])
+            if len(values) == 0:
+                continue
+            y = np.arange(1, len(values) + 1) / len(values)
+            ax.step(values * 1e6, y, where="post", label=c["label"],
+                    linewidth=1.6 if c["ours"] else 1.0)
+        ax.set_xscale("log")
+        ax.set_xlabel("RMSE after the transient (um), held-out runs")
+        ax.set_ylabel("fraction of runs")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        return save(fig, self.dir, "uncertainty_ecdf")
+
+    def uncertainty_section(self):
+        u = self.m.get("uncertainty")
+        if not u:
+            return
+        st = u["settings"]
+        v = u["verdict"]
+        um = lambda x: "n/a" if x is None else f"{1e6 * x:.3g}"
+        self.w("## Robust control over the uncertainty set U")
+        self.w()
+        self.w("U is the campaign file scenarios/campaigns/realistic_uncertainty.toml "
+               "(docs/experiments.md, 'Robust control over U'): spool 100-300 rad/s and damping "
+               "0.5-1.0, I/O latency 0-2 periods at the actuator (any fraction), seal friction "
+               "0-2x, mass 80-140 kg, bulk modulus +-30 %, supply +-10 %, pressure offsets "
+               "+-75 kPa, sensor noise 1-2x, random force 0-1000 N, around the realistic 4.2.3.")
+        self.w()
+        self.w(f"- Tuning: every controller on the same {st['tuning_runs']} draws of U "
+               f"({st['tuning_sample']}), {st['budget_rule']} with "
+               f"{st['evaluations_per_gain']} per gain, the {st['statistic']} cost "
+               f"(increment bound {fmt(st['increment_limit_V'])} V; a run that oscillates costs "
+               "as a failed one).")
+        self.w(f"- Judged on {st['heldout_rigs']} other draws (held-out rigs) x "
+               f"{len(st['heldout_seeds'])} noise seeds "
+               f"({', '.join(str(s) for s in st['heldout_seeds'])}); RMSE after "
+               f"{fmt(st['transient_s'])} s. A rig's RMSE is the mean over its seeds.")
+        self.w(f"- A completed run is oscillating when its command-increment RMS is at least "
+               f"{fmt(st['health']['oscillation_increment_V'])} V (a saturated limit cycle "
+               f"with {fmt(100 * st['health']['limit_cycle_saturated_fraction'])} % of the "
+               "samples at the limit too).")
+        self.w()
+        self.w("What each controller's design model knows (the same nominal latency and spool "
+               "offered to all):")
+        self.w()
+        for c in u["controllers"]:
+            self.w(f"- {c['label']}: " + "; ".join(c["model_parameters_used"]) + ".")
+        self.w()
+        self.w("| controller | median (um) | p95 (um) | max (um) | median increment RMS (V) | "
+               "failed | oscillating | worst run |")
+        self.w("|---|---|---|---|---|---|---|---|")
+        for c in u["controllers"]:
+            h = c["heldout"]
+            w = h["worst"]
+            self.w(f"| {c['label']} | {um(h['median_rmse_m'])} | {um(h['p95_rmse_m'])} | "
+                   f"{um(h['max_rmse_m'])} | {fmt(h['median_increment_rms_V'])} | "
+                   f"{h['failed_runs']} | {h['unhealthy_runs']} | rig {w['rig']}, seed "
+                   f"{w['seed']} |")
+        self.w()
+        fig = self.ref("uncertainty_ecdf")
+        if fig:
+            self.w(f"{fig} shows the empirical CDFs of the held-out RMSE: a curve left of "
+                   "another is better at every quantile.")
+            self.w()
+            self.embed("uncertainty_ecdf", "held-out RMSE over U, one curve per controller")
+        ok = lambda good: "met" if good else "**not met**"
+        self.w(f"Issue 24's targets for {v['ours']} (rig by rig against the best baseline there):")
+        self.w()
+        self.w("| criterion | measured | target | |")
+        self.w("|---|---|---|---|")
+        self.w(f"| worst case / {v['best_worst_case_baseline']}'s worst case | "
+               f"{fmt(v['worst_case_ratio'])} | <= 0.5 | {ok(v['worst_case_ratio'] <= 0.5)} |")
+        self.w(f"| median / {v['best_median_baseline']}'s median | {fmt(v['median_ratio'])} | "
+               f"<= 0.333 | {ok(v['median_ratio'] <= 1 / 3)} |")
+        self.w(f"| largest ratio to the best baseline at a rig (rig {v['max_rig']}) | "
+               f"{fmt(v['max_rig_ratio'])} | <= 1.2 | {ok(v['max_rig_ratio'] <= 1.2)} |")
+        self.w(f"| share of rigs where it is the best | {fmt(100 * v['best_fraction'])} % | "
+               f">= 95 % | {ok(v['best_fraction'] >= 0.95)} |")
+        self.w(f"| share of rigs with an increment RMS at most the baselines' median there | "
+               f"{fmt(100 * v['calm_fraction'])} % | 100 % | {ok(v['calm_fraction'] >= 1.0)} |")
+        self.w(f"| runs failed or oscillating | {v['failed_or_oscillating']} | 0 | "
+               f"{ok(v['failed_or_oscillating'] == 0)} |")
+        self.w()
+        self.w("The worst held-out run of each controller, with its rig and the command that "
+               "reruns it (the scenario file holds the rig, the noise seed and the tuned gains):")
+        self.w()
+        for c in u["controllers"]:
+            w = c["heldout"]["worst"]
+            values = ", ".join(f"{k} = {fmt(x, 4)}" for k, x in w["parameters"].items())
+            replay = f"`{w['replay']}`" if w.get("replay") else "(not written)"
+            self.w(f"- {c['label']}: {um(w['rmse_m'])} um ({w['status']}, {w['health']}); "
+                   f"{values}; {replay}")
+        self.w()
+        changes = u.get("one_change_at_a_time") or []
+        if changes:
+            labels = [c["label"] for c in u["controllers"]]
+            self.w("One change at a time around U's base, the tuned gains above (mean RMSE after "
+                   "the transient over the seeds, um; the latency at the sensors is the side "
+                   "no loop can see, docs/controllers.md):")
+            self.w()
+            self.w("| rig change | " + " | ".join(labels) + " |")
+            self.w("|---|" + "---|" * len(labels))
+            for row in changes:
+                cells = []
+                for k, x in enumerate(row["mean_rmse_m"]):
+                    note = "" if row["worst_health"][k] == "healthy" else f" ({row['worst_health'][k]})"
+                    cells.append(um(x) + note)
+                self.w(f"| {row['change']} | " + " | ".join(cells) + " |")
+            self.w()
 
     def sensitivity_sentence(self, effects):
         """Which effect moves each controller's no-disturbance RMSE most, from the cells."""

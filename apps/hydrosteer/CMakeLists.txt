@@ -29,5 +29,11 @@ cmake_path(NORMAL_PATH _build_script_dir)
 cmake_path(GET _build_script_dir PARENT_PATH _build_script_parent)
 file(MAKE_DIRECTORY ${_build_script_parent})
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python ${_build_script_dir} SYMBOLIC)
+# The shipped scenarios and campaign files beside the scripts, the same way: reproduce reads the
+# uncertainty set U from <share>/hydrosteer/scenarios/campaigns/realistic_uncertainty.toml.
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scenarios ${_build_script_parent}/scenarios SYMBOLIC)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hydrosteer/scenarios
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.csv")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/ DESTINATION ${HYDROSTEER_SCRIPT_INSTALL_DIR}
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)

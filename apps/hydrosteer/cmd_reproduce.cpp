@@ -16,6 +16,7 @@
 #include "hydrosteer/analysis/cutting_load.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
+#include "hydrosteer/app/uncertainty.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
@@ -44,6 +45,8 @@ struct ReproduceOptions {
   bool no_report = false;
   bool quiet = false;
   std::string export_scenarios;
+  std::string uncertainty;  ///< U's campaign file; empty: the shipped one
+  bool no_uncertainty = false;
 };
 
 /// Shortest round-trip form, as the io CSV writer does.
@@ -87,9 +90,14 @@ void register_reproduce(CLI::App& app) {
   cmd->add_flag("--no-report", o->no_report, "Write the data only; do not run the plotting");
   add_python_options(cmd, o->scripts);
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->add_option("--uncertainty", o->uncertainty,
+                  "The uncertainty set U as a campaign file (default: the shipped "
+                  "scenarios/campaigns/realistic_uncertainty.toml): every controller tuned on "
+                  "its draws, judged on 200 other draws x 3 seeds (docs/experiments.md)");
+  cmd->add_flag("--no-uncertainty", o->no_uncertainty, "Skip the comparison over U");
   cmd->add_option("--export-scenarios", o->export_scenarios,
-                  "Write the four paper scenarios and their realistic-rig versions as TOML (and the "
-                  "cutting-load CSV) into this directory and stop (how scenarios/paper_*.toml "
+                  "Write the four paper scenarios, their realistic-rig versions and the base of "
+                  "the uncertainty set U as TOML (and the cutting-load CSV) into this directory and stop (how scenarios/paper_*.toml "
                   "and scenarios/realistic_*.toml were made)");
   cmd->footer(kExitCodeHelp);
   cmd->callback([o, cmd] {
@@ -105,6 +113,13 @@ void register_reproduce(CLI::App& app) {
             f << io::scenario_to_toml(s);
             if (!f) throw io::OutputError("cannot write " + s.name + ".toml");
           }
+        }
+        {
+          // The base of the uncertainty set U (scenarios/campaigns/realistic_uncertainty.toml).
+          const sim::Scenario u = analysis::realistic_uncertainty_base();
+          std::ofstream f(files.add(to / (u.name + ".toml")));
+          f << io::scenario_to_toml(u);
+          if (!f) throw io::OutputError("cannot write " + u.name + ".toml");
         }
         std::ofstream f(files.add(to / analysis::kCuttingLoadFileName));
         write_cutting_load_csv(f, analysis::synthesise_cutting_load());
@@ -159,6 +174,28 @@ void register_reproduce(CLI::App& app) {
         std::cerr << "hydrosteer reproduce: " << error.what() << "\n";
         finish(kExitInvalidInput);
       }
+      if (!o->no_uncertainty) {
+        try {
+          app::UncertaintyRequest request;
+          request.campaign = o->uncertainty.empty()
+                                 ? script_dir().parent_path() / "scenarios" /
+                                       std::string(app::kUncertaintyCampaign)
+                                 : std::filesystem::path(o->uncertainty);
+          request.quick = o->quick;
+          request.settings.threads = o->threads;
+          app::UncertaintyResult u = app::compare_over_uncertainty(
+              request, [&](const std::string& stage, int done, int total) {
+                bar.update(stage, done, total);
+              });
+          result.uncertainty = std::move(u.comparison);
+          result.uncertainty_changes = std::move(u.changes);
+          result.uncertainty_parameter_keys = std::move(u.parameter_keys);
+        } catch (const std::exception& error) {
+          bar.finish();
+          std::cerr << "hydrosteer reproduce: " << error.what() << "\n";
+          finish(kExitInvalidInput);
+        }
+      }
     }
 
     // Files: traces of every run (CSV and MAT for tuned gains, MAT for the paper's gains),
@@ -188,6 +225,10 @@ void register_reproduce(CLI::App& app) {
             << '\n';
         }
         if (!d) throw io::OutputError("cannot write " + name + "_compound_disturbance.csv");
+      }
+      if (result.uncertainty) {
+        result.uncertainty_worst_replays =
+            app::write_uncertainty_replays(*result.uncertainty, dir, files);
       }
       {
         std::ofstream m(files.add(dir / "metrics.json"));

@@ -3,6 +3,7 @@ hydrosteer_add_component(analysis
   feasibility.cpp              # reference feasibility (physics)
   metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp
   realistic_comparison.cpp
+  uncertainty_comparison.cpp
   reproduction.cpp reproduction_json.cpp  # experiments
   stability_report.cpp         # `check gains` text
   sampled_loop.cpp             # linearised one-period map of the sampled loop

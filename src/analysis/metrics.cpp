@@ -99,4 +99,20 @@ double settling_time(std::span<const double> time_s, std::span<const double> sig
   return time_s.front();
 }
 
+RunHealth run_health(const TrackingMetrics& m) noexcept {
+  const bool calm = m.command_increment_rms_V < kOscillationIncrement_V;  // false for NaN
+  if (calm) return RunHealth::kHealthy;
+  return m.saturated_fraction >= kLimitCycleSaturatedFraction ? RunHealth::kSaturatedLimitCycle
+                                                               : RunHealth::kOscillating;
+}
+
+const char* to_string(RunHealth health) noexcept {
+  switch (health) {
+    case RunHealth::kHealthy: return "healthy";
+    case RunHealth::kOscillating: return "oscillating";
+    case RunHealth::kSaturatedLimitCycle: return "saturated_limit_cycle";
+  }
+  return "unknown";
+}
+
 }  // namespace hydrosteer::analysis

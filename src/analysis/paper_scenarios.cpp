@@ -142,4 +142,19 @@ sim::Scenario realistic_scenario(PaperExperiment experiment, std::string cutting
   return s;
 }
 
+sim::Scenario realistic_uncertainty_base() {
+  sim::Scenario s = realistic_scenario(PaperExperiment::kExternalDisturbance);
+  s.name = std::string(kUncertaintyBaseName);
+  for (sim::ChannelParameters* channel :
+       {&s.sensors.position, &s.sensors.pressure1, &s.sensors.pressure2}) {
+    channel->delay_samples = 0;
+  }
+  s.actuator.delay_s = kUncertaintyNominalLatency_s;
+  s.description =
+      "The base of the uncertainty set U (scenarios/campaigns/realistic_uncertainty.toml): the "
+      "realistic 4.2.3 with its one period of I/O latency at the actuator (compute and D/A "
+      "write) instead of the sensors.";
+  return s;
+}
+
 }  // namespace hydrosteer::analysis

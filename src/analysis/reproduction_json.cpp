@@ -149,6 +149,7 @@ json realistic_runs_json(const std::vector<RealisticRun>& runs) {
     const bool ok = run.status == sim::RunStatus::kCompleted;
     per_seed.push_back({{"seed", run.seed},
                         {"status", sim::to_string(run.status)},
+                        {"health", ok ? to_string(run_health(run.metrics)) : "failed"},
                         {"after_transient", metrics_json(run.metrics)}});
     peak.push_back(ok ? run.metrics.peak_abs_error_m : std::nan(""));
     rmse.push_back(ok ? run.metrics.rmse_m : std::nan(""));
@@ -164,6 +165,125 @@ json realistic_runs_json(const std::vector<RealisticRun>& runs) {
               {"rmse_m", spread_json(rmse)},
               {"nrmse", spread_json(nrmse)},
               {"command_increment_rms_V", spread_json(increment)}};
+}
+
+json tuned_json(const RealisticTuned& t) {
+  json space = json::array();
+  for (const auto& d : t.space) {
+    space.push_back({{"key", d.key}, {"lower", d.lower}, {"upper", d.upper},
+                     {"log_scale", d.log_scale}});
+  }
+  json history = json::array();
+  for (double x : t.tuned.search.cost_history) history.push_back(number(x));
+  return {{"label", t.label},
+          {"type", detail::config_to_json(t.tuned.gains)["type"]},
+          {"gains", detail::config_to_json(t.tuned.gains)},
+          {"held", t.held},
+          {"searched", space},
+          {"budget", t.budget},
+          {"evaluations", t.tuned.search.evaluations},
+          {"start_cost_m", number(t.tuned.start_cost)},
+          {"best_cost_m", number(t.tuned.search.best_cost)},
+          {"cost_history_m", history}};
+}
+
+json uncertainty_json(const Reproduction& r) {
+  const UncertaintyComparison& c = *r.uncertainty;
+  json controllers = json::array();
+  for (std::size_t i = 0; i < c.controllers.size(); ++i) {
+    const UncertainSummary& s = c.summaries[i];
+    const UncertainRun& worst = c.runs[i][s.worst_run];
+    json worst_rig;
+    for (const auto& [key, value] : c.rigs[worst.rig].parameters) worst_rig[key] = value;
+    json entry = tuned_json(c.tuned[i]);
+    entry["ours"] = c.controllers[i].ours;
+    entry["model_parameters_used"] = c.controllers[i].uses;
+    entry["heldout"] = {
+        {"median_rmse_m", number(s.median_rmse_m)},
+        {"p95_rmse_m", number(s.p95_rmse_m)},
+        {"max_rmse_m", number(s.max_rmse_m)},
+        {"median_increment_rms_V", number(s.median_increment_rms_V)},
+        {"failed_runs", s.failed_runs},
+        {"unhealthy_runs", s.unhealthy_runs},
+        {"worst", {{"rig", worst.rig},
+                   {"sample", c.rigs[worst.rig].sample},
+                   {"seed", worst.seed},
+                   {"rmse_m", number(worst.metrics.rmse_m)},
+                   {"status", sim::to_string(worst.status)},
+                   {"health", to_string(worst.health)},
+                   {"parameters", worst_rig},
+                   {"replay", i < r.uncertainty_worst_replays.size()
+                                  ? json(r.uncertainty_worst_replays[i])
+                                  : json()}}}};
+    // Every held-out run, compactly: rig, seed, RMSE, increment RMS, saturated fraction,
+    // status and health (the ECDFs and the per-rig comparison read these).
+    json runs = json::array();
+    for (const UncertainRun& run : c.runs[i]) {
+      runs.push_back({run.rig, run.seed, number(run.metrics.rmse_m),
+                      number(run.metrics.command_increment_rms_V),
+                      number(run.metrics.saturated_fraction), sim::to_string(run.status),
+                      to_string(run.health)});
+    }
+    entry["runs"] = runs;
+    controllers.push_back(std::move(entry));
+  }
+  json rigs = json::array();
+  for (const UncertainRig& rig : c.rigs) {
+    json values = json::array();
+    for (const auto& kv : rig.parameters) values.push_back(number(kv.second));
+    rigs.push_back(values);
+  }
+  const UncertaintyVerdict& v = c.verdict;
+  json changes = json::array();
+  for (const ChangeRow& row : r.uncertainty_changes) {
+    json rmse = json::array(), saturated = json::array(), health = json::array();
+    for (std::size_t k = 0; k < row.mean_rmse_m.size(); ++k) {
+      rmse.push_back(number(row.mean_rmse_m[k]));
+      saturated.push_back(number(row.max_saturated_fraction[k]));
+      health.push_back(to_string(row.worst_health[k]));
+    }
+    changes.push_back({{"change", row.label},
+                       {"mean_rmse_m", rmse},
+                       {"max_saturated_fraction", saturated},
+                       {"worst_health", health}});
+  }
+  const auto& st = c.settings;
+  return json{
+      {"settings",
+       {{"evaluations_per_gain", st.evaluations_per_gain},
+        {"budget_rule", "evaluations = evaluations_per_gain x number of searched gains"},
+        {"search_seed", st.search_seed},
+        {"tuning_runs", c.tuning_runs},
+        {"tuning_sample", "the campaign file's own draws (common random numbers)"},
+        {"heldout_rigs", c.rigs.size()},
+        {"heldout_seeds", c.seeds},
+        {"statistic", st.statistic == RobustStatistic::kMean  ? "mean"
+                      : st.statistic == RobustStatistic::kMax ? "max"
+                                                              : "p95"},
+        {"increment_limit_V", st.cost.increment_limit_V},
+        {"transient_s", st.transient_s},
+        {"health", {{"oscillation_increment_V", kOscillationIncrement_V},
+                    {"limit_cycle_saturated_fraction", kLimitCycleSaturatedFraction}}}}},
+      {"parameter_keys", r.uncertainty_parameter_keys},
+      {"rigs", rigs},
+      {"controllers", controllers},
+      {"verdict",
+       {{"ours", c.controllers[v.ours].label},
+        {"best_worst_case_baseline", c.controllers[v.best_worst_baseline].label},
+        {"best_median_baseline", c.controllers[v.best_median_baseline].label},
+        {"worst_case_ratio", number(v.worst_ratio)},
+        {"worst_case_target", 0.5},
+        {"median_ratio", number(v.median_ratio)},
+        {"median_target", 1.0 / 3.0},
+        {"max_rig_ratio", number(v.max_rig_ratio)},
+        {"max_rig", v.max_rig},
+        {"max_rig_target", 1.2},
+        {"best_fraction", number(v.best_fraction)},
+        {"best_fraction_target", 0.95},
+        {"calm_fraction", number(v.calm_fraction)},
+        {"calm_fraction_target", 1.0},
+        {"failed_or_oscillating", v.failed_or_oscillating}}},
+      {"one_change_at_a_time", changes}};
 }
 
 json realistic_json(const RealisticComparison& c) {
@@ -379,6 +499,7 @@ std::string reproduction_json(const Reproduction& r,
                          "root mean square of ln(simulated / paper) over the 18 peak and RMSE "
                          "cells of Table 2 (after the transient window); a failed run counts as ln(1000)"}};
   if (r.realistic) doc["realistic"] = realistic_json(*r.realistic);
+  if (r.uncertainty) doc["uncertainty"] = uncertainty_json(r);
   return doc.dump(1);
 }
 

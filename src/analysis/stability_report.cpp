@@ -1,5 +1,8 @@
 #include "hydrosteer/analysis/stability_report.hpp"
 
+#include "hydrosteer/analysis/tuning.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <type_traits>
@@ -8,6 +11,7 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include "hydrosteer/analysis/batch.hpp"
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/control/any_controller.hpp"
 #include "hydrosteer/control/gain_validation.hpp"
@@ -58,6 +62,25 @@ std::optional<double> scenario_rate_bound(const sim::Assembly& quiet,
                                 quiet.scenario().simulation.control_period_s);
 }
 
+/// A bound as printed: "unbounded" for one no physical loop reaches (beyond 1e12 in its SI
+/// unit, or not finite: the frozen observer error grows without limit), else 4 digits.
+std::string bound_text(double x) {
+  constexpr double kUnbounded = 1.0e12;
+  if (!std::isfinite(x) || std::abs(x) > kUnbounded) return "unbounded";
+  return fmt::format("{:.4g}", x);
+}
+
+/// "Gains: key = value, ..." of the gains a tuning searches (every law has some).
+std::string gains_line(const control::ControllerConfig& config) {
+  const std::vector<SearchDimension> space = search_space(config, {});
+  const std::vector<double> point = point_of(config, {});
+  std::string text = "Gains:";
+  for (std::size_t i = 0; i < space.size(); ++i) {
+    text += fmt::format("{} {} = {:g}", i == 0 ? "" : ",", space[i].key, point[i]);
+  }
+  return text + "\n\n";
+}
+
 void absmc_do_lines(const control::AbsmcDoGains& g, GainCertificate& c, std::string& text) {
   c.lyapunov = control::certify(g, c.disturbance_rate_bound_m_per_s4.value_or(0.0));
   const control::StabilityCertificate& l = *c.lyapunov;
@@ -88,10 +111,12 @@ void absmc_do_lines(const control::AbsmcDoGains& g, GainCertificate& c, std::str
     lines.push_back(
         {"switching gain eps > |D - z2| (steady observer error, eqs. 25-28 corrected)",
          pass_if(o.switching_gain_sufficient),
-         fmt::format("{}; rho = {:.4g} m/s^4 gives |z1 - s| = {:.4g} m/s^2 ({} zone of fal), "
-                     "|z2 - D| = {:.4g} m/s^3",
-                     covers, *c.disturbance_rate_bound_m_per_s4, o.sliding_error_m_per_s2,
-                     o.in_linear_zone ? "linear" : "nonlinear", o.disturbance_error_m_per_s3)});
+         fmt::format("{}; rho = {:.4g} m/s^4 gives |z1 - s| = {} m/s^2 ({} zone of fal), "
+                     "|z2 - D| = {} m/s^3",
+                     covers, *c.disturbance_rate_bound_m_per_s4,
+                     bound_text(o.sliding_error_m_per_s2),
+                     o.in_linear_zone ? "linear" : "nonlinear",
+                     bound_text(o.disturbance_error_m_per_s3))});
   } else {
     lines.push_back({"switching gain eps > |D - z2| (steady observer error, eqs. 25-28 corrected)",
                      Verdict::kNotChecked,
@@ -109,22 +134,24 @@ void absmc_do_lines(const control::AbsmcDoGains& g, GainCertificate& c, std::str
     c.ultimate = control::ultimate_bound(g, *c.disturbance_rate_bound_m_per_s4);
     const auto& u = *c.ultimate;
     text += fmt::format(
-        "  |z1 - s| <= {:.4g} m/s^2, |z2 - D| <= {:.4g} m/s^3 (L1 gains {:.4g} s^2, {:.4g} s of "
+        "  |z1 - s| <= {} m/s^2, |z2 - D| <= {} m/s^3 (L1 gains {} s^2, {} s of "
         "the linear-zone ESO error)\n"
-        "  |s| <= max(0, |z2 - D| - eps)/k3 = {:.4g} m/s^2;  |e1| <= {:.4g} s^2 * |s| = {:.4g} m\n",
-        u.sliding_error_bound_m_per_s2, u.disturbance_error_bound_m_per_s3,
-        u.observer_sliding_gain_s2, u.observer_disturbance_gain_s, u.surface_bound_m_per_s2,
-        u.position_gain_s2, u.position_error_bound_m);
+        "  |s| <= max(0, |z2 - D| - eps)/k3 = {} m/s^2;  |e1| <= {} s^2 * |s| = {} m\n",
+        bound_text(u.sliding_error_bound_m_per_s2), bound_text(u.disturbance_error_bound_m_per_s3),
+        bound_text(u.observer_sliding_gain_s2), bound_text(u.observer_disturbance_gain_s),
+        bound_text(u.surface_bound_m_per_s2), bound_text(u.position_gain_s2),
+        bound_text(u.position_error_bound_m));
     CertificateLine bound{"the bound's observer assumption |z1 - s| <= delta (fal's linear zone)",
                           u.in_linear_zone ? Verdict::kPass : Verdict::kFail,
                           u.in_linear_zone
-                              ? fmt::format("{:.4g} <= delta = {:g} m/s^2: |e1| <= {:.4g} m",
-                                            u.sliding_error_bound_m_per_s2,
-                                            g.fal_linear_width_m_per_s2, u.position_error_bound_m)
-                              : fmt::format("{:.4g} > delta = {:g} m/s^2: outside the linear "
+                              ? fmt::format("{} <= delta = {:g} m/s^2: |e1| <= {} m",
+                                            bound_text(u.sliding_error_bound_m_per_s2),
+                                            g.fal_linear_width_m_per_s2,
+                                            bound_text(u.position_error_bound_m))
+                              : fmt::format("{} > delta = {:g} m/s^2: outside the linear "
                                             "zone the bound above does not hold (fal's gain "
                                             "falls, the error grows)",
-                                            u.sliding_error_bound_m_per_s2,
+                                            bound_text(u.sliding_error_bound_m_per_s2),
                                             g.fal_linear_width_m_per_s2)};
     text += line_text(bound);
     lines.push_back(bound);
@@ -276,6 +303,7 @@ GainCertificate certify_gains(const sim::Assembly& experiment,
     }
     absmc_do_lines(*g, c, text);
   } else {
+    text += gains_line(config);
     text += "Continuous-time conditions: none for this law in hydrosteer (the paper's proof is "
             "for ABSMC-DO)\n\n";
   }
@@ -305,6 +333,59 @@ GainCertificate certify_gains(const sim::Assembly& experiment,
       to_string(c.result), passed, failed, unchecked, assumed);
   c.text = std::move(text);
   return c;
+}
+
+SampleStability analyse_over_sample(std::span<const sim::Assembly> rigs,
+                                    const control::ControllerConfig& config,
+                                    const SampledLoopSettings& settings, int threads) {
+  SampleStability out;
+  out.rigs = run_batch(
+      rigs.size(), 1, [](std::size_t i, SplitMix64&) { return i; },
+      [&](std::size_t i) { return analyse_sampled_loop(rigs[i], config, settings); },
+      BatchOptions{threads});
+  std::vector<double> gain, delay;
+  for (std::size_t i = 0; i < out.rigs.size(); ++i) {
+    const SampledLoopAnalysis& a = out.rigs[i];
+    if (!a.stable()) {
+      out.unstable_rigs.push_back(i);
+      continue;
+    }
+    gain.push_back(a.min_gain_margin_upper_dB);
+    delay.push_back(static_cast<double>(a.min_delay_margin_periods));
+  }
+  const auto spread = [](std::vector<double> v) {
+    std::array<double, 3> s{std::nan(""), std::nan(""), std::nan("")};
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    const double mid = 0.5 * static_cast<double>(v.size() - 1);
+    s = {v.front(), 0.5 * (v[static_cast<std::size_t>(std::floor(mid))] +
+                           v[static_cast<std::size_t>(std::ceil(mid))]),
+         v.back()};
+    return s;
+  };
+  out.gain_margin_dB = spread(gain);
+  out.delay_margin_periods = spread(delay);
+  const auto db = [](double x) {
+    return std::isinf(x) ? std::string(x > 0 ? "inf" : "-inf") : fmt::format("{:+.1f}", x);
+  };
+  std::string list;
+  for (std::size_t k = 0; k < out.unstable_rigs.size(); ++k) {
+    list += fmt::format("{}{}", k == 0 ? "" : ", ", out.unstable_rigs[k]);
+  }
+  out.text = fmt::format(
+      "Sampled-loop analysis over {} rigs (stability only: the frozen one-period loop at each "
+      "rig's operating points, no tracking bound)\n"
+      "  stable at every operating point: {} of {} rigs{}\n",
+      rigs.size(), rigs.size() - out.unstable_rigs.size(), rigs.size(),
+      out.unstable_rigs.empty() ? "" : "; unstable: rig " + list);
+  if (!gain.empty()) {
+    out.text += fmt::format(
+        "  smallest gain margin (up) per rig: min {} dB, median {} dB, max {} dB\n"
+        "  smallest delay margin per rig: min {:g}, median {:g}, max {:g} period(s)\n",
+        db(out.gain_margin_dB[0]), db(out.gain_margin_dB[1]), db(out.gain_margin_dB[2]),
+        out.delay_margin_periods[0], out.delay_margin_periods[1], out.delay_margin_periods[2]);
+  }
+  return out;
 }
 
 }  // namespace hydrosteer::analysis

@@ -177,6 +177,8 @@ CostSettings bounded_increment_cost() noexcept {
 double tuning_cost(const RunOutcome& outcome, const CostSettings& cost) noexcept {
   const auto& m = outcome.metrics.after_transient;
   if (!outcome.result.ok() || !std::isfinite(m.rmse_m) || m.samples == 0) return kFailedRunCost_m;
+  // A run that oscillates or rides the limits in a cycle is no solution, whatever its RMSE.
+  if (run_health(m) != RunHealth::kHealthy) return kFailedRunCost_m;
   const double excess_variation =
       std::max(0.0, m.command_total_variation_V_per_s / cost.smooth_variation_V_per_s - 1.0);
   double factor = 1.0 + cost.chattering_weight * excess_variation +

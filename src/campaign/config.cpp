@@ -61,8 +61,9 @@ const std::vector<std::string_view> kTopLevel{"campaign", "scenario", "controlle
 const std::vector<std::string_view> kCampaignKeys{"name",   "scenario",    "runs",        "seed",
                                                   "method", "transient_s", "reseed_noise"};
 const std::vector<std::string_view> kControllerKeys{"label", "type", "gains", "gains_from"};
-const std::vector<std::string_view> kParameterKeys{"distribution", "lower", "upper",
-                                                   "mean",         "std_dev", "relative"};
+const std::vector<std::string_view> kParameterKeys{"distribution", "lower",    "upper",
+                                                   "mean",         "std_dev",  "relative",
+                                                   "also_scales"};
 const std::vector<std::string_view> kGridKeys{"values", "start", "stop", "count", "spacing",
                                               "relative"};
 const std::vector<std::string_view> kStoreKeys{"metrics"};
@@ -398,6 +399,7 @@ std::string bounds_text(const sim::ScenarioField& field) {
 
 campaign::RandomParameter load_parameter(const std::string& key, const toml::table& table,
                                          const sim::Scenario& base, sim::ScenarioField& field,
+                                         std::size_t lead, std::vector<Campaign::Follower>& followers,
                                          io::detail::LoadContext& ctx) {
   const std::string prefix = fmt::format("parameters.{}", key);
   ctx.remember(prefix, ctx.position(table));
@@ -478,6 +480,38 @@ campaign::RandomParameter load_parameter(const std::string& key, const toml::tab
                     : fmt::format("the distribution's support [{:g}, {:g}] {} leaves {}'s "
                                   "admissible values {}",
                                   low, high, field.unit, key, bounds_text(field)));
+  }
+  if (const toml::node* list = reader.get("also_scales")) {
+    const auto* array = list->as_array();
+    if (array == nullptr || array->empty()) {
+      reader.fail("also_scales", "expected a non-empty array of scenario keys (strings)");
+    }
+    if (!(std::isfinite(base_value) && base_value != 0.0)) {
+      reader.fail("also_scales", fmt::format("also_scales moves keys by the factor value / {}; "
+                                             "its base value {:g} {} must be finite and "
+                                             "non-zero",
+                                             key, base_value, field.unit));
+    }
+    for (const auto& element : *array) {
+      const auto* name = element.as_string();
+      if (name == nullptr) reader.fail("also_scales", "expected scenario keys (strings)");
+      const std::string follower_key = name->get();
+      Campaign::Follower f;
+      f.lead = lead;
+      f.field = resolve_field(base, follower_key, ctx, prefix + ".also_scales");
+      const double follower_base = f.field.ref(probe);
+      f.ratio = follower_base / base_value;
+      // The follower's values over the support: factor * its base.
+      const double a = low * f.ratio, b = high * f.ratio;
+      if (!f.field.bounds.contains(std::min(a, b)) || !f.field.bounds.contains(std::max(a, b))) {
+        reader.fail("also_scales",
+                    fmt::format("{} follows {} to [{:g}, {:g}] {}, outside its admissible "
+                                "values {}",
+                                follower_key, key, std::min(a, b), std::max(a, b),
+                                f.field.unit, bounds_text(f.field)));
+      }
+      followers.push_back(std::move(f));
+    }
   }
   return {key, d};
 }
@@ -620,6 +654,11 @@ std::string resolved_document(const Campaign& c, const std::vector<std::string_v
         entry.insert("lower", p.distribution.lower);
         entry.insert("upper", p.distribution.upper);
       }
+      toml::array also;
+      for (const auto& f : c.followers) {
+        if (c.fields[f.lead].key == p.key) also.push_back(f.field.key);
+      }
+      if (!also.empty()) entry.insert("also_scales", std::move(also));
       parameters.insert(p.key, std::move(entry));
     }
     root.insert("parameters", std::move(parameters));
@@ -782,6 +821,13 @@ Campaign parse_document(const toml::table& root, const std::string& source_name,
   }
   c.plan.seed = static_cast<std::uint64_t>(
       campaign.integer("seed", 0, static_cast<std::int64_t>(sim::limits::kMaxSeed)).value_or(1));
+  if (options.seed) {
+    if (*options.seed > sim::limits::kMaxSeed) {
+      ctx.fail(ctx.locate("campaign"), "campaign.seed",
+               fmt::format("the seed override {} exceeds {}", *options.seed, sim::limits::kMaxSeed));
+    }
+    c.plan.seed = *options.seed;
+  }
   c.plan.method = static_cast<campaign::SamplingMethod>(
       campaign.choice("method", kMethodNames).value_or(0));
   c.transient_s = campaign.number("transient_s", "s").value_or(kDefaultTransient_s);
@@ -822,8 +868,27 @@ Campaign parse_document(const toml::table& root, const std::string& source_name,
       }
     }
     sim::ScenarioField field;
-    c.plan.random.push_back(load_parameter(key, *table, c.base, field, ctx));
+    c.plan.random.push_back(
+        load_parameter(key, *table, c.base, field, c.fields.size(), c.followers, ctx));
     c.fields.push_back(std::move(field));
+  }
+  // A follower is moved by its lead alone: not sampled itself, not following twice.
+  for (std::size_t i = 0; i < c.followers.size(); ++i) {
+    const std::string& key = c.followers[i].field.key;
+    const std::string where = "parameters." + c.fields[c.followers[i].lead].key;
+    for (const auto& f : c.fields) {
+      if (f.key == key) {
+        ctx.fail(ctx.locate(where), where,
+                 fmt::format("also_scales: '{}' is sampled itself; it cannot also follow another "
+                             "key",
+                             key));
+      }
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (c.followers[j].field.key == key) {
+        ctx.fail(ctx.locate(where), where, fmt::format("also_scales: '{}' follows two keys", key));
+      }
+    }
   }
   std::vector<std::string_view> metric_names;
   c.metrics = load_metrics(root, ctx, metric_names);
@@ -853,6 +918,7 @@ sim::Scenario sample_scenario(const Campaign& campaign, std::size_t sample_index
   std::vector<double> values(campaign.fields.size());
   campaign.plan.sample(sample_index, values);
   for (std::size_t k = 0; k < values.size(); ++k) campaign.fields[k].ref(scenario) = values[k];
+  for (const auto& f : campaign.followers) f.field.ref(scenario) = values[f.lead] * f.ratio;
   if (campaign.reseed_noise) {
     // Distinct streams of the sample seed: the sensors' noise and the random force. The
     // reference (a multi-sine's seed) is left alone: every sample tracks the same task.

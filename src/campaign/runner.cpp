@@ -107,6 +107,21 @@ CampaignRunRecord make_run_record(const CampaignRunner& runner, std::size_t run_
   CampaignRunRecord record = record_head(runner, run_index);
   record.status = status_name(outcome.result.status);
   if (!outcome.result.ok()) record.message = io::describe_end(outcome.result);
+  // A completed run that oscillates (or rides the limits in a cycle) is stored as such, with
+  // the figures that say so: the failure rates, the worst runs and the ECDFs' "completed"
+  // see it.
+  const analysis::TrackingMetrics& after = outcome.metrics.after_transient;
+  if (outcome.result.ok()) {
+    const analysis::RunHealth health = analysis::run_health(after);
+    if (health != analysis::RunHealth::kHealthy) {
+      record.status = "oscillating";
+      record.message = fmt::format("{}: command-increment RMS {:.3g} V (>= {:g} V), {:.1f} % of "
+                                   "the samples saturated",
+                                   analysis::to_string(health), after.command_increment_rms_V,
+                                   analysis::kOscillationIncrement_V,
+                                   100.0 * after.saturated_fraction);
+    }
+  }
   const auto columns = stored_metrics(runner.campaign());
   for (std::size_t m = 0; m < columns.size(); ++m) {
     record.metrics[m] = columns[m].value(outcome.metrics);

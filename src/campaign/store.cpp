@@ -33,15 +33,16 @@ namespace hydrosteer::campaign {
 namespace {
 
 /// Bumped whenever the tables change shape; resume() refuses any other value.
-constexpr int kSchemaVersion = 1;
+/// 2: runs.status also takes 'oscillating' (analysis::run_health; issue 24).
+constexpr int kSchemaVersion = 2;
 /// PRAGMA application_id ("HYDS"): lets `file` and other tools tell a campaign database apart.
 constexpr int kApplicationId = 0x48594453;
 /// How long a write waits for a lock another connection holds (a reader's checkpoint, a user
 /// writing through the sqlite3 CLI) before store() gives up with an io::OutputError.
 constexpr int kBusyTimeout_ms = 2000;
 /// Every row's status, as the CHECK constraint of runs.status lists them.
-constexpr std::array<std::string_view, 4> kStatuses{"completed", "diverged", "faulted",
-                                                    "rejected"};
+constexpr std::array<std::string_view, 5> kStatuses{"completed", "diverged", "faulted",
+                                                    "rejected", "oscillating"};
 /// The fixed columns of runs around the parameter and metric columns.
 constexpr std::array<std::string_view, 4> kLeadingColumns{"run_index", "sample_index",
                                                           "controller", "seed"};

@@ -269,6 +269,7 @@ std::vector<std::string_view> builtin_scenario_names() {
   for (const auto e : kBuiltinPaperExperiments) {
     names.push_back(analysis::realistic_scenario_name(e));
   }
+  names.push_back(analysis::kUncertaintyBaseName);
   return names;
 }
 
@@ -277,6 +278,7 @@ sim::Scenario builtin_scenario(std::string_view name) {
     if (name == analysis::scenario_name(e)) return analysis::paper_scenario(e);
     if (name == analysis::realistic_scenario_name(e)) return analysis::realistic_scenario(e);
   }
+  if (name == analysis::kUncertaintyBaseName) return analysis::realistic_uncertainty_base();
   sim::Scenario scenario;
   if (name == "nominal") {
     scenario.description =

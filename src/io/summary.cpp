@@ -97,6 +97,11 @@ std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutco
   out["settings"] = settings(scenario);
   out["run"] = {{"status", sim::to_string(r.status)},
                 {"ok", r.ok()},
+                // A completed run's health (analysis::run_health): oscillating or a saturated
+                // limit cycle is said here, not hidden behind "completed".
+                {"health", r.ok() ? analysis::to_string(analysis::run_health(
+                                        outcome.metrics.after_transient))
+                                  : "failed"},
                 {"message", describe_end(r)},
                 {"stop_time_s", r.stop_time_s},
                 {"rows", outcome.trace ? outcome.trace->rows() : 0},

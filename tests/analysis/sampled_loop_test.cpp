@@ -7,6 +7,7 @@
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/measurement_predictor.hpp"
 #include "hydrosteer/control/proportional.hpp"
 
 namespace hydrosteer::analysis {
@@ -140,7 +141,8 @@ TEST(SampledLoop, PaperGainsAt1kHzAreStableWithTheGainMarginTheSimulationShows) 
   EXPECT_GT(a.worst_spectral_radius, 0.9);
   EXPECT_EQ(a.unstable_points, 0u);
   EXPECT_EQ(a.controller_states, control::AbsmcDo::kStateSize);
-  EXPECT_EQ(a.inert_states, 2u);  // the differentiator's, unused in observer mode
+  // The differentiator's, unused in observer mode, and the measurement predictor's (off).
+  EXPECT_EQ(a.inert_states, 2u + control::MeasurementPredictor::kStateSize);
   EXPECT_FALSE(a.held_switching.empty());
   EXPECT_GT(a.min_gain_margin_upper_dB, 0.5);
   EXPECT_LT(a.min_gain_margin_upper_dB, 2.0);

@@ -64,11 +64,17 @@ TEST(TuningCost, RmseInflatedByChatteringAndSaturationFailedRunsCapped) {
   out.metrics.after_transient.rmse_m = 1.0e-3;
   out.metrics.after_transient.command_total_variation_V_per_s = 100.0;  // smooth
   out.metrics.after_transient.saturated_fraction = 0.0;
+  out.metrics.after_transient.command_increment_rms_V = 0.1;  // calm: a healthy run
   EXPECT_DOUBLE_EQ(tuning_cost(out), 1.0e-3);
   out.metrics.after_transient.command_total_variation_V_per_s = 600.0;  // 3x smooth: +2 w_c
   out.metrics.after_transient.saturated_fraction = 0.1;
   EXPECT_NEAR(tuning_cost(out), 1.0e-3 * (1.0 + 2.0 * kChatteringWeight + 0.1 * kSaturationWeight),
               1e-15);
+  // A completed run in a saturated limit cycle is no solution, whatever its RMSE.
+  out.metrics.after_transient.command_increment_rms_V = kOscillationIncrement_V;
+  EXPECT_EQ(run_health(out.metrics.after_transient), RunHealth::kSaturatedLimitCycle);
+  EXPECT_DOUBLE_EQ(tuning_cost(out), kFailedRunCost_m);
+  out.metrics.after_transient.command_increment_rms_V = 0.1;
   out.result.status = sim::RunStatus::kDiverged;
   EXPECT_DOUBLE_EQ(tuning_cost(out), kFailedRunCost_m);
 }
@@ -94,14 +100,15 @@ TEST(TuningBudget, ScalesWithTheSearchedGainsAndHeldGainsAreNotSearched) {
   EXPECT_EQ(tuning_budget(1, 1), 2);  // minimise's minimum
   const control::ControllerConfig pid = control::PidGains{};
   // By default PID holds its feedforward gains (the paper's PID has none) ...
-  EXPECT_EQ(held_gains(pid, TuningSettings{}).size(), 2u);
+  // ... and its measurement predictor's horizon (off, as the paper's PID).
+  EXPECT_EQ(held_gains(pid, TuningSettings{}).size(), 3u);
   const auto all = search_space(pid);
-  ASSERT_EQ(all.size(), 5u);
+  ASSERT_EQ(all.size(), 6u);
   const auto plain = search_space(pid, held_by_default(pid));
   ASSERT_EQ(plain.size(), 3u);
   for (const auto& d : plain) EXPECT_EQ(d.key.find("feedforward"), std::string::npos);
   // ... and a point sets only the searched gains.
-  const auto feedforward = with_point(pid, std::vector<double>{100.0, 10.0, 0.1, 37.0, 0.2});
+  const auto feedforward = with_point(pid, std::vector<double>{100.0, 10.0, 0.1, 37.0, 0.2, 0.0});
   EXPECT_DOUBLE_EQ(std::get<control::PidGains>(feedforward).velocity_feedforward_V_s_per_m, 37.0);
   const auto held = with_point(pid, std::vector<double>{100.0, 10.0, 0.1}, held_by_default(pid));
   EXPECT_DOUBLE_EQ(std::get<control::PidGains>(held).velocity_feedforward_V_s_per_m, 0.0);

@@ -394,6 +394,110 @@ spacing = "log"
   EXPECT_EQ(c.run_count(), 20u);
 }
 
+TEST(CampaignConfig, AlsoScalesMovesKeysByTheSampledFactor) {
+  // Friction drawn as a factor of the base: the breakaway friction takes the same factor of
+  // its own base value (the pair keeps its ratio, so breakaway >= Coulomb holds for every
+  // draw), and the resolved copy keeps the link.
+  const Campaign c = parse_campaign(R"([campaign]
+scenario = "realistic_4_2_1_no_disturbance"
+runs = 16
+seed = 3
+[[controllers]]
+type = "pid"
+[parameters."plant.load.coulomb_friction_N"]
+distribution = "uniform"
+lower = 0.0
+upper = 2.0
+relative = true
+also_scales = ["plant.load.static_friction_N"]
+)", kSource);
+  ASSERT_EQ(c.followers.size(), 1u);
+  EXPECT_EQ(c.followers[0].field.key, "plant.load.static_friction_N");
+  EXPECT_DOUBLE_EQ(c.followers[0].ratio, 450.0 / 300.0);
+  for (std::size_t i = 0; i < c.plan.sample_count(); ++i) {
+    const sim::Scenario s = sample_scenario(c, i);
+    EXPECT_DOUBLE_EQ(s.plant.load.static_friction_N, 1.5 * s.plant.load.coulomb_friction_N) << i;
+    EXPECT_TRUE(sim::validate(s).empty()) << i;
+  }
+  EXPECT_NE(c.resolved_toml.find("also_scales = [ 'plant.load.static_friction_N' ]"),
+            std::string::npos)
+      << c.resolved_toml;
+  const Campaign back = parse_campaign(c.resolved_toml, "resolved", "/");
+  EXPECT_EQ(back.resolved_toml, c.resolved_toml);
+  EXPECT_EQ(sample_scenario(back, 5).plant.load.static_friction_N,
+            sample_scenario(c, 5).plant.load.static_friction_N);
+}
+
+TEST(CampaignConfig, AlsoScalesRefusesAFollowerThatLeavesItsBoundsOrIsSampled) {
+  const std::string head = R"([campaign]
+scenario = "realistic_4_2_1_no_disturbance"
+[[controllers]]
+type = "pid"
+)";
+  const auto refused = [&](const std::string& text, const std::string& expected) {
+    try {
+      (void)parse_campaign(head + text, kSource);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  // Mass follows the damping's factor down to zero mass: outside its bounds (0, inf).
+  refused(R"([parameters."plant.load.viscous_damping_N_s_per_m"]
+distribution = "uniform"
+lower = 0.0
+upper = 2.0
+relative = true
+also_scales = ["plant.load.mass_kg"]
+)", "outside its admissible values");
+  refused(R"([parameters."plant.load.coulomb_friction_N"]
+distribution = "uniform"
+lower = 0.5
+upper = 2.0
+relative = true
+also_scales = ["plant.load.mass_kg"]
+[parameters."plant.load.mass_kg"]
+distribution = "uniform"
+lower = 90.0
+upper = 110.0
+)", "is sampled itself");
+  refused(R"([parameters."plant.load.coulomb_friction_N"]
+distribution = "uniform"
+lower = 0.0
+upper = 2.0
+relative = true
+also_scales = ["plant.load.no_such_key"]
+)", "no_such_key");
+}
+
+TEST(CampaignFiles, TheUncertaintySetDrawsWhatItsHeaderSays) {
+  const Campaign c =
+      load_campaign(testing::source_dir() / "scenarios" / "campaigns" / "realistic_uncertainty.toml");
+  EXPECT_EQ(c.base.name, "realistic_uncertainty_base");
+  EXPECT_EQ(c.plan.sample_count(), 24u);
+  ASSERT_EQ(c.controllers.size(), 4u);
+  double lowest_latency = 1.0, highest_latency = 0.0;
+  for (std::size_t i = 0; i < c.plan.sample_count(); ++i) {
+    const sim::Scenario s = sample_scenario(c, i);
+    ASSERT_TRUE(sim::validate(s).empty()) << i;
+    EXPECT_GE(s.plant.valve.natural_frequency_rad_per_s, 100.0);
+    EXPECT_LE(s.plant.valve.natural_frequency_rad_per_s, 300.0);
+    EXPECT_GE(s.actuator.delay_s, 0.0);
+    EXPECT_LE(s.actuator.delay_s, 2.0e-3);
+    EXPECT_EQ(s.sensors.position.delay_samples, 0);
+    EXPECT_DOUBLE_EQ(s.plant.load.static_friction_N, 1.5 * s.plant.load.coulomb_friction_N);
+    const double noise = s.sensors.position.noise_std / 3.0e-5;
+    EXPECT_GE(noise, 1.0);
+    EXPECT_LE(noise, 2.0);
+    EXPECT_DOUBLE_EQ(s.sensors.pressure1.noise_std / 3.3e4, noise);
+    lowest_latency = std::min(lowest_latency, s.actuator.delay_s);
+    highest_latency = std::max(highest_latency, s.actuator.delay_s);
+  }
+  // A Latin hypercube of 24 draws covers the latency's range to within a stratum.
+  EXPECT_LT(lowest_latency, 2.0e-3 / 24.0);
+  EXPECT_GT(highest_latency, 2.0e-3 * 23.0 / 24.0);
+}
+
 TEST(CampaignFiles, EveryShippedCampaignLoads) {
   int files = 0;
   for (const auto& entry :

@@ -216,7 +216,7 @@ TEST(CampaignStore, SchemaIsAsDocumented) {
   EXPECT_EQ(nlohmann::json::parse(row[0][7]), nlohmann::json({"ctrl-a", "ctrl-b"}));
   EXPECT_TRUE(std::regex_match(row[0][8], std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")))
       << row[0][8];
-  EXPECT_EQ(row[0][9], "1");
+  EXPECT_EQ(row[0][9], "2");
 
   // table runs: name, declared type, NOT NULL, primary key.
   const std::vector<std::vector<std::string>> runs_columns = {
@@ -455,8 +455,8 @@ TEST(CampaignStore, NotACampaignIsRefused) {
     EXPECT_EQ(db.exec(sql), SQLITE_OK) << sqlite3_errmsg(db.get());
     return error_of([&] { (void)CampaignStore::resume(file, kSyntheticConfig); });
   };
-  const std::string version = real("v2.sqlite", "UPDATE campaign SET schema_version = 2");
-  EXPECT_TRUE(contains(version, "campaign.schema_version is '2', this hydrosteer reads 1"))
+  const std::string version = real("v3.sqlite", "UPDATE campaign SET schema_version = 3");
+  EXPECT_TRUE(contains(version, "campaign.schema_version is '3', this hydrosteer reads 2"))
       << version;
   const std::string column = real("column.sqlite", "ALTER TABLE runs DROP COLUMN \"select\"");
   EXPECT_TRUE(contains(column, "column 7 is 'status', expected 'select'")) << column;

@@ -32,7 +32,7 @@ import sys
 import numpy as np
 import scipy.stats
 
-STATUSES = ["completed", "diverged", "faulted", "rejected"]
+STATUSES = ["completed", "diverged", "faulted", "rejected", "oscillating"]
 LEADING = ["after_transient_rmse_m", "after_transient_peak_abs_error_m",
            "after_transient_command_increment_rms_V"]
 Z = 1.959963984540054

@@ -48,6 +48,26 @@ struct TrackingMetrics {
   double saturated_fraction = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Whether a run that completed did what a controller should (issue 24): a loop can run to
+/// its end while its command swings between the valve's limits (the tuned ABSMC-DO on a
+/// 300 rad/s spool: 47 % of the samples saturated, 6.2 V of command-increment RMS), which no
+/// RMSE alone says. Judged on the metrics after the transient:
+///   - oscillating: command-increment RMS >= kOscillationIncrement_V, more than three times
+///     the 0.3 V dither a proportional valve is rated to carry (tuning.hpp,
+///     kValveIncrementLimit_V): the command's energy is far above what the spool follows;
+///   - saturated limit cycle: oscillating with at least kLimitCycleSaturatedFraction of the
+///     samples at the command limit.
+/// A failed run (not completed) has no health: its status says what happened.
+enum class RunHealth { kHealthy, kOscillating, kSaturatedLimitCycle };
+inline constexpr double kOscillationIncrement_V = 1.0;
+inline constexpr double kLimitCycleSaturatedFraction = 0.05;
+
+/// The health of a completed run from its after-transient metrics (a metric that is not
+/// finite counts as oscillating: nothing shows the command is calm).
+[[nodiscard]] RunHealth run_health(const TrackingMetrics& after_transient) noexcept;
+/// "healthy", "oscillating", "saturated_limit_cycle".
+[[nodiscard]] const char* to_string(RunHealth health) noexcept;
+
 /// Running sums for one window. `add` is noexcept, allocation-free and O(1).
 class MetricsAccumulator {
  public:

@@ -108,4 +108,22 @@ inline constexpr double kRealisticStaticFriction_N = 450.0;
                                                std::string cutting_load_csv =
                                                    std::string(kCuttingLoadFileName));
 
+// --- the uncertainty set U (issue 24; docs/experiments.md, "Robust control over U") --------
+//
+// U is a campaign over this base (scenarios/campaigns/realistic_uncertainty.toml): the rig's
+// spool, latency, friction, mass, bulk modulus, supply, pressure offsets, noise and force drawn
+// around the realistic 4.2.3. The I/O latency sits at the actuator (compute and D/A write),
+// where a loop can see it: a delay on the sensor side shifts the measured position against the
+// reference by an amount no input-output data reveals (docs/controllers.md, "What the loop
+// cannot see"), so U varies the actuator side and keeps the samples fresh.
+
+/// The design model's nominal I/O latency in U: one period, at the actuator.
+inline constexpr double kUncertaintyNominalLatency_s = 1.0e-3;
+/// The base's built-in scenario name.
+inline constexpr std::string_view kUncertaintyBaseName = "realistic_uncertainty_base";
+
+/// realistic_scenario(4.2.3) with the one period of latency moved from the sensors to the
+/// actuator (actuator.delay_s = kUncertaintyNominalLatency_s, every sensor delay 0).
+[[nodiscard]] sim::Scenario realistic_uncertainty_base();
+
 }  // namespace hydrosteer::analysis

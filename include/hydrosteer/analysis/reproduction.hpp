@@ -16,6 +16,7 @@
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/realistic_comparison.hpp"
+#include "hydrosteer/analysis/uncertainty_comparison.hpp"
 #include "hydrosteer/analysis/stability_report.hpp"
 #include "hydrosteer/analysis/tuning.hpp"
 
@@ -128,6 +129,14 @@ struct Reproduction {
   std::vector<SensitivityRun> sensitivity;
   /// The comparison on the realistic rig (absent when settings.realistic is off).
   std::optional<RealisticComparison> realistic;
+  /// The comparison over the uncertainty set U (issue 24) and its one-change-at-a-time table,
+  /// filled by the caller (app::compare_over_uncertainty; U is a campaign file); absent: not run.
+  std::optional<UncertaintyComparison> uncertainty;
+  std::vector<ChangeRow> uncertainty_changes;
+  std::vector<std::string> uncertainty_parameter_keys;
+  /// Per controller of `uncertainty`, the replay of its worst held-out run: a scenario file
+  /// the caller wrote, and the command that reruns it.
+  std::vector<std::string> uncertainty_worst_replays;
 };
 
 /// progress(stage, done, total): stage is "tuning PID" etc., "runs", "sensitivity".

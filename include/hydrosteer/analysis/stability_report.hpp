@@ -18,6 +18,8 @@
 /// disturbance (analysis::compound_disturbance, the report's computation) along a noise-free
 /// run of the scenario with the controller; an explicit value overrides it.
 
+#include <array>
+#include <span>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -74,5 +76,25 @@ struct GainCertificate {
                                             const control::ControllerConfig& config,
                                             std::string_view source,
                                             const CertificateOptions& options = {});
+
+/// The sampled-loop analysis of one controller at each rig of a sample (`check gains` over a
+/// campaign such as the uncertainty set U): a stability statement only -- whether each rig's
+/// frozen one-period loop is stable at its operating points, and its gain and delay margins
+/// there -- no tracking bound.
+struct SampleStability {
+  std::vector<SampledLoopAnalysis> rigs;  ///< per rig, in the sample's order
+  std::vector<std::size_t> unstable_rigs;  ///< rigs whose frozen loop is unstable somewhere
+  /// Over the rigs whose loop is stable: the distribution (min, median, max) of the smallest
+  /// upward gain margin (dB) and of the smallest delay margin (periods).
+  std::array<double, 3> gain_margin_dB{};
+  std::array<double, 3> delay_margin_periods{};
+  std::string text;  ///< what `check gains --campaign` prints
+};
+
+/// Runs analyse_sampled_loop for `config` on every experiment (in parallel on `threads`).
+[[nodiscard]] SampleStability analyse_over_sample(std::span<const sim::Assembly> rigs,
+                                                  const control::ControllerConfig& config,
+                                                  const SampledLoopSettings& settings = {},
+                                                  int threads = 0);
 
 }  // namespace hydrosteer::analysis

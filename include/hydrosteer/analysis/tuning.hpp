@@ -100,7 +100,8 @@ struct CostSettings {
 /// cost = RMSE_after_transient * (1 + w_c max(0, TV/TV_smooth - 1) + w_s f_sat
 ///                                  + w_i max(0, increment_rms / increment_limit - 1)), in m
 /// (the last term only with an increment limit); a failed run (status not completed, or a
-/// fault) costs kFailedRunCost_m. The default settings are the paper tuning's cost.
+/// fault) and a run that is not healthy (run_health: oscillating, saturated limit cycle) cost
+/// kFailedRunCost_m. The default settings are the paper tuning's cost.
 [[nodiscard]] double tuning_cost(const RunOutcome& outcome,
                                  const CostSettings& cost = {}) noexcept;
 

@@ -45,6 +45,14 @@ struct Campaign {
   campaign::SamplingPlan plan;
   /// Resolved fields, parallel to plan.parameter_keys().
   std::vector<sim::ScenarioField> fields;
+  /// A key that moves with a sampled one (`also_scales`): it takes the same factor of its own
+  /// base value, key = base_key * value / base_of_the_sampled_key. Not stored (it follows).
+  struct Follower {
+    std::size_t lead = 0;  ///< index into fields
+    sim::ScenarioField field;
+    double ratio = 1.0;    ///< base value of this key / base value of the lead
+  };
+  std::vector<Follower> followers;
   double transient_s = 0.5;  ///< metrics "after transient" start here, s
   /// true: each sample re-seeds the scenario's noise and random force from its sample_seed
   /// (sensor channels and random force get distinct seeds derived from it); false: the base
@@ -65,7 +73,10 @@ inline constexpr std::uint64_t kSensorNoiseStream = 0;  ///< sensors.seed (all t
 inline constexpr std::uint64_t kRandomForceStream = 1;  ///< disturbance seed (kind = "random")
 
 struct CampaignLoadOptions {
-  std::optional<std::size_t> draws;  ///< `--runs N`: replaces [campaign] runs
+  std::optional<std::size_t> draws{};  ///< `--runs N`: replaces [campaign] runs
+  /// Replaces [campaign] seed: other draws and noise of the same uncertainty set (a held-out
+  /// sample of a tuning campaign).
+  std::optional<std::uint64_t> seed{};
 };
 
 [[nodiscard]] Campaign load_campaign(const std::filesystem::path& file,
