@@ -17,21 +17,21 @@ struct CtlOptions {
   std::string gains_file;
 };
 
-int send(const std::string& socket, const nlohmann::json& request) {
+ExitCode send(const std::string& socket, const nlohmann::json& request) {
   std::string reply;
   try {
     reply = rt::control_request(socket, request.dump());
   } catch (const std::runtime_error& e) {
     std::cerr << "error: " << e.what() << " (is `hydrosteer run --socket " << socket
               << "` running?)\n";
-    return kExitRunFailed;
+    return ExitCode::kRunFailed;
   }
   nlohmann::json parsed;
   try {
     parsed = nlohmann::json::parse(reply);
   } catch (const nlohmann::json::parse_error&) {
     std::cerr << "error: unreadable reply: " << reply << "\n";
-    return kExitRunFailed;
+    return ExitCode::kRunFailed;
   }
   const bool ok = parsed.value("ok", false);
   if (parsed.size() <= 2 && parsed.contains("message")) {
@@ -40,7 +40,7 @@ int send(const std::string& socket, const nlohmann::json& request) {
   } else {
     std::cout << parsed.dump(2) << "\n";
   }
-  return ok ? kExitOk : kExitRunFailed;
+  return ok ? ExitCode::kOk : ExitCode::kRunFailed;
 }
 }  // namespace
 
@@ -63,7 +63,7 @@ void register_ctl(CLI::App& app) {
       text = io::read_text_file(options->gains_file, "gains file", io::kMaxGainsFileBytes);
     } catch (const io::InputError& e) {
       std::cerr << "error: " << e.what() << "\n";
-      finish(kExitInvalidInput);
+      finish(ExitCode::kInvalidInput);
     }
     finish(send(options->socket, {{"command", "set-gains"},
                                   {"source", options->gains_file},
@@ -78,7 +78,7 @@ void register_ctl(CLI::App& app) {
   cmd->add_subcommand("stop", "Stop the loop cleanly (valve safe, log finished)")->callback([options] {
     finish(send(options->socket, {{"command", "stop"}}));
   });
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
 }
 
 }  // namespace hydrosteer::cli

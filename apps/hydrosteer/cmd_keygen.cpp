@@ -21,14 +21,14 @@ void register_keygen(CLI::App& app) {
       "hil) to FILE, mode 0600. An existing FILE is kept unless --force is given.");
   cmd->add_option("--out", options->out, "Key file to write")->required();
   cmd->add_flag("--force", options->force, "Replace an existing key file");
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
   cmd->callback([options] {
     try {
       rt::write_key_file(options->out, rt::generate_key(),
                          options->force ? rt::KeyOverwrite::kReplace : rt::KeyOverwrite::kRefuse);
     } catch (const rt::KeyFileError& e) {
       std::cerr << "error: " << e.what() << "\n";
-      finish(kExitInvalidInput);
+      finish(ExitCode::kInvalidInput);
     }
     std::cout << fmt::format("wrote      {} (mode 0600; copy it to the other side of the link "
                              "over a trusted channel)\n",

@@ -23,7 +23,7 @@ void register_params(CLI::App& app) {
   cmd->add_flag("--toml", options->toml,
                 "Print the built-in nominal scenario as a complete TOML file instead")
       ->excludes(markdown);
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
   cmd->callback([options] {
     if (options->toml) {
       std::cout << io::scenario_to_toml(io::builtin_scenario("nominal"));

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "python_script.hpp"
+#include "script_options.hpp"
 
 namespace hydrosteer::cli {
 
@@ -21,20 +21,20 @@ bool has_trace(const std::filesystem::path& dir) {
 }
 
 /// Runs plot_run.py with `args`, ending the subcommand with its status (python_script.hpp).
-void run_plot_script(const char* name, const PythonScripts& scripts,
+void run_plot_script(const char* name, const app::PythonScripts& scripts,
                      const std::vector<std::string>& args) {
   run_script_or_finish(name, kScript, scripts, args);
 }
 
 struct PlotOptions {
   std::string dir;
-  PythonScripts scripts;
+  app::PythonScripts scripts;
 };
 
 struct CompareOptions {
   std::vector<std::string> dirs;
   std::string out = "compare.png";
-  PythonScripts scripts;
+  app::PythonScripts scripts;
 };
 
 }  // namespace
@@ -48,16 +48,16 @@ void register_plot(CLI::App& app) {
       "(from trace.mat, else trace.csv; title from summary.json).");
   cmd->add_option("DIR", o->dir, "Output directory of simulate or run")->required();
   add_python_options(cmd, o->scripts);
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
   cmd->callback([o] {
     if (!std::filesystem::is_directory(o->dir)) {
       std::cerr << "hydrosteer plot: " << o->dir << " is not a directory\n";
-      finish(kExitInvalidInput);
+      finish(ExitCode::kInvalidInput);
     }
     if (!has_trace(o->dir)) {
       std::cerr << "hydrosteer plot: " << o->dir
                 << " has no trace.mat or trace.csv (was it run with --trace none?)\n";
-      finish(kExitInvalidInput);
+      finish(ExitCode::kInvalidInput);
     }
     run_plot_script("plot", o->scripts, {"plot", o->dir});
   });
@@ -74,13 +74,13 @@ void register_compare(CLI::App& app) {
                   "Overlay figure; the format follows the extension (.png, .svg, .pdf)")
       ->capture_default_str();
   add_python_options(cmd, o->scripts);
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
   cmd->callback([o] {
     for (const auto& dir : o->dirs) {
       if (!std::filesystem::is_regular_file(std::filesystem::path(dir) / "summary.json")) {
         std::cerr << "hydrosteer compare: " << dir
                   << " has no summary.json (not a simulate or run output directory)\n";
-        finish(kExitInvalidInput);
+        finish(ExitCode::kInvalidInput);
       }
     }
     std::vector<std::string> args{"compare", "--out", o->out};

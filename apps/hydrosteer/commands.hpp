@@ -1,35 +1,46 @@
 #pragma once
 // The subcommands of the hydrosteer CLI. Each lives in its own cmd_<name>.cpp and registers
-// itself on the app; main.cpp only calls the register functions.
+// itself on the app; main.cpp only calls the register functions. A subcommand parses its
+// arguments into a pipeline's request (hydrosteer/app/), calls the pipeline and prints its
+// result: the work is the library's, so the Python module does the same (docs/python.md).
 //
-// Convention for every subcommand: print results to stdout and problems to stderr, and end by
-// `throw CLI::RuntimeError(code)` for a non-zero exit code (main turns it into the process's
-// exit status). Codes (documented in docs/cli.md):
+// Convention for every subcommand: print results to stdout and problems to stderr, and end
+// with finish(code) for a code other than kOk (main turns it into the process's exit status,
+// app::exit_status: the codes of app::ExitCode, documented in docs/cli.md).
 
+#include <exception>
+#include <iostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "hydrosteer/app/exit_code.hpp"
 #include "hydrosteer/io/config.hpp"
 
 namespace hydrosteer::cli {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitRunFailed = 1;     ///< the run diverged / check found it infeasible
-inline constexpr int kExitInvalidInput = 2;  ///< bad arguments, config or data: nothing written
-inline constexpr int kExitInternalError = 3;  ///< an unexpected exception: nothing written
+using app::ExitCode;
 
-/// Text for the subcommands' --help footers.
-inline constexpr const char* kExitCodeHelp =
-    "Exit codes: 0 ok; 1 the run failed (diverged or non-finite state: outputs are written, "
-    "summary.json says why) or, for check, the reference is infeasible; 2 invalid input "
-    "(arguments, config, CSV): nothing is written; 3 internal error (unexpected exception): "
-    "nothing is written.";
+/// Ends a subcommand's callback with `code` (no-op for kOk).
+inline void finish(ExitCode code) {
+  if (code != ExitCode::kOk) throw CLI::RuntimeError(app::exit_status(code));
+}
 
-/// Ends a subcommand's callback with `code` (no-op for 0).
-inline void finish(int code) {
-  if (code != kExitOk) throw CLI::RuntimeError(code);
+/// Calls a pipeline and returns its result. An exception it lets through is printed, "error: "
+/// (or `prefix`) for invalid input and "internal error: " for anything else, and ends the
+/// subcommand with its code (app::exit_code_for).
+template <class Call>
+auto call_pipeline(Call&& call, std::string_view prefix = "error: ") -> decltype(call()) {
+  try {
+    return call();
+  } catch (const std::exception& e) {
+    const ExitCode code = app::exit_code_for(e);
+    std::cerr << (code == ExitCode::kInvalidInput ? prefix : "internal error: ") << e.what()
+              << "\n";
+    throw CLI::RuntimeError(app::exit_status(code));
+  }
 }
 
 /// Adds the scenario options every scenario-taking command shares: `--config FILE|NAME|-`
@@ -38,6 +49,8 @@ void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::s
 /// The --set texts as overrides (io::parse_override); throws io::InputError.
 [[nodiscard]] std::vector<io::ScenarioOverride> parse_overrides(
     const std::vector<std::string>& sets);
+/// `--controller`'s help: the type names (io::controller_type_names).
+[[nodiscard]] std::string controller_option_help();
 
 void register_simulate(CLI::App& app);
 /// Registers `check` (feasibility); other files add sub-subcommands to it, e.g. `check gains`,
@@ -56,6 +69,7 @@ void register_compare(CLI::App& app);    // cmd_plot.cpp (table and figure of se
 /// Registers `campaign` (cmd_campaign.cpp); `campaign report` and `campaign replay` add
 /// themselves to it via app.get_subcommand("campaign"), so register_campaign comes first.
 void register_campaign(CLI::App& app);
+void register_campaign_replay(CLI::App& app);  // cmd_campaign_replay.cpp: `campaign replay`
 void register_campaign_report(CLI::App& app);  // cmd_campaign_report.cpp: `campaign report`
 
 }  // namespace hydrosteer::cli

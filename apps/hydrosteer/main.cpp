@@ -11,9 +11,11 @@
 #include "hydrosteer/version.hpp"
 
 int main(int argc, char** argv) {
+  using hydrosteer::app::ExitCode;
+  using hydrosteer::app::exit_status;
   CLI::App app{"hydrosteer: electro-hydraulic servo position control toolkit (Ji & Liu 2021 DCM)"};
   app.require_subcommand(1);
-  app.footer(hydrosteer::cli::kExitCodeHelp);
+  app.footer(hydrosteer::app::exit_code_help());
   // `hydrosteer --version`: the release and the commit the binary was built from (exit 0).
   app.set_version_flag("--version", fmt::format("hydrosteer {} (commit {})", hydrosteer::version(),
                                                 hydrosteer::git_commit()));
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_plot(app);
   hydrosteer::cli::register_compare(app);
   hydrosteer::cli::register_campaign(app);  // before any `campaign <sub>` registration
+  hydrosteer::cli::register_campaign_replay(app);
   hydrosteer::cli::register_campaign_report(app);
 
   try {
@@ -39,10 +42,10 @@ int main(int argc, char** argv) {
     return e.get_exit_code();  // a subcommand's own result
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help or the parse error
-    return code == 0 ? 0 : hydrosteer::cli::kExitInvalidInput;
+    return exit_status(code == 0 ? ExitCode::kOk : ExitCode::kInvalidInput);
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what() << "\n";
-    return hydrosteer::cli::kExitInternalError;
+    return exit_status(ExitCode::kInternalError);
   }
-  return hydrosteer::cli::kExitOk;
+  return exit_status(ExitCode::kOk);
 }

@@ -1,4 +1,4 @@
-// The scenario options shared by simulate, check and run: --config and --set.
+// The scenario options shared by simulate, check and run: --config, --set, --controller's help.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -17,6 +17,10 @@ void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::s
                  "later wins")
       ->take_all()
       ->allow_extra_args(false);
+}
+
+std::string controller_option_help() {
+  return fmt::format("{}", fmt::join(io::controller_type_names(), ", "));
 }
 
 std::vector<io::ScenarioOverride> parse_overrides(const std::vector<std::string>& sets) {

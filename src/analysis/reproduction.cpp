@@ -159,7 +159,7 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
     scenarios.push_back(std::move(s));
   }
   out.paper_reference_feasibility =
-      assess(paper_nominal_plant(), sim::SineReference{0.1, 1.0, 0.0, 0.0}, sim::Disturbance{},
+      assess(paper_nominal_plant(), kPaperPrintedReference, sim::Disturbance{},
              kPaperDuration_s);
 
   // Tuning: the same budget and seed for every controller, on the nominal experiment only.

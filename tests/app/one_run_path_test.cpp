@@ -57,7 +57,7 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
     for (const auto type : io::controller_type_names()) {
       SCOPED_TRACE(stem + " / " + std::string(type));
       testing::TempDir dir;
-      const SimulateReport report = testing::simulate_all({file.string(), dir.path(), std::string(type)});
+      const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(file.string(), dir.path(), std::string(type)));
       ASSERT_EQ(report.exit_code, 0) << report.text;
       const io::CsvTable simulated = io::read_csv(dir.path() / "trace.csv");
 

@@ -16,7 +16,7 @@ TEST(Simulate, InvalidConfigWritesNothingAndExitsWith2) {
   for (const char* file : {"misspelt_key.toml", "stroke_exceeds_volume.toml", "bad_csv_value.toml",
                            "does_not_exist.toml"}) {
     const auto out = dir.path() / file;
-    const SimulateReport report = testing::simulate_all({testing::io_data(file).string(), out, ""});
+    const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(testing::io_data(file).string(), out, ""));
     EXPECT_EQ(report.exit_code, 2) << file;
     EXPECT_NE(report.text.find(file), std::string::npos) << report.text;
     EXPECT_FALSE(std::filesystem::exists(out)) << file;
@@ -26,15 +26,15 @@ TEST(Simulate, InvalidConfigWritesNothingAndExitsWith2) {
 
 TEST(Simulate, UnknownControllerOverrideWritesNothing) {
   testing::TempDir dir;
-  const SimulateReport report = testing::simulate_all({"", dir.path() / "out", "no-such-law"});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request("", dir.path() / "out", "no-such-law"));
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_EQ(dir.entries(), 0u);
 }
 
 TEST(Simulate, CsvReferenceScenarioRunsAndWritesTheThreeFiles) {
   testing::TempDir dir;
-  const SimulateReport report =
-      testing::simulate_all({testing::io_data("csv_reference_ok.toml").string(), dir.path(), ""});
+  const testing::SimulateOutcome report =
+      testing::simulate_all(testing::simulate_request(testing::io_data("csv_reference_ok.toml").string(), dir.path(), ""));
   ASSERT_EQ(report.exit_code, 0) << report.text;
   for (const char* f : {"trace.csv", "trace.mat", "summary.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
@@ -48,7 +48,7 @@ TEST(Simulate, CsvReferenceScenarioRunsAndWritesTheThreeFiles) {
 
 TEST(Simulate, BuiltinOpenLoopRunsWithoutAController) {
   testing::TempDir dir;
-  const SimulateReport report = testing::simulate_all({"open_loop", dir.path(), ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request("open_loop", dir.path(), ""));
   ASSERT_EQ(report.exit_code, 0) << report.text;
   std::ifstream in(dir.path() / "summary.json");
   const auto j = nlohmann::json::parse(in);

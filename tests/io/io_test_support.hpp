@@ -5,7 +5,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -52,11 +54,42 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// A simulate run as the CLI reports it: its exit status, and what it prints (the summary, or
+/// the error).
+struct SimulateOutcome {
+  int exit_code = 0;
+  std::string text;
+  std::string warnings;
+  std::optional<app::SimulateResult> result;  ///< empty for invalid input
+};
+
+/// The request for scenario `config` (file, built-in name or "" for the default) into `out`.
+inline app::SimulateRequest simulate_request(std::string config, std::filesystem::path out,
+                                             std::string controller = {}) {
+  app::SimulateRequest request;
+  request.scenario.config = std::move(config);
+  request.scenario.controller = std::move(controller);
+  request.out_dir = std::move(out);
+  return request;
+}
+
+/// app::simulate as the CLI calls and prints it (app::guarded; "error: " for invalid input,
+/// "internal error: " for anything else).
+inline SimulateOutcome simulate_as_cli(const app::SimulateRequest& request) {
+  auto g = app::guarded([&] { return app::simulate(request); });
+  std::string text =
+      g.result ? app::simulate_text(*g.result)
+               : (g.code == app::ExitCode::kInvalidInput ? "error: " : "internal error: ") +
+                     g.error + "\n";
+  return {app::exit_status(g.code), std::move(text), g.result ? g.result->warnings : "",
+          std::move(g.result)};
+}
+
 /// app::simulate writing every trace file (trace.csv, trace.mat, summary.json): the tests that
 /// cover all outputs of a run (the CLI's default writes trace.mat only).
-inline app::SimulateReport simulate_all(app::SimulateRequest request) {
+inline SimulateOutcome simulate_all(app::SimulateRequest request) {
   request.traces = io::TraceFormat::kAll;
-  return app::simulate(request);
+  return simulate_as_cli(request);
 }
 
 }  // namespace hydrosteer::testing

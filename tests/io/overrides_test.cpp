@@ -86,9 +86,9 @@ nlohmann::json summary(const std::filesystem::path& dir) {
 
 TEST(SimulateOutputs, SummaryCarriesTheReproductionsMetricsVersionAndNoWarning) {
   testing::TempDir dir;
-  app::SimulateRequest request{"", dir.path(), "absmc-do"};
+  app::SimulateRequest request = testing::simulate_request("", dir.path(), "absmc-do");
   request.traces = TraceFormat::kNone;
-  const app::SimulateReport report = app::simulate(request);
+  const testing::SimulateOutcome report = testing::simulate_as_cli(request);
   ASSERT_EQ(report.exit_code, 0) << report.text;
   EXPECT_EQ(dir.entries(), 1u);
   const auto j = summary(dir.path());
@@ -117,12 +117,12 @@ TEST(SimulateOutputs, SummaryCarriesTheReproductionsMetricsVersionAndNoWarning) 
 
 TEST(SimulateOutputs, ASaturatedRunWarnsInTheSummaryAndThroughWarn) {
   testing::TempDir dir;
-  app::SimulateRequest request{"nominal", dir.path(), ""};
+  app::SimulateRequest request = testing::simulate_request("nominal", dir.path(), "");
   request.traces = TraceFormat::kNone;
-  request.overrides = {parse_override("reference.amplitude_m=0.2")};
+  request.scenario.overrides = {parse_override("reference.amplitude_m=0.2")};
   std::string warned;
   request.warn = [&](const std::string& w) { warned += w; };
-  const app::SimulateReport report = app::simulate(request);
+  const testing::SimulateOutcome report = testing::simulate_as_cli(request);
   ASSERT_EQ(report.exit_code, 0) << report.text;
   const auto j = summary(dir.path());
   ASSERT_GE(j["metrics_windows"]["whole_run"]["saturated_fraction"].get<double>(),
@@ -158,9 +158,9 @@ std::string text_of(const matvar_t* v) {
 
 TEST(SimulateOutputs, TraceMatHoldsTheSettingsStructAndTheCommit) {
   testing::TempDir dir;
-  app::SimulateRequest request{"", dir.path(), ""};
-  request.overrides = {parse_override("plant.load.mass_kg=120")};
-  const app::SimulateReport report = app::simulate(request);  // the default: trace.mat + summary.json
+  app::SimulateRequest request = testing::simulate_request("", dir.path(), "");
+  request.scenario.overrides = {parse_override("plant.load.mass_kg=120")};
+  const testing::SimulateOutcome report = testing::simulate_as_cli(request);  // the default: trace.mat + summary.json
   ASSERT_EQ(report.exit_code, 0) << report.text;
   EXPECT_EQ(dir.entries(), 2u);
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open((dir.path() / "trace.mat").c_str(),

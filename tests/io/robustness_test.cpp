@@ -76,7 +76,7 @@ TEST(RunBudgetGuarantee, TheCombinationThatCrashedWithSigsegvIsRefused) {
   const auto config = scenario_file(dir, "segv.toml",
                                     "[simulation]\nduration_s = 729444.1739130436\n"
                                     "control_period_s = 9.094947017729282e-13\n");
-  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "out", ""));
   EXPECT_EQ(report.exit_code, 2) << report.text;
   EXPECT_TRUE(contains(report.text, "segv.toml:3:1: simulation.control_period_s: duration_s / "
                                     "control_period_s = 8.02e+17 periods, more than 2^53"))
@@ -87,7 +87,7 @@ TEST(RunBudgetGuarantee, TheCombinationThatCrashedWithSigsegvIsRefused) {
 TEST(RunBudgetGuarantee, TheLargestAdmissibleDurationIsRefusedNotAnInternalError) {
   testing::TempDir dir;
   const auto config = scenario_file(dir, "long.toml", "[simulation]\nduration_s = 1.0e6\n");
-  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "out", ""));
   EXPECT_EQ(report.exit_code, 2) << report.text;  // was 3: internal error: std::bad_alloc
   EXPECT_TRUE(contains(report.text, "long.toml:2:1: simulation.duration_s: a traced run of 1e+06 s"))
       << report.text;
@@ -105,7 +105,7 @@ TEST(RunBudgetGuarantee, TheRefusalNamesTheLineOfTheKey) {
       "\n"
       "   duration_s = 5.0e5   # too long to trace in memory\n";
   const auto config = scenario_file(dir, "far.toml", toml);
-  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "out", ""));
   EXPECT_EQ(report.exit_code, 2) << report.text;
   EXPECT_TRUE(contains(report.text, "error: " + config.string() + ":5:4: simulation.duration_s: "))
       << report.text;
@@ -151,12 +151,12 @@ TEST(RunBudgetGuarantee, ExtremeAdmissibleCombinationsRunOrAreRefusedNeverCrash)
           // refused by the budget, or at least have finite figures.
           if (budget.run.fits() && budget.run.plant_substeps_max <= 2.0e6) {
             const auto config = scenario_file(dir, "extreme.toml", toml);
-            const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+            const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "out", ""));
             EXPECT_TRUE(report.exit_code == 0 || report.exit_code == 1) << toml << report.text;
             ++ran;
           } else if (!budget.run.fits()) {
             const auto config = scenario_file(dir, "extreme.toml", toml);
-            const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out2", ""});
+            const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "out2", ""));
             EXPECT_EQ(report.exit_code, 2) << toml << report.text;
             ++refused;
           } else {
@@ -186,7 +186,7 @@ class EarlierRun : public ::testing::Test {
   void SetUp() override {
     config_ = scenario_file(dir_, "short.toml", "[simulation]\nduration_s = 0.2\n");
     out_ = dir_.path() / "out";
-    const app::SimulateReport first = testing::simulate_all({config_.string(), out_, ""});
+    const testing::SimulateOutcome first = testing::simulate_all(testing::simulate_request(config_.string(), out_, ""));
     ASSERT_EQ(first.exit_code, 0) << first.text;
     earlier_ = snapshot(out_);
     ASSERT_EQ(earlier_.size(), 3u);
@@ -198,8 +198,8 @@ class EarlierRun : public ::testing::Test {
 
 TEST_F(EarlierRun, ARefusedRunLeavesTheEarlierOutputsExactlyAsTheyWere) {
   const auto refused = scenario_file(dir_, "refused.toml", "[simulation]\nduration_s = 1.0e6\n");
-  EXPECT_EQ(testing::simulate_all({refused.string(), out_, ""}).exit_code, 2);
-  EXPECT_EQ(testing::simulate_all({testing::io_data("misspelt_key.toml").string(), out_, ""}).exit_code, 2);
+  EXPECT_EQ(testing::simulate_all(testing::simulate_request(refused.string(), out_, "")).exit_code, 2);
+  EXPECT_EQ(testing::simulate_all(testing::simulate_request(testing::io_data("misspelt_key.toml").string(), out_, "")).exit_code, 2);
   EXPECT_EQ(snapshot(out_), earlier_);
 }
 
@@ -209,7 +209,7 @@ TEST_F(EarlierRun, AnOutputThatCannotBeReplacedKeepsTheWholeEarlierSet) {
   std::filesystem::remove(out_ / "trace.mat");
   std::filesystem::create_directories(out_ / "trace.mat" / "occupied");
   earlier_ = snapshot(out_);
-  const app::SimulateReport report = testing::simulate_all({config_.string(), out_, ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config_.string(), out_, ""));
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "trace.mat: it is a directory, not a regular file"))
       << report.text;
@@ -229,17 +229,17 @@ TEST_F(EarlierRun, OutputsAreNeverWrittenOverFifosSocketsOrDevices) {
                            (std::filesystem::remove(out_ / "trace.mat"),
                             ::mknod((out_ / "trace.mat").c_str(), S_IFCHR | 0600, makedev(1, 3)) == 0);
   const auto before = snapshot(out_);
-  app::SimulateReport report = testing::simulate_all({config_.string(), out_, ""});
+  testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config_.string(), out_, ""));
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "trace.csv: it is a FIFO (named pipe), not a regular file"))
       << report.text;
   std::filesystem::remove(out_ / "trace.csv");
   if (have_device) {
-    report = testing::simulate_all({config_.string(), out_, ""});
+    report = testing::simulate_all(testing::simulate_request(config_.string(), out_, ""));
     EXPECT_TRUE(contains(report.text, "trace.mat: it is a character device")) << report.text;
     std::filesystem::remove(out_ / "trace.mat");
   }
-  report = testing::simulate_all({config_.string(), out_, ""});
+  report = testing::simulate_all(testing::simulate_request(config_.string(), out_, ""));
   EXPECT_TRUE(contains(report.text, "summary.json: it is a socket")) << report.text;
   ::close(fd);
   EXPECT_EQ(std::filesystem::status(out_ / "summary.json").type(),
@@ -254,12 +254,12 @@ TEST(OutputGuarantee, OutIsCheckedBeforeAnyWork) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   // A long refused scenario would be an input error; the --out error comes first.
   const auto refused = scenario_file(dir, "refused.toml", "[simulation]\nduration_s = 1.0e6\n");
-  app::SimulateReport report = testing::simulate_all({refused.string(), fifo, ""});
+  testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(refused.string(), fifo, ""));
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "cannot write to --out")) << report.text;
   EXPECT_TRUE(contains(report.text, "is a FIFO (named pipe), not a directory")) << report.text;
   write_text(dir.path() / "file", "x");
-  report = testing::simulate_all({"", dir.path() / "file" / "sub", ""});
+  report = testing::simulate_all(testing::simulate_request("", dir.path() / "file" / "sub", ""));
   EXPECT_TRUE(contains(report.text, "is a file, not a directory")) << report.text;
   EXPECT_EQ(read_bytes(dir.path() / "file"), "x");
 }
@@ -294,13 +294,13 @@ TEST(OutputGuarantee, AFullDiskGivesAClearErrorAndLeavesTheEarlierContents) {
   write_text(out / "summary.json", "{\"earlier\": true}\n");
   const auto before = snapshot(out);
   const auto config = scenario_file(dir, "short.toml", "[simulation]\nduration_s = 0.2\n");
-  const app::SimulateReport report = testing::simulate_all({config.string(), out, ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), out, ""));
   EXPECT_EQ(report.exit_code, 2);
   EXPECT_TRUE(contains(report.text, "No space left on device")) << report.text;
   EXPECT_TRUE(contains(report.text, (out / "trace").string())) << report.text;
   EXPECT_EQ(snapshot(out), before);
   // A fresh --out on the full disk is not left behind either.
-  const app::SimulateReport fresh = testing::simulate_all({config.string(), dir.path() / "disk" / "new" / "out", ""});
+  const testing::SimulateOutcome fresh = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "disk" / "new" / "out", ""));
   EXPECT_EQ(fresh.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "disk" / "new"));
 }
@@ -393,13 +393,13 @@ TEST(FeasibilityWarning, SimulateWarnsBeforeTheRunWithCheckFindingsAndStillRuns)
   const auto out = dir.path() / "out";
   bool out_empty_when_warned = false;
   std::string warned;
-  app::SimulateRequest request{config.string(), out, ""};
+  app::SimulateRequest request = testing::simulate_request(config.string(), out, "");
   request.warn = [&](const std::string& w) {
     if (!warned.empty()) return;  // the first: the feasibility warning, before the run
     warned = w;
     out_empty_when_warned = !std::filesystem::exists(out);
   };
-  const app::SimulateReport report = app::simulate(request);
+  const testing::SimulateOutcome report = testing::simulate_as_cli(request);
   EXPECT_TRUE(report.exit_code == 0 || report.exit_code == 1) << report.text;
   EXPECT_TRUE(contains(warned, "warning: the reference is INFEASIBLE")) << warned;
   EXPECT_TRUE(contains(warned, "FAIL: valve utilisation")) << warned;
@@ -419,7 +419,7 @@ TEST(FeasibilityWarning, SimulateWarnsBeforeTheRunWithCheckFindingsAndStillRuns)
 TEST(FeasibilityWarning, AFeasibleReferenceGivesNoWarning) {
   testing::TempDir dir;
   const auto config = scenario_file(dir, "short.toml", "[simulation]\nduration_s = 0.2\n");
-  const app::SimulateReport report = testing::simulate_all({config.string(), dir.path() / "out", ""});
+  const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(config.string(), dir.path() / "out", ""));
   EXPECT_EQ(report.exit_code, 0);
   EXPECT_TRUE(report.warnings.empty()) << report.warnings;
 }

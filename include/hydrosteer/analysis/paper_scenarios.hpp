@@ -48,6 +48,9 @@ inline constexpr std::string_view kCuttingLoadColumn = "force_N";
 inline constexpr double kPaperDuration_s = 6.0;
 inline constexpr double kPaperControlPeriod_s = 1.0e-3;
 inline constexpr double kPaperReferencePeak_m = 0.0295;  ///< Table 3's max signal
+/// The test reference the paper prints (Section 4): r = 0.1 sin(2 pi t) m, 0.1 m at 1 Hz, which
+/// the rig cannot follow (`check` without --config, and the report, assess it).
+inline constexpr sim::SineReference kPaperPrintedReference{0.1, 1.0, 0.0, 0.0};
 inline constexpr double kPaperAddedMass_kg = 20.0;       ///< Section 4.2.2
 inline constexpr double kPaperForceAmplitude_N = 1000.0; ///< Section 4.2.3
 inline constexpr double kPaperForceOn_s = 1.5;

@@ -9,7 +9,9 @@
 /// with exit_status; no other place writes a status number.
 
 #include <exception>
+#include <optional>
 #include <string>
+#include <utility>
 
 namespace hydrosteer::app {
 
@@ -37,6 +39,29 @@ enum class ExitCode : int {
 /// The code of an exception a pipeline let through: io::InputError, io::OutputError and
 /// rt::KeyFileError are kInvalidInput, anything else kInternalError.
 [[nodiscard]] ExitCode exit_code_for(const std::exception& error) noexcept;
+
+/// A pipeline call as its caller sees it: the result, or the code and message of the exception
+/// the pipeline threw (exit_code_for).
+template <class Result>
+struct Guarded {
+  std::optional<Result> result;  ///< empty when the call threw
+  ExitCode code = ExitCode::kOk;  ///< the result's code, or the exception's
+  std::string error;              ///< the exception's what(), or ""
+};
+
+/// Calls `call` (a pipeline with its request bound) and catches what it throws.
+template <class Call>
+[[nodiscard]] auto guarded(Call&& call) -> Guarded<decltype(call())> {
+  Guarded<decltype(call())> g;
+  try {
+    g.result.emplace(std::forward<Call>(call)());
+    g.code = g.result->code;
+  } catch (const std::exception& e) {
+    g.code = exit_code_for(e);
+    g.error = e.what();
+  }
+  return g;
+}
 
 /// The --help footer that lists the codes every command shares (written from the enum).
 [[nodiscard]] std::string exit_code_help();

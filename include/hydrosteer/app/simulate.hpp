@@ -1,12 +1,12 @@
 #pragma once
 /// \file
-/// The whole `hydrosteer simulate` pipeline as one function (the CLI only parses arguments):
-/// check the output directory, resolve the scenario (file, "-" for stdin, built-in name, or
-/// kDefaultSimulateScenario) with its `--set` overrides, apply a controller override and a
-/// gains file, validate, check the run's budget and the reference's feasibility (a warning,
-/// the run goes on), run, write the selected traces and summary.json into the output
-/// directory, warn about the run (io::run_warnings). Input errors are found before anything is
-/// created.
+/// The `hydrosteer simulate` pipeline as one function (the CLI parses the arguments and prints
+/// the result): check the output directory, resolve the scenario (file, "-" for stdin,
+/// built-in name, or kDefaultSimulateScenario) with its `--set` overrides, a controller
+/// override and a gains file, check the run's budget (refused when it does not fit) and the
+/// reference's feasibility (a warning: the run goes on), run, write the selected traces and
+/// summary.json into the output directory, and name the run's warnings (io::run_warnings).
+/// Input errors are found before anything is created.
 
 #include <filesystem>
 #include <functional>
@@ -14,7 +14,10 @@
 #include <string_view>
 #include <vector>
 
-#include "hydrosteer/io/config.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/preflight.hpp"
+#include "hydrosteer/app/exit_code.hpp"
+#include "hydrosteer/app/scenario_source.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 
 namespace hydrosteer::app {
@@ -23,30 +26,45 @@ namespace hydrosteer::app {
 /// rig without disturbance (Section 4.2.1) with the reproduction's feasible reference.
 inline constexpr std::string_view kDefaultSimulateScenario = "paper_4_2_1_no_disturbance";
 
+/// Called with warning text (lines starting "warning: ") as soon as it is known.
+using WarningCallback = std::function<void(const std::string&)>;
+
 struct SimulateRequest {
-  std::string config;              ///< file, "-" (stdin) or built-in name; empty: the default
-  std::filesystem::path out_dir;   ///< created if missing
-  std::string controller;          ///< empty: as the scenario says; else its paper gains
+  ScenarioSource scenario;        ///< config empty: kDefaultSimulateScenario
+  std::filesystem::path out_dir;  ///< created if missing
   io::MatVersion mat_version = io::MatVersion::kV5;
-  /// Called with each warning text (lines starting "warning: ") as soon as it is known (the
-  /// reference's feasibility before the run, the others after it); may be empty.
-  std::function<void(const std::string&)> warn = {};
-  std::vector<io::ScenarioOverride> overrides = {};  ///< --set, applied in order
-  /// A gains JSON (`tune`/`reproduce` write one): the controller of the run's type from it
-  /// (a file with one controller: that one, which also sets the type). Empty: none.
-  std::filesystem::path gains_file = {};
   io::TraceFormat traces = io::TraceFormat::kMat;  ///< summary.json is always written
+  /// The reference's feasibility before the run, the other warnings after it; may be empty.
+  WarningCallback warn = {};
 };
 
-struct SimulateReport {
-  int exit_code = 0;  ///< 0 completed, 1 run failed (outputs written), 2 invalid input or
-                      ///< unwritable output, 3 unexpected exception (2 and 3: nothing written)
-  std::string text;    ///< what to print: a short summary, or the error
-  std::string warnings;  ///< every warning (also handed to SimulateRequest::warn), e.g. an
-                         ///< infeasible reference
+/// One run as `simulate` makes it, before any file: the scenario as run, what was known
+/// before it, its outcome with the trace, and the feasibility warning.
+struct SimulatedRun {
+  sim::Scenario scenario;
+  analysis::Preflight preflight;
+  analysis::RunOutcome outcome;
+  std::string warnings;  ///< the infeasible reference's warning (feasibility_warning), or ""
 };
 
-/// Never throws for bad input or a failed run: the report says what happened.
-[[nodiscard]] SimulateReport simulate(const SimulateRequest& request);
+struct SimulateResult {
+  ExitCode code = ExitCode::kOk;  ///< kOk, or kRunFailed for a run that failed (files written)
+  SimulatedRun run;
+  std::vector<std::filesystem::path> files;  ///< what was written, summary.json last
+  std::string warnings;  ///< every warning (also handed to SimulateRequest::warn)
+};
+
+/// The budget refused (io::InputError naming the key), the feasibility warned through `warn`,
+/// the run (never throws for a run that fails: its status says so).
+[[nodiscard]] SimulatedRun simulate_run(const ResolvedScenario& resolved,
+                                        const WarningCallback& warn = {});
+
+/// The whole pipeline. Throws io::InputError for invalid input and io::OutputError for an
+/// output that cannot be written; in both cases nothing is written.
+[[nodiscard]] SimulateResult simulate(const SimulateRequest& request);
+
+/// The lines `simulate` prints: scenario, run, samples, tracking and command metrics, the
+/// files written.
+[[nodiscard]] std::string simulate_text(const SimulateResult& result);
 
 }  // namespace hydrosteer::app

@@ -1,0 +1,49 @@
+#pragma once
+/// \file
+/// The `hydrosteer check gains` pipeline: the gain certificate of a scenario's controller
+/// (analysis::certify_gains, the same function the report's certificate table comes from),
+/// optionally with another controller, a gains file and single ABSMC-DO gains replaced.
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "hydrosteer/analysis/stability_report.hpp"
+#include "hydrosteer/app/exit_code.hpp"
+#include "hydrosteer/app/scenario_source.hpp"
+#include "hydrosteer/control/absmc_do.hpp"
+
+namespace hydrosteer::app {
+
+/// An ABSMC-DO gain that `check gains` can replace by name (`--k1 250`, Python `k1=250`).
+struct AbsmcDoGainName {
+  std::string_view name;  ///< "k1", "eps", ...
+  double control::AbsmcDoGains::*member;
+  std::string_view help;  ///< what it is, with its unit
+};
+
+/// The gains, in the order `check gains --help` lists them.
+[[nodiscard]] std::span<const AbsmcDoGainName> absmc_do_gain_names() noexcept;
+
+struct CheckGainsRequest {
+  ScenarioSource scenario;  ///< config empty: kDefaultSimulateScenario (the paper's ABSMC-DO)
+  /// (name, value): single ABSMC-DO gains replaced after the controller and the gains file
+  /// (names from absmc_do_gain_names; the controller must be absmc-do).
+  std::vector<std::pair<std::string, double>> absmc_do_gains;
+  analysis::CertificateOptions certificate;
+};
+
+struct CheckGainsResult {
+  /// kOk every condition checked passed; kRunFailed a condition failed; kNotChecked none failed
+  /// but one could not be checked.
+  ExitCode code = ExitCode::kOk;
+  analysis::GainCertificate certificate;  ///< its `text` is what the command prints
+};
+
+/// Throws io::InputError for invalid input (an open-loop scenario, a gain name unknown or for
+/// another controller, gains outside their bounds).
+[[nodiscard]] CheckGainsResult check_gains(const CheckGainsRequest& request);
+
+}  // namespace hydrosteer::app

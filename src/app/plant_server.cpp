@@ -1,0 +1,63 @@
+#include "hydrosteer/app/plant_server.hpp"
+
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hydrosteer/io/config.hpp"
+#include "hydrosteer/io/error.hpp"
+#include "hydrosteer/rt/key_file.hpp"
+
+namespace hydrosteer::app {
+
+std::string packet_counters_text(const rt::PacketCounters& c) {
+  std::string text = fmt::format("sent {}, accepted {}, rejected {}", c.sent, c.accepted,
+                                 c.rejected_total());
+  for (std::size_t i = 0; i < rt::kRejectReasonCount; ++i) {
+    if (c.rejected[i] != 0) {
+      text += fmt::format(" ({} {})", rt::to_string(static_cast<rt::RejectReason>(i)),
+                          c.rejected[i]);
+    }
+  }
+  return text;
+}
+
+PlantServerResult serve_plant(const PlantServerRequest& request) {
+  sim::LoadedInputs inputs;
+  const sim::Scenario scenario = io::resolve_scenario(request.config, &inputs);
+  const rt::PreSharedKey key = rt::read_key_file(request.key);
+  rt::PlantServerOptions options;
+  options.max_sessions = request.max_sessions;
+  options.session_idle_timeout_s = request.idle_timeout_s;
+  options.faults = request.faults;
+  try {
+    options.listen = rt::parse_endpoint(request.listen);
+    sim::Simulator simulator = rt::make_plant_simulator(scenario, inputs);
+    rt::PlantServer server(simulator, key, options);
+    const rt::UdpEndpoint bound = server.local_endpoint();
+    if (request.on_listening) {
+      request.on_listening(scenario.name, scenario.simulation.control_period_s,
+                           simulator.period_count(), bound.describe());
+    }
+    if (!request.port_file.empty()) {
+      // Written to a temporary and renamed, so a script never reads half a number.
+      const std::filesystem::path temporary = request.port_file.string() + ".tmp";
+      std::ofstream(temporary) << bound.port() << "\n";
+      std::filesystem::rename(temporary, request.port_file);
+    }
+    const std::atomic<bool> never{false};
+    server.serve(request.stop != nullptr ? *request.stop : never);
+    return {server.stats(), server.packet_counters()};
+  } catch (const io::InputError&) {
+    throw;
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw io::OutputError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError({}, "", e.what());
+  } catch (const std::runtime_error& e) {  // the socket: in use, not permitted
+    throw io::InputError({}, "", e.what());
+  }
+}
+
+}  // namespace hydrosteer::app
