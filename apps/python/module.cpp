@@ -1,26 +1,35 @@
 // _hydrosteer, the C++ side of the Python module `hydrosteer` (docs/python.md). Thin bindings
-// over the io layer: a scenario is loaded by the one loader (io::resolve_scenario /
-// io::parse_scenario, so its errors are the same io::InputError messages), checked by the one
-// preflight (app::preflight: budget and feasibility, what `simulate` and `check` use) and run by
-// the one run path (app::run_scenario: scenario -> sim::Assembly -> analysis::run). Batches run
-// on analysis::run_batch's thread pool with the GIL released. The Python package
-// (hydrosteer/__init__.py) turns dicts and overrides into TOML text for the loader and wraps the
-// results.
+// over hydrosteer::app, the pipelines the CLI runs: a scenario is loaded by the one loader
+// (io::resolve_scenario / io::parse_scenario, so its errors are the same io::InputError
+// messages) and run as `simulate` runs it (app::simulate_run: budget refused, feasibility
+// warned, the one run path scenario -> sim::Assembly -> analysis::run); simulate, check gains,
+// tune, reproduce, campaign (run, resume, replay, report) and the real-time run are the app
+// functions themselves, called with their request structs and the GIL released, their results
+// handed back as dicts. Batches run on analysis::run_batch's thread pool. The Python package
+// (hydrosteer/__init__.py) turns dicts and overrides into TOML text for the loader, builds the
+// requests' keyword arguments and wraps the results.
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "hydrosteer/analysis/batch.hpp"
+#include "hydrosteer/app/campaign.hpp"
+#include "hydrosteer/app/check_gains.hpp"
+#include "hydrosteer/app/preflight.hpp"
+#include "hydrosteer/app/reproduce.hpp"
+#include "hydrosteer/app/run.hpp"
+#include "hydrosteer/app/simulate.hpp"
+#include "hydrosteer/app/tune.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/gains_file.hpp"
-#include "hydrosteer/app/preflight.hpp"
-#include "hydrosteer/app/preflight.hpp"
-#include "hydrosteer/app/scenario_runner.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/version.hpp"
@@ -30,12 +39,11 @@ namespace py = pybind11;
 namespace hydrosteer::python {
 namespace {
 
-/// A loaded and validated scenario with the CSV samples it read and where its keys were.
+/// A loaded and validated scenario (with the CSV samples it read and where its keys were).
 struct LoadedScenario {
-  sim::Scenario scenario;
-  sim::LoadedInputs inputs;
-  io::KeyPositions positions;
+  app::ResolvedScenario resolved;
   std::string source;  ///< the file or built-in name, or the text's source name
+  [[nodiscard]] const sim::Scenario& scenario() const { return resolved.scenario; }
 };
 
 /// One run to make: a scenario, and optionally another controller and its gains. The gains
@@ -47,13 +55,9 @@ struct RunRequest {
   std::string gains_file;   ///< empty: none
 };
 
-/// What a run gives: the scenario as run, what was known before it, its outcome.
-struct RunRecord {
-  sim::Scenario scenario;
-  analysis::Preflight preflight;
-  analysis::RunOutcome outcome;
-  std::string warnings;  ///< e.g. an infeasible reference (app::feasibility_warning)
-};
+/// What a run gives: the scenario as run, what was known before it, its outcome (the one
+/// result type of simulate's run, app::SimulatedRun).
+using RunRecord = app::SimulatedRun;
 
 std::string type_name(const control::ControllerConfig& config) {
   return std::visit([](const auto& gains) { return std::string(gains.kTypeName); }, config);
@@ -90,17 +94,13 @@ void apply_controller(sim::Scenario& scenario, const RunRequest& request) {
                                  "' controller (they hold: " + found + ")");
 }
 
-/// The one run path, as `simulate` takes it: controller, preflight (budget refused with the
-/// key's position, feasibility warned), run. Touches no Python object (batches release the GIL).
+/// The one run path, as `simulate` takes it (app::simulate_run): controller, preflight (budget
+/// refused with the key's position, feasibility warned), run. Touches no Python object
+/// (batches release the GIL).
 RunRecord execute(const RunRequest& request) {
-  RunRecord record;
-  record.scenario = request.loaded.scenario;
-  apply_controller(record.scenario, request);
-  record.preflight = app::preflight(record.scenario, request.loaded.inputs);
-  app::require_budget(record.preflight.budget, request.loaded.positions);
-  record.warnings = app::feasibility_warning(record.preflight);
-  record.outcome = app::run_scenario(record.scenario, request.loaded.inputs);
-  return record;
+  app::ResolvedScenario resolved = request.loaded.resolved;
+  apply_controller(resolved.scenario, request);
+  return app::simulate_run(resolved);
 }
 
 std::vector<RunRecord> execute_batch(const std::vector<RunRequest>& requests, int threads) {
@@ -109,6 +109,58 @@ std::vector<RunRecord> execute_batch(const std::vector<RunRequest>& requests, in
       requests.size(), 0, [](std::size_t index, analysis::SplitMix64&) { return index; },
       [&requests](std::size_t index) { return execute(requests[index]); },
       analysis::BatchOptions{threads});
+}
+
+/// A Python callable called from a pipeline's threads: the GIL is taken for the call, and an
+/// exception it raises is reported as unraisable (it cannot cross the C++ threads).
+template <class... Args>
+std::function<void(Args...)> from_python(const py::object& callback) {
+  if (callback.is_none()) return {};
+  return [callback](Args... args) {
+    const py::gil_scoped_acquire acquire;
+    try {
+      callback(args...);
+    } catch (py::error_already_set& e) {
+      e.discard_as_unraisable(__func__);
+    }
+  };
+}
+
+/// Calls `call` with the GIL released; the pipeline's exceptions propagate (io::InputError is
+/// hydrosteer.InputError, io::OutputError is OSError).
+template <class Call>
+auto without_gil(Call&& call) -> decltype(call()) {
+  const py::gil_scoped_release release;
+  return call();
+}
+
+/// "KEY=VALUE" pairs (the Python package turns a dict into them) as overrides, like --set.
+std::vector<io::ScenarioOverride> overrides_of(const std::vector<std::string>& assignments) {
+  std::vector<io::ScenarioOverride> overrides;
+  for (const auto& a : assignments) overrides.push_back(io::parse_override(a, "overrides"));
+  return overrides;
+}
+
+const std::map<std::string, io::TraceFormat>& trace_formats() {
+  static const std::map<std::string, io::TraceFormat> formats{{"none", io::TraceFormat::kNone},
+                                                             {"csv", io::TraceFormat::kCsv},
+                                                             {"mat", io::TraceFormat::kMat},
+                                                             {"all", io::TraceFormat::kAll}};
+  return formats;
+}
+
+io::TraceFormat trace_format(const std::string& name) {
+  const auto it = trace_formats().find(name);
+  if (it == trace_formats().end()) {
+    throw io::InputError({"trace"}, "", "'" + name + "': valid: none, csv, mat, all");
+  }
+  return it->second;
+}
+
+std::vector<std::string> path_strings(const std::vector<std::filesystem::path>& paths) {
+  std::vector<std::string> out;
+  for (const auto& p : paths) out.push_back(p.string());
+  return out;
 }
 
 /// Every metric of a window, by the field names metrics.json uses.
@@ -171,37 +223,40 @@ PYBIND11_MODULE(_hydrosteer, m) {
   m.attr("git_commit") = std::string(git_commit());
   // An invalid input: its message is the io layer's, "file:line:column: key: what is valid".
   py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
+  // An output that cannot be written (a full disk, an unusable out directory): nothing written.
+  py::register_exception<io::OutputError>(m, "OutputError", PyExc_OSError);
 
   py::class_<LoadedScenario>(m, "Scenario", "A loaded, validated scenario (hydrosteer.load)")
-      .def_property_readonly("name", [](const LoadedScenario& s) { return s.scenario.name; })
+      .def_property_readonly("name", [](const LoadedScenario& s) { return s.scenario().name; })
       .def_property_readonly("source", [](const LoadedScenario& s) { return s.source; })
       .def_property_readonly("open_loop",
-                             [](const LoadedScenario& s) { return s.scenario.open_loop; })
+                             [](const LoadedScenario& s) { return s.scenario().open_loop; })
       .def_property_readonly(
-          "controller", [](const LoadedScenario& s) { return type_name(s.scenario.controller); })
+          "controller", [](const LoadedScenario& s) { return type_name(s.scenario().controller); })
       .def_property_readonly("duration_s", [](const LoadedScenario& s) {
-        return s.scenario.simulation.duration_s;
+        return s.scenario().simulation.duration_s;
       })
       .def_property_readonly("control_period_s", [](const LoadedScenario& s) {
-        return s.scenario.simulation.control_period_s;
+        return s.scenario().simulation.control_period_s;
       })
-      .def("to_toml", [](const LoadedScenario& s) { return io::scenario_to_toml(s.scenario); },
+      .def("to_toml", [](const LoadedScenario& s) { return io::scenario_to_toml(s.scenario()); },
            "The scenario as a complete TOML file (every key), as `reproduce --export-scenarios`")
       .def("__repr__", [](const LoadedScenario& s) {
-        return "<hydrosteer.Scenario '" + s.scenario.name + "' from " + s.source + ">";
+        return "<hydrosteer.Scenario '" + s.scenario().name + "' from " + s.source + ">";
       });
 
   m.def("load", [](const std::string& file_or_name) {
     LoadedScenario s;
-    s.positions = io::KeyPositions(file_or_name);
-    s.scenario = io::resolve_scenario(file_or_name, &s.inputs, &s.positions);
+    s.resolved.scenario =
+        io::resolve_scenario(file_or_name, &s.resolved.inputs, &s.resolved.positions);
     s.source = file_or_name;
     return s;
   });
   m.def("parse", [](const std::string& toml_text, const std::string& source_name,
                     const std::string& base_dir) {
     LoadedScenario s;
-    s.scenario = io::parse_scenario(toml_text, source_name, base_dir, &s.inputs, &s.positions);
+    s.resolved.scenario = io::parse_scenario(toml_text, source_name, base_dir, &s.resolved.inputs,
+                                             &s.resolved.positions);
     s.source = source_name;
     return s;
   });
@@ -255,6 +310,268 @@ PYBIND11_MODULE(_hydrosteer, m) {
   m.def("run_batch", &execute_batch, py::arg("requests"), py::arg("threads") = 0,
         "Runs every request on analysis::run_batch's workers with the GIL released");
   m.def("check", [](const LoadedScenario& s) {
-    return feasibility_dict(app::preflight(s.scenario, s.inputs));
+    return feasibility_dict(app::preflight(s.scenario(), s.resolved.inputs));
   });
+
+  // --- the pipelines (hydrosteer::app), as the CLI runs them ------------------------------------
+  // Each takes the request's fields as keyword arguments (the package's wrappers name them, with
+  // the CLI's defaults) and returns a dict of the result. Exit codes are app::ExitCode's values.
+  m.def("exit_codes", [] {
+    py::dict d;
+    d["ok"] = app::exit_status(app::ExitCode::kOk);
+    d["run_failed"] = app::exit_status(app::ExitCode::kRunFailed);
+    d["invalid_input"] = app::exit_status(app::ExitCode::kInvalidInput);
+    d["internal_error"] = app::exit_status(app::ExitCode::kInternalError);
+    d["not_checked"] = app::exit_status(app::ExitCode::kNotChecked);
+    d["interrupted"] = app::exit_status(app::ExitCode::kInterrupted);
+    return d;
+  });
+
+  m.def(
+      "simulate",
+      [](const std::string& config, const std::vector<std::string>& overrides,
+         const std::string& controller, const std::string& gains_file,
+         const std::filesystem::path& out, const std::string& trace, bool mat73) {
+        app::SimulateRequest request;
+        request.scenario = {config, overrides_of(overrides), controller, gains_file};
+        request.out_dir = out;
+        request.traces = trace_format(trace);
+        request.mat_version = mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
+        const app::SimulateResult r = without_gil([&] { return app::simulate(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["status"] = std::string(sim::to_string(r.run.outcome.result.status));
+        d["files"] = path_strings(r.files);
+        d["warnings"] = r.warnings;
+        d["text"] = app::simulate_text(r);
+        return d;
+      },
+      py::arg("config"), py::arg("overrides"), py::arg("controller"), py::arg("gains_file"),
+      py::arg("out"), py::arg("trace"), py::arg("mat73"));
+
+  m.def(
+      "check_gains",
+      [](const std::string& config, const std::vector<std::string>& overrides,
+         const std::string& controller, const std::string& gains_file,
+         const std::vector<std::pair<std::string, double>>& absmc_do_gains,
+         std::optional<double> disturbance_rate_bound, std::optional<double> min_gain_margin_dB,
+         std::optional<int> min_delay_margin_periods, std::optional<int> operating_points) {
+        app::CheckGainsRequest request;
+        request.scenario = {config, overrides_of(overrides), controller, gains_file};
+        request.absmc_do_gains = absmc_do_gains;
+        request.certificate.disturbance_rate_bound_m_per_s4 = disturbance_rate_bound;
+        // Absent: the defaults of analysis::CertificateOptions, as the CLI's.
+        analysis::CertificateOptions& options = request.certificate;
+        if (min_gain_margin_dB) options.min_gain_margin_dB = *min_gain_margin_dB;
+        if (min_delay_margin_periods) options.min_delay_margin_periods = *min_delay_margin_periods;
+        if (operating_points) options.sampled.operating_points = *operating_points;
+        const app::CheckGainsResult r = without_gil([&] { return app::check_gains(request); });
+        const analysis::GainCertificate& c = r.certificate;
+        py::list lines;
+        for (const auto& line : c.lines) {
+          py::dict l;
+          l["condition"] = line.condition;
+          l["verdict"] = std::string(analysis::to_string(line.verdict));
+          l["detail"] = line.detail;
+          l["assumption"] = line.assumption;
+          lines.append(l);
+        }
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["result"] = std::string(analysis::to_string(c.result));
+        d["controller"] = c.controller;
+        d["source"] = c.source;
+        d["scenario"] = c.scenario;
+        d["disturbance_rate_bound_m_per_s4"] = c.disturbance_rate_bound_m_per_s4;
+        d["lines"] = lines;
+        d["text"] = c.text;
+        return d;
+      },
+      py::arg("config"), py::arg("overrides"), py::arg("controller"), py::arg("gains_file"),
+      py::arg("absmc_do_gains"), py::arg("disturbance_rate_bound"), py::arg("min_gain_margin_dB"),
+      py::arg("min_delay_margin_periods"), py::arg("operating_points"));
+  m.def("absmc_do_gain_names", [] {
+    std::vector<std::string> names;
+    for (const auto& g : app::absmc_do_gain_names()) names.emplace_back(g.name);
+    return names;
+  });
+
+  const auto tuned_list = [](const std::vector<analysis::TunedController>& tuned,
+                             const std::vector<std::string>& labels) {
+    py::list out;
+    for (std::size_t i = 0; i < tuned.size(); ++i) {
+      py::dict t;
+      t["label"] = labels[i];
+      t["type"] = type_name(tuned[i].gains);
+      t["start_cost"] = tuned[i].start_cost;
+      t["best_cost"] = tuned[i].search.best_cost;
+      t["evaluations"] = tuned[i].search.evaluations;
+      out.append(t);
+    }
+    return out;
+  };
+  m.def(
+      "tune",
+      [tuned_list](const std::filesystem::path& out, int evaluations, std::uint64_t seed,
+                   int threads, double duration_s, const std::filesystem::path& campaign,
+                   const std::string& statistic, const py::object& progress) {
+        app::TuneRequest request;
+        request.out = out;
+        request.evaluations = evaluations;
+        request.seed = seed;
+        request.threads = threads;
+        request.duration_s = duration_s;
+        request.campaign = campaign;
+        request.statistic = statistic;
+        request.progress = from_python<const std::string&, int, int>(progress);
+        const app::TuneResult r = without_gil([&] { return app::tune(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["gains_file"] = r.gains_file.string();
+        d["controllers"] = tuned_list(r.tuned, r.labels);
+        return d;
+      },
+      py::arg("out"), py::arg("evaluations"), py::arg("seed"), py::arg("threads"),
+      py::arg("duration_s"), py::arg("campaign"), py::arg("statistic"), py::arg("progress"));
+
+  m.def(
+      "reproduce",
+      [](const std::filesystem::path& out, const std::filesystem::path& gains_file,
+         const std::filesystem::path& cutting_load, std::optional<int> evaluations,
+         std::uint64_t seed, int threads, bool quick, bool report, const std::string& python,
+         const std::filesystem::path& python_dir, const py::object& progress) {
+        app::ReproduceRequest request;
+        request.out = out;
+        request.gains_file = gains_file;
+        request.cutting_load = cutting_load;
+        request.evaluations = evaluations;
+        request.seed = seed;
+        request.threads = threads;
+        request.quick = quick;
+        request.report = report;
+        request.scripts = {python, python_dir};
+        request.progress = from_python<const std::string&, int, int>(progress);
+        const app::ReproduceResult r = without_gil([&] { return app::reproduce(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["metrics"] = r.metrics.string();
+        d["report"] = r.report.string();
+        d["runs"] = r.reproduction.runs.size();
+        d["failed_runs"] = r.failed_runs;
+        return d;
+      },
+      py::arg("out"), py::arg("gains_file"), py::arg("cutting_load"), py::arg("evaluations"),
+      py::arg("seed"), py::arg("threads"), py::arg("quick"), py::arg("report"),
+      py::arg("python"), py::arg("python_dir"), py::arg("progress"));
+  m.def("export_scenarios", [](const std::filesystem::path& dir) {
+    without_gil([&] { app::export_scenarios(dir); });
+  });
+
+  m.def(
+      "campaign",
+      [](const std::filesystem::path& config, const std::filesystem::path& out,
+         std::optional<std::size_t> runs, int threads, std::size_t batch, bool resume,
+         const py::object& progress) {
+        app::CampaignRequest request;
+        request.config = config;
+        request.out_dir = out;
+        request.runs = runs;
+        request.threads = threads;
+        request.batch = batch;
+        request.resume = resume;
+        request.progress = from_python<std::size_t, std::size_t, std::size_t, double>(progress);
+        const app::CampaignResult r = without_gil([&] { return app::run_campaign(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["name"] = r.start.name;
+        d["runs"] = r.start.runs;
+        d["samples"] = r.start.samples;
+        d["controllers"] = r.start.controllers;
+        d["stored_before"] = r.start.stored_before;
+        d["stored_now"] = r.engine.stored_now;
+        d["stored_total"] = r.engine.stored_total;
+        d["interrupted"] = r.engine.interrupted;
+        d["database"] = r.database.string();
+        return d;
+      },
+      py::arg("config"), py::arg("out"), py::arg("runs"), py::arg("threads"), py::arg("batch"),
+      py::arg("resume"), py::arg("progress"));
+  m.def(
+      "campaign_replay",
+      [](const std::filesystem::path& dir, std::size_t run, const std::filesystem::path& out,
+         const std::string& trace) {
+        app::ReplayRequest request{dir, run, out, trace_format(trace)};
+        const app::ReplayResult r = without_gil([&] { return app::replay_campaign_run(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["identical"] = r.code == app::ExitCode::kOk;
+        d["sample"] = r.sample;
+        d["controller"] = r.controller;
+        d["status"] = r.status;
+        d["stored_status"] = r.stored_status;
+        d["files"] = path_strings(r.files);
+        return d;
+      },
+      py::arg("dir"), py::arg("run"), py::arg("out"), py::arg("trace"));
+  m.def(
+      "campaign_report",
+      [](const std::filesystem::path& dir, const std::filesystem::path& out,
+         const std::vector<std::string>& thresholds, int worst, bool svg,
+         const std::string& python, const std::filesystem::path& python_dir) {
+        app::CampaignReportRequest request{dir, out, thresholds, worst, svg, {python, python_dir}};
+        const app::CampaignReportResult r =
+            without_gil([&] { return app::campaign_report(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["script_status"] = r.script_status;
+        d["report"] = (out.empty() ? dir / "report.md" : out).string();
+        return d;
+      },
+      py::arg("dir"), py::arg("out"), py::arg("thresholds"), py::arg("worst"), py::arg("svg"),
+      py::arg("python"), py::arg("python_dir"));
+
+  m.def(
+      "run_realtime",
+      [](const std::string& config, const std::vector<std::string>& overrides,
+         const std::filesystem::path& out, const std::string& controller,
+         const std::string& backend, double duration_s, const std::vector<std::string>& faults,
+         const std::string& overrun_policy, const std::string& connect,
+         const std::filesystem::path& key, const std::string& hil_mode,
+         const std::filesystem::path& rig, const std::filesystem::path& socket, bool mat73) {
+        app::RunRequest request;
+        request.config = config;
+        request.overrides = overrides_of(overrides);
+        request.out_dir = out;
+        request.controller = controller;
+        request.backend = backend;
+        request.duration_s = duration_s;
+        request.faults = faults;
+        request.overrun_policy = overrun_policy;
+        request.connect = connect;
+        request.key = key;
+        request.hil_mode = hil_mode;
+        request.rig = rig;
+        request.socket = socket;
+        request.mat_version = mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
+        const app::RunResult r = without_gil([&] { return app::run_realtime(request); });
+        const rt::SessionResult& session = r.session;
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.code);
+        d["error"] = r.error;
+        d["backend"] = r.backend;
+        d["controller"] = r.controller;
+        d["period_s"] = r.period_s;
+        d["ticks_run"] = session.loop.ticks_run;
+        d["overruns"] = session.loop.overruns;
+        d["records_lost"] = session.loop.records_lost;
+        d["stop_reason"] = std::string(rt::stop_reason_name(session.loop.stop_reason));
+        d["stop_time_s"] = r.stop_time_s;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.outputs_written ? app::run_text(r) : std::string();
+        return d;
+      },
+      py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("controller"),
+      py::arg("backend"), py::arg("duration_s"), py::arg("faults"), py::arg("overrun_policy"),
+      py::arg("connect"), py::arg("key"), py::arg("hil_mode"), py::arg("rig"), py::arg("socket"),
+      py::arg("mat73"));
 }

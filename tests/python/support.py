@@ -11,10 +11,29 @@ CLI = os.environ["HYDROSTEER_CLI"]
 SCENARIOS = SOURCE_DIR / "scenarios"
 
 
-def cli(*args, check=True):
+def cli(*args, check=True, cwd=None, timeout=60):
     """Runs the hydrosteer CLI; returns the CompletedProcess (text)."""
     return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, check=check,
-                          timeout=60)
+                          timeout=timeout, cwd=cwd)
+
+
+def without_keys(path, keys):
+    """The bytes of a pretty-printed JSON file (one key per line) without the lines of `keys`:
+    fields that are by nature per run (a measured wall time) or per build."""
+    kept = []
+    for line in pathlib.Path(path).read_bytes().splitlines(keepends=True):
+        key = line.strip().split(b":", 1)[0].strip(b'"').decode(errors="replace")
+        if key not in keys:
+            kept.append(line)
+    return b"".join(kept)
+
+
+def same_bytes(test, a, b, name):
+    """Asserts that files a/name and b/name hold the same bytes."""
+    left, right = pathlib.Path(a) / name, pathlib.Path(b) / name
+    test.assertTrue(left.is_file(), left)
+    test.assertTrue(right.is_file(), right)
+    test.assertEqual(left.read_bytes(), right.read_bytes(), f"{name} differs")
 
 
 def read_csv_trace(path):

@@ -1,12 +1,16 @@
-"""hydrosteer from Python: load a scenario, run it with any controller, get the trace as numpy.
+"""hydrosteer from Python: load a scenario, run it with any controller, get the trace as numpy;
+and every pipeline of the command line (simulate, check_gains, tune, reproduce, campaign,
+run_realtime), the same library functions the CLI calls, writing the same files.
 
     import hydrosteer
     result = hydrosteer.run("scenarios/paper_4_2_1_no_disturbance.toml", controller="pid",
                             overrides={"simulation.duration_s": 2.0})
     result.trace["position_m"], result.units["position_m"], result.metrics["nrmse"]
+    hydrosteer.run_realtime("nominal", out="out/run", duration_s=1.0)   # `hydrosteer run`
 
 Everything is validated by the C++ loader, the same as the CLI: a bad key raises InputError
-with its file:line:column and what would be valid. docs/python.md describes the API.
+with its file:line:column and what would be valid; an output that cannot be written raises
+OutputError (an OSError). docs/python.md describes the API.
 """
 import functools
 import json
@@ -15,12 +19,17 @@ import os
 import re
 import tomllib
 
-from ._hydrosteer import (InputError, Scenario, __version__, builtin_scenarios,
+from ._hydrosteer import (InputError, OutputError, Scenario, __version__, builtin_scenarios,
                           controller_types, git_commit)
 from . import _hydrosteer as _core
 
-__all__ = ["InputError", "Scenario", "Result", "load", "run", "run_batch", "check",
+__all__ = ["InputError", "OutputError", "Scenario", "Result", "load", "run", "run_batch", "check",
+           "simulate", "check_gains", "tune", "reproduce", "export_scenarios", "campaign",
+           "campaign_replay", "campaign_report", "run_realtime", "EXIT_CODES",
            "builtin_scenarios", "controller_types", "unit_of", "__version__", "git_commit"]
+
+# The command line's exit codes (app::ExitCode), by name: every pipeline's result has one.
+EXIT_CODES = _core.exit_codes()
 
 
 def load(source, overrides=None):
@@ -194,3 +203,130 @@ def check(scenario, overrides=None):
     """The feasibility of the scenario's reference for its plant, as `hydrosteer check`
     assesses it: {"assessed", "feasible", "findings": [...], utilisations and capabilities}."""
     return _core.check(load(scenario, overrides))
+
+
+# --- the pipelines: the library functions the CLI's commands call ------------------------------
+# Each takes the command's options as keyword arguments, with the command's defaults, writes what
+# the command writes, and returns a dict of its result with "exit_code" (EXIT_CODES). Invalid
+# input raises InputError and an output that cannot be written OutputError, before anything is
+# written; a run that fails is a result with a non-zero exit_code.
+
+def _assignments(overrides):
+    """{"plant.load.mass_kg": 120} -> ["plant.load.mass_kg=120"]: the overrides as `--set` takes
+    them (the C++ override reader, io::parse_override, validates them as a file's keys)."""
+    return [f"{key}={_toml_value(value)}" for key, value in (overrides or {}).items()]
+
+
+def _path(value):
+    return "" if value is None else os.fspath(value)
+
+
+def _script_dir():
+    """python/*.py as installed next to this package (<prefix>/share/hydrosteer/python) or as the
+    build tree mirrors it (<build>/share/hydrosteer/python); "" if neither is there."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for up in (("..", ".."), ("..", "..", "..", "..")):
+        candidate = os.path.normpath(os.path.join(here, *up, "share", "hydrosteer", "python"))
+        if os.path.isfile(os.path.join(candidate, "make_report.py")):
+            return candidate
+    return ""
+
+
+def simulate(config=None, out="out/simulate", controller=None, gains=None, overrides=None,
+             trace="mat", mat73=False):
+    """`hydrosteer simulate`: runs the scenario (a file or built-in name; None: the paper's main
+    result) and writes out/summary.json and the trace files `trace` names (none, csv, mat, all).
+    Returns {"exit_code", "status", "files", "warnings", "text"} (text: what the CLI prints)."""
+    return _core.simulate(_path(config), _assignments(overrides), controller or "", _path(gains),
+                          os.fspath(out), trace, mat73)
+
+
+def check_gains(config=None, controller=None, gains=None, overrides=None,
+                disturbance_rate_bound=None, min_gain_margin_dB=None,
+                min_delay_margin_periods=None, operating_points=None, **absmc_do_gains):
+    """`hydrosteer check gains`: the gain certificate of the scenario's controller (None: the
+    paper's ABSMC-DO on 4.2.1). ABSMC-DO gains are replaced by name (k1=250, eps=0.8; the names
+    of `absmc_do_gain_names()`); the margins and operating points not given keep the CLI's
+    defaults. Returns {"exit_code", "result" (PASS, FAIL, NOT CHECKED),
+    "lines": [{"condition", "verdict", "detail", "assumption"}], "text" (what the CLI prints),
+    ...}."""
+    known = _core.absmc_do_gain_names()
+    unknown = sorted(set(absmc_do_gains) - set(known))
+    if unknown:
+        raise TypeError(f"check_gains() got unknown arguments {unknown}; ABSMC-DO gains: {known}")
+    ordered = [(name, float(absmc_do_gains[name])) for name in known if name in absmc_do_gains]
+    return _core.check_gains(_path(config), _assignments(overrides), controller or "",
+                             _path(gains), ordered, disturbance_rate_bound, min_gain_margin_dB,
+                             min_delay_margin_periods, operating_points)
+
+
+def absmc_do_gain_names():
+    """The ABSMC-DO gains check_gains replaces by name, in the order `check gains` lists them."""
+    return _core.absmc_do_gain_names()
+
+
+def tune(out="out/tune/gains.json", evaluations=300, seed=1, threads=0, duration_s=6.0,
+         campaign=None, statistic="mean", progress=None):
+    """`hydrosteer tune`: PID, ABC and ABSMC-DO tuned with the same budget on the nominal
+    scenario (or, with a campaign file, its controllers on its samples for `statistic`); writes
+    the gains file `out`. progress(stage, done, total) is called from the tuning threads.
+    Returns {"exit_code", "gains_file", "controllers": [{"label", "type", "start_cost",
+    "best_cost", "evaluations"}]}."""
+    return _core.tune(os.fspath(out), evaluations, seed, threads, duration_s, _path(campaign),
+                      statistic, progress)
+
+
+def reproduce(out="out/reproduce", gains=None, cutting_load=None, evaluations=None, seed=1,
+              threads=0, quick=False, report=False, python="/usr/bin/python3", python_dir=None,
+              progress=None):
+    """`hydrosteer reproduce`: the paper's Section 4 end to end; writes out/metrics.json,
+    gains_tuned.json, traces/ and inputs/, and with report=True the figures and out/report.md
+    (python/make_report.py, found next to this package unless python_dir says where).
+    Returns {"exit_code", "metrics", "report", "runs", "failed_runs"}."""
+    scripts = _path(python_dir) or (_script_dir() if report else "")
+    return _core.reproduce(os.fspath(out), _path(gains), _path(cutting_load), evaluations, seed,
+                           threads, quick, report, python, scripts, progress)
+
+
+def export_scenarios(directory):
+    """`hydrosteer reproduce --export-scenarios DIR`: the paper's scenarios as TOML files."""
+    _core.export_scenarios(os.fspath(directory))
+
+
+def campaign(config=None, out=None, runs=None, threads=0, batch=0, resume=False, progress=None):
+    """`hydrosteer campaign`: runs (resume=True: continues) the campaign into out/campaign.sqlite.
+    progress(stored, total, stored_now, elapsed_s) after each stored batch. Returns
+    {"exit_code", "name", "runs", "stored_now", "stored_total", "interrupted", "database", ...}."""
+    return _core.campaign(_path(config), _path(out), runs, threads, batch, resume, progress)
+
+
+def campaign_replay(directory, run, out, trace="all"):
+    """`hydrosteer campaign replay`: one stored run again, its trace and summary.json written as
+    simulate writes them; {"identical": True} when its metrics equal the stored ones bit for
+    bit."""
+    return _core.campaign_replay(os.fspath(directory), run, os.fspath(out), trace)
+
+
+def campaign_report(directory, out=None, thresholds=None, worst=10, svg=False,
+                    python="/usr/bin/python3", python_dir=None):
+    """`hydrosteer campaign report`: report.md and its figures (python/campaign_report.py).
+    thresholds: {"after_transient_rmse_m": 0.001, ...}."""
+    texts = [f"{metric}={value!r}" for metric, value in (thresholds or {}).items()]
+    return _core.campaign_report(os.fspath(directory), _path(out), texts, worst, svg, python,
+                                 _path(python_dir) or _script_dir())
+
+
+def run_realtime(config=None, out="out/run", controller=None, backend="sim", duration_s=None,
+                 overrides=None, faults=(), overrun_policy=None, connect=None, key=None,
+                 hil_mode="free", rig=None, socket=None, mat73=False):
+    """`hydrosteer run`: the scenario's controller (None: "nominal") in the fixed-rate
+    real-time loop against a backend (sim, hil, comedi), supervised and logged; writes
+    out/trace.csv, trace.mat, summary.json (as simulate), rt_stats.json, rt_trace.csv and
+    rt_log.bin. duration_s None: the scenario's; 0: until stopped (SIGINT stops the loop cleanly
+    while it runs). faults: `--fault` texts ("sensor_nan:channel=position,start_s=2"). Returns
+    {"exit_code", "ticks_run", "overruns", "records_lost", "stop_reason", "files", "text", ...}."""
+    return _core.run_realtime(_path(config), _assignments(overrides), os.fspath(out),
+                              controller or "", backend,
+                              -1.0 if duration_s is None else float(duration_s), list(faults),
+                              overrun_policy or "", connect or "", _path(key), hil_mode,
+                              _path(rig), _path(socket), mat73)
