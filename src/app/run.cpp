@@ -43,14 +43,6 @@ struct RunContext {
   RunResult result;
 };
 
-rt::OverrunPolicy parse_policy(const std::string& name) {
-  if (name == "continue") return rt::OverrunPolicy::kContinue;
-  if (name == "skip") return rt::OverrunPolicy::kSkip;
-  if (name == "stop_safely" || name == "stop-safely") return rt::OverrunPolicy::kStopSafely;
-  throw io::InputError({"--overrun-policy"}, "",
-                       fmt::format("'{}': valid: continue, skip, stop_safely", name));
-}
-
 /// set-gains: a gains file as `tune` writes it ({"controllers": [...]}) or one controller
 /// object ({"type": "pid", ...}); the entry for the running controller's type is taken and
 /// checked by building a controller with it (every rule the constructor applies).
@@ -77,9 +69,24 @@ std::string percentile_text(const rt::Percentiles& p) {
                      p.p99_us, p.p999_us, p.max_us);
 }
 
-rt::RealtimeOptions realtime_options(const RunRequest& request, const io::RuntimeSettings& s) {
-  return {request.fifo_priority.value_or(s.fifo_priority), request.cpu.value_or(s.cpu),
-          request.lock_memory || s.lock_memory,
+/// [runtime] with the request's OS options applied, each through its table row (the bounds
+/// the loader checks the file against).
+io::RuntimeSettings runtime_settings(const RunRequest& request, io::RuntimeSettings settings) {
+  if (request.fifo_priority) {
+    io::set_runtime_option(settings, "fifo_priority", *request.fifo_priority, "--fifo-priority");
+  }
+  if (request.cpu) io::set_runtime_option(settings, "cpu", *request.cpu, "--cpu");
+  if (request.lock_memory) settings.lock_memory = true;
+  if (!request.overrun_policy.empty()) {
+    std::string policy = request.overrun_policy;  // the CLI also takes "stop-safely"
+    std::replace(policy.begin(), policy.end(), '-', '_');
+    io::set_runtime_option(settings, "overrun_policy", policy, "--overrun-policy");
+  }
+  return settings;
+}
+
+rt::RealtimeOptions realtime_options(const io::RuntimeSettings& s) {
+  return {s.fifo_priority, s.cpu, s.lock_memory,
           static_cast<std::size_t>(s.prefault_stack_kib) * kBytesPerKiB};
 }
 
@@ -101,8 +108,7 @@ io::RuntimeConfig load_config(const RunRequest& request) {
   }
   if (request.duration_s > 0.0) {
     const double period = scenario.simulation.control_period_s;
-    const double periods = request.duration_s / period;
-    if (std::abs(periods - std::round(periods)) > 1.0e-6 * periods) {
+    if (!sim::whole_periods(request.duration_s, period)) {
       throw io::InputError({"--duration"}, "",
                            fmt::format("{:g} s is not a whole number of control periods ({:g} s)",
                                        request.duration_s, period));
@@ -116,15 +122,7 @@ io::RuntimeConfig load_config(const RunRequest& request) {
   if (config.faults.size() > rt::kMaxFaults) {
     throw io::InputError({"--fault"}, "", fmt::format("at most {} faults", rt::kMaxFaults));
   }
-  if (request.fifo_priority) config.runtime.fifo_priority = *request.fifo_priority;
-  if (request.cpu) config.runtime.cpu = *request.cpu;
-  if (request.lock_memory) config.runtime.lock_memory = true;
-  if (!request.overrun_policy.empty()) {
-    config.runtime.overrun_policy = parse_policy(request.overrun_policy);
-  }
-  if (config.runtime.fifo_priority < 0 || config.runtime.fifo_priority > 99) {
-    throw io::InputError({"--fifo-priority"}, "", "must lie in [0, 99]");
-  }
+  config.runtime = runtime_settings(request, config.runtime);
   return config;
 }
 
@@ -176,7 +174,7 @@ RunContext prepare_run(const RunRequest& request) {
 
   rt::SessionConfig& s = context.session;
   s.loop = {period, last_tick, c.runtime.overrun_policy};
-  s.realtime = realtime_options(request, c.runtime);
+  s.realtime = realtime_options(c.runtime);
   s.supervisor = c.supervisor;
   s.plant = {scenario.plant.cylinder.stroke_m,
              scenario.plant.fluid.supply_pressure_Pa,
@@ -427,7 +425,8 @@ ProbeResult run_probe(const RunRequest& request) {
         "probe      bare clock_nanosleep(TIMER_ABSTIME), T = {:g} s, {} ticks", r.period_s,
         r.ticks));
   }
-  r.probe = rt::run_probe(r.period_s, r.ticks, realtime_options(request, config.runtime));
+  r.probe = rt::run_probe(r.period_s, r.ticks,
+                          realtime_options(runtime_settings(request, config.runtime)));
   if (request.on_warning) {
     for (const auto& w : r.probe.realtime.warnings()) request.on_warning(w);
   }

@@ -8,6 +8,7 @@
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "field_reader.hpp"
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
@@ -141,6 +142,44 @@ rt::FaultSpec parse_fault_option(const std::string& option, const std::string& n
     throw InputError({"--fault"}, "", fmt::format("'{}': {}", option, e.description()));
   }
   return load_fault(table, name, ctx);
+}
+
+namespace {
+
+/// Assigns `input` to [runtime]'s `key` through its row in `rows`, or throws naming `option`.
+template <class Rows>
+void set_through_row(const Rows& rows, RuntimeSettings& settings, std::string_view key,
+                     const detail::InputValue& input, std::string_view option) {
+  std::string problem = "unknown key";
+  RuntimeSettings changed = settings;
+  for_each_row(rows, [&](const auto& row) {
+    if (row.key == key) problem = detail::assign(row, input, changed);
+  });
+  if (!problem.empty()) {
+    throw InputError({std::string(option)}, fmt::format("runtime.{}", key), problem);
+  }
+  settings = changed;
+}
+
+}  // namespace
+
+void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::int64_t value,
+                        std::string_view option) {
+  detail::InputValue input;
+  input.kind = detail::InputValue::Kind::kInteger;
+  input.integer = value;
+  input.number = static_cast<double>(value);
+  input.type_name = "an integer";
+  set_through_row(Describe<RuntimeSettings>::int_fields, settings, key, input, option);
+}
+
+void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::string_view value,
+                        std::string_view option) {
+  detail::InputValue input;
+  input.kind = detail::InputValue::Kind::kString;
+  input.text = value;
+  input.type_name = "a string";
+  set_through_row(Describe<RuntimeSettings>::choices, settings, key, input, option);
 }
 
 std::string runtime_settings_json(const RuntimeConfig& config) {

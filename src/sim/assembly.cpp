@@ -61,14 +61,10 @@ Disturbance build_disturbance(const DisturbanceSpec& spec, double horizon_s,
 
 namespace {
 
-/// K = round(duration / T_c) as the Simulator computes it, or -1 when the settings are ones
-/// the Simulator refuses (it reports them when it is built; the table is then not built).
+/// K as the Simulator computes it (sim::whole_periods), or -1 when the settings are ones the
+/// Simulator refuses (it reports them when it is built; the table is then not built).
 std::int64_t period_count(const SimulationSettings& settings) noexcept {
-  const double periods = settings.duration_s / settings.control_period_s;
-  if (!(settings.control_period_s > 0.0) || !(periods >= 0.0) || !(periods <= kMaxPeriodCount)) {
-    return -1;
-  }
-  return static_cast<std::int64_t>(std::llround(periods));
+  return whole_periods(settings.duration_s, settings.control_period_s).value_or(-1);
 }
 
 std::shared_ptr<const TabulatedReference> tabulate(Reference reference,

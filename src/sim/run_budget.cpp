@@ -1,5 +1,7 @@
 #include "hydrosteer/sim/run_budget.hpp"
 
+#include <utility>
+
 #include <cmath>
 
 #include <fmt/format.h>
@@ -17,6 +19,15 @@ std::string describe_bytes(double bytes) {
   return fmt::format("{:.0f} bytes", bytes);
 }
 
+std::optional<FieldError> period_count_error(double duration_s, double control_period_s) {
+  const double periods = duration_s / control_period_s;
+  if (periods <= kMaxPeriodCount) return std::nullopt;
+  return FieldError{"simulation.control_period_s", control_period_s,
+                    fmt::format("duration_s / control_period_s = {:.4g} periods, more than "
+                                "2^53 = {:.4g}: raise control_period_s or shorten duration_s",
+                                periods, kMaxPeriodCount)};
+}
+
 RunBudget run_budget(const SimulationSettings& settings, std::size_t controller_signals,
                      double max_trace_bytes) {
   RunBudget b;
@@ -30,11 +41,8 @@ RunBudget run_budget(const SimulationSettings& settings, std::size_t controller_
     return b;
   }
   b.periods = std::round(duration / period);
-  if (!(b.periods <= kMaxPeriodCount)) {
-    b.errors.push_back({"simulation.control_period_s", period,
-                        fmt::format("duration_s / control_period_s = {:.4g} periods, more than "
-                                    "2^53 = {:.4g}: raise control_period_s or shorten duration_s",
-                                    duration / period, kMaxPeriodCount)});
+  if (auto error = period_count_error(duration, period)) {
+    b.errors.push_back(std::move(*error));
     return b;
   }
   const double columns = static_cast<double>(b.trace_columns);

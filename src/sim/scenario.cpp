@@ -61,23 +61,10 @@ std::vector<FieldError> validate(const Scenario& s) {
                                     channel->max_value - channel->min_value)});
     }
   }
-  if (!(s.actuator.max_voltage_V > s.actuator.min_voltage_V)) {
-    errors.push_back({"actuator.max_voltage_V", s.actuator.max_voltage_V,
-                      fmt::format("must exceed min_voltage_V ({:g} V)", s.actuator.min_voltage_V)});
-  }
+  // The run's settings and D/A: the rules the Simulator's constructor applies, from the one
+  // place that states them.
+  for (auto& e : validate(s.simulation, s.actuator)) errors.push_back(std::move(e));
   const auto& sim = s.simulation;
-  const double periods = sim.duration_s / sim.control_period_s;
-  // Same tolerance as the Simulator's own check (relative 1e-6 of the period count).
-  if (std::abs(periods - std::round(periods)) > 1.0e-6 * periods || std::round(periods) < 1.0) {
-    errors.push_back({"simulation.duration_s", sim.duration_s,
-                      fmt::format("must be a positive integer multiple of control_period_s "
-                                  "({:g} s)",
-                                  sim.control_period_s)});
-  }
-  if (sim.adaptive_substeps && sim.max_plant_substeps < sim.plant_substeps) {
-    errors.push_back({"simulation.max_plant_substeps", static_cast<double>(sim.max_plant_substeps),
-                      fmt::format("must be >= plant_substeps ({})", sim.plant_substeps)});
-  }
   const double half_stroke = 0.5 * s.plant.cylinder.stroke_m;
   if (std::abs(sim.initial_position_m) > half_stroke) {
     errors.push_back({"simulation.initial_position_m", sim.initial_position_m,

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -17,6 +19,65 @@ const char* to_string(RunStatus status) noexcept {
     case RunStatus::kIntegratorFailure: return "integrator_failure";
   }
   return "unknown";
+}
+
+std::optional<std::int64_t> whole_periods(double duration_s, double control_period_s) noexcept {
+  const double periods = duration_s / control_period_s;
+  // llround of a count beyond int64 is undefined; beyond 2^53 k * T_c is no longer exact.
+  if (!(periods <= kMaxPeriodCount) || !(periods >= 0.0)) return std::nullopt;
+  const auto k = static_cast<std::int64_t>(std::llround(periods));
+  if (k < 1 || std::abs(periods - static_cast<double>(k)) > 1e-6 * periods) return std::nullopt;
+  return k;
+}
+
+namespace {
+
+/// The rows of a struct's table the value breaks, as errors keyed "<section>.<key>".
+template <class S>
+void check_table_bounds(std::vector<FieldError>& errors, const S& object) {
+  const std::string section(Describe<S>::section);
+  for (const auto& row : Describe<S>::fields) {
+    const double value = object.*(row.member);
+    if (!std::isfinite(value) || !row.bounds.contains(value)) {
+      errors.push_back({section + "." + std::string(row.key), value,
+                        fmt::format("{:g} is out of range: must be a finite value in {} {}",
+                                    value, row.bounds.describe(), row.unit)});
+    }
+  }
+  for_each_row(Describe<S>::int_fields, [&](const auto& row) {
+    const auto value = object.*(row.member);
+    if (std::cmp_less(value, row.lower) || std::cmp_greater(value, row.upper)) {
+      errors.push_back({section + "." + std::string(row.key), static_cast<double>(value),
+                        fmt::format("{} is out of range: must be an integer in [{}, {}]", value,
+                                    row.lower, row.upper)});
+    }
+  });
+}
+
+}  // namespace
+
+std::vector<FieldError> validate(const SimulationSettings& s, const ActuatorParameters& actuator) {
+  std::vector<FieldError> errors;
+  check_table_bounds(errors, s);
+  check_table_bounds(errors, actuator);
+  if (!errors.empty()) return errors;  // the rules below combine fields that must each be valid
+  if (auto too_many = period_count_error(s.duration_s, s.control_period_s)) {
+    errors.push_back(std::move(*too_many));
+  } else if (!whole_periods(s.duration_s, s.control_period_s)) {
+    errors.push_back({"simulation.duration_s", s.duration_s,
+                      fmt::format("must be a positive integer multiple of control_period_s "
+                                  "({:g} s)",
+                                  s.control_period_s)});
+  }
+  if (s.adaptive_substeps && s.max_plant_substeps < s.plant_substeps) {
+    errors.push_back({"simulation.max_plant_substeps", static_cast<double>(s.max_plant_substeps),
+                      fmt::format("must be >= plant_substeps ({})", s.plant_substeps)});
+  }
+  if (!(actuator.max_voltage_V > actuator.min_voltage_V)) {
+    errors.push_back({"actuator.max_voltage_V", actuator.max_voltage_V,
+                      fmt::format("must exceed min_voltage_V ({:g} V)", actuator.min_voltage_V)});
+  }
+  return errors;
 }
 
 Simulator::Simulator(const model::Plant& plant, Reference reference, Disturbance disturbance,
@@ -38,35 +99,10 @@ Simulator::Simulator(const model::Plant& plant, std::shared_ptr<const TabulatedR
       sensors_(sensors, settings.control_period_s),
       actuator_(actuator),
       settings_(settings) {
-  if (!(settings.duration_s > 0.0) || !std::isfinite(settings.duration_s)) {
-    throw std::invalid_argument("simulation.duration_s must be finite and > 0 s");
+  if (const auto errors = validate(settings, actuator); !errors.empty()) {
+    throw std::invalid_argument(errors.front().key + ": " + errors.front().message);
   }
-  if (!(settings.control_period_s > 0.0) || settings.control_period_s > 1.0) {
-    throw std::invalid_argument("simulation.control_period_s must lie in (0, 1] s");
-  }
-  if (settings.plant_substeps < 1 || settings.plant_substeps > 10000) {
-    throw std::invalid_argument("simulation.plant_substeps must lie in [1, 10000]");
-  }
-  if (settings.adaptive_substeps && (settings.max_plant_substeps < settings.plant_substeps ||
-                                     settings.max_plant_substeps > 10000)) {
-    throw std::invalid_argument(
-        "simulation.max_plant_substeps must lie in [plant_substeps, 10000]");
-  }
-  if (!(actuator.max_voltage_V > actuator.min_voltage_V)) {
-    throw std::invalid_argument("actuator voltage range must be non-empty");
-  }
-  const double periods = settings.duration_s / settings.control_period_s;
-  // llround of a count beyond int64 is undefined; beyond 2^53 k * T_c is no longer exact.
-  if (!(periods <= kMaxPeriodCount)) {
-    throw std::invalid_argument(
-        "simulation.duration_s / control_period_s exceeds 2^53 periods: raise control_period_s "
-        "or shorten duration_s");
-  }
-  periods_ = static_cast<std::int64_t>(std::llround(periods));
-  if (std::abs(periods - static_cast<double>(periods_)) > 1e-6 * periods) {
-    throw std::invalid_argument(
-        "simulation.duration_s must be an integer multiple of control_period_s");
-  }
+  periods_ = *whole_periods(settings.duration_s, settings.control_period_s);
   if (reference_ == nullptr) {
     throw std::invalid_argument("Simulator: the tabulated reference is null");
   }

@@ -23,6 +23,11 @@ if(TARGET hydrosteer_cli)
            COMMAND sh -c "rm -rf '${out}/run' '${out}/sim' && '${cli}' run --config '${config}' --out '${out}/run' && '${cli}' simulate --config '${config}' --trace all --out '${out}/sim' && cmp '${out}/run/trace.csv' '${out}/sim/trace.csv' && test -s '${out}/run/trace.mat' && grep -q '\"log_records_lost\": 0' '${out}/run/rt_stats.json' && grep -Eq '\"git_commit\": \"([0-9a-f]{40}(-dirty)?|unknown)\"' '${out}/run/rt_stats.json'")
   add_test(NAME cli.run_bad_fault_exits_2_and_writes_nothing
            COMMAND sh -c "rm -rf '${out}/badfault'; '${cli}' run --duration 1 --fault 'sensor_nan:chanel=position' --out '${out}/badfault' 2>'${out}.err'; code=$?; cat '${out}.err'; test $code -eq 2 && grep -q 'chanel' '${out}.err' && test ! -e '${out}/badfault'")
+  # The OS options run takes on the command line are checked by their [runtime] table rows, with
+  # the loader's words (the one rule: io::set_runtime_option); --duration by sim::whole_periods.
+  # Exit 2, nothing created.
+  add_test(NAME cli.run_options_are_checked_by_the_runtime_table
+           COMMAND sh -c "rm -rf '${out}/opts'; for a in '--fifo-priority 100' '--cpu 5000' '--overrun-policy bogus' '--duration 0.0015'; do '${cli}' run $a --out '${out}/opts' 2>'${out}.opts.err'; code=$?; cat '${out}.opts.err'; test $code -eq 2 || exit 1; test ! -e '${out}/opts' || exit 1; done; '${cli}' run --fifo-priority 100 2>&1 | grep -q '^error: --fifo-priority: runtime.fifo_priority: 100 is out of range: must be an integer in \\[0, 99\\]' && '${cli}' run --cpu 5000 2>&1 | grep -q 'runtime.cpu: 5000 is out of range: must be an integer in \\[-1, 1023\\]' && '${cli}' run --overrun-policy bogus 2>&1 | grep -q \"runtime.overrun_policy: 'bogus' is not a valid choice; valid: continue, skip, stop_safely\" && '${cli}' run --duration 0.0015 --set simulation.control_period_s=0.001 2>&1 | grep -q '^error: --duration: 0.0015 s is not a whole number of control periods'")
   add_test(NAME cli.ctl_talks_to_a_running_loop
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ctl_cli_test.sh ${cli} ${out}/ctl)
 # The lockstep HIL run through the command line equals `simulate` bit for bit (plant-server on

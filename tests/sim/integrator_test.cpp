@@ -151,7 +151,10 @@ TEST(Integrators, DefaultPlantStepKeepsClosedLoopPositionWithinOneMicrometreOfCv
   const int default_substeps = SimulationSettings{}.plant_substeps;
   double default_error = 0.0;
   for (int n : {1, 2, 4}) {
-    const double error = max_difference(closed_loop(PlantIntegrator::kRk4, n, 0.0), reference);
+    // RK4 reads no tolerance: it keeps the settings' default (a valid value, as every run's).
+    const double error = max_difference(
+        closed_loop(PlantIntegrator::kRk4, n, SimulationSettings{}.reference_relative_tolerance),
+        reference);
     std::printf("RK4 with %d sub-steps (h = %.3g ms): max |x - x_cvode| = %.3g m over 6 s\n", n,
                 1.0 / n, error);
     if (n == default_substeps) default_error = error;

@@ -252,3 +252,73 @@ TEST(Simulator, CvodeWithoutAReferenceIntegratorIsRefusedAtConstruction) {
 
 }  // namespace
 }  // namespace hydrosteer::sim
+
+// --- one rule set for a run's settings: the constructor and the scenario's validate ---------
+
+#include "hydrosteer/sim/scenario.hpp"
+
+namespace hydrosteer::sim {
+namespace {
+
+/// What the Simulator's constructor throws for `scenario`'s settings, or "" if it builds.
+std::string constructor_refusal(const Scenario& scenario) {
+  try {
+    const model::Plant plant{scenario.plant};
+    Simulator simulator(plant, SineReference{}, Disturbance{}, scenario.sensors, scenario.actuator,
+                        scenario.simulation);
+    return {};
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+}
+
+TEST(Simulator, RefusesWhatTheScenarioRulesRefuseWithTheSameWords) {
+  struct Case {
+    void (*set)(Scenario&);
+    const char* key;
+  };
+  const Case cases[] = {
+      // The table's bound (1e6 s): the constructor used to take any finite duration.
+      {[](Scenario& s) { s.simulation.duration_s = 2.0e6; }, "simulation.duration_s"},
+      {[](Scenario& s) { s.simulation.duration_s = 1.0005; }, "simulation.duration_s"},
+      {[](Scenario& s) { s.simulation.duration_s = 1.0e-4; }, "simulation.duration_s"},
+      {[](Scenario& s) {
+         s.simulation.duration_s = 1.0e6;
+         s.simulation.control_period_s = 1.0e-12;
+       },
+       "simulation.control_period_s"},
+      {[](Scenario& s) { s.simulation.plant_substeps = 0; }, "simulation.plant_substeps"},
+      {[](Scenario& s) {
+         s.simulation.plant_substeps = 8;
+         s.simulation.max_plant_substeps = 4;
+       },
+       "simulation.max_plant_substeps"},
+      {[](Scenario& s) { s.simulation.max_plant_substeps = 20000; },
+       "simulation.max_plant_substeps"},
+      {[](Scenario& s) { s.actuator.min_voltage_V = s.actuator.max_voltage_V; },
+       "actuator.max_voltage_V"},
+      {[](Scenario& s) { s.actuator.dac_bits = 40; }, "actuator.dac_bits"},
+  };
+  for (const auto& c : cases) {
+    Scenario scenario;
+    c.set(scenario);
+    const auto errors = validate(scenario);
+    ASSERT_FALSE(errors.empty()) << c.key;
+    EXPECT_EQ(errors.front().key, c.key);
+    EXPECT_EQ(constructor_refusal(scenario), errors.front().key + ": " + errors.front().message);
+  }
+  EXPECT_EQ(constructor_refusal(Scenario{}), "");
+  EXPECT_TRUE(validate(Scenario{}).empty());
+}
+
+TEST(Simulator, WholePeriodsIsTheOneCountOfControlPeriods) {
+  EXPECT_EQ(whole_periods(6.0, 1.0e-3), 6000);
+  EXPECT_EQ(whole_periods(0.1 + 0.2, 0.1), 3);  // 3.0000000000000004 periods: whole to 1e-6
+  EXPECT_FALSE(whole_periods(1.0005, 1.0e-3));
+  EXPECT_FALSE(whole_periods(1.0e-4, 1.0e-3));  // not one period
+  EXPECT_FALSE(whole_periods(1.0e6, 1.0e-12));  // beyond 2^53 periods
+  EXPECT_FALSE(whole_periods(std::nan(""), 1.0e-3));
+}
+
+}  // namespace
+}  // namespace hydrosteer::sim

@@ -6,7 +6,9 @@
 /// Faults may also come from the command line: `--fault KIND[:key=value,...]`, read by the
 /// same table loader (same keys, same errors).
 
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hydrosteer/io/config.hpp"
@@ -38,6 +40,16 @@ struct RuntimeConfig {
 /// One `--fault` option, e.g. "sensor_nan:channel=position,start_s=2,duration_s=0.1", as
 /// fault `name`. Throws io::InputError (source "--fault").
 [[nodiscard]] rt::FaultSpec parse_fault_option(const std::string& option, const std::string& name);
+
+/// Sets [runtime]'s integer `key` (fifo_priority, cpu, ...) from the command line (`option`
+/// names it: "--fifo-priority") through its Describe<RuntimeSettings> row: the bounds the loader
+/// checks a file's value against, with its words. Throws io::InputError for an unknown key or a
+/// value out of bounds; `settings` is unchanged then.
+void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::int64_t value,
+                        std::string_view option);
+/// The same for a choice (overrun_policy): one of its row's names.
+void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::string_view value,
+                        std::string_view option);
 
 /// The runtime tables as JSON text (for the log header and rt_stats.json).
 [[nodiscard]] std::string runtime_settings_json(const RuntimeConfig& config);

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@ namespace hydrosteer::sim {
 /// The largest period count handled: 2^53, below which every integer is a double. (Far beyond
 /// any run that fits a memory budget; it keeps k * T_c and the row count exact.)
 inline constexpr double kMaxPeriodCount = 9007199254740992.0;
+
+/// The refusal of a run of more than kMaxPeriodCount control periods (keyed
+/// simulation.control_period_s, the one place its words are written), or nullopt.
+[[nodiscard]] std::optional<FieldError> period_count_error(double duration_s,
+                                                           double control_period_s);
 
 /// Bytes per value of trace.csv at most: the shortest round-trip text of a double ("{}") is at
 /// most 24 characters ("-2.2250738585072014e-308"), plus the separator.

@@ -25,7 +25,9 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "hydrosteer/control/controller.hpp"
 #include "hydrosteer/model/plant.hpp"
@@ -56,6 +58,22 @@ struct SimulationSettings {
   double reference_relative_tolerance = 1.0e-10;  ///< CVODE only
   double initial_position_m = 0.0;   ///< the piston starts at rest here, chambers at p_s/2
 };
+
+/// The control periods K = round(duration_s / control_period_s) of a run when its duration is
+/// a whole number of them (to 1e-6 K: the same configured times may reach here by different
+/// arithmetic), at least one and at most 2^53 (k T_c stays exact); nullopt otherwise. The one
+/// "whole number of periods" rule: the Simulator, sim::validate and `run --duration` read it.
+[[nodiscard]] std::optional<std::int64_t> whole_periods(double duration_s,
+                                                        double control_period_s) noexcept;
+
+/// Every rule on a run's settings and its D/A stage, in one place: each field's bounds from
+/// its table (Describe<SimulationSettings>, Describe<ActuatorParameters>), a whole number of
+/// control periods (whole_periods), max_plant_substeps >= plant_substeps when adaptive, and a
+/// non-empty D/A range. Keys are dotted TOML paths ("simulation.duration_s"); empty: valid.
+/// The Simulator's constructor throws the first; sim::validate(Scenario), which the loader
+/// reports with file:line, includes them all.
+[[nodiscard]] std::vector<FieldError> validate(const SimulationSettings& settings,
+                                               const ActuatorParameters& actuator);
 
 /// Everything that happened at one control instant, handed to the observer.
 struct TickRecord {
