@@ -21,6 +21,9 @@ constexpr std::size_t kMeasurementRing = 1024;
 /// later still answers); the confirm too, until the measurement of instant 0 comes.
 constexpr std::int64_t kHandshakeRetryNs = 100'000'000;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// D/A reports kept that came after their tick left the log records' window (preallocated;
+/// 64 Ki ticks: a minute of a 1 kHz free-running link with every report late).
+constexpr std::size_t kLateReports = std::size_t{1} << 16;
 
 std::int64_t to_ns(double seconds) noexcept {
   return static_cast<std::int64_t>(std::llround(seconds * kNanosecondsPerSecond));
@@ -64,7 +67,8 @@ HilBackend::HilBackend(const PreSharedKey& key, const HilBackendOptions& options
       newest_(no_measurement()),
       consumed_(no_measurement()),
       round_trips_(options.round_trip_capacity, 0),
-      applied_(std::min(static_cast<std::size_t>(options.period_count) + 2, kMaxAppliedRing), kNaN) {}
+      applied_(std::min(static_cast<std::size_t>(options.period_count) + 2, kMaxAppliedRing), kNaN),
+      late_reports_(kLateReports, 0) {}
 
 void HilBackend::configure() {
   if (!socket_) socket_.emplace(UdpSocket::connect(options_.plant));
@@ -166,22 +170,33 @@ double HilBackend::applied_voltage(std::int64_t tick) const noexcept {
   return applied_[static_cast<std::size_t>(tick) % applied_.size()];
 }
 
+void HilBackend::learn_applied(std::int64_t tick, double voltage_V, bool overwrite) noexcept {
+  if (tick < 0 || std::isnan(voltage_V)) return;
+  double& known = applied_[static_cast<std::size_t>(tick) % applied_.size()];
+  const bool was_unknown = std::isnan(known);
+  if (!was_unknown && !overwrite) return;
+  known = voltage_V;
+  // Older than the window the next log record reports (reported_applied): keep the tick, so the
+  // session logs it at the end (late_applied_reports).
+  if (was_unknown && tick + static_cast<std::int64_t>(AppliedReport::kTicks) <= read_tick_ + 1) {
+    if (late_report_count_ < late_reports_.size()) {
+      late_reports_[late_report_count_++] = tick;
+    } else {
+      ++late_reports_dropped_;
+    }
+  }
+}
+
 bool HilBackend::have(std::int64_t tick) const noexcept {
   return tick >= 0 && ring_[static_cast<std::size_t>(tick) % ring_.size()].tick == tick;
 }
 
 void HilBackend::accept(const MeasurementPayload& m, std::int64_t now_ns) noexcept {
   // The measurement of instant k carries the D/A output of command k-1.
-  if (m.tick >= 1) {
-    applied_[static_cast<std::size_t>(m.tick - 1) % applied_.size()] = m.applied_voltage_V;
-  }
+  if (m.tick >= 1) learn_applied(m.tick - 1, m.applied_voltage_V, true);
   // The periods before, as far as this measurement knows them (a lost measurement's report).
   for (std::size_t i = 0; i < m.earlier_applied_V.size(); ++i) {
-    const std::int64_t tick = m.tick - 2 - static_cast<std::int64_t>(i);
-    double& known = applied_[static_cast<std::size_t>(std::max<std::int64_t>(tick, 0)) % applied_.size()];
-    if (tick >= 0 && std::isnan(known) && !std::isnan(m.earlier_applied_V[i])) {
-      known = m.earlier_applied_V[i];
-    }
+    learn_applied(m.tick - 2 - static_cast<std::int64_t>(i), m.earlier_applied_V[i], false);
   }
   if (m.echoed_command_time_ns != 0 && m.echoed_command_time_ns != last_echoed_command_time_ns_) {
     last_echoed_command_time_ns_ = m.echoed_command_time_ns;

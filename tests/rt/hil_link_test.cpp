@@ -116,10 +116,12 @@ std::int64_t latched_tick(const SessionResult& s, std::uint32_t* reason = nullpt
   return -1;
 }
 
-/// How long after its planned end a run may finish on this shared 2-core machine: the reply
-/// window (0.5 ms), the close wait (50 ms), the loop thread's start and the log's conversion are
-/// milliseconds; the rest is a margin for a host that stalls the process for a second.
-constexpr double kEndMargin_s = 1.0;
+/// How long after its planned end a run may finish in these tests. By design it is the reply
+/// window (0.5 ms) plus the close wait (50 ms) plus the session's start (ms); the rest is a
+/// margin for this shared 2-core machine, whose host stalled a run by 1.6 s under `ctest -j2`
+/// while other builds ran. A defect is orders of magnitude beyond it: before, a lost packet
+/// cost 1 s per read and write, and a 2 s run was still going after 10 minutes.
+constexpr double kEndMargin_s = 5.0;
 
 // --- item 1: lockstep survives lost, corrupt and late packets, and a dead plant --------------
 
@@ -559,10 +561,14 @@ TEST(HilLinkFigures, FreeAndLockstepAtRealisticLossRates) {
       } else if (mode == HilMode::kLockstep && f.late == 0) {
         EXPECT_EQ(f.latched, -1);  // the injected losses alone are ridden through
       }
-      // The tracking error before any latch, against the loss-free run over the same ticks:
-      // at most twice its RMS plus 50 um (free mode: the host's late wake-ups vary it run to run).
+      // The tracking error before any latch, against the loss-free run over the same ticks.
+      // Lockstep: at most twice its RMS plus 50 um. Free mode: at most four times plus 200 um;
+      // there this host's late wake-ups, not the losses, set the error (a command sent more
+      // than half a period late is applied a period late), and they vary from run to run (the
+      // loss-free RMS ranged from 103 to 3025 um over this session's runs).
+      const bool lockstep = mode == HilMode::kLockstep;
       if (until >= kMinComparedTicks) {
-        EXPECT_LE(f.rms_um, 2.0 * clean_rms_um + 50.0);
+        EXPECT_LE(f.rms_um, lockstep ? 2.0 * clean_rms_um + 50.0 : 4.0 * clean_rms_um + 200.0);
       }
     }
   }

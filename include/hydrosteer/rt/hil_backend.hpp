@@ -36,6 +36,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "hydrosteer/rt/faults.hpp"
@@ -146,6 +147,11 @@ class HilBackend {
   /// true if one came. Not for the loop's tick (it blocks): for benchmarks and diagnostics
   /// that time the link itself (bench/hil_bench.cpp).
   [[nodiscard]] bool await_measurement(double timeout_s) noexcept;
+  /// Ticks whose D/A output the plant reported only after they left the window the log records
+  /// carry (reported_applied): the session logs them at the end (kAppliedVoltage events).
+  [[nodiscard]] std::span<const std::int64_t> late_applied_reports() const noexcept {
+    return {late_reports_.data(), late_report_count_};
+  }
   /// The plant raised kPlantRunComplete (the last instant was reached).
   [[nodiscard]] bool plant_run_complete() const noexcept { return plant_complete_; }
 
@@ -153,6 +159,9 @@ class HilBackend {
   /// Drains the socket; returns the flags of what it saw (kPacketRejected).
   std::uint32_t drain(std::int64_t now_ns) noexcept;
   void accept(const MeasurementPayload& m, std::int64_t now_ns) noexcept;
+  /// Records the plant's report of the D/A output for `tick` (`overwrite`: the newest report
+  /// of a period wins; otherwise only an unknown one is filled).
+  void learn_applied(std::int64_t tick, double voltage_V, bool overwrite) noexcept;
   [[nodiscard]] bool have(std::int64_t tick) const noexcept;
   /// Waits, until `deadline_ns`, for the measurement of `tick`; returns what the drains saw.
   std::uint32_t wait_for(std::int64_t tick, std::int64_t deadline_ns) noexcept;
@@ -189,6 +198,9 @@ class HilBackend {
   std::int64_t last_echoed_command_time_ns_ = 0;
   /// applied_voltage for the commands of recent ticks (ring indexed by tick).
   std::vector<double> applied_;
+  std::vector<std::int64_t> late_reports_;
+  std::size_t late_report_count_ = 0;
+  std::uint64_t late_reports_dropped_ = 0;
   bool plant_complete_ = false;
   bool plant_stopped_ = false;
   bool active_ = false;

@@ -10,6 +10,7 @@
 /// throw before the loop starts.
 
 #include <bit>
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -208,12 +209,20 @@ SessionResult run_session(H& backend, C& controller, const sim::Reference& refer
   // last command's D/A output, which a free-running link knows only now.
   hardware.deactivate();
   if constexpr (requires { { backend.applied_voltage(std::int64_t{0}) } -> std::convertible_to<double>; }) {
-    const std::int64_t last = result.loop.last_tick;
-    const double applied = last >= 0 ? backend.applied_voltage(last) : 0.0;
-    if (last >= 0 && applied == applied) {  // known (not NaN)
-      (void)events.try_push(LogEvent{last, EventKind::kAppliedVoltage, 0,
-                                     std::bit_cast<std::int64_t>(applied)});
+    // Off the loop now: wait for room in the ring rather than lose a report (bounded: the
+    // writer drains it every 2 ms; 10 s at most in all).
+    const auto log_applied = [&](std::int64_t tick) {
+      const double applied = backend.applied_voltage(tick);
+      if (tick < 0 || applied != applied) return;  // NaN: not known
+      const LogEvent e{tick, EventKind::kAppliedVoltage, 0, std::bit_cast<std::int64_t>(applied)};
+      for (int attempt = 0; attempt < 10000 && !events.try_push(e); ++attempt) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    };
+    if constexpr (requires { backend.late_applied_reports(); }) {
+      for (const std::int64_t tick : backend.late_applied_reports()) log_applied(tick);
     }
+    log_applied(result.loop.last_tick);
   }
   if (server) server->stop();
   result.log_ok = writer.finish();
