@@ -70,6 +70,13 @@ void register_run(CLI::App& app) {
                   "bit for bit) or free (both sides keep their own clocks)")
       ->check(CLI::IsMember({"lockstep", "free"}))
       ->capture_default_str();
+  cmd->add_option("--hil-reply-window", r.hil_reply_window,
+                  "hil: how long after its due time a tick waits for the plant, in control "
+                  "periods (a lost or late packet costs one stale tick, never more); lockstep "
+                  "reproduces simulate bit for bit when every answer comes within it (e.g. 1000 "
+                  "on a loaded host)")
+      ->check(CLI::Range(1.0e-3, 1.0e6))
+      ->capture_default_str();
   cmd->add_option("--rig", r.rig,
                   "comedi: the rig file (device, channels, ranges, calibration), e.g. "
                   "rigs/paper_pci1723.toml");

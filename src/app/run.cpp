@@ -195,12 +195,8 @@ RunContext prepare_run(const RunRequest& request) {
   s.on_started = [&request, line = run_started_text(r)] {
     if (request.on_started) request.on_started(line);
   };
-  std::error_code ec;
-  std::filesystem::create_directories(request.out_dir, ec);
-  if (ec) {
-    throw io::OutputError(
-        fmt::format("cannot create directory {}: {}", request.out_dir.string(), ec.message()));
-  }
+  // Nothing is created here: the session creates the output directory once the backend is
+  // configured and active, so a refused run (exit 2) leaves no --out behind.
   return context;
 }
 
@@ -228,12 +224,20 @@ void finish_run(RunContext& context, sim::RunStatus plant_status,
     rt::replay(log.records, both);
     outcome.metrics = metrics.result();
     outcome.trace.emplace(std::move(trace));
-    outcome.result.status = plant_status;
+    // A run with a planned end that stopped before it (a signal, `ctl stop`, the overrun
+    // policy) was interrupted, whatever the plant did meanwhile.
+    const bool interrupted = context.session.loop.last_tick >= 0 &&
+                             session.loop.last_tick < context.session.loop.last_tick &&
+                             session.loop.stop_reason != rt::StopReason::kDurationReached;
+    outcome.result.status = plant_status == sim::RunStatus::kCompleted && interrupted
+                                ? sim::RunStatus::kInterrupted
+                                : plant_status;
     outcome.result.ticks_recorded = static_cast<std::int64_t>(log.records.size());
     outcome.result.stop_time_s =
         log.records.empty() ? 0.0 : static_cast<double>(log.records.back().tick) * r.period_s;
     if (final_state) outcome.result.final_state = *final_state;
     r.stop_time_s = outcome.result.stop_time_s;
+    r.status = outcome.result.status;
     const io::RuntimeConfig& config = context.config;
     rt::RunDescription description{std::string(version()),
                                    std::string(git_commit()),
@@ -265,7 +269,7 @@ void finish_run(RunContext& context, sim::RunStatus plant_status,
                           session.log_ok ? "" : "; ", session.log_error);
     return;
   }
-  r.code = plant_status == sim::RunStatus::kCompleted ? ExitCode::kOk : ExitCode::kRunFailed;
+  r.code = r.status == sim::RunStatus::kCompleted ? ExitCode::kOk : ExitCode::kRunFailed;
 }
 
 /// Runs the session on `backend`, then finish_run.
@@ -327,6 +331,7 @@ void run_hil(RunContext& context) {
   // The backend flags the link lost where the supervisor's dropout rule acts.
   options.max_stale_ticks =
       static_cast<std::uint32_t>(std::max(1, context.config.supervisor.max_stale_ticks));
+  options.reply_window_periods = request.hil_reply_window;
   rt::HilBackend backend(key, options);
   execute<rt::HilBackend>(context, backend, [](const rt::HilBackend& b) {
     return b.plant_stopped() ? sim::RunStatus::kDiverged : sim::RunStatus::kCompleted;

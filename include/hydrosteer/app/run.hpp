@@ -40,6 +40,7 @@ struct RunRequest {
   std::string connect;             ///< plant-server address, e.g. 127.0.0.1:47000
   std::filesystem::path key;       ///< pre-shared key file (hydrosteer keygen)
   std::string hil_mode = "free";   ///< lockstep | free
+  double hil_reply_window = 0.5;   ///< control periods a tick waits for the plant (lockstep)
   // comedi backend
   std::filesystem::path rig;       ///< rig file (channels, ranges, calibration)
   /// SIGINT and SIGTERM stop the loop cleanly while it runs (rt::StopOnSignals).
@@ -51,8 +52,9 @@ struct RunRequest {
 };
 
 struct RunResult {
-  /// kOk; kRunFailed when the plant stopped, log records were lost or the log could not be
-  /// converted (`error` says which).
+  /// kOk; kRunFailed when the plant stopped, the run was interrupted before its planned end
+  /// (a signal, `ctl stop`, the overrun policy), log records were lost or the log could not
+  /// be converted (`error` says which).
   ExitCode code = ExitCode::kOk;
   std::string backend;
   std::string controller;          ///< the running controller's type name
@@ -64,13 +66,16 @@ struct RunResult {
   /// The outputs were written (false: the log could not be converted, `error` says why).
   bool outputs_written = false;
   double stop_time_s = 0.0;
+  /// How the run ended as summary.json says (kInterrupted: stopped before its planned end).
+  sim::RunStatus status = sim::RunStatus::kCompleted;
   std::vector<std::filesystem::path> files;  ///< the outputs, then the raw log
   std::string error;               ///< why the code is kRunFailed, or ""
 };
 
-/// Throws io::InputError for any invalid input (nothing is created) and io::OutputError for an
-/// output directory that cannot be made or written; a backend, fault or socket refused at
-/// configure time is an io::InputError too.
+/// Throws io::InputError for any invalid input and io::OutputError for an output directory that
+/// cannot be made or written; a backend, fault or socket refused at configure time is an
+/// io::InputError too. Nothing is created before the backend is configured and active (the
+/// session creates the output directory), so a refused run leaves no output behind.
 [[nodiscard]] RunResult run_realtime(const RunRequest& request);
 
 /// The lines `run` prints after the loop: stop, ticks, log, latencies, supervisor, files.
