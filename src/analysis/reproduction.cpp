@@ -69,6 +69,7 @@ std::string controller_label(const control::ControllerConfig& config) {
         if constexpr (std::is_same_v<G, control::PidGains>) return "PID";
         else if constexpr (std::is_same_v<G, control::AbcGains>) return "ABC";
         else if constexpr (std::is_same_v<G, control::AbsmcDoGains>) return "ABSMC-DO";
+        else if constexpr (std::is_same_v<G, control::ArcLesoGains>) return "ARC-LESO";
         else return "P";
       },
       config);
@@ -159,7 +160,7 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
     scenarios.push_back(std::move(s));
   }
   out.paper_reference_feasibility =
-      assess(paper_nominal_plant(), sim::SineReference{0.1, 1.0, 0.0, 0.0}, sim::Disturbance{},
+      assess(paper_nominal_plant(), kPaperPrintedReference, sim::Disturbance{},
              kPaperDuration_s);
 
   // Tuning: the same budget and seed for every controller, on the nominal experiment only.

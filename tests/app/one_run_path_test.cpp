@@ -49,15 +49,15 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
   for (const auto& entry : std::filesystem::directory_iterator(scenarios_dir())) {
     if (entry.path().extension() == ".toml") files.push_back(entry.path());
   }
-  ASSERT_EQ(files.size(), 10u)
-      << "nominal, open_loop, the four paper scenarios and their four realistic versions";
+  ASSERT_EQ(files.size(), 11u) << "nominal, open_loop, the four paper scenarios, their four "
+                                  "realistic versions and the base of the uncertainty set U";
   for (const auto& file : files) {
     const std::string stem = file.stem().string();
     const analysis::Experiment experiment = reproduction_experiment(stem);
     for (const auto type : io::controller_type_names()) {
       SCOPED_TRACE(stem + " / " + std::string(type));
       testing::TempDir dir;
-      const SimulateReport report = testing::simulate_all({file.string(), dir.path(), std::string(type)});
+      const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(file.string(), dir.path(), std::string(type)));
       ASSERT_EQ(report.exit_code, 0) << report.text;
       const io::CsvTable simulated = io::read_csv(dir.path() / "trace.csv");
 
