@@ -2,10 +2,10 @@
 // simulate writes it, its metrics checked against the database bit for bit
 // (app::replay_campaign_run).
 #include <cstdio>
-#include <map>
 #include <memory>
 
 #include "commands.hpp"
+#include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/app/campaign.hpp"
 
 namespace hydrosteer::cli {
@@ -27,14 +27,10 @@ void register_campaign_replay(CLI::App& app) {
   cmd->add_option("--run", o->request.run, "Run index (the runs table's run_index)")->required();
   cmd->add_option("--out", o->request.out_dir, "Output directory")->required();
   cmd->add_option("--trace", o->trace, "Trace files: none, csv, mat or all")
-      ->check(CLI::IsMember({"none", "csv", "mat", "all"}));
+      ->check(CLI::IsMember(io::trace_format_names()));
   cmd->footer(app::exit_code_help());
   cmd->callback([o] {
-    const std::map<std::string, io::TraceFormat> traces{{"none", io::TraceFormat::kNone},
-                                                        {"csv", io::TraceFormat::kCsv},
-                                                        {"mat", io::TraceFormat::kMat},
-                                                        {"all", io::TraceFormat::kAll}};
-    o->request.traces = traces.at(o->trace);
+    o->request.traces = *io::trace_format_named(o->trace);
     const app::ReplayResult r = call_pipeline([&] { return app::replay_campaign_run(o->request); });
     std::printf("replayed   run %zu (sample %zu, controller %s): %s\n", o->request.run, r.sample,
                 r.controller.c_str(), r.status.c_str());

@@ -1,11 +1,11 @@
 // `hydrosteer simulate`: run one scenario and write its trace and summary (app::simulate).
 #include <iostream>
-#include <map>
 #include <memory>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/app/simulate.hpp"
 
 namespace hydrosteer::cli {
@@ -43,17 +43,13 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--trace", o->trace,
                   "Trace files: none (summary.json only), csv (trace.csv), mat (trace.mat, "
                   "with the settings struct), all")
-      ->check(CLI::IsMember({"none", "csv", "mat", "all"}))
+      ->check(CLI::IsMember(io::trace_format_names()))
       ->capture_default_str();
   cmd->add_flag("--mat73", o->mat73, "Write trace.mat as MATLAB 7.3 (HDF5) instead of v5");
   cmd->footer(app::exit_code_help());
   cmd->callback([o] {
-    const std::map<std::string, io::TraceFormat> traces{{"none", io::TraceFormat::kNone},
-                                                        {"csv", io::TraceFormat::kCsv},
-                                                        {"mat", io::TraceFormat::kMat},
-                                                        {"all", io::TraceFormat::kAll}};
     app::SimulateRequest& request = o->request;
-    request.traces = traces.at(o->trace);
+    request.traces = *io::trace_format_named(o->trace);
     request.mat_version = o->mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
     request.scenario.gains_file = o->gains;
     request.warn = [](const std::string& warning) { std::cerr << warning << std::flush; };

@@ -14,7 +14,9 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
-#include <map>
+#include <fmt/format.h>
+
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +34,7 @@
 #include "hydrosteer/io/gains_file.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "hydrosteer/io/summary.hpp"
+#include "hydrosteer/io/trace_writers.hpp"
 #include "hydrosteer/version.hpp"
 
 namespace py = pybind11;
@@ -141,20 +144,13 @@ std::vector<io::ScenarioOverride> overrides_of(const std::vector<std::string>& a
   return overrides;
 }
 
-const std::map<std::string, io::TraceFormat>& trace_formats() {
-  static const std::map<std::string, io::TraceFormat> formats{{"none", io::TraceFormat::kNone},
-                                                             {"csv", io::TraceFormat::kCsv},
-                                                             {"mat", io::TraceFormat::kMat},
-                                                             {"all", io::TraceFormat::kAll}};
-  return formats;
-}
-
 io::TraceFormat trace_format(const std::string& name) {
-  const auto it = trace_formats().find(name);
-  if (it == trace_formats().end()) {
-    throw io::InputError({"trace"}, "", "'" + name + "': valid: none, csv, mat, all");
+  const std::optional<io::TraceFormat> format = io::trace_format_named(name);
+  if (!format) {
+    throw io::InputError({"trace"}, "",
+                         fmt::format("'{}': valid: {}", name, fmt::join(io::trace_format_names(), ", ")));
   }
-  return it->second;
+  return *format;
 }
 
 std::vector<std::string> path_strings(const std::vector<std::filesystem::path>& paths) {

@@ -47,6 +47,19 @@ std::string_view to_string(TraceFormat format) noexcept {
   return "all";
 }
 
+std::optional<TraceFormat> trace_format_named(std::string_view name) noexcept {
+  for (const TraceFormat format : kTraceFormats) {
+    if (to_string(format) == name) return format;
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> trace_format_names() {
+  std::vector<std::string> names;
+  for (const TraceFormat format : kTraceFormats) names.emplace_back(to_string(format));
+  return names;
+}
+
 void write_trace_mat(const std::filesystem::path& file, const sim::TraceRecorder& trace,
                      MatVersion version, std::string_view settings_json) {
   detail::MatStruct columns;

@@ -16,8 +16,12 @@
 ///   `settings` (nested structs, one field per key; numbers as doubles, booleans as logicals,
 ///   strings as char arrays, null as []) and `hydrosteer` with fields `version`, `git_commit`.
 
+#include <array>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "hydrosteer/sim/trace.hpp"
 
@@ -37,7 +41,14 @@ void write_trace_mat(const std::filesystem::path& file, const sim::TraceRecorder
 
 /// Which trace files a run writes (`simulate --trace`); summary.json is always written.
 enum class TraceFormat { kNone, kCsv, kMat, kAll };
+/// Every TraceFormat, in the order the CLI and the docs list them (the one list of the formats).
+inline constexpr std::array<TraceFormat, 4> kTraceFormats{TraceFormat::kNone, TraceFormat::kCsv,
+                                                          TraceFormat::kMat, TraceFormat::kAll};
 /// "none", "csv", "mat", "all".
 [[nodiscard]] std::string_view to_string(TraceFormat format) noexcept;
+/// The format whose to_string is `name`, or nullopt.
+[[nodiscard]] std::optional<TraceFormat> trace_format_named(std::string_view name) noexcept;
+/// to_string of every kTraceFormats entry, e.g. for a command line's choice check.
+[[nodiscard]] std::vector<std::string> trace_format_names();
 
 }  // namespace hydrosteer::io
