@@ -32,7 +32,7 @@ struct ReproduceRequest {
   PythonScripts scripts;   ///< where make_report.py is and what runs it
   /// The uncertainty set U as a campaign file (issue 24; docs/experiments.md, "Robust control
   /// over U"); empty: the shipped scenarios/campaigns/realistic_uncertainty.toml beside the
-  /// scripts' directory (<share>/hydrosteer/scenarios).
+  /// scripts' directory (the installed share/hydrosteer/scenarios).
   std::filesystem::path uncertainty;
   bool compare_uncertainty = true;  ///< false: skip the comparison over U
   StageProgress progress = {};  ///< "tuning PID", "runs", "sensitivity", ...

@@ -48,7 +48,7 @@ struct UncertaintyResult {
     const UncertaintyRequest& request, const analysis::UncertaintyProgress& progress = {});
 
 /// The replay of each controller's worst held-out run, as files added to `files` under `dir`:
-/// `uncertainty/worst_<label>.toml` (the rig, its noise seed and the tuned controller: a
+/// `uncertainty/worst_LABEL.toml` (the rig, its noise seed and the tuned controller: a
 /// scenario `simulate` runs as it is) and `gains_uncertainty.json` (every controller's tuned
 /// gains). Returns, per controller, the command that reruns its worst run.
 [[nodiscard]] std::vector<std::string> write_uncertainty_replays(
