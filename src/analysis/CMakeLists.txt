@@ -1,7 +1,7 @@
 # hydrosteer::analysis: experiments, metrics, tuning, batches. Adds TBB and NLopt (private).
 hydrosteer_add_component(analysis
   feasibility.cpp              # reference feasibility (physics)
-  metrics.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp
+  metrics.cpp step_response.cpp cutting_load.cpp paper_scenarios.cpp experiment.cpp tuning.cpp paper_results.cpp
   realistic_comparison.cpp
   reproduction.cpp reproduction_json.cpp  # experiments
   stability_report.cpp         # `check gains` text
