@@ -53,6 +53,7 @@ find_package(tomlplusplus REQUIRED)                                # io
 find_package(SQLite3 REQUIRED)                                     # io (the campaign database)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)            # io's plug-in (dlopen'ed)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)            # analysis (private: the FFT)
 if(HYDROSTEER_BUILD_APPS)
   find_package(CLI11 REQUIRED)                                     # apps
 endif()

@@ -15,6 +15,8 @@ packages=(
   cmark cmark-gfm
   doxygen
   libopenmpi-dev openmpi-bin  # MPI campaigns (the plug-in and mpirun; docs/campaigns.md)
+  libfftw3-dev                # frequency response: the FFT (analysis, private)
+  octave octave-control       # the MATLAB-compatible client test of the exported models
 )
 
 # One dpkg-query call for the whole list (tens of ms): apt runs only when something is missing,

@@ -6,8 +6,11 @@ hydrosteer_add_component(analysis
   reproduction.cpp reproduction_json.cpp  # experiments
   stability_report.cpp         # `check gains` text
   sampled_loop.cpp             # linearised one-period map of the sampled loop
+  linearised_loop.cpp          # ... as a discrete state-space model (export, Bode)
+  frequency_response.cpp frequency_response_multisine.cpp  # stepped sine, multisine
+  fft.cpp                      # FFTW, private
   batch.cpp interleaved.cpp    # parallel reproducible batches, interleaved runs (perf)
   campaign.cpp                 # campaign sampling plans, distributions, metric columns
   decay_ratio_tuning.cpp)      # attenuation-curve PID tuning (control)
 target_link_libraries(hydrosteer_analysis PUBLIC hydrosteer_sim hydrosteer_cvode
-  PRIVATE TBB::tbb NLopt::nlopt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE TBB::tbb NLopt::nlopt PkgConfig::FFTW3 $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

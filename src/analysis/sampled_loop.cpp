@@ -111,13 +111,20 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
     const LoopJacobian full = map.jacobian(k, z, steps, input_step_V, &held, &saturated);
     any_held = any_held || held;
     std::size_t dropped = 0;
-    const LoopJacobian loop = drop_inert_coordinates(full, &dropped);
+    std::vector<Eigen::Index> kept;
+    LoopJacobian loop = drop_inert_coordinates(full, &dropped, &kept);
     out.inert_states = std::max(out.inert_states, dropped);
     OperatingPointResult r = analyse_point(loop, settings);
     r.tick = k;
     r.time_s = static_cast<double>(k) * simulator.settings().control_period_s;
     r.command_saturated = saturated;
     out.points.push_back(r);
+    if (settings.keep_jacobians) {
+      const std::vector<std::string> all = loop_state_names(map.sensor_states(), C::kStateSize);
+      KeptJacobian keep{std::move(loop), {}};
+      for (const Eigen::Index i : kept) keep.state_names.push_back(all[static_cast<std::size_t>(i)]);
+      out.jacobians.push_back(std::move(keep));
+    }
   }
   if (any_held) {
     out.held_switching = std::is_same_v<C, control::AbsmcDo>
@@ -187,7 +194,8 @@ double spectral_radius_with_delay(const LoopJacobian& loop, int added_periods) {
   return spectral_radius(big);
 }
 
-LoopJacobian drop_inert_coordinates(const LoopJacobian& loop, std::size_t* dropped) {
+LoopJacobian drop_inert_coordinates(const LoopJacobian& loop, std::size_t* dropped,
+                                    std::vector<Eigen::Index>* kept) {
   const Eigen::Index n = loop.j.rows();
   std::vector<Eigen::Index> keep;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -200,6 +208,7 @@ LoopJacobian drop_inert_coordinates(const LoopJacobian& loop, std::size_t* dropp
     if (!inert) keep.push_back(i);
   }
   if (dropped != nullptr) *dropped = static_cast<std::size_t>(n) - keep.size();
+  if (kept != nullptr) *kept = keep;
   const auto k = static_cast<Eigen::Index>(keep.size());
   LoopJacobian out{Eigen::MatrixXd(k, k), Eigen::VectorXd(k), Eigen::RowVectorXd(k)};
   for (Eigen::Index a = 0; a < k; ++a) {
@@ -210,6 +219,17 @@ LoopJacobian drop_inert_coordinates(const LoopJacobian& loop, std::size_t* dropp
     }
   }
   return out;
+}
+
+std::vector<std::string> loop_state_names(std::size_t sensor_states,
+                                          std::size_t controller_states) {
+  std::vector<std::string> names{"position_m",   "velocity_m_per_s",  "pressure1_Pa",
+                                 "pressure2_Pa", "spool_position_m", "spool_velocity_m_per_s"};
+  for (std::size_t i = 0; i < sensor_states; ++i) names.push_back("sensor_memory_" + std::to_string(i));
+  for (std::size_t i = 0; i < controller_states; ++i) {
+    names.push_back("controller_state_" + std::to_string(i));
+  }
+  return names;
 }
 
 sim::Scenario noise_free(sim::Scenario scenario) {

@@ -63,6 +63,9 @@ struct SampledLoopSettings {
   double relative_step = 1.0e-6;   ///< finite-difference step, relative to each coordinate's scale
   double max_gain = 1000.0;        ///< the gain scan stops at K = max_gain and 1/max_gain (+-60 dB)
   int max_added_delay_periods = 20;  ///< the delay scan stops here
+  /// Keep each point's Jacobian (after dropping inert coordinates) in the result, for an
+  /// export of the linearised loop (analysis/linearised_loop.hpp).
+  bool keep_jacobians = false;
 };
 
 /// The linearised one-period map at one operating point (after dropping inert coordinates).
@@ -79,8 +82,16 @@ struct LoopJacobian {
 /// rho of the loop with the command delayed by m more periods (m held commands as states).
 [[nodiscard]] double spectral_radius_with_delay(const LoopJacobian& loop, int added_periods);
 /// Removes the coordinates that the map keeps exactly and that nothing reads (see above).
+/// `kept` receives the indices of the coordinates that remain, in order.
 [[nodiscard]] LoopJacobian drop_inert_coordinates(const LoopJacobian& loop,
-                                                  std::size_t* dropped = nullptr);
+                                                  std::size_t* dropped = nullptr,
+                                                  std::vector<Eigen::Index>* kept = nullptr);
+
+/// Names of the loop's coordinates z (see the file comment): the six plant states with their
+/// units, then "sensor_memory_<i>" and "controller_state_<i>" (their meaning is the sensor
+/// chain's and the controller's: sim::Sensors::read_memory, control/controller_state.hpp).
+[[nodiscard]] std::vector<std::string> loop_state_names(std::size_t sensor_states,
+                                                        std::size_t controller_states);
 
 struct OperatingPointResult {
   std::int64_t tick = 0;
@@ -97,6 +108,12 @@ struct OperatingPointResult {
   bool command_saturated = false;  ///< the command was at its limit (the loop is open there)
 };
 
+/// One point's linearisation, kept with SampledLoopSettings::keep_jacobians.
+struct KeptJacobian {
+  LoopJacobian loop;                   ///< after dropping inert coordinates
+  std::vector<std::string> state_names;  ///< of the kept coordinates (loop_state_names)
+};
+
 struct SampledLoopAnalysis {
   bool analysed = false;
   std::string not_analysed_reason;  ///< why not, when !analysed
@@ -109,6 +126,7 @@ struct SampledLoopAnalysis {
   sim::RunStatus run_status = sim::RunStatus::kCompleted;  ///< of the noise-free run
   double run_stop_time_s = 0.0;
   std::vector<OperatingPointResult> points;
+  std::vector<KeptJacobian> jacobians;  ///< per point, with keep_jacobians (else empty)
   // Worst case over the points.
   double worst_spectral_radius = std::numeric_limits<double>::quiet_NaN();
   double worst_time_s = std::numeric_limits<double>::quiet_NaN();
@@ -152,7 +170,11 @@ class SampledLoopMap {
   static constexpr std::size_t kPlantStates = 6;
 
   SampledLoopMap(const sim::Assembly& noise_free_experiment, C controller)
-      : simulator_(noise_free_experiment.simulator()), controller_(std::move(controller)) {
+      : SampledLoopMap(noise_free_experiment.simulator(), std::move(controller)) {}
+  /// The map of a simulator built elsewhere (e.g. with a disturbance of its own, to difference
+  /// the loop with respect to the external force).
+  SampledLoopMap(sim::Simulator simulator, C controller)
+      : simulator_(std::move(simulator)), controller_(std::move(controller)) {
     simulator_.require_control_period(controller_.control_period_s());
     sensor_memory_.resize(simulator_.sensor_memory_size());
   }
@@ -189,9 +211,19 @@ class SampledLoopMap {
     bool saturated = false;
     bool ok = true;          ///< no controller fault, plant step completed
   };
+  /// Small-signal inputs added to one tick: to the held voltage (b is differenced with it) and
+  /// to the reference sample the controller reads (the reference's input columns).
+  struct InputOffset {
+    double voltage_V = 0.0;
+    control::ReferenceSample reference{};
+  };
   /// One tick k from z: sample, update, D/A, then the plant step with the held voltage plus
   /// `input_offset_V` (the small-signal input b is differenced with it).
   [[nodiscard]] Step advance(std::int64_t k, const State& z, double input_offset_V = 0.0) {
+    return advance(k, z, InputOffset{input_offset_V, {}});
+  }
+  /// The same with offsets on the voltage and on the reference sample.
+  [[nodiscard]] Step advance(std::int64_t k, const State& z, const InputOffset& offset) {
     model::PlantState x;
     for (std::size_t i = 0; i < kPlantStates; ++i) x[static_cast<Eigen::Index>(i)] = z[i];
     simulator_.write_sensor_memory(
@@ -202,12 +234,17 @@ class SampledLoopMap {
       controller_.set_state(cs);
     }
     const sim::Simulator::Sample s = simulator_.sample(k, x);
-    const control::Command command = controller_.update(s.measurement, s.reference);
+    control::ReferenceSample reference = s.reference;
+    reference.position_m += offset.reference.position_m;
+    reference.velocity_m_per_s += offset.reference.velocity_m_per_s;
+    reference.acceleration_m_per_s2 += offset.reference.acceleration_m_per_s2;
+    reference.jerk_m_per_s3 += offset.reference.jerk_m_per_s3;
+    const control::Command command = controller_.update(s.measurement, reference);
     Step out;
     out.command_V = simulator_.actuate_command(command.voltage_V);
     out.saturated = command.saturated;
     out.ok = command.fault == control::Fault::kNone;
-    out.ok = simulator_.step(x, k, out.command_V + input_offset_V) == sim::RunStatus::kCompleted &&
+    out.ok = simulator_.step(x, k, out.command_V + offset.voltage_V) == sim::RunStatus::kCompleted &&
              out.ok;
     out.next = pack(x, simulator_, controller_);
     return out;

@@ -1,0 +1,265 @@
+// The frequency response of the nonlinear simulation against what is known independently: the
+// analytic second-order spool, the hydraulic natural frequency of model::assess_plant (docs/
+// model.md 7.2), and the linearised loop (a different computation: finite differences of the
+// one-period map, then C (zI - A)^-1 B) at small amplitude.
+#include "hydrosteer/analysis/frequency_response.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <functional>
+#include <iostream>
+#include <numbers>
+
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/model/feasibility.hpp"
+
+namespace hydrosteer::analysis {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+/// The Table 1 spool: x_v / (k_xv u) = w^2 / (w^2 - W^2 + 2 j zeta w W).
+std::complex<double> spool(double frequency_Hz, double wn = 150.0, double zeta = 0.7) {
+  const double w = 2.0 * kPi * frequency_Hz;
+  return wn * wn / std::complex<double>(wn * wn - w * w, 2.0 * zeta * wn * w);
+}
+
+double bisect(const std::function<double(double)>& f, double a, double b) {
+  for (int i = 0; i < 200; ++i) {
+    const double m = 0.5 * (a + b);
+    ((f(a) > 0.0) == (f(m) > 0.0) ? a : b) = m;
+  }
+  return 0.5 * (a + b);
+}
+
+double db(std::complex<double> h) { return 20.0 * std::log10(std::abs(h)); }
+
+void print_curve(const ResponseCurve& c) {
+  std::cout << c.label << ": low-frequency gain " << c.features.low_frequency_gain_dB
+            << " dB, -3 dB at " << c.features.minus_3dB_Hz << " Hz, -90 deg at "
+            << c.features.minus_90deg_Hz << " Hz, resonance peak " << c.features.resonance_peak_dB
+            << " dB at " << c.features.peak_Hz << " Hz\n";
+}
+
+sim::Scenario table1_spool() {
+  sim::Scenario s;  // the built-in nominal
+  s.plant.valve.dynamics = model::ValveDynamics::kSecondOrder;
+  return s;
+}
+
+FrequencyResponseRequest valve_request(std::vector<double> amplitudes) {
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kValve;
+  q.amplitudes = std::move(amplitudes);
+  q.from_Hz = 1.0;
+  q.to_Hz = 100.0;
+  q.points = 40;
+  q.threads = 2;
+  return q;
+}
+
+// The done-when case: the Table 1 spool (second order, 150 rad/s, damping 0.7) at 5 %
+// amplitude. -90 degrees is at w_n = 23.87 Hz; the 3 dB drop below the 1 Hz gain at 24.08 Hz
+// (24.11 Hz for the half-power 3.01 dB). Every point lies on the analytic curve.
+TEST(FrequencyResponse, Table1SpoolAtFivePercentIsTheAnalyticSecondOrder) {
+  const auto r = measure_frequency_response(make_experiment(table1_spool()), nullptr,
+                                            valve_request({0.05}));
+  ASSERT_EQ(r.curves.size(), 1u);
+  const ResponseCurve& c = r.curves.front();
+  print_curve(c);
+  const double w90 = 150.0 / (2.0 * kPi);
+  const double low = db(spool(1.0));
+  const double f3 = bisect([&](double f) { return db(spool(f)) - (low - 3.0); }, 10.0, 50.0);
+  std::cout << "analytic: -90 deg at " << w90 << " Hz, -3 dB at " << f3 << " Hz\n";
+  EXPECT_NEAR(c.features.minus_90deg_Hz, w90, 0.01 * w90);
+  EXPECT_NEAR(c.features.minus_3dB_Hz, f3, 0.01 * f3);
+  // Tighter than the 1 % asked: the refined crossings are within 0.05 %.
+  EXPECT_NEAR(c.features.minus_90deg_Hz, w90, 5e-4 * w90);
+  EXPECT_NEAR(c.features.minus_3dB_Hz, f3, 5e-4 * f3);
+  double worst_dB = 0.0, worst_deg = 0.0;
+  for (const auto& p : c.points) {
+    ASSERT_TRUE(p.settled) << p.frequency_Hz;
+    const std::complex<double> h = spool(p.frequency_Hz);
+    worst_dB = std::max(worst_dB, std::abs(p.gain_dB - db(h)));
+    worst_deg = std::max(worst_deg, std::abs(p.phase_deg - std::arg(h) * 180.0 / kPi));
+  }
+  std::cout << "largest difference to the analytic curve 1-100 Hz: " << worst_dB << " dB, "
+            << worst_deg << " deg\n";
+  EXPECT_LT(worst_dB, 0.01);
+  EXPECT_LT(worst_deg, 0.05);
+}
+
+// The model's spool is linear below its travel (eq. 3 with the second-order lag; no flow
+// forces, no pilot-stage rate limit), so at 90 % its response is the 5 % one: the output says
+// so (a change of 0.000 dB). A real valve's large-amplitude response is lower; this test fails
+// the day the model gains such a limit, and the reported change must then be read again.
+TEST(FrequencyResponse, TheModelSpoolIsAmplitudeIndependentBelowItsTravel) {
+  auto q = valve_request({0.05, 0.9});
+  q.refine_crossings = false;
+  const auto r = measure_frequency_response(make_experiment(table1_spool()), nullptr, q);
+  ASSERT_EQ(r.amplitude_effects.size(), 1u);
+  const AmplitudeEffect& e = r.amplitude_effects.front();
+  std::cout << "90 % against 5 %: largest gain change " << e.max_gain_change_dB << " dB, "
+            << "-3 dB shift " << e.minus_3dB_shift_percent << " %\n";
+  EXPECT_LT(std::abs(e.max_gain_change_dB), 1e-3);
+  // The distortion of the small amplitude is the 12-bit D/A's quantisation (4.9 mV steps on a
+  // 0.5 V sine); at 90 % it is 18 times smaller.
+  EXPECT_GT(r.curves[0].points[0].distortion, 5.0 * r.curves[1].points[0].distortion);
+}
+
+// The actuator (valve, cylinder, 100 kg, open loop): its velocity response is second order
+// about the hydraulic natural frequency, whose -90 degree point is check's 765 rad/s
+// (121.8 Hz); larger amplitudes open the valve further from null, where its flow-pressure
+// coefficient damps the resonance: the peak falls.
+TEST(FrequencyResponse, ActuatorGivesTheHydraulicNaturalFrequencyAndItsAmplitudeDependence) {
+  const sim::Scenario s;  // the paper's rig, static valve
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kActuator;
+  q.amplitudes = {0.05, 0.9};
+  q.from_Hz = 10.0;
+  q.to_Hz = 300.0;
+  q.threads = 2;
+  const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+  const double wh_Hz = model::assess_plant(s.plant).hydraulic_natural_frequency_rad_per_s / (2.0 * kPi);
+  for (const auto& c : r.curves) print_curve(c);
+  std::cout << "check's hydraulic natural frequency " << wh_Hz << " Hz; damping from the peak "
+            << r.curves[0].features.damping_ratio << " (5 %), " << r.curves[1].features.damping_ratio
+            << " (90 %)\n";
+  EXPECT_NEAR(r.curves[0].features.natural_frequency_Hz, wh_Hz, 0.02 * wh_Hz);
+  EXPECT_NEAR(r.curves[0].features.natural_frequency_Hz, wh_Hz, 0.002 * wh_Hz);
+  EXPECT_GT(r.curves[0].features.resonance_peak_dB, 15.0);
+  EXPECT_LT(r.curves[1].features.resonance_peak_dB, r.curves[0].features.resonance_peak_dB - 3.0);
+  EXPECT_GT(r.curves[1].features.damping_ratio, r.curves[0].features.damping_ratio);
+  // The linearised actuator at rest (valve at null: no flow-pressure damping) peaks highest.
+  ASSERT_TRUE(r.linearised_curve.has_value());
+  EXPECT_NEAR(r.linearised_curve->features.minus_90deg_Hz, wh_Hz, 0.002 * wh_Hz);
+  EXPECT_GT(r.linearised_curve->features.resonance_peak_dB, r.curves[0].features.resonance_peak_dB);
+}
+
+// The done-when small-signal check: PID on the paper's rig (its sensors: 16-bit A/D, 12-bit D/A;
+// noise off), 1 % of the half stroke (0.8 mm): the nonlinear stepped sine and the linearised
+// loop agree within 0.5 dB and 5 degrees up to the -3 dB frequency.
+TEST(FrequencyResponse, ClosedLoopAtSmallAmplitudeAgreesWithTheLinearisedLoop) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.controller = control::PidGains{};
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kClosedLoop;
+  q.amplitudes = {0.01};
+  q.from_Hz = 0.5;
+  q.to_Hz = 50.0;
+  q.threads = 2;
+  const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+  ASSERT_TRUE(r.linearised.linearised) << r.linearised.not_linearised_reason;
+  ASSERT_TRUE(r.linearised_curve.has_value());
+  print_curve(r.curves[0]);
+  print_curve(*r.linearised_curve);
+  std::cout << "largest difference up to -3 dB: " << r.linear_max_gain_difference_dB << " dB, "
+            << r.linear_max_phase_difference_deg << " deg\n";
+  EXPECT_LT(r.linear_max_gain_difference_dB, 0.5);
+  EXPECT_LT(r.linear_max_phase_difference_deg, 5.0);
+  EXPECT_GT(r.curves[0].features.minus_3dB_Hz, 5.0);
+  EXPECT_NEAR(r.curves[0].features.minus_3dB_Hz, r.linearised_curve->features.minus_3dB_Hz,
+              0.02 * r.linearised_curve->features.minus_3dB_Hz);
+  for (const auto& p : r.curves[0].points) EXPECT_TRUE(p.settled) << p.frequency_Hz;
+}
+
+// The force columns of the linearised loop (the force's Taylor terms over the period) against
+// the nonlinear compliance. Ideal sensors: below the 16-bit A/D's 7.6 um step the real loop
+// cannot see a displacement, so this checks the linearisation, not the quantised loop. No
+// external leakage: with it the rest is no equilibrium (a closed, critically centred valve lets
+// the chambers drain with V_t / (2 beta C_ep) = 44 s, and a force too small to open the valve
+// measures a drifting, kinked loop: 1.2 dB off at 1 Hz with C_ep = 1e-14).
+TEST(FrequencyResponse, CompliancePerForceAgreesWithTheLinearisedLoop) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.controller = control::PidGains{};
+  s.sensors.ideal = true;
+  s.actuator.dac_bits = 0;
+  s.plant.cylinder.external_leakage_m3_per_s_Pa = 0.0;
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kDisturbance;
+  // 5.4 N: small enough that the resonance stays linear (at 1 %, 540 N, the piston's 0.2 m/s
+  // open the valve far from null, and its flow-pressure coefficient damps the peak by 2.6 dB).
+  q.amplitudes = {1e-4};
+  q.from_Hz = 1.0;
+  q.to_Hz = 200.0;
+  q.points = 30;
+  q.threads = 2;
+  const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+  ASSERT_TRUE(r.linearised_curve.has_value());
+  double worst_dB = 0.0, worst_deg = 0.0;
+  for (std::size_t i = 0; i < r.curves[0].points.size(); ++i) {
+    const auto& a = r.curves[0].points[i];
+    const auto& b = r.linearised_curve->points[i];
+    worst_dB = std::max(worst_dB, std::abs(a.gain_dB - b.gain_dB));
+    worst_deg = std::max(worst_deg, std::abs(a.phase_deg - b.phase_deg));
+  }
+  std::cout << "peak compliance " << r.curves[0].features.peak_gain_dB << " dB re 1 m/N at "
+            << r.curves[0].features.peak_Hz << " Hz; largest difference 1-200 Hz " << worst_dB
+            << " dB, " << worst_deg << " deg\n";
+  EXPECT_LT(worst_dB, 0.5);
+  EXPECT_LT(worst_deg, 5.0);
+}
+
+// The multisine (one run, FFTW, periods averaged) measures the same loop as the stepped sine:
+// its lines lie on its period's bins (within half a bin of the stepped frequencies), and both
+// agree with the linearised loop at their own frequencies.
+TEST(FrequencyResponse, MultisineAgreesWithTheSteppedSine) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.controller = control::PidGains{};
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kClosedLoop;
+  q.amplitudes = {0.01};
+  q.from_Hz = 0.5;
+  q.to_Hz = 50.0;
+  q.points = 30;
+  q.refine_crossings = false;
+  q.threads = 2;
+  const Experiment x = make_experiment(s);
+  const auto stepped = measure_frequency_response(x, nullptr, q);
+  q.excitation = Excitation::kMultisine;
+  const auto multi = measure_frequency_response(x, nullptr, q);
+  const auto& a = stepped.curves[0];
+  const auto& b = multi.curves[0];
+  print_curve(a);
+  print_curve(b);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  const double bin = b.points[1].frequency_Hz - b.points[0].frequency_Hz;  // >= one bin
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    EXPECT_LE(std::abs(b.points[i].frequency_Hz - a.points[i].frequency_Hz), 0.5 * bin + 1e-9);
+    EXPECT_TRUE(b.points[i].settled) << b.points[i].frequency_Hz;
+  }
+  std::cout << "against the linearised loop up to -3 dB: stepped " << stepped.linear_max_gain_difference_dB
+            << " dB, " << stepped.linear_max_phase_difference_deg << " deg; multisine "
+            << multi.linear_max_gain_difference_dB << " dB, " << multi.linear_max_phase_difference_deg
+            << " deg\n";
+  EXPECT_LT(multi.linear_max_gain_difference_dB, 0.5);
+  EXPECT_LT(multi.linear_max_phase_difference_deg, 5.0);
+  EXPECT_NEAR(b.features.minus_3dB_Hz, a.features.minus_3dB_Hz, 0.01 * a.features.minus_3dB_Hz);
+  EXPECT_NEAR(b.features.resonance_peak_dB, a.features.resonance_peak_dB, 0.2);
+}
+
+TEST(FrequencyResponse, RequestsOutsideWhatCanBeMeasuredAreRefusedWithTheOption) {
+  const sim::Scenario s;
+  FrequencyResponseRequest q;
+  q.to_Hz = 450.0;  // above 0.4 / T at 1 kHz
+  auto errors = validate(q, s);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_NE(errors.front().find("--to"), std::string::npos) << errors.front();
+  q = {};
+  q.amplitudes = {0.05, 1.5};
+  errors = validate(q, s);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors.front().find("--amplitude 1.5"), std::string::npos) << errors.front();
+  EXPECT_THROW((void)measure_frequency_response(make_experiment(s), nullptr, q),
+               std::invalid_argument);
+  for (const auto name : kResponseKindNames) {
+    EXPECT_EQ(to_string(*parse_response_kind(name)), name);
+  }
+  EXPECT_FALSE(parse_response_kind("closed_loop").has_value());
+}
+
+}  // namespace
+}  // namespace hydrosteer::analysis
