@@ -150,6 +150,7 @@ struct ResponsePoint {
   double gain_dB = kNaN;            ///< 20 log10(gain / reference_gain)
   double phase_deg = kNaN;          ///< unwrapped along the curve from the lowest frequency
   double distortion = kNaN;         ///< see the file comment
+  double coherence = kNaN;          ///< from measured data (analysis/spectral_estimate.hpp)
   double input_amplitude = kNaN;    ///< |U|, input units
   double output_amplitude = kNaN;   ///< |Y|, output units
   double saturated_fraction = kNaN; ///< of the measured samples with the command at its limit
