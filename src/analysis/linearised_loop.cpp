@@ -7,6 +7,8 @@
 #include <type_traits>
 #include <variant>
 
+#include <fmt/format.h>
+
 #include "hydrosteer/control/any_controller.hpp"
 #include "hydrosteer/cvode/cvode_integrator.hpp"
 #include "hydrosteer/model/valve.hpp"
@@ -415,6 +417,110 @@ LinearisedLoop linearised_loop(const KeptJacobian& jacobian, double control_peri
   out.open_loop_at_command = open_loop_model(loop, control_period_s, jacobian.state_names);
   out.linearised = true;
   return out;
+}
+
+LinearisedLoop worst_margin_loop(const SampledLoopAnalysis& analysis) {
+  LinearisedLoop out;
+  if (!analysis.analysed) {
+    out.not_linearised_reason = analysis.not_analysed_reason;
+    return out;
+  }
+  if (analysis.jacobians.size() != analysis.points.size()) {
+    out.not_linearised_reason = "the analysis did not keep its Jacobians (keep_jacobians)";
+    return out;
+  }
+  std::size_t worst = analysis.points.size();
+  for (std::size_t i = 0; i < analysis.points.size(); ++i) {
+    const auto& p = analysis.points[i];
+    if (p.command_saturated || !(p.spectral_radius < 1.0)) continue;
+    if (worst == analysis.points.size() ||
+        p.gain_margin_upper_dB < analysis.points[worst].gain_margin_upper_dB) {
+      worst = i;
+    }
+  }
+  if (worst == analysis.points.size()) {
+    out.not_linearised_reason = "no operating point is stable and unsaturated";
+    return out;
+  }
+  out = linearised_loop(analysis.jacobians[worst], analysis.control_period_s);
+  out.tick = analysis.points[worst].tick;
+  out.time_s = analysis.points[worst].time_s;
+  out.operating_point = fmt::format(
+      "check gains' operating point with the smallest upper gain margin ({:.4g} dB): tick {} "
+      "of the noise-free run, t = {:g} s",
+      analysis.points[worst].gain_margin_upper_dB, out.tick, out.time_s);
+  out.held_switching = analysis.held_switching;
+  return out;
+}
+
+LoopMargins loop_margins(const StateSpaceModel& open_loop, int grid_points) {
+  LoopMargins m;
+  const double nyquist = 0.5 / open_loop.sample_time_s;
+  const auto loop = [&](double f) { return open_loop.response(f)(0, 0); };
+  // Log-spaced from 1e-6 of the Nyquist frequency up to it (the top point is z = -1).
+  std::vector<double> f(static_cast<std::size_t>(grid_points));
+  std::vector<std::complex<double>> l(f.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    f[i] = nyquist * std::pow(1e-6, 1.0 - static_cast<double>(i) / static_cast<double>(f.size() - 1));
+    l[i] = loop(f[i]);
+  }
+  const auto refine = [&](double a, double b, auto&& value) {
+    double va = value(loop(a));
+    for (int i = 0; i < 100; ++i) {
+      const double mid = std::sqrt(a * b);
+      const double vm = value(loop(mid));
+      if ((vm > 0.0) == (va > 0.0)) {
+        a = mid;
+        va = vm;
+      } else {
+        b = mid;
+      }
+    }
+    return std::sqrt(a * b);
+  };
+  double best_below = -1.0;  // the largest |L| < 1 at a phase crossover
+  double smallest_above = std::numeric_limits<double>::infinity();
+  double f_below = LoopMargins::kNaN, f_above = LoopMargins::kNaN;
+  const auto phase_crossover = [&](double at) {
+    const std::complex<double> v = loop(at);
+    if (!(v.real() < 0.0)) return;
+    const double magnitude = std::abs(v);
+    if (magnitude < 1.0 && magnitude > best_below) {
+      best_below = magnitude;
+      f_below = at;
+    } else if (magnitude >= 1.0 && magnitude < smallest_above) {
+      smallest_above = magnitude;
+      f_above = at;
+    }
+  };
+  double worst_phase = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < f.size(); ++i) {
+    if ((l[i - 1].imag() > 0.0) != (l[i].imag() > 0.0)) {
+      phase_crossover(refine(f[i - 1], f[i], [](std::complex<double> v) { return v.imag(); }));
+    }
+    const double a = std::abs(l[i - 1]) - 1.0, b = std::abs(l[i]) - 1.0;
+    if ((a > 0.0) != (b > 0.0)) {
+      const double at = refine(f[i - 1], f[i], [](std::complex<double> v) { return std::abs(v) - 1.0; });
+      const double phase = 180.0 + std::arg(loop(at)) * 180.0 / std::numbers::pi;
+      if (phase < worst_phase) {
+        worst_phase = phase;
+        m.phase_margin_deg = phase;
+        m.gain_crossover_Hz = at;
+      }
+    }
+  }
+  // z = -1 itself (L real there): a crossover at the Nyquist frequency.
+  if (std::abs(l.back().imag()) <= 1e-12 * std::abs(l.back())) phase_crossover(f.back());
+  if (best_below >= 0.0) {
+    m.gain_margin_dB = -20.0 * std::log10(best_below);
+    m.phase_crossover_Hz = f_below;
+  } else if (std::isfinite(smallest_above)) {
+    m.gain_margin_dB = -20.0 * std::log10(smallest_above);
+    m.phase_crossover_Hz = f_above;
+  } else {
+    m.gain_margin_dB = std::numeric_limits<double>::infinity();
+  }
+  return m;
 }
 
 LinearisedLoop linearise_at_rest(const sim::Assembly& experiment,

@@ -5,7 +5,7 @@
 # docs/architecture.md).
 hydrosteer_add_component(io
   error.cpp input_file.cpp load_context.cpp config.cpp csv_reader.cpp atomic_file.cpp
-  csv_writer.cpp mat_writer.cpp mat_file.cpp summary.cpp run_outputs.cpp scenario_runner.cpp
+  csv_writer.cpp mat_writer.cpp mat_file.cpp frequency_response_writers.cpp summary.cpp run_outputs.cpp scenario_runner.cpp
   scenario_toml.cpp gains_file.cpp parameter_docs.cpp simulate.cpp comedi_rig.cpp
   runtime_config.cpp run_budget.cpp preflight.cpp
   campaign_config.cpp campaign_store.cpp campaign_runner.cpp campaign_engine.cpp  # campaigns

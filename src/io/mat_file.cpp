@@ -84,6 +84,25 @@ hydrosteer_mat_value to_c(const MatValue& value,
   } else if (const auto* text = std::get_if<std::string>(&value.value)) {
     out.kind = HYDROSTEER_MAT_TEXT;
     out.text = text->c_str();
+  } else if (const auto* matrix = std::get_if<MatMatrix>(&value.value)) {
+    out.kind = HYDROSTEER_MAT_DOUBLE;
+    out.data = matrix->column_major.data();
+    out.rows = matrix->rows;
+    out.cols = matrix->cols;
+  } else if (const auto* list = std::get_if<MatTextList>(&value.value)) {
+    std::vector<hydrosteer_mat_value> items;
+    items.reserve(list->items.size());
+    for (const auto& item : list->items) {
+      hydrosteer_mat_value v{};
+      v.name = value.name.c_str();
+      v.kind = HYDROSTEER_MAT_TEXT;
+      v.text = item.c_str();
+      items.push_back(v);
+    }
+    storage.push_back(std::move(items));
+    out.kind = HYDROSTEER_MAT_TEXT_CELL;
+    out.fields = storage.back().data();
+    out.field_count = storage.back().size();
   } else {
     const auto& fields = std::get<MatStruct>(value.value);
     std::vector<hydrosteer_mat_value> children;

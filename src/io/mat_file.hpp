@@ -21,11 +21,20 @@ struct MatColumn {
 };
 /// A 1 x n double row (a scalar: one value; empty: []).
 using MatRow = std::vector<double>;
+/// A rows x cols double matrix, column-major (MATLAB's order).
+struct MatMatrix {
+  std::size_t rows = 0, cols = 0;
+  std::vector<double> column_major;
+};
+/// An n x 1 cell array of char rows (e.g. names: MATLAB's cellstr).
+struct MatTextList {
+  std::vector<std::string> items;
+};
 
 struct MatValue {
   std::string name;  ///< a MATLAB identifier
   /// bool: a 1 x 1 logical; std::string: a char row.
-  std::variant<MatColumn, MatRow, bool, std::string, MatStruct> value;
+  std::variant<MatColumn, MatRow, bool, std::string, MatStruct, MatMatrix, MatTextList> value;
 };
 
 /// Writes the variables to `file`. Throws io::OutputError if the plug-in cannot be loaded (the

@@ -12,7 +12,7 @@
 
 #include <stddef.h>
 
-#define HYDROSTEER_MAT_PLUGIN_ABI 1
+#define HYDROSTEER_MAT_PLUGIN_ABI 2
 #define HYDROSTEER_MAT_PLUGIN_ABI_SYMBOL "hydrosteer_mat_plugin_abi"
 #define HYDROSTEER_MAT_PLUGIN_WRITE_SYMBOL "hydrosteer_mat_write"
 
@@ -24,7 +24,9 @@ enum hydrosteer_mat_kind {
   HYDROSTEER_MAT_DOUBLE = 0, /* rows x cols doubles, column-major; the data is not copied */
   HYDROSTEER_MAT_TEXT = 1,   /* a 1 x n char row (MATLAB char array), NUL-terminated text */
   HYDROSTEER_MAT_STRUCT = 2, /* a 1 x 1 struct whose fields are `fields` */
-  HYDROSTEER_MAT_LOGICAL = 3 /* a 1 x 1 logical: `logical` (0 or 1) */
+  HYDROSTEER_MAT_LOGICAL = 3, /* a 1 x 1 logical: `logical` (0 or 1) */
+  HYDROSTEER_MAT_TEXT_CELL = 4 /* a field_count x 1 cell array of char rows: `fields`, each a
+                                  HYDROSTEER_MAT_TEXT (their names are ignored) */
 };
 
 typedef struct hydrosteer_mat_value {

@@ -68,6 +68,20 @@ Var make_var(const hydrosteer_mat_value& value) {
       }
       return record;
     }
+    case HYDROSTEER_MAT_TEXT_CELL: {
+      std::size_t dims[2] = {value.field_count, 1};
+      Var cell(Mat_VarCreate(value.name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0));
+      if (!cell) throw Failure{std::string("matio could not create the cell array ") + value.name};
+      for (std::size_t i = 0; i < value.field_count; ++i) {
+        if (value.fields[i].kind != HYDROSTEER_MAT_TEXT) {
+          throw Failure{std::string("the cell array ") + value.name + " holds text only"};
+        }
+        Var item = make_var(value.fields[i]);
+        // The cell owns the item from here on (Mat_VarFree of the cell frees it).
+        Mat_VarSetCell(cell.get(), static_cast<int>(i), item.release());
+      }
+      return cell;
+    }
     default:
       throw Failure{"unknown value kind for " + std::string(value.name)};
   }

@@ -4,7 +4,7 @@ hydrosteer_add_test_suite(analysis_tests batch_test.cpp metrics_test.cpp experim
                           paper_scenario_files_test.cpp reproduction_test.cpp campaign_test.cpp
                           sampled_loop_test.cpp gain_certificate_test.cpp abc_settling_test.cpp
                           step_response_test.cpp frequency_response_test.cpp
-                          spectral_estimate_test.cpp)
+                          spectral_estimate_test.cpp linearised_loop_test.cpp)
 
 # `hydrosteer reproduce --quick` end to end in a scratch directory: data, figures and report,
 # and the report's path as the last line of stdout (what `make reproduce` relies on).

@@ -37,6 +37,7 @@
 
 #include <complex>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,29 @@ struct LinearisedLoop {
 /// The two systems of a kept Jacobian (sampled-loop analysis with keep_jacobians): the input
 /// is the command offset only.
 [[nodiscard]] LinearisedLoop linearised_loop(const KeptJacobian& jacobian, double control_period_s);
+
+/// The kept Jacobian of the analysis' point with the smallest upper gain margin among the
+/// stable, unsaturated points: the point whose margin `check gains` prints (the analysis must
+/// have run with keep_jacobians). Not linearised, with the reason, when there is none.
+[[nodiscard]] LinearisedLoop worst_margin_loop(const SampledLoopAnalysis& analysis);
+
+/// Classical margins of a SISO loop gain L (negative-feedback convention, discrete, the
+/// `open_loop_at_command` system), from L(e^{jwT}) on (0, pi/T]: the phase crossovers (Im L = 0,
+/// Re L < 0) and the gain crossovers (|L| = 1), each found on a grid of `grid_points` log-spaced
+/// frequencies and refined by bisection.
+struct LoopMargins {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  /// -20 log10 |L| at the phase crossover that limits an increase of the gain: the one with the
+  /// largest |L| below 1 (+inf: none). As Octave's and MATLAB's `margin` (and check gains' upper
+  /// margin: 1 + K L = 0 is rho(A + K b c) = 1).
+  double gain_margin_dB = kNaN;
+  double phase_crossover_Hz = kNaN;
+  /// 180 + arg L (arg in (-180, 180], so the margin lies in (0, 360]) at the gain crossover
+  /// where it is smallest, Octave's `margin` convention (degrees; NaN: no gain crossover).
+  double phase_margin_deg = kNaN;
+  double gain_crossover_Hz = kNaN;
+};
+[[nodiscard]] LoopMargins loop_margins(const StateSpaceModel& open_loop, int grid_points = 20000);
 
 struct RestLinearisationSettings {
   double settle_s = 0.5;          ///< the rest point is the loop's state after this long at r = 0
