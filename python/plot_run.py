@@ -37,6 +37,9 @@ LEADING_METRICS = ["rms_tracking_error_m", "peak_abs_tracking_error_m"]
 WINDOW_DUPLICATES = {"rmse_m", "peak_abs_error_m", "peak_abs_command_V", "rms_command_V",
                      "samples", "start_s", "end_s"}
 TRACE_COLUMNS_NEEDED = ["time_s", "reference_position_m", "position_m"]
+# Keys of summary.json's step_response that describe the step rather than the response.
+STEP_DESCRIPTION = {"reference", "final_window_s", "settling_band", "step_start_s",
+                    "initial_value_m"}
 
 
 class InputError(Exception):
@@ -212,12 +215,18 @@ def run_metrics(summary):
     """A run's whole-run metrics: summary.json's `metrics`, then the whole-run window's other
     numbers (NRMSE, IAE, saturated fraction, command-increment RMS, ...) from
     `metrics_windows.whole_run`; the window's duplicates of `metrics` under other names
-    (rmse_m, peak_abs_error_m, samples, start_s, end_s) are left out."""
+    (rmse_m, peak_abs_error_m, samples, start_s, end_s) are left out; then, for a step
+    reference, `step_response`'s metrics prefixed step_ (step_rise_time_s, ...)."""
     metrics = dict((summary or {}).get("metrics", {}))
     window = ((summary or {}).get("metrics_windows") or {}).get("whole_run") or {}
     for key, value in window.items():
         if key not in metrics and key not in WINDOW_DUPLICATES:
             metrics[key] = value
+    # A step reference's response metrics (rise time, overshoot, settling, steady-state error).
+    step = (summary or {}).get("step_response") or {}
+    for key, value in step.items():
+        if key not in STEP_DESCRIPTION:
+            metrics[f"step_{key}" if not key.startswith("step_") else key] = value
     return metrics
 
 

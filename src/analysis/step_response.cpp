@@ -101,4 +101,13 @@ StepMetrics step_metrics(std::span<const double> time_s, std::span<const double>
   return m;
 }
 
+StepSpec step_spec(const sim::SmoothStepReference& reference, double duration_s) {
+  StepSpec spec;
+  spec.start_s = reference.start_s;
+  spec.initial_m = reference.initial_m;
+  spec.final_m = reference.initial_m + reference.height_m;
+  spec.final_window_s = std::min(0.5, 0.2 * std::max(0.0, duration_s - reference.start_s));
+  return spec;
+}
+
 }  // namespace hydrosteer::analysis

@@ -8,6 +8,7 @@
 #include "describe_json.hpp"
 #include "scenario_writer.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
+#include "hydrosteer/analysis/step_response.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/version.hpp"
 
@@ -40,6 +41,28 @@ nlohmann::json settings(const sim::Scenario& s) {
 
 nlohmann::json finite_or_null(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
+}
+
+/// The step-response metrics of a smooth-step reference's run (analysis/step_response.hpp), from
+/// the true position of the trace; null for any other reference or without a trace.
+nlohmann::json step_response(const sim::Scenario& scenario, const RunOutcome& outcome) {
+  const auto* step = std::get_if<sim::SmoothStepReference>(&scenario.reference);
+  if (step == nullptr || scenario.open_loop || !outcome.trace || outcome.trace->rows() == 0) {
+    return nullptr;
+  }
+  const analysis::StepSpec spec = analysis::step_spec(*step, outcome.result.stop_time_s);
+  const analysis::StepMetrics m = analysis::step_metrics(
+      outcome.trace->column("time_s"), outcome.trace->column("position_m"), spec);
+  nlohmann::json out = {{"reference", {{"start_s", spec.start_s},
+                                       {"initial_m", spec.initial_m},
+                                       {"final_m", spec.final_m}}},
+                        {"final_window_s", spec.final_window_s},
+                        {"settling_band", spec.settling_band},
+                        {"settled", m.settled}};
+  for (const auto& [name, field] : analysis::kStepMetricFields) {
+    out[std::string(name)] = finite_or_null(m.*field);
+  }
+  return out;
 }
 
 }  // namespace
@@ -107,6 +130,7 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
        nlohmann::json::parse(analysis::tracking_metrics_json(outcome.metrics.whole_run))},
       {"after_transient",
        nlohmann::json::parse(analysis::tracking_metrics_json(outcome.metrics.after_transient))}};
+  out["step_response"] = step_response(scenario, outcome);
   out["warnings"] = run_warnings(outcome, preflight);
   if (preflight != nullptr) {
     out["feasibility"] = {{"assessed", preflight->assessed},

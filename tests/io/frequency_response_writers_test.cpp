@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/step_response.hpp"
+#include "hydrosteer/io/summary.hpp"
 #include "io_test_support.hpp"
 
 namespace hydrosteer::io {
@@ -127,6 +129,39 @@ TEST(LinearisedLoopFiles, JsonHoldsTheMatricesAsRows) {
   EXPECT_DOUBLE_EQ(a[1][0].get<double>(), loop.closed_loop.a(1, 0));
   EXPECT_EQ(j["closed_loop"]["state_names"].size(), loop.closed_loop.state_names.size());
   EXPECT_DOUBLE_EQ(j["open_loop_at_command"]["sample_time_s"].get<double>(), 1e-3);
+}
+
+}  // namespace
+}  // namespace hydrosteer::io
+
+namespace hydrosteer::io {
+namespace {
+
+// A smooth-step reference's summary carries the step-response metrics of the true position
+// (analysis::step_metrics, tested against analytic responses in tests/analysis); any other
+// reference has null there.
+TEST(Summary, AStepReferenceHasItsStepResponseMetrics) {
+  sim::Scenario s;
+  s.simulation.duration_s = 2.0;
+  s.reference = sim::SmoothStepReference{0.005, 0.2, 0.005, 0.0};
+  analysis::RunOptions options;
+  options.record_trace = true;
+  const auto outcome = analysis::run(analysis::make_experiment(s), options);
+  const auto j = nlohmann::json::parse(summary_json(s, outcome));
+  const auto& step = j["step_response"];
+  ASSERT_TRUE(step.is_object()) << step;
+  const auto trace = outcome.trace->column("position_m");
+  const auto time = outcome.trace->column("time_s");
+  const auto m = analysis::step_metrics(
+      time, trace, analysis::step_spec(std::get<sim::SmoothStepReference>(s.reference), 2.0));
+  EXPECT_DOUBLE_EQ(step["rise_time_s"].get<double>(), m.rise_time_s);
+  EXPECT_DOUBLE_EQ(step["settling_time_s"].get<double>(), m.settling_time_s);
+  EXPECT_DOUBLE_EQ(step["reference"]["final_m"].get<double>(), 0.005);
+  EXPECT_GT(m.rise_time_s, 0.0);
+  EXPECT_TRUE(step["settled"].get<bool>());
+  s.reference = sim::SineReference{};
+  const auto sine = analysis::run(analysis::make_experiment(s), options);
+  EXPECT_TRUE(nlohmann::json::parse(summary_json(s, sine))["step_response"].is_null());
 }
 
 }  // namespace

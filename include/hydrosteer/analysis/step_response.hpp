@@ -27,8 +27,13 @@
 /// The fields are one flat struct of doubles and one flag, each with its unit in its name, so
 /// that a field table can list them one line each.
 
+#include <array>
 #include <limits>
 #include <span>
+#include <string_view>
+#include <utility>
+
+#include "hydrosteer/sim/reference.hpp"
 
 namespace hydrosteer::analysis {
 
@@ -55,10 +60,27 @@ struct StepMetrics {
   bool settled = false;                ///< inside the band over the whole final window
 };
 
+/// The numeric fields by name (the one list summary.json, Python and `compare` read).
+inline constexpr std::array<std::pair<std::string_view, double StepMetrics::*>, 8> kStepMetricFields{{
+    {"step_start_s", &StepMetrics::step_start_s},
+    {"initial_value_m", &StepMetrics::initial_value_m},
+    {"final_value_m", &StepMetrics::final_value_m},
+    {"rise_time_s", &StepMetrics::rise_time_s},
+    {"peak_time_s", &StepMetrics::peak_time_s},
+    {"overshoot_percent", &StepMetrics::overshoot_percent},
+    {"settling_time_s", &StepMetrics::settling_time_s},
+    {"steady_state_error_m", &StepMetrics::steady_state_error_m},
+}};
+
 /// The metrics of y(t) for the step `spec`. `time_s` must increase; throws
 /// std::invalid_argument when the two spans differ in length.
 [[nodiscard]] StepMetrics step_metrics(std::span<const double> time_s,
                                        std::span<const double> response_m,
                                        const StepSpec& spec);
+
+/// The step of a smooth-step reference over a run of `duration_s`: from initial_m to
+/// initial_m + height_m at start_s; the final value is the mean over the last
+/// min(0.5 s, 20 % of the time after the step).
+[[nodiscard]] StepSpec step_spec(const sim::SmoothStepReference& reference, double duration_s);
 
 }  // namespace hydrosteer::analysis

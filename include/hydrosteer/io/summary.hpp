@@ -18,6 +18,12 @@
 ///                 "peak_abs_command_V", "rms_command_V"},
 ///     "metrics_windows": {"transient_s", "whole_run": {...}, "after_transient": {...}},
 ///                                              (every metric, as metrics.json's runs)
+///     "step_response": null | {"reference": {"start_s", "initial_m", "final_m"},
+///                      "final_window_s", "settling_band", "settled", "step_start_s",
+///                      "initial_value_m", "final_value_m", "rise_time_s", "peak_time_s",
+///                      "overshoot_percent", "settling_time_s", "steady_state_error_m"}
+///                                              (a smooth_step reference: analysis/step_response.hpp,
+///                                               on the true position)
 ///     "warnings": ["...", ...],
 ///     "feasibility": {"assessed", "feasible", "findings": [...]},   (with a preflight)
 ///     "budget": {"trace_rows", "trace_columns", "trace_bytes", "estimated_run_time_s"}
