@@ -19,6 +19,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.io  # noqa: E402
 
@@ -26,8 +27,9 @@ CONTROLLERS = ["PID", "ABC", "ABSMC-DO"]
 # Tables and statements use the metrics after the transient window (the start from rest on a
 # moving reference), the window the tuning cost uses too; metrics.json also has the whole run.
 WINDOW = "after_transient"
-COLOURS = {"PID": "#1f77b4", "ABC": "#2ca02c", "ABSMC-DO": "#d62728"}
-STYLES = {"PID": "-", "ABC": "--", "ABSMC-DO": "-."}
+COLOURS = {"PID": "#1f77b4", "ABC": "#2ca02c", "ABSMC-DO": "#d62728", "ARC-LESO": "#9467bd"}
+STYLES = {"PID": "-", "ABC": "--", "ABSMC-DO": "-.", "ARC-LESO": ":"}
+FREQRESP_RIGS = {"paper": "the paper's rig (4.2.1)", "realistic": "the realistic rig (4.2.1)"}
 TABLE2_SCENARIOS = [
     "paper_4_2_1_no_disturbance",
     "paper_4_2_2_uncertain_parameters",
@@ -242,6 +244,42 @@ class Report:
         ax.legend(**OUTSIDE_RIGHT)
         return save(fig, self.dir, "fig_sensitivity")
 
+    def freqresp_figure(self, rig):
+        """Tracking gain and phase, and the compliance, of every controller on one rig."""
+        sweeps = [w for w in (self.m.get("frequency_response") or {}).get("sweeps", [])
+                  if w["rig"] == rig]
+        if not sweeps:
+            return None
+        fig, axes = plt.subplots(3, 1, figsize=(6.0, 5.6), sharex=True)
+        for w in sweeps:
+            c = w["controller"]
+            kw = {"color": COLOURS.get(c, "k"), "ls": STYLES.get(c, "-"), "label": c}
+            tracking = [p for p in w["closed_loop"]["curves"][0]["points"]
+                        if p["gain_dB"] is not None]
+            f = [p["frequency_Hz"] for p in tracking]
+            axes[0].semilogx(f, [p["gain_dB"] for p in tracking], **kw)
+            axes[1].semilogx(f, [p["phase_deg"] for p in tracking], **kw)
+            feat = w["closed_loop"]["curves"][0]["features"]
+            if feat["minus_3dB_Hz"] is not None:
+                axes[0].plot([feat["minus_3dB_Hz"]], [feat["low_frequency_gain_dB"] - 3.0], "o",
+                             color=kw["color"], ms=3.5, fillstyle="none")
+            if feat["minus_90deg_Hz"] is not None:
+                axes[1].plot([feat["minus_90deg_Hz"]], [-90.0], "D", color=kw["color"], ms=3.5,
+                             fillstyle="none")
+            compliance = [p for p in w["disturbance"]["curves"][0]["points"] if p["gain"]]
+            axes[2].loglog([p["frequency_Hz"] for p in compliance],
+                           [1e9 * p["gain"] for p in compliance], **kw)
+        axes[0].set_ylabel("tracking gain (dB)")
+        axes[1].set_ylabel("tracking phase (deg)")
+        axes[1].axhline(-90.0, color="0.6", lw=0.5)
+        axes[2].set_ylabel("compliance (um/kN)")
+        axes[2].set_xlabel("frequency (Hz)")
+        axes[2].xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda x, _: f"{x:g}"))
+        axes[0].set_title(f"Frequency response on {FREQRESP_RIGS.get(rig, rig)} (circles: -3 dB, "
+                          "diamonds: -90 deg)")
+        axes[0].legend(**OUTSIDE_RIGHT)
+        return save(fig, self.dir, f"fig_freqresp_{rig}")
+
     def tuning_figure(self):
         fig, ax = plt.subplots(figsize=(4.5, 2.6))
         any_curve = False
@@ -442,6 +480,8 @@ class Report:
             ("fig11", self.prototype_figure()),
             ("tuning", self.tuning_figure()),
             ("sensitivity", self.sensitivity_figure()),
+            ("freqresp_paper", self.freqresp_figure("paper")),
+            ("freqresp_realistic", self.freqresp_figure("realistic")),
         ]
         self.number_figures(paths)
 
@@ -462,6 +502,7 @@ class Report:
         self.tuning_section()
         self.later_sections()
         self.realistic_section()
+        self.freqresp_section()
         with open(os.path.join(self.dir, "report.md"), "w") as f:
             f.write("\n".join(self.lines) + "\n")
 
@@ -944,6 +985,73 @@ class Report:
             if over:
                 self.w(f"Above the increment bound ({fmt(st['increment_limit_V'])} V) by more "
                        f"than 5 % on the fresh seeds: {', '.join(over)}.")
+                self.w()
+
+    def freqresp_section(self):
+        fr = self.m.get("frequency_response")
+        if not fr:
+            return
+        self.w("## Frequency response")
+        self.w()
+        self.w(f"Method: {fr['definition']}. Tracking: true position per reference at "
+               f"{fmt(100 * fr['tracking_amplitude_fraction'])} % of the half stroke; "
+               f"compliance: displacement per external force at "
+               f"{fmt(100 * fr['force_amplitude_fraction'])} % of the stall force. The -3 dB "
+               "frequency is the first 3 dB drop below the gain at the lowest frequency, the "
+               "-90 deg frequency the first phase lag of 90 degrees; the small-signal check is "
+               "the largest difference between the nonlinear curve and the linearised loop at "
+               "rest up to the -3 dB frequency (a large one says the loop is not linear at this "
+               "amplitude: friction, a switching term, adaptation, saturation).")
+        self.w()
+        for rig in ["paper", "realistic"]:
+            sweeps = [w for w in fr["sweeps"] if w["rig"] == rig]
+            if not sweeps:
+                continue
+            self.w(f"### On {FREQRESP_RIGS[rig]}")
+            self.w()
+            self.w("| controller | gains | -3 dB (Hz) | -90 deg (Hz) | resonance peak (dB) | "
+                   "peak compliance (um/kN) | at (Hz) | small-signal check (dB / deg) |")
+            self.w("|---|---|---|---|---|---|---|---|")
+            for w in sweeps:
+                t = w["closed_loop"]["curves"][0]["features"]
+                d = w["disturbance"]["curves"][0]["features"]
+                lin = w["closed_loop"]["linearised"]
+                check = (f"{fmt(lin['max_gain_difference_dB'], 2)} / "
+                         f"{fmt(lin['max_phase_difference_deg'], 2)}"
+                         if lin["available"] else "n/a: " + lin["reason"])
+                peak = 10 ** (d["peak_gain_dB"] / 20) * 1e9 if d["peak_gain_dB"] is not None else None
+                self.w(f"| {w['controller']} | {w['gains_source']} | {fmt(t['minus_3dB_Hz'])} | "
+                       f"{fmt(t['minus_90deg_Hz'])} | {fmt(t['resonance_peak_dB'], 2)} | "
+                       f"{fmt(peak)} | {fmt(d['peak_Hz'])} | {check} |")
+            self.w()
+            best = max((w for w in sweeps if w["closed_loop"]["curves"][0]["features"]["minus_3dB_Hz"]),
+                       key=lambda w: w["closed_loop"]["curves"][0]["features"]["minus_3dB_Hz"],
+                       default=None)
+            stiff = min((w for w in sweeps if w["disturbance"]["curves"][0]["features"]["peak_gain_dB"]
+                         is not None),
+                        key=lambda w: w["disturbance"]["curves"][0]["features"]["peak_gain_dB"],
+                        default=None)
+            parts = []
+            if best:
+                parts.append(f"the widest tracking bandwidth is {best['controller']}'s "
+                             f"({fmt(best['closed_loop']['curves'][0]['features']['minus_3dB_Hz'])} Hz)")
+            if stiff:
+                parts.append(f"the smallest peak compliance {stiff['controller']}'s")
+            figure = self.ref(f"freqresp_{rig}")
+            text = f"{figure} shows the curves." if figure else ""
+            if parts:
+                text = ("On this rig " + " and ".join(parts) + ". " + text).strip()
+            if text:
+                self.w(text)
+                self.w()
+            self.embed(f"freqresp_{rig}", f"Tracking and compliance on {FREQRESP_RIGS[rig]}")
+            notes = sorted({n for w in sweeps for n in w["closed_loop"]["notes"] + w["disturbance"]["notes"]
+                            if not n.startswith("external leakage")})
+            if notes:
+                self.w("Notes of the sweeps:")
+                self.w()
+                for n in notes:
+                    self.w(f"- {n}")
                 self.w()
 
     def sensitivity_sentence(self, effects):

@@ -8,6 +8,7 @@ hydrosteer_add_component(analysis
   sampled_loop.cpp             # linearised one-period map of the sampled loop
   linearised_loop.cpp          # ... as a discrete state-space model (export, Bode)
   frequency_response.cpp frequency_response_multisine.cpp  # stepped sine, multisine
+  frequency_response_json.cpp
   spectral_estimate.cpp        # H1 and coherence from measured data
   fft.cpp                      # FFTW, private
   batch.cpp interleaved.cpp    # parallel reproducible batches, interleaved runs (perf)

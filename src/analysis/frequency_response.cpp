@@ -80,10 +80,13 @@ bool run_test_signal(const sim::Assembly& experiment, const control::AnyControll
   sim::Scenario s = experiment.scenario();
   const double period = s.simulation.control_period_s;
   s.simulation.duration_s = static_cast<double>(ticks) * period;
-  sim::Reference reference = sim::SineReference{0.0, 1.0, 0.0, 0.0};
+  // The operating point is the scenario's initial position: the reference is held there (or
+  // oscillates about it), the loop starts at rest on it.
+  const double centre = s.simulation.initial_position_m;
+  sim::Reference reference = sim::SineReference{0.0, 1.0, 0.0, centre};
   sim::Disturbance disturbance;
   if (kind == ResponseKind::kClosedLoop) {
-    reference = sim::MultiSineReference{signal.components, 0.0};
+    reference = sim::MultiSineReference{signal.components, centre};
   } else if (kind == ResponseKind::kDisturbance) {
     sim::RandomForce force;
     for (const auto& c : signal.components) {

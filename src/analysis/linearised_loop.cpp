@@ -281,12 +281,12 @@ std::pair<sim::Scenario, sim::Scenario> rest_scenarios(const sim::Scenario& base
                                                        bool open_loop) {
   sim::Scenario rest = noise_free(base);
   rest.disturbance = sim::DisturbanceSpec{};
-  rest.reference = sim::SineReference{0.0, 1.0, 0.0, 0.0};
+  const double centre = base.simulation.initial_position_m;  // the operating point
+  rest.reference = sim::SineReference{0.0, 1.0, 0.0, centre};
   rest.open_loop = false;
   const double period = rest.simulation.control_period_s;
   const auto ticks = std::llround(settings.settle_s / period) + 2;
   rest.simulation.duration_s = static_cast<double>(ticks) * period;
-  rest.simulation.initial_position_m = base.simulation.initial_position_m;
   sim::Scenario excited = rest;
   excited.simulation.duration_s =
       static_cast<double>(std::llround(settings.scale_run_s / period)) * period;
@@ -298,7 +298,7 @@ std::pair<sim::Scenario, sim::Scenario> rest_scenarios(const sim::Scenario& base
   } else {
     excited.reference = sim::SineReference{
         settings.scale_amplitude * 0.5 * base.plant.cylinder.stroke_m, settings.scale_frequency_Hz,
-        0.0, 0.0};
+        0.0, centre};
   }
   return {rest, excited};
 }
@@ -531,8 +531,8 @@ LinearisedLoop linearise_at_rest(const sim::Assembly& experiment,
   const sim::Assembly rest(rest_scenario, {}, &cvode::make_integrator);
   const sim::Assembly excited(excited_scenario, {}, &cvode::make_integrator);
   LinearisedLoop out;
-  out.operating_point = "rest: r = 0, no external force, noise-free, after " +
-                        std::to_string(settings.settle_s) + " s";
+  out.operating_point = fmt::format(
+      "rest at the initial position, no external force, noise-free, after {:g} s", settings.settle_s);
   if (config == nullptr) {
     // The open loop: scales from the voltage sine, played by the open-loop profile; the map
     // itself around the zero command.

@@ -134,6 +134,68 @@ std::vector<RigEffect> rig_effects() {
   };
 }
 
+FrequencyResponseRequest report_sweep_request(ResponseKind what, bool quick, int threads) {
+  FrequencyResponseRequest q;
+  q.what = what;
+  q.amplitudes = {what == ResponseKind::kDisturbance ? kReportForceAmplitude
+                                                     : kReportTrackingAmplitude};
+  q.from_Hz = 0.5;
+  q.to_Hz = what == ResponseKind::kDisturbance ? 200.0 : 100.0;  // past the 122 Hz resonance
+  q.points = quick ? 8 : 40;
+  q.refine_crossings = !quick;
+  q.threads = threads;
+  return q;
+}
+
+namespace {
+
+/// The report's sweeps (see FrequencyResponseSweep), in table order: the paper's rig, then the
+/// realistic one.
+std::vector<FrequencyResponseSweep> frequency_response_sweeps(const Reproduction& r,
+                                                              const sim::Scenario& paper_rig,
+                                                              const ReproductionProgress& progress) {
+  struct Entry {
+    std::string rig, controller, source;
+    sim::Scenario scenario;
+    control::ControllerConfig config;
+  };
+  std::vector<Entry> entries;
+  for (const auto& c : r.controllers) {
+    if (c.gains_source == "tuned") entries.push_back({"paper", c.label, "tuned", paper_rig, c.config});
+  }
+  control::ArcLesoGains arc;  // not tuned on this rig: its model set for it
+  arc.spool_bandwidth_rad_per_s = 0.0;  // static valve (eq. 3)
+  arc.latency_periods = 0;
+  entries.push_back({"paper", "ARC-LESO", "defaults, static valve and no latency", paper_rig, arc});
+  if (r.realistic) {
+    for (const auto& c : r.realistic->controllers) {
+      if (c.label == "PID+FF") continue;  // PID with feedforward: the report's four are enough
+      entries.push_back({"realistic", c.label, "tuned (realistic protocol)",
+                         r.realistic->scenarios.front(), c.tuned.gains});
+    }
+  }
+  std::vector<FrequencyResponseSweep> out;
+  const bool quick = r.settings.quick;
+  int done = 0;
+  for (const auto& e : entries) {
+    FrequencyResponseSweep sweep{e.rig, e.scenario.name, e.controller, e.source, {}, {}};
+    sim::Scenario s = e.scenario;
+    s.controller = e.config;
+    const Experiment x = make_experiment(s);
+    for (const ResponseKind what : {ResponseKind::kClosedLoop, ResponseKind::kDisturbance}) {
+      FrequencyResponseRequest q = report_sweep_request(what, quick, r.settings.threads);
+      q.label = e.controller;
+      (what == ResponseKind::kClosedLoop ? sweep.closed_loop : sweep.disturbance) =
+          measure_frequency_response(x, nullptr, q);
+      if (progress) progress("frequency responses", ++done, static_cast<int>(2 * entries.size()));
+    }
+    out.push_back(std::move(sweep));
+  }
+  return out;
+}
+
+}  // namespace
+
 Reproduction reproduce(const ReproductionSettings& settings, const ReproductionInputs& inputs,
                        const ReproductionProgress& progress) {
   Reproduction out;
@@ -320,6 +382,9 @@ Reproduction reproduce(const ReproductionSettings& settings, const ReproductionI
     }
     out.realistic = compare_realistic(realistic, inputs.cutting_load, inputs.cutting_load_path,
                                       progress);
+  }
+  if (settings.frequency_response) {
+    out.frequency_responses = frequency_response_sweeps(out, scenarios.front(), progress);
   }
   return out;
 }

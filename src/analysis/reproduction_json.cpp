@@ -378,6 +378,26 @@ std::string reproduction_json(const Reproduction& r,
                          "root mean square of ln(simulated / paper) over the 18 peak and RMSE "
                          "cells of Table 2 (after the transient window); a failed run counts as ln(1000)"}};
   if (r.realistic) doc["realistic"] = realistic_json(*r.realistic);
+  if (!r.frequency_responses.empty()) {
+    json sweeps = json::array();
+    for (const auto& f : r.frequency_responses) {
+      sweeps.push_back({{"rig", f.rig},
+                        {"scenario", f.scenario},
+                        {"controller", f.controller},
+                        {"gains_source", f.gains_source},
+                        {"closed_loop", json::parse(frequency_response_json(f.closed_loop, f.scenario))},
+                        {"disturbance", json::parse(frequency_response_json(f.disturbance, f.scenario))}});
+    }
+    doc["frequency_response"] = {
+        {"tracking_amplitude_fraction", kReportTrackingAmplitude},
+        {"force_amplitude_fraction", kReportForceAmplitude},
+        {"definition",
+         "stepped sines on the nonlinear simulation, noise off (docs/frequency-response.md); "
+         "tracking: true position per reference, compliance: displacement in the force's "
+         "direction per external force; amplitudes as fractions of the half stroke and of the "
+         "stall force"},
+        {"sweeps", std::move(sweeps)}};
+  }
   return doc.dump(1);
 }
 

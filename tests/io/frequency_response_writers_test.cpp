@@ -41,7 +41,7 @@ const analysis::FrequencyResponse& response() {
 
 TEST(FrequencyResponseFiles, JsonHasEveryCurveItsFeaturesInHzAndNullForTheUndetermined) {
   const auto& r = response();
-  const auto j = nlohmann::json::parse(frequency_response_json(r, "nominal"));
+  const auto j = nlohmann::json::parse(analysis::frequency_response_json(r, "nominal"));
   EXPECT_EQ(j["format"], "hydrosteer-freqresp-1");
   EXPECT_EQ(j["what"], "closed-loop");
   ASSERT_EQ(j["curves"].size(), 2u);

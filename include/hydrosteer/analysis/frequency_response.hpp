@@ -14,6 +14,10 @@
 ///                frequency is the hydraulic natural frequency (a second order's phase is -90
 ///                degrees at w_n whatever its damping); its damping ratio is read off the
 ///                resonance peak M = 1 / (2 zeta sqrt(1 - zeta^2)).
+/// The operating point is the scenario's initial position (simulation.initial_position_m): the
+/// loop starts at rest there, a reference sine oscillates about it, the force acts with r held
+/// there, and the linearised loop is taken there.
+///
 ///   closed-loop  reference r (m) -> true piston position x (m), with the scenario's controller,
 ///                sensors (noise, latency, filters) and period; rated: half the stroke;
 ///                0 dB = 1 m/m.
@@ -223,6 +227,11 @@ struct FrequencyResponse {
 /// Fills gain_dB and the unwrapped phase of `points` (ascending frequency) from their
 /// responses.
 void finish_points(std::vector<ResponsePoint>& points, double reference_gain);
+
+/// The response as freqresp.json's text (the layout io/frequency_response_writers.hpp
+/// documents; NaN is null); `reproduce`'s metrics.json embeds the same objects.
+[[nodiscard]] std::string frequency_response_json(const FrequencyResponse& response,
+                                                  std::string_view scenario_name);
 
 /// n log-spaced frequencies from `from_Hz` to `to_Hz` (n = 1: from_Hz).
 [[nodiscard]] std::vector<double> log_frequencies(double from_Hz, double to_Hz, int n);

@@ -130,8 +130,9 @@ struct RestLinearisationSettings {
   double scale_frequency_Hz = 2.0;
 };
 
-/// The loop linearised at rest: the noise-free scenario with r = 0 and no external force,
-/// after settle_s, with every input column above. `config` is the controller; absent
+/// The loop linearised at rest: the noise-free scenario with the reference held at its initial
+/// position (simulation.initial_position_m) and no external force, after settle_s, with every
+/// input column above. `config` is the controller; absent
 /// (nullptr), the open loop: the held voltage is the input and the command row is zero.
 /// Not linearised (with the reason) for a controller without state or a sliding-mode
 /// differentiator, as analyse_sampled_loop. Throws std::invalid_argument for rejected gains.

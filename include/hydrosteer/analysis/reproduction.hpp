@@ -14,6 +14,7 @@
 
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/feasibility.hpp"
+#include "hydrosteer/analysis/frequency_response.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/realistic_comparison.hpp"
 #include "hydrosteer/analysis/stability_report.hpp"
@@ -81,7 +82,32 @@ struct ReproductionSettings {
   std::optional<std::vector<control::ControllerConfig>> given_gains;
   /// The realistic-rig comparison (its own tuning protocol); nullopt: not run.
   std::optional<RealisticSettings> realistic = RealisticSettings{};
+  /// The frequency responses of the compared controllers (frequency_response_sweeps).
+  bool frequency_response = true;
 };
+
+/// The report's frequency responses (docs/frequency-response.md, "In the report"): tracking
+/// (closed-loop) and compliance (disturbance) of PID, ABC, ABSMC-DO and ARC-LESO at these
+/// amplitudes, noise off, on the paper's 4.2.1 rig (the tuned gains; ARC-LESO, which is not
+/// tuned there, with its defaults set for that rig: static valve, no latency) and on the
+/// realistic 4.2.1 rig (the realistic comparison's tuned gains).
+/// 0.25 % of the half stroke, 0.2 mm: 26 steps of the 16-bit A/D, and at 100 Hz a velocity
+/// of 0.13 m/s, half the valve's no-load 0.27 m/s (1 % would saturate every law above 50 Hz).
+inline constexpr double kReportTrackingAmplitude = 0.0025;
+/// 5 % of the stall force, 2.7 kN (2.7 times the paper's 4.2.3 force): the peak displacement
+/// of the stiffest loops is then some ten A/D steps.
+inline constexpr double kReportForceAmplitude = 0.05;
+struct FrequencyResponseSweep {
+  std::string rig;           ///< "paper" or "realistic"
+  std::string scenario;      ///< the scenario's name
+  std::string controller;    ///< "PID", "ABC", "ABSMC-DO", "ARC-LESO"
+  std::string gains_source;  ///< where the gains come from
+  FrequencyResponse closed_loop;
+  FrequencyResponse disturbance;
+};
+/// The requests the report's sweeps use (quick: 8 points, no refinement).
+[[nodiscard]] FrequencyResponseRequest report_sweep_request(ResponseKind what, bool quick,
+                                                            int threads);
 
 /// The records the runs need from files, loaded by the caller.
 struct ReproductionInputs {
@@ -128,9 +154,13 @@ struct Reproduction {
   std::vector<SensitivityRun> sensitivity;
   /// The comparison on the realistic rig (absent when settings.realistic is off).
   std::optional<RealisticComparison> realistic;
+  /// The frequency responses (empty when settings.frequency_response is off; the realistic
+  /// rig's only with the realistic comparison).
+  std::vector<FrequencyResponseSweep> frequency_responses;
 };
 
-/// progress(stage, done, total): stage is "tuning PID" etc., "runs", "sensitivity".
+/// progress(stage, done, total): stage is "tuning PID" etc., "runs", "sensitivity",
+/// "frequency responses".
 using ReproductionProgress = std::function<void(const std::string&, int, int)>;
 
 [[nodiscard]] Reproduction reproduce(const ReproductionSettings& settings,

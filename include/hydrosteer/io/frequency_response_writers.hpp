@@ -3,7 +3,8 @@
 /// The files of `hydrosteer freqresp` and of an exported linearised loop (formats only; the
 /// numbers come from analysis/frequency_response.hpp and analysis/linearised_loop.hpp).
 ///
-/// freqresp.json ("format": "hydrosteer-freqresp-1"):
+/// freqresp.json ("format": "hydrosteer-freqresp-1"; its text is
+/// analysis::frequency_response_json, which `reproduce`'s metrics.json embeds too):
 ///   {"format", "version", "git_commit", "scenario", "what", "excitation", "controller",
 ///    "control_period_s", "input": {"name", "unit", "rated"}, "output": {"name", "unit"},
 ///    "gain_unit", "zero_dB_gain", "zero_dB_is",
@@ -51,9 +52,6 @@ inline constexpr std::array<std::string_view, 16> kFrequencyResponseCsvColumns{
     "distortion",     "coherence",       "settled",            "refinement",
     "saturated_fraction", "input_amplitude", "output_amplitude", "settle_change"};
 
-/// freqresp.json's text for a response measured on `scenario_name`.
-[[nodiscard]] std::string frequency_response_json(const analysis::FrequencyResponse& response,
-                                                  std::string_view scenario_name);
 /// freqresp.csv's text.
 [[nodiscard]] std::string frequency_response_csv(const analysis::FrequencyResponse& response);
 
