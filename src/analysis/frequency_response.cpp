@@ -98,10 +98,11 @@ bool run_test_signal(const sim::Assembly& experiment, const control::AnyControll
                            s.sensors, s.actuator, s.simulation, &cvode::make_integrator);
   SampleObserver observer{kind, &simulator.plant(), sink, context};
   const auto drive = [&](auto& law) {
-    auto cursor = simulator.begin_run(law);
-    while (!observer.stop && simulator.advance_run(cursor, law, observer)) {
+    sim::Stepper stepper = simulator.begin_run(law);
+    while (!observer.stop && stepper.close_loop(law, observer) &&
+           stepper.advance() == sim::RunStatus::kCompleted) {
     }
-    return observer.stop || cursor.result.ok();
+    return observer.stop || stepper.result().ok();
   };
   if (held_input(kind)) {
     sim::OpenLoopVoltage open(sim::MultiSineReference{signal.components, 0.0},

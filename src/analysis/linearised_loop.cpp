@@ -156,16 +156,16 @@ void linearise_controller_at_rest(const sim::Assembly& rest, const sim::Assembly
     Map packer(excited, prototype);
     sim::Simulator simulator = excited.simulator();
     sim::NullObserver none;
-    auto cursor = simulator.begin_run(driver);
+    sim::Stepper stepper = simulator.begin_run(driver);
     do {
       typename Map::State z;
       if constexpr (std::is_same_v<decltype(driver), C>) {
-        z = packer.pack(cursor.state, simulator, driver);
+        z = packer.pack(stepper.state(), simulator, driver);
       } else {
-        z = packer.pack(cursor.state, simulator, prototype);
+        z = packer.pack(stepper.state(), simulator, prototype);
       }
       for (std::size_t i = 0; i < n; ++i) scale[i] = std::max(scale[i], std::abs(z[i]));
-    } while (simulator.advance_run(cursor, driver, none));
+    } while (stepper.close_loop(driver, none) && stepper.advance() == sim::RunStatus::kCompleted);
   };
   if constexpr (std::is_same_v<C, ZeroCommand>) {
     scan(excited.open_loop());
@@ -178,14 +178,15 @@ void linearise_controller_at_rest(const sim::Assembly& rest, const sim::Assembly
   sim::Simulator simulator = rest.simulator();
   C controller = prototype;
   sim::NullObserver none;
-  auto cursor = simulator.begin_run(controller);
-  while (cursor.next_tick < k && simulator.advance_run(cursor, controller, none)) {
+  sim::Stepper stepper = simulator.begin_run(controller);
+  while (stepper.tick() < k && stepper.close_loop(controller, none) &&
+         stepper.advance() == sim::RunStatus::kCompleted) {
   }
-  if (cursor.next_tick != k) {
+  if (stepper.tick() != k) {
     out.not_linearised_reason = "the loop at rest failed before its operating point";
     return;
   }
-  const auto z = map.pack(cursor.state, simulator, controller);
+  const auto z = map.pack(stepper.state(), simulator, controller);
 
   constexpr double kFloor = 1.0e-9;
   std::vector<double> steps(n);

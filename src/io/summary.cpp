@@ -44,8 +44,9 @@ nlohmann::json finite_or_null(double value) {
 }
 
 /// The step-response metrics of a smooth-step reference's run (analysis/step_response.hpp), from
-/// the true position of the trace; null for any other reference or without a trace.
-nlohmann::json step_response(const sim::Scenario& scenario, const RunOutcome& outcome) {
+/// the true position of the trace; null for any other reference or without a trace (and then
+/// not written: the summaries of other references keep their bytes).
+nlohmann::json step_response(const sim::Scenario& scenario, const analysis::RunOutcome& outcome) {
   const auto* step = std::get_if<sim::SmoothStepReference>(&scenario.reference);
   if (step == nullptr || scenario.open_loop || !outcome.trace || outcome.trace->rows() == 0) {
     return nullptr;
@@ -67,9 +68,19 @@ nlohmann::json step_response(const sim::Scenario& scenario, const RunOutcome& ou
 
 }  // namespace
 
+std::string describe_end(const sim::RunResult& r) {
+  if (r.ok()) return fmt::format("completed at t = {:g} s", r.stop_time_s);
+  const auto& x = r.final_state;
+  return fmt::format(
+      "run stopped at t = {:g} s: {}; state: position {:g} m, velocity {:g} m/s, p1 {:g} Pa, "
+      "p2 {:g} Pa, spool {:g} m, spool velocity {:g} m/s (the trace up to then is kept)",
+      r.stop_time_s, sim::to_string(r.status), x.position(), x.velocity(), x.pressure1(),
+      x.pressure2(), x.spool_position(), x.spool_velocity());
+}
+
 std::string settings_json(const sim::Scenario& scenario) { return settings(scenario).dump(2); }
 
-std::vector<std::string> run_warnings(const RunOutcome& outcome, const Preflight* preflight,
+std::vector<std::string> run_warnings(const analysis::RunOutcome& outcome, const analysis::Preflight* preflight,
                                       bool include_feasibility) {
   std::vector<std::string> warnings;
   if (include_feasibility && preflight != nullptr && preflight->assessed &&
@@ -95,8 +106,8 @@ std::vector<std::string> run_warnings(const RunOutcome& outcome, const Preflight
   return warnings;
 }
 
-std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcome,
-                         const Preflight* preflight) {
+std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutcome& outcome,
+                         const analysis::Preflight* preflight) {
   const auto& r = outcome.result;
   const auto& x = r.final_state;
   const analysis::TrackingMetrics& metrics = outcome.metrics.whole_run;
@@ -130,7 +141,9 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
        nlohmann::json::parse(analysis::tracking_metrics_json(outcome.metrics.whole_run))},
       {"after_transient",
        nlohmann::json::parse(analysis::tracking_metrics_json(outcome.metrics.after_transient))}};
-  out["step_response"] = step_response(scenario, outcome);
+  if (nlohmann::json step = step_response(scenario, outcome); !step.is_null()) {
+    out["step_response"] = std::move(step);
+  }
   out["warnings"] = run_warnings(outcome, preflight);
   if (preflight != nullptr) {
     out["feasibility"] = {{"assessed", preflight->assessed},
@@ -147,7 +160,7 @@ std::string summary_json(const sim::Scenario& scenario, const RunOutcome& outcom
 }
 
 void write_summary_json(const std::filesystem::path& file, const sim::Scenario& scenario,
-                        const RunOutcome& outcome, const Preflight* preflight) {
+                        const analysis::RunOutcome& outcome, const analysis::Preflight* preflight) {
   const std::string text = summary_json(scenario, outcome, preflight);
   std::ofstream out(file, std::ios::binary);
   out << text;

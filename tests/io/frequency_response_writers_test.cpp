@@ -139,7 +139,7 @@ namespace {
 
 // A smooth-step reference's summary carries the step-response metrics of the true position
 // (analysis::step_metrics, tested against analytic responses in tests/analysis); any other
-// reference has null there.
+// reference's summary has no step_response.
 TEST(Summary, AStepReferenceHasItsStepResponseMetrics) {
   sim::Scenario s;
   s.simulation.duration_s = 2.0;
@@ -161,7 +161,7 @@ TEST(Summary, AStepReferenceHasItsStepResponseMetrics) {
   EXPECT_TRUE(step["settled"].get<bool>());
   s.reference = sim::SineReference{};
   const auto sine = analysis::run(analysis::make_experiment(s), options);
-  EXPECT_TRUE(nlohmann::json::parse(summary_json(s, sine))["step_response"].is_null());
+  EXPECT_FALSE(nlohmann::json::parse(summary_json(s, sine)).contains("step_response"));
 }
 
 }  // namespace
