@@ -61,6 +61,8 @@ def draw_curve(axes, label, curve, colour):
         return
     f = [p["frequency_Hz"] for p in points]
     style_kw = {"linestyle": "--" if curve.get("linearised") else "-", "color": colour}
+    if any(finite(p.get("coherence")) for p in points):  # measured: the bins themselves
+        style_kw.update(marker=".", markersize=3, linewidth=0.5)
     magnitude, phase = axes[0], axes[1]
     magnitude.semilogx(f, [p["gain_dB"] for p in points], label=label, **style_kw)
     phase.semilogx(f, [p["phase_deg"] for p in points], **style_kw)
@@ -174,12 +176,18 @@ def step(file, out_dir):
     ax.set_title(f"step response ({data.get('scenario', '')})")
     ax.legend(**OUTSIDE_RIGHT)
     lines = []
+
+    def number(m, key, scale=1.0):
+        value = m.get(key)
+        return scale * value if finite(value) else float("nan")
+
     for run in data.get("runs", []):
         m = run.get("metrics", {})
-        lines.append(f"{run['label']}: rise {1e3 * m.get('rise_time_s', float('nan')):.4g} ms, "
-                     f"overshoot {m.get('overshoot_percent', float('nan')):.3g} %, settling (2 %) "
-                     f"{1e3 * m.get('settling_time_s', float('nan')):.4g} ms, steady-state error "
-                     f"{1e6 * m.get('steady_state_error_m', float('nan')):.3g} um")
+        lines.append(f"{run['label']}: rise {number(m, 'rise_time_s', 1e3):.4g} ms, "
+                     f"overshoot {number(m, 'overshoot_percent'):.3g} %, settling (2 %) "
+                     f"{number(m, 'settling_time_s', 1e3):.4g} ms, steady-state error "
+                     f"{number(m, 'steady_state_error_m', 1e6):.3g} um"
+                     + ("" if m.get("settled", True) else " (not settled within the run)"))
     fig.text(0.0, -0.02, "\n".join(lines), ha="left", va="top", fontsize=6.5)
     os.makedirs(out_dir, exist_ok=True)
     paths = [os.path.join(out_dir, "step.png"), os.path.join(out_dir, "step.svg")]

@@ -53,6 +53,7 @@ void register_run(CLI::App& app);        // cmd_run.cpp (real-time runtime)
 void register_ctl(CLI::App& app);        // cmd_ctl.cpp (control socket client)
 void register_plot(CLI::App& app);       // cmd_plot.cpp (figure of one run)
 void register_compare(CLI::App& app);    // cmd_plot.cpp (table and figure of several runs)
+void register_freqresp(CLI::App& app);   // cmd_freqresp.cpp (frequency and step response)
 /// Registers `campaign` (cmd_campaign.cpp); `campaign report` and `campaign replay` add
 /// themselves to it via app.get_subcommand("campaign"), so register_campaign comes first.
 void register_campaign(CLI::App& app);

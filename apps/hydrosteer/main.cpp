@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_ctl(app);
   hydrosteer::cli::register_plot(app);
   hydrosteer::cli::register_compare(app);
+  hydrosteer::cli::register_freqresp(app);
   hydrosteer::cli::register_campaign(app);  // before any `campaign <sub>` registration
   hydrosteer::cli::register_campaign_report(app);
 

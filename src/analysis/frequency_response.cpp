@@ -306,6 +306,7 @@ std::optional<ResponseKind> parse_response_kind(std::string_view name) noexcept 
 }
 
 std::string_view to_string(Excitation excitation) noexcept {
+  if (excitation == Excitation::kMeasuredH1) return "measured-h1";
   return kExcitationNames[static_cast<std::size_t>(excitation)];
 }
 
@@ -353,7 +354,31 @@ std::vector<double> log_frequencies(double from_Hz, double to_Hz, int n) {
   return f;
 }
 
-std::vector<std::string> validate(const FrequencyResponseRequest& r, const sim::Scenario& scenario) {
+FrequencyRange default_frequency_range(ResponseKind kind, double control_period_s) {
+  FrequencyRange range;
+  switch (kind) {
+    case ResponseKind::kValve: range = {1.0, 200.0}; break;
+    case ResponseKind::kActuator: range = {5.0, 400.0}; break;
+    case ResponseKind::kClosedLoop: range = {0.5, 100.0}; break;
+    case ResponseKind::kDisturbance: range = {0.5, 200.0}; break;
+  }
+  range.to_Hz = std::min(range.to_Hz, 0.4 / control_period_s);
+  range.from_Hz = std::min(range.from_Hz, range.to_Hz);
+  return range;
+}
+
+FrequencyResponseRequest with_default_range(FrequencyResponseRequest request,
+                                            double control_period_s) {
+  const FrequencyRange range = default_frequency_range(request.what, control_period_s);
+  if (std::isnan(request.from_Hz)) request.from_Hz = range.from_Hz;
+  if (std::isnan(request.to_Hz)) request.to_Hz = range.to_Hz;
+  return request;
+}
+
+std::vector<std::string> validate(const FrequencyResponseRequest& request,
+                                  const sim::Scenario& scenario) {
+  const FrequencyResponseRequest r =
+      with_default_range(request, scenario.simulation.control_period_s);
   std::vector<std::string> errors;
   const double period = scenario.simulation.control_period_s;
   const double top = 0.4 / period;
@@ -388,6 +413,9 @@ std::vector<std::string> validate(const FrequencyResponseRequest& r, const sim::
           "fewer points or a higher --from",
           r.points, r.from_Hz, period_s));
     }
+  }
+  if (r.excitation == Excitation::kMeasuredH1) {
+    errors.emplace_back("excitation measured-h1: an estimate from data (--log), not a simulation");
   }
   if (r.stepped.max_blocks < 2 || r.stepped.max_blocks > 1000) {
     errors.emplace_back("max_blocks: must lie in [2, 1000]");
@@ -638,7 +666,9 @@ void compare_linearised(FrequencyResponse& out, const ResponseSignals& signals,
 
 FrequencyResponse measure_frequency_response(const sim::Assembly& experiment,
                                              const control::ControllerConfig* config,
-                                             const FrequencyResponseRequest& request) {
+                                             const FrequencyResponseRequest& given) {
+  const FrequencyResponseRequest request =
+      with_default_range(given, experiment.scenario().simulation.control_period_s);
   if (const auto errors = validate(request, experiment.scenario()); !errors.empty()) {
     throw std::invalid_argument(errors.front());
   }

@@ -126,7 +126,7 @@ SpectralEstimate estimate_h1(std::span<const double> input, std::span<const doub
     }
     p.settled = suu[k] >= settings.excited_fraction * largest;
     p.blocks = out.segments;
-    out.points.push_back(p);
+    if (p.settled || !settings.excited_only) out.points.push_back(p);
   }
   return out;
 }

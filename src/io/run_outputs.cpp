@@ -159,4 +159,48 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
   return files;
 }
 
+std::vector<std::filesystem::path> write_output_set(const std::filesystem::path& directory,
+                                                    const std::vector<OutputFile>& outputs) {
+  std::vector<std::string> names;
+  for (const auto& o : outputs) names.push_back(o.file_name);
+  check_output_directory(directory, names);
+  std::vector<std::filesystem::path> created;
+  for (const auto& d : missing_directories(directory)) {
+    std::error_code ec;
+    std::filesystem::create_directory(d, ec);
+    if (ec) {
+      remove_created(created);
+      throw OutputError(fmt::format("cannot create directory {}: {}", d.string(), ec.message()));
+    }
+    created.push_back(d);
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& name : names) files.push_back(directory / name);
+  try {
+    AtomicFileSet set;
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      const auto temporary = set.add(files[i]);
+      try {
+        outputs[i].write(temporary);
+      } catch (const OutputError& e) {
+        throw OutputError(with_destination(e.what(), temporary, files[i]));
+      }
+    }
+    set.commit();
+  } catch (...) {
+    remove_created(created);
+    throw;
+  }
+  return files;
+}
+
+OutputFile text_output(std::string file_name, std::string text) {
+  return {std::move(file_name), [text = std::move(text)](const std::filesystem::path& f) {
+            std::ofstream out(f, std::ios::binary);
+            out << text;
+            out.close();
+            if (!out) throw OutputError(fmt::format("cannot write {}", f.string()));
+          }};
+}
+
 }  // namespace hydrosteer::io

@@ -79,7 +79,9 @@ inline constexpr std::array<std::string_view, 4> kResponseKindNames{"valve", "ac
 [[nodiscard]] std::string_view to_string(ResponseKind kind) noexcept;
 [[nodiscard]] std::optional<ResponseKind> parse_response_kind(std::string_view name) noexcept;
 
-enum class Excitation { kSteppedSine, kMultisine };
+/// How the response was measured: the two test signals of the simulation (the names
+/// `--excitation` takes), or an estimate from measured data (analysis/spectral_estimate.hpp).
+enum class Excitation { kSteppedSine, kMultisine, kMeasuredH1 };
 inline constexpr std::array<std::string_view, 2> kExcitationNames{"stepped-sine", "multisine"};
 [[nodiscard]] std::string_view to_string(Excitation excitation) noexcept;
 [[nodiscard]] std::optional<Excitation> parse_excitation(std::string_view name) noexcept;
@@ -120,9 +122,10 @@ struct FrequencyResponseRequest {
   ResponseKind what = ResponseKind::kClosedLoop;
   Excitation excitation = Excitation::kSteppedSine;
   std::vector<double> amplitudes{0.05};  ///< fractions of the rated input, each in (0, 1]
-  double from_Hz = 0.5;
-  double to_Hz = 50.0;
-  int points = 40;                       ///< log-spaced from from_Hz to to_Hz
+  /// The range, log-spaced; NaN: the kind's default_frequency_range.
+  double from_Hz = std::numeric_limits<double>::quiet_NaN();
+  double to_Hz = std::numeric_limits<double>::quiet_NaN();
+  int points = 40;
   SteppedSineSettings stepped;
   MultisineSettings multisine;
   /// The scenario's sensor noise. Off by default: the response is the deterministic loop's
@@ -139,6 +142,18 @@ struct FrequencyResponseRequest {
   int threads = 0;                       ///< 0: one per hardware thread
   std::string label;                     ///< curve label prefix (e.g. the controller's name)
 };
+
+/// The range a kind is swept over by default: valve 1-200 Hz (the Table 1 spool's 24 Hz and a
+/// decade above), actuator 5-400 Hz (the 122 Hz hydraulic resonance), closed-loop 0.5-100 Hz,
+/// disturbance 0.5-200 Hz (past the resonance); the top at most 0.4 / T.
+struct FrequencyRange {
+  double from_Hz = 0.0;
+  double to_Hz = 0.0;
+};
+[[nodiscard]] FrequencyRange default_frequency_range(ResponseKind kind, double control_period_s);
+/// The request with a NaN from_Hz or to_Hz replaced by the kind's default.
+[[nodiscard]] FrequencyResponseRequest with_default_range(FrequencyResponseRequest request,
+                                                          double control_period_s);
 
 /// Every rule the request must satisfy on this scenario (option name and what would be valid),
 /// or empty. The frequency range must lie in (0, 0.4 / T] (above, a stepped sine has fewer

@@ -30,7 +30,10 @@ struct SpectralSettings {
   /// (at half overlap) and at least 256 samples.
   int segment_samples = 0;
   double overlap = 0.5;             ///< fraction of a segment shared with the next, [0, 0.9]
-  double excited_fraction = 1e-3;   ///< input power, relative to the largest bin's
+  /// Input power, relative to the largest bin's, that counts as excited: 1e-6 (60 dB down)
+  /// keeps rig A's small 17 and 41 Hz lines and drops the window's leakage between lines.
+  double excited_fraction = 1e-6;
+  bool excited_only = true;         ///< keep the excited bins only (the others are noise)
   double from_Hz = 0.0;             ///< bins kept: [from_Hz, to_Hz] (to_Hz 0: the Nyquist)
   double to_Hz = 0.0;
 };
@@ -40,7 +43,8 @@ struct SpectralEstimate {
   int segment_samples = 0;
   int segments = 0;
   double resolution_Hz = 0.0;
-  /// One point per bin: response (H1), coherence; distortion NaN; settled = excited.
+  /// One point per bin (per excited bin with excited_only): response (H1), coherence;
+  /// distortion NaN; settled = excited.
   std::vector<ResponsePoint> points;
 };
 

@@ -12,6 +12,7 @@
 /// is run or written: no file, exit code 2.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,20 @@ struct ExtraOutput {
   std::string file_name;
   std::string content;
 };
+
+/// One file of an output set written by `write`, given the temporary path to write to.
+struct OutputFile {
+  std::string file_name;
+  std::function<void(const std::filesystem::path&)> write;
+};
+
+/// Writes `files` into `directory` as one all-or-nothing set, as write_run_outputs does (checks
+/// the directory first, creates it if needed and removes what it created on failure); returns
+/// their paths. A text file's writer may throw io::OutputError or std::exception.
+std::vector<std::filesystem::path> write_output_set(const std::filesystem::path& directory,
+                                                    const std::vector<OutputFile>& files);
+/// An OutputFile whose content is `text`.
+[[nodiscard]] OutputFile text_output(std::string file_name, std::string text);
 
 /// trace.csv, trace.mat, summary.json.
 [[nodiscard]] const std::vector<std::string>& run_output_names();
