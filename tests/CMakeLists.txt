@@ -35,6 +35,8 @@ add_subdirectory(app)       # the pipelines (simulate's run path)
 add_subdirectory(bit_identity)  # shipped scenarios and reproduce --quick: the golden bytes
 add_subdirectory(rt)
 add_subdirectory(plot)  # `hydrosteer plot` and `compare` through the binary
+add_subdirectory(octave)  # Octave reads the exported models and trace.mat (margin, bode)
+add_subdirectory(freqresp)  # `hydrosteer freqresp` through the binary
 add_subdirectory(campaign_report)  # `hydrosteer campaign report` on synthetic databases
 add_subdirectory(layering)  # include order of the layers, and the install/consumer test
 add_subdirectory(install)   # the installed CLI (and Python module) run from a scratch prefix

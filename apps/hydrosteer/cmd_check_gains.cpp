@@ -19,7 +19,10 @@
 #include "hydrosteer/analysis/stability_report.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/analysis/linearised_loop.hpp"
+#include "hydrosteer/io/frequency_response_writers.hpp"
 #include "hydrosteer/io/gains_file.hpp"
+#include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/app/simulate.hpp"
 
 namespace hydrosteer::cli {
@@ -56,7 +59,22 @@ struct CheckGainsOptions {
   std::array<double, std::size(kOverrides)> values{};
   double rate = 0.0;
   analysis::CertificateOptions certificate;
+  std::string export_dir;
 };
+
+/// check gains --export-model: the worst-margin point's linearised loop, as one file set.
+void export_model(const analysis::GainCertificate& c, const std::string& dir) {
+  const analysis::LinearisedLoop loop = analysis::worst_margin_loop(c.sampled);
+  if (!loop.linearised) {
+    std::cerr << "error: --export-model: " << loop.not_linearised_reason << "\n";
+    finish(kExitInvalidInput);
+  }
+  const auto files = io::write_output_set(
+      dir, {{"linearised_loop.mat",
+             [&](const std::filesystem::path& f) { io::write_linearised_loop_mat(f, loop); }},
+            io::text_output("linearised_loop.json", io::linearised_loop_json(loop))});
+  for (const auto& f : files) std::cout << "wrote " << f.string() << "\n";
+}
 
 }  // namespace
 
@@ -97,6 +115,10 @@ void register_check_gains(CLI::App& app) {
                   "Added delay (whole control periods) the sampled loop must tolerate")
       ->capture_default_str()
       ->check(CLI::Range(0, 20));
+  cmd->add_option("--export-model", o->export_dir,
+                  "Write the linearised loop at the operating point with the smallest gain "
+                  "margin as DIR/linearised_loop.mat and .json (A, B, C, D, Ts, names; "
+                  "docs/frequency-response.md)");
   cmd->add_option("--operating-points", o->certificate.sampled.operating_points,
                   "Instants of the noise-free run at which the loop is linearised")
       ->capture_default_str()
@@ -145,15 +167,23 @@ void register_check_gains(CLI::App& app) {
     }
     if (overridden) source += ", with command-line overrides";
     if (rate_option->count() > 0) o->certificate.disturbance_rate_bound_m_per_s4 = o->rate;
+    o->certificate.sampled.keep_jacobians = !o->export_dir.empty();
     try {
+      if (!o->export_dir.empty()) {
+        io::check_output_directory(o->export_dir, {"linearised_loop.mat", "linearised_loop.json"});
+      }
       const analysis::Experiment experiment = analysis::make_experiment(scenario, inputs);
       const analysis::GainCertificate c =
           analysis::certify_gains(experiment, scenario.controller, source, o->certificate);
       std::cout << c.text;
+      if (!o->export_dir.empty()) export_model(c, o->export_dir);
       finish(c.result == analysis::Verdict::kPass  ? kExitOk
              : c.result == analysis::Verdict::kFail ? kExitRunFailed
                                                     : kExitNotChecked);
     } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      finish(kExitInvalidInput);
+    } catch (const io::OutputError& e) {
       std::cerr << "error: " << e.what() << "\n";
       finish(kExitInvalidInput);
     }

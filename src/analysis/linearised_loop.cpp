@@ -451,6 +451,7 @@ LinearisedLoop worst_margin_loop(const SampledLoopAnalysis& analysis) {
       "of the noise-free run, t = {:g} s",
       analysis.points[worst].gain_margin_upper_dB, out.tick, out.time_s);
   out.held_switching = analysis.held_switching;
+  out.gain_margin_dB = analysis.points[worst].gain_margin_upper_dB;
   return out;
 }
 

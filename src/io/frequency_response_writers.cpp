@@ -88,7 +88,8 @@ std::string linearised_loop_json(const analysis::LinearisedLoop& loop) {
                             {"time_s", loop.time_s},
                             {"description", loop.operating_point},
                             {"held_switching", loop.held_switching},
-                            {"command_saturated", loop.command_saturated}};
+                            {"command_saturated", loop.command_saturated},
+                            {"gain_margin_dB", number(loop.gain_margin_dB)}};
   out["closed_loop"] = system_json(loop.closed_loop);
   out["open_loop_at_command"] = system_json(loop.open_loop_at_command);
   return out.dump(2) + "\n";
@@ -104,7 +105,8 @@ void write_linearised_loop_mat(const std::filesystem::path& file,
                          {"time_s", detail::MatRow{loop.time_s}},
                          {"description", loop.operating_point},
                          {"held_switching", loop.held_switching},
-                         {"command_saturated", loop.command_saturated}}},
+                         {"command_saturated", loop.command_saturated},
+                         {"gain_margin_dB", detail::MatRow{loop.gain_margin_dB}}}},
       {"hydrosteer", detail::MatStruct{{"version", std::string(hydrosteer::version())},
                                        {"git_commit", std::string(hydrosteer::git_commit())}}}};
   detail::write_mat_file(file, version, variables);

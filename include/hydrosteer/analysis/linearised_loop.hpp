@@ -76,6 +76,9 @@ struct LinearisedLoop {
   std::string operating_point;     ///< what the point is ("rest at the centre", "check gains' worst point")
   std::string held_switching;      ///< a discontinuous term held while differencing, if any
   bool command_saturated = false;
+  /// worst_margin_loop: the sampled-loop analysis' upper gain margin at this point (the number
+  /// `check gains` prints), dB; NaN otherwise.
+  double gain_margin_dB = std::numeric_limits<double>::quiet_NaN();
   StateSpaceModel closed_loop;
   StateSpaceModel open_loop_at_command;
 };

@@ -30,7 +30,8 @@
 /// `closed_loop` and `open_loop_at_command` (analysis/linearised_loop.hpp), each with
 /// A, B, C, D (matrices; JSON: arrays of rows), Ts (s), state_names, input_names and
 /// output_names (MAT: n x 1 cell arrays of char), and `operating_point` (tick, time_s,
-/// description, held_switching, command_saturated). In MATLAB or Octave:
+/// description, held_switching, command_saturated, gain_margin_dB: check gains' margin at
+/// that point, NaN/null for a rest point). In MATLAB or Octave:
 ///   m = load('linearised_loop.mat'); s = m.closed_loop;
 ///   sys = ss(s.A, s.B, s.C, s.D, s.Ts, 'StateName', s.state_names, ...
 ///            'InputName', s.input_names, 'OutputName', s.output_names);

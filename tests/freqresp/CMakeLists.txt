@@ -1,0 +1,15 @@
+# `hydrosteer freqresp` through the binary (check_freqresp_cli.py says what each case checks).
+if(TARGET hydrosteer_cli)
+  # The rig logs live beside the source tree (/work/shared/rigdata on the development machine).
+  set(_rigdata ${PROJECT_SOURCE_DIR}/../shared/rigdata)
+  if(NOT EXISTS ${_rigdata})
+    set(_rigdata ${PROJECT_SOURCE_DIR}/../../shared/rigdata)
+  endif()
+  foreach(case valve rig_log refused)
+    add_test(NAME freqresp.cli_${case}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_freqresp_cli.py
+                     $<TARGET_FILE:hydrosteer_cli> ${CMAKE_CURRENT_BINARY_DIR}/work ${case}
+                     ${_rigdata})
+    set_tests_properties(freqresp.cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endforeach()
+endif()
