@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "hydrosteer/analysis/batch.hpp"
+#include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/frequency_response.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/gains_file.hpp"
@@ -160,6 +162,95 @@ py::dict feasibility_dict(const analysis::Preflight& checks) {
   return d;
 }
 
+/// A response curve as numpy arrays (one per point field) and its features.
+py::dict curve_dict(const analysis::ResponseCurve& c) {
+  const std::size_t n = c.points.size();
+  const auto array = [&](auto field) {
+    py::array_t<double> a(static_cast<py::ssize_t>(n));
+    auto v = a.mutable_unchecked<1>();
+    for (std::size_t i = 0; i < n; ++i) v(static_cast<py::ssize_t>(i)) = field(c.points[i]);
+    return a;
+  };
+  py::dict d;
+  d["label"] = c.label;
+  d["amplitude_fraction"] = c.linearised ? std::nan("") : c.amplitude_fraction;
+  d["linearised"] = c.linearised;
+  d["frequency_Hz"] = array([](const auto& p) { return p.frequency_Hz; });
+  d["gain"] = array([](const auto& p) { return p.gain; });
+  d["gain_dB"] = array([](const auto& p) { return p.gain_dB; });
+  d["phase_deg"] = array([](const auto& p) { return p.phase_deg; });
+  d["distortion"] = array([](const auto& p) { return p.distortion; });
+  d["coherence"] = array([](const auto& p) { return p.coherence; });
+  d["settled"] = array([](const auto& p) { return p.settled ? 1.0 : 0.0; });
+  const auto& f = c.features;
+  d["features"] = py::dict(
+      py::arg("low_frequency_gain_dB") = f.low_frequency_gain_dB,
+      py::arg("minus_3dB_Hz") = f.minus_3dB_Hz, py::arg("minus_90deg_Hz") = f.minus_90deg_Hz,
+      py::arg("peak_gain_dB") = f.peak_gain_dB, py::arg("peak_Hz") = f.peak_Hz,
+      py::arg("resonance_peak_dB") = f.resonance_peak_dB,
+      py::arg("natural_frequency_Hz") = f.natural_frequency_Hz,
+      py::arg("damping_ratio") = f.damping_ratio);
+  return d;
+}
+
+/// analysis::measure_frequency_response on a loaded scenario (freqresp's sweep without files).
+py::dict frequency_response(const LoadedScenario& loaded, const std::string& what,
+                            const std::vector<double>& amplitudes, double from_Hz, double to_Hz,
+                            int points, const std::string& excitation,
+                            const std::string& controller, bool noise, bool refine, int threads) {
+  analysis::FrequencyResponseRequest q;
+  const auto kind = analysis::parse_response_kind(what);
+  const auto signal = analysis::parse_excitation(excitation);
+  if (!kind) throw io::InputError({}, "what", "'" + what + "': valve, actuator, closed-loop or disturbance");
+  if (!signal) throw io::InputError({}, "excitation", "'" + excitation + "': stepped-sine or multisine");
+  q.what = *kind;
+  q.excitation = *signal;
+  q.amplitudes = amplitudes;
+  q.from_Hz = from_Hz;
+  q.to_Hz = to_Hz;
+  q.points = points;
+  q.measurement_noise = noise;
+  q.refine_crossings = refine;
+  q.threads = threads;
+  sim::Scenario scenario = loaded.scenario;
+  if (!controller.empty()) io::override_controller(scenario, controller);
+  if (const auto errors = analysis::validate(q, scenario); !errors.empty()) {
+    throw io::InputError({}, "", errors.front());
+  }
+  analysis::FrequencyResponse r;
+  {
+    const py::gil_scoped_release release;
+    r = analysis::measure_frequency_response(analysis::make_experiment(scenario, loaded.inputs),
+                                             nullptr, q);
+  }
+  py::dict d;
+  d["what"] = std::string(analysis::to_string(r.what));
+  d["excitation"] = std::string(analysis::to_string(r.excitation));
+  d["controller"] = r.controller;
+  d["input"] = r.signals.input;
+  d["output"] = r.signals.output;
+  d["gain_unit"] = r.signals.gain_unit;
+  d["rated_input"] = r.signals.rated_input;
+  d["zero_dB_gain"] = r.signals.reference_gain;
+  py::list curves;
+  for (const auto& c : r.curves) curves.append(curve_dict(c));
+  d["curves"] = curves;
+  d["linearised"] = r.linearised_curve ? py::object(curve_dict(*r.linearised_curve)) : py::none();
+  d["linear_max_gain_difference_dB"] = r.linear_max_gain_difference_dB;
+  d["linear_max_phase_difference_deg"] = r.linear_max_phase_difference_deg;
+  py::list effects;
+  for (const auto& e : r.amplitude_effects) {
+    effects.append(py::dict(py::arg("label") = e.label,
+                            py::arg("max_gain_change_dB") = e.max_gain_change_dB,
+                            py::arg("minus_3dB_shift_percent") = e.minus_3dB_shift_percent,
+                            py::arg("minus_90deg_shift_percent") = e.minus_90deg_shift_percent));
+  }
+  d["amplitude_effects"] = effects;
+  d["notes"] = r.notes;
+  d["json"] = analysis::frequency_response_json(r, scenario.name);
+  return d;
+}
+
 }  // namespace
 }  // namespace hydrosteer::python
 
@@ -254,6 +345,11 @@ PYBIND11_MODULE(_hydrosteer, m) {
   });
   m.def("run_batch", &execute_batch, py::arg("requests"), py::arg("threads") = 0,
         "Runs every request on analysis::run_batch's workers with the GIL released");
+  m.def("freqresp", &frequency_response, py::arg("scenario"), py::arg("what"),
+        py::arg("amplitudes"), py::arg("from_Hz"), py::arg("to_Hz"), py::arg("points"),
+        py::arg("excitation"), py::arg("controller"), py::arg("noise"), py::arg("refine"),
+        py::arg("threads"),
+        "analysis::measure_frequency_response with the GIL released (hydrosteer.freqresp)");
   m.def("check", [](const LoadedScenario& s) {
     return feasibility_dict(app::preflight(s.scenario, s.inputs));
   });

@@ -19,7 +19,7 @@ from ._hydrosteer import (InputError, Scenario, __version__, builtin_scenarios,
                           controller_types, git_commit)
 from . import _hydrosteer as _core
 
-__all__ = ["InputError", "Scenario", "Result", "load", "run", "run_batch", "check",
+__all__ = ["InputError", "Scenario", "Result", "load", "run", "run_batch", "check", "freqresp",
            "builtin_scenarios", "controller_types", "unit_of", "__version__", "git_commit"]
 
 
@@ -154,6 +154,13 @@ class Result:
         """The same document `simulate` writes as summary.json."""
         return json.loads(self._record.summary_json())
 
+    @functools.cached_property
+    def step_response(self):
+        """For a smooth_step reference: rise time (10-90 %), overshoot, 2 % settling time,
+        steady-state error ... (summary.json's step_response, analysis/step_response.hpp);
+        None for any other reference."""
+        return self.summary.get("step_response")
+
     def __repr__(self):
         return (f"<hydrosteer.Result {self.controller} {self.status}: "
                 f"rmse {self.metrics['rmse_m']:.4g} m>")
@@ -194,3 +201,25 @@ def check(scenario, overrides=None):
     """The feasibility of the scenario's reference for its plant, as `hydrosteer check`
     assesses it: {"assessed", "feasible", "findings": [...], utilisations and capabilities}."""
     return _core.check(load(scenario, overrides))
+
+
+def freqresp(source, what="closed-loop", amplitudes=(0.05,), *, controller=None, overrides=None,
+             from_Hz=None, to_Hz=None, points=40, excitation="stepped-sine", noise=False,
+             refine=True, threads=0):
+    """The frequency response of a scenario, as `hydrosteer freqresp` measures it
+    (docs/frequency-response.md), without files.
+
+    `what`: "valve", "actuator", "closed-loop" or "disturbance"; `amplitudes`: fractions of the
+    rated input (valve range, half stroke, stall force), one curve each; `from_Hz`/`to_Hz`:
+    the range (None: the kind's default); `controller`: a type whose paper gains replace the
+    scenario's. Returns a dict: "curves" (one per amplitude) and "linearised" (the linearised
+    loop at rest, or None), each with numpy arrays "frequency_Hz", "gain", "gain_dB",
+    "phase_deg", "distortion", "coherence", "settled" and a "features" dict ("minus_3dB_Hz",
+    "minus_90deg_Hz", "resonance_peak_dB", "peak_Hz", ...); "amplitude_effects", "notes", and
+    "json" (freqresp.json's text). Raises InputError for a bad request or scenario."""
+    scenario = load(source, overrides)
+    nan = float("nan")
+    return _core.freqresp(scenario, what, [float(a) for a in amplitudes],
+                          nan if from_Hz is None else float(from_Hz),
+                          nan if to_Hz is None else float(to_Hz), int(points), excitation,
+                          controller or "", bool(noise), bool(refine), int(threads))
