@@ -1019,7 +1019,8 @@ class Report:
                 check = (f"{fmt(lin['max_gain_difference_dB'], 2)} / "
                          f"{fmt(lin['max_phase_difference_deg'], 2)}"
                          if lin["available"] else "n/a: " + lin["reason"])
-                peak = 10 ** (d["peak_gain_dB"] / 20) * 1e9 if d["peak_gain_dB"] is not None else None
+                peak = (10 ** (d["peak_gain_dB"] / 20) * 1e9
+                        if d["peak_gain_dB"] is not None and abs(d["peak_gain_dB"]) < 400 else None)
                 self.w(f"| {w['controller']} | {w['gains_source']} | {fmt(t['minus_3dB_Hz'])} | "
                        f"{fmt(t['minus_90deg_Hz'])} | {fmt(t['resonance_peak_dB'], 2)} | "
                        f"{fmt(peak)} | {fmt(d['peak_Hz'])} | {check} |")

@@ -467,11 +467,13 @@ ResponseFeatures response_features(const std::vector<ResponsePoint>& points, boo
     const double y0 = points[top - 1].gain_dB, y1 = points[top].gain_dB, y2 = points[top + 1].gain_dB;
     const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1);
     const double curvature = (d12 - d01) / (x2 - x0);
-    if (curvature < 0.0) {
+    if (x0 < x1 && x1 < x2 && std::isfinite(curvature) && curvature < 0.0) {
       const double x = 0.5 * (x0 + x1) - d01 / (2.0 * curvature);
-      if (x > x0 && x < x2) {
+      const double y = y0 + d01 * (x - x0) + curvature * (x - x0) * (x - x1);
+      // Within the bracket, and never more than the rise from the neighbours allows.
+      if (x > x0 && x < x2 && y >= y1 && y <= y1 + std::max(y1 - y0, y1 - y2)) {
         f.peak_Hz = std::exp(x);
-        f.peak_gain_dB = y1 + d01 * (x - x1) + curvature * (x - x0) * (x - x1);
+        f.peak_gain_dB = y;
       }
     }
   }
@@ -494,7 +496,11 @@ void refine(std::vector<ResponsePoint>& points, const SweepContext& c, double re
     p.refinement = true;
     const auto at = std::lower_bound(points.begin(), points.end(), p.frequency_Hz,
                                      [](const ResponsePoint& q, double x) { return q.frequency_Hz < x; });
-    if (at != points.end() && at->frequency_Hz == p.frequency_Hz) return false;  // no new point
+    // A frequency the plan moved onto (or next to) an existing point adds nothing.
+    const auto near = [&](std::vector<ResponsePoint>::iterator q) {
+      return std::abs(q->frequency_Hz / p.frequency_Hz - 1.0) < 1e-7;
+    };
+    if ((at != points.end() && near(at)) || (at != points.begin() && near(at - 1))) return false;
     points.insert(at, p);
     finish_points(points, reference_gain);
     return true;
@@ -655,9 +661,11 @@ void compare_linearised(FrequencyResponse& out, const ResponseSignals& signals,
     if (first.points[i].frequency_Hz > limit * (1.0 + 1e-12)) break;
     out.linear_max_gain_difference_dB = std::max(
         out.linear_max_gain_difference_dB, std::abs(first.points[i].gain_dB - curve.points[i].gain_dB));
+    // Phases compared modulo a turn: the two curves are unwrapped separately.
+    const double phase = first.points[i].phase_deg - curve.points[i].phase_deg;
     out.linear_max_phase_difference_deg =
         std::max(out.linear_max_phase_difference_deg,
-                 std::abs(first.points[i].phase_deg - curve.points[i].phase_deg));
+                 std::abs(phase - 360.0 * std::round(phase / 360.0)));
   }
   out.linearised_curve = std::move(curve);
 }

@@ -141,8 +141,13 @@ FrequencyResponseRequest report_sweep_request(ResponseKind what, bool quick, int
                                                      : kReportTrackingAmplitude};
   q.from_Hz = 0.5;
   q.to_Hz = what == ResponseKind::kDisturbance ? 200.0 : 100.0;  // past the 122 Hz resonance
-  q.points = quick ? 8 : 40;
+  q.points = quick ? 8 : 30;
   q.refine_crossings = !quick;
+  // A point that has not settled after 8 blocks (noise-free: a limit cycle, adaptation still
+  // moving, a quantisation floor) is flagged rather than run to 20: it halves the report's
+  // sweeps (measured for the 16 sweeps with default gains: 28.2 s of CPU with 40 points and 20
+  // blocks, 11.4 s with 30 and 8).
+  q.stepped.max_blocks = 8;
   q.threads = threads;
   return q;
 }
