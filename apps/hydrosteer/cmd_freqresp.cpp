@@ -8,7 +8,7 @@
 
 #include "commands.hpp"
 #include "hydrosteer/app/freqresp.hpp"
-#include "python_script.hpp"
+#include "script_options.hpp"
 
 namespace hydrosteer::cli {
 
@@ -19,7 +19,7 @@ struct FreqrespOptions {
   std::string what = "closed-loop", excitation = "stepped-sine", out = "out/freqresp";
   std::vector<std::string> overlays;
   bool noise = false, no_refine = false, mat73 = false, no_plot = false;
-  PythonScripts scripts;
+  app::PythonScripts scripts;
 };
 }  // namespace
 
@@ -34,16 +34,16 @@ void register_freqresp(CLI::App& app) {
       "rated input, with the linearised loop beside; or H1 and coherence of a rig log (--log); "
       "or a step test (--step). Writes DIR/freqresp.json, freqresp.csv, linearised_loop.mat/"
       ".json and bode.png/.svg (docs/frequency-response.md).");
-  add_scenario_options(*cmd, o->request.config, o->sets);
-  cmd->add_option("--rig", o->request.config, "With --log: the rig's model (a scenario) to lay over it");
+  add_scenario_options(*cmd, o->request.scenario.config, o->sets);
+  cmd->add_option("--rig", o->request.scenario.config, "With --log: the rig's model (a scenario) to lay over it");
   cmd->add_option("--what", o->what, "valve | actuator | closed-loop | disturbance")
       ->check(CLI::IsMember(std::vector<std::string>(analysis::kResponseKindNames.begin(),
                                                      analysis::kResponseKindNames.end())))
       ->capture_default_str();
-  cmd->add_option("--controller", o->request.controller,
+  cmd->add_option("--controller", o->request.scenario.controller,
                   fmt::format("Replace the scenario's controller by this type with the paper's "
                               "gains: {}", fmt::join(io::controller_type_names(), ", ")));
-  cmd->add_option("--gains", o->request.gains_file, "Gains JSON as tune and reproduce write it");
+  cmd->add_option("--gains", o->request.scenario.gains_file, "Gains JSON as tune and reproduce write it");
   cmd->add_option("--amplitude", q.amplitudes,
                   "Fractions of the rated input (valve range, half stroke, stall force); several "
                   "give several curves, e.g. 0.05 0.25 0.9")
@@ -68,7 +68,7 @@ void register_freqresp(CLI::App& app) {
   cmd->add_flag("--mat73", o->mat73, "linearised_loop.mat as MATLAB 7.3 instead of v5");
   cmd->add_flag("--no-plot", o->no_plot, "Write the data only (no Python)");
   add_python_options(cmd, o->scripts);
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
   cmd->callback([o] {
     app::FreqrespRequest& r = o->request;
     r.measurement.what = *analysis::parse_response_kind(o->what);
@@ -77,21 +77,17 @@ void register_freqresp(CLI::App& app) {
     r.measurement.refine_crossings = !o->no_refine;
     r.out_dir = o->out;
     r.mat_version = o->mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
-    app::FreqrespResult result;
-    try {
-      r.overrides = parse_overrides(o->sets);
-      result = app::freqresp(r);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      finish(app::exit_status(app::exit_code_for(e)));
-    }
+    const app::FreqrespResult result = call_pipeline([&] {
+      r.scenario.overrides = parse_overrides(o->sets);
+      return app::freqresp(r);
+    });
     std::cout << result.text << std::flush;
-    if (o->no_plot) finish(app::exit_status(result.exit_code));
+    if (o->no_plot) finish(result.code);
     std::vector<std::string> args{r.step ? "step" : "bode", "--out", o->out};
     args.push_back(o->out + (r.step ? "/step.json" : "/freqresp.json"));
     for (const auto& d : o->overlays) args.push_back(d + "/freqresp.json");
     run_script_or_finish("freqresp", "plot_freqresp.py", o->scripts, args);
-    finish(app::exit_status(result.exit_code));
+    finish(result.code);
   });
 }
 

@@ -10,7 +10,6 @@
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/frequency_response_writers.hpp"
-#include "hydrosteer/io/gains_file.hpp"
 #include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/version.hpp"
 
@@ -19,19 +18,6 @@ namespace hydrosteer::app {
 namespace {
 
 io::InputError option_error(const std::string& message) { return io::InputError({}, "", message); }
-
-struct Loaded {
-  sim::Scenario scenario;
-  sim::LoadedInputs inputs;
-};
-
-Loaded load_scenario(const FreqrespRequest& r, const std::string& name) {
-  Loaded l;
-  l.scenario = io::resolve_scenario(name, r.overrides, &l.inputs);
-  if (!r.controller.empty()) io::override_controller(l.scenario, r.controller);
-  if (!r.gains_file.empty()) io::apply_gains_file(l.scenario, r.gains_file);
-  return l;
-}
 
 /// The column called `name` of the log, or an error naming the file and the header.
 const std::vector<double>& log_column(const io::CsvTable& table, const std::filesystem::path& log,
@@ -102,7 +88,7 @@ analysis::FrequencyResponse log_response(const FreqrespRequest& r, const sim::Sc
   return out;
 }
 
-std::vector<StepRun> step_runs(const FreqrespRequest& r, const Loaded& l) {
+std::vector<StepRun> step_runs(const FreqrespRequest& r, const ResolvedScenario& l) {
   std::vector<StepRun> runs;
   const sim::Scenario& base = l.scenario;
   if (base.open_loop) throw option_error("--step: the scenario is open loop (choose --controller)");
@@ -222,9 +208,9 @@ FreqrespResult freqresp(const FreqrespRequest& r) {
   }
   io::check_output_directory(r.out_dir, names);  // before any work
   FreqrespResult result;
-  std::optional<Loaded> loaded;
-  if (!from_log || !r.config.empty()) {
-    loaded = load_scenario(r, r.config.empty() ? std::string(kDefaultFreqrespScenario) : r.config);
+  std::optional<ResolvedScenario> loaded;
+  if (!from_log || !r.scenario.config.empty()) {
+    loaded = resolve(r.scenario, kDefaultFreqrespScenario);
     result.scenario = loaded->scenario.name;
   } else {
     result.scenario = "rig log";

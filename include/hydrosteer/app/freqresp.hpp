@@ -25,6 +25,7 @@
 #include "hydrosteer/analysis/spectral_estimate.hpp"
 #include "hydrosteer/analysis/step_response.hpp"
 #include "hydrosteer/app/exit_code.hpp"
+#include "hydrosteer/app/scenario_source.hpp"
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/trace_writers.hpp"
 
@@ -42,10 +43,8 @@ struct LogColumns {
 };
 
 struct FreqrespRequest {
-  std::string config;  ///< file, built-in name; empty: kDefaultFreqrespScenario (a log alone: none)
-  std::vector<io::ScenarioOverride> overrides;
-  std::string controller;               ///< empty: the scenario's; else that type's paper gains
-  std::filesystem::path gains_file;     ///< a gains JSON (tune, reproduce); empty: none
+  /// The scenario (config empty: kDefaultFreqrespScenario; with a log, empty: no model).
+  ScenarioSource scenario;
   analysis::FrequencyResponseRequest measurement;
   std::filesystem::path out_dir = "out/freqresp";
   io::MatVersion mat_version = io::MatVersion::kV5;
@@ -69,7 +68,7 @@ struct StepRun {
 };
 
 struct FreqrespResult {
-  ExitCode exit_code = ExitCode::kOk;
+  ExitCode code = ExitCode::kOk;
   std::string text;  ///< what to print
   std::vector<std::filesystem::path> files;
   std::optional<analysis::FrequencyResponse> response;  ///< sweep and log modes
