@@ -39,6 +39,10 @@ struct CheckGainsRequest {
   /// sample (e.g. the uncertainty set U): the distribution of the gain and delay margins and
   /// the rigs whose frozen loop is unstable -- a stability statement only. Empty: none.
   std::filesystem::path campaign;
+  /// Not empty: the linearised loop at the operating point with the smallest upper gain margin
+  /// (analysis::worst_margin_loop) is written there as linearised_loop.mat (v5) and
+  /// linearised_loop.json, one all-or-nothing set (docs/frequency-response.md).
+  std::filesystem::path export_model_dir;
 };
 
 struct CheckGainsResult {
@@ -49,10 +53,12 @@ struct CheckGainsResult {
   /// With a campaign: the analysis over its sample (its text is appended to the certificate's);
   /// a rig whose frozen loop is unstable makes the code kRunFailed.
   std::optional<analysis::SampleStability> over_sample;
+  std::vector<std::filesystem::path> files;  ///< export_model_dir's files, as written
 };
 
 /// Throws io::InputError for invalid input (an open-loop scenario, a gain name unknown or for
-/// another controller, gains outside their bounds).
+/// another controller, gains outside their bounds, export_model_dir with no linearised loop) and
+/// io::OutputError (export_model_dir cannot be written), before anything is written.
 [[nodiscard]] CheckGainsResult check_gains(const CheckGainsRequest& request);
 
 }  // namespace hydrosteer::app
