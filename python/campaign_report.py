@@ -348,10 +348,15 @@ def draw_ecdf(campaign, outputs, stem, colours):
             ax.step(x, p, where="post", color=colours[c], label=c, lw=1.1)
             drawn = True
         finite = values[completed & np.isfinite(values)]
-        if finite.size and finite.min() > 0 and finite.max() / finite.min() > 100:
-            ax.set_xscale("log")
         ax.set_title(name, fontsize=8)
-        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
+        if finite.size and finite.min() > 0 and finite.max() / finite.min() > 100:
+            # Ticks at decades (labelled 10^k) and unlabelled minor ticks between: a linear
+            # locator on a log axis puts its ticks where the log formatter writes no label.
+            ax.set_xscale("log")
+            ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10, numticks=5))
+            ax.xaxis.set_major_formatter(matplotlib.ticker.LogFormatterSciNotation(base=10))
+        else:
+            ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
         if not drawn:
             ax.text(0.5, 0.5, "no finite values", ha="center", va="center",
                     transform=ax.transAxes)

@@ -48,3 +48,10 @@ if(TARGET hydrosteer_cli)
                        cli.campaign_report_bad_threshold_exits_2_and_keeps_the_earlier_report
                        PROPERTIES FIXTURES_REQUIRED campaign_databases)
 endif()
+
+# Issue 22 item 12: every ECDF panel, log-scale ones included, has labelled x ticks.
+add_test(NAME campaign_report.ecdf_log_axes_have_labelled_ticks
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_ecdf_log_axes.py
+                 ${PROJECT_SOURCE_DIR}/python)
+set_tests_properties(campaign_report.ecdf_log_axes_have_labelled_ticks PROPERTIES
+                     ENVIRONMENT "MPLBACKEND=Agg")
