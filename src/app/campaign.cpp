@@ -199,6 +199,9 @@ CampaignReportResult campaign_report(const CampaignReportRequest& request) {
                          request.dir.string() + " has no campaign.sqlite (not the output "
                                                 "directory of `hydrosteer campaign`)");
   }
+  // A hot journal a killed writer left is rolled back first: the script's read-only
+  // connection cannot.
+  campaign::roll_back_interrupted_write(campaign_database(request.dir));
   CampaignReportResult result;
   result.script = script_path("campaign_report.py", request.scripts.dir);
   std::vector<std::string> args{request.dir.string(), "--worst", std::to_string(request.worst)};

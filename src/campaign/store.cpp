@@ -318,6 +318,14 @@ struct CampaignStore::Impl {
   /// (process crash, kill -9), not against power loss, where the last batches may be lost
   /// (never half a batch, never corruption) and a resume computes them again; docs/campaigns.md.
   void configure_for_writing() {
+    configure_journal();
+    std::string marks = "?";
+    for (std::size_t i = 1; i < runs_columns(layout).size(); ++i) marks += ", ?";
+    insert = prepare(fmt::format("INSERT INTO runs ({}) VALUES ({})", column_list(layout), marks),
+                     "cannot prepare the insert of runs");
+  }
+
+  void configure_journal() const {
     const Statement mode = prepare("PRAGMA journal_mode = WAL", "cannot switch to WAL mode");
     const int rc = sqlite3_step(mode.get());
     if (rc != SQLITE_ROW) fail(rc, "cannot switch to WAL mode");
@@ -329,10 +337,29 @@ struct CampaignStore::Impl {
           file.string(), journal != nullptr ? journal : "?"));
     }
     exec("PRAGMA synchronous = NORMAL", "cannot set synchronous");
-    std::string marks = "?";
-    for (std::size_t i = 1; i < runs_columns(layout).size(); ++i) marks += ", ?";
-    insert = prepare(fmt::format("INSERT INTO runs ({}) VALUES ({})", column_list(layout), marks),
-                     "cannot prepare the insert of runs");
+  }
+
+  /// A process killed inside a write transaction in rollback-journal mode (a database made by
+  /// an older hydrosteer while it switched to WAL, or by a user's sqlite3 session) leaves a
+  /// hot journal, FILE-journal. SQLite rolls it back at the first read, which a read-only
+  /// connection cannot do ("attempt to write a readonly database"). This opens the file
+  /// read-write once and reads it, so SQLite restores the last committed state; a running
+  /// writer holds its lock, and then the journal is not hot and nothing happens.
+  static void roll_back_hot_journal(const std::filesystem::path& file) {
+    std::error_code ec;
+    if (!std::filesystem::exists(file.string() + "-journal", ec)) return;
+    Impl recovery;
+    recovery.file = file;
+    recovery.open(SQLITE_OPEN_READWRITE);
+    if (sqlite3_db_readonly(recovery.db.get(), "main") == 1) {
+      recovery.fail_input(fmt::format(
+          "a process was killed while it wrote this database and left {}-journal, which must be "
+          "rolled back before the database can be read; that needs write access to the file "
+          "and its directory (nothing was changed)",
+          file.string()));
+    }
+    (void)recovery.query_integer("PRAGMA schema_version",
+                                 "cannot roll back the interrupted transaction");
   }
 
   /// PRAGMA quick_check: every page and index entry is well formed (O(size), no full index
@@ -630,7 +657,11 @@ CampaignStore CampaignStore::create(const std::filesystem::path& file,
     try {
       staged.open(SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
       staged.create_schema(resolved_config);
-      staged.db.reset();  // closes it; the rollback journal is gone after COMMIT
+      // WAL before the rename (the mode is kept in the file's header): FILE is never in
+      // rollback mode, so no kill can leave FILE with a hot journal that read-only opens
+      // (replay, report, --resume without --config) could not roll back.
+      staged.configure_journal();
+      staged.db.reset();  // closes it (checkpointed); the rollback journal is gone after COMMIT
     } catch (...) {
       staged.db.reset();
       remove_staging();
@@ -689,6 +720,10 @@ CampaignStore CampaignStore::resume(const std::filesystem::path& file,
   return CampaignStore(std::move(impl));
 }
 
+void roll_back_interrupted_write(const std::filesystem::path& file) {
+  CampaignStore::Impl::roll_back_hot_journal(file);
+}
+
 CampaignStore CampaignStore::open_read_only(const std::filesystem::path& file) {
   auto impl = std::make_unique<Impl>();
   impl->file = file;
@@ -697,6 +732,7 @@ CampaignStore CampaignStore::open_read_only(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file, error)) {
     impl->fail_input("no campaign database here");
   }
+  roll_back_interrupted_write(file);
   impl->open(SQLITE_OPEN_READONLY);
   impl->load_campaign();
   return CampaignStore(std::move(impl));

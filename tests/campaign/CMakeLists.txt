@@ -34,6 +34,11 @@ if(TARGET hydrosteer_cli)
   # replay writes the run's trace and checks its metrics against the database bit for bit.
   add_test(NAME campaign.replay_is_bit_identical
            COMMAND sh -c "rm -rf '${out}/replay' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/replay/c' --quiet && '${cli}' campaign replay '${out}/replay/c' --run 13 --out '${out}/replay/r13' --trace csv > '${out}/replay.txt' && cat '${out}/replay.txt' && grep -q 'bit-identical to the stored run' '${out}/replay.txt' && test -s '${out}/replay/r13/trace.csv' && test -s '${out}/replay/r13/summary.json'")
+  # Issue 22 item 10: a database a killed writer left with a hot journal (make_hot_journal.py)
+  # is replayed, reported and resumed (without --config: the read-only open of the stored
+  # config); each was "attempt to write a readonly database" (exit 2) before.
+  add_test(NAME campaign.hot_journal_resumes_reports_and_replays
+           COMMAND sh -c "h='${out}/hot' && rm -rf \"$h\" && '${cli}' campaign --config '${here}/data/invariance.toml' --out \"$h/a\" --quiet && for d in b c d; do /usr/bin/python3 '${here}/make_hot_journal.py' \"$h/a/campaign.sqlite\" \"$h/$d/campaign.sqlite\" || exit 1; test -s \"$h/$d/campaign.sqlite-journal\" || exit 1; done && '${cli}' campaign replay \"$h/b\" --run 13 --out \"$h/r13\" --trace none && '${cli}' campaign report \"$h/c\" && test -s \"$h/c/report.md\" && '${cli}' campaign --resume --out \"$h/d\" --quiet && test ! -e \"$h/d/campaign.sqlite-journal\" && /usr/bin/python3 '${here}/compare_databases.py' \"$h/a/campaign.sqlite\" \"$h/d/campaign.sqlite\" --expect-runs 24")
   # An existing campaign is never overwritten: a second run into it exits 2 and keeps every row.
   add_test(NAME campaign.existing_database_is_not_overwritten
            COMMAND sh -c "rm -rf '${out}/again' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet && cp '${out}/again/campaign.sqlite' '${out}/again.before' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet 2>'${out}/again.err'; code=$?; cat '${out}/again.err'; test $code -eq 2 && grep -q -- '--resume' '${out}/again.err' && /usr/bin/python3 '${here}/compare_databases.py' '${out}/again.before' '${out}/again/campaign.sqlite' --expect-runs 24")

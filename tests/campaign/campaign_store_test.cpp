@@ -397,6 +397,51 @@ TEST(CampaignStore, ResumeContinuesAndRefusesAnotherConfig) {
   EXPECT_EQ(check_every_stored_row(file).size(), 6U);
 }
 
+/// Leaves `copy` as a kill -9 inside a rollback-mode write transaction leaves a database: the
+/// file and its hot journal (the journal's header and the original pages written, no lock
+/// held). The transaction deletes every run, so a reader that skipped the journal would see
+/// none; `original` is rolled back and unchanged.
+void copy_with_hot_journal(const std::filesystem::path& original,
+                           const std::filesystem::path& copy) {
+  RawDatabase writer(original, SQLITE_OPEN_READWRITE);
+  ASSERT_EQ(writer.value("PRAGMA journal_mode = DELETE"), "delete");
+  ASSERT_EQ(writer.exec("PRAGMA cache_size = 1"), SQLITE_OK);  // spill: the file changes too
+  ASSERT_EQ(writer.exec("BEGIN IMMEDIATE"), SQLITE_OK);
+  ASSERT_EQ(writer.exec("DELETE FROM runs"), SQLITE_OK);
+  ASSERT_EQ(writer.exec("UPDATE campaign SET name = 'half written'"), SQLITE_OK);
+  const std::string journal = original.string() + "-journal";
+  ASSERT_TRUE(std::filesystem::exists(journal));
+  ASSERT_GT(std::filesystem::file_size(journal), 0U);
+  std::filesystem::copy_file(original, copy);
+  std::filesystem::copy_file(journal, copy.string() + "-journal");
+  ASSERT_EQ(writer.exec("ROLLBACK"), SQLITE_OK);
+}
+
+// Issue 22 item 10: a kill -9 while a campaign switched to WAL left a hot journal, and every
+// read-only open (replay, report, --resume without --config) failed with "attempt to write a
+// readonly database".
+TEST(CampaignStore, ReadOnlyOpenRollsBackAHotJournalAKilledWriterLeft) {
+  testing::TempDir dir;
+  const auto original = dir.path() / "original.sqlite";
+  { make_store(original, 10).store(synthetic_runs(0, 4)); }
+  const auto file = dir.path() / "campaign.sqlite";
+  copy_with_hot_journal(original, file);
+  {
+    const CampaignStore store = CampaignStore::open_read_only(file);
+    EXPECT_EQ(store.stored_runs(), 4U);
+    EXPECT_EQ(store.layout().name, synthetic_layout(10).name);
+    EXPECT_EQ(store.pending_runs(), (std::vector<std::size_t>{4, 5, 6, 7, 8, 9}));
+  }
+  EXPECT_FALSE(std::filesystem::exists(file.string() + "-journal"));
+  EXPECT_EQ(check_every_stored_row(file).size(), 4U);
+  // And the writer continues it.
+  {
+    CampaignStore resumed = CampaignStore::resume(file, kSyntheticConfig);
+    resumed.store(synthetic_runs(4, 10));
+  }
+  EXPECT_EQ(check_every_stored_row(file).size(), 10U);
+}
+
 TEST(CampaignStore, CorruptFileIsRefused) {
   testing::TempDir dir;
   const auto file = dir.path() / "campaign.sqlite";

@@ -49,6 +49,12 @@ struct CampaignRunRecord {
   double wall_time_s = 0.0;
 };
 
+/// Rolls back the hot journal (FILE-journal) a process killed inside a rollback-mode write
+/// transaction left, so read-only connections (the report's Python, sqlite3 -readonly) can read
+/// FILE; nothing when there is none or its writer still runs. Needs write access to FILE and
+/// its directory: without it, io::InputError says so. open_read_only calls it.
+void roll_back_interrupted_write(const std::filesystem::path& file);
+
 class CampaignStore {
  public:
   /// Creates `file` with its schema. Refuses (io::InputError) a file that exists: resume it or
@@ -60,7 +66,9 @@ class CampaignStore {
   /// corrupt, locked, or whose resolved config differs from `resolved_config`.
   [[nodiscard]] static CampaignStore resume(const std::filesystem::path& file,
                                             std::string_view resolved_config);
-  /// Opens read-only (replay, report): the stored resolved config and layout.
+  /// Opens read-only (replay, report): the stored resolved config and layout. A hot journal
+  /// that a killed writer left (FILE-journal) is rolled back first, which needs write access;
+  /// without it, an io::InputError says so.
   [[nodiscard]] static CampaignStore open_read_only(const std::filesystem::path& file);
 
   CampaignStore(CampaignStore&&) noexcept;
@@ -81,6 +89,7 @@ class CampaignStore {
   [[nodiscard]] CampaignRunRecord load_run(std::size_t run_index) const;
 
  private:
+  friend void roll_back_interrupted_write(const std::filesystem::path& file);
   struct Impl;
   explicit CampaignStore(std::unique_ptr<Impl> impl) noexcept;
   std::unique_ptr<Impl> impl_;
