@@ -339,6 +339,19 @@ struct CampaignStore::Impl {
     exec("PRAGMA synchronous = NORMAL", "cannot set synchronous");
   }
 
+  /// Refuses (before any run is computed) a database this process can only read: SQLite
+  /// opens a write-protected file read-only without a word, and the first store() would fail
+  /// after a whole batch of runs.
+  void require_writable() const {
+    if (sqlite3_db_readonly(db.get(), "main") != 1) return;
+    std::error_code ec;
+    const auto permissions = std::filesystem::status(file, ec).permissions();
+    throw io::OutputError(fmt::format(
+        "{}: the campaign database is read-only for this user (mode {:04o}), so no run could be "
+        "stored; make it writable (chmod u+w {}) and resume again (nothing was computed)",
+        file.string(), ec ? 0U : static_cast<unsigned>(permissions) & 07777U, file.string()));
+  }
+
   /// A process killed inside a write transaction in rollback-journal mode (a database made by
   /// an older hydrosteer while it switched to WAL, or by a user's sqlite3 session) leaves a
   /// hot journal, FILE-journal. SQLite rolls it back at the first read, which a read-only
@@ -690,6 +703,7 @@ CampaignStore CampaignStore::resume(const std::filesystem::path& file,
   }
   impl->lock = WriterLock(file);
   impl->open(SQLITE_OPEN_READWRITE);
+  impl->require_writable();
   impl->check_not_corrupt();
   impl->load_campaign();
   if (impl->resolved_config != resolved_config) {

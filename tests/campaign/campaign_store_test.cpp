@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -440,6 +441,53 @@ TEST(CampaignStore, ReadOnlyOpenRollsBackAHotJournalAKilledWriterLeft) {
     resumed.store(synthetic_runs(4, 10));
   }
   EXPECT_EQ(check_every_stored_row(file).size(), 10U);
+}
+
+// Issue 22 item 11: --resume of a database the user cannot write computed a batch of 128 runs
+// before its first store() failed. Run as another user when the test runs as root (root writes
+// a 0444 file).
+TEST(CampaignStore, ResumeRefusesAReadOnlyDatabaseBeforeAnyRun) {
+  testing::TempDir dir;
+  const auto file = dir.path() / "campaign.sqlite";
+  { make_store(file, 10).store(synthetic_runs(0, 4)); }
+  std::filesystem::permissions(file, std::filesystem::perms::owner_read |
+                                         std::filesystem::perms::group_read |
+                                         std::filesystem::perms::others_read);
+  std::filesystem::permissions(dir.path(), std::filesystem::perms::all);  // the lock file
+  const auto message_file = dir.path() / "message.txt";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    constexpr uid_t kNobody = 65534;
+    if (::geteuid() == 0 && (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0)) ::_exit(5);
+    int code = 4;  // no error at all
+    std::string message = "<no exception>";
+    try {
+      (void)CampaignStore::resume(file, kSyntheticConfig);
+    } catch (const io::OutputError& e) {
+      message = e.what();
+      code = 0;
+    } catch (const std::exception& e) {
+      message = e.what();
+      code = 3;  // another error
+    }
+    std::FILE* out = std::fopen(message_file.c_str(), "w");
+    if (out != nullptr) {
+      std::fputs(message.c_str(), out);
+      std::fclose(out);
+    }
+    ::_exit(code);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string message = read_bytes(message_file);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << message;
+  EXPECT_TRUE(contains(message, "read-only for this user (mode 0444)")) << message;
+  EXPECT_TRUE(contains(message, "chmod u+w")) << message;
+  std::filesystem::permissions(file, std::filesystem::perms::owner_write,
+                               std::filesystem::perm_options::add);
+  EXPECT_EQ(check_every_stored_row(file).size(), 4U);
 }
 
 TEST(CampaignStore, CorruptFileIsRefused) {

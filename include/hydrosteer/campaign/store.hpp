@@ -63,7 +63,8 @@ class CampaignStore {
                                             std::string_view resolved_config,
                                             const CampaignLayout& layout);
   /// Opens an existing campaign to continue it. Refuses a file that is not a campaign's,
-  /// corrupt, locked, or whose resolved config differs from `resolved_config`.
+  /// corrupt, locked, read-only for this user (io::OutputError, before any run), or whose
+  /// resolved config differs from `resolved_config`.
   [[nodiscard]] static CampaignStore resume(const std::filesystem::path& file,
                                             std::string_view resolved_config);
   /// Opens read-only (replay, report): the stored resolved config and layout. A hot journal
