@@ -71,11 +71,11 @@ void register_campaign(CLI::App& app) {
   cmd->add_option("--out", r.out_dir, "Output directory (gets campaign.sqlite)");
   cmd->add_option("--runs", r.runs,
                   "Random draws per grid point: replaces the file's [campaign] runs")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100'000'000}));
+      ->check(whole_number(1, 100'000'000));
   cmd->add_option("--threads", r.threads, "Worker threads (0: one per hardware thread)")
-      ->check(CLI::Range(0, 1024));
+      ->check(whole_number(0, 1024));
   cmd->add_option("--batch", r.batch, "Runs per database transaction (0: 64 per thread)")
-      ->check(CLI::Range(std::size_t{0}, std::size_t{1'000'000}));
+      ->check(whole_number(0, 1'000'000));
   cmd->add_flag("--resume", r.resume,
                 "Continue the campaign in --out (its stored config unless --config is given, "
                 "which must then resolve to the same campaign)");

@@ -2,6 +2,7 @@
 // simulate writes it, its metrics checked against the database bit for bit
 // (app::replay_campaign_run).
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -24,7 +25,9 @@ void register_campaign_replay(CLI::App& app) {
                 "(as simulate); checks that its metrics equal the stored ones bit for bit");
   auto o = std::make_shared<ReplayOptions>();
   cmd->add_option("dir", o->request.dir, "The campaign's directory")->required();
-  cmd->add_option("--run", o->request.run, "Run index (the runs table's run_index)")->required();
+  cmd->add_option("--run", o->request.run, "Run index (the runs table's run_index)")
+      ->required()
+      ->check(whole_number(0, std::numeric_limits<std::size_t>::max()));
   cmd->add_option("--out", o->request.out_dir, "Output directory")->required();
   cmd->add_option("--trace", o->trace, "Trace files: none, csv, mat or all")
       ->check(CLI::IsMember({"none", "csv", "mat", "all"}));

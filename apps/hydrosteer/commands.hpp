@@ -43,6 +43,26 @@ auto call_pipeline(Call&& call, std::string_view prefix = "error: ") -> decltype
   }
 }
 
+/// The check of a count or index option (a run index, --runs, --batch): digits only, in
+/// [low, high]. CLI11 alone reads "-1" into a std::size_t as 18446744073709551615 and calls
+/// "abc" "not in range"; this names what was written and what would be valid.
+inline CLI::Validator whole_number(unsigned long long low, unsigned long long high) {
+  return CLI::Validator(
+      [low, high](std::string& text) -> std::string {
+        const auto range = std::to_string(low) + " to " + std::to_string(high);
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits) return "'" + text + "' is not a whole number; valid: " + range;
+        if (text.size() == 20 && text > "18446744073709551615") {
+          return text + " is too large; valid: " + range;
+        }
+        const unsigned long long value = std::stoull(text);
+        if (value < low || value > high) return text + " is outside " + range;
+        return {};
+      },
+      "INT in [" + std::to_string(low) + " - " + std::to_string(high) + "]");
+}
+
 /// Adds the scenario options every scenario-taking command shares: `--config FILE|NAME|-`
 /// and the repeatable `--set KEY=VALUE` (io::ScenarioOverride; docs/cli.md).
 void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::string>& sets);
