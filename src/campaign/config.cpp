@@ -648,20 +648,43 @@ std::string resolved_document(const Campaign& c, const std::vector<std::string_v
 
 // --- what the values imply together ------------------------------------------------------------------
 
+/// A product of counts, exact while it fits in 64 bits: the messages print what the user's
+/// numbers multiply to, not a rounded 1e+08.
+class ExactCount {
+ public:
+  void times(std::uint64_t factor) noexcept {
+    if (!overflow_ && __builtin_mul_overflow(value_, factor, &value_)) overflow_ = true;
+  }
+  [[nodiscard]] std::string text() const {
+    return overflow_ ? fmt::format("more than {}", std::numeric_limits<std::uint64_t>::max())
+                     : fmt::format("{}", value_);
+  }
+
+ private:
+  std::uint64_t value_ = 1;
+  bool overflow_ = false;
+};
+
 void check_size(const Campaign& c, const io::detail::LoadContext& ctx) {
   double points = 1.0;
-  for (const auto& axis : c.plan.grid) points *= static_cast<double>(axis.values.size());
+  ExactCount exact_points;
+  for (const auto& axis : c.plan.grid) {
+    points *= static_cast<double>(axis.values.size());
+    exact_points.times(axis.values.size());
+  }
+  ExactCount exact_runs = exact_points;
+  exact_runs.times(c.plan.draws);
+  exact_runs.times(c.controllers.size());
   const double runs =
       points * static_cast<double>(c.plan.draws) * static_cast<double>(c.controllers.size());
   const std::string shape =
-      fmt::format("{:g} grid point(s) x {} draw(s) ([campaign] runs) x {} controller(s) = {:.4g} "
-                  "runs",
-                  points, c.plan.draws, c.controllers.size(), runs);
+      fmt::format("{} grid point(s) x {} draw(s) ([campaign] runs) x {} controller(s) = {} runs",
+                  exact_points.text(), c.plan.draws, c.controllers.size(), exact_runs.text());
   const std::string where = c.plan.grid.empty() ? "campaign.runs" : "grid";
   if (runs > kMaxRuns) {
-    ctx.fail_at(where, fmt::format("{}: more than the {:g} a campaign may hold; reduce runs, "
+    ctx.fail_at(where, fmt::format("{}: more than the {} a campaign may hold; reduce runs, "
                                    "the grid or the controllers, or split the campaign",
-                                   shape, kMaxRuns));
+                                   shape, static_cast<std::uint64_t>(kMaxRuns)));
   }
   const double periods = std::round(c.base.simulation.duration_s /
                                     c.base.simulation.control_period_s);

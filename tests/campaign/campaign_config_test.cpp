@@ -319,9 +319,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "store.metrics", "did you mean 'after_transient_rmse_m'?"},
         BadCase{"too_many_runs",
                 campaign_text("[grid.\"plant.valve.damping_ratio\"]\nstart = 0.1\nstop = 0.9\n"
-                              "count = 100000\n[grid.\"plant.load.viscous_damping_N_s_per_m\"]\n"
-                              "start = 1000.0\nstop = 9000.0\ncount = 1000\n"),
-                27, "grid", "more than the 1e+08 a campaign may hold"},
+                              "count = 100003\n[grid.\"plant.load.viscous_damping_N_s_per_m\"]\n"
+                              "start = 1000.0\nstop = 9000.0\ncount = 1001\n"),
+                // Issue 22 item 12: the exact product, not "= 1.602e+09 runs".
+                27, "grid", "100103003 grid point(s) x 8 draw(s) ([campaign] runs) x 2 "
+                "controller(s) = 1601648048 runs: more than the 100000000 a campaign may hold"},
         BadCase{"transient_beyond_run",
                 "[campaign]\nscenario = \"nominal\"\ntransient_s = 6.0\n[[controllers]]\n"
                 "type = \"pid\"\n",
@@ -367,7 +369,7 @@ TEST(CampaignConfig, RefusesWhatTheSizesImplyTogether) {
   ASSERT_GT(axes, 70);
   const std::string big = refusal(text);
   EXPECT_NE(big.find("GiB, above the 64 GiB a campaign may write"), std::string::npos) << big;
-  EXPECT_NE(big.find("1e+08 runs"), std::string::npos) << big;
+  EXPECT_NE(big.find("= 100000000 runs of 109 columns"), std::string::npos) << big;
 }
 
 TEST(CampaignConfig, InlineScenarioSelectsTheDynamicValve) {
