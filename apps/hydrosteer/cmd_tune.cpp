@@ -45,9 +45,9 @@ void register_tune(CLI::App& app) {
                   "(fixed: common random numbers) for --statistic of the cost "
                   "(docs/campaigns.md)");
   cmd->add_option("--statistic", r.statistic,
-                  "With --campaign: the statistic of the per-run cost to minimise")
-      ->check(CLI::IsMember({"mean", "p95", "max"}))
-      ->capture_default_str();
+                  "Only with --campaign: the statistic of the per-run cost to minimise "
+                  "(default mean)")
+      ->check(CLI::IsMember({"mean", "p95", "max"}));
   cmd->footer(app::exit_code_help());
   cmd->callback([o] {
     app::TuneResult result;
@@ -58,12 +58,21 @@ void register_tune(CLI::App& app) {
       };
       result = call_pipeline([&] { return app::tune(o->request); });
     }
-    const std::string cost = o->request.campaign.empty() ? "cost " : o->request.statistic + " cost ";
+    const std::string& statistic = o->request.statistic;
+    const std::string cost = o->request.campaign.empty() ? "cost "
+                             : (statistic.empty() ? std::string("mean") : statistic) + " cost ";
     for (std::size_t i = 0; i < result.tuned.size(); ++i) {
       const auto& t = result.tuned[i];
       std::cout << fmt::format("{:<9} start {}{:.4e} m -> tuned {:.4e} m ({} evaluations)\n",
                                result.labels[i], cost, t.start_cost, t.search.best_cost,
                                t.search.evaluations);
+      if (t.clamped.empty()) continue;
+      std::cout << fmt::format("{:<9} start = the starting gains clamped into the search box:",
+                               "");
+      for (const auto& c : t.clamped) {
+        std::cout << fmt::format(" {} {:g} -> {:g}", c.key, c.value, c.clamped);
+      }
+      std::cout << "\n";
     }
     std::cout << result.gains_file.string() << "\n";
   });

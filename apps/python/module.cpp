@@ -404,6 +404,15 @@ PYBIND11_MODULE(_hydrosteer, m) {
       t["label"] = labels[i];
       t["type"] = type_name(tuned[i].gains);
       t["start_cost"] = tuned[i].start_cost;
+      py::list clamped;  // the starting gains the search box clamped (start_cost's gains)
+      for (const auto& c : tuned[i].clamped) {
+        py::dict g;
+        g["key"] = c.key;
+        g["value"] = c.value;
+        g["clamped"] = c.clamped;
+        clamped.append(g);
+      }
+      t["clamped"] = clamped;
       t["best_cost"] = tuned[i].search.best_cost;
       t["evaluations"] = tuned[i].search.evaluations;
       out.append(t);

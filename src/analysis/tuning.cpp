@@ -331,6 +331,16 @@ std::vector<double> point_of(const control::ControllerConfig& config,
   });
 }
 
+std::vector<ClampedGain> clamped_start(std::span<const SearchDimension> space,
+                                       std::span<const double> start) {
+  std::vector<ClampedGain> clamped;
+  for (std::size_t j = 0; j < space.size() && j < start.size(); ++j) {
+    const double bound = std::clamp(start[j], space[j].lower, space[j].upper);
+    if (bound != start[j]) clamped.push_back({space[j].key, start[j], bound});
+  }
+  return clamped;
+}
+
 control::ControllerConfig with_point(const control::ControllerConfig& config,
                                      std::span<const double> point,
                                      std::span<const std::string> held) {
@@ -368,7 +378,9 @@ TunedController tune(const Experiment& experiment, const control::ControllerConf
     return tuning_cost(run(experiment, with_point(start, point, held), quiet));
   };
   TunedController tuned;
-  tuned.search = minimise(space, point_of(start, held), cost, settings, progress);
+  const std::vector<double> start_point = point_of(start, held);
+  tuned.clamped = clamped_start(space, start_point);
+  tuned.search = minimise(space, start_point, cost, settings, progress);
   tuned.start_cost = tuned.search.cost_history.front();  // minimise evaluates the start first
   tuned.gains = with_point(start, tuned.search.best_point, held);
   return tuned;
@@ -421,7 +433,9 @@ TunedController tune_robust(std::span<const Experiment> samples,
     return robust_statistic(costs, settings.statistic);
   };
   TunedController tuned;
-  tuned.search = minimise(space, point_of(start, held), cost, settings.search, progress);
+  const std::vector<double> start_point = point_of(start, held);
+  tuned.clamped = clamped_start(space, start_point);
+  tuned.search = minimise(space, start_point, cost, settings.search, progress);
   tuned.start_cost = tuned.search.cost_history.front();
   tuned.gains = with_point(start, tuned.search.best_point, held);
   return tuned;

@@ -45,7 +45,7 @@ void tune_over_campaign(const TuneRequest& request, TuneResult& result) {
       {"mean", analysis::RobustStatistic::kMean},
       {"p95", analysis::RobustStatistic::kP95},
       {"max", analysis::RobustStatistic::kMax}};
-  const auto statistic = statistics.find(request.statistic);
+  const auto statistic = statistics.find(request.statistic.empty() ? "mean" : request.statistic);
   if (statistic == statistics.end()) {
     throw io::InputError({"--statistic"}, "",
                          fmt::format("'{}': valid: mean, p95, max", request.statistic));
@@ -78,6 +78,13 @@ void tune_over_campaign(const TuneRequest& request, TuneResult& result) {
 }  // namespace
 
 TuneResult tune(const TuneRequest& request) {
+  if (request.campaign.empty() && !request.statistic.empty()) {
+    throw io::InputError({"--statistic"}, "",
+                         fmt::format("'{}' applies to robust tuning over a campaign's samples: "
+                                     "add --campaign FILE, or leave --statistic out (the "
+                                     "nominal tuning has one run per evaluation)",
+                                     request.statistic));
+  }
   TuneResult result;
   try {
     if (request.campaign.empty()) {

@@ -43,6 +43,13 @@ if(TARGET hydrosteer_cli)
   # (replay --run -1 reported run 18446744073709551615; --runs abc said "not in range").
   add_test(NAME campaign.run_indices_and_counts_must_be_whole_numbers
            COMMAND sh -c "n='${out}/numbers' && rm -rf \"$n\" && mkdir -p \"$n\" && '${cli}' campaign replay \"$n\" --run -1 --out \"$n/r\" 2> \"$n/run.err\"; code=$?; cat \"$n/run.err\"; test $code -eq 2 && grep -q \"'-1' is not a whole number; valid: 0 to \" \"$n/run.err\" && ! grep -q 'run 18446744073709551615' \"$n/run.err\" && '${cli}' campaign --config '${here}/data/invariance.toml' --runs abc --out \"$n/c\" 2> \"$n/runs.err\"; code=$?; cat \"$n/runs.err\"; test $code -eq 2 && grep -q \"'abc' is not a whole number; valid: 1 to 100000000\" \"$n/runs.err\" && test ! -e \"$n/c\"")
+  # Issue 22 item 12: --statistic is robust tuning's; without --campaign it was ignored.
+  add_test(NAME campaign.tune_statistic_without_campaign_is_refused
+           COMMAND sh -c "t='${out}/tune_statistic' && rm -rf \"$t\" && '${cli}' tune --statistic max --evaluations 2 --duration 0.5 --quiet --out \"$t/gains.json\" 2> \"$t.err\"; code=$?; cat \"$t.err\"; test $code -eq 2 && grep -q \"'max' applies to robust tuning over a campaign's samples: add --campaign FILE\" \"$t.err\" && test ! -e \"$t\"")
+  # Issue 22 item 12: the start cost is the starting gains clamped into the search box, and
+  # tune says so (the paper PID's K_d = 0 lies below the box).
+  add_test(NAME campaign.tune_says_when_the_start_is_clamped
+           COMMAND sh -c "t='${out}/tune_clamped' && rm -rf \"$t\" && '${cli}' tune --evaluations 4 --duration 0.5 --threads 2 --quiet --out \"$t/gains.json\" > \"$t.txt\" && cat \"$t.txt\" && grep -q '^          start = the starting gains clamped into the search box: derivative_V_s_per_m 0 -> 0.001$' \"$t.txt\" && test $(grep -c 'clamped into the search box' \"$t.txt\") -eq 1")
   # An existing campaign is never overwritten: a second run into it exits 2 and keeps every row.
   add_test(NAME campaign.existing_database_is_not_overwritten
            COMMAND sh -c "rm -rf '${out}/again' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet && cp '${out}/again/campaign.sqlite' '${out}/again.before' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet 2>'${out}/again.err'; code=$?; cat '${out}/again.err'; test $code -eq 2 && grep -q -- '--resume' '${out}/again.err' && /usr/bin/python3 '${here}/compare_databases.py' '${out}/again.before' '${out}/again/campaign.sqlite' --expect-runs 24")

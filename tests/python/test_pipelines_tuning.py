@@ -18,8 +18,15 @@ TUNE_CAMPAIGN = SOURCE_DIR / "tests" / "campaign" / "data" / "tune.toml"
 def tuned_lines(result, statistic=None):
     """The lines `tune` prints for its result."""
     cost = "cost " if statistic is None else f"{statistic} cost "
-    return [f"{c['label']:<9} start {cost}{c['start_cost']:.4e} m -> tuned {c['best_cost']:.4e} m "
-            f"({c['evaluations']} evaluations)" for c in result["controllers"]]
+    lines = []
+    for c in result["controllers"]:
+        lines.append(f"{c['label']:<9} start {cost}{c['start_cost']:.4e} m -> tuned "
+                     f"{c['best_cost']:.4e} m ({c['evaluations']} evaluations)")
+        if c["clamped"]:
+            lines.append(" " * 10 + "start = the starting gains clamped into the search box:" +
+                         "".join(f" {g['key']} {g['value']:g} -> {g['clamped']:g}"
+                                 for g in c["clamped"]))
+    return lines
 
 
 class TuneTest(unittest.TestCase):

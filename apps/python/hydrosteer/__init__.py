@@ -266,14 +266,17 @@ def absmc_do_gain_names():
 
 
 def tune(out="out/tune/gains.json", evaluations=300, seed=1, threads=0, duration_s=6.0,
-         campaign=None, statistic="mean", progress=None):
+         campaign=None, statistic=None, progress=None):
     """`hydrosteer tune`: PID, ABC and ABSMC-DO tuned with the same budget on the nominal
-    scenario (or, with a campaign file, its controllers on its samples for `statistic`); writes
-    the gains file `out`. progress(stage, done, total) is called from the tuning threads.
+    scenario (or, with a campaign file, its controllers on its samples for `statistic`: "mean"
+    (the default), "p95" or "max"; refused without a campaign); writes the gains file `out`.
+    progress(stage, done, total) is called from the tuning threads.
     Returns {"exit_code", "gains_file", "controllers": [{"label", "type", "start_cost",
-    "best_cost", "evaluations"}]}."""
+    "best_cost", "evaluations", "clamped"}]}: start_cost is the cost of the starting gains
+    clamped into the search box, and "clamped" lists the gains that were ({"key", "value",
+    "clamped"}; empty: start_cost is the starting gains' own)."""
     return _core.tune(os.fspath(out), evaluations, seed, threads, duration_s, _path(campaign),
-                      statistic, progress)
+                      statistic or "", progress)
 
 
 def reproduce(out="out/reproduce", gains=None, cutting_load=None, evaluations=None, seed=1,

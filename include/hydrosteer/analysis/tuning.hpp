@@ -129,10 +129,24 @@ inline constexpr int kEvaluationsPerGain = 40;
 [[nodiscard]] std::vector<std::string> held_gains(const control::ControllerConfig& config,
                                                   const TuningSettings& settings);
 
+/// A starting gain outside the search box, which the search clamps into it.
+struct ClampedGain {
+  std::string key;
+  double value;    ///< the starting gain, in its unit
+  double clamped;  ///< the bound it was clamped to (what start_cost was computed with)
+};
+
+/// The coordinates of `start` outside `space`'s box, with the bounds they are clamped to.
+[[nodiscard]] std::vector<ClampedGain> clamped_start(std::span<const SearchDimension> space,
+                                                     std::span<const double> start);
+
 struct TunedController {
   control::ControllerConfig gains;
   SearchResult search;
-  double start_cost = 0.0;  ///< cost of the starting gains (clamped into the box)
+  /// Cost of the starting gains clamped into the search box: the starting gains' own cost
+  /// only when `clamped` is empty.
+  double start_cost = 0.0;
+  std::vector<ClampedGain> clamped;  ///< the starting gains the box clamped, in search order
 };
 
 /// Tunes `start`'s gains on `experiment` (normally the nominal scenario) with the budget.

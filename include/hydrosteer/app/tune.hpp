@@ -30,7 +30,9 @@ struct TuneRequest {
   double duration_s = analysis::kPaperDuration_s;  ///< each nominal tuning run (not --campaign)
   /// Robust tuning over this campaign file's samples (empty: the nominal tuning).
   std::filesystem::path campaign;
-  std::string statistic = "mean";  ///< with a campaign: "mean", "p95" or "max" of the cost
+  /// With a campaign: "mean", "p95" or "max" of the cost; empty: "mean". Refused without a
+  /// campaign (the nominal tuning has one run per evaluation: no statistic to choose).
+  std::string statistic;
   StageProgress progress = {};
 };
 
@@ -41,7 +43,8 @@ struct TuneResult {
   std::filesystem::path gains_file;  ///< written
 };
 
-/// Throws io::InputError for invalid input (a bad campaign file, an unknown statistic) and
+/// Throws io::InputError for invalid input (a bad campaign file, an unknown statistic, a
+/// statistic without a campaign) and
 /// io::OutputError when the gains file cannot be written (the earlier file is kept).
 [[nodiscard]] TuneResult tune(const TuneRequest& request);
 
