@@ -20,6 +20,7 @@ import json
 import math
 import os
 import sys
+import tomllib
 
 import matplotlib
 
@@ -96,8 +97,99 @@ def trace_path(run_dir):
     return None
 
 
-def load_trace(run_dir):
-    """The run's trace as {column name: array}; InputError when DIR has none."""
+def _plain(value):
+    """A value of a loaded MAT struct as plain Python (dicts, lists, str, float, bool)."""
+    if hasattr(value, "_fieldnames"):
+        return {name: _plain(getattr(value, name)) for name in value._fieldnames}
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()] if value.ndim else _plain(value.item())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def trace_settings(path):
+    """The settings the trace file carries (the scenario it was run with): trace.mat's struct
+    `settings`, trace.csv's resolved TOML comment; None when the file holds none."""
+    try:
+        if path.endswith(".mat"):
+            mat = scipy.io.loadmat(path, squeeze_me=True, struct_as_record=False,
+                                   variable_names=["settings"])
+            return _plain(mat["settings"]) if "settings" in mat else None
+        lines = []
+        with open(path) as f:
+            for line in f:
+                if not line.startswith("#"):
+                    break
+                lines.append(line[2:] if line.startswith("# ") else line[1:])
+        marker = "scenario, as resolved (TOML):\n"
+        if marker not in lines:
+            return None
+        return tomllib.loads("".join(lines[lines.index(marker) + 1:]))
+    except (OSError, ValueError, TypeError, NotImplementedError) as error:
+        raise InputError(f"{path}: cannot read the settings it was written with ({error})") \
+            from error
+
+
+def first_difference(trace, summary, where=""):
+    """The first key (dotted) whose value differs between the trace's settings and
+    summary.json's, with both values; None when every key both hold agrees. A key only one of
+    them holds is not compared (summary.json also writes the optional tables a file omits)."""
+    # MAT has no null and no empty string: JSON's null (a NaN, an absent optional), "" and []
+    # all read back as an empty array.
+    def empty(v):
+        return v is None or (isinstance(v, (list, str, dict)) and len(v) == 0) or \
+            (isinstance(v, float) and math.isnan(v))
+    if empty(trace) or empty(summary):
+        return None if empty(trace) and empty(summary) else (where, trace, summary)
+    if isinstance(trace, dict) and isinstance(summary, dict):
+        for key in trace:
+            if key in summary:
+                found = first_difference(trace[key], summary[key], f"{where}.{key}" if where
+                                         else key)
+                if found:
+                    return found
+        return None
+    if isinstance(trace, list) and isinstance(summary, list):
+        if len(trace) != len(summary):
+            return where, trace, summary
+        for k, (a, b) in enumerate(zip(trace, summary)):
+            found = first_difference(a, b, f"{where}[{k}]")
+            if found:
+                return found
+        return None
+    if isinstance(summary, list) and len(summary) == 1:  # a MAT 1-vector reads as a scalar
+        return first_difference(trace, summary[0], where)
+    if isinstance(trace, (int, float)) and isinstance(summary, (int, float)):
+        same = (math.isnan(trace) and math.isnan(summary)) or trace == summary or \
+            math.isclose(trace, summary, rel_tol=1e-12, abs_tol=0.0)
+        return None if same else (where, trace, summary)
+    return None if trace == summary else (where, trace, summary)
+
+
+def check_trace_belongs(run_dir, path, trace, summary):
+    """Refuses a trace that another run wrote (a run into DIR with fewer trace files left it
+    before hydrosteer removed such files): its settings or its row count differ from
+    summary.json's."""
+    if summary is None:
+        return
+    rows = summary.get("run", {}).get("rows")
+    found = None
+    settings = trace_settings(path)
+    if settings is not None and isinstance(summary.get("settings"), dict):
+        found = first_difference(settings, summary["settings"])
+    if found is None and isinstance(rows, int) and rows != trace["time_s"].size:
+        found = ("run.rows", trace["time_s"].size, rows)
+    if found:
+        key, ours, theirs = found
+        raise InputError(f"{path} was written by another run than {run_dir}/summary.json: "
+                         f"{key} is {ours!r} in the trace and {theirs!r} in summary.json; run "
+                         "simulate into the directory again (its trace files then match)")
+
+
+def load_trace(run_dir, summary=None):
+    """The run's trace as {column name: array}; InputError when DIR has none, or when the
+    trace belongs to another run than `summary` (check_trace_belongs)."""
     path = trace_path(run_dir)
     if path is None:
         raise InputError(f"{run_dir} has no trace.mat or trace.csv (was it run with "
@@ -107,6 +199,7 @@ def load_trace(run_dir):
     except InputError:
         csv = os.path.join(run_dir, "trace.csv")
         if path.endswith(".mat") and os.path.isfile(csv):
+            path = csv
             trace = _load_csv(csv)
         else:
             raise
@@ -117,6 +210,7 @@ def load_trace(run_dir):
         raise InputError(f"{path} lacks the column(s) {', '.join(missing)}")
     if trace["time_s"].size == 0:
         raise InputError(f"{path} has no samples")
+    check_trace_belongs(run_dir, path, trace, summary)
     return trace
 
 
@@ -159,7 +253,7 @@ def style():
 
 def plot(run_dir):
     summary = load_summary(run_dir)
-    trace = load_trace(run_dir)
+    trace = load_trace(run_dir, summary)
     scenario, controller = run_label(run_dir, summary)
     t = trace["time_s"]
     fig, axes = plt.subplots(4, 1, figsize=(7.0, 7.0), sharex=True,
@@ -275,9 +369,9 @@ def compare(run_dirs, out):
             raise InputError(f"{d} has no summary.json (not a simulate/run output directory)")
         summaries.append(s)
     traces = {}
-    for d in run_dirs:
+    for d, s in zip(run_dirs, summaries):
         if trace_path(d) is not None:
-            traces[d] = load_trace(d)
+            traces[d] = load_trace(d, s)
     fig, ax = plt.subplots(figsize=(7.0, 3.2))
     for d, s in zip(run_dirs, summaries):
         if d not in traces:

@@ -95,6 +95,27 @@ void check_output_directory(const std::filesystem::path& directory,
   }
 }
 
+namespace {
+/// A trace file of the set (trace.csv, trace.mat) that this run did not write belongs to an
+/// earlier run into the same directory: left there, `plot` and `compare` would draw it under
+/// this run's summary (issue 22 item 15). It goes once the new set is in place; a kill just
+/// before leaves it, and plot_run.py then refuses the pair (its settings differ).
+void remove_stale_traces(const std::filesystem::path& directory,
+                         const std::vector<std::string>& written) {
+  for (const auto& name : run_output_names()) {
+    if (name == "summary.json" ||
+        std::find(written.begin(), written.end(), name) != written.end()) {
+      continue;
+    }
+    std::error_code ec;
+    const std::filesystem::path stale = directory / name;
+    if (std::filesystem::is_regular_file(std::filesystem::symlink_status(stale, ec))) {
+      std::filesystem::remove(stale, ec);
+    }
+  }
+}
+}  // namespace
+
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const analysis::RunOutcome& outcome,
@@ -156,6 +177,7 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
     remove_created(created);
     throw;
   }
+  remove_stale_traces(directory, names);
   return files;
 }
 

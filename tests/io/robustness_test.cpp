@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -246,6 +247,27 @@ TEST_F(EarlierRun, OutputsAreNeverWrittenOverFifosSocketsOrDevices) {
             std::filesystem::file_type::socket);
   if (!have_device) GTEST_SKIP() << "device node part skipped: mknod needs root";
   (void)before;
+}
+
+// Issue 22 item 15: a run with fewer trace files than the earlier run in the same directory
+// left the earlier traces there, and `plot DIR` drew them under the new summary's title.
+TEST_F(EarlierRun, ARunWithFewerTracesRemovesTheEarlierRunsTraces) {
+  for (const auto& [traces, kept] :
+       {std::pair{io::TraceFormat::kCsv, "trace.csv"}, std::pair{io::TraceFormat::kNone, ""},
+        std::pair{io::TraceFormat::kMat, "trace.mat"}}) {
+    app::SimulateRequest request = testing::simulate_request(config_.string(), out_, "pid");
+    request.traces = traces;
+    const testing::SimulateOutcome report = testing::simulate_as_cli(request);
+    ASSERT_EQ(report.exit_code, 0) << report.text;
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(out_)) {
+      names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    std::vector<std::string> expected{"summary.json"};
+    if (*kept != '\0') expected.push_back(kept);  // sorted: summary.json first
+    EXPECT_EQ(names, expected) << "after --trace " << (*kept != '\0' ? kept : "none");
+  }
 }
 
 TEST(OutputGuarantee, OutIsCheckedBeforeAnyWork) {

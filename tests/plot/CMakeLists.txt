@@ -19,8 +19,14 @@ if(TARGET hydrosteer_cli)
   # No trace (a --trace none run): exit 2, a message naming the directory, nothing written.
   add_test(NAME cli.plot_without_trace_exits_2_and_writes_nothing
            COMMAND sh -c "rm -rf '${out}/no_trace' && mkdir -p '${out}/no_trace' && cp '${out}/pid/summary.json' '${out}/no_trace/' && '${cli}' plot '${out}/no_trace' 2> '${out}/no_trace.err'; code=$?; cat '${out}/no_trace.err'; test $code -eq 2 && grep -q 'no_trace has no trace.mat or trace.csv' '${out}/no_trace.err' && test ! -e '${out}/no_trace/plot.png'")
+  # Issue 22 item 15: a trace another run wrote (ABSMC-DO's trace.mat beside a PID run's
+  # summary.json) is refused by plot and compare, naming the key that differs; and simulate
+  # into a directory with fewer trace files than the run before removes the earlier traces.
+  add_test(NAME cli.plot_and_compare_refuse_a_trace_of_another_run
+           COMMAND sh -c "s='${out}/stale' && rm -rf \"$s\" && mkdir -p \"$s\" && '${cli}' simulate --config '${data}/pid_1s.toml' --trace none --out \"$s/d\" > /dev/null && cp '${out}/absmc/trace.mat' \"$s/d/\" && '${cli}' plot \"$s/d\" 2> \"$s/plot.err\"; code=$?; cat \"$s/plot.err\"; test $code -eq 2 && grep -q 'trace.mat was written by another run than' \"$s/plot.err\" && grep -q \"controller.type is 'absmc-do' in the trace and 'pid' in summary.json\" \"$s/plot.err\" && test ! -e \"$s/d/plot.png\" && '${cli}' compare --out \"$s/c.png\" '${out}/absmc' \"$s/d\" > /dev/null 2> \"$s/compare.err\"; code=$?; cat \"$s/compare.err\"; test $code -eq 2 && grep -q 'was written by another run' \"$s/compare.err\" && test ! -e \"$s/c.png\" && '${cli}' simulate --config '${data}/absmc_1s.toml' --trace all --out \"$s/w\" > /dev/null && '${cli}' simulate --config '${data}/pid_1s.toml' --trace csv --out \"$s/w\" > /dev/null && test ! -e \"$s/w/trace.mat\" && '${cli}' plot \"$s/w\" && '${cli}' simulate --config '${data}/absmc_1s.toml' --trace none --out \"$s/w\" > /dev/null && test ! -e \"$s/w/trace.csv\" && test -s \"$s/w/summary.json\"")
   set_tests_properties(cli.plot_writes_png_and_svg cli.plot_reads_csv_with_comment_lines
                        cli.plot_without_trace_exits_2_and_writes_nothing
+                       cli.plot_and_compare_refuse_a_trace_of_another_run
                        PROPERTIES FIXTURES_REQUIRED plot_runs)
 
   # compare: one row per directory holding summary.json's metrics, and the overlay figure.
