@@ -1,5 +1,6 @@
 #include "hydrosteer/io/config.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -357,7 +358,83 @@ void merge_into(toml::table& into, toml::table& from) {
   }
 }
 
-void apply_override(toml::table& root, const ScenarioOverride& o) {
+/// The keys of `Variant`'s alternative called `name` (none when no alternative is).
+template <class Variant>
+std::vector<std::string_view> alternative_keys(std::string_view name) {
+  std::vector<std::string_view> keys;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    const auto one = [&]<std::size_t K>(std::integral_constant<std::size_t, K>) {
+      using Alt = std::variant_alternative_t<K, Variant>;
+      if (variant_name<Alt>() == name) keys = detail::keys_of<Alt>();
+    };
+    (one(std::integral_constant<std::size_t, I>{}), ...);
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+  return keys;
+}
+
+/// The table at dotted `path` of `root` (nullptr when a part is missing or not a table).
+toml::table* table_at(toml::table& root, const std::string& path) {
+  toml::table* table = &root;
+  std::size_t from = 0;
+  while (table != nullptr && from < path.size()) {
+    const std::size_t dot = std::min(path.find('.', from), path.size());
+    toml::node* next = table->get(std::string_view(path).substr(from, dot - from));
+    table = next != nullptr ? next->as_table() : nullptr;
+    from = dot + 1;
+  }
+  return table;
+}
+
+bool set_by_an_override(const toml::node& node, const std::vector<ScenarioOverride>& earlier) {
+  const auto& path = node.source().path;
+  return path != nullptr && std::any_of(earlier.begin(), earlier.end(),
+                                        [&](const auto& o) { return o.origin == *path; });
+}
+
+/// An override that switches an alternative (`--set reference.kind=smooth_step` on a document
+/// whose [reference] is a sine): the keys of the alternative selected before that the new one
+/// does not have are dropped, as a file naming the new kind would not write them; the others
+/// keep their values. A key an earlier override set stays, so the loader names it if the new
+/// alternative has no such key. Walks the scenario's description (sim::scenario_tables), so
+/// every choice table ([reference], [disturbance], [controller], [open_loop]) follows the rule.
+template <class Owner, class Nodes>
+void drop_switched_alternative(toml::table& root, toml::table& overlay, Owner& owner,
+                               const Nodes& nodes, const std::string& prefix,
+                               const std::vector<ScenarioOverride>& earlier) {
+  sim::tables::for_each_node(nodes, [&](const auto& node) {
+    using Node = std::decay_t<decltype(node)>;
+    const std::string path = sim::tables::join(prefix, node.name);
+    if constexpr (Node::kind == NodeKind::group) {
+      drop_switched_alternative(root, overlay, node.get(owner), node.children, path, earlier);
+    } else if constexpr (Node::kind == NodeKind::choice) {
+      toml::table* table = table_at(root, path);
+      toml::table* set = table_at(overlay, path);
+      if (table == nullptr || set == nullptr) return;
+      const auto chosen = set->get_as<std::string>(node.selector);
+      if (chosen == nullptr) return;
+      using Variant = std::decay_t<decltype(node.get(owner))>;
+      const auto* stated = table->get_as<std::string>(node.selector);
+      const std::string before =
+          stated != nullptr ? stated->get()
+                            : std::string(std::visit([](const auto& alt) {
+                                return variant_name<std::decay_t<decltype(alt)>>();
+                              }, node.get(owner)));
+      if (before == chosen->get()) return;
+      const std::vector<std::string_view> now = alternative_keys<Variant>(chosen->get());
+      for (const std::string_view key : alternative_keys<Variant>(before)) {
+        const toml::node* value = table->get(key);
+        if (value == nullptr || std::find(now.begin(), now.end(), key) != now.end() ||
+            set_by_an_override(*value, earlier)) {
+          continue;
+        }
+        table->erase(key);
+      }
+    }
+  });
+}
+
+void apply_override(toml::table& root, const ScenarioOverride& o,
+                    const std::vector<ScenarioOverride>& earlier) {
   if (o.key.find_first_of("\r\n") != std::string::npos ||
       o.value_text.find_first_of("\r\n") != std::string::npos) {
     throw InputError({o.origin}, "", "an override is one line: KEY=VALUE");
@@ -375,6 +452,8 @@ void apply_override(toml::table& root, const ScenarioOverride& o) {
                                    printable(o.key), e.description()));
     }
   }
+  sim::Scenario defaults;  // the alternatives a document that names none selects
+  drop_switched_alternative(root, overlay, defaults, sim::tables::scenario_tables(), "", earlier);
   merge_into(root, overlay);
 }
 
@@ -418,7 +497,11 @@ detail::ScenarioDocument detail::read_scenario_document(
     require_text(text, doc.source, "scenario file");
     doc.root = parse_toml(text, doc.source);
   }
-  for (const auto& o : overrides) apply_override(doc.root, o);
+  std::vector<ScenarioOverride> earlier;
+  for (const auto& o : overrides) {
+    apply_override(doc.root, o, earlier);
+    earlier.push_back(o);
+  }
   return doc;
 }
 

@@ -51,6 +51,41 @@ TEST(Overrides, SetAKeyOfAFileOrABuiltinLaterWins) {
   EXPECT_EQ(paper.simulation.duration_s, expected.simulation.duration_s);
 }
 
+// Issue 22 item 16: `--set reference.kind=smooth_step` on a sine reference failed with
+// "reference.amplitude_m: unknown key", a key the user never wrote (the file's sine had it).
+TEST(Overrides, SwitchingAnAlternativeDropsTheKeysOnlyTheOldOneHad) {
+  const std::string file = (testing::source_dir() / "scenarios" / "nominal.toml").string();
+  for (const std::string& config : {file, std::string("nominal")}) {
+    const sim::Scenario step = resolve_scenario(config, {parse_override("reference.kind=smooth_step")});
+    ASSERT_TRUE(std::holds_alternative<sim::SmoothStepReference>(step.reference)) << config;
+    EXPECT_EQ(std::get<sim::SmoothStepReference>(step.reference), sim::SmoothStepReference{});
+    // Keys of the new alternative, before or after the switch, are taken.
+    for (const auto& sets : {std::vector<std::string>{"reference.kind=smooth_step",
+                                                      "reference.height_m=0.005"},
+                             std::vector<std::string>{"reference.height_m=0.005",
+                                                      "reference.kind=smooth_step"}}) {
+      std::vector<ScenarioOverride> overrides;
+      for (const auto& s : sets) overrides.push_back(parse_override(s));
+      const sim::Scenario s = resolve_scenario(config, overrides);
+      ASSERT_TRUE(std::holds_alternative<sim::SmoothStepReference>(s.reference)) << config;
+      EXPECT_EQ(std::get<sim::SmoothStepReference>(s.reference).height_m, 0.005) << config;
+    }
+    // And back: the sine starts from its defaults where the step had no key.
+    const sim::Scenario sine = resolve_scenario(
+        config, {parse_override("reference.kind=ramp"), parse_override("reference.kind=sine")});
+    ASSERT_TRUE(std::holds_alternative<sim::SineReference>(sine.reference)) << config;
+    // A controller switched by --set (the [controller] table shares its keys with
+    // design_plant): the paper PID's gains go, the design plant stays.
+    const sim::Scenario pid = resolve_scenario(config, {parse_override("controller.type=pid")});
+    EXPECT_TRUE(std::holds_alternative<control::PidGains>(pid.controller)) << config;
+  }
+  // A key of the old alternative that an override itself wrote is still named.
+  const std::string error =
+      error_of("nominal", {"reference.amplitude_m=0.01", "reference.kind=smooth_step"});
+  EXPECT_NE(error.find("reference.amplitude_m"), std::string::npos) << error;
+  EXPECT_NE(error.find("--set reference.amplitude_m=0.01"), std::string::npos) << error;
+}
+
 TEST(Overrides, ErrorsAreTheFilesMessagesAtTheOverride) {
   EXPECT_EQ(error_of("nominal", {"plant.load.mass_kg=-1"}),
             "--set plant.load.mass_kg=-1: plant.load.mass_kg: -1 is out of range: must be a "
