@@ -63,6 +63,11 @@ inline CLI::Validator whole_number(unsigned long long low, unsigned long long hi
       "INT in [" + std::to_string(low) + " - " + std::to_string(high) + "]");
 }
 
+/// When argv's first word is not an option and names no subcommand of `app`, the error that
+/// says so ("unknown subcommand 'simulat'; did you mean 'simulate'?"); empty otherwise. CLI11
+/// alone takes the word for an extra argument and says "A subcommand is required".
+std::string unknown_subcommand(const CLI::App& app, int argc, const char* const* argv);
+
 /// Adds the scenario options every scenario-taking command shares: `--config FILE|NAME|-`
 /// and the repeatable `--set KEY=VALUE` (io::ScenarioOverride; docs/cli.md).
 void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::string>& sets);

@@ -36,6 +36,11 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_campaign_replay(app);
   hydrosteer::cli::register_campaign_report(app);
 
+  if (const std::string refusal = hydrosteer::cli::unknown_subcommand(app, argc, argv);
+      !refusal.empty()) {
+    std::cerr << refusal << "\n";
+    return exit_status(ExitCode::kInvalidInput);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -1,8 +1,10 @@
-// The scenario options shared by simulate, check and run: --config, --set, --controller's help.
+// The scenario options shared by simulate, check and run: --config, --set, --controller's help;
+// and the check of the subcommand's name main() makes before parsing.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "commands.hpp"
+#include "hydrosteer/model/key_suggestion.hpp"
 
 namespace hydrosteer::cli {
 
@@ -17,6 +19,24 @@ void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::s
                  "later wins")
       ->take_all()
       ->allow_extra_args(false);
+}
+
+std::string unknown_subcommand(const CLI::App& app, int argc, const char* const* argv) {
+  if (argc < 2 || argv[1][0] == '-' || argv[1][0] == '\0') return {};
+  const std::string_view word = argv[1];
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->check_name(std::string(word))) return {};
+    names.push_back(sub->get_name());
+  }
+  const std::vector<std::string_view> candidates(names.begin(), names.end());
+  const std::string_view near = closest_key(word, candidates);
+  return near.empty()
+             ? fmt::format("error: unknown subcommand '{}'; valid: {} (hydrosteer --help)", word,
+                           fmt::join(names, ", "))
+             : fmt::format("error: unknown subcommand '{}'; did you mean '{}'? (hydrosteer "
+                           "--help lists them all)",
+                           word, near);
 }
 
 std::string controller_option_help() {

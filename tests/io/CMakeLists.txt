@@ -73,6 +73,10 @@ if(TARGET hydrosteer_cli)
   add_test(NAME cli.bad_argument_exits_2
            COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
   add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)
+  # Issue 22 item 17: a misspelt subcommand is named, with the nearest one ("A subcommand is
+  # required" before); a word near none lists them all; exit 2 either way.
+  add_test(NAME cli.unknown_subcommand_suggests_the_nearest
+           COMMAND sh -c "'${cli}' simulat --out '${out}/never' 2>'${out}.sub.err'; code=$?; cat '${out}.sub.err'; test $code -eq 2 && grep -q \"^error: unknown subcommand 'simulat'; did you mean 'simulate'?\" '${out}.sub.err' && test ! -e '${out}/never' && '${cli}' frobnicate 2>'${out}.sub.err'; code=$?; cat '${out}.sub.err'; test $code -eq 2 && grep -q \"^error: unknown subcommand 'frobnicate'; valid: simulate, check, \" '${out}.sub.err'")
   # --version prints the release and the 40-hex-digit commit of this checkout (the test reads the
   # commit with git itself; "-dirty" when tracked files are modified), and exits 0.
   add_test(NAME cli.version_prints_release_and_commit
