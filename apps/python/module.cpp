@@ -66,7 +66,9 @@ std::string type_name(const control::ControllerConfig& config) {
 /// The scenario's controller replaced as the request says (nothing to do without one).
 void apply_controller(sim::Scenario& scenario, const RunRequest& request) {
   if (request.gains_json.empty() && request.gains_file.empty()) {
-    if (!request.controller.empty()) io::override_controller(scenario, request.controller);
+    if (!request.controller.empty()) {
+      io::override_controller(scenario, request.controller, "controller");  // run()'s argument
+    }
     return;
   }
   const double period_s = scenario.simulation.control_period_s;
@@ -291,7 +293,11 @@ PYBIND11_MODULE(_hydrosteer, m) {
                              [](const RunRecord& r) { return r.outcome.result.stop_time_s; })
       .def_property_readonly("controller",
                              [](const RunRecord& r) { return r.outcome.controller_name; })
-      .def_property_readonly("warnings", [](const RunRecord& r) { return r.warnings; })
+      // The list summary.json holds (io::run_warnings, the one list of a run's warnings).
+      .def_property_readonly("warnings",
+                             [](const RunRecord& r) {
+                               return io::run_warnings(r.outcome, &r.preflight);
+                             })
       .def_property_readonly("transient_s",
                              [](const RunRecord& r) { return r.outcome.metrics.transient_s; })
       .def("columns", [](const RunRecord& r) { return trace_columns(r.outcome); })

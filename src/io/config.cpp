@@ -535,7 +535,8 @@ std::vector<std::string_view> controller_type_names() {
   return detail::alternative_names<control::ControllerConfig>();
 }
 
-void override_controller(sim::Scenario& scenario, std::string_view type_name) {
+void override_controller(sim::Scenario& scenario, std::string_view type_name,
+                         std::string_view origin) {
   bool matched = false;
   [&]<std::size_t... I>(std::index_sequence<I...>) {
     const auto try_one = [&]<std::size_t K>(std::integral_constant<std::size_t, K>) {
@@ -557,7 +558,7 @@ void override_controller(sim::Scenario& scenario, std::string_view type_name) {
     if (const auto near = detail::closest(type_name, names); !near.empty()) {
       message += fmt::format("; did you mean '{}'?", near);
     }
-    throw InputError({"--controller"}, "", message + " valid: " + detail::join(names));
+    throw InputError({std::string(origin)}, "", message + " valid: " + detail::join(names));
   }
   scenario.open_loop = false;
 }

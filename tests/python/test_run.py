@@ -124,7 +124,34 @@ class RunTest(unittest.TestCase):
         self.assertGreater(big["valve_utilisation"], 1.0)
         warned = hydrosteer.run(PAPER_4_2_1, overrides={**INFEASIBLE,
                                                         "simulation.duration_s": 0.5})
-        self.assertIn("INFEASIBLE", warned.warnings)
+        # A list, the one summary.json holds (issue 22 item 18: it was a joined string).
+        self.assertIsInstance(warned.warnings, list)
+        self.assertTrue(any("INFEASIBLE" in w for w in warned.warnings), warned.warnings)
+        self.assertEqual(warned.warnings, warned.summary["warnings"])
+        self.assertEqual(self.result.warnings, self.result.summary["warnings"])
+
+    def test_errors_name_what_the_caller_wrote(self):
+        # Issue 22 item 18: these named a CLI flag, a private function, or failed with an
+        # AttributeError.
+        with self.assertRaises(hydrosteer.InputError) as unknown:
+            hydrosteer.run(PAPER_4_2_1, controller="lqr")
+        self.assertTrue(str(unknown.exception).startswith("controller: unknown controller 'lqr'"),
+                        str(unknown.exception))
+        self.assertNotIn("--controller", str(unknown.exception))
+        with self.assertRaises(TypeError) as misspelt:
+            hydrosteer.run_batch([dict(scenario=PAPER_4_2_1, controler="pid")])
+        text = str(misspelt.exception)
+        self.assertIn("runs[0] has unknown argument(s) 'controler' (did you mean 'controller'?)",
+                      text)
+        self.assertIn("run() takes scenario, controller, gains, overrides", text)
+        self.assertNotIn("_request", text)
+        for call in (lambda o: hydrosteer.run(PAPER_4_2_1, overrides=o),
+                     lambda o: hydrosteer.load(PAPER_4_2_1, overrides=o),
+                     lambda o: hydrosteer.check(PAPER_4_2_1, overrides=o)):
+            with self.assertRaises(TypeError) as listed:
+                call(["plant.load.mass_kg=120"])
+            self.assertIn("overrides must be a dict of dotted keys to values", str(listed.exception))
+            self.assertIn("got list", str(listed.exception))
 
     def test_version(self):
         printed = cli("--version").stdout

@@ -12,7 +12,9 @@ Everything is validated by the C++ loader, the same as the CLI: a bad key raises
 with its file:line:column and what would be valid; an output that cannot be written raises
 OutputError (an OSError). docs/python.md describes the API.
 """
+import difflib
 import functools
+import inspect
 import json
 import math
 import os
@@ -42,9 +44,21 @@ def load(source, overrides=None):
         scenario = _core.parse(_toml_text(source), "<dict>", os.getcwd())
     else:
         scenario = _core.load(os.fspath(source))
-    if overrides:
+    if _override_items(overrides):
         scenario = _with_overrides(scenario, overrides)
     return scenario
+
+
+def _override_items(overrides):
+    """The (dotted key, value) pairs of `overrides`, a dict: the one check of what overrides
+    may be (a list of "KEY=VALUE" texts, as --set takes, is a TypeError that says so)."""
+    if overrides is None:
+        return []
+    if not hasattr(overrides, "items"):
+        raise TypeError(f"overrides must be a dict of dotted keys to values, such as "
+                        f"{{\"plant.load.mass_kg\": 120}}; got {type(overrides).__name__} "
+                        f"{overrides!r:.80}")
+    return list(overrides.items())
 
 
 def _with_overrides(scenario, overrides):
@@ -52,8 +66,9 @@ def _with_overrides(scenario, overrides):
     Scenario.to_toml writes it), the dotted keys replaced, parsed again by the loader, so an
     override is validated exactly like a key in a file (unknown keys, bounds, cross-field rules).
     """
+    items = _override_items(overrides)
     document = tomllib.loads(scenario.to_toml())
-    for dotted, value in overrides.items():
+    for dotted, value in items:
         *tables, key = dotted.split(".")
         table = document
         for i, name in enumerate(tables):
@@ -62,7 +77,7 @@ def _with_overrides(scenario, overrides):
                 raise InputError(f"override '{dotted}': '{'.'.join(tables[:i + 1])}' is a "
                                  "value, not a table")
         table[key] = value
-    keys = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
+    keys = ", ".join(f"{k}={v!r}" for k, v in items)
     # The line numbers in an error are those of the generated text; the key path names the key.
     return _core.parse(_toml_text(document), f"<{scenario.source} with {keys}>", os.getcwd())
 
@@ -135,7 +150,7 @@ class Result:
         self.message = record.message          # how it ended, as `simulate` prints it
         self.stop_time_s = record.stop_time_s
         self.controller = record.controller    # "pid", "abc", "absmc_do", ..., "open_loop"
-        self.warnings = record.warnings        # e.g. an infeasible reference; "" if none
+        self.warnings = record.warnings        # a list, as summary["warnings"]; [] if none
         self.transient_s = record.transient_s
 
     @functools.cached_property
@@ -195,8 +210,25 @@ def run_batch(runs, threads=0):
     """Runs many in parallel on the library's thread pool (analysis::run_batch), the GIL
     released: `runs` is a list of scenarios or of dicts of run()'s arguments. threads=0: one per
     core. Results in the order of `runs`."""
-    requests = [_request(**r) if isinstance(r, dict) else _request(r) for r in runs]
+    requests = [_request(**_run_arguments(i, r)) if isinstance(r, dict) else _request(r)
+                for i, r in enumerate(runs)]
     return [Result(record) for record in _core.run_batch(requests, threads)]
+
+
+def _run_arguments(index, arguments):
+    """runs[index] of run_batch, checked against run()'s parameters (a TypeError naming the
+    entry and run()'s arguments, not a private function)."""
+    names = list(inspect.signature(run).parameters)
+    unknown = [k for k in arguments if k not in names]
+    if unknown:
+        hints = [f"'{k}' (did you mean '{near[0]}'?)" if (near := difflib.get_close_matches(
+            k, names, n=1)) else f"'{k}'" for k in unknown]
+        raise TypeError(f"run_batch(): runs[{index}] has unknown argument(s) "
+                        f"{', '.join(hints)}; run() takes {', '.join(names)}")
+    if "scenario" not in arguments:
+        raise TypeError(f"run_batch(): runs[{index}] has no 'scenario'; run() takes "
+                        f"{', '.join(names)}")
+    return arguments
 
 
 def check(scenario, overrides=None):
@@ -214,7 +246,7 @@ def check(scenario, overrides=None):
 def _assignments(overrides):
     """{"plant.load.mass_kg": 120} -> ["plant.load.mass_kg=120"]: the overrides as `--set` takes
     them (the C++ override reader, io::parse_override, validates them as a file's keys)."""
-    return [f"{key}={_toml_value(value)}" for key, value in (overrides or {}).items()]
+    return [f"{key}={_toml_value(value)}" for key, value in _override_items(overrides)]
 
 
 def _path(value):

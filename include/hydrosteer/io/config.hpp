@@ -83,8 +83,11 @@ struct ScenarioOverride {
 
 /// Replaces the controller by alternative `type_name` with the paper's published gains
 /// (analysis::paper_gains: PID, ABC, ABSMC-DO; the proportional loop, which the paper does not
-/// use, with its defaults) and makes the run closed loop; throws InputError listing the known types if there is none of that name.
-void override_controller(sim::Scenario& scenario, std::string_view type_name);
+/// use, with its defaults) and makes the run closed loop; throws InputError listing the known
+/// types if there is none of that name, placed at `origin`: what the caller wrote (the CLI's
+/// "--controller", Python's "controller").
+void override_controller(sim::Scenario& scenario, std::string_view type_name,
+                         std::string_view origin = "--controller");
 
 /// The controller type names hydrosteer knows (the `type` values of [controller]).
 [[nodiscard]] std::vector<std::string_view> controller_type_names();
