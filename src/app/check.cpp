@@ -45,7 +45,7 @@ CheckResult check(const CheckRequest& request) {
       result.budget = analysis::scenario_budget(assembly);
     }
   } catch (const std::invalid_argument& e) {
-    throw io::InputError({scenario.name}, "", e.what());  // settings the assembly rejects
+    throw assembly_refusal(scenario, result.positions, e.what());  // settings the assembly rejects
   }
   result.code = result.report.feasible ? ExitCode::kOk : ExitCode::kRunFailed;
   return result;

@@ -1,6 +1,8 @@
 #include "hydrosteer/app/preflight.hpp"
 
 #include <stdexcept>
+#include <string_view>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -17,12 +19,34 @@ std::string describe_seconds(double s) {
 
 }  // namespace
 
-analysis::Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
+analysis::Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs,
+                              const io::KeyPositions* where) {
   try {
     return analysis::preflight(scenario, inputs);
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError({scenario.name}, "", e.what());  // settings the assembly rejects
+  } catch (const std::invalid_argument& e) {  // settings the assembly rejects
+    throw assembly_refusal(scenario, where != nullptr ? *where : io::KeyPositions(scenario.name),
+                           e.what());
   }
+}
+
+io::InputError assembly_refusal(const sim::Scenario& scenario, const io::KeyPositions& where,
+                                std::string_view what) {
+  const std::string_view type = std::visit(
+      [](const auto& gains) { return std::string_view(gains.kTypeName); }, scenario.controller);
+  const bool by_controller = !scenario.open_loop && what.starts_with(type) &&
+                             what.substr(type.size()).starts_with(":");
+  if (!by_controller) {
+    return io::InputError(where.locate(""), "", std::string(what));
+  }
+  if (scenario.design_plant.has_value()) {
+    return io::InputError(where.locate("controller.design_plant"), "controller.design_plant",
+                          std::string(what));
+  }
+  return io::InputError(
+      where.locate("controller"), "controller",
+      fmt::format("{} (the controller is designed on [plant]: the scenario states no "
+                  "[controller.design_plant])",
+                  what));
 }
 
 void require_budget(const analysis::ScenarioBudget& budget, const io::KeyPositions& where) {

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "hydrosteer/app/preflight.hpp"
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/metrics.hpp"
 #include "hydrosteer/io/comedi_rig.hpp"
@@ -154,7 +155,7 @@ RunContext prepare_run(const RunRequest& request) {
     assembly.emplace(scenario, config.inputs);
     controller.emplace(assembly->controller());
   } catch (const std::invalid_argument& e) {
-    throw io::InputError({scenario.name}, "controller", e.what());
+    throw assembly_refusal(scenario, io::KeyPositions(request.config), e.what());
   }
   const double period = scenario.simulation.control_period_s;
   const std::int64_t last_tick =

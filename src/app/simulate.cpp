@@ -12,7 +12,7 @@ namespace hydrosteer::app {
 SimulatedRun simulate_run(const ResolvedScenario& resolved, const WarningCallback& warn) {
   SimulatedRun run;
   run.scenario = resolved.scenario;
-  run.preflight = preflight(run.scenario, resolved.inputs);
+  run.preflight = preflight(run.scenario, resolved.inputs, &resolved.positions);
   require_budget(run.preflight.budget, resolved.positions);
   run.warnings = feasibility_warning(run.preflight);
   if (!run.warnings.empty() && warn) warn(run.warnings);

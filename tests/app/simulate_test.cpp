@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/app/preflight.hpp"
 #include "io_test_support.hpp"
 
 namespace hydrosteer::app {
@@ -22,6 +24,41 @@ TEST(Simulate, InvalidConfigWritesNothingAndExitsWith2) {
     EXPECT_FALSE(std::filesystem::exists(out)) << file;
   }
   EXPECT_EQ(dir.entries(), 0u);
+}
+
+// Issue 22 item 19: a controller's constructor refusing its design plant was reported as
+// "nominal: absmc-do: ..." (the scenario's name), not at the file and key the user wrote.
+TEST(Simulate, AControllerRefusingItsDesignPlantIsPlacedAtTheKeyTheUserWrote) {
+  sim::Scenario s = analysis::paper_scenario(analysis::PaperExperiment::kNoDisturbance);
+  s.name = "nominal";
+  s.controller = control::AbsmcDoGains{};
+  s.design_plant = s.plant;
+  // No input gain g_n (a case the loader refuses first; the rule is the constructor's).
+  s.design_plant->fluid.return_pressure_Pa = s.design_plant->fluid.supply_pressure_Pa;
+  const auto refusal = [&](const io::KeyPositions* where) {
+    try {
+      (void)preflight(s, {}, where);
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<accepted>");
+  };
+  EXPECT_EQ(refusal(nullptr),
+            "nominal: controller.design_plant: absmc-do: the nominal plant has no positive "
+            "input gain g_n");
+  io::KeyPositions where("study.toml");
+  where.remember("controller", {"study.toml", 3, 1});
+  where.remember("controller.design_plant", {"study.toml", 7, 1});
+  EXPECT_EQ(refusal(&where),
+            "study.toml:7:1: controller.design_plant: absmc-do: the nominal plant has no "
+            "positive input gain g_n");
+  // Designed on [plant] (no [controller.design_plant]): [controller], saying so.
+  s.design_plant.reset();
+  s.plant.fluid.return_pressure_Pa = s.plant.fluid.supply_pressure_Pa;
+  const std::string on_plant = refusal(&where);
+  EXPECT_EQ(on_plant.rfind("study.toml:3:1: controller: absmc-do: ", 0), 0U) << on_plant;
+  EXPECT_NE(on_plant.find("the controller is designed on [plant]"), std::string::npos)
+      << on_plant;
 }
 
 TEST(Simulate, UnknownControllerOverrideWritesNothing) {

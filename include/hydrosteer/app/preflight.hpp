@@ -14,9 +14,20 @@
 
 namespace hydrosteer::app {
 
-/// analysis::preflight; a scenario the assembly rejects is an io::InputError naming it.
+/// analysis::preflight; a scenario the assembly rejects is an io::InputError
+/// (assembly_refusal: at the key `where` knows, else in the scenario's name).
 [[nodiscard]] analysis::Preflight preflight(const sim::Scenario& scenario,
-                                            const sim::LoadedInputs& inputs = {});
+                                            const sim::LoadedInputs& inputs = {},
+                                            const io::KeyPositions* where = nullptr);
+
+/// The io::InputError for settings the assembly refuses (std::invalid_argument `what`): a
+/// controller's constructor refusing its design plant or its gains is placed at the table the
+/// user wrote, [controller.design_plant] when the scenario states one, else [controller]
+/// (saying the design plant is then [plant]), with its file:line:column from `where` (the
+/// file, or the built-in scenario's name, without it). Other refusals name the file alone.
+[[nodiscard]] io::InputError assembly_refusal(const sim::Scenario& scenario,
+                                              const io::KeyPositions& where,
+                                              std::string_view what);
 
 /// Throws io::InputError (file:line:column of the key, the key and what to change) if the run
 /// does not fit; `where` is where the scenario's keys were written (io::load_scenario).
