@@ -21,12 +21,35 @@ namespace {
 
 const std::vector<std::string> kRunOutputNames{"trace.csv", "trace.mat", "summary.json"};
 
+/// Whether `path` names something, if only a symbolic link that leads nowhere (a loop, a
+/// dangling link): such a path is not missing, and creating a directory there fails.
+bool names_something(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return true;
+  if (ec == std::errc::too_many_symbolic_link_levels) return true;
+  return std::filesystem::is_symlink(std::filesystem::symlink_status(path, ec));
+}
+
+/// Why `path` leads nowhere as a symbolic link ("a symbolic-link loop", "a symbolic link to
+/// X, which does not exist"), or empty.
+std::string link_problem(const std::filesystem::path& path) {
+  std::error_code ec;
+  (void)std::filesystem::status(path, ec);
+  if (ec == std::errc::too_many_symbolic_link_levels) {
+    return "a symbolic-link loop (following its links never reaches a file or directory)";
+  }
+  if (std::filesystem::is_symlink(std::filesystem::symlink_status(path, ec)) &&
+      !std::filesystem::exists(path, ec)) {
+    return fmt::format("a symbolic link to {}, which does not exist",
+                       std::filesystem::read_symlink(path, ec).string());
+  }
+  return {};
+}
+
 /// The directories of `directory` that do not exist yet, outermost first.
 std::vector<std::filesystem::path> missing_directories(const std::filesystem::path& directory) {
   std::vector<std::filesystem::path> missing;
-  std::error_code ec;
-  for (auto d = directory; !d.empty() && !std::filesystem::exists(d, ec);
-       d = d.parent_path()) {
+  for (auto d = directory; !d.empty() && !names_something(d); d = d.parent_path()) {
     missing.push_back(d);
     if (d == d.parent_path()) break;
   }
@@ -77,6 +100,11 @@ void check_output_directory(const std::filesystem::path& directory,
                                                                 : missing.front().parent_path());
   std::error_code ec;
   if (!std::filesystem::is_directory(existing, ec)) {
+    if (const std::string link = link_problem(existing); !link.empty()) {
+      throw OutputError(fmt::format("cannot write to --out {}: {} is {}; remove it or choose "
+                                    "another --out",
+                                    shown, existing.string(), link));
+    }
     const auto kind = unwritable_kind(existing);
     throw OutputError(fmt::format("cannot write to --out {}: {} is {}, not a directory", shown,
                                   existing.string(), kind.empty() ? "a file" : kind));

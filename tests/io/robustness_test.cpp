@@ -270,6 +270,28 @@ TEST_F(EarlierRun, ARunWithFewerTracesRemovesTheEarlierRunsTraces) {
   }
 }
 
+// Issue 22 item 20: an --out that is a symbolic-link loop said "cannot create directory ...:
+// File exists" after the run.
+TEST(OutputGuarantee, ASymbolicLinkLoopOrADanglingLinkIsNamedBeforeAnyWork) {
+  testing::TempDir dir;
+  const auto loop = dir.path() / "loop";
+  std::filesystem::create_symlink("loop", loop);
+  const auto dangling = dir.path() / "dangling";
+  std::filesystem::create_symlink("nowhere", dangling);
+  for (const auto& out : {loop, loop / "sub", dangling}) {
+    const testing::SimulateOutcome report =
+        testing::simulate_all(testing::simulate_request("", out, ""));
+    EXPECT_EQ(report.exit_code, 2) << out;
+    EXPECT_FALSE(report.result.has_value()) << out << ": it ran";
+    const std::string what = out == dangling ? "is a symbolic link to nowhere, which does not exist"
+                                             : "is a symbolic-link loop";
+    EXPECT_TRUE(contains(report.text, "cannot write to --out " + out.string() + ": ")) << report.text;
+    EXPECT_TRUE(contains(report.text, what)) << report.text;
+    EXPECT_FALSE(contains(report.text, "File exists")) << report.text;
+  }
+  EXPECT_EQ(dir.entries(), 2U);
+}
+
 TEST(OutputGuarantee, OutIsCheckedBeforeAnyWork) {
   testing::TempDir dir;
   const auto fifo = dir.path() / "fifo";
