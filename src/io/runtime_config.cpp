@@ -53,6 +53,9 @@ RuntimeConfig detail::load_runtime_tables(const toml::table& root, LoadContext& 
   if (const auto* t = sub_table(root, "runtime", ctx, "runtime")) {
     load_table(*t, config.runtime, ctx, "runtime");
   }
+  // The margin's default scales with the plant; a stated margin is the user's, checked below.
+  config.supervisor.envelope_margin_m =
+      rt::default_envelope_margin_m(scenario.plant.cylinder.stroke_m);
   if (const auto* t = sub_table(root, "supervisor", ctx, "supervisor")) {
     load_table(*t, config.supervisor, ctx, "supervisor");
   }
@@ -98,6 +101,8 @@ RuntimeConfig load_runtime_config(const std::string& file_or_name,
     RuntimeConfig config;
     // A built-in name, or the missing-file error.
     config.scenario = resolve_scenario(file_or_name, &config.inputs);
+    config.supervisor.envelope_margin_m =
+        rt::default_envelope_margin_m(config.scenario.plant.cylinder.stroke_m);
     return config;
   }
   detail::ScenarioDocument doc = detail::read_scenario_document(file_or_name, overrides);

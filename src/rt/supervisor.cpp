@@ -33,6 +33,11 @@ std::string_view state_name(SupervisorState state) noexcept {
   return "unknown";
 }
 
+double default_envelope_margin_m(double stroke_m) noexcept {
+  return std::min(SupervisorSettings{}.envelope_margin_m,
+                  kDefaultEnvelopeMarginShare * 0.5 * stroke_m);
+}
+
 Supervisor::Supervisor(const SupervisorSettings& settings, const SupervisorPlant& plant,
                        double period_s, double safe_voltage_V)
     : settings_(settings), plant_(plant), period_s_(period_s), safe_V_(safe_voltage_V),

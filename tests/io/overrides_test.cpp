@@ -14,6 +14,7 @@
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/config.hpp"
+#include "hydrosteer/io/runtime_config.hpp"
 #include "hydrosteer/app/simulate.hpp"
 #include "hydrosteer/io/summary.hpp"
 #include "hydrosteer/version.hpp"
@@ -84,6 +85,31 @@ TEST(Overrides, SwitchingAnAlternativeDropsTheKeysOnlyTheOldOneHad) {
       error_of("nominal", {"reference.amplitude_m=0.01", "reference.kind=smooth_step"});
   EXPECT_NE(error.find("reference.amplitude_m"), std::string::npos) << error;
   EXPECT_NE(error.find("--set reference.amplitude_m=0.01"), std::string::npos) << error;
+}
+
+// Issue 22 item 21: a valid 8 mm stroke was refused by simulate because the runtime
+// supervisor's default 5 mm envelope margin (a [supervisor] key nobody wrote) left no envelope.
+TEST(Overrides, ASmallStrokeIsNotRefusedForASupervisorDefault) {
+  const std::vector<ScenarioOverride> small{parse_override("plant.cylinder.stroke_m=0.008"),
+                                            parse_override("reference.amplitude_m=0.001")};
+  const sim::Scenario s = resolve_scenario("nominal", small);
+  EXPECT_EQ(s.plant.cylinder.stroke_m, 0.008);
+  const RuntimeConfig runtime = load_runtime_config("nominal", small);
+  EXPECT_DOUBLE_EQ(runtime.supervisor.envelope_margin_m, 0.0004);  // a tenth of 4 mm
+  // The paper's 160 mm stroke keeps the documented 5 mm.
+  EXPECT_EQ(load_runtime_config("nominal", {parse_override("plant.load.mass_kg=100.0")})
+                .supervisor.envelope_margin_m,
+            0.005);
+  // A margin the user states is theirs, and is still checked against the stroke.
+  std::vector<ScenarioOverride> stated = small;
+  stated.push_back(parse_override("supervisor.envelope_margin_m=0.005"));
+  const std::string error = error_of("nominal", {"plant.cylinder.stroke_m=0.008",
+                                                 "reference.amplitude_m=0.001",
+                                                 "supervisor.envelope_margin_m=0.005"});
+  EXPECT_NE(error.find("supervisor.envelope_margin_m: must be smaller than half the stroke"),
+            std::string::npos)
+      << error;
+  EXPECT_THROW((void)load_runtime_config("nominal", stated), InputError);
 }
 
 TEST(Overrides, ErrorsAreTheFilesMessagesAtTheOverride) {

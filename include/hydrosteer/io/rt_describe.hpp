@@ -61,7 +61,8 @@ struct Describe<rt::SupervisorSettings> {
   static constexpr std::string_view section = "supervisor";
   static constexpr auto fields = std::array<FieldInfo<S>, 8>{{
       {"envelope_margin_m", "m", &S::envelope_margin_m, {0.0, 1.0},
-       "Position envelope: |x| <= stroke/2 - margin (the measured position)."},
+       "Position envelope: |x| <= stroke/2 - margin (the measured position). Not stated: 0.005, "
+       "at most a tenth of stroke/2."},
       {"max_velocity_m_per_s", "m/s", &S::max_velocity_m_per_s, kNonNegative,
        "Largest |velocity| from the position over velocity_window_ticks; 0 disables."},
       {"max_chamber_pressure_fraction", "1", &S::max_chamber_pressure_fraction,

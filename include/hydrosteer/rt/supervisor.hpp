@@ -40,8 +40,19 @@
 
 namespace hydrosteer::rt {
 
+/// Largest share of the half stroke the envelope margin takes when a file states none.
+inline constexpr double kDefaultEnvelopeMarginShare = 0.1;
+
+/// The margin of a [supervisor] table that states none: SupervisorSettings{}'s 5 mm, at most
+/// kDefaultEnvelopeMarginShare of the half stroke (an 8 mm stroke: 0.4 mm, envelope 3.6 mm).
+[[nodiscard]] double default_envelope_margin_m(double stroke_m) noexcept;
+
 /// [supervisor] settings, as configured (Describe<> table in io/rt_describe.hpp).
 struct SupervisorSettings {
+  /// The position envelope is |x| <= stroke/2 - envelope_margin_m. This default (5 mm) is for
+  /// the paper's 160 mm stroke; a configuration that states no margin gets
+  /// default_envelope_margin_m(stroke), which is this value capped at a tenth of the half
+  /// stroke, so every admissible plant has a non-empty envelope (issue 22 item 21).
   double envelope_margin_m = 0.005;
   double max_velocity_m_per_s = 0.25;
   int velocity_window_ticks = 10;
