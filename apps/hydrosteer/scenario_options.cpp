@@ -4,7 +4,7 @@
 #include <fmt/ranges.h>
 
 #include "commands.hpp"
-#include "hydrosteer/model/key_suggestion.hpp"
+#include "hydrosteer/io/name_suggestion.hpp"
 
 namespace hydrosteer::cli {
 
@@ -30,7 +30,7 @@ std::string unknown_subcommand(const CLI::App& app, int argc, const char* const*
     names.push_back(sub->get_name());
   }
   const std::vector<std::string_view> candidates(names.begin(), names.end());
-  const std::string_view near = closest_key(word, candidates);
+  const std::string near = io::nearest_name(word, candidates);
   return near.empty()
              ? fmt::format("error: unknown subcommand '{}'; valid: {} (hydrosteer --help)", word,
                            fmt::join(names, ", "))

@@ -1,5 +1,8 @@
 #include "hydrosteer/io/error.hpp"
 
+#include "hydrosteer/io/name_suggestion.hpp"
+#include "hydrosteer/model/key_suggestion.hpp"
+
 #include <fmt/format.h>
 
 namespace hydrosteer::io {
@@ -40,5 +43,9 @@ InputError::InputError(SourcePosition where, std::string key, std::string messag
       where_(std::move(where)),
       key_(std::move(key)),
       message_(std::move(message)) {}
+
+std::string nearest_name(std::string_view word, std::span<const std::string_view> candidates) {
+  return std::string(closest_key(word, candidates));
+}
 
 }  // namespace hydrosteer::io
