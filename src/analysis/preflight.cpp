@@ -71,15 +71,19 @@ FeasibilityReport assess_scenario(const sim::Assembly& assembly) {
   return assess(s.plant, assembly.reference(), assembly.disturbance(), s.simulation.duration_s);
 }
 
-Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
+Preflight preflight(const sim::Assembly& assembly, const BudgetKnown& budget_known) {
   Preflight p;
-  const sim::Assembly assembly(scenario, inputs);
   p.budget = scenario_budget(assembly);
-  if (!scenario.open_loop && p.budget.run.fits()) {
+  if (budget_known) budget_known(p.budget);
+  if (!assembly.scenario().open_loop && p.budget.run.fits()) {
     p.feasibility = assess_scenario(assembly);
     p.assessed = true;
   }
   return p;
+}
+
+Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
+  return preflight(sim::Assembly(scenario, inputs));
 }
 
 }  // namespace hydrosteer::analysis

@@ -25,6 +25,15 @@ analysis::Preflight preflight(const sim::Scenario& scenario, const sim::LoadedIn
   }
 }
 
+analysis::Preflight preflight(const sim::Assembly& assembly,
+                              const analysis::BudgetKnown& budget_known) {
+  try {
+    return analysis::preflight(assembly, budget_known);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError({assembly.scenario().name}, "", e.what());
+  }
+}
+
 void require_budget(const analysis::ScenarioBudget& budget, const io::KeyPositions& where) {
   if (budget.run.fits()) return;
   const auto& e = budget.run.errors.front();

@@ -1,5 +1,7 @@
 #include "hydrosteer/app/simulate.hpp"
 
+#include <future>
+
 #include <fmt/format.h>
 
 #include "hydrosteer/app/preflight.hpp"
@@ -9,21 +11,37 @@
 
 namespace hydrosteer::app {
 
-SimulatedRun simulate_run(const ResolvedScenario& resolved, const WarningCallback& warn) {
+SimulatedRun simulate_run(const ResolvedScenario& resolved, const WarningCallback& warn,
+                          const SimulateRunOptions& options) {
   SimulatedRun run;
   run.scenario = resolved.scenario;
-  run.preflight = preflight(run.scenario, resolved.inputs);
-  require_budget(run.preflight.budget, resolved.positions);
+  // One assembly (reference tabulated, plants built) for the preflight and the run.
+  const analysis::Experiment experiment = app::experiment(run.scenario, resolved.inputs);
+  std::future<analysis::RunOutcome> concurrent;  // joined (its destructor) before `experiment` goes
+  run.preflight = preflight(experiment, [&](const analysis::ScenarioBudget& budget) {
+    require_budget(budget, resolved.positions);  // refused: nothing has started
+    if (options.concurrent_feasibility) {
+      concurrent = std::async(std::launch::async, [&experiment, &options] {
+        return run_scenario(experiment, options.record_trace);
+      });
+    }
+  });
   run.warnings = feasibility_warning(run.preflight);
   if (!run.warnings.empty() && warn) warn(run.warnings);
-  run.outcome = run_scenario(run.scenario, resolved.inputs);
+  // A scenario the run refuses (sim::validate) throws here, after the warning, as before.
+  run.outcome = concurrent.valid() ? concurrent.get()
+                                   : run_scenario(experiment, options.record_trace);
   return run;
 }
 
 SimulateResult simulate(const SimulateRequest& request) {
   io::check_output_directory(request.out_dir, io::run_output_names(request.traces));  // first
   SimulateResult result;
-  result.run = simulate_run(resolve(request.scenario, kDefaultSimulateScenario), request.warn);
+  SimulateRunOptions options;
+  options.record_trace = request.traces != io::TraceFormat::kNone;
+  options.concurrent_feasibility = true;
+  result.run = simulate_run(resolve(request.scenario, kDefaultSimulateScenario), request.warn,
+                            options);
   const SimulatedRun& run = result.run;
   result.files = io::write_run_outputs(request.out_dir, run.scenario, run.outcome,
                                        request.mat_version, {}, &run.preflight, request.traces);
@@ -50,7 +68,7 @@ std::string simulate_text(const SimulateResult& result) {
       run.scenario.name,
       run.scenario.open_loop ? "open loop" : "controller " + run.outcome.controller_name,
       sim::to_string(run.outcome.result.status), io::describe_end(run.outcome.result),
-      run.outcome.trace->rows(), run.scenario.simulation.control_period_s,
+      io::run_rows(run.outcome), run.scenario.simulation.control_period_s,
       1e3 * m.peak_abs_error_m, 1e3 * m.rmse_m, m.peak_abs_command_V, m.rms_command_V);
   for (const auto& file : result.files) text += fmt::format("wrote      {}\n", file.string());
   return text;

@@ -116,7 +116,9 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
     }
     created.push_back(d);
   }
-  if (!outcome.trace) throw std::logic_error("write_run_outputs: the run recorded no trace");
+  if (!outcome.trace && own > 1) {  // summary.json alone needs no trace
+    throw std::logic_error("write_run_outputs: the run recorded no trace");
+  }
   std::vector<std::filesystem::path> files;
   for (const auto& name : names) files.push_back(directory / name);
   try {

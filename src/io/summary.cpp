@@ -82,6 +82,11 @@ std::vector<std::string> run_warnings(const analysis::RunOutcome& outcome, const
   return warnings;
 }
 
+std::int64_t run_rows(const analysis::RunOutcome& outcome) noexcept {
+  return outcome.trace ? static_cast<std::int64_t>(outcome.trace->rows())
+                       : outcome.metrics.whole_run.samples;
+}
+
 std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutcome& outcome,
                          const analysis::Preflight* preflight) {
   const auto& r = outcome.result;
@@ -99,7 +104,7 @@ std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutco
                 {"ok", r.ok()},
                 {"message", describe_end(r)},
                 {"stop_time_s", r.stop_time_s},
-                {"rows", outcome.trace ? outcome.trace->rows() : 0},
+                {"rows", run_rows(outcome)},
                 {"controller", outcome.controller_name}};
   out["final_state"] = {{"position_m", finite_or_null(x.position())},
                         {"velocity_m_per_s", finite_or_null(x.velocity())},

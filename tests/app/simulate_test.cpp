@@ -59,5 +59,43 @@ TEST(Simulate, BuiltinOpenLoopRunsWithoutAController) {
   EXPECT_NEAR(j["metrics"]["peak_abs_command_V"].get<double>(), 1.0, 20.0 / 4096.0);
 }
 
+// --trace none records no trace (nothing written needs it) and writes the summary a traced run
+// writes, byte for byte but for the measured run-time estimate: the same rows (from the
+// metrics' sample count), metrics, final state and findings. Closed and open loop.
+TEST(Simulate, TraceNoneRecordsNoTraceAndWritesTheTracedRunsSummary) {
+  testing::TempDir dir;
+  const auto summary_without_estimate = [](const std::filesystem::path& file) {
+    std::ifstream in(file);
+    auto j = nlohmann::json::parse(in);
+    j["budget"].erase("estimated_run_time_s");
+    return j;
+  };
+  for (const char* scenario : {"", "open_loop"}) {
+    SimulateRequest none;
+    none.scenario.config = scenario;
+    none.out_dir = dir.path() / (std::string(scenario) + "none");
+    none.traces = io::TraceFormat::kNone;
+    SimulateRequest csv = none;
+    csv.out_dir = dir.path() / (std::string(scenario) + "csv");
+    csv.traces = io::TraceFormat::kCsv;
+    const SimulateResult untraced = simulate(none);
+    const SimulateResult traced = simulate(csv);
+    ASSERT_EQ(untraced.code, ExitCode::kOk) << scenario;
+    EXPECT_FALSE(untraced.run.outcome.trace.has_value()) << scenario;
+    ASSERT_TRUE(traced.run.outcome.trace.has_value()) << scenario;
+    EXPECT_EQ(untraced.files, std::vector<std::filesystem::path>{none.out_dir / "summary.json"});
+    const auto a = summary_without_estimate(none.out_dir / "summary.json");
+    const auto b = summary_without_estimate(csv.out_dir / "summary.json");
+    EXPECT_EQ(a["run"]["rows"], traced.run.outcome.trace->rows()) << scenario;
+    EXPECT_GT(a["run"]["rows"].get<std::int64_t>(), 1000) << scenario;
+    EXPECT_EQ(a, b) << scenario;
+    // The printed lines differ only in the files written.
+    const auto without_files = [](std::string text) {
+      return text.substr(0, text.find("wrote"));
+    };
+    EXPECT_EQ(without_files(simulate_text(untraced)), without_files(simulate_text(traced)));
+  }
+}
+
 }  // namespace
 }  // namespace hydrosteer::app

@@ -7,6 +7,8 @@
 /// run whose budget does not fit and warns, then runs, when the reference is infeasible
 /// (app/preflight.hpp); summary.json records both. docs/cli.md, "Guarantees", states the policy.
 
+#include <functional>
+
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/sim/assembly.hpp"
 #include "hydrosteer/sim/run_budget.hpp"
@@ -44,6 +46,15 @@ struct Preflight {
   bool assessed = false;  ///< false for an open-loop run (no reference to follow)
   FeasibilityReport feasibility{};
 };
+
+/// Called with the budget once it is known, before the feasibility is assessed (`simulate`
+/// refuses a budget there, or starts the run on another thread while the scan goes on).
+using BudgetKnown = std::function<void(const ScenarioBudget&)>;
+
+/// Checks an assembly (the one the run then uses: `simulate` builds it once). Throws
+/// std::invalid_argument only for gains the controller rejects, and what `budget_known` throws.
+[[nodiscard]] Preflight preflight(const sim::Assembly& assembly,
+                                  const BudgetKnown& budget_known = {});
 
 /// Builds the scenario's assembly (`inputs`: the CSV samples the loader read) and checks it.
 /// Throws std::invalid_argument for a scenario the assembly rejects.

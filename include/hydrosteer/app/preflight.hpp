@@ -17,6 +17,10 @@ namespace hydrosteer::app {
 /// analysis::preflight; a scenario the assembly rejects is an io::InputError naming it.
 [[nodiscard]] analysis::Preflight preflight(const sim::Scenario& scenario,
                                             const sim::LoadedInputs& inputs = {});
+/// The same for an assembly already built (app::experiment): gains it rejects are an
+/// io::InputError naming the scenario.
+[[nodiscard]] analysis::Preflight preflight(const sim::Assembly& assembly,
+                                            const analysis::BudgetKnown& budget_known = {});
 
 /// Throws io::InputError (file:line:column of the key, the key and what to change) if the run
 /// does not fit; `where` is where the scenario's keys were written (io::load_scenario).

@@ -14,9 +14,22 @@
 
 namespace hydrosteer::app {
 
-/// Runs the scenario once (closed loop, or open loop if it says so) with the trace recorded.
-/// `inputs` are the CSV samples the loader read (io::load_scenario).
+/// The scenario's experiment (analysis::make_experiment: the assembly with CVODE); a scenario
+/// the assembly rejects is an io::InputError naming it, as app::preflight says it.
+[[nodiscard]] analysis::Experiment experiment(const sim::Scenario& scenario,
+                                              const sim::LoadedInputs& inputs = {});
+
+/// Runs the experiment's scenario once, as the overload below does, on the experiment given
+/// (`simulate` checks and runs one assembly, instead of building it twice).
+[[nodiscard]] analysis::RunOutcome run_scenario(const analysis::Experiment& experiment,
+                                                bool record_trace = true);
+
+/// Runs the scenario once (closed loop, or open loop if it says so), with the trace recorded
+/// unless `record_trace` is false (`simulate --trace none`: no trace file needs it, and the
+/// run's metrics and sample count do not). `inputs` are the CSV samples the loader read
+/// (io::load_scenario).
 [[nodiscard]] analysis::RunOutcome run_scenario(const sim::Scenario& scenario,
-                                                const sim::LoadedInputs& inputs = {});
+                                                const sim::LoadedInputs& inputs = {},
+                                                bool record_trace = true);
 
 }  // namespace hydrosteer::app

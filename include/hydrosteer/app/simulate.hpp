@@ -54,10 +54,23 @@ struct SimulateResult {
   std::string warnings;  ///< every warning (also handed to SimulateRequest::warn)
 };
 
-/// The budget refused (io::InputError naming the key), the feasibility warned through `warn`,
-/// the run (never throws for a run that fails: its status says so).
+struct SimulateRunOptions {
+  /// false: no trace kept (`simulate --trace none`: nothing written needs it; the metrics and
+  /// the sample count are the same).
+  bool record_trace = true;
+  /// true: the run goes on a second thread once the budget fits, while this one assesses the
+  /// reference's feasibility (the longer scan of the two); the results are the same bytes, the
+  /// wall time is the longer of the two instead of their sum. `simulate` does this; a batch
+  /// that keeps every core busy already (Python's run_batch) does not.
+  bool concurrent_feasibility = false;
+};
+
+/// The budget refused (io::InputError naming the key), the feasibility warned through `warn`
+/// (before the run's result is known), the run (never throws for a run that fails: its status
+/// says so). One assembly serves the preflight and the run.
 [[nodiscard]] SimulatedRun simulate_run(const ResolvedScenario& resolved,
-                                        const WarningCallback& warn = {});
+                                        const WarningCallback& warn = {},
+                                        const SimulateRunOptions& options = {});
 
 /// The whole pipeline. Throws io::InputError for invalid input and io::OutputError for an
 /// output that cannot be written; in both cases nothing is written.

@@ -55,6 +55,10 @@ inline constexpr double kSaturationWarningFraction = 0.05;
 /// summary's run.message.
 [[nodiscard]] std::string describe_end(const sim::RunResult& result);
 
+/// The run's samples (control instants observed): its trace's rows, or without a trace (a run
+/// with nothing to write but the summary) the metrics' sample count, the same number.
+[[nodiscard]] std::int64_t run_rows(const analysis::RunOutcome& outcome) noexcept;
+
 /// The summary as JSON text (pretty-printed, 2-space indent).
 /// With `preflight`, also what was known before the run: its feasibility finding (the same as
 /// `check`'s) and its budget.
