@@ -26,6 +26,8 @@ option(HYDROSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make test-tsan)" OFF)
 option(HYDROSTEER_FUZZ "Build the libFuzzer targets (clang; instruments everything, fuzz/)" OFF)
 option(HYDROSTEER_WERROR "Treat compiler warnings as errors (on in CI, .ci/run)" OFF)
+option(HYDROSTEER_UNITY_BUILD
+       "Compile the CLI and each test suite as a few unity files (faster cold builds)" ON)
 # The Python module (apps/python, docs/python.md) is not built in the sanitizer trees: an
 # extension instrumented with ASan/TSan cannot be loaded into Debian's uninstrumented
 # /usr/bin/python3 (the sanitizer runtime must come first in the process, i.e. LD_PRELOAD), so
@@ -39,6 +41,16 @@ option(HYDROSTEER_BUILD_PYTHON "Build the Python module hydrosteer (pybind11)"
        ${_hydrosteer_python_default})
 
 include(GNUInstallDirs)
+
+# hydrosteer_unity_build(target batch_size): the target's sources compiled `batch_size` to a
+# unity file when HYDROSTEER_UNITY_BUILD is on. For targets whose files share heavy header-only
+# code (CLI11, GoogleTest): it is parsed and optimised once per batch instead of once per file.
+function(hydrosteer_unity_build target batch_size)
+  if(HYDROSTEER_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
+                          UNITY_BUILD_BATCH_SIZE ${batch_size})
+  endif()
+endfunction()
 
 # --- dependencies: all Debian packages, installed by scripts/install-deps.sh -------------------
 # Which component needs which is in docs/architecture.md ("Components"); a consumer that asks

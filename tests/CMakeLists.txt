@@ -21,6 +21,11 @@ function(hydrosteer_add_test_suite name)
   # of once per file (the suites are most of the files a build compiles).
   target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <Eigen/Core> <algorithm> <cmath>
                             <string> <vector>)
+  # And a few test files to a unity file: GoogleTest's and the library's templates are
+  # instantiated and optimised once per batch instead of once per file (bench/README.md,
+  # "Build"). The files of a suite keep their helpers in anonymous namespaces with distinct
+  # names; HYDROSTEER_UNITY_BUILD=OFF compiles file by file.
+  hydrosteer_unity_build(${name} 4)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "HYDROSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()

@@ -11,4 +11,9 @@ target_link_libraries(hydrosteer_cli PRIVATE hydrosteer::hydrosteer CLI11::CLI11
                       hydrosteer_warnings hydrosteer_sanitizers)
 # CLI11 is header-only and every cmd_*.cpp includes it: parse it once for the whole executable.
 target_precompile_headers(hydrosteer_cli PRIVATE <CLI/CLI.hpp> <fmt/format.h> <string> <vector>)
+# Debian's CLI11 (2.1) has no compiled mode (CLI11_COMPILE): every file that registers options
+# instantiates and optimises CLI::App's inline code again. Two unity files (one per core) compile
+# it twice instead of 17 times (bench/README.md, "Build"); HYDROSTEER_UNITY_BUILD=OFF compiles
+# file by file.
+hydrosteer_unity_build(hydrosteer_cli 9)
 install(TARGETS hydrosteer_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

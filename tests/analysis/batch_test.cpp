@@ -47,14 +47,14 @@ struct RunConfig {
 };
 
 /// What it reports: enough of the trajectory that any numerical difference shows.
-struct RunOutcome {
+struct BatchOutcome {
   double peak_abs_error_m = 0.0;
   double sum_squared_error_m2 = 0.0;
   std::array<double, model::PlantState::kSize> final_state{};
   bool ok = false;
 };
 
-bool bit_identical(const RunOutcome& a, const RunOutcome& b) {
+bool bit_identical(const BatchOutcome& a, const BatchOutcome& b) {
   return a.ok == b.ok && std::memcmp(&a.peak_abs_error_m, &b.peak_abs_error_m, sizeof(double)) == 0 &&
          std::memcmp(&a.sum_squared_error_m2, &b.sum_squared_error_m2, sizeof(double)) == 0 &&
          std::memcmp(a.final_state.data(), b.final_state.data(), sizeof(a.final_state)) == 0;
@@ -71,7 +71,7 @@ RunConfig make_config(std::size_t, SplitMix64& rng) {
   return c;
 }
 
-RunOutcome evaluate(const RunConfig& c) {
+BatchOutcome evaluate(const RunConfig& c) {
   model::PlantParameters p;
   p.load.mass_kg = c.mass_kg;
   p.fluid.bulk_modulus_Pa = c.bulk_modulus_Pa;
@@ -84,14 +84,14 @@ RunOutcome evaluate(const RunConfig& c) {
                            sim::Disturbance{}, sensors, sim::ActuatorParameters{}, settings);
   control::Proportional controller(control::ProportionalGains{}, simulator.settings().control_period_s);
   struct ErrorObserver {
-    RunOutcome* out;
+    BatchOutcome* out;
     void on_tick(const sim::TickRecord& r, std::span<const double>) noexcept {
       const double e = r.reference.position_m - r.state.position();
       out->peak_abs_error_m = std::max(out->peak_abs_error_m, std::abs(e));
       out->sum_squared_error_m2 += e * e;
     }
   };
-  RunOutcome outcome;
+  BatchOutcome outcome;
   ErrorObserver observer{&outcome};
   const sim::RunResult result = simulator.run(controller, observer);
   outcome.ok = result.ok();

@@ -17,18 +17,18 @@
 namespace hydrosteer::analysis {
 namespace {
 
-bool bit_equal(const TrackingMetrics& a, const TrackingMetrics& b) {
+bool same_bits(const TrackingMetrics& a, const TrackingMetrics& b) {
   static_assert(sizeof(TrackingMetrics) == sizeof(std::int64_t) + 12 * sizeof(double));
   return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-bool bit_equal(const RunOutcome& a, const RunOutcome& b) {
+bool same_bits(const RunOutcome& a, const RunOutcome& b) {
   return a.result.status == b.result.status && a.result.ticks_recorded == b.result.ticks_recorded &&
          std::memcmp(&a.result.stop_time_s, &b.result.stop_time_s, sizeof(double)) == 0 &&
          std::memcmp(a.result.final_state.data(), b.result.final_state.data(),
                      sizeof(double) * model::PlantState::kSize) == 0 &&
-         bit_equal(a.metrics.whole_run, b.metrics.whole_run) &&
-         bit_equal(a.metrics.after_transient, b.metrics.after_transient) &&
+         same_bits(a.metrics.whole_run, b.metrics.whole_run) &&
+         same_bits(a.metrics.after_transient, b.metrics.after_transient) &&
          a.controller_name == b.controller_name;
 }
 
@@ -69,11 +69,11 @@ TEST(Interleaved, EveryRunOfEveryGroupSizeIsBitIdenticalToRunningItAlone) {
     const std::vector<RunOutcome> together = run_interleaved(runs, {}, k);
     ASSERT_EQ(together.size(), runs.size());
     for (std::size_t i = 0; i < runs.size(); ++i) {
-      EXPECT_TRUE(bit_equal(together[i], alone[i])) << "run " << i << ", groups of " << k;
+      EXPECT_TRUE(same_bits(together[i], alone[i])) << "run " << i << ", groups of " << k;
     }
   }
   // The runs really differ (so equal-by-index is not equal-by-accident).
-  EXPECT_FALSE(bit_equal(alone[0], alone[1]));
+  EXPECT_FALSE(same_bits(alone[0], alone[1]));
 }
 
 TEST(Interleaved, TheLockstepLoopAllocatesNothing) {

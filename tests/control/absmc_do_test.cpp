@@ -15,7 +15,7 @@
 namespace hydrosteer::control {
 namespace {
 
-constexpr double kT = 1.0e-3;
+constexpr double kAbsmcPeriod_s = 1.0e-3;
 
 TEST(ExtendedStateObserver, SemiImplicitStepIsStableWherePlainEulerDiverges) {
   // Plant of the observer: s' = phi + D with D = 300 m/s^3 constant, phi = 0, s exact.
@@ -23,18 +23,18 @@ TEST(ExtendedStateObserver, SemiImplicitStepIsStableWherePlainEulerDiverges) {
   // step converges to D (the fixed point is exact: z1 = s, fal(0) = 0, z2 = D).
   const ObserverGains g;  // paper: beta1 = 4000, beta2 = 8000, a = 0.05, delta = 0.1
   const double D = 300.0;
-  ExtendedStateObserver observer(g, kT, 1);
+  ExtendedStateObserver observer(g, kAbsmcPeriod_s, 1);
   double s = 0.0, z1 = 0.0, z2 = 0.0;  // z1, z2: a naive explicit-Euler copy
   observer.prime(s);
   bool euler_diverged = false;
   for (int k = 0; k < 3000; ++k) {
     observer.propagate(s, 0.0);
     const double e = z1 - s;
-    const double z1_next = z1 + kT * (z2 - g.beta1_per_s * e);
-    z2 += kT * (-g.beta2 * fal(e, g.fal_exponent, g.fal_linear_width));
+    const double z1_next = z1 + kAbsmcPeriod_s * (z2 - g.beta1_per_s * e);
+    z2 += kAbsmcPeriod_s * (-g.beta2 * fal(e, g.fal_exponent, g.fal_linear_width));
     z1 = z1_next;
     euler_diverged |= !(std::abs(z1) < 1e12);
-    s += kT * D;
+    s += kAbsmcPeriod_s * D;
   }
   EXPECT_NEAR(observer.z2(), D, 0.01 * D);
   EXPECT_TRUE(euler_diverged);
@@ -48,7 +48,7 @@ struct DesignModelLoop {
   model::PlantParameters parameters;
   model::DesignModel design = model::DesignModel::from(parameters);
   double x1 = 0.0, x2 = 0.0, x3 = 0.0;
-  double period_s = kT;
+  double period_s = kAbsmcPeriod_s;
   double amplitude_m = 0.02;  ///< reference: amplitude_m sin(2 pi t)
   int tick = 0;
   std::vector<double> z2;  ///< the controller's z2 at every tick
@@ -91,7 +91,7 @@ TEST(AbsmcDo, ObserverConvergesToAnInjectedDisturbanceOnTheDesignModel) {
   AbsmcDoGains gains;
   gains.state_acquisition = StateAcquisition::kIdeal;
   const auto run = [&](double injected, double& max_error) {
-    AbsmcDo controller(gains, model::PlantParameters{}, kT);
+    AbsmcDo controller(gains, model::PlantParameters{}, kAbsmcPeriod_s);
     DesignModelLoop loop;
     loop.run(controller, 3000, [injected](double) { return injected; }, max_error, 1.0);
     return loop.z2;
@@ -113,13 +113,13 @@ TEST(AbsmcDo, WithoutTheObserverTheSameDisturbanceCausesAnOffset) {
   gains.state_acquisition = StateAcquisition::kIdeal;
   double with_observer = 0.0, without_observer = 0.0;
   {
-    AbsmcDo controller(gains, model::PlantParameters{}, kT);
+    AbsmcDo controller(gains, model::PlantParameters{}, kAbsmcPeriod_s);
     DesignModelLoop loop;
     loop.run(controller, 3000, [](double) { return 2000.0; }, with_observer, 1.0);
   }
   gains.beta2 = 1.0e-6;
   {
-    AbsmcDo controller(gains, model::PlantParameters{}, kT);
+    AbsmcDo controller(gains, model::PlantParameters{}, kAbsmcPeriod_s);
     DesignModelLoop loop;
     loop.run(controller, 3000, [](double) { return 2000.0; }, without_observer, 1.0);
   }
@@ -188,7 +188,7 @@ TEST(AbsmcDo, ObserverSeesAForceRampAsTheDesignModelPredicts) {
 }
 
 TEST(AbsmcDo, GainReplacementKeepsTheObserverAndRejectsStructuralChanges) {
-  AbsmcDo controller(AbsmcDoGains{}, model::PlantParameters{}, kT);
+  AbsmcDo controller(AbsmcDoGains{}, model::PlantParameters{}, kAbsmcPeriod_s);
   AbsmcDoGains other;
   other.k3_per_s = 60.0;
   EXPECT_TRUE(controller.set_gains(other));

@@ -14,7 +14,7 @@
 namespace hydrosteer::rt {
 namespace {
 
-constexpr double kDuration = 0.5;
+constexpr double kFaultRunDuration_s = 0.5;
 constexpr double kOnset = 0.2;
 constexpr std::int64_t kOnsetTick = 200;
 
@@ -25,7 +25,7 @@ struct FaultRun {
 
 FaultRun run_with(const FaultKind& kind, const SupervisorSettings& supervisor = {},
                   double duration_s = 0.0) {
-  const sim::Scenario scenario = testing::nominal_scenario(kDuration);
+  const sim::Scenario scenario = testing::nominal_scenario(kFaultRunDuration_s);
   testing::TempDir dir;
   SessionConfig config = testing::session_for(scenario, dir.path());
   config.supervisor = supervisor;
@@ -140,7 +140,7 @@ TEST(FaultInjection, SupplyLossIsCaughtByThePressureSum) {
 }
 
 TEST(FaultInjection, ABackendFaultTheBackendCannotApplyIsRefusedAtConfigure) {
-  const sim::Scenario scenario = testing::nominal_scenario(kDuration);
+  const sim::Scenario scenario = testing::nominal_scenario(kFaultRunDuration_s);
   testing::TempDir dir;
   SessionConfig config = testing::session_for(scenario, dir.path());
   config.faults.push_back({"loss", SupplyLossFault{}, 0.1, 0.0});

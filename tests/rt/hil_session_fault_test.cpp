@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kDuration_s = 0.3;
 constexpr std::int64_t kTicks = 300;
-constexpr std::uint32_t kMaxStale = 3;
+constexpr std::uint32_t kSessionMaxStale = 3;
 
 struct SessionRun {
   SessionResult session;
@@ -28,14 +28,14 @@ SessionRun run_hil_session(const LinkFaultSpec& measurement_faults,
   const PreSharedKey key = generate_key();
   testing::ServedPlant plant(scenario, key, measurement_faults);
   HilBackendOptions options = testing::options_for(scenario, plant.endpoint(), HilMode::kLockstep);
-  options.max_stale_ticks = kMaxStale;
+  options.max_stale_ticks = kSessionMaxStale;
   options.reply_window_periods = 30.0;  // 30 ms: a loaded host must not add stale ticks here
   options.faults = command_faults;
   HilBackend backend(key, options);
   control::AbsmcDo controller = testing::make_controller(scenario);
   testing::TempDir dir;
   SessionConfig config = testing::session_for(scenario, dir.path());
-  config.supervisor.max_stale_ticks = static_cast<int>(kMaxStale);
+  config.supervisor.max_stale_ticks = static_cast<int>(kSessionMaxStale);
   LoopControl control;
   SessionRun run;
   run.session =
@@ -78,7 +78,7 @@ TEST(HilSessionFaults, BurstOfLostMeasurementsGoesSafeAfterMaxStaleTicks) {
   LinkFaultSpec faults;
   faults.loss_start_tick = 50;
   faults.loss_ticks = 20;
-  expect_safe_within(run_hil_session(faults), 50, kReasonLinkLoss, kMaxStale);
+  expect_safe_within(run_hil_session(faults), 50, kReasonLinkLoss, kSessionMaxStale);
 }
 
 TEST(HilSessionFaults, BurstOfLostCommandsGoesSafe) {
@@ -86,7 +86,7 @@ TEST(HilSessionFaults, BurstOfLostCommandsGoesSafe) {
   faults.loss_start_tick = 30;
   faults.loss_ticks = 10;
   // Command 30 lost: measurement 31 never comes; stale from 31, link lost at 31 + 3.
-  expect_safe_within(run_hil_session({}, faults), 30, kReasonLinkLoss, kMaxStale + 1);
+  expect_safe_within(run_hil_session({}, faults), 30, kReasonLinkLoss, kSessionMaxStale + 1);
 }
 
 TEST(HilSessionFaults, CorruptedMeasurementGoesSafeAtOnce) {
@@ -105,7 +105,7 @@ TEST(HilSessionFaults, DelaySpikeGoesSafeAfterMaxStaleTicks) {
   LinkFaultSpec faults;
   faults.delay_tick = 50;
   faults.delay_s = 0.300;
-  expect_safe_within(run_hil_session(faults), 50, kReasonLinkLoss, kMaxStale);
+  expect_safe_within(run_hil_session(faults), 50, kReasonLinkLoss, kSessionMaxStale);
 }
 
 TEST(HilSessionFaults, LinkIntegrityRuleCanBeSwitchedOff) {

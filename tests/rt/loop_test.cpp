@@ -20,7 +20,7 @@ namespace hydrosteer::rt {
 namespace {
 
 using namespace std::chrono_literals;
-constexpr double kPeriod = 1.0e-3;
+constexpr double kLoopPeriod_s = 1.0e-3;
 
 /// Drains a ring into a vector (test side).
 std::vector<LogRecord> drain(SpscRing<LogRecord>& ring) {
@@ -35,21 +35,21 @@ TEST(RealTimeLoop, TheSimBackendRecordsExactlyWhatTheSimulatorRecords) {
   const sim::Reference reference = testing::make_reference(scenario);
   // Offline: Simulator::run with a trace.
   sim::Simulator offline = testing::make_simulator(scenario);
-  control::AbsmcDo offline_controller(control::AbsmcDoGains{}, scenario.plant, kPeriod);
+  control::AbsmcDo offline_controller(control::AbsmcDoGains{}, scenario.plant, kLoopPeriod_s);
   sim::TraceRecorder expected = sim::TraceRecorder::for_run<control::AbsmcDo>(offline);
   ASSERT_TRUE(offline.run(offline_controller, expected).ok());
   // Real time: the same plant behind the sim backend, the same controller type.
   SimBackend backend(testing::make_simulator(scenario));
   bring_up(backend);
-  control::AbsmcDo controller(control::AbsmcDoGains{}, scenario.plant, kPeriod);
+  control::AbsmcDo controller(control::AbsmcDoGains{}, scenario.plant, kLoopPeriod_s);
   SupervisorSettings relaxed;
   relaxed.max_stall_s = 100.0;  // a scheduling stall must not override the controller here
-  Supervisor supervisor(relaxed, testing::plant_of(scenario), kPeriod, 0.0);
+  Supervisor supervisor(relaxed, testing::plant_of(scenario), kLoopPeriod_s, 0.0);
   SpscRing<LogRecord> records(1024);
   SpscRing<LogEvent> events(64);
   LoopControl control;
   const LoopResult result = run_loop(backend, controller, reference, supervisor,
-                                     LogSink{records, events}, control, {kPeriod, 300, {}});
+                                     LogSink{records, events}, control, {kLoopPeriod_s, 300, {}});
   EXPECT_EQ(result.ticks_run, 301);
   EXPECT_EQ(result.records_lost, 0);
   const auto logged = drain(records);
@@ -69,10 +69,10 @@ TEST(RealTimeLoop, ATickAllocatesNothingAndKeepsTheAbsoluteSchedule) {
   const sim::Scenario scenario = testing::nominal_scenario(0.2);
   const sim::Reference reference = testing::make_reference(scenario);
   SimBackend backend(testing::make_simulator(scenario));
-  FaultInjector<SimBackend> hardware(backend, {}, kPeriod);
+  FaultInjector<SimBackend> hardware(backend, {}, kLoopPeriod_s);
   bring_up(hardware);
   control::Proportional controller({}, 1.0e-3);
-  Supervisor supervisor({}, testing::plant_of(scenario), kPeriod, 0.0);
+  Supervisor supervisor({}, testing::plant_of(scenario), kLoopPeriod_s, 0.0);
   SpscRing<LogRecord> records(1024);
   SpscRing<LogEvent> events(64);
   LoopControl control;
@@ -81,13 +81,13 @@ TEST(RealTimeLoop, ATickAllocatesNothingAndKeepsTheAbsoluteSchedule) {
   {
     hydrosteer::testing::AllocationScope scope;
     result = run_loop(hardware, controller, reference, supervisor, LogSink{records, events},
-                      control, {kPeriod, 200, OverrunPolicy::kContinue});
+                      control, {kLoopPeriod_s, 200, OverrunPolicy::kContinue});
     allocations = scope.allocations();
   }
   EXPECT_EQ(allocations, 0u);
   const auto logged = drain(records);
   ASSERT_EQ(logged.size(), 201u);
-  const auto period_ns = static_cast<std::int64_t>(kPeriod * 1e9);
+  const auto period_ns = static_cast<std::int64_t>(kLoopPeriod_s * 1e9);
   for (std::size_t i = 0; i < logged.size(); ++i) {
     EXPECT_EQ(logged[i].tick, static_cast<std::int64_t>(i));
     EXPECT_EQ(logged[i].due_ns, logged[i].tick * period_ns);  // t0 + k T, never accumulated
@@ -110,7 +110,7 @@ struct StallingBackend {
       std::this_thread::sleep_for(stall);
     }
     ReadResult r;
-    r.measurement.time_s = static_cast<double>(tick) * kPeriod;
+    r.measurement.time_s = static_cast<double>(tick) * kLoopPeriod_s;
     r.measurement.position_m = 1.0e-6 * static_cast<double>(tick);
     r.measurement.pressure1_Pa = r.measurement.pressure2_Pa = 7.5e6;
     return r;
@@ -130,7 +130,7 @@ static_assert(HardwareInterface<StallingBackend>);
 struct StallRun {
   LoopResult result;
   std::vector<LogRecord> records;
-  Supervisor supervisor{{}, {}, kPeriod, 0.0};
+  Supervisor supervisor{{}, {}, kLoopPeriod_s, 0.0};
   StallingBackend backend;
 };
 
@@ -138,15 +138,15 @@ StallRun run_with_stall(OverrunPolicy policy, double max_stall_s) {
   StallRun run;
   SupervisorSettings settings;
   settings.max_stall_s = max_stall_s;
-  run.supervisor = Supervisor(settings, {}, kPeriod, 0.0);
+  run.supervisor = Supervisor(settings, {}, kLoopPeriod_s, 0.0);
   control::ProportionalGains gains;
-  control::Proportional controller(gains, kPeriod);
+  control::Proportional controller(gains, kLoopPeriod_s);
   const sim::Reference reference = sim::SineReference{};
   SpscRing<LogRecord> records(1024);
   SpscRing<LogEvent> events(64);
   LoopControl control;
   run.result = run_loop(run.backend, controller, reference, run.supervisor,
-                        LogSink{records, events}, control, {kPeriod, 100, policy});
+                        LogSink{records, events}, control, {kLoopPeriod_s, 100, policy});
   run.records = drain(records);
   return run;
 }
@@ -173,7 +173,7 @@ TEST(RealTimeLoop, SkipPolicyJumpsToTheNextSlotWithoutDrift) {
   while (stalled < run.records.size() && run.records[stalled].tick < 10) ++stalled;
   ASSERT_LT(stalled + 1, run.records.size());
   EXPECT_GE(run.records[stalled + 1].tick, run.records[stalled].tick + 28);
-  const auto period_ns = static_cast<std::int64_t>(kPeriod * 1e9);
+  const auto period_ns = static_cast<std::int64_t>(kLoopPeriod_s * 1e9);
   for (const auto& r : run.records) EXPECT_EQ(r.due_ns, r.tick * period_ns);
 }
 
@@ -204,7 +204,7 @@ TEST(RealTimeLoop, AStopRequestEndsTheLoopAndMakesTheValveSafe) {
   StallingBackend backend;
   backend.stall_tick = -1;
   control::Proportional controller({}, 1.0e-3);
-  Supervisor supervisor({}, {}, kPeriod, 0.0);
+  Supervisor supervisor({}, {}, kLoopPeriod_s, 0.0);
   const sim::Reference reference = sim::SineReference{};
   SpscRing<LogRecord> records(1 << 14);
   SpscRing<LogEvent> events(64);
@@ -214,7 +214,7 @@ TEST(RealTimeLoop, AStopRequestEndsTheLoopAndMakesTheValveSafe) {
     control.request_stop(StopReason::kSignal);
   });
   const LoopResult result = run_loop(backend, controller, reference, supervisor,
-                                     LogSink{records, events}, control, {kPeriod, -1, {}});
+                                     LogSink{records, events}, control, {kLoopPeriod_s, -1, {}});
   stopper.join();
   EXPECT_EQ(result.stop_reason, StopReason::kSignal);
   EXPECT_GT(result.ticks_run, 10);
