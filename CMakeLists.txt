@@ -182,6 +182,18 @@ if(HYDROSTEER_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# hydrosteer_installables: every target an install(TARGETS) rule installs (the components that
+# hydrosteer::hydrosteer links, the .mat and MPI plug-ins, the CLI, the Python module), and
+# nothing else: what `make install` and `make reproduce` build (not the tests and benchmarks).
+get_target_property(_hydrosteer_components hydrosteer INTERFACE_LINK_LIBRARIES)
+add_custom_target(hydrosteer_installables)
+foreach(_target IN LISTS _hydrosteer_components ITEMS hydrosteer_matio hydrosteer_mpi
+                hydrosteer_cli hydrosteer_python)
+  if(TARGET ${_target})
+    add_dependencies(hydrosteer_installables ${_target})
+  endif()
+endforeach()
+
 # --- install and export for find_package(hydrosteer [COMPONENTS ...]) ---------------------------
 install(TARGETS hydrosteer EXPORT hydrosteerTargets)
 install(DIRECTORY include/hydrosteer DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

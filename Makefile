@@ -29,11 +29,11 @@ build: configure
 
 # The CLI (bin/hydrosteer), the scripts it runs (share/hydrosteer/python), the Python module
 # (lib/python3.X/dist-packages/hydrosteer, on Debian's path for /usr/local and /usr), the libraries, headers and CMake package, under PREFIX.
-# scripts/check_fresh_install.sh checks it from a fresh clone.
-# `make install PREFIX=$HOME/.local CMAKE_FLAGS="-DHYDROSTEER_BUILD_TESTS=OFF
-# -DHYDROSTEER_BUILD_BENCH=OFF"` skips building the test and benchmark suites.
+# scripts/check_fresh_install.sh checks it from a fresh clone. It builds only what it installs
+# (the target hydrosteer_installables), not the test and benchmark suites.
 PREFIX ?= /usr/local
-install: build
+install: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target hydrosteer_installables
 	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
 
 test: build
@@ -97,12 +97,14 @@ BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_display_aggregates_only=tru
 bench: build
 	$(BUILD_DIR)/bin/hydrosteer_bench --benchmark_counters_tabular=true $(BENCH_FLAGS)
 
-# The paper's experiments (docs/experiments.md): builds only the CLI, runs `hydrosteer reproduce`
+# The paper's experiments (docs/experiments.md): builds the CLI and the Python module (what
+# `make install` installs: hydrosteer_installables, not the tests), runs `hydrosteer reproduce`
 # (equal-budget tuning, all controllers x scenarios, sensitivity study, figures) and prints the
-# report's path as the last line. REPRODUCE_FLAGS e.g. "--quick" or "--gains FILE".
+# report's path as the last line; the README's Python example runs right after it
+# (PYTHONPATH=$(BUILD_DIR)/python). REPRODUCE_FLAGS e.g. "--quick" or "--gains FILE".
 REPRODUCE_FLAGS ?=
 reproduce: configure
-	cmake --build $(BUILD_DIR) -j $(JOBS) --target hydrosteer_cli
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target hydrosteer_installables
 	@$(BUILD_DIR)/bin/hydrosteer reproduce --out $(OUT) $(REPRODUCE_FLAGS)
 
 clean:
