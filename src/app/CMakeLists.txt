@@ -5,7 +5,7 @@
 hydrosteer_add_component(app
   exit_code.cpp scenario_source.cpp scenario_runner.cpp preflight.cpp python_script.cpp
   simulate.cpp check.cpp check_gains.cpp tune.cpp reproduce.cpp campaign.cpp run.cpp
-  plant_server.cpp)
+  plant_server.cpp freqresp.cpp)
 target_link_libraries(hydrosteer_app PUBLIC hydrosteer_campaign hydrosteer_io hydrosteer_analysis
                                             hydrosteer_rt hydrosteer_hil hydrosteer_comedi
                       PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
