@@ -49,6 +49,15 @@ io::InputError assembly_refusal(const sim::Scenario& scenario, const io::KeyPosi
                   what));
 }
 
+analysis::Preflight preflight(const sim::Assembly& assembly,
+                              const analysis::BudgetKnown& budget_known) {
+  try {
+    return analysis::preflight(assembly, budget_known);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError({assembly.scenario().name}, "", e.what());
+  }
+}
+
 void require_budget(const analysis::ScenarioBudget& budget, const io::KeyPositions& where) {
   if (budget.run.fits()) return;
   const auto& e = budget.run.errors.front();

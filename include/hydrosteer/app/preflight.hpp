@@ -29,6 +29,11 @@ namespace hydrosteer::app {
                                               const io::KeyPositions& where,
                                               std::string_view what);
 
+/// The same for an assembly already built (app::experiment, which places its refusals with
+/// assembly_refusal).
+[[nodiscard]] analysis::Preflight preflight(const sim::Assembly& assembly,
+                                            const analysis::BudgetKnown& budget_known = {});
+
 /// Throws io::InputError (file:line:column of the key, the key and what to change) if the run
 /// does not fit; `where` is where the scenario's keys were written (io::load_scenario).
 void require_budget(const analysis::ScenarioBudget& budget, const io::KeyPositions& where);
