@@ -11,6 +11,7 @@
 #include "hydrosteer/model/design_model.hpp"
 #include "hydrosteer/model/load.hpp"
 #include "hydrosteer/sim/scan_grid.hpp"
+#include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::analysis {
 
@@ -96,12 +97,21 @@ FeasibilityReport assess(const model::PlantParameters& p, const sim::Reference& 
       c.hydraulic_natural_frequency_rad_per_s,
       c.hydraulic_natural_frequency_rad_per_s / (2.0 * std::numbers::pi), c.hydraulic_damping_ratio,
       c.dead_volume_m3 * 1.0e6, c.max_amplitude_at_1Hz_m * kMillimetresPerMetre));
+  // The spool's mode is the same in every state: where it is stiffer than the pressures',
+  // it bounds the step everywhere (an overdamped spool's fast pole).
+  const bool spool_binds = c.rk4_max_step_spool_s < c.rk4_max_step_centred_s;
   out.push_back(fmt::format(
       "plant: stiffest pressure eigenvalue (open edge, laminar region) {:.0f} 1/s centred, "
-      "{:.0f} 1/s at an end stop: RK4 is stable for plant steps up to {:.3f} ms centred, "
+      "{:.0f} 1/s at an end stop{}: RK4 is stable for plant steps up to {:.3f} ms centred, "
       "{:.1f} us at an end stop",
       c.laminar_eigenvalue_centred_per_s, c.laminar_eigenvalue_at_end_stop_per_s,
-      c.rk4_max_step_centred_s * 1.0e3, c.rk4_max_step_at_end_stop_s * 1.0e6));
+      spool_binds ? fmt::format("; the spool's mode (second order, {:g} rad/s, damping ratio "
+                                "{:g}) is stiffer, {:.0f} 1/s",
+                                p.valve.natural_frequency_rad_per_s, p.valve.damping_ratio,
+                                c.spool_eigenvalue_per_s)
+                  : std::string(),
+      std::min(c.rk4_max_step_centred_s, c.rk4_max_step_spool_s) * 1.0e3,
+      std::min(c.rk4_max_step_at_end_stop_s, c.rk4_max_step_spool_s) * 1.0e6));
   out.push_back(fmt::format(
       "{}: valve utilisation {:.2f}: worst at t = {:.4f} s, the reference needs {:.1f} L/min at "
       "p_L = {:.2f} MPa where the fully open valve delivers {:.1f} L/min{}",
@@ -131,6 +141,46 @@ FeasibilityReport assess(const model::PlantParameters& p, const sim::Reference& 
   out.push_back(report.feasible ? "conclusion: feasible, the actuator can follow the reference"
                                 : "conclusion: NOT feasible, see the FAIL lines above");
   return report;
+}
+
+void assess_plant_step(FeasibilityReport& report, const sim::SimulationSettings& s) {
+  if (s.integrator != sim::PlantIntegrator::kRk4) return;  // CVODE adapts; Euler is a study tool
+  const model::PlantCapability& c = report.plant;
+  // The modes stiff in every state bound every period's step; the end stop's pressures only
+  // some periods' (the adaptive rule raises N there; docs/model.md, "Integration step").
+  const bool spool = c.rk4_max_step_spool_s < c.rk4_max_step_centred_s;
+  const double limit_s = std::min(c.rk4_max_step_centred_s, c.rk4_max_step_spool_s);
+  const double stiffness = spool ? c.spool_eigenvalue_per_s : c.laminar_eigenvalue_centred_per_s;
+  const int most = s.adaptive_substeps ? s.max_plant_substeps : s.plant_substeps;
+  const double shortest_step_s = s.control_period_s / most;
+  report.integration_stable = shortest_step_s <= limit_s;
+  if (report.integration_stable && !spool) return;  // the pressures' usual case: nothing to say
+  const double needed = std::ceil(s.control_period_s / limit_s);
+  const std::string mode = spool ? fmt::format("the spool's mode ({:.0f} 1/s)", stiffness)
+                                 : fmt::format("the centred pressures' mode ({:.0f} 1/s)", stiffness);
+  const std::string line =
+      report.integration_stable
+          ? fmt::format("ok: plant step: {} needs RK4 steps up to {:.4g} ms, at least {:g} "
+                        "sub-steps of every {:g} ms period; {}",
+                        mode, limit_s * 1.0e3, needed, s.control_period_s * 1.0e3,
+                        s.adaptive_substeps
+                            ? fmt::format("the adaptive sub-step rule takes them (up to {})",
+                                          s.max_plant_substeps)
+                            : fmt::format("simulation.plant_substeps = {} gives {:.4g} ms",
+                                          s.plant_substeps, shortest_step_s * 1.0e3))
+          : fmt::format("FAIL: plant step: {} needs RK4 steps up to {:.4g} ms, at least {:g} "
+                        "sub-steps of every {:g} ms period, but the run takes at most {} ({}): "
+                        "RK4 would diverge; raise it to {:g} or more",
+                        mode, limit_s * 1.0e3, needed, s.control_period_s * 1.0e3, most,
+                        s.adaptive_substeps ? "simulation.max_plant_substeps"
+                                            : "simulation.plant_substeps, adaptive_substeps off",
+                        needed);
+  // Before the conclusion, which assess wrote last.
+  report.findings.insert(report.findings.end() - 1, line);
+  if (!report.integration_stable && report.feasible) {
+    report.feasible = false;
+    report.findings.back() = "conclusion: NOT feasible, see the FAIL lines above";
+  }
 }
 
 }  // namespace hydrosteer::analysis

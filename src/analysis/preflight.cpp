@@ -68,7 +68,10 @@ ScenarioBudget scenario_budget(const sim::Assembly& assembly) {
 
 FeasibilityReport assess_scenario(const sim::Assembly& assembly) {
   const sim::Scenario& s = assembly.scenario();
-  return assess(s.plant, assembly.reference(), assembly.disturbance(), s.simulation.duration_s);
+  FeasibilityReport report =
+      assess(s.plant, assembly.reference(), assembly.disturbance(), s.simulation.duration_s);
+  assess_plant_step(report, s.simulation);
+  return report;
 }
 
 Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {

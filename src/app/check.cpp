@@ -92,11 +92,16 @@ std::string check_text(const CheckResult& result) {
                       d.stroke_utilisation);
   text += "\nFindings\n";
   for (const auto& line : r.findings) text += "  - " + line + "\n";
-  text += r.feasible
-              ? "\nConclusion: FEASIBLE: the actuator can follow this reference.\n"
-              : "\nConclusion: INFEASIBLE: the actuator cannot follow this reference (see the "
-                "failed findings above); a run would show a tracking error set by the valve, "
-                "not by the controller.\n";
+  if (r.feasible) {
+    text += "\nConclusion: FEASIBLE: the actuator can follow this reference.\n";
+  } else if (!r.integration_stable) {
+    text += "\nConclusion: INFEASIBLE: the plant step is too long for the plant's stiffest "
+            "mode (see the failed findings above); a run would diverge.\n";
+  } else {
+    text += "\nConclusion: INFEASIBLE: the actuator cannot follow this reference (see the "
+            "failed findings above); a run would show a tracking error set by the valve, "
+            "not by the controller.\n";
+  }
   if (result.budget) {
     text += "\nRun budget (simulate, traced run)\n" +
             describe_budget(*result.budget, &result.positions);

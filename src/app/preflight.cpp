@@ -62,8 +62,12 @@ std::string describe_budget(const analysis::ScenarioBudget& b, const io::KeyPosi
 std::string feasibility_warning(const analysis::Preflight& p) {
   if (!p.assessed || p.feasibility.feasible) return {};
   std::string text =
-      "warning: the reference is INFEASIBLE for this plant (the finding of `hydrosteer check`); "
-      "running anyway: the tracking error will be set by the valve, not by the controller\n";
+      p.feasibility.integration_stable
+          ? "warning: the reference is INFEASIBLE for this plant (the finding of `hydrosteer "
+            "check`); running anyway: the tracking error will be set by the valve, not by the "
+            "controller\n"
+          : "warning: the plant step is too long for the plant's stiffest mode (the finding of "
+            "`hydrosteer check`); running anyway: RK4 will diverge\n";
   for (const auto& line : p.feasibility.findings) {
     if (line.rfind("FAIL", 0) == 0) text += "warning:   " + line + "\n";
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <numbers>
 
@@ -55,7 +56,11 @@ double max_sine_amplitude_m(const PlantParameters& p, double frequency_Hz) noexc
     const double sp = (flow > 0.0 ? 1.0 : -1.0) * pressure;
     const double qa = flow * flow;
     const double qb = k2 * sp;
-    const double root = (-qb + std::sqrt(qb * qb + 4.0 * qa * k2 * ps)) / (2.0 * qa);
+    const double disc = std::sqrt(qb * qb + 4.0 * qa * k2 * ps);
+    // The positive root in the form without cancellation: where the flow is tiny against the
+    // pressure (a spring load without leakage at the turning point, q ~ 1e-16), -qb + disc
+    // rounds to 0, and that 0 was the answer; 2 c / (b + disc) is the same root, accurate.
+    const double root = qb > 0.0 ? 2.0 * k2 * ps / (qb + disc) : (disc - qb) / (2.0 * qa);
     best = std::min(best, root);
   }
   return best;
@@ -69,6 +74,37 @@ double laminar_pressure_rate_per_s(const PlantParameters& p, double chamber_volu
   const double leakage =
       p.cylinder.internal_leakage_m3_per_s_Pa + p.cylinder.external_leakage_m3_per_s_Pa;
   return p.fluid.bulk_modulus_Pa / chamber_volume_m3 * (edge_slope + leakage);
+}
+
+double spool_stiffness_per_s(const ValveParameters& valve) noexcept {
+  if (valve.dynamics == ValveDynamics::kStatic) return 0.0;
+  const double wn = valve.natural_frequency_rad_per_s;
+  const double zeta = valve.damping_ratio;
+  return zeta >= 1.0 ? wn * (zeta + std::sqrt(zeta * zeta - 1.0)) : wn;
+}
+
+double rk4_max_step_s(double lambda_real_per_s, double lambda_imag_per_s) noexcept {
+  const std::complex<double> lambda(lambda_real_per_s, lambda_imag_per_s);
+  const double magnitude = std::abs(lambda);
+  if (!(lambda_real_per_s < 0.0) || !std::isfinite(magnitude)) {
+    return std::numeric_limits<double>::infinity();  // not a decaying mode: no step bound here
+  }
+  const std::complex<double> direction = lambda / magnitude;
+  const auto stable = [&](double r) {
+    const std::complex<double> z = r * direction;
+    return std::abs(1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)))) <= 1.0;
+  };
+  // The region's boundary is beyond |z| = 2.6 and within 3 for every left-half-plane ray;
+  // stable on [0, r] up to the first crossing, found by a scan then bisection.
+  constexpr double kScanStep = 1.0e-3;
+  double inside = 0.0;
+  while (stable(inside + kScanStep) && inside < 4.0) inside += kScanStep;
+  double outside = inside + kScanStep;
+  for (int i = 0; i < 60 && outside - inside > 1.0e-12 * outside; ++i) {
+    const double mid = 0.5 * (inside + outside);
+    (stable(mid) ? inside : outside) = mid;
+  }
+  return inside / magnitude;
 }
 
 PlantCapability assess_plant(const PlantParameters& p) {
@@ -94,6 +130,14 @@ PlantCapability assess_plant(const PlantParameters& p) {
   c.laminar_eigenvalue_at_end_stop_per_s = laminar_pressure_rate_per_s(p, c.dead_volume_m3);
   c.rk4_max_step_centred_s = kRk4RealStabilityLimit / c.laminar_eigenvalue_centred_per_s;
   c.rk4_max_step_at_end_stop_s = kRk4RealStabilityLimit / c.laminar_eigenvalue_at_end_stop_per_s;
+  c.spool_eigenvalue_per_s = spool_stiffness_per_s(p.valve);
+  c.rk4_max_step_spool_s = std::numeric_limits<double>::infinity();
+  if (c.spool_eigenvalue_per_s > 0.0) {
+    const double wn = p.valve.natural_frequency_rad_per_s, zeta = p.valve.damping_ratio;
+    c.rk4_max_step_spool_s =
+        zeta >= 1.0 ? kRk4RealStabilityLimit / c.spool_eigenvalue_per_s
+                    : rk4_max_step_s(-zeta * wn, wn * std::sqrt(1.0 - zeta * zeta));
+  }
   return c;
 }
 

@@ -1,5 +1,7 @@
 #include "hydrosteer/sim/simulator.hpp"
 
+#include "hydrosteer/model/feasibility.hpp"
+
 #include <algorithm>
 #include <array>
 #include <stdexcept>
@@ -441,11 +443,14 @@ void Stepper::advance_together(std::span<Stepper* const> steppers) noexcept {
 int Simulator::substeps_for(const model::PlantState& state, double voltage_V) const noexcept {
   const int n = settings_.plant_substeps;
   if (!settings_.adaptive_substeps) return n;
-  // RK4's stability interval on the negative real axis is about 2.785; 2.5 leaves a margin.
-  constexpr double kStableStepTimesStiffness = 2.5;
+  // Every stiff mode: the pressures' (state-dependent: open edges near zero drop) and the
+  // spool's (the same in every state; an overdamped spool's fast pole). h |lambda| <= 2.5 is
+  // inside RK4's stability region for any eigenvalue in the left half-plane.
   const double stiffness =
-      plant_.pressure_stiffness_bound_per_s(state, model::PlantInput{voltage_V, 0.0});
-  const double needed = std::ceil(settings_.control_period_s * stiffness / kStableStepTimesStiffness);
+      std::max(plant_.pressure_stiffness_bound_per_s(state, model::PlantInput{voltage_V, 0.0}),
+               model::spool_stiffness_per_s(plant_.parameters().valve));
+  const double needed =
+      std::ceil(settings_.control_period_s * stiffness / model::kRk4StableStepTimesStiffness);
   if (!(needed > n)) return n;  // also catches NaN
   return needed >= settings_.max_plant_substeps ? settings_.max_plant_substeps
                                                 : static_cast<int>(needed);

@@ -5,12 +5,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <complex>
+#include <cstdio>
 #include <numbers>
+#include <string>
 
 #include "hydrosteer/analysis/feasibility.hpp"
 #include "hydrosteer/model/design_model.hpp"
 #include "hydrosteer/model/plant.hpp"
+#include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::model {
 namespace {
@@ -225,3 +230,143 @@ TEST(PlantStiffness, PressureStiffnessIsTheDiagonalOfTheJacobian) {
 
 }  // namespace
 }  // namespace hydrosteer::model
+
+// Issue 22 item 14: the 1 Hz amplitude of a spring load without leakage was reported as 0 mm
+// (the quadratic's root cancelled where the flow vanishes at the turning point).
+namespace hydrosteer::analysis {
+namespace {
+
+TEST(ReferenceFeasibility, SpringLoadWithoutLeakageHasItsValveLimitNotZero) {
+  model::PlantParameters p;
+  p.load.stiffness_N_per_m = 2.0e5;  // 6 kN at 30 mm, the reproduction's elastic load
+  p.cylinder.internal_leakage_m3_per_s_Pa = 0.0;
+  p.cylinder.external_leakage_m3_per_s_Pa = 0.0;
+  const double limit = model::assess_plant(p).max_amplitude_at_1Hz_m;
+  std::printf("spring load, no leakage: largest 1 Hz sine %.4f mm\n", limit * 1e3);
+  EXPECT_GT(limit, 0.03);
+  // A vanishing leakage changes it vanishingly (1e-15 m^3/s/Pa: the same to 1e-6).
+  model::PlantParameters leaky = p;
+  leaky.cylinder.internal_leakage_m3_per_s_Pa = 1.0e-15;
+  EXPECT_NEAR(model::assess_plant(leaky).max_amplitude_at_1Hz_m / limit, 1.0, 1e-6);
+  // The demand scan (an independent route) puts the valve at its limit there.
+  const auto at = [&](double amplitude) {
+    return assess(p, sim::SineReference{amplitude, 1.0, 0.0, 0.0}, sim::Disturbance{}, 2.0);
+  };
+  EXPECT_NEAR(at(limit).reference.valve_utilisation, 1.0, 1e-4);
+  EXPECT_TRUE(at(0.99 * limit).feasible);
+  EXPECT_FALSE(at(1.01 * limit).feasible);
+}
+
+}  // namespace
+}  // namespace hydrosteer::analysis
+
+// Issue 22 item 13: every stiff mode counts, the spool's included.
+namespace hydrosteer::model {
+namespace {
+
+TEST(PlantStiffness, SpoolStiffnessIsTheFastestEigenvalueOfThePlantsSpoolBlock) {
+  for (const double zeta : {5.0, 1.0, 0.7, 0.2}) {
+    PlantParameters p;
+    p.valve.dynamics = ValveDynamics::kSecondOrder;
+    p.valve.natural_frequency_rad_per_s = 1500.0;
+    p.valve.damping_ratio = zeta;
+    const Plant plant(p);
+    PlantState s = plant.rest_state(0.0);
+    const PlantInput input{0.5, 0.0};
+    // The spool block of Plant::derivative's Jacobian (central differences), its eigenvalues.
+    const auto column = [&](int j, double d) {
+      PlantState up = s, down = s;
+      up[j] += d;
+      down[j] -= d;
+      const PlantState a = plant.derivative(up, input), b = plant.derivative(down, input);
+      return std::array<double, 2>{(a[4] - b[4]) / (2.0 * d), (a[5] - b[5]) / (2.0 * d)};
+    };
+    const auto cx = column(4, 1.0e-7), cv = column(5, 1.0e-4);
+    const double trace = cx[0] + cv[1], det = cx[0] * cv[1] - cv[0] * cx[1];
+    const double disc = trace * trace - 4.0 * det;
+    const double largest = disc >= 0.0 ? (std::abs(trace) + std::sqrt(disc)) / 2.0 : std::sqrt(det);
+    EXPECT_NEAR(spool_stiffness_per_s(p.valve) / largest, 1.0, 1e-6) << zeta;
+  }
+  PlantParameters overdamped;
+  overdamped.valve.dynamics = ValveDynamics::kSecondOrder;
+  overdamped.valve.natural_frequency_rad_per_s = 1500.0;
+  overdamped.valve.damping_ratio = 5.0;
+  const PlantCapability c = assess_plant(overdamped);
+  EXPECT_NEAR(c.spool_eigenvalue_per_s, 14848.47, 0.01);  // 1500 (5 + sqrt 24)
+  EXPECT_NEAR(c.rk4_max_step_spool_s, kRk4RealStabilityLimit / c.spool_eigenvalue_per_s, 1e-15);
+  EXPECT_EQ(spool_stiffness_per_s(PlantParameters{}.valve), 0.0);  // static valve
+}
+
+TEST(PlantStiffness, Rk4StepLimitIsOnTheStabilityRegionsBoundaryInEveryDirection) {
+  const auto amplification = [](std::complex<double> z) {
+    return std::abs(1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0);
+  };
+  EXPECT_NEAR(rk4_max_step_s(-1.0, 0.0), kRk4RealStabilityLimit, 1e-8);
+  double narrowest = 10.0;
+  for (double degrees = 91.0; degrees <= 180.0; degrees += 1.0) {
+    const double angle = degrees * std::numbers::pi / 180.0;
+    const std::complex<double> lambda = 1000.0 * std::polar(1.0, angle);
+    const double h = rk4_max_step_s(lambda.real(), lambda.imag());
+    EXPECT_NEAR(amplification(h * lambda), 1.0, 1e-9) << degrees;
+    EXPECT_LT(amplification(0.999 * h * lambda), 1.0) << degrees;
+    EXPECT_GT(amplification(1.001 * h * lambda), 1.0) << degrees;
+    narrowest = std::min(narrowest, h * 1000.0);
+  }
+  // The adaptive rule's h |lambda| <= 2.5 is inside the region in every direction.
+  EXPECT_GT(narrowest, kRk4StableStepTimesStiffness);
+  EXPECT_NEAR(narrowest, 2.6157, 2e-3);
+}
+
+}  // namespace
+}  // namespace hydrosteer::model
+
+namespace hydrosteer::analysis {
+namespace {
+
+TEST(ReferenceFeasibility, PlantStepFindingCountsTheSpoolsMode) {
+  model::PlantParameters p;
+  p.valve.dynamics = model::ValveDynamics::kSecondOrder;
+  p.valve.natural_frequency_rad_per_s = 1500.0;
+  p.valve.damping_ratio = 5.0;
+  const auto report = [&](const sim::SimulationSettings& s) {
+    FeasibilityReport r =
+        assess(p, sim::SineReference{0.02, 1.0, 0.0, 0.0}, sim::Disturbance{}, 2.0);
+    assess_plant_step(r, s);
+    return r;
+  };
+  const auto has = [](const FeasibilityReport& r, const std::string& text) {
+    return std::any_of(r.findings.begin(), r.findings.end(),
+                       [&](const std::string& l) { return l.find(text) != std::string::npos; });
+  };
+  // The plant line names the spool and its step limit, 2.785 / 14 848 1/s = 0.188 ms.
+  const FeasibilityReport adaptive = report(sim::SimulationSettings{});
+  EXPECT_TRUE(has(adaptive, "the spool's mode (second order, 1500 rad/s, damping ratio 5) is stiffer"));
+  EXPECT_TRUE(has(adaptive, "RK4 is stable for plant steps up to 0.188 ms centred"));
+  EXPECT_TRUE(has(adaptive, "ok: plant step: the spool's mode (14848 1/s) needs RK4 steps up to "
+                            "0.1876 ms, at least 6 sub-steps"));
+  EXPECT_TRUE(adaptive.integration_stable);
+  EXPECT_TRUE(adaptive.feasible);
+  // Two fixed sub-steps cannot hold it.
+  sim::SimulationSettings fixed;
+  fixed.adaptive_substeps = false;
+  const FeasibilityReport two = report(fixed);
+  EXPECT_TRUE(has(two, "FAIL: plant step: the spool's mode"));
+  EXPECT_FALSE(two.integration_stable);
+  EXPECT_FALSE(two.feasible);
+  EXPECT_EQ(two.findings.back(), "conclusion: NOT feasible, see the FAIL lines above");
+  fixed.plant_substeps = 6;
+  EXPECT_TRUE(report(fixed).integration_stable);
+  // The static valve and the Table 1 spool (150 rad/s): no plant-step line, nothing changes.
+  for (const auto dynamics : {model::ValveDynamics::kStatic, model::ValveDynamics::kSecondOrder}) {
+    model::PlantParameters q;
+    q.valve.dynamics = dynamics;
+    FeasibilityReport r = assess(q, sim::SineReference{0.02, 1.0, 0.0, 0.0}, sim::Disturbance{}, 2.0);
+    const auto before = r.findings;
+    assess_plant_step(r, sim::SimulationSettings{});
+    EXPECT_EQ(r.findings, before);
+    EXPECT_TRUE(r.integration_stable);
+  }
+}
+
+}  // namespace
+}  // namespace hydrosteer::analysis

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -318,6 +320,54 @@ TEST(Simulator, WholePeriodsIsTheOneCountOfControlPeriods) {
   EXPECT_FALSE(whole_periods(1.0e-4, 1.0e-3));  // not one period
   EXPECT_FALSE(whole_periods(1.0e6, 1.0e-12));  // beyond 2^53 periods
   EXPECT_FALSE(whole_periods(std::nan(""), 1.0e-3));
+}
+
+}  // namespace
+}  // namespace hydrosteer::sim
+
+// Issue 22 item 13: an overdamped fast spool (zeta 5 at 1500 rad/s, a pole at -14 848 1/s)
+// went NaN with the default 2 sub-steps (h lambda = 7.4, beyond RK4's 2.785).
+namespace hydrosteer::sim {
+namespace {
+
+TEST(Simulator, AdaptiveSubstepsResolveAStronglyDampedFastSpool) {
+  model::PlantParameters p;
+  p.valve.dynamics = model::ValveDynamics::kSecondOrder;
+  p.valve.natural_frequency_rad_per_s = 1500.0;
+  p.valve.damping_ratio = 5.0;
+  const model::Plant plant{p};
+  SensorParameters sensors;
+  sensors.ideal = true;
+  const auto run = [&](bool adaptive, int substeps, std::vector<double>* positions) {
+    SimulationSettings s;
+    s.duration_s = 0.5;
+    s.adaptive_substeps = adaptive;
+    s.plant_substeps = substeps;
+    Simulator sim(plant, SineReference{0.01, 2.0, 0.0, 0.0}, Disturbance{}, sensors,
+                  ActuatorParameters{}, s);
+    EXPECT_EQ(sim.substeps_for(plant.rest_state(), 0.0), adaptive ? 6 : substeps);
+    control::Proportional controller({400.0, 10.0}, s.control_period_s);
+    struct Positions {
+      std::vector<double>* out;
+      void on_tick(const TickRecord& r, std::span<const double>) noexcept {
+        if (out != nullptr && out->size() < out->capacity()) out->push_back(r.state.position());
+      }
+    } observer{positions};
+    return sim.run(controller, observer);
+  };
+  std::vector<double> adaptive, fine;
+  adaptive.reserve(501);
+  fine.reserve(501);
+  const RunResult result = run(true, 2, &adaptive);
+  ASSERT_TRUE(result.ok()) << to_string(result.status);  // NaN at 2 fixed sub-steps before
+  ASSERT_TRUE(run(false, 40, &fine).ok());                // h lambda = 0.37: the reference
+  ASSERT_EQ(adaptive.size(), fine.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < fine.size(); ++i) worst = std::max(worst, std::abs(adaptive[i] - fine[i]));
+  std::printf("spool zeta 5 at 1500 rad/s: adaptive vs 40 fixed sub-steps %.3g m\n", worst);
+  EXPECT_LT(worst, 1.0e-7);
+  // Without the rule, 2 sub-steps diverge.
+  EXPECT_FALSE(run(false, 2, nullptr).ok());
 }
 
 }  // namespace

@@ -9,6 +9,10 @@
 #include "hydrosteer/sim/disturbance.hpp"
 #include "hydrosteer/sim/reference.hpp"
 
+namespace hydrosteer::sim {
+struct SimulationSettings;  // sim/simulator.hpp
+}  // namespace hydrosteer::sim
+
 namespace hydrosteer::analysis {
 
 /// Peak demands of a reference over a horizon, and what they need from the actuator.
@@ -26,6 +30,10 @@ struct FeasibilityReport {
   model::PlantCapability plant;
   ReferenceDemand reference;
   bool feasible;                      ///< every check passed
+  /// The run's plant step resolves the modes that are stiff in every state (the centred
+  /// pressures', the spool's) for RK4; false: the run would diverge (assess_scenario's finding;
+  /// `assess` alone knows no step and leaves it true). Part of `feasible`.
+  bool integration_stable = true;
   double scan_step_s;                 ///< demand sampled every 0.1 ms (coarser over > 1000 s)
   std::vector<std::string> findings;  ///< human-readable lines, one per check, pass or fail
 };
@@ -36,5 +44,12 @@ struct FeasibilityReport {
 [[nodiscard]] FeasibilityReport assess(const model::PlantParameters& parameters,
                                        const sim::Reference& reference,
                                        const sim::Disturbance& disturbance, double horizon_s);
+
+/// Adds to `report` (of `assess`, whose plant figures it reads) what the run's plant step implies for the
+/// modes stiff in every state (the centred pressures', the spool's) under RK4: a FAIL line, and
+/// integration_stable and feasible false, when even the run's most sub-steps (max_plant_substeps
+/// when adaptive, else plant_substeps) leave the step beyond RK4's stability limit; an ok line
+/// when the spool's mode is the binding one. Nothing for other integrators or the usual case.
+void assess_plant_step(FeasibilityReport& report, const sim::SimulationSettings& settings);
 
 }  // namespace hydrosteer::analysis

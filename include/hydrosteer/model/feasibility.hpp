@@ -38,6 +38,12 @@ struct PlantCapability {
   double rk4_max_step_centred_s;
   /// Largest stable RK4 step with the chamber at its dead volume, s.
   double rk4_max_step_at_end_stop_s;
+  /// Largest eigenvalue magnitude of the spool's own dynamics, 1/s (`spool_stiffness_per_s`;
+  /// 0 for the static valve). Independent of the state: every period's step must resolve it.
+  double spool_eigenvalue_per_s;
+  /// Largest stable RK4 step for the spool's eigenvalues (`rk4_max_step_s` along their
+  /// direction in the complex plane), s; +inf for the static valve.
+  double rk4_max_step_spool_s;
 };
 
 /// Where the stability region of classical RK4 crosses the negative real axis: the real root
@@ -49,6 +55,27 @@ inline constexpr double kRk4RealStabilityLimit = 2.785293563;
 /// where 5/4 K_e x_max / sqrt(dp_t) is the laminar blend's slope at zero drop (valve.hpp).
 [[nodiscard]] double laminar_pressure_rate_per_s(const PlantParameters& parameters,
                                                  double chamber_volume_m3) noexcept;
+
+/// Largest |lambda| of the second-order spool x'' = w_n^2 (k_xv u - x) - 2 zeta w_n x', 1/s:
+/// w_n (zeta + sqrt(zeta^2 - 1)) when overdamped (zeta >= 1: real poles, the faster one; 14 848
+/// 1/s for w_n = 1500 rad/s, zeta = 5), w_n when underdamped (a complex pair of modulus w_n); 0
+/// for the static valve. The spool's dynamics do not depend on the pressures or the piston
+/// (no flow forces), so the plant's Jacobian is block-triangular and these are eigenvalues of
+/// the whole plant, the same in every state.
+[[nodiscard]] double spool_stiffness_per_s(const ValveParameters& valve) noexcept;
+
+/// Largest h with h lambda inside classical RK4's stability region |1 + z + z^2/2 + z^3/6 +
+/// z^4/24| <= 1, for an eigenvalue lambda with Re lambda < 0, s (bisection along the ray of
+/// lambda to 1e-12 relative; on the negative real axis kRk4RealStabilityLimit / |lambda|).
+/// Everywhere in the left half-plane the region reaches beyond |z| = 2.61 (its narrowest,
+/// near 123 degrees), so h |lambda| <= 2.5 is stable for any such lambda: the simulator's
+/// sub-step rule uses that bound.
+[[nodiscard]] double rk4_max_step_s(double lambda_real_per_s, double lambda_imag_per_s) noexcept;
+
+/// The magnitude below which h |lambda| keeps RK4 stable for every eigenvalue in the left
+/// half-plane, with a margin (the region's narrowest radius is 2.6157): the adaptive sub-step
+/// rule's bound (sim::SimulationSettings::adaptive_substeps).
+inline constexpr double kRk4StableStepTimesStiffness = 2.5;
 
 /// Capability figures of the parameter set (expects a valid set, see `validate`).
 [[nodiscard]] PlantCapability assess_plant(const PlantParameters& parameters);

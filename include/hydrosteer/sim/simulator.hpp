@@ -52,10 +52,12 @@ struct SimulationSettings {
   /// h > 0.875 ms; a piston stalled on an end stop with the valve open needs h < 62 us, N >= 17).
   /// See docs/model.md, "Integration step", and tests/sim/integrator_test.cpp.
   int plant_substeps = 2;
-  /// Raise N in a period whose linearised pressure dynamics need it for RK4 stability:
+  /// Raise N in a period whose stiffest mode needs it for RK4 stability:
   /// N_k = clamp(ceil(T_c * lambda_max / 2.5), plant_substeps, max_plant_substeps), with
-  /// lambda_max = Plant::pressure_stiffness_bound_per_s at t_k (open edges at zero drop). A centred
-  /// piston keeps N_k = plant_substeps; a piston stalled on an end stop with the valve open gets
+  /// lambda_max the larger of Plant::pressure_stiffness_bound_per_s at t_k (open edges at zero
+  /// drop) and the spool's model::spool_stiffness_per_s (an overdamped spool's fast pole: zeta 5
+  /// at 1500 rad/s is 14 848 1/s, N_k >= 6). A centred piston with the static or the Table 1
+  /// spool keeps N_k = plant_substeps; a piston stalled on an end stop with the valve open gets
   /// about 18 (docs/model.md, "Integration step").
   bool adaptive_substeps = true;
   int max_plant_substeps = 64;  ///< upper bound of the adaptive N_k
@@ -455,8 +457,9 @@ struct Describe<sim::SimulationSettings> {
   }};
   static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, 1>{{
       {"adaptive_substeps", &S::adaptive_substeps,
-       "Raise the sub-step count in periods whose pressure dynamics need it for RK4 stability "
-       "(piston near an end stop with the valve open); see docs/model.md."},
+       "Raise the sub-step count in periods whose stiffest mode needs it for RK4 stability (the "
+       "pressures with the piston near an end stop and the valve open; a fast, e.g. overdamped, "
+       "spool in every period); see docs/model.md."},
   }};
   static constexpr auto choices = std::tuple{
       ChoiceFieldInfo<S, sim::PlantIntegrator, 3>{
