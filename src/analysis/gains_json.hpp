@@ -1,7 +1,7 @@
 #pragma once
 // Private to the analysis layer: controller gains -> JSON, key by key from the gains'
-// Describe<> tables (fields, int_fields, choices), with the type name under "type". The reader
-// of the same format is io::parse_gains_json (io/gains_file.hpp: file:line errors).
+// Describe<> rows, with the type name under "type". The reader of the same format is
+// io::parse_gains_json (io/gains_file.hpp: file:line errors).
 
 #include <nlohmann/json.hpp>
 
@@ -12,22 +12,19 @@
 
 namespace hydrosteer::analysis::detail {
 
-using hydrosteer::for_each_row;  // model/parameter_table.hpp
-using hydrosteer::for_each_table;
+using hydrosteer::for_each_field;  // model/parameter_table.hpp
 
 template <class G>
 nlohmann::json gains_to_json(const G& gains) {
   nlohmann::json out = nlohmann::json::object();
   out["type"] = std::string(G::kTypeName);
-  for_each_table<G>([&](const auto& rows) {
-    for_each_row(rows, [&](const auto& row) {
-      const auto& value = gains.*(row.member);
-      if constexpr (requires { row.names; }) {
-        out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
-      } else {
-        out[std::string(row.key)] = value;
-      }
-    });
+  for_each_field<G>([&](const auto& row) {
+    const auto& value = gains.*(row.member);
+    if constexpr (requires { row.names; }) {
+      out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
+    } else {
+      out[std::string(row.key)] = value;
+    }
   });
   return out;
 }

@@ -26,7 +26,7 @@ template <class S>
       out[std::string(row.key)] = value;
     }
   };
-  for_each_table<S>([&](const auto& rows) { for_each_row(rows, put); });
+  for_each_field<S>(put);
   return out;
 }
 

@@ -41,9 +41,7 @@ namespace hydrosteer::io::detail {
 template <class S>
 [[nodiscard]] std::vector<std::string_view> keys_of() {
   std::vector<std::string_view> keys;
-  for_each_table<S>([&](const auto& rows) {
-    for_each_row(rows, [&](const auto& row) { keys.push_back(row.key); });
-  });
+  for_each_field<S>([&](const auto& row) { keys.push_back(row.key); });
   return keys;
 }
 

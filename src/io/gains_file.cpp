@@ -472,15 +472,13 @@ class GainsReader {
     for (const Node& member : object.items) {
       if (member.key == kTypeKey) continue;
       bool found = false;
-      for_each_table<G>([&](const auto& rows) {
-        for_each_row(rows, [&](const auto& row) {
-          if (found || row.key != member.key) return;
-          found = true;
-          if (const std::string error = detail::assign(row, input_value(member), out);
-              !error.empty()) {
-            fail(member.offset, member_path(path, member.key), error);
-          }
-        });
+      for_each_field<G>([&](const auto& row) {
+        if (found || row.key != member.key) return;
+        found = true;
+        if (const std::string error = detail::assign(row, input_value(member), out);
+            !error.empty()) {
+          fail(member.offset, member_path(path, member.key), error);
+        }
       });
       if (!found) {
         std::vector<std::string_view> valid{kTypeKey};

@@ -60,7 +60,7 @@ Section describe(std::string title, const S& defaults) {
     }
     section.rows.push_back(std::move(out));
   };
-  detail::for_each_table<S>([&](const auto& rows) { detail::for_each_row(rows, add); });
+  for_each_field<S>(add);
   return section;
 }
 

@@ -148,15 +148,13 @@ std::string runtime_settings_json(const RuntimeConfig& config) {
   const auto table_json = [](const auto& s) {
     json out = json::object();
     using S = std::decay_t<decltype(s)>;
-    for_each_table<S>([&](const auto& rows) {
-      for_each_row(rows, [&](const auto& row) {
-        const auto& value = s.*(row.member);
-        if constexpr (requires { row.names; }) {
-          out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
-        } else {
-          out[std::string(row.key)] = value;
-        }
-      });
+    for_each_field<S>([&](const auto& row) {
+      const auto& value = s.*(row.member);
+      if constexpr (requires { row.names; }) {
+        out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
+      } else {
+        out[std::string(row.key)] = value;
+      }
     });
     return out;
   };

@@ -109,7 +109,7 @@ TextTable to_table(const S& object, const S& defaults) {
       add(fmt::format("{}", value), fmt::format("{}", fallback));
     }
   };
-  detail::for_each_table<S>([&](const auto& rows) { detail::for_each_row(rows, put); });
+  for_each_field<S>(put);
   return out;
 }
 

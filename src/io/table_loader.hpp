@@ -23,8 +23,7 @@
 
 namespace hydrosteer::io::detail {
 
-using hydrosteer::for_each_row;    // model/parameter_table.hpp
-using hydrosteer::for_each_table;
+using hydrosteer::for_each_field;  // model/parameter_table.hpp
 
 inline std::string join_path(std::string_view prefix, std::string_view key) {
   return prefix.empty() ? std::string(key) : std::string(prefix) + "." + std::string(key);
@@ -55,13 +54,11 @@ void load_table(const toml::table& table, S& out, LoadContext& ctx, std::string_
     const auto& node = entry.second;
     const std::string path = join_path(prefix, key.str());
     bool found = false;
-    for_each_table<S>([&](const auto& rows) {
-      for_each_row(rows, [&](const auto& row) {
-        if (found || row.key != key.str()) return;
-        found = true;
-        ctx.remember(path, ctx.position(key));
-        read_row(row, node, out, ctx, path);
-      });
+    for_each_field<S>([&](const auto& row) {
+      if (found || row.key != key.str()) return;
+      found = true;
+      ctx.remember(path, ctx.position(key));
+      read_row(row, node, out, ctx, path);
     });
     if (found) continue;
     bool extra = false;

@@ -26,10 +26,9 @@ std::string Bounds::describe() const {
 namespace hydrosteer::model {
 
 namespace {
-template <class Struct, std::size_t N>
-void append_prefixed(std::vector<FieldError>& out, std::string_view section, const Struct& s,
-                     const std::array<FieldInfo<Struct>, N>& table) {
-  for (auto& error : validate_fields(s, table)) {
+template <class Struct>
+void append_prefixed(std::vector<FieldError>& out, std::string_view section, const Struct& s) {
+  for (auto& error : validate_fields(s)) {
     error.key = std::string(section) + "." + error.key;
     error.message = std::string(section) + "." + error.message;
     out.push_back(std::move(error));
@@ -39,10 +38,10 @@ void append_prefixed(std::vector<FieldError>& out, std::string_view section, con
 
 std::vector<FieldError> validate(const PlantParameters& p) {
   std::vector<FieldError> errors;
-  append_prefixed(errors, "fluid", p.fluid, kFluidFields);
-  append_prefixed(errors, "cylinder", p.cylinder, kCylinderFields);
-  append_prefixed(errors, "load", p.load, kLoadFields);
-  append_prefixed(errors, "valve", p.valve, kValveFields);
+  append_prefixed(errors, "fluid", p.fluid);
+  append_prefixed(errors, "cylinder", p.cylinder);
+  append_prefixed(errors, "load", p.load);
+  append_prefixed(errors, "valve", p.valve);
   if (!errors.empty()) return errors;  // cross-field rules assume each field is sane
 
   if (p.fluid.return_pressure_Pa >= p.fluid.supply_pressure_Pa) {

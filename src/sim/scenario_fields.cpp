@@ -25,25 +25,23 @@ struct KeyIndex {
 /// `Path` is a callable Scenario& -> Owner&: where the rows' struct lives in a scenario.
 template <class S, class Path>
 void add_rows(KeyIndex& index, const std::string& prefix, const Path& path) {
-  for_each_table<S>([&](const auto& rows) {
-    for_each_row(rows, [&](const auto& row) {
-      using Row = std::decay_t<decltype(row)>;
-      std::string key = tables::join(prefix, row.key);
-      if constexpr (std::is_same_v<Row, FieldInfo<S>>) {
-        const auto member = row.member;
-        index.numeric.push_back(
-            {std::move(key), std::string(row.unit), row.bounds,
-             [path, member](Scenario& s) -> double& { return path(s).*member; }});
-      } else if constexpr (requires { row.lower; }) {
-        index.other.emplace_back(std::move(key), "an integer key (a count or a seed)");
-      } else if constexpr (requires { row.names; }) {
-        index.other.emplace_back(std::move(key), "a choice");
-      } else if constexpr (std::is_same_v<Row, BoolFieldInfo<S>>) {
-        index.other.emplace_back(std::move(key), "a boolean");
-      } else {
-        index.other.emplace_back(std::move(key), "a text key");
-      }
-    });
+  for_each_field<S>([&](const auto& row) {
+    using Row = std::decay_t<decltype(row)>;
+    std::string key = tables::join(prefix, row.key);
+    if constexpr (std::is_same_v<Row, FieldInfo<S>>) {
+      const auto member = row.member;
+      index.numeric.push_back(
+          {std::move(key), std::string(row.unit), row.bounds,
+           [path, member](Scenario& s) -> double& { return path(s).*member; }});
+    } else if constexpr (requires { row.lower; }) {
+      index.other.emplace_back(std::move(key), "an integer key (a count or a seed)");
+    } else if constexpr (requires { row.names; }) {
+      index.other.emplace_back(std::move(key), "a choice");
+    } else if constexpr (std::is_same_v<Row, BoolFieldInfo<S>>) {
+      index.other.emplace_back(std::move(key), "a boolean");
+    } else {
+      index.other.emplace_back(std::move(key), "a text key");
+    }
   });
 }
 

@@ -1,5 +1,6 @@
 hydrosteer_add_test_suite(control_tests
   proportional_test.cpp
+  gain_tables_test.cpp
   robustness_test.cpp
   signal_math_test.cpp
   state_estimation_test.cpp

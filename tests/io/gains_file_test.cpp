@@ -34,15 +34,6 @@ std::optional<InputError> error_of(const std::string& text,
   return std::nullopt;
 }
 
-/// The row of G's table for `key` (bounds and unit the messages must quote).
-template <class G>
-const FieldInfo<G>& row_of(std::string_view key) {
-  for (const auto& row : Describe<G>::fields) {
-    if (row.key == key) return row;
-  }
-  throw std::logic_error("no row");
-}
-
 void expect_at(const std::optional<InputError>& e, std::uint32_t line, std::uint32_t column,
                const std::string& key) {
   ASSERT_TRUE(e.has_value());
@@ -101,7 +92,7 @@ TEST(GainsFile, OutOfRangeQuotesTheTableBoundsAndUnit) {
       "   \"k1_per_s\": -1}\n"
       "]}\n");
   expect_at(e, 4, 16, "controllers[1].k1_per_s");
-  const auto& row = row_of<control::AbsmcDoGains>("k1_per_s");
+  constexpr const auto& row = row_of<control::AbsmcDoGains, "k1_per_s">();
   EXPECT_NE(e->message().find("must be a finite value in " + row.bounds.describe() + " " +
                               std::string(row.unit)),
             std::string::npos)
@@ -109,8 +100,7 @@ TEST(GainsFile, OutOfRangeQuotesTheTableBoundsAndUnit) {
 }
 
 TEST(GainsFile, IntegerFieldsTakeIntegersWithinTheirRows) {
-  const auto& row = Describe<control::AbsmcDoGains>::int_fields[0];
-  ASSERT_EQ(row.key, "observer_substeps");
+  constexpr const auto& row = row_of<control::AbsmcDoGains, "observer_substeps">();
   const auto beyond = error_of(R"({"controllers": [{"type": "absmc-do", "observer_substeps": )" +
                                std::to_string(row.upper + 1) + "}]}");
   expect_at(beyond, 1, 60, "controllers[0].observer_substeps");

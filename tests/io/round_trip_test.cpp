@@ -32,31 +32,27 @@ double perturbed(double value, const Bounds& bounds) {
 /// Sets every field of `object` to a different admissible value (strings: `text_for(key)`).
 template <class S, class TextFor>
 void perturb(S& object, TextFor text_for) {
-  for_each_table<S>([&](const auto& rows) {
-    for_each_row(rows, [&](const auto& row) {
-      auto& value = object.*(row.member);
-      using V = std::decay_t<decltype(value)>;
-      if constexpr (requires { row.names; }) {
-        value = static_cast<V>((static_cast<std::size_t>(value) + 1) % row.names.size());
-      } else if constexpr (std::is_same_v<V, double>) {
-        value = perturbed(value, row.bounds);
-      } else if constexpr (std::is_same_v<V, bool>) {
-        value = !value;
-      } else if constexpr (std::is_same_v<V, std::string>) {
-        value = text_for(row.key);
-      } else {
-        value = value < row.upper ? static_cast<V>(value + 1) : static_cast<V>(value - 1);
-      }
-    });
+  for_each_field<S>([&](const auto& row) {
+    auto& value = object.*(row.member);
+    using V = std::decay_t<decltype(value)>;
+    if constexpr (requires { row.names; }) {
+      value = static_cast<V>((static_cast<std::size_t>(value) + 1) % row.names.size());
+    } else if constexpr (std::is_same_v<V, double>) {
+      value = perturbed(value, row.bounds);
+    } else if constexpr (std::is_same_v<V, bool>) {
+      value = !value;
+    } else if constexpr (std::is_same_v<V, std::string>) {
+      value = text_for(row.key);
+    } else {
+      value = value < row.upper ? static_cast<V>(value + 1) : static_cast<V>(value - 1);
+    }
   });
 }
 
 template <class S>
 void expect_equal(const S& expected, const S& actual, const std::string& where) {
-  for_each_table<S>([&](const auto& rows) {
-    for_each_row(rows, [&](const auto& row) {
-      EXPECT_TRUE(expected.*(row.member) == actual.*(row.member)) << where << "." << row.key;
-    });
+  for_each_field<S>([&](const auto& row) {
+    EXPECT_TRUE(expected.*(row.member) == actual.*(row.member)) << where << "." << row.key;
   });
 }
 

@@ -134,56 +134,53 @@ namespace hydrosteer {
 
 template <>
 struct Describe<control::AbcGains> {
-  using G = control::AbcGains;
-  static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 17>{{
-      {"k1_per_s", "1/s", &G::k1_per_s, kPositive, "Backstepping gain k1 (paper: 100)."},
-      {"k2_per_s", "1/s", &G::k2_per_s, kPositive, "Backstepping gain k2 (paper: 30)."},
-      {"k3_per_s", "1/s", &G::k3_per_s, kPositive, "Backstepping gain k3 (paper: 50)."},
-      {"theta2_adaptation_per_m2", "1/m^2", &G::theta2_adaptation_per_m2, kNonNegative,
-       "gamma2 of theta2^' = gamma2 e3 x2 (0 freezes the estimate)."},
-      {"theta3_adaptation_s2_per_m2", "s^2/m^2", &G::theta3_adaptation_s2_per_m2,
-       kNonNegative,
-       "gamma3 of theta3^' = gamma3 e3 x3. Default 0 (theta3 kept nominal): x3 and e3 share the "
-       "pressure noise, so e3 x3 has a positive mean that drives theta3^ to its bound."},
-      {"disturbance_adaptation_per_s2", "1/s^2", &G::disturbance_adaptation_per_s2,
-       kNonNegative, "gamma_d of d^' = gamma_d e3."},
-      {"input_gain_adaptation_s4_per_m2", "s^4/m^2", &G::input_gain_adaptation_s4_per_m2, kNonNegative, "gamma_b of b^' = gamma_b e3 g_n u."},
-      {"parameter_bound_ratio", "1", &G::parameter_bound_ratio, {1.0, 1.0e3},
-       "theta2^, theta3^ stay in [r theta_n, theta_n / r] (theta_n < 0, nominal)."},
-      {"max_abs_disturbance_m_per_s3", "m/s^3", &G::max_abs_disturbance_m_per_s3,
-       kNonNegative, "|d^| <= d_max."},
-      {"min_input_gain_ratio", "1", &G::min_input_gain_ratio, kPositive,
-       "Lower bound b_min > 0 of the input-gain multiplier estimate (non-singular law)."},
-      {"max_input_gain_ratio", "1", &G::max_input_gain_ratio, kPositive,
-       "Upper bound b_max of the input-gain multiplier estimate (>= b_min)."},
-      {"min_radicand_fraction", "1", &G::min_radicand_fraction, {0.0, 1.0, true, false},
-       "Floor of (p_s - sgn(u) p_L) / p_s in g_n."},
-      {"differentiator_lipschitz_m_per_s2", "m/s^2", &G::differentiator_lipschitz_m_per_s2,
-       kPositive, control::kLipschitzDoc},
-      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s,
-       kPositive, control::kObserverBandwidthDoc},
-      {"output_limit_V", "V", &G::output_limit_V, kPositive,
-       "Command limit |u| <= output_limit_V."},
-      {"adaptation_leakage_per_s", "1/s", &G::adaptation_leakage_per_s, {0.0, 1.0e3},
-       "sigma of the sigma-modification: every law gets -sigma (estimate - nominal), so the "
-       "noise-driven bias of e3 times its regressor makes a bounded offset instead of a drift "
-       "(0: the classical law; estimates then forget within about 3/sigma s)."},
-      {"adaptation_dead_zone_m_per_s2", "m/s^2", &G::adaptation_dead_zone_m_per_s2,
-       kNonNegative,
-       "Dead zone delta of the adaptation: the laws integrate e3 - sat(e3, delta), so an e3 "
-       "within the noise band |e3| <= delta adapts nothing (0: the classical law)."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<G, control::StateAcquisition, 4>{
-          "state_acquisition", &G::state_acquisition, control::kStateAcquisitionNames,
-          control::kStateAcquisitionDoc},
-      ChoiceFieldInfo<G, control::AdaptationRegressor, 2>{
-          "adaptation_regressor", &G::adaptation_regressor, {"state", "reference"},
-          "Regressors of the adaptation: 'state' (default: the estimated x2, x3 and the applied "
-          "input w) or 'reference' (the reference's yd', yd'' and the nominal input w_d it "
-          "needs, so measurement noise does not enter them; under an external force the "
-          "estimates run to their box faces, docs/controllers.md)."}};
+  using S = control::AbcGains;
+  using Shared = BacksteppingRows<S>;  // k1, k2, the estimator's and the limit's rows
+  static constexpr auto fields = std::tuple_cat(
+      Shared::feedback,
+      std::tuple{
+          HYDROSTEER_FIELD(k3_per_s, "1/s", kPositive, "Backstepping gain k3 (paper: 50)."),
+          HYDROSTEER_FIELD(theta2_adaptation_per_m2, "1/m^2", kNonNegative,
+                           "gamma2 of theta2^' = gamma2 e3 x2 (0 freezes the estimate)."),
+          HYDROSTEER_FIELD(theta3_adaptation_s2_per_m2, "s^2/m^2", kNonNegative,
+                           "gamma3 of theta3^' = gamma3 e3 x3. Default 0 (theta3 kept nominal): "
+                           "x3 and e3 share the pressure noise, so e3 x3 has a positive mean "
+                           "that drives theta3^ to its bound."),
+          HYDROSTEER_FIELD(disturbance_adaptation_per_s2, "1/s^2", kNonNegative,
+                           "gamma_d of d^' = gamma_d e3."),
+          HYDROSTEER_FIELD(input_gain_adaptation_s4_per_m2, "s^4/m^2", kNonNegative,
+                           "gamma_b of b^' = gamma_b e3 g_n u."),
+          HYDROSTEER_FIELD(parameter_bound_ratio, "1", {1.0, 1.0e3},
+                           "theta2^, theta3^ stay in [r theta_n, theta_n / r] (theta_n < 0, "
+                           "nominal)."),
+          HYDROSTEER_FIELD(max_abs_disturbance_m_per_s3, "m/s^3", kNonNegative,
+                           "|d^| <= d_max."),
+          HYDROSTEER_FIELD(min_input_gain_ratio, "1", kPositive,
+                           "Lower bound b_min > 0 of the input-gain multiplier estimate "
+                           "(non-singular law)."),
+          HYDROSTEER_FIELD(max_input_gain_ratio, "1", kPositive,
+                           "Upper bound b_max of the input-gain multiplier estimate (>= b_min)."),
+      },
+      Shared::estimation,
+      std::tuple{
+          HYDROSTEER_FIELD(adaptation_leakage_per_s, "1/s", {0.0, 1.0e3},
+                           "sigma of the sigma-modification: every law gets -sigma (estimate - "
+                           "nominal), so the noise-driven bias of e3 times its regressor makes a "
+                           "bounded offset instead of a drift (0: the classical law; estimates "
+                           "then forget within about 3/sigma s)."),
+          HYDROSTEER_FIELD(adaptation_dead_zone_m_per_s2, "m/s^2", kNonNegative,
+                           "Dead zone delta of the adaptation: the laws integrate e3 - sat(e3, "
+                           "delta), so an e3 within the noise band |e3| <= delta adapts nothing "
+                           "(0: the classical law)."),
+      },
+      Shared::acquisition,
+      std::tuple{
+          HYDROSTEER_FIELD(adaptation_regressor, {"state", "reference"},
+                           "Regressors of the adaptation: 'state' (default: the estimated x2, x3 "
+                           "and the applied input w) or 'reference' (the reference's yd', yd'' "
+                           "and the nominal input w_d it needs, so measurement noise does not "
+                           "enter them; under an external force the estimates run to their box "
+                           "faces, docs/controllers.md)."),
+      });
 };
-
 }  // namespace hydrosteer

@@ -110,48 +110,39 @@ namespace hydrosteer {
 
 template <>
 struct Describe<control::AbsmcDoGains> {
-  using G = control::AbsmcDoGains;
-  static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 15>{{
-      {"k1_per_s", "1/s", &G::k1_per_s, kPositive, "Backstepping gain k1 (eq. 11)."},
-      {"k2_per_s", "1/s", &G::k2_per_s, kPositive, "Backstepping gain k2 (eq. 16)."},
-      {"k3_per_s", "1/s", &G::k3_per_s, kPositive,
-       "Exponential reaching gain k3 of s' = -eps sgn(s) - k3 s (eq. 19)."},
-      {"switching_gain_m_per_s3", "m/s^3", &G::switching_gain_m_per_s3, kNonNegative,
-       "Switching gain eps of the reaching law (eq. 19); must exceed |D - z2|."},
-      {"c1_per_s2", "1/s^2", &G::c1_per_s2, kPositive,
-       "Sliding surface s = c1 e1 + c2 e2 + e3 (eq. 18); xi^2 + c2 xi + c1 Hurwitz."},
-      {"c2_per_s", "1/s", &G::c2_per_s, kPositive, "Sliding surface coefficient c2."},
-      {"beta1_per_s", "1/s", &G::beta1_per_s, kPositive, "ESO gain beta1 (eq. 23)."},
-      {"beta2", "(m/s^3)/(m/s^2)^a", &G::beta2, kPositive,
-       "ESO gain beta2 of fal() (eq. 23, corrected: the paper prints beta1)."},
-      {"fal_exponent", "1", &G::fal_exponent, {0.0, 1.0, true, true},
-       "Exponent a of fal (eq. 24), 0 < a < 1."},
-      {"fal_linear_width_m_per_s2", "m/s^2", &G::fal_linear_width_m_per_s2, kPositive,
-       "Linear zone delta of fal (eq. 24)."},
-      {"boundary_layer_width_m_per_s2", "m/s^2", &G::boundary_layer_width_m_per_s2,
-       kPositive, "Width of the boundary layer when sign_function = 'boundary_layer'."},
-      {"min_radicand_fraction", "1", &G::min_radicand_fraction, {0.0, 1.0, true, false},
-       "Floor of (p_s - sgn(u) p_L) / p_s in g0, keeps 1/g0 finite."},
-      {"differentiator_lipschitz_m_per_s2", "m/s^2", &G::differentiator_lipschitz_m_per_s2,
-       kPositive, control::kLipschitzDoc},
-      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s,
-       kPositive, control::kObserverBandwidthDoc},
-      {"output_limit_V", "V", &G::output_limit_V, kPositive,
-       "Command limit |u| <= output_limit_V."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
-      {"observer_substeps", "1", &G::observer_substeps, 1, 64,
-       "Semi-implicit ESO sub-steps per control period (1 is stable for the paper's gains)."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<G, control::SignFunction, 2>{
-          "sign_function", &G::sign_function, {"exact", "boundary_layer"},
-          "sgn(s) in the reaching law: 'exact' (paper) or 'boundary_layer' (saturation with "
-          "boundary_layer_width_m_per_s2)."},
-      ChoiceFieldInfo<G, control::StateAcquisition, 4>{
-          "state_acquisition", &G::state_acquisition, control::kStateAcquisitionNames,
-          control::kStateAcquisitionDoc}};
+  using S = control::AbsmcDoGains;
+  using Shared = BacksteppingRows<S>;  // k1, k2, the estimator's and the limit's rows
+  static constexpr auto fields = std::tuple_cat(
+      Shared::feedback,
+      std::tuple{
+          HYDROSTEER_FIELD(k3_per_s, "1/s", kPositive,
+                           "Exponential reaching gain k3 of s' = -eps sgn(s) - k3 s (eq. 19)."),
+          HYDROSTEER_FIELD(switching_gain_m_per_s3, "m/s^3", kNonNegative,
+                           "Switching gain eps of the reaching law (eq. 19); must exceed |D - "
+                           "z2|."),
+          HYDROSTEER_FIELD(c1_per_s2, "1/s^2", kPositive,
+                           "Sliding surface s = c1 e1 + c2 e2 + e3 (eq. 18); xi^2 + c2 xi + c1 "
+                           "Hurwitz."),
+          HYDROSTEER_FIELD(c2_per_s, "1/s", kPositive, "Sliding surface coefficient c2."),
+          HYDROSTEER_FIELD(beta1_per_s, "1/s", kPositive, "ESO gain beta1 (eq. 23)."),
+          HYDROSTEER_FIELD(beta2, "(m/s^3)/(m/s^2)^a", kPositive,
+                           "ESO gain beta2 of fal() (eq. 23, corrected: the paper prints beta1)."),
+          HYDROSTEER_FIELD(fal_exponent, "1", {0.0, 1.0, true, true},
+                           "Exponent a of fal (eq. 24), 0 < a < 1."),
+          HYDROSTEER_FIELD(fal_linear_width_m_per_s2, "m/s^2", kPositive,
+                           "Linear zone delta of fal (eq. 24)."),
+          HYDROSTEER_FIELD(boundary_layer_width_m_per_s2, "m/s^2", kPositive,
+                           "Width of the boundary layer when sign_function = 'boundary_layer'."),
+      },
+      Shared::estimation,
+      std::tuple{
+          HYDROSTEER_FIELD(observer_substeps, "1", 1, 64,
+                           "Semi-implicit ESO sub-steps per control period (1 is stable for the "
+                           "paper's gains)."),
+          HYDROSTEER_FIELD(sign_function, {"exact", "boundary_layer"},
+                           "sgn(s) in the reaching law: 'exact' (paper) or 'boundary_layer' "
+                           "(saturation with boundary_layer_width_m_per_s2)."),
+      },
+      Shared::acquisition);
 };
-
 }  // namespace hydrosteer

@@ -155,42 +155,42 @@ namespace hydrosteer {
 
 template <>
 struct Describe<control::ArcLesoGains> {
-  using G = control::ArcLesoGains;
-  static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 12>{{
-      {"position_gain_per_s", "1/s", &G::position_gain_per_s, kPositive,
-       "Feedback gain k_p on the predicted position error: the loop's crossover."},
-      {"observer_bandwidth_rad_per_s", "rad/s", &G::observer_bandwidth_rad_per_s, kPositive,
-       "LESO bandwidth omega_o: the (position, disturbance) observer's double pole sits at "
-       "exp(-omega_o T)."},
-      {"robust_gain_m_per_s", "m/s", &G::robust_gain_m_per_s, kNonNegative,
-       "Amplitude k_r of the smooth robust term k_r tanh(e / eps); 0 disables it."},
-      {"robust_width_m", "m", &G::robust_width_m, kPositive,
-       "Width eps of the robust term's tanh(e / eps)."},
-      {"adaptation_rate_per_s", "1/s", &G::adaptation_rate_per_s, kNonNegative,
-       "Adaptation rate gamma of the velocity-gain multiplier theta; 0 keeps theta = 1."},
-      {"adaptation_velocity_m_per_s", "m/s", &G::adaptation_velocity_m_per_s, kPositive,
-       "Normalisation w_0 of the adaptation: theta' = gamma w d^ / (w_0^2 + w^2)."},
-      {"min_gain_ratio", "1", &G::min_gain_ratio, {0.0, 1.0, true, true},
-       "Lower end theta_min of the projection box of theta (< 1)."},
-      {"max_gain_ratio", "1", &G::max_gain_ratio, {1.0, 10.0, true, false},
-       "Upper end theta_max of the projection box of theta (> 1)."},
-      {"min_radicand_fraction", "1", &G::min_radicand_fraction, {0.0, 1.0, true, false},
-       "Floor of (p_s - sgn(u) p_Ld) / p_s in the velocity gain, keeps 1/b finite."},
-      {"output_limit_V", "V", &G::output_limit_V, kPositive,
-       "Command limit |u| <= output_limit_V."},
-      {"spool_bandwidth_rad_per_s", "rad/s", &G::spool_bandwidth_rad_per_s, kNonNegative,
-       "Natural frequency of the spool lag the feedforward inverts and the observer models "
-       "(Table 1: 150 rad/s); 0: a static valve."},
-      {"spool_damping_ratio", "1", &G::spool_damping_ratio, kPositive,
-       "Damping ratio of that spool lag (typical 0.7)."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<G>, 1>{{
-      {"latency_periods", "1", &G::latency_periods, 0, G::kMaxLatencyPeriods,
-       "Age L of the position sample in control periods (the loop's I/O latency); the "
-       "observer corrects at the sample's instant and predicts through the L commands sent "
-       "since."},
-  }};
+  using S = control::ArcLesoGains;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(position_gain_per_s, "1/s", kPositive,
+                       "Feedback gain k_p on the predicted position error: the loop's crossover."),
+      HYDROSTEER_FIELD(observer_bandwidth_rad_per_s, "rad/s", kPositive,
+                       "LESO bandwidth omega_o: the (position, disturbance) observer's double "
+                       "pole sits at exp(-omega_o T)."),
+      HYDROSTEER_FIELD(robust_gain_m_per_s, "m/s", kNonNegative,
+                       "Amplitude k_r of the smooth robust term k_r tanh(e / eps); 0 disables "
+                       "it."),
+      HYDROSTEER_FIELD(robust_width_m, "m", kPositive,
+                       "Width eps of the robust term's tanh(e / eps)."),
+      HYDROSTEER_FIELD(adaptation_rate_per_s, "1/s", kNonNegative,
+                       "Adaptation rate gamma of the velocity-gain multiplier theta; 0 keeps "
+                       "theta = 1."),
+      HYDROSTEER_FIELD(adaptation_velocity_m_per_s, "m/s", kPositive,
+                       "Normalisation w_0 of the adaptation: theta' = gamma w d^ / (w_0^2 + "
+                       "w^2)."),
+      HYDROSTEER_FIELD(min_gain_ratio, "1", {0.0, 1.0, true, true},
+                       "Lower end theta_min of the projection box of theta (< 1)."),
+      HYDROSTEER_FIELD(max_gain_ratio, "1", {1.0, 10.0, true, false},
+                       "Upper end theta_max of the projection box of theta (> 1)."),
+      HYDROSTEER_FIELD(min_radicand_fraction, "1", {0.0, 1.0, true, false},
+                       "Floor of (p_s - sgn(u) p_Ld) / p_s in the velocity gain, keeps 1/b "
+                       "finite."),
+      HYDROSTEER_FIELD(output_limit_V, "V", kPositive, "Command limit |u| <= output_limit_V."),
+      HYDROSTEER_FIELD(spool_bandwidth_rad_per_s, "rad/s", kNonNegative,
+                       "Natural frequency of the spool lag the feedforward inverts and the "
+                       "observer models (Table 1: 150 rad/s); 0: a static valve."),
+      HYDROSTEER_FIELD(spool_damping_ratio, "1", kPositive,
+                       "Damping ratio of that spool lag (typical 0.7)."),
+      HYDROSTEER_FIELD(latency_periods, "1", 0, S::kMaxLatencyPeriods,
+                       "Age L of the position sample in control periods (the loop's I/O latency); "
+                       "the observer corrects at the sample's instant and predicts through the "
+                       "L commands sent since."),
+  };
 };
 
 }  // namespace hydrosteer

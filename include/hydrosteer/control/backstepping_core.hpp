@@ -7,13 +7,16 @@
 /// floored input gain g_n(x, sgn u) both laws divide by.
 
 #include <array>
+#include <concepts>
 #include <cstdint>
 #include <string_view>
+#include <tuple>
 
 #include "hydrosteer/control/backstepping_errors.hpp"
 #include "hydrosteer/control/state_estimator.hpp"
 #include "hydrosteer/control/types.hpp"
 #include "hydrosteer/model/design_model.hpp"
+#include "hydrosteer/model/parameter_table.hpp"
 #include "hydrosteer/model/parameters.hpp"
 
 namespace hydrosteer::control {
@@ -107,3 +110,44 @@ class BacksteppingCore {
 };
 
 }  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+/// The rows of BacksteppingGains, written once for every law that derives from it (ABC,
+/// ABSMC-DO). A law's Describe<> splices the three groups into its own table where their keys
+/// stand in its files and docs: `feedback` first, `estimation` after the law's own reals,
+/// `acquisition` among its choices (std::tuple_cat; keys_unique refuses a group spliced twice).
+/// The docs are ABSMC-DO's, whose tables had them first; g0 is the nominal input gain g_n of the
+/// design model (eq. 8) that both laws divide by (BacksteppingCore::input_gain).
+template <class S>
+  requires std::derived_from<S, control::BacksteppingGains>
+struct BacksteppingRows {
+  static constexpr auto feedback = std::tuple{
+      HYDROSTEER_FIELD(k1_per_s, "1/s", kPositive, "Backstepping gain k1 (eq. 11)."),
+      HYDROSTEER_FIELD(k2_per_s, "1/s", kPositive, "Backstepping gain k2 (eq. 16)."),
+  };
+  static constexpr auto estimation = std::tuple{
+      HYDROSTEER_FIELD(min_radicand_fraction, "1", {0.0, 1.0, true, false},
+                       "Floor of (p_s - sgn(u) p_L) / p_s in g0, keeps 1/g0 finite."),
+      HYDROSTEER_FIELD(differentiator_lipschitz_m_per_s2, "m/s^2", kPositive,
+                       "Lipschitz constant L of the robust differentiator: a bound on |x1'' - "
+                       "w|, where w is the force-balance acceleration in 'aided_differentiator' "
+                       "mode and 0 in 'differentiator' mode."),
+      HYDROSTEER_FIELD(observer_bandwidth_rad_per_s, "rad/s", kPositive,
+                       "Bandwidth omega of the kinematic observer ('observer' mode): its three "
+                       "poles sit at exp(-omega T)."),
+      HYDROSTEER_FIELD(output_limit_V, "V", kPositive, "Command limit |u| <= output_limit_V."),
+  };
+  static constexpr auto acquisition = std::tuple{
+      HYDROSTEER_FIELD(state_acquisition, control::kStateAcquisitionNames,
+                       "How x2 (velocity) and x3 (acceleration) are obtained from position and "
+                       "the two pressures: 'observer' (default: kinematic observer driven by the "
+                       "force-balance acceleration, with a bias state), 'aided_differentiator' "
+                       "(robust exact differentiator on position with the force-balance "
+                       "acceleration as its known drift), 'differentiator' (differentiator on "
+                       "position alone); x3 from the force balance in all three; or 'ideal' "
+                       "(simulation truth, for studies)."),
+  };
+};
+
+}  // namespace hydrosteer

@@ -15,35 +15,17 @@
 
 namespace hydrosteer::control {
 
+/// True when every value of `gains` lies within its Describe<> row (the real-time form:
+/// noexcept, no allocation, the rows unrolled at compile time).
 template <class Gains>
 [[nodiscard]] bool gains_within_bounds(const Gains& gains) noexcept {
-  for (const auto& row : Describe<Gains>::fields) {
-    if (!row.bounds.contains(gains.*(row.member))) return false;
-  }
-  if constexpr (requires { Describe<Gains>::int_fields; }) {
-    for (const auto& row : Describe<Gains>::int_fields) {
-      const auto value = gains.*(row.member);
-      if (value < row.lower || value > row.upper) return false;
-    }
-  }
-  return true;
+  return fields_within_bounds(gains);
 }
 
 /// Every value of `gains` outside its Describe<> row's bounds (keys are the gains' own keys).
 template <class Gains>
 [[nodiscard]] std::vector<FieldError> bound_errors(const Gains& gains) {
-  std::vector<FieldError> errors = validate_fields(gains, Describe<Gains>::fields);
-  if constexpr (requires { Describe<Gains>::int_fields; }) {
-    for (const auto& row : Describe<Gains>::int_fields) {
-      const auto value = gains.*(row.member);
-      if (value < row.lower || value > row.upper) {
-        errors.push_back({std::string(row.key), static_cast<double>(value),
-                          std::string(row.key) + " must lie in [" + std::to_string(row.lower) +
-                              ", " + std::to_string(row.upper) + "]"});
-      }
-    }
-  }
-  return errors;
+  return validate_fields(gains);
 }
 
 /// The configure step's form: throws std::invalid_argument("pid gains: <message> (got <value>);

@@ -129,33 +129,27 @@ namespace hydrosteer {
 
 template <>
 struct Describe<control::PidGains> {
-  using G = control::PidGains;
-  static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<G>, 8>{{
-      {"proportional_V_per_m", "V/m", &G::proportional_V_per_m, kNonNegative,
-       "Proportional gain K_p."},
-      {"integral_V_per_m_s", "V/(m*s)", &G::integral_V_per_m_s, kNonNegative,
-       "Integral gain K_i (K_p / T_i)."},
-      {"derivative_V_s_per_m", "V*s/m", &G::derivative_V_s_per_m, kNonNegative,
-       "Derivative gain K_d (K_p T_d), acting on the measured position."},
-      {"derivative_filter_time_constant_s", "s", &G::derivative_filter_time_constant_s,
-       kNonNegative, "Time constant T_f of the first-order derivative filter (0: unfiltered)."},
-      {"tracking_time_constant_s", "s", &G::tracking_time_constant_s, kPositive,
-       "Tracking time constant T_t of back-calculation anti-windup."},
-      {"output_limit_V", "V", &G::output_limit_V, kPositive,
-       "Command limit |u| <= output_limit_V."},
-      {"velocity_feedforward_V_s_per_m", "V*s/m", &G::velocity_feedforward_V_s_per_m,
-       kNonNegative,
-       "Velocity feedforward K_v: adds K_v r' to the command (0: none; ideal: 1 / the valve's "
-       "velocity gain)."},
-      {"acceleration_feedforward_V_s2_per_m", "V*s^2/m", &G::acceleration_feedforward_V_s2_per_m,
-       kNonNegative, "Acceleration feedforward K_a: adds K_a r'' to the command (0: none)."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<G, control::AntiWindup, 3>{
-          "anti_windup", &G::anti_windup, {"none", "conditional", "back_calculation"},
-          "Anti-windup: 'none', 'conditional' (conditional integration / clamping) or "
-          "'back_calculation' (tracking with tracking_time_constant_s)."}};
+  using S = control::PidGains;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(proportional_V_per_m, "V/m", kNonNegative, "Proportional gain K_p."),
+      HYDROSTEER_FIELD(integral_V_per_m_s, "V/(m*s)", kNonNegative,
+                       "Integral gain K_i (K_p / T_i)."),
+      HYDROSTEER_FIELD(derivative_V_s_per_m, "V*s/m", kNonNegative,
+                       "Derivative gain K_d (K_p T_d), acting on the measured position."),
+      HYDROSTEER_FIELD(derivative_filter_time_constant_s, "s", kNonNegative,
+                       "Time constant T_f of the first-order derivative filter (0: unfiltered)."),
+      HYDROSTEER_FIELD(tracking_time_constant_s, "s", kPositive,
+                       "Tracking time constant T_t of back-calculation anti-windup."),
+      HYDROSTEER_FIELD(output_limit_V, "V", kPositive, "Command limit |u| <= output_limit_V."),
+      HYDROSTEER_FIELD(velocity_feedforward_V_s_per_m, "V*s/m", kNonNegative,
+                       "Velocity feedforward K_v: adds K_v r' to the command (0: none; ideal: 1 / "
+                       "the valve's velocity gain)."),
+      HYDROSTEER_FIELD(acceleration_feedforward_V_s2_per_m, "V*s^2/m", kNonNegative,
+                       "Acceleration feedforward K_a: adds K_a r'' to the command (0: none)."),
+      HYDROSTEER_FIELD(anti_windup, {"none", "conditional", "back_calculation"},
+                       "Anti-windup: 'none', 'conditional' (conditional integration / clamping) "
+                       "or 'back_calculation' (tracking with tracking_time_constant_s)."),
+  };
 };
 
 }  // namespace hydrosteer

@@ -59,13 +59,13 @@ namespace hydrosteer {
 
 template <>
 struct Describe<control::ProportionalGains> {
-  static constexpr std::string_view section = "controller";
-  static constexpr auto fields = std::array<FieldInfo<control::ProportionalGains>, 2>{{
-      {"proportional_V_per_m", "V/m", &control::ProportionalGains::proportional_V_per_m,
-       kNonNegative, "Proportional gain k_p of u = k_p (r - y)."},
-      {"output_limit_V", "V", &control::ProportionalGains::output_limit_V, kPositive,
-       "Command limit |u| <= output_limit_V (the valve amplifier's range)."},
-  }};
+  using S = control::ProportionalGains;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(proportional_V_per_m, "V/m", kNonNegative,
+                       "Proportional gain k_p of u = k_p (r - y)."),
+      HYDROSTEER_FIELD(output_limit_V, "V", kPositive,
+                       "Command limit |u| <= output_limit_V (the valve amplifier's range)."),
+  };
 };
 
 }  // namespace hydrosteer

@@ -43,23 +43,6 @@ enum class StateAcquisition : std::uint8_t {
 inline constexpr std::array<std::string_view, 4> kStateAcquisitionNames{
     "ideal", "differentiator", "aided_differentiator", "observer"};
 
-/// Doc string shared by the controllers' config tables.
-inline constexpr std::string_view kStateAcquisitionDoc =
-    "How x2 (velocity) and x3 (acceleration) are obtained from position and the two "
-    "pressures: 'observer' (default: kinematic observer driven by the force-balance "
-    "acceleration, with a bias state), 'aided_differentiator' (robust exact differentiator on "
-    "position with the force-balance acceleration as its known drift), 'differentiator' "
-    "(differentiator on position alone); x3 from the force balance in all three; or 'ideal' "
-    "(simulation truth, for studies).";
-
-inline constexpr std::string_view kLipschitzDoc =
-    "Lipschitz constant L of the robust differentiator: a bound on |x1'' - w|, where w is the "
-    "force-balance acceleration in 'aided_differentiator' mode and 0 in 'differentiator' mode.";
-
-inline constexpr std::string_view kObserverBandwidthDoc =
-    "Bandwidth omega of the kinematic observer ('observer' mode): its three poles sit at "
-    "exp(-omega T).";
-
 class StateEstimator {
  public:
   /// Throws std::invalid_argument for a non-positive period or Lipschitz constant.

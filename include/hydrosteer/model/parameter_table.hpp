@@ -1,22 +1,48 @@
 #pragma once
 /// \file
-/// Self-describing parameter structs.
+/// Self-describing structs: every field declared once, read by everything.
 ///
-/// Every numeric parameter of hydrosteer is a plain `double` member of a plain struct, and each
-/// struct publishes one table of `FieldInfo` rows: the configuration key, the SI unit, the
-/// admissible interval and a doc string that cites its source. The default is the struct's own
-/// member initialiser, read as `Struct{}.*member` (written once, in the struct). That single table
-/// drives validation, the TOML loader's error messages, `--help` texts and the parameter tables
-/// in docs/ (in the spirit of Drake's declared parameters).
+/// Every configurable struct of hydrosteer (and every result struct that is written out, such
+/// as analysis::TrackingMetrics) publishes one list of its fields, in the style of Drake's
+/// `Serialize(Archive*)` with `DRAKE_NVP`: a specialisation of `Describe<S>` whose `fields` is a
+/// std::tuple of rows, one `HYDROSTEER_FIELD` (a parameter) or `HYDROSTEER_MEASURE` (a result)
+/// line per member, in the one order every reader visits them:
+/// \code
+///   template <> struct Describe<model::FluidParameters> {
+///     using S = model::FluidParameters;  // the rows' struct: HYDROSTEER_FIELD reads `S`
+///     static constexpr auto fields = std::tuple{
+///         HYDROSTEER_FIELD(supply_pressure_Pa, "Pa", {0.0, 100.0e6, true, false},
+///                          "Supply pressure p_s (Table 1)."),
+///         HYDROSTEER_FIELD(dynamics, {"static", "second_order"}, "Spool model: ..."),
+///     };
+///   };
+/// \endcode
+/// A row's key is its member's name (which carries the SI unit as its suffix, so the key in a
+/// file is the name in the code), and its kind follows from the member's type: a `double`
+/// takes a unit, `Bounds` and a doc; an integer a unit, inclusive lower and upper bounds and a
+/// doc; an enum the spelling of each value and a doc; a `bool` a doc; a `std::string` a
+/// `TextRule` and a doc. The default is the struct's own member initialiser, read as
+/// `S{}.*member`, never repeated in the row. Nothing counts the rows: adding a field is one line.
+///
+/// `for_each_field<S>(f)` is the one walk: the TOML loader and its messages, the JSON and TOML
+/// writers, `hydrosteer params` and docs/configuration.md, the campaign's sampled keys and
+/// metric columns, metrics.json and the Python module all call it. The rows are constexpr, so
+/// a walk is unrolled at compile time (the real-time gain check `gains_within_bounds` allocates
+/// nothing and loops over nothing), and `row_of<S, "key">()` finds a row at compile time.
 ///
 /// Validation happens once, at load or construction (`validate_fields`), never in a step.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <string_view>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 namespace hydrosteer {
@@ -46,7 +72,9 @@ inline constexpr Bounds kNonNegative{0.0, std::numeric_limits<double>::infinity(
 /// Any finite value.
 inline constexpr Bounds kFinite{};
 
-/// One row of a parameter table.
+// --- the kinds of row ------------------------------------------------------------------------
+
+/// A real-valued parameter.
 template <class Struct>
 struct FieldInfo {
   std::string_view key;   ///< configuration key, e.g. "supply_pressure_Pa"
@@ -85,7 +113,13 @@ struct BoolFieldInfo {
   std::string_view doc;
 };
 
-/// A text parameter (file paths, column names). `must_be_non_empty` rejects "".
+/// What a text parameter must hold.
+enum class TextRule : std::uint8_t {
+  kAny,       ///< any text, "" included
+  kNonEmpty,  ///< "" is refused (file paths, column names)
+};
+
+/// A text parameter (file paths, column names).
 template <class Struct>
 struct StringFieldInfo {
   std::string_view key;
@@ -94,31 +128,103 @@ struct StringFieldInfo {
   std::string_view doc;
 };
 
-/// Description of a configurable struct, specialised next to each struct:
-/// \code
-///   template <> struct Describe<S> {
-///     static constexpr std::string_view section = "...";    // TOML table name
-///     static constexpr auto fields = std::array<FieldInfo<S>, N>{...};       // doubles
-///     static constexpr auto int_fields = std::array<IntFieldInfo<S>, M>{...};  // optional
-///     static constexpr auto choices = std::tuple{ChoiceFieldInfo<S, E, K>{...}, ...};  // optional
-///     static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, B>{...};      // optional
-///     static constexpr auto string_fields = std::array<StringFieldInfo<S>, T>{...};  // optional
-///   };
-/// \endcode
-/// `int_fields` may also be a std::tuple when its rows mix integer types (int and uint64 seeds).
-/// The io layer loads, validates and documents any struct that has one.
+/// What a measure of a result struct is.
+enum class MeasureRole : std::uint8_t {
+  kMetric,  ///< a figure of the run (stored per run by campaigns)
+  kWindow,  ///< where the figures were taken (a window's first or last time): the same for
+            ///< every run of a campaign, so written with the metrics but not stored per run
+};
+
+/// A value a result struct reports (a metric): written, never read from a file.
+template <class Struct, class T>
+struct MeasureInfo {
+  std::string_view key;   ///< e.g. "rmse_m"
+  std::string_view unit;  ///< SI unit; "1" for counts and ratios
+  T Struct::*member;
+  MeasureRole role;
+  std::string_view doc;
+};
+
+// --- row builders (what HYDROSTEER_FIELD and HYDROSTEER_MEASURE expand to) -------------------
+
+/// The row of member `member` of S (declared in S or in a base C of S), its kind chosen by the
+/// member's type. Each overload takes what its kind needs; a braced list converts to Bounds
+/// ({lower, upper, lower_open, upper_open}) or to the enum's spellings ({"a", "b"}).
+template <class S, class C>
+  requires std::derived_from<S, C>
+constexpr FieldInfo<S> field_row(std::string_view key, double C::*member, std::string_view unit,
+                                 Bounds bounds, std::string_view doc) {
+  return {key, unit, member, bounds, doc};
+}
+
+template <class S, class C, class Int>
+  requires std::derived_from<S, C> && std::integral<Int> && (!std::same_as<Int, bool>)
+constexpr IntFieldInfo<S, Int> field_row(std::string_view key, Int C::*member,
+                                         std::string_view unit, std::type_identity_t<Int> lower,
+                                         std::type_identity_t<Int> upper, std::string_view doc) {
+  return {key, unit, member, lower, upper, doc};
+}
+
+template <class S, class C, class Enum, std::size_t N>
+  requires std::derived_from<S, C> && std::is_enum_v<Enum>
+constexpr ChoiceFieldInfo<S, Enum, N> field_row(std::string_view key, Enum C::*member,
+                                                const std::string_view (&names)[N],
+                                                std::string_view doc) {
+  std::array<std::string_view, N> spelled{};
+  std::copy(names, names + N, spelled.begin());
+  return {key, member, spelled, doc};
+}
+
+template <class S, class C, class Enum, std::size_t N>
+  requires std::derived_from<S, C> && std::is_enum_v<Enum>
+constexpr ChoiceFieldInfo<S, Enum, N> field_row(std::string_view key, Enum C::*member,
+                                                const std::array<std::string_view, N>& names,
+                                                std::string_view doc) {
+  return {key, member, names, doc};
+}
+
+template <class S, class C>
+  requires std::derived_from<S, C>
+constexpr BoolFieldInfo<S> field_row(std::string_view key, bool C::*member,
+                                     std::string_view doc) {
+  return {key, member, doc};
+}
+
+template <class S, class C>
+  requires std::derived_from<S, C>
+constexpr StringFieldInfo<S> field_row(std::string_view key, std::string C::*member,
+                                       TextRule rule, std::string_view doc) {
+  return {key, member, rule == TextRule::kNonEmpty, doc};
+}
+
+template <class S, class C, class T>
+  requires std::derived_from<S, C>
+constexpr MeasureInfo<S, T> measure_row(std::string_view key, T C::*member,
+                                        std::string_view unit, MeasureRole role,
+                                        std::string_view doc) {
+  return {key, unit, member, role, doc};
+}
+
+/// One parameter row of `S` (an alias the enclosing Describe<> declares): the key is the
+/// member's name, the rest are the kind's arguments (see field_row).
+#define HYDROSTEER_FIELD(member, ...) \
+  ::hydrosteer::field_row<S>(#member, &S::member, __VA_ARGS__)
+
+/// One result row of `S`: key = the member's name, then unit, MeasureRole and doc.
+#define HYDROSTEER_MEASURE(member, ...) \
+  ::hydrosteer::measure_row<S>(#member, &S::member, __VA_ARGS__)
+
+/// Description of a described struct: specialised next to each struct with
+///   `static constexpr auto fields = std::tuple{HYDROSTEER_FIELD(...), ...};`
+/// and, for an alternative of a variant selected by `kind`, `static constexpr
+/// std::string_view kind`. The io layer loads, validates and documents any struct that has one.
 template <class Struct>
 struct Describe;
 
-/// Calls f(row) for every row of a std::array or std::tuple of table rows.
-template <class Rows, class F>
-void for_each_row(const Rows& rows, F&& f) {
-  std::apply([&](const auto&... row) { (f(row), ...); }, rows);
-}
+// --- the walk --------------------------------------------------------------------------------
 
-/// True when every row of `rows` has a key and a member. A std::array declared with more rows
-/// than it is given value-initialises the rest (empty key, null member pointer), and
-/// dereferencing such a row is undefined behaviour; for_each_table refuses it at compile time.
+/// True when every row of `rows` has a key and a member (a row written by hand without the
+/// macro could lack either; dereferencing a null member pointer is undefined behaviour).
 template <class Rows>
 [[nodiscard]] constexpr bool rows_complete(const Rows& rows) {
   return std::apply(
@@ -126,30 +232,65 @@ template <class Rows>
       rows);
 }
 
-/// Calls f(rows) for each row container `Describe<S>` has (fields, then the optional int_fields,
-/// choices, bool_fields and string_fields): the one walk every loader, writer and doc generator
-/// shares.
+/// The keys of `rows`, in order.
+template <class Rows>
+[[nodiscard]] constexpr auto row_keys(const Rows& rows) {
+  return std::apply(
+      [](const auto&... row) { return std::array<std::string_view, sizeof...(row)>{row.key...}; },
+      rows);
+}
+
+/// True when no two rows of `rows` share a key (a shared group of rows spliced in twice, or a
+/// key copied and not renamed, would make the second row unreachable).
+template <class Rows>
+[[nodiscard]] constexpr bool keys_unique(const Rows& rows) {
+  const auto keys = row_keys(rows);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    for (std::size_t j = i + 1; j < keys.size(); ++j) {
+      if (keys[i] == keys[j]) return false;
+    }
+  }
+  return true;
+}
+
+/// The rows of S, checked once at compile time.
+template <class S>
+[[nodiscard]] constexpr const auto& fields_of() noexcept {
+  static_assert(rows_complete(Describe<S>::fields), "a row without key or member");
+  static_assert(keys_unique(Describe<S>::fields), "two rows with the same key");
+  return Describe<S>::fields;
+}
+
+/// Calls f(row) for every row of S, in declaration order: the one walk every loader, writer
+/// and doc generator shares.
 template <class S, class F>
-void for_each_table(F&& f) {
-  using D = Describe<S>;
-  static_assert(rows_complete(D::fields), "a fields row without key or member: array too long?");
-  f(D::fields);
-  if constexpr (requires { D::int_fields; }) {
-    static_assert(rows_complete(D::int_fields), "an int_fields row without key or member");
-    f(D::int_fields);
+constexpr void for_each_field(F&& f) {
+  std::apply([&](const auto&... row) { (f(row), ...); }, fields_of<S>());
+}
+
+/// A string literal as a template argument (row_of<S, "key">).
+template <std::size_t N>
+struct FieldKey {
+  char text[N]{};
+  constexpr FieldKey(const char (&key)[N]) { std::copy(key, key + N, text); }  // NOLINT
+  [[nodiscard]] constexpr std::string_view view() const { return {text, N - 1}; }
+};
+
+/// Index of the row of S with key `key`; a key S does not have does not compile.
+template <class S>
+[[nodiscard]] consteval std::size_t field_index(std::string_view key) {
+  const auto keys = row_keys(fields_of<S>());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] == key) return i;
   }
-  if constexpr (requires { D::choices; }) {
-    static_assert(rows_complete(D::choices), "a choices row without key or member");
-    f(D::choices);
-  }
-  if constexpr (requires { D::bool_fields; }) {
-    static_assert(rows_complete(D::bool_fields), "a bool_fields row without key or member");
-    f(D::bool_fields);
-  }
-  if constexpr (requires { D::string_fields; }) {
-    static_assert(rows_complete(D::string_fields), "a string_fields row without key or member");
-    f(D::string_fields);
-  }
+  throw "no row of this struct has that key";  // not a constant expression: a compile error
+}
+
+/// The row of S with key `Key`, found at compile time:
+/// `row_of<control::PidGains, "output_limit_V">()`.
+template <class S, FieldKey Key>
+[[nodiscard]] constexpr const auto& row_of() noexcept {
+  return std::get<field_index<S>(Key.view())>(fields_of<S>());
 }
 
 /// The spelling that selects variant alternative T: T::kTypeName (controllers) or
@@ -163,6 +304,8 @@ template <class T>
   }
 }
 
+// --- validation ------------------------------------------------------------------------------
+
 /// One failed check, reported with the key that failed and what would be valid.
 struct FieldError {
   std::string key;
@@ -170,19 +313,46 @@ struct FieldError {
   std::string message;
 };
 
-/// Checks every field of `object` against its table; returns all failures (empty: valid).
-template <class Struct, std::size_t N>
-[[nodiscard]] std::vector<FieldError> validate_fields(
-    const Struct& object, const std::array<FieldInfo<Struct>, N>& table) {
-  std::vector<FieldError> errors;
-  for (const auto& row : table) {
-    const double value = object.*(row.member);
-    if (!row.bounds.contains(value)) {
-      errors.push_back({std::string(row.key), value,
-                        std::string(row.key) + " must lie in " + row.bounds.describe() + " " +
-                            std::string(row.unit)});
+/// True when every real and integer field of `object` lies within its row's bounds (choices,
+/// switches and texts are valid by their type). noexcept and allocation-free: the real-time
+/// path's gain check.
+template <class S>
+[[nodiscard]] constexpr bool fields_within_bounds(const S& object) noexcept {
+  bool ok = true;
+  for_each_field<S>([&](const auto& row) {
+    if constexpr (requires { row.bounds; }) {
+      ok = ok && row.bounds.contains(object.*(row.member));
+    } else if constexpr (requires { row.lower; }) {
+      const auto value = object.*(row.member);
+      ok = ok && !(value < row.lower || value > row.upper);
     }
-  }
+  });
+  return ok;
+}
+
+/// Checks every real and integer field of `object` against its row; returns all failures in
+/// row order (empty: valid). Messages: "key must lie in (0, inf) unit" for reals, "key must lie
+/// in [1, 64]" for integers.
+template <class S>
+[[nodiscard]] std::vector<FieldError> validate_fields(const S& object) {
+  std::vector<FieldError> errors;
+  for_each_field<S>([&](const auto& row) {
+    if constexpr (requires { row.bounds; }) {
+      const double value = object.*(row.member);
+      if (!row.bounds.contains(value)) {
+        errors.push_back({std::string(row.key), value,
+                          std::string(row.key) + " must lie in " + row.bounds.describe() + " " +
+                              std::string(row.unit)});
+      }
+    } else if constexpr (requires { row.lower; }) {
+      const auto value = object.*(row.member);
+      if (value < row.lower || value > row.upper) {
+        errors.push_back({std::string(row.key), static_cast<double>(value),
+                          std::string(row.key) + " must lie in [" + std::to_string(row.lower) +
+                              ", " + std::to_string(row.upper) + "]"});
+      }
+    }
+  });
   return errors;
 }
 

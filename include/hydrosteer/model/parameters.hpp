@@ -74,108 +74,106 @@ struct PlantParameters {
   ValveParameters valve;
 };
 
-// --- parameter tables -------------------------------------------------------------------------
-
-inline constexpr std::array<FieldInfo<FluidParameters>, 5> kFluidFields{{
-    {"supply_pressure_Pa", "Pa", &FluidParameters::supply_pressure_Pa,
-     {0.0, 100.0e6, true, false}, "Supply pressure p_s (Table 1)."},
-    {"return_pressure_Pa", "Pa", &FluidParameters::return_pressure_Pa,
-     {-0.1e6, 10.0e6}, "Tank (return) pressure; the paper takes it as zero."},
-    {"bulk_modulus_Pa", "Pa", &FluidParameters::bulk_modulus_Pa,
-     {1.0e7, 3.0e9}, "Effective bulk modulus beta_e (Table 1), including hose and air."},
-    {"density_kg_per_m3", "kg/m^3", &FluidParameters::density_kg_per_m3,
-     {500.0, 1500.0}, "Oil density rho; not in Table 1: ISO VG 46 mineral oil near 40 degC."},
-    {"cavitation_pressure_Pa", "Pa", &FluidParameters::cavitation_pressure_Pa,
-     {-0.101325e6, 0.0, true, false},
-     "Lowest gauge pressure a chamber can reach (about 0.1 bar absolute: gas release)."},
-}};
-
-inline constexpr std::array<FieldInfo<CylinderParameters>, 5> kCylinderFields{{
-    {"piston_area_m2", "m^2", &CylinderParameters::piston_area_m2, kPositive,
-     "Effective piston area A_p (Table 1)."},
-    {"total_volume_m3", "m^3", &CylinderParameters::total_volume_m3, kPositive,
-     "Total oil volume V_t of both chambers, piston centred. Table 1 prints 0.62e-4, which "
-     "with A_p gives a 17 mm stroke; 0.62e-3 (172 mm swept length) is the consistent value."},
-    {"stroke_m", "m", &CylinderParameters::stroke_m, kPositive,
-     "Usable stroke; the piston moves in [-stroke/2, +stroke/2]. Not in Table 1: chosen below "
-     "V_t/A_p = 0.172 m so each chamber keeps a dead volume at its end stop."},
-    {"internal_leakage_m3_per_s_Pa", "m^3/(s*Pa)", &CylinderParameters::internal_leakage_m3_per_s_Pa, kNonNegative,
-     "Internal (cross-piston) leakage coefficient C_ip; not in the paper: typical of servo "
-     "cylinders with clearance seals (1e-13 to 1e-12)."},
-    {"external_leakage_m3_per_s_Pa", "m^3/(s*Pa)", &CylinderParameters::external_leakage_m3_per_s_Pa, kNonNegative,
-     "External (rod seal) leakage coefficient C_ep per chamber; not in the paper: small."},
-}};
-
-inline constexpr std::array<FieldInfo<LoadParameters>, 9> kLoadFields{{
-    {"mass_kg", "kg", &LoadParameters::mass_kg, kPositive,
-     "Total moving mass m_p (Table 1): piston, rod and slider."},
-    {"viscous_damping_N_s_per_m", "N*s/m", &LoadParameters::viscous_damping_N_s_per_m,
-     kNonNegative, "Viscous damping B_p (Table 1 prints N*m*s/rad; it is a linear damping)."},
-    {"stiffness_N_per_m", "N/m", &LoadParameters::stiffness_N_per_m, kNonNegative,
-     "Equivalent elastic stiffness k_s of the drilling load (eq. 4); the test rig has none."},
-    {"coulomb_friction_N", "N", &LoadParameters::coulomb_friction_N, kNonNegative,
-     "Coulomb friction F_c of seals and guides; 0 disables friction (the paper lumps it)."},
-    {"static_friction_N", "N", &LoadParameters::static_friction_N, kNonNegative,
-     "Breakaway (static) friction F_s of the Stribeck curve; must be >= coulomb_friction_N."},
-    {"stribeck_velocity_m_per_s", "m/s", &LoadParameters::stribeck_velocity_m_per_s,
-     kPositive, "Stribeck velocity v_s: where friction falls from F_s towards F_c."},
-    {"friction_smoothing_velocity_m_per_s", "m/s",
-     &LoadParameters::friction_smoothing_velocity_m_per_s, kPositive,
-     "Velocity scale of the tanh that replaces sgn(v) in the friction law (keeps the ODE "
-     "Lipschitz)."},
-    {"end_stop_stiffness_N_per_m", "N/m", &LoadParameters::end_stop_stiffness_N_per_m,
-     kPositive, "Contact stiffness of the end stops (steel on steel, compliant mounting)."},
-    {"end_stop_damping_N_s_per_m", "N*s/m", &LoadParameters::end_stop_damping_N_s_per_m,
-     kNonNegative, "Contact damping of the end stops: about half critical for 100 kg."},
-}};
-
-inline constexpr std::array<FieldInfo<ValveParameters>, 7> kValveFields{{
-    {"discharge_coefficient", "1", &ValveParameters::discharge_coefficient,
-     {0.0, 1.0, true, false}, "Flow (discharge) coefficient C_d (Table 1)."},
-    {"area_gradient_m", "m", &ValveParameters::area_gradient_m, kPositive,
-     "Area gradient w of the metering edges (Table 1)."},
-    {"max_spool_travel_m", "m", &ValveParameters::max_spool_travel_m, kPositive,
-     "Spool travel at full command. Not in Table 1: chosen so the valve passes its rated "
-     "40 L/min at 7 MPa total valve drop (DLHZO-TES-PS-040 class, 3.5 MPa per edge)."},
-    {"max_control_voltage_V", "V", &ValveParameters::max_control_voltage_V, kPositive,
-     "Command voltage at full spool travel; the amplifier saturates beyond it."},
-    {"laminar_transition_pressure_Pa", "Pa", &ValveParameters::laminar_transition_pressure_Pa, kPositive,
-     "Below this edge pressure drop the orifice law turns smoothly laminar (keeps the ODE "
-     "Lipschitz at zero drop; see docs/model.md)."},
-    {"natural_frequency_rad_per_s", "rad/s", &ValveParameters::natural_frequency_rad_per_s,
-     kPositive, "Spool natural frequency omega_sv (Table 1), used by the second-order valve."},
-    {"damping_ratio", "1", &ValveParameters::damping_ratio, kPositive,
-     "Spool damping ratio of the second-order valve; not in the paper: typical 0.7."},
-}};
-
 }  // namespace hydrosteer::model
 
 namespace hydrosteer {
 
 template <>
 struct Describe<model::FluidParameters> {
-  static constexpr std::string_view section = "fluid";
-  static constexpr const auto& fields = model::kFluidFields;
+  using S = model::FluidParameters;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(supply_pressure_Pa, "Pa", {0.0, 100.0e6, true, false},
+                       "Supply pressure p_s (Table 1)."),
+      HYDROSTEER_FIELD(return_pressure_Pa, "Pa", {-0.1e6, 10.0e6},
+                       "Tank (return) pressure; the paper takes it as zero."),
+      HYDROSTEER_FIELD(bulk_modulus_Pa, "Pa", {1.0e7, 3.0e9},
+                       "Effective bulk modulus beta_e (Table 1), including hose and air."),
+      HYDROSTEER_FIELD(density_kg_per_m3, "kg/m^3", {500.0, 1500.0},
+                       "Oil density rho; not in Table 1: ISO VG 46 mineral oil near 40 degC."),
+      HYDROSTEER_FIELD(cavitation_pressure_Pa, "Pa", {-0.101325e6, 0.0, true, false},
+                       "Lowest gauge pressure a chamber can reach (about 0.1 bar absolute: gas "
+                       "release)."),
+  };
 };
+
 template <>
 struct Describe<model::CylinderParameters> {
-  static constexpr std::string_view section = "cylinder";
-  static constexpr const auto& fields = model::kCylinderFields;
+  using S = model::CylinderParameters;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(piston_area_m2, "m^2", kPositive, "Effective piston area A_p (Table 1)."),
+      HYDROSTEER_FIELD(total_volume_m3, "m^3", kPositive,
+                       "Total oil volume V_t of both chambers, piston centred. Table 1 prints "
+                       "0.62e-4, which with A_p gives a 17 mm stroke; 0.62e-3 (172 mm swept "
+                       "length) is the consistent value."),
+      HYDROSTEER_FIELD(stroke_m, "m", kPositive,
+                       "Usable stroke; the piston moves in [-stroke/2, +stroke/2]. Not in Table "
+                       "1: chosen below V_t/A_p = 0.172 m so each chamber keeps a dead volume "
+                       "at its end stop."),
+      HYDROSTEER_FIELD(internal_leakage_m3_per_s_Pa, "m^3/(s*Pa)", kNonNegative,
+                       "Internal (cross-piston) leakage coefficient C_ip; not in the paper: "
+                       "typical of servo cylinders with clearance seals (1e-13 to 1e-12)."),
+      HYDROSTEER_FIELD(external_leakage_m3_per_s_Pa, "m^3/(s*Pa)", kNonNegative,
+                       "External (rod seal) leakage coefficient C_ep per chamber; not in the "
+                       "paper: small."),
+  };
 };
+
 template <>
 struct Describe<model::LoadParameters> {
-  static constexpr std::string_view section = "load";
-  static constexpr const auto& fields = model::kLoadFields;
+  using S = model::LoadParameters;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(mass_kg, "kg", kPositive,
+                       "Total moving mass m_p (Table 1): piston, rod and slider."),
+      HYDROSTEER_FIELD(viscous_damping_N_s_per_m, "N*s/m", kNonNegative,
+                       "Viscous damping B_p (Table 1 prints N*m*s/rad; it is a linear damping)."),
+      HYDROSTEER_FIELD(stiffness_N_per_m, "N/m", kNonNegative,
+                       "Equivalent elastic stiffness k_s of the drilling load (eq. 4); the test "
+                       "rig has none."),
+      HYDROSTEER_FIELD(coulomb_friction_N, "N", kNonNegative,
+                       "Coulomb friction F_c of seals and guides; 0 disables friction (the paper "
+                       "lumps it)."),
+      HYDROSTEER_FIELD(static_friction_N, "N", kNonNegative,
+                       "Breakaway (static) friction F_s of the Stribeck curve; must be >= "
+                       "coulomb_friction_N."),
+      HYDROSTEER_FIELD(stribeck_velocity_m_per_s, "m/s", kPositive,
+                       "Stribeck velocity v_s: where friction falls from F_s towards F_c."),
+      HYDROSTEER_FIELD(friction_smoothing_velocity_m_per_s, "m/s", kPositive,
+                       "Velocity scale of the tanh that replaces sgn(v) in the friction law "
+                       "(keeps the ODE Lipschitz)."),
+      HYDROSTEER_FIELD(end_stop_stiffness_N_per_m, "N/m", kPositive,
+                       "Contact stiffness of the end stops (steel on steel, compliant mounting)."),
+      HYDROSTEER_FIELD(end_stop_damping_N_s_per_m, "N*s/m", kNonNegative,
+                       "Contact damping of the end stops: about half critical for 100 kg."),
+  };
 };
+
 template <>
 struct Describe<model::ValveParameters> {
-  static constexpr std::string_view section = "valve";
-  static constexpr const auto& fields = model::kValveFields;
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<model::ValveParameters, model::ValveDynamics, 2>{
-          "dynamics", &model::ValveParameters::dynamics, {"static", "second_order"},
-          "Spool model: 'static' (paper eq. 3, x_v = k_xv u) or 'second_order' (lag with "
-          "natural_frequency_rad_per_s and damping_ratio)."}};
+  using S = model::ValveParameters;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(discharge_coefficient, "1", {0.0, 1.0, true, false},
+                       "Flow (discharge) coefficient C_d (Table 1)."),
+      HYDROSTEER_FIELD(area_gradient_m, "m", kPositive,
+                       "Area gradient w of the metering edges (Table 1)."),
+      HYDROSTEER_FIELD(max_spool_travel_m, "m", kPositive,
+                       "Spool travel at full command. Not in Table 1: chosen so the valve passes "
+                       "its rated 40 L/min at 7 MPa total valve drop (DLHZO-TES-PS-040 class, "
+                       "3.5 MPa per edge)."),
+      HYDROSTEER_FIELD(max_control_voltage_V, "V", kPositive,
+                       "Command voltage at full spool travel; the amplifier saturates beyond it."),
+      HYDROSTEER_FIELD(laminar_transition_pressure_Pa, "Pa", kPositive,
+                       "Below this edge pressure drop the orifice law turns smoothly laminar "
+                       "(keeps the ODE Lipschitz at zero drop; see docs/model.md)."),
+      HYDROSTEER_FIELD(natural_frequency_rad_per_s, "rad/s", kPositive,
+                       "Spool natural frequency omega_sv (Table 1), used by the second-order "
+                       "valve."),
+      HYDROSTEER_FIELD(damping_ratio, "1", kPositive,
+                       "Spool damping ratio of the second-order valve; not in the paper: typical "
+                       "0.7."),
+      HYDROSTEER_FIELD(dynamics, {"static", "second_order"},
+                       "Spool model: 'static' (paper eq. 3, x_v = k_xv u) or 'second_order' (lag "
+                       "with natural_frequency_rad_per_s and damping_ratio)."),
+  };
 };
 
 }  // namespace hydrosteer

@@ -62,41 +62,36 @@ namespace hydrosteer {
 template <>
 struct Describe<rt::ComediChannel> {
   using S = rt::ComediChannel;
-  static constexpr std::string_view section = "<channel>";
-  static constexpr auto fields = std::array<FieldInfo<S>, 2>{{
-      {"unit_per_volt", "channel unit per V", &S::unit_per_volt, {1.0e-12, 1.0e12},
-       "Physical value per board volt: m/V, Pa/V, or amplifier V per D/A V for the valve."},
-      {"offset", "channel unit", &S::offset, {-1.0e12, 1.0e12},
-       "Physical value at 0 board volts."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 3>{{
-      {"subdevice", "1", &S::subdevice, 0, 255, "comedi subdevice index (comedi_board_info)."},
-      {"channel", "1", &S::channel, 0, 65535, "Channel on that subdevice."},
-      {"range", "1", &S::range, 0, 255, "Range index in the subdevice's range table."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<S, rt::AnalogReference, 4>{
-          "reference", &S::reference, {"ground", "common", "differential", "other"},
-          "Analogue reference (comedi AREF_GROUND, AREF_COMMON, AREF_DIFF, AREF_OTHER)."},
-      ChoiceFieldInfo<S, rt::CalibrationSource, 3>{
-          "calibration", &S::calibration, {"none", "hardware", "software"},
-          "Raw <-> volts: 'none' the nominal range; 'hardware' the board's calibrated "
-          "polynomial; 'software' the comedi_soft_calibrate file."}};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(unit_per_volt, "channel unit per V", {1.0e-12, 1.0e12},
+                       "Physical value per board volt: m/V, Pa/V, or amplifier V per D/A V for "
+                       "the valve."),
+      HYDROSTEER_FIELD(offset, "channel unit", {-1.0e12, 1.0e12},
+                       "Physical value at 0 board volts."),
+      HYDROSTEER_FIELD(subdevice, "1", 0, 255, "comedi subdevice index (comedi_board_info)."),
+      HYDROSTEER_FIELD(channel, "1", 0, 65535, "Channel on that subdevice."),
+      HYDROSTEER_FIELD(range, "1", 0, 255, "Range index in the subdevice's range table."),
+      HYDROSTEER_FIELD(reference, {"ground", "common", "differential", "other"},
+                       "Analogue reference (comedi AREF_GROUND, AREF_COMMON, AREF_DIFF, "
+                       "AREF_OTHER)."),
+      HYDROSTEER_FIELD(calibration, {"none", "hardware", "software"},
+                       "Raw <-> volts: 'none' the nominal range; 'hardware' the board's "
+                       "calibrated polynomial; 'software' the comedi_soft_calibrate file."),
+  };
 };
 
 template <>
 struct Describe<rt::ComediRig> {
   using S = rt::ComediRig;
-  static constexpr std::string_view section = "";
-  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"safe_voltage_V", "V", &S::safe_voltage_V, {-10.0, 10.0},
-       "Valve command written at start, on a fault and at the end (null: centred valve)."},
-  }};
-  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
-      {"device", &S::device, true, "comedi device file."},
-      {"calibration_file", &S::calibration_file, false,
-       "comedi_soft_calibrate output for 'software' channels; empty: the board's default."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(safe_voltage_V, "V", {-10.0, 10.0},
+                       "Valve command written at start, on a fault and at the end (null: centred "
+                       "valve)."),
+      HYDROSTEER_FIELD(device, TextRule::kNonEmpty, "comedi device file."),
+      HYDROSTEER_FIELD(calibration_file, TextRule::kAny,
+                       "comedi_soft_calibrate output for 'software' channels; empty: the board's "
+                       "default."),
+  };
 };
 
 }  // namespace hydrosteer

@@ -93,20 +93,18 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::NoForce> {
   using S = sim::NoForce;
-  static constexpr std::string_view section = "disturbance";
   static constexpr std::string_view kind = "none";
-  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
+  static constexpr auto fields = std::tuple{};
 };
 
 template <>
 struct Describe<sim::ConstantForce> {
   using S = sim::ConstantForce;
-  static constexpr std::string_view section = "disturbance";
   static constexpr std::string_view kind = "constant";
-  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"force_N", "N", &S::force_N, {-1.0e7, 1.0e7},
-       "External load force F_L, opposing positive motion."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(force_N, "N", {-1.0e7, 1.0e7},
+                       "External load force F_L, opposing positive motion."),
+  };
 };
 
 }  // namespace hydrosteer

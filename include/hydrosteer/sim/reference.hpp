@@ -129,41 +129,38 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::SineReference> {
   using S = sim::SineReference;
-  static constexpr std::string_view section = "reference";
   static constexpr std::string_view kind = "sine";
-  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
-      {"amplitude_m", "m", &S::amplitude_m, sim::limits::kLength,
-       "Amplitude of r = offset + amplitude sin(2 pi f t + phase)."},
-      {"frequency_Hz", "Hz", &S::frequency_Hz, {0.0, 1.0e3}, "Frequency f."},
-      {"phase_rad", "rad", &S::phase_rad, {-100.0, 100.0}, "Phase at t = 0."},
-      {"offset_m", "m", &S::offset_m, sim::limits::kLength, "Constant offset."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(amplitude_m, "m", sim::limits::kLength,
+                       "Amplitude of r = offset + amplitude sin(2 pi f t + phase)."),
+      HYDROSTEER_FIELD(frequency_Hz, "Hz", {0.0, 1.0e3}, "Frequency f."),
+      HYDROSTEER_FIELD(phase_rad, "rad", {-100.0, 100.0}, "Phase at t = 0."),
+      HYDROSTEER_FIELD(offset_m, "m", sim::limits::kLength, "Constant offset."),
+  };
 };
 
 template <>
 struct Describe<sim::SmoothStepReference> {
   using S = sim::SmoothStepReference;
-  static constexpr std::string_view section = "reference";
   static constexpr std::string_view kind = "smooth_step";
-  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
-      {"height_m", "m", &S::height_m, sim::limits::kLength, "Step height h."},
-      {"start_s", "s", &S::start_s, sim::limits::kTime, "Time of the step."},
-      {"time_constant_s", "s", &S::time_constant_s, {0.0, 100.0, true, false},
-       "Time constant of the critically damped third-order smoothing filter."},
-      {"initial_m", "m", &S::initial_m, sim::limits::kLength, "Position before the step."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(height_m, "m", sim::limits::kLength, "Step height h."),
+      HYDROSTEER_FIELD(start_s, "s", sim::limits::kTime, "Time of the step."),
+      HYDROSTEER_FIELD(time_constant_s, "s", {0.0, 100.0, true, false},
+                       "Time constant of the critically damped third-order smoothing filter."),
+      HYDROSTEER_FIELD(initial_m, "m", sim::limits::kLength, "Position before the step."),
+  };
 };
 
 template <>
 struct Describe<sim::RampReference> {
   using S = sim::RampReference;
-  static constexpr std::string_view section = "reference";
   static constexpr std::string_view kind = "ramp";
-  static constexpr auto fields = std::array<FieldInfo<S>, 3>{{
-      {"slope_m_per_s", "m/s", &S::slope_m_per_s, {-10.0, 10.0}, "Ramp slope."},
-      {"start_s", "s", &S::start_s, sim::limits::kTime, "Time the ramp starts."},
-      {"initial_m", "m", &S::initial_m, sim::limits::kLength, "Position before the ramp."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(slope_m_per_s, "m/s", {-10.0, 10.0}, "Ramp slope."),
+      HYDROSTEER_FIELD(start_s, "s", sim::limits::kTime, "Time the ramp starts."),
+      HYDROSTEER_FIELD(initial_m, "m", sim::limits::kLength, "Position before the ramp."),
+  };
 };
 
 }  // namespace hydrosteer

@@ -112,97 +112,88 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::MultiSineSpec> {
   using S = sim::MultiSineSpec;
-  static constexpr std::string_view section = "reference";
   static constexpr std::string_view kind = "multisine";
-  static constexpr auto fields = std::array<FieldInfo<S>, 3>{{
-      {"peak_amplitude_m", "m", &S::peak_amplitude_m, {0.0, 10.0, true, false},
-       "Peak of the sum over the run (the components are scaled to reach it)."},
-      {"min_frequency_Hz", "Hz", &S::min_frequency_Hz, {0.0, 1.0e3, true, false},
-       "Lowest component frequency."},
-      {"max_frequency_Hz", "Hz", &S::max_frequency_Hz, {0.0, 1.0e3, true, false},
-       "Highest component frequency; must be >= min_frequency_Hz."},
-  }};
-  static constexpr auto int_fields = std::tuple{
-      IntFieldInfo<S>{"components", "1", &S::components, 1, sim::kMaxMultiSineComponents,
-                      "Number of sine components."},
-      IntFieldInfo<S, std::uint64_t>{"seed", "1", &S::seed, 0, sim::limits::kMaxSeed,
-                                     "Seed of the random amplitudes and phases."}};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(peak_amplitude_m, "m", {0.0, 10.0, true, false},
+                       "Peak of the sum over the run (the components are scaled to reach it)."),
+      HYDROSTEER_FIELD(min_frequency_Hz, "Hz", {0.0, 1.0e3, true, false},
+                       "Lowest component frequency."),
+      HYDROSTEER_FIELD(max_frequency_Hz, "Hz", {0.0, 1.0e3, true, false},
+                       "Highest component frequency; must be >= min_frequency_Hz."),
+      HYDROSTEER_FIELD(components, "1", 1, sim::kMaxMultiSineComponents,
+                       "Number of sine components."),
+      HYDROSTEER_FIELD(seed, "1", 0, sim::limits::kMaxSeed,
+                       "Seed of the random amplitudes and phases."),
+  };
 };
 
 template <>
 struct Describe<sim::CsvReferenceSpec> {
   using S = sim::CsvReferenceSpec;
-  static constexpr std::string_view section = "reference";
   static constexpr std::string_view kind = "csv";
-  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"sample_period_s", "s", &S::sample_period_s, {0.0, 100.0, true, false},
-       "Spacing of the samples in the file (uniform grid from t = 0)."},
-  }};
-  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
-      {"path", &S::path, true,
-       "CSV file (relative paths are relative to the config file); first row is the header."},
-      {"column", &S::column, true, "Header name of the position column, in m."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(sample_period_s, "s", {0.0, 100.0, true, false},
+                       "Spacing of the samples in the file (uniform grid from t = 0)."),
+      HYDROSTEER_FIELD(path, TextRule::kNonEmpty,
+                       "CSV file (relative paths are relative to the config file); first row is "
+                       "the header."),
+      HYDROSTEER_FIELD(column, TextRule::kNonEmpty, "Header name of the position column, in m."),
+  };
 };
 
 template <>
 struct Describe<sim::DisturbanceSpec> {
   using S = sim::DisturbanceSpec;
-  static constexpr std::string_view section = "disturbance";
-  static constexpr auto fields = std::array<FieldInfo<S>, 2>{{
-      {"on_s", "s", &S::on_s, sim::limits::kTime,
-       "The force acts from this time on (omit: from the start). A constant force with on_s "
-       "is a step."},
-      {"off_s", "s", &S::off_s, sim::limits::kTime,
-       "The force stops at this time (omit: never); must exceed on_s."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(on_s, "s", sim::limits::kTime,
+                       "The force acts from this time on (omit: from the start). A constant force "
+                       "with on_s is a step."),
+      HYDROSTEER_FIELD(off_s, "s", sim::limits::kTime,
+                       "The force stops at this time (omit: never); must exceed on_s."),
+  };
 };
 
 template <>
 struct Describe<sim::RandomForceSpec> {
   using S = sim::RandomForceSpec;
-  static constexpr std::string_view section = "disturbance";
   static constexpr std::string_view kind = "random";
-  static constexpr auto fields = std::array<FieldInfo<S>, 3>{{
-      {"amplitude_N", "N", &S::amplitude_N, {0.0, 1.0e7},
-       "Peak of the band-limited random force over its window (the paper: 1000 N)."},
-      {"min_frequency_Hz", "Hz", &S::min_frequency_Hz, {0.0, 1.0e3, true, false},
-       "Lowest component frequency."},
-      {"max_frequency_Hz", "Hz", &S::max_frequency_Hz, {0.0, 1.0e3, true, false},
-       "Highest component frequency; must be >= min_frequency_Hz."},
-  }};
-  static constexpr auto int_fields = std::tuple{
-      IntFieldInfo<S>{"components", "1", &S::components, 1, sim::kMaxRandomForceComponents,
-                      "Number of sine components."},
-      IntFieldInfo<S, std::uint64_t>{"seed", "1", &S::seed, 0, sim::limits::kMaxSeed,
-                                     "Seed of the random frequencies and phases."}};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(amplitude_N, "N", {0.0, 1.0e7},
+                       "Peak of the band-limited random force over its window (the paper: 1000 "
+                       "N)."),
+      HYDROSTEER_FIELD(min_frequency_Hz, "Hz", {0.0, 1.0e3, true, false},
+                       "Lowest component frequency."),
+      HYDROSTEER_FIELD(max_frequency_Hz, "Hz", {0.0, 1.0e3, true, false},
+                       "Highest component frequency; must be >= min_frequency_Hz."),
+      HYDROSTEER_FIELD(components, "1", 1, sim::kMaxRandomForceComponents,
+                       "Number of sine components."),
+      HYDROSTEER_FIELD(seed, "1", 0, sim::limits::kMaxSeed,
+                       "Seed of the random frequencies and phases."),
+  };
 };
 
 template <>
 struct Describe<sim::CsvForceSpec> {
   using S = sim::CsvForceSpec;
-  static constexpr std::string_view section = "disturbance";
   static constexpr std::string_view kind = "csv";
-  static constexpr auto fields = std::array<FieldInfo<S>, 1>{{
-      {"sample_period_s", "s", &S::sample_period_s, {0.0, 100.0, true, false},
-       "Spacing of the samples in the file (uniform grid from t = 0)."},
-  }};
-  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
-      {"path", &S::path, true,
-       "CSV file (relative paths are relative to the config file); first row is the header."},
-      {"column", &S::column, true, "Header name of the force column, in N."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(sample_period_s, "s", {0.0, 100.0, true, false},
+                       "Spacing of the samples in the file (uniform grid from t = 0)."),
+      HYDROSTEER_FIELD(path, TextRule::kNonEmpty,
+                       "CSV file (relative paths are relative to the config file); first row is "
+                       "the header."),
+      HYDROSTEER_FIELD(column, TextRule::kNonEmpty, "Header name of the force column, in N."),
+  };
 };
 
 template <>
 struct Describe<sim::Scenario> {
   using S = sim::Scenario;
-  static constexpr std::string_view section = "scenario";
-  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
-  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 2>{{
-      {"name", &S::name, true, "Short name, written to the summary (default 'nominal')."},
-      {"description", &S::description, false, "Free text: what the run is for."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(name, TextRule::kNonEmpty,
+                       "Short name, written to the summary (default 'nominal')."),
+      HYDROSTEER_FIELD(description, TextRule::kAny, "Free text: what the run is for."),
+  };
 };
 
 }  // namespace hydrosteer

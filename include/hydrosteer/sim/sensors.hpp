@@ -112,59 +112,51 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::ChannelParameters> {
   using S = sim::ChannelParameters;
-  static constexpr std::string_view section = "sensors.<channel>";
   /// Finite, so that only a bounded distribution can be sampled on it; sim::validate also
   /// keeps |offset| within the channel's span.
   static constexpr Bounds kOffsetBounds{-1.0e8, 1.0e8};
-  static constexpr auto fields = std::array<FieldInfo<S>, 5>{{
-      {"min_value", "channel unit (m or Pa)", &S::min_value, sim::limits::kReal,
-       "Lower end of the A/D range; readings clamp here."},
-      {"max_value", "channel unit (m or Pa)", &S::max_value, sim::limits::kReal,
-       "Upper end of the A/D range; must exceed min_value."},
-      {"noise_std", "channel unit (m or Pa)", &S::noise_std, kNonNegative,
-       "Standard deviation of the seeded white measurement noise; 0 disables it."},
-      {"lowpass_cutoff_Hz", "Hz", &S::lowpass_cutoff_Hz, kNonNegative,
-       "Cut-off of the first-order low-pass after the noise; 0 disables it."},
-      {"offset", "channel unit (m or Pa)", &S::offset, kOffsetBounds,
-       "Bias of the transducer, added to the true value before delay, noise, low-pass and "
-       "A/D (the rig's pressure transducers: within +-0.5 % FS); |offset| <= "
-       "max_value - min_value."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 2>{{
-      {"adc_bits", "bit", &S::adc_bits, 0, 32, "A/D resolution; 0 disables quantisation."},
-      {"delay_samples", "1", &S::delay_samples, 0, 10000,
-       "Transport delay in control periods."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(min_value, "channel unit (m or Pa)", sim::limits::kReal,
+                       "Lower end of the A/D range; readings clamp here."),
+      HYDROSTEER_FIELD(max_value, "channel unit (m or Pa)", sim::limits::kReal,
+                       "Upper end of the A/D range; must exceed min_value."),
+      HYDROSTEER_FIELD(noise_std, "channel unit (m or Pa)", kNonNegative,
+                       "Standard deviation of the seeded white measurement noise; 0 disables it."),
+      HYDROSTEER_FIELD(lowpass_cutoff_Hz, "Hz", kNonNegative,
+                       "Cut-off of the first-order low-pass after the noise; 0 disables it."),
+      HYDROSTEER_FIELD(offset, "channel unit (m or Pa)", kOffsetBounds,
+                       "Bias of the transducer, added to the true value before delay, noise, "
+                       "low-pass and A/D (the rig's pressure transducers: within +-0.5 % FS); "
+                       "|offset| <= max_value - min_value."),
+      HYDROSTEER_FIELD(adc_bits, "bit", 0, 32, "A/D resolution; 0 disables quantisation."),
+      HYDROSTEER_FIELD(delay_samples, "1", 0, 10000, "Transport delay in control periods."),
+  };
 };
 
 template <>
 struct Describe<sim::SensorParameters> {
   using S = sim::SensorParameters;
-  static constexpr std::string_view section = "sensors";
-  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
-  static constexpr auto int_fields = std::tuple{IntFieldInfo<S, std::uint64_t>{
-      "seed", "1", &S::seed, 0, sim::limits::kMaxSeed,
-      "Seed of the measurement-noise generator (same seed, same noise)."}};
-  static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, 1>{{
-      {"ideal", &S::ideal,
-       "true: every channel passes the true value unchanged (no range, A/D, noise, delay)."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(seed, "1", 0, sim::limits::kMaxSeed,
+                       "Seed of the measurement-noise generator (same seed, same noise)."),
+      HYDROSTEER_FIELD(ideal,
+                       "true: every channel passes the true value unchanged (no range, A/D, "
+                       "noise, delay)."),
+  };
 };
 
 template <>
 struct Describe<sim::ActuatorParameters> {
   using S = sim::ActuatorParameters;
-  static constexpr std::string_view section = "actuator";
-  static constexpr auto fields = std::array<FieldInfo<S>, 2>{{
-      {"min_voltage_V", "V", &S::min_voltage_V, {-100.0, 100.0},
-       "Lower end of the D/A output range (the command saturates here)."},
-      {"max_voltage_V", "V", &S::max_voltage_V, {-100.0, 100.0},
-       "Upper end of the D/A output range; must exceed min_voltage_V."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 1>{{
-      {"dac_bits", "bit", &S::dac_bits, 0, 32,
-       "D/A resolution (12-bit PCI-6126 class on the rig); 0 disables quantisation."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(min_voltage_V, "V", {-100.0, 100.0},
+                       "Lower end of the D/A output range (the command saturates here)."),
+      HYDROSTEER_FIELD(max_voltage_V, "V", {-100.0, 100.0},
+                       "Upper end of the D/A output range; must exceed min_voltage_V."),
+      HYDROSTEER_FIELD(dac_bits, "bit", 0, 32,
+                       "D/A resolution (12-bit PCI-6126 class on the rig); 0 disables "
+                       "quantisation."),
+  };
 };
 
 }  // namespace hydrosteer

@@ -324,34 +324,30 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::SimulationSettings> {
   using S = sim::SimulationSettings;
-  static constexpr std::string_view section = "simulation";
-  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
-      {"duration_s", "s", &S::duration_s, {0.0, 1.0e6, true, false},
-       "Simulated time; an integer multiple of control_period_s (the paper's runs: 6 s)."},
-      {"control_period_s", "s", &S::control_period_s, {0.0, 1.0, true, false},
-       "Control period T_c (1 kHz on the paper's xPC target)."},
-      {"reference_relative_tolerance", "1", &S::reference_relative_tolerance,
-       {1.0e-14, 1.0e-2}, "Relative tolerance of the CVODE reference integrator (cvode only)."},
-      {"initial_position_m", "m", &S::initial_position_m, sim::limits::kLength,
-       "Piston position at rest at t = 0 (chambers at p_s/2); must lie inside the stroke."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 2>{{
-      {"plant_substeps", "1", &S::plant_substeps, 1, 10000,
-       "Plant integration steps N per control period (plant step h = T_c / N); the minimum when "
-       "adaptive_substeps is on."},
-      {"max_plant_substeps", "1", &S::max_plant_substeps, 1, 10000,
-       "Upper bound of the adaptive sub-step count."},
-  }};
-  static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, 1>{{
-      {"adaptive_substeps", &S::adaptive_substeps,
-       "Raise the sub-step count in periods whose pressure dynamics need it for RK4 stability "
-       "(piston near an end stop with the valve open); see docs/model.md."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<S, sim::PlantIntegrator, 3>{
-          "integrator", &S::integrator, {"rk4", "euler", "cvode"},
-          "Plant integrator: 'rk4' (fixed step, default), 'euler' (first order, for "
-          "convergence studies), 'cvode' (SUNDIALS BDF, the accuracy reference)."}};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(duration_s, "s", {0.0, 1.0e6, true, false},
+                       "Simulated time; an integer multiple of control_period_s (the paper's "
+                       "runs: 6 s)."),
+      HYDROSTEER_FIELD(control_period_s, "s", {0.0, 1.0, true, false},
+                       "Control period T_c (1 kHz on the paper's xPC target)."),
+      HYDROSTEER_FIELD(reference_relative_tolerance, "1", {1.0e-14, 1.0e-2},
+                       "Relative tolerance of the CVODE reference integrator (cvode only)."),
+      HYDROSTEER_FIELD(initial_position_m, "m", sim::limits::kLength,
+                       "Piston position at rest at t = 0 (chambers at p_s/2); must lie inside the "
+                       "stroke."),
+      HYDROSTEER_FIELD(plant_substeps, "1", 1, 10000,
+                       "Plant integration steps N per control period (plant step h = T_c / N); "
+                       "the minimum when adaptive_substeps is on."),
+      HYDROSTEER_FIELD(max_plant_substeps, "1", 1, 10000,
+                       "Upper bound of the adaptive sub-step count."),
+      HYDROSTEER_FIELD(integrator, {"rk4", "euler", "cvode"},
+                       "Plant integrator: 'rk4' (fixed step, default), 'euler' (first order, for "
+                       "convergence studies), 'cvode' (SUNDIALS BDF, the accuracy reference)."),
+      HYDROSTEER_FIELD(adaptive_substeps,
+                       "Raise the sub-step count in periods whose pressure dynamics need it for "
+                       "RK4 stability (piston near an end stop with the valve open); see "
+                       "docs/model.md."),
+  };
 };
 
 }  // namespace hydrosteer
