@@ -78,17 +78,19 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
   }
   std::vector<std::pair<std::int64_t, typename SampledLoopMap<C>::State>> snapshots;
   sim::NullObserver none;
-  sim::Simulator::RunCursor cursor = simulator.begin_run(controller);
+  sim::Stepper stepper = simulator.begin_run(controller);
   std::size_t next = 0;
   for (;;) {
-    if (next < grid.size() && cursor.next_tick == grid[next]) {
-      snapshots.emplace_back(cursor.next_tick, map.pack(cursor.state, simulator, controller));
+    if (next < grid.size() && stepper.tick() == grid[next]) {
+      snapshots.emplace_back(stepper.tick(), map.pack(stepper.state(), simulator, controller));
       ++next;
     }
-    if (!simulator.advance_run(cursor, controller, none)) break;
+    if (!stepper.close_loop(controller, none) || stepper.advance() != sim::RunStatus::kCompleted) {
+      break;
+    }
   }
-  out.run_status = cursor.result.status;
-  out.run_stop_time_s = cursor.result.stop_time_s;
+  out.run_status = stepper.result().status;
+  out.run_stop_time_s = stepper.result().stop_time_s;
   if (snapshots.empty()) return;
 
   // Steps relative to each coordinate's scale along the run (its largest magnitude), so a
@@ -229,7 +231,12 @@ SampledLoopAnalysis analyse_sampled_loop(const sim::Assembly& experiment,
   const sim::Scenario& scenario = quiet.scenario();
   SampledLoopAnalysis out;
   out.control_period_s = scenario.simulation.control_period_s;
-  out.sensor_delay_periods = scenario.sensors.ideal ? 0 : scenario.sensors.position.delay_samples;
+  const double period_s = scenario.simulation.control_period_s;
+  out.sensor_delay_periods =
+      scenario.sensors.ideal ? 0.0
+                             : scenario.sensors.position.delay_samples +
+                                   scenario.sensors.position.delay_s / period_s;
+  out.actuator_delay_periods = scenario.actuator.delay_s / period_s;
   out.dynamic_valve = scenario.plant.valve.dynamics == model::ValveDynamics::kSecondOrder;
   out.max_added_delay_periods = settings.max_added_delay_periods;
   const bool sliding_differentiator = std::visit(

@@ -8,6 +8,7 @@
 
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "field_reader.hpp"
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
@@ -141,6 +142,55 @@ rt::FaultSpec parse_fault_option(const std::string& option, const std::string& n
     throw InputError({"--fault"}, "", fmt::format("'{}': {}", option, e.description()));
   }
   return load_fault(table, name, ctx);
+}
+
+namespace {
+
+/// Assigns `input` to [runtime]'s `key` through its row, or throws naming `option`. Only the
+/// rows that `accepts` (integer rows for a number, choice rows for a word) can take it.
+template <class Accepts>
+void set_through_row(Accepts accepts, RuntimeSettings& settings, std::string_view key,
+                     const detail::InputValue& input, std::string_view option) {
+  std::string problem = "unknown key";
+  RuntimeSettings changed = settings;
+  for_each_field<RuntimeSettings>([&](const auto& row) {
+    if constexpr (decltype(accepts(row))::value) {
+      if (row.key == key) problem = detail::assign(row, input, changed);
+    }
+  });
+  if (!problem.empty()) {
+    throw InputError({std::string(option)}, fmt::format("runtime.{}", key), problem);
+  }
+  settings = changed;
+}
+
+/// Row kinds, as compile-time answers for set_through_row.
+constexpr auto kIntegerRows = [](const auto& row) {
+  return std::bool_constant<requires { row.lower; }>{};
+};
+constexpr auto kChoiceRows = [](const auto& row) {
+  return std::bool_constant<requires { row.names; }>{};
+};
+
+}  // namespace
+
+void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::int64_t value,
+                        std::string_view option) {
+  detail::InputValue input;
+  input.kind = detail::InputValue::Kind::kInteger;
+  input.integer = value;
+  input.number = static_cast<double>(value);
+  input.type_name = "an integer";
+  set_through_row(kIntegerRows, settings, key, input, option);
+}
+
+void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::string_view value,
+                        std::string_view option) {
+  detail::InputValue input;
+  input.kind = detail::InputValue::Kind::kString;
+  input.text = value;
+  input.type_name = "a string";
+  set_through_row(kChoiceRows, settings, key, input, option);
 }
 
 std::string runtime_settings_json(const RuntimeConfig& config) {

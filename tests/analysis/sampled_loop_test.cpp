@@ -21,9 +21,12 @@ typename SampledLoopMap<C>::State state_before(const sim::Assembly& experiment,
   sim::Simulator simulator = experiment.simulator();
   C controller = prototype;
   sim::NullObserver none;
-  auto cursor = simulator.begin_run(controller);
-  while (cursor.next_tick < k) EXPECT_TRUE(simulator.advance_run(cursor, controller, none));
-  return map.pack(cursor.state, simulator, controller);
+  sim::Stepper stepper = simulator.begin_run(controller);
+  while (stepper.tick() < k) {
+    EXPECT_TRUE(stepper.close_loop(controller, none));
+    EXPECT_EQ(stepper.advance(), sim::RunStatus::kCompleted);
+  }
+  return map.pack(stepper.state(), simulator, controller);
 }
 
 double rmse_noise_free(const sim::Scenario& scenario, const control::ControllerConfig& config) {
@@ -72,9 +75,7 @@ TEST(SampledLoop, TheCommandRowOfAProportionalLoopIsMinusItsGainOnWhatTheLawRead
 // The product of the frozen Jacobians along the run predicts what happens to a small
 // perturbation of the real (nonlinear) loop over 20 periods: the finite differences are right,
 // sensor memory and controller state included.
-TEST(SampledLoop, JacobiansPredictTheSimulatedGrowthOfASmallPerturbation) {
-  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
-  s.sensors.position.delay_samples = 1;  // the delay line takes part
+void expect_jacobians_predict_the_simulated_growth(const sim::Scenario& s) {
   const sim::Assembly x(noise_free(s));
   const control::AbsmcDo law(control::AbsmcDoGains{}, x.design_plant(), 1e-3);
   SampledLoopMap<control::AbsmcDo> map(x, law);
@@ -105,6 +106,23 @@ TEST(SampledLoop, JacobiansPredictTheSimulatedGrowthOfASmallPerturbation) {
     EXPECT_NEAR(simulated[i], predicted[i], 1e-3 * scale) << "coordinate " << i;
   }
   EXPECT_GT(predicted.norm(), 0.0);
+}
+
+TEST(SampledLoop, JacobiansPredictTheSimulatedGrowthOfASmallPerturbation) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.sensors.position.delay_samples = 1;  // the delay line takes part
+  expect_jacobians_predict_the_simulated_growth(s);
+}
+
+// The same with delays inside the period: the position's tap and the actuator's delayed
+// commands are loop state too (sim::Simulator::read_sensor_memory).
+TEST(SampledLoop, JacobiansPredictTheGrowthWithFractionalSensorAndActuatorDelays) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.sensors.position.delay_s = 1.5e-3;  // one line entry and one tap
+  s.actuator.delay_s = 0.4e-3;          // one command still to reach the valve
+  const sim::Assembly x(noise_free(s));
+  ASSERT_EQ(x.simulator().sensor_memory_size(), 3U);
+  expect_jacobians_predict_the_simulated_growth(s);
 }
 
 // The stable case: the paper's ABSMC-DO gains on the paper's rig at 1 kHz (static valve). The

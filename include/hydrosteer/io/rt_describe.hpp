@@ -77,11 +77,14 @@ struct Describe<rt::SupervisorSettings> {
                        "fault."),
       HYDROSTEER_FIELD(safe_ramp_V_per_s, "V/s", kNonNegative,
                        "Ramp from the last command to the safe command at this rate; 0: at once."),
+      HYDROSTEER_FIELD(stuck_min_command_V, "V", kNonNegative,
+                       "The stuck rule counts an unchanged position reading only while |command| "
+                       "is at least this (the valve open: the piston must move)."),
       HYDROSTEER_FIELD(velocity_window_ticks, "1", 1, 1000,
                        "Ticks over which the velocity is differenced (noise / window)."),
       HYDROSTEER_FIELD(stuck_ticks, "1", 0, 1000000,
-                       "A channel unchanged for this many fresh samples is stuck; 0 disables (a "
-                       "piston at rest behind a quantising A/D reads the same value)."),
+                       "The position reading unchanged for this many fresh samples while the "
+                       "valve is open (stuck_min_command_V) is a stuck sensor; 0 disables."),
       HYDROSTEER_FIELD(max_stale_ticks, "1", 0, 1000000,
                        "Ticks without a fresh sample (sensor dropout, lost packets) before the "
                        "link counts as lost."),
