@@ -49,7 +49,7 @@ void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::s
 /// The --set texts as overrides (io::parse_override); throws io::InputError.
 [[nodiscard]] std::vector<io::ScenarioOverride> parse_overrides(
     const std::vector<std::string>& sets);
-/// `--controller`'s help: the type names (io::controller_type_names).
+/// `--controller`'s help: the type names (control::controller_type_names).
 [[nodiscard]] std::string controller_option_help();
 
 void register_simulate(CLI::App& app);

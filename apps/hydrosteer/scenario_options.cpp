@@ -20,7 +20,7 @@ void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::s
 }
 
 std::string controller_option_help() {
-  return fmt::format("{}", fmt::join(io::controller_type_names(), ", "));
+  return fmt::format("{}", fmt::join(control::controller_type_names(), ", "));
 }
 
 std::vector<io::ScenarioOverride> parse_overrides(const std::vector<std::string>& sets) {

@@ -59,10 +59,6 @@ struct RunRequest {
 /// result type of simulate's run, app::SimulatedRun).
 using RunRecord = app::SimulatedRun;
 
-std::string type_name(const control::ControllerConfig& config) {
-  return std::visit([](const auto& gains) { return std::string(gains.kTypeName); }, config);
-}
-
 /// The scenario's controller replaced as the request says (nothing to do without one).
 void apply_controller(sim::Scenario& scenario, const RunRequest& request) {
   if (request.gains_json.empty() && request.gains_file.empty()) {
@@ -78,7 +74,7 @@ void apply_controller(sim::Scenario& scenario, const RunRequest& request) {
   const std::string source = request.gains_file.empty() ? "<gains>" : request.gains_file;
   std::string found;
   for (const auto& config : configs) {
-    const std::string name = type_name(config);
+    const std::string name(control::type_name(config));
     if (request.controller.empty() ? configs.size() == 1 : name == request.controller) {
       scenario.controller = config;
       scenario.open_loop = false;
@@ -163,22 +159,11 @@ std::vector<std::string> path_strings(const std::vector<std::filesystem::path>& 
   return out;
 }
 
-/// Every metric of a window, by the field names metrics.json uses.
+/// Every metric of a window, by the keys metrics.json uses (Describe<TrackingMetrics>).
 py::dict metrics_dict(const analysis::TrackingMetrics& m) {
   py::dict d;
-  d["samples"] = m.samples;
-  d["start_s"] = m.start_s;
-  d["end_s"] = m.end_s;
-  d["peak_abs_error_m"] = m.peak_abs_error_m;
-  d["rmse_m"] = m.rmse_m;
-  d["max_abs_reference_m"] = m.max_abs_reference_m;
-  d["nrmse"] = m.nrmse;
-  d["iae_m_s"] = m.iae_m_s;
-  d["peak_abs_command_V"] = m.peak_abs_command_V;
-  d["rms_command_V"] = m.rms_command_V;
-  d["command_total_variation_V_per_s"] = m.command_total_variation_V_per_s;
-  d["command_increment_rms_V"] = m.command_increment_rms_V;
-  d["saturated_fraction"] = m.saturated_fraction;
+  for_each_field<analysis::TrackingMetrics>(
+      [&](const auto& row) { d[py::str(std::string(row.key))] = m.*(row.member); });
   return d;
 }
 
@@ -231,8 +216,10 @@ PYBIND11_MODULE(_hydrosteer, m) {
       .def_property_readonly("source", [](const LoadedScenario& s) { return s.source; })
       .def_property_readonly("open_loop",
                              [](const LoadedScenario& s) { return s.scenario().open_loop; })
-      .def_property_readonly(
-          "controller", [](const LoadedScenario& s) { return type_name(s.scenario().controller); })
+      .def_property_readonly("controller",
+                             [](const LoadedScenario& s) {
+                               return std::string(control::type_name(s.scenario().controller));
+                             })
       .def_property_readonly("duration_s", [](const LoadedScenario& s) {
         return s.scenario().simulation.duration_s;
       })
@@ -267,7 +254,7 @@ PYBIND11_MODULE(_hydrosteer, m) {
   });
   m.def("controller_types", [] {
     std::vector<std::string> names;
-    for (const auto name : io::controller_type_names()) names.emplace_back(name);
+    for (const auto name : control::controller_type_names()) names.emplace_back(name);
     return names;
   });
 
@@ -402,7 +389,7 @@ PYBIND11_MODULE(_hydrosteer, m) {
     for (std::size_t i = 0; i < tuned.size(); ++i) {
       py::dict t;
       t["label"] = labels[i];
-      t["type"] = type_name(tuned[i].gains);
+      t["type"] = std::string(control::type_name(tuned[i].gains));
       t["start_cost"] = tuned[i].start_cost;
       t["best_cost"] = tuned[i].search.best_cost;
       t["evaluations"] = tuned[i].search.evaluations;

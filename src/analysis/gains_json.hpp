@@ -9,23 +9,16 @@
 #include <variant>
 
 #include "hydrosteer/control/controller_config.hpp"
+#include "hydrosteer/model/fields_json.hpp"
 
 namespace hydrosteer::analysis::detail {
 
-using hydrosteer::for_each_field;  // model/parameter_table.hpp
+using hydrosteer::fields_to_json;  // model/fields_json.hpp
 
 template <class G>
 nlohmann::json gains_to_json(const G& gains) {
-  nlohmann::json out = nlohmann::json::object();
+  nlohmann::json out = fields_to_json<nlohmann::json>(gains);
   out["type"] = std::string(G::kTypeName);
-  for_each_field<G>([&](const auto& row) {
-    const auto& value = gains.*(row.member);
-    if constexpr (requires { row.names; }) {
-      out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
-    } else {
-      out[std::string(row.key)] = value;
-    }
-  });
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include "hydrosteer/analysis/paper_results.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/control/stability_certificate.hpp"
+#include "hydrosteer/model/fields_json.hpp"
 #include "hydrosteer/version.hpp"
 
 namespace hydrosteer::analysis {
@@ -18,21 +19,8 @@ using nlohmann::json;
 /// JSON has no NaN or infinity: they become null.
 json number(double x) { return std::isfinite(x) ? json(x) : json(); }
 
-json metrics_json(const TrackingMetrics& m) {
-  return json{{"samples", m.samples},
-              {"start_s", number(m.start_s)},
-              {"end_s", number(m.end_s)},
-              {"peak_abs_error_m", number(m.peak_abs_error_m)},
-              {"rmse_m", number(m.rmse_m)},
-              {"max_abs_reference_m", number(m.max_abs_reference_m)},
-              {"nrmse", number(m.nrmse)},
-              {"iae_m_s", number(m.iae_m_s)},
-              {"peak_abs_command_V", number(m.peak_abs_command_V)},
-              {"rms_command_V", number(m.rms_command_V)},
-              {"command_total_variation_V_per_s", number(m.command_total_variation_V_per_s)},
-              {"command_increment_rms_V", number(m.command_increment_rms_V)},
-              {"saturated_fraction", number(m.saturated_fraction)}};
-}
+/// Every row of Describe<TrackingMetrics>, by its key (model/fields_json.hpp).
+json metrics_json(const TrackingMetrics& m) { return fields_to_json<json>(m); }
 
 json feasibility_json(const FeasibilityReport& f) {
   return json{{"feasible", f.feasible},

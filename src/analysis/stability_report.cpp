@@ -260,7 +260,7 @@ GainCertificate certify_gains(const sim::Assembly& experiment,
     throw std::invalid_argument("--disturbance-rate-bound must be finite and >= 0 m/s^4");
   }
   GainCertificate c;
-  c.controller = std::visit([](const auto& g) { return std::string(std::decay_t<decltype(g)>::kTypeName); }, config);
+  c.controller = std::string(control::type_name(config));
   c.source = std::string(source);
   c.scenario = experiment.scenario().name;
   c.control_period_s = experiment.scenario().simulation.control_period_s;

@@ -52,8 +52,7 @@ control::ControllerConfig validate_gains(const std::string& text, const std::str
   for (const auto& config :
        io::parse_gains_json(text, source, assembly.scenario().simulation.control_period_s,
                             io::GainsLayout::kListOrSingle)) {
-    const std::string_view type =
-        std::visit([](const auto& g) { return std::string_view(g.kTypeName); }, config);
+    const std::string_view type = control::type_name(config);
     if (type != running_type) continue;
     (void)assembly.controller(config);  // every rule the constructor applies (invalid_argument)
     return config;

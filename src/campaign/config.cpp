@@ -245,7 +245,7 @@ std::vector<CampaignController> load_controllers(const toml::table& root, io::de
   if (array == nullptr || array->empty()) {
     ctx.fail(ctx.locate("campaign"), "controllers",
              fmt::format("a campaign needs at least one [[controllers]] with type = one of: {}",
-                         io::detail::join(io::controller_type_names())));
+                         io::detail::join(control::controller_type_names())));
   }
   if (base.open_loop) {
     ctx.fail(ctx.locate("scenario"), "scenario",
@@ -262,9 +262,9 @@ std::vector<CampaignController> load_controllers(const toml::table& root, io::de
     const auto type = reader.string("type");
     if (!type) {
       reader.fail("type", fmt::format("needs type = one of: {}",
-                                      io::detail::join(io::controller_type_names())));
+                                      io::detail::join(control::controller_type_names())));
     }
-    const auto names = io::controller_type_names();
+    const auto names = control::controller_type_names();
     if (std::find(names.begin(), names.end(), *type) == names.end()) {
       reader.fail("type", io::detail::unknown_name_message(*type, names, "a known type"));
     }

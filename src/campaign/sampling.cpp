@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
+#include <string_view>
+#include <tuple>
+#include <utility>
 
 #include "hydrosteer/analysis/batch.hpp"
 
@@ -244,42 +248,86 @@ std::uint64_t SamplingPlan::sample_seed(std::size_t sample_index) const noexcept
 
 namespace {
 
-template <TrackingMetrics RunMetrics::*Window, double TrackingMetrics::*Field>
-double metric(const RunMetrics& m) noexcept {
-  return m.*Window.*Field;
+/// The window of a run a campaign stores columns for, and the prefix of their names.
+struct StoredWindow {
+  std::string_view prefix;
+  TrackingMetrics RunMetrics::*window;
+};
+constexpr std::array kStoredWindows{StoredWindow{"whole_run_", &RunMetrics::whole_run},
+                                    StoredWindow{"after_transient_", &RunMetrics::after_transient}};
+
+/// Indices (into Describe<TrackingMetrics>'s rows) of the rows stored per run: the kMetric
+/// ones (start_s and end_s are the window's bounds, the same for every run).
+constexpr auto kStoredRows = [] {
+  constexpr auto& rows = fields_of<TrackingMetrics>();
+  constexpr std::size_t count = std::apply(
+      [](const auto&... row) { return ((row.role == MeasureRole::kMetric ? 1U : 0U) + ...); },
+      rows);
+  std::array<std::size_t, count> stored{};
+  std::size_t next = 0;
+  std::size_t index = 0;
+  for_each_field<TrackingMetrics>([&](const auto& row) {
+    if (row.role == MeasureRole::kMetric) stored[next++] = index;
+    ++index;
+  });
+  return stored;
+}();
+
+/// Every column name, "<prefix><key>", laid end to end (string_views into it stay valid).
+constexpr std::size_t kNameChars = [] {
+  std::size_t chars = 0;
+  const auto keys = row_keys(fields_of<TrackingMetrics>());
+  for (const auto& window : kStoredWindows) {
+    for (const std::size_t row : kStoredRows) chars += window.prefix.size() + keys[row].size();
+  }
+  return chars;
+}();
+constexpr auto kNameText = [] {
+  std::array<char, kNameChars> text{};
+  std::size_t at = 0;
+  const auto keys = row_keys(fields_of<TrackingMetrics>());
+  for (const auto& window : kStoredWindows) {
+    for (const std::size_t row : kStoredRows) {
+      for (const char c : window.prefix) text[at++] = c;
+      for (const char c : keys[row]) text[at++] = c;
+    }
+  }
+  return text;
+}();
+
+/// Column W * (stored rows) + R's value: row kStoredRows[R] of window W, as a double.
+template <std::size_t W, std::size_t R>
+double stored_value(const RunMetrics& m) noexcept {
+  const auto& row = std::get<kStoredRows[R]>(fields_of<TrackingMetrics>());
+  return static_cast<double>((m.*(kStoredWindows[W].window)).*(row.member));
 }
 
-template <TrackingMetrics RunMetrics::*Window>
-double sample_count_of(const RunMetrics& m) noexcept {
-  return static_cast<double>((m.*Window).samples);
+template <std::size_t W, std::size_t... R>
+constexpr void window_columns(std::span<MetricColumn> out, std::size_t& name_at,
+                              std::index_sequence<R...>) {
+  const auto units = std::apply(
+      [](const auto&... row) { return std::array<std::string_view, sizeof...(row)>{row.unit...}; },
+      fields_of<TrackingMetrics>());
+  const auto keys = row_keys(fields_of<TrackingMetrics>());
+  std::size_t c = W * sizeof...(R);
+  const auto one = [&](std::size_t row, double (*value)(const RunMetrics&) noexcept) {
+    const std::size_t length = kStoredWindows[W].prefix.size() + keys[row].size();
+    out[c++] = MetricColumn{std::string_view(kNameText.data() + name_at, length), units[row], value};
+    name_at += length;
+  };
+  (one(kStoredRows[R], &stored_value<W, R>), ...);
 }
 
-/// The columns of one window, `prefix` spelt into each name by the caller's table below.
-#define HYDROSTEER_WINDOW_COLUMNS(prefix, window)                                          \
-  MetricColumn{prefix "samples", "1", &sample_count_of<&RunMetrics::window>},             \
-      MetricColumn{prefix "peak_abs_error_m", "m",                                          \
-                   &metric<&RunMetrics::window, &TrackingMetrics::peak_abs_error_m>},       \
-      MetricColumn{prefix "rmse_m", "m", &metric<&RunMetrics::window, &TrackingMetrics::rmse_m>}, \
-      MetricColumn{prefix "max_abs_reference_m", "m",                                       \
-                   &metric<&RunMetrics::window, &TrackingMetrics::max_abs_reference_m>},    \
-      MetricColumn{prefix "nrmse", "1", &metric<&RunMetrics::window, &TrackingMetrics::nrmse>}, \
-      MetricColumn{prefix "iae_m_s", "m s",                                                 \
-                   &metric<&RunMetrics::window, &TrackingMetrics::iae_m_s>},                \
-      MetricColumn{prefix "peak_abs_command_V", "V",                                        \
-                   &metric<&RunMetrics::window, &TrackingMetrics::peak_abs_command_V>},     \
-      MetricColumn{prefix "rms_command_V", "V",                                             \
-                   &metric<&RunMetrics::window, &TrackingMetrics::rms_command_V>},          \
-      MetricColumn{prefix "command_total_variation_V_per_s", "V/s",                         \
-                   &metric<&RunMetrics::window,                                             \
-                           &TrackingMetrics::command_total_variation_V_per_s>},             \
-      MetricColumn{prefix "command_increment_rms_V", "V",                                   \
-                   &metric<&RunMetrics::window, &TrackingMetrics::command_increment_rms_V>}, \
-      MetricColumn{prefix "saturated_fraction", "1",                                        \
-                   &metric<&RunMetrics::window, &TrackingMetrics::saturated_fraction>}
-
-constexpr std::array kMetricColumns{HYDROSTEER_WINDOW_COLUMNS("whole_run_", whole_run),
-                                    HYDROSTEER_WINDOW_COLUMNS("after_transient_", after_transient)};
-#undef HYDROSTEER_WINDOW_COLUMNS
+/// Both windows' columns, in Describe<TrackingMetrics>'s order within each window.
+constexpr auto kMetricColumns = [] {
+  std::array<MetricColumn, kStoredWindows.size() * kStoredRows.size()> columns{};
+  std::size_t name_at = 0;
+  const auto rows = std::make_index_sequence<kStoredRows.size()>{};
+  window_columns<0>(columns, name_at, rows);
+  window_columns<1>(columns, name_at, rows);
+  return columns;
+}();
+static_assert(kStoredWindows.size() == 2, "kMetricColumns fills two windows");
 
 }  // namespace
 

@@ -2,6 +2,9 @@
 
 #include "hydrosteer/control/gain_validation.hpp"
 
+#include <type_traits>
+#include <utility>
+
 namespace hydrosteer::control {
 
 namespace {
@@ -53,16 +56,20 @@ std::span<const std::string_view> signal_names(const AnyController& controller) 
       controller);
 }
 
+/// type_name(AnyController) reads the names by index: alternative i of AnyController must be
+/// the law whose gains are alternative i of ControllerConfig.
+template <std::size_t... I>
+constexpr bool same_order(std::index_sequence<I...>) {
+  return (std::is_same_v<std::decay_t<decltype(std::declval<std::variant_alternative_t<
+                                                    I, AnyController>>().gains())>,
+                         std::variant_alternative_t<I, ControllerConfig>> &&
+          ...);
+}
+static_assert(std::variant_size_v<AnyController> == std::variant_size_v<ControllerConfig>);
+static_assert(same_order(std::make_index_sequence<std::variant_size_v<ControllerConfig>>{}));
+
 std::string_view type_name(const AnyController& controller) noexcept {
-  return std::visit(
-      Overloaded{
-          [](const Proportional&) noexcept { return ProportionalGains::kTypeName; },
-          [](const Pid&) noexcept { return PidGains::kTypeName; },
-          [](const Abc&) noexcept { return AbcGains::kTypeName; },
-          [](const AbsmcDo&) noexcept { return AbsmcDoGains::kTypeName; },
-          [](const ArcLeso&) noexcept { return ArcLesoGains::kTypeName; },
-      },
-      controller);
+  return controller_type_names()[controller.index()];
 }
 
 }  // namespace hydrosteer::control

@@ -448,10 +448,6 @@ sim::Scenario resolve_scenario(const std::string& file_or_name, sim::LoadedInput
   return scenario;
 }
 
-std::vector<std::string_view> controller_type_names() {
-  return detail::alternative_names<control::ControllerConfig>();
-}
-
 void override_controller(sim::Scenario& scenario, std::string_view type_name) {
   bool matched = false;
   [&]<std::size_t... I>(std::index_sequence<I...>) {
@@ -469,7 +465,7 @@ void override_controller(sim::Scenario& scenario, std::string_view type_name) {
     (try_one(std::integral_constant<std::size_t, I>{}), ...);
   }(std::make_index_sequence<std::variant_size_v<control::ControllerConfig>>{});
   if (!matched) {
-    const auto names = controller_type_names();
+    constexpr auto names = control::controller_type_names();
     std::string message = fmt::format("unknown controller '{}'", type_name);
     if (const auto near = detail::closest(type_name, names); !near.empty()) {
       message += fmt::format("; did you mean '{}'?", near);

@@ -2,32 +2,19 @@
 // Private to the io layer: any described struct as a JSON object, key by key from its
 // Describe<> table (non-finite numbers become null: JSON has no infinity).
 
-#include <cmath>
 #include <variant>
 
 #include <nlohmann/json.hpp>
 
+#include "hydrosteer/model/fields_json.hpp"
 #include "table_loader.hpp"
 
 namespace hydrosteer::io::detail {
 
+/// Any described struct (model/fields_json.hpp, the one writer).
 template <class S>
 [[nodiscard]] nlohmann::json to_json(const S& object) {
-  nlohmann::json out = nlohmann::json::object();
-  const auto put = [&](const auto& row) {
-    using Row = std::decay_t<decltype(row)>;
-    const auto& value = object.*(row.member);
-    if constexpr (requires { row.names; }) {  // a choice: its spelling
-      (void)sizeof(Row);
-      out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
-    } else if constexpr (std::is_same_v<std::decay_t<decltype(value)>, double>) {
-      out[std::string(row.key)] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
-    } else {
-      out[std::string(row.key)] = value;
-    }
-  };
-  for_each_field<S>(put);
-  return out;
+  return fields_to_json<nlohmann::json>(object);
 }
 
 /// A variant alternative as {"<selector>": name, fields...}.

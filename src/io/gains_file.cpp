@@ -356,14 +356,6 @@ InputValue input_value(const Node& node) {
 constexpr std::string_view kTypeKey = "type";
 constexpr std::string_view kControllersKey = "controllers";
 
-/// The `type` names, in the order of control::ControllerConfig.
-std::vector<std::string_view> type_names() {
-  return []<std::size_t... I>(std::index_sequence<I...>) {
-    return std::vector<std::string_view>{
-        std::variant_alternative_t<I, control::ControllerConfig>::kTypeName...};
-  }(std::make_index_sequence<std::variant_size_v<control::ControllerConfig>>{});
-}
-
 /// Checks the Node tree against the format and the gains' tables.
 class GainsReader {
  public:
@@ -422,7 +414,7 @@ class GainsReader {
   }
 
   control::ControllerConfig controller(const Node& object, const std::string& path) const {
-    const auto names = type_names();
+    constexpr auto names = control::controller_type_names();
     if (object.type != Node::Type::kObject) {
       fail(object.offset, path,
            fmt::format("expected a controller object {{\"type\": ..., ...}}, got {}",
@@ -533,7 +525,7 @@ std::vector<control::ControllerConfig> load_gains_file(const std::filesystem::pa
 void apply_gains_file(sim::Scenario& scenario, const std::filesystem::path& file) {
   const auto gains = load_gains_file(file, scenario.simulation.control_period_s);
   const auto type = [](const control::ControllerConfig& c) {
-    return std::visit([](const auto& g) { return std::string(g.kTypeName); }, c);
+    return std::string(control::type_name(c));
   };
   if (gains.size() == 1) {
     scenario.controller = gains.front();

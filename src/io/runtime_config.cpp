@@ -9,6 +9,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "field_reader.hpp"
+#include "describe_json.hpp"
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
@@ -36,7 +37,7 @@ rt::FaultSpec load_fault(const toml::table& table, const std::string& name, Load
   spec.name = name;
   if (table.get("kind") == nullptr) {
     ctx.fail_at(prefix, fmt::format("each fault needs kind = one of: {}",
-                                    detail::join(detail::alternative_names<rt::FaultKind>())));
+                                    detail::join(variant_names<rt::FaultKind>())));
   }
   const auto common = detail::keys_of<rt::FaultSpec>();
   detail::load_variant(table, spec.kind, ctx, prefix, "kind", common);
@@ -195,25 +196,12 @@ void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::st
 
 std::string runtime_settings_json(const RuntimeConfig& config) {
   using nlohmann::json;
-  const auto table_json = [](const auto& s) {
-    json out = json::object();
-    using S = std::decay_t<decltype(s)>;
-    for_each_field<S>([&](const auto& row) {
-      const auto& value = s.*(row.member);
-      if constexpr (requires { row.names; }) {
-        out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
-      } else {
-        out[std::string(row.key)] = value;
-      }
-    });
-    return out;
-  };
   json doc;
-  doc["runtime"] = table_json(config.runtime);
-  doc["supervisor"] = table_json(config.supervisor);
+  doc["runtime"] = detail::to_json(config.runtime);
+  doc["supervisor"] = detail::to_json(config.supervisor);
   json faults = json::object();
   for (const auto& f : config.faults) {
-    json entry = std::visit(table_json, f.kind);
+    json entry = std::visit([](const auto& kind) { return detail::to_json(kind); }, f.kind);
     entry["kind"] = std::string(rt::fault_kind_name(f.kind));
     entry["start_s"] = f.start_s;
     entry["duration_s"] = f.duration_s;

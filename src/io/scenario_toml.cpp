@@ -126,7 +126,7 @@ TextTable variant_table(const Variant& variant, const Variant& defaults,
         TextTable out;
         out.keys.push_back(
             {std::string(selector), toml_string(variant_name<Alt>()),
-             fmt::format("one of: {}", fmt::join(detail::alternative_names<Variant>(), ", ")),
+             fmt::format("one of: {}", fmt::join(variant_names<Variant>(), ", ")),
              toml_string(std::visit(
                  [](const auto& d) { return variant_name<std::decay_t<decltype(d)>>(); },
                  defaults))});

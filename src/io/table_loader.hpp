@@ -70,15 +70,6 @@ void load_table(const toml::table& table, S& out, LoadContext& ctx, std::string_
   }
 }
 
-/// Names of all alternatives of a variant, in order.
-template <class Variant>
-[[nodiscard]] std::vector<std::string_view> alternative_names() {
-  return [&]<std::size_t... I>(std::index_sequence<I...>) {
-    return std::vector<std::string_view>{
-        variant_name<std::variant_alternative_t<I, Variant>>()...};
-  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
-}
-
 /// Loads a variant of described structs: `selector` ("kind" or "type") names the alternative
 /// (if absent the current alternative is kept), the other keys are that alternative's fields,
 /// starting from its defaults.
@@ -95,7 +86,7 @@ void load_variant(const toml::table& table, Variant& out, LoadContext& ctx,
     if (s == nullptr) {
       ctx.fail(ctx.position(*node), selector_path,
                fmt::format("expected a string, one of: {}; got {}",
-                           join(alternative_names<Variant>()), type_name(*node)));
+                           join(variant_names<Variant>()), type_name(*node)));
     }
     name = s->get();
     ctx.remember(selector_path, ctx.position(*node));
@@ -116,7 +107,7 @@ void load_variant(const toml::table& table, Variant& out, LoadContext& ctx,
   }(std::make_index_sequence<std::variant_size_v<Variant>>{});
   if (!matched) {
     ctx.fail(ctx.locate(selector_path), selector_path,
-             unknown_name_message(name, alternative_names<Variant>(),
+             unknown_name_message(name, variant_names<Variant>(),
                                   "a known " + std::string(selector)));
   }
 }

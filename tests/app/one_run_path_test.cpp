@@ -54,7 +54,7 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
   for (const auto& file : files) {
     const std::string stem = file.stem().string();
     const analysis::Experiment experiment = reproduction_experiment(stem);
-    for (const auto type : io::controller_type_names()) {
+    for (const auto type : control::controller_type_names()) {
       SCOPED_TRACE(stem + " / " + std::string(type));
       testing::TempDir dir;
       const testing::SimulateOutcome report = testing::simulate_all(testing::simulate_request(file.string(), dir.path(), std::string(type)));

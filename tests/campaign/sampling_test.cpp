@@ -10,6 +10,9 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -260,6 +263,36 @@ TEST(MetricColumns, EveryTrackingMetricOfBothWindowsOnceWithUnits) {
   EXPECT_EQ(value("after_transient_saturated_fraction"), 0.25);
   EXPECT_EQ(value("after_transient_iae_m_s"), 2.0e-3);
   EXPECT_TRUE(std::isnan(value("after_transient_rmse_m")));
+}
+
+// The columns are Describe<TrackingMetrics>'s kMetric rows, window by window, in row order,
+// each with its row's unit, each reading its own field (every field set to a distinct value).
+TEST(MetricColumns, AreTheMetricRowsOfTrackingMetricsInRowOrder) {
+  analysis::RunMetrics m;
+  double next = 1.0;
+  for (analysis::TrackingMetrics* window : {&m.whole_run, &m.after_transient}) {
+    for_each_field<analysis::TrackingMetrics>([&](const auto& row) {
+      using T = std::decay_t<decltype(window->*(row.member))>;
+      window->*(row.member) = static_cast<T>(next);
+      next += 1.0;
+    });
+  }
+  const auto columns = metric_columns();
+  std::size_t c = 0;
+  next = 1.0;
+  for (const std::string_view prefix : {"whole_run_", "after_transient_"}) {
+    for_each_field<analysis::TrackingMetrics>([&](const auto& row) {
+      const double expected = next;
+      next += 1.0;
+      if (row.role != MeasureRole::kMetric) return;
+      ASSERT_LT(c, columns.size());
+      EXPECT_EQ(columns[c].name, std::string(prefix) + std::string(row.key));
+      EXPECT_EQ(columns[c].unit, row.unit) << columns[c].name;
+      EXPECT_EQ(columns[c].value(m), expected) << columns[c].name;
+      ++c;
+    });
+  }
+  EXPECT_EQ(c, columns.size());
 }
 
 }  // namespace

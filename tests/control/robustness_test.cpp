@@ -6,6 +6,10 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
 
 #include "hydrosteer/control/any_controller.hpp"
 #include "support/allocation_counter.hpp"
@@ -174,6 +178,26 @@ TEST(AnyControllerTest, ReportsTypeAndSignalNames) {
   EXPECT_EQ(type_name(make(PidGains{})), "pid");
   EXPECT_EQ(signal_names(make(AbsmcDoGains{})).size(), AbsmcDo::kSignalNames.size());
   EXPECT_EQ(signal_names(make(AbsmcDoGains{}))[5], "z2_m_per_s3");
+}
+
+// The controller types are the alternatives of ControllerConfig, named by their gains'
+// kTypeName: the list, the name of a config and the name of the controller built from it agree
+// for every law, arc-leso included.
+TEST(ControllerTypes, OneListNamesEveryConfigAndItsController) {
+  constexpr auto names = controller_type_names();
+  static_assert(names.size() == std::variant_size_v<ControllerConfig>);
+  EXPECT_EQ(std::vector<std::string_view>(names.begin(), names.end()),
+            (std::vector<std::string_view>{"proportional", "pid", "abc", "absmc-do", "arc-leso"}));
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    const auto one = [&]<std::size_t K>(std::integral_constant<std::size_t, K>) {
+      using Gains = std::variant_alternative_t<K, ControllerConfig>;
+      const ControllerConfig config{std::in_place_index<K>};
+      EXPECT_EQ(type_name(config), Gains::kTypeName);
+      EXPECT_EQ(names[K], Gains::kTypeName);
+      EXPECT_EQ(type_name(make(Gains{})), Gains::kTypeName);
+    };
+    (one(std::integral_constant<std::size_t, I>{}), ...);
+  }(std::make_index_sequence<names.size()>{});
 }
 
 }  // namespace

@@ -26,7 +26,9 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <tuple>
 
+#include "hydrosteer/model/parameter_table.hpp"
 #include "hydrosteer/sim/simulator.hpp"
 
 namespace hydrosteer::analysis {
@@ -47,6 +49,44 @@ struct TrackingMetrics {
   double command_increment_rms_V = std::numeric_limits<double>::quiet_NaN();
   double saturated_fraction = std::numeric_limits<double>::quiet_NaN();
 };
+
+}  // namespace hydrosteer::analysis
+
+namespace hydrosteer {
+
+/// The metrics of a window, described once: metrics.json, summary.json, the campaign's SQLite
+/// columns (whole_run_<key>, after_transient_<key> of every kMetric row), Python's
+/// metrics dicts and docs/campaigns.md's list all walk these rows.
+template <>
+struct Describe<analysis::TrackingMetrics> {
+  using S = analysis::TrackingMetrics;
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_MEASURE(samples, "1", MeasureRole::kMetric, "Samples L in the window."),
+      HYDROSTEER_MEASURE(start_s, "s", MeasureRole::kWindow, "Time of the window's first sample."),
+      HYDROSTEER_MEASURE(end_s, "s", MeasureRole::kWindow, "Time of the window's last sample."),
+      HYDROSTEER_MEASURE(peak_abs_error_m, "m", MeasureRole::kMetric, "Peak error max |e_k|."),
+      HYDROSTEER_MEASURE(rmse_m, "m", MeasureRole::kMetric, "RMSE sqrt(mean e_k^2)."),
+      HYDROSTEER_MEASURE(max_abs_reference_m, "m", MeasureRole::kMetric,
+                         "Peak reference max |r_k|."),
+      HYDROSTEER_MEASURE(nrmse, "1", MeasureRole::kMetric,
+                         "RMSE / max |r_k| (eq. 36 corrected)."),
+      HYDROSTEER_MEASURE(iae_m_s, "m s", MeasureRole::kMetric,
+                         "Trapezoidal integral of |e| over the samples."),
+      HYDROSTEER_MEASURE(peak_abs_command_V, "V", MeasureRole::kMetric,
+                         "Peak command max |u_k|."),
+      HYDROSTEER_MEASURE(rms_command_V, "V", MeasureRole::kMetric, "RMS command."),
+      HYDROSTEER_MEASURE(command_total_variation_V_per_s, "V/s", MeasureRole::kMetric,
+                         "Chattering: sum |u_k - u_{k-1}| / (t_last - t_first)."),
+      HYDROSTEER_MEASURE(command_increment_rms_V, "V", MeasureRole::kMetric,
+                         "RMS of the command's first difference u_k - u_{k-1}."),
+      HYDROSTEER_MEASURE(saturated_fraction, "1", MeasureRole::kMetric,
+                         "Fraction of samples at which the controller reported saturation."),
+  };
+};
+
+}  // namespace hydrosteer
+
+namespace hydrosteer::analysis {
 
 /// Running sums for one window. `add` is noexcept, allocation-free and O(1).
 class MetricsAccumulator {

@@ -90,8 +90,10 @@ struct MetricColumn {
   double (*value)(const analysis::RunMetrics&) noexcept;
 };
 
-/// Every metric a campaign stores: each TrackingMetrics field of both windows (whole_run_*,
-/// after_transient_*), in a fixed order. One list, used by the store, the engines and the report.
+/// Every metric a campaign stores: each kMetric row of Describe<analysis::TrackingMetrics> in
+/// both windows (whole_run_*, after_transient_*), in the rows' order; built from the rows at
+/// compile time, so a new metric row is a new column. Used by the store, the engines and the
+/// report.
 [[nodiscard]] std::span<const MetricColumn> metric_columns() noexcept;
 
 }  // namespace hydrosteer::campaign

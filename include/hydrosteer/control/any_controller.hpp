@@ -19,6 +19,7 @@
 
 namespace hydrosteer::control {
 
+/// The controllers, alternative i being the law of ControllerConfig's alternative i.
 using AnyController = std::variant<Proportional, Pid, Abc, AbsmcDo, ArcLeso>;
 
 /// Builds the controller for `config`; the model-based laws use `nominal` as their design
@@ -37,7 +38,7 @@ using AnyController = std::variant<Proportional, Pid, Abc, AbsmcDo, ArcLeso>;
 /// Names of the chosen controller's internal signals (static storage).
 [[nodiscard]] std::span<const std::string_view> signal_names(const AnyController& controller) noexcept;
 
-/// `kTypeName` of the chosen controller's gains ("proportional", "pid", "abc", "absmc-do").
+/// The `type` of the chosen controller: controller_type_names()[its alternative].
 [[nodiscard]] std::string_view type_name(const AnyController& controller) noexcept;
 
 }  // namespace hydrosteer::control

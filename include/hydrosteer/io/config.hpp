@@ -86,7 +86,4 @@ struct ScenarioOverride {
 /// use, with its defaults) and makes the run closed loop; throws InputError listing the known types if there is none of that name.
 void override_controller(sim::Scenario& scenario, std::string_view type_name);
 
-/// The controller type names hydrosteer knows (the `type` values of [controller]).
-[[nodiscard]] std::vector<std::string_view> controller_type_names();
-
 }  // namespace hydrosteer::io

@@ -43,6 +43,8 @@
 #include <string_view>
 #include <tuple>
 #include <type_traits>
+#include <utility>
+#include <variant>
 #include <vector>
 
 namespace hydrosteer {
@@ -302,6 +304,23 @@ template <class T>
   } else {
     return Describe<T>::kind;
   }
+}
+
+/// The spellings of every alternative of a described variant, in the variant's order: the one
+/// list of a variant's names (controller types, reference and force kinds) that messages,
+/// docs and bindings print.
+template <class Variant>
+[[nodiscard]] constexpr auto variant_names() {
+  return []<std::size_t... I>(std::index_sequence<I...>) {
+    return std::array<std::string_view, sizeof...(I)>{
+        variant_name<std::variant_alternative_t<I, Variant>>()...};
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+}
+
+/// The spelling of the alternative `value` holds.
+template <class Variant>
+[[nodiscard]] constexpr std::string_view variant_name_of(const Variant& value) noexcept {
+  return variant_names<Variant>()[value.index()];
 }
 
 // --- validation ------------------------------------------------------------------------------

@@ -137,7 +137,7 @@ class ControlHandler {
     try {
       if (!config_.validate_gains) throw std::invalid_argument("this loop takes no new gains");
       const control::ControllerConfig gains = config_.validate_gains(text, source);
-      change.type = std::visit([](const auto& g) { return std::string(g.kTypeName); }, gains);
+      change.type = std::string(control::type_name(gains));
       change.outcome = "applied";
       control_.gains.publish(GainsRequest{gains, change.sequence});
       changes_.push_back(change);
