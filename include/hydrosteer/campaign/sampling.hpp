@@ -90,7 +90,7 @@ struct MetricColumn {
   double (*value)(const analysis::RunMetrics&) noexcept;
 };
 
-/// Every metric a campaign stores: each kMetric row of Describe<analysis::TrackingMetrics> in
+/// Every metric a campaign stores: each kMetric row of `Describe<analysis::TrackingMetrics>` in
 /// both windows (whole_run_*, after_transient_*), in the rows' order; built from the rows at
 /// compile time, so a new metric row is a new column. Used by the store, the engines and the
 /// report.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The one JSON writer of a described struct: every row of Describe<S>, by its key, in row
+/// The one JSON writer of a described struct: every row of `Describe<S>`, by its key, in row
 /// order; a choice as its spelling, a real as a number (null when not finite: JSON has no NaN
 /// or infinity), anything else (integers, switches, texts) as itself. summary.json's settings,
 /// gains files, metrics.json's and summary.json's metrics and the runtime settings all write
