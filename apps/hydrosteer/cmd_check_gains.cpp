@@ -62,6 +62,10 @@ void register_check_gains(CLI::App& app) {
                   "Added delay (whole control periods) the sampled loop must tolerate")
       ->capture_default_str()
       ->check(CLI::Range(0, 20));
+  cmd->add_option("--export-model", o->request.export_model_dir,
+                  "Write the linearised loop at the operating point with the smallest gain "
+                  "margin as DIR/linearised_loop.mat and .json (A, B, C, D, Ts, names; "
+                  "docs/frequency-response.md)");
   cmd->add_option("--operating-points", certificate.sampled.operating_points,
                   "Instants of the noise-free run at which the loop is linearised")
       ->capture_default_str()
@@ -87,6 +91,7 @@ void register_check_gains(CLI::App& app) {
       return app::check_gains(o->request);
     });
     std::cout << result.certificate.text;
+    for (const auto& f : result.files) std::cout << "wrote " << f.string() << "\n";
     finish(result.code);
   });
 }

@@ -5,6 +5,9 @@
 #include <variant>
 
 #include "hydrosteer/analysis/experiment.hpp"
+#include "hydrosteer/analysis/linearised_loop.hpp"
+#include "hydrosteer/io/frequency_response_writers.hpp"
+#include "hydrosteer/io/run_outputs.hpp"
 #include "hydrosteer/app/simulate.hpp"
 
 namespace hydrosteer::app {
@@ -58,13 +61,28 @@ CheckGainsResult check_gains(const CheckGainsRequest& request) {
     gains->*(row->member) = value;
   }
   if (!request.absmc_do_gains.empty()) origin += ", with command-line overrides";
+  const bool exporting = !request.export_model_dir.empty();
+  if (exporting) {  // before any work
+    io::check_output_directory(request.export_model_dir,
+                               {"linearised_loop.mat", "linearised_loop.json"});
+  }
+  analysis::CertificateOptions options = request.certificate;
+  options.sampled.keep_jacobians = options.sampled.keep_jacobians || exporting;
   CheckGainsResult result;
   try {
     const analysis::Experiment experiment = analysis::make_experiment(scenario, resolved.inputs);
-    result.certificate =
-        analysis::certify_gains(experiment, scenario.controller, origin, request.certificate);
+    result.certificate = analysis::certify_gains(experiment, scenario.controller, origin, options);
   } catch (const std::invalid_argument& e) {
     throw io::InputError({}, "", e.what());  // gains outside their bounds, a negative rho
+  }
+  if (exporting) {
+    const analysis::LinearisedLoop loop = analysis::worst_margin_loop(result.certificate.sampled);
+    if (!loop.linearised) throw io::InputError({}, "", "--export-model: " + loop.not_linearised_reason);
+    result.files = io::write_output_set(
+        request.export_model_dir,
+        {{"linearised_loop.mat",
+          [&](const std::filesystem::path& f) { io::write_linearised_loop_mat(f, loop); }},
+         io::text_output("linearised_loop.json", io::linearised_loop_json(loop))});
   }
   result.code = result.certificate.result == analysis::Verdict::kPass   ? ExitCode::kOk
                 : result.certificate.result == analysis::Verdict::kFail ? ExitCode::kRunFailed

@@ -4,6 +4,7 @@
 /// (analysis::certify_gains, the same function the report's certificate table comes from),
 /// optionally with another controller, a gains file and single ABSMC-DO gains replaced.
 
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -33,6 +34,10 @@ struct CheckGainsRequest {
   /// (names from absmc_do_gain_names; the controller must be absmc-do).
   std::vector<std::pair<std::string, double>> absmc_do_gains;
   analysis::CertificateOptions certificate;
+  /// Not empty: the linearised loop at the operating point with the smallest upper gain margin
+  /// (analysis::worst_margin_loop) is written there as linearised_loop.mat (v5) and
+  /// linearised_loop.json, one all-or-nothing set (docs/frequency-response.md).
+  std::filesystem::path export_model_dir;
 };
 
 struct CheckGainsResult {
@@ -40,10 +45,12 @@ struct CheckGainsResult {
   /// but one could not be checked.
   ExitCode code = ExitCode::kOk;
   analysis::GainCertificate certificate;  ///< its `text` is what the command prints
+  std::vector<std::filesystem::path> files;  ///< export_model_dir's files, as written
 };
 
 /// Throws io::InputError for invalid input (an open-loop scenario, a gain name unknown or for
-/// another controller, gains outside their bounds).
+/// another controller, gains outside their bounds, export_model_dir with no linearised loop) and
+/// io::OutputError (export_model_dir cannot be written), before anything is written.
 [[nodiscard]] CheckGainsResult check_gains(const CheckGainsRequest& request);
 
 }  // namespace hydrosteer::app
