@@ -42,7 +42,7 @@ void register_freqresp(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--controller", o->request.scenario.controller,
                   fmt::format("Replace the scenario's controller by this type with the paper's "
-                              "gains: {}", fmt::join(io::controller_type_names(), ", ")));
+                              "gains: {}", fmt::join(control::controller_type_names(), ", ")));
   cmd->add_option("--gains", o->request.scenario.gains_file, "Gains JSON as tune and reproduce write it");
   cmd->add_option("--amplitude", q.amplitudes,
                   "Fractions of the rated input (valve range, half stroke, stall force); several "
