@@ -40,7 +40,7 @@ std::string unknown_subcommand(const CLI::App& app, int argc, const char* const*
 }
 
 std::string controller_option_help() {
-  return fmt::format("{}", fmt::join(io::controller_type_names(), ", "));
+  return fmt::format("{}", fmt::join(control::controller_type_names(), ", "));
 }
 
 std::vector<io::ScenarioOverride> parse_overrides(const std::vector<std::string>& sets) {

@@ -9,6 +9,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "field_reader.hpp"
+#include "describe_json.hpp"
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
@@ -36,7 +37,7 @@ rt::FaultSpec load_fault(const toml::table& table, const std::string& name, Load
   spec.name = name;
   if (table.get("kind") == nullptr) {
     ctx.fail_at(prefix, fmt::format("each fault needs kind = one of: {}",
-                                    detail::join(detail::alternative_names<rt::FaultKind>())));
+                                    detail::join(variant_names<rt::FaultKind>())));
   }
   const auto common = detail::keys_of<rt::FaultSpec>();
   detail::load_variant(table, spec.kind, ctx, prefix, "kind", common);
@@ -151,20 +152,31 @@ rt::FaultSpec parse_fault_option(const std::string& option, const std::string& n
 
 namespace {
 
-/// Assigns `input` to [runtime]'s `key` through its row in `rows`, or throws naming `option`.
-template <class Rows>
-void set_through_row(const Rows& rows, RuntimeSettings& settings, std::string_view key,
+/// Assigns `input` to [runtime]'s `key` through its row, or throws naming `option`. Only the
+/// rows that `accepts` (integer rows for a number, choice rows for a word) can take it.
+template <class Accepts>
+void set_through_row(Accepts accepts, RuntimeSettings& settings, std::string_view key,
                      const detail::InputValue& input, std::string_view option) {
   std::string problem = "unknown key";
   RuntimeSettings changed = settings;
-  for_each_row(rows, [&](const auto& row) {
-    if (row.key == key) problem = detail::assign(row, input, changed);
+  for_each_field<RuntimeSettings>([&](const auto& row) {
+    if constexpr (decltype(accepts(row))::value) {
+      if (row.key == key) problem = detail::assign(row, input, changed);
+    }
   });
   if (!problem.empty()) {
     throw InputError({std::string(option)}, fmt::format("runtime.{}", key), problem);
   }
   settings = changed;
 }
+
+/// Row kinds, as compile-time answers for set_through_row.
+constexpr auto kIntegerRows = [](const auto& row) {
+  return std::bool_constant<requires { row.lower; }>{};
+};
+constexpr auto kChoiceRows = [](const auto& row) {
+  return std::bool_constant<requires { row.names; }>{};
+};
 
 }  // namespace
 
@@ -175,7 +187,7 @@ void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::in
   input.integer = value;
   input.number = static_cast<double>(value);
   input.type_name = "an integer";
-  set_through_row(Describe<RuntimeSettings>::int_fields, settings, key, input, option);
+  set_through_row(kIntegerRows, settings, key, input, option);
 }
 
 void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::string_view value,
@@ -184,32 +196,17 @@ void set_runtime_option(RuntimeSettings& settings, std::string_view key, std::st
   input.kind = detail::InputValue::Kind::kString;
   input.text = value;
   input.type_name = "a string";
-  set_through_row(Describe<RuntimeSettings>::choices, settings, key, input, option);
+  set_through_row(kChoiceRows, settings, key, input, option);
 }
 
 std::string runtime_settings_json(const RuntimeConfig& config) {
   using nlohmann::json;
-  const auto table_json = [](const auto& s) {
-    json out = json::object();
-    using S = std::decay_t<decltype(s)>;
-    for_each_table<S>([&](const auto& rows) {
-      for_each_row(rows, [&](const auto& row) {
-        const auto& value = s.*(row.member);
-        if constexpr (requires { row.names; }) {
-          out[std::string(row.key)] = std::string(row.names[static_cast<std::size_t>(value)]);
-        } else {
-          out[std::string(row.key)] = value;
-        }
-      });
-    });
-    return out;
-  };
   json doc;
-  doc["runtime"] = table_json(config.runtime);
-  doc["supervisor"] = table_json(config.supervisor);
+  doc["runtime"] = detail::to_json(config.runtime);
+  doc["supervisor"] = detail::to_json(config.supervisor);
   json faults = json::object();
   for (const auto& f : config.faults) {
-    json entry = std::visit(table_json, f.kind);
+    json entry = std::visit([](const auto& kind) { return detail::to_json(kind); }, f.kind);
     entry["kind"] = std::string(rt::fault_kind_name(f.kind));
     entry["start_s"] = f.start_s;
     entry["duration_s"] = f.duration_s;

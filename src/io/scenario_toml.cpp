@@ -109,7 +109,7 @@ TextTable to_table(const S& object, const S& defaults) {
       add(fmt::format("{}", value), fmt::format("{}", fallback));
     }
   };
-  detail::for_each_table<S>([&](const auto& rows) { detail::for_each_row(rows, put); });
+  for_each_field<S>(put);
   return out;
 }
 
@@ -126,7 +126,7 @@ TextTable variant_table(const Variant& variant, const Variant& defaults,
         TextTable out;
         out.keys.push_back(
             {std::string(selector), toml_string(variant_name<Alt>()),
-             fmt::format("one of: {}", fmt::join(detail::alternative_names<Variant>(), ", ")),
+             fmt::format("one of: {}", fmt::join(variant_names<Variant>(), ", ")),
              toml_string(std::visit(
                  [](const auto& d) { return variant_name<std::decay_t<decltype(d)>>(); },
                  defaults))});

@@ -6,6 +6,7 @@
 #include <array>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -36,24 +37,26 @@ std::optional<std::int64_t> whole_periods(double duration_s, double control_peri
 
 namespace {
 
-/// The rows of a struct's table the value breaks, as errors keyed "<section>.<key>".
+/// The rows of a struct's table the value breaks, as errors keyed "<section>.<key>" (`section`
+/// is the struct's table in a scenario file, sim::tables::scenario_tables()).
 template <class S>
-void check_table_bounds(std::vector<FieldError>& errors, const S& object) {
-  const std::string section(Describe<S>::section);
-  for (const auto& row : Describe<S>::fields) {
-    const double value = object.*(row.member);
-    if (!std::isfinite(value) || !row.bounds.contains(value)) {
-      errors.push_back({section + "." + std::string(row.key), value,
-                        fmt::format("{:g} is out of range: must be a finite value in {} {}",
-                                    value, row.bounds.describe(), row.unit)});
-    }
-  }
-  for_each_row(Describe<S>::int_fields, [&](const auto& row) {
-    const auto value = object.*(row.member);
-    if (std::cmp_less(value, row.lower) || std::cmp_greater(value, row.upper)) {
-      errors.push_back({section + "." + std::string(row.key), static_cast<double>(value),
-                        fmt::format("{} is out of range: must be an integer in [{}, {}]", value,
-                                    row.lower, row.upper)});
+void check_table_bounds(std::vector<FieldError>& errors, std::string_view table, const S& object) {
+  const std::string section(table);
+  for_each_field<S>([&](const auto& row) {
+    if constexpr (requires { row.bounds; }) {
+      const double value = object.*(row.member);
+      if (!std::isfinite(value) || !row.bounds.contains(value)) {
+        errors.push_back({section + "." + std::string(row.key), value,
+                          fmt::format("{:g} is out of range: must be a finite value in {} {}",
+                                      value, row.bounds.describe(), row.unit)});
+      }
+    } else if constexpr (requires { row.lower; }) {
+      const auto value = object.*(row.member);
+      if (std::cmp_less(value, row.lower) || std::cmp_greater(value, row.upper)) {
+        errors.push_back({section + "." + std::string(row.key), static_cast<double>(value),
+                          fmt::format("{} is out of range: must be an integer in [{}, {}]", value,
+                                      row.lower, row.upper)});
+      }
     }
   });
 }
@@ -62,8 +65,8 @@ void check_table_bounds(std::vector<FieldError>& errors, const S& object) {
 
 std::vector<FieldError> validate(const SimulationSettings& s, const ActuatorParameters& actuator) {
   std::vector<FieldError> errors;
-  check_table_bounds(errors, s);
-  check_table_bounds(errors, actuator);
+  check_table_bounds(errors, "simulation", s);
+  check_table_bounds(errors, "actuator", actuator);
   if (!errors.empty()) return errors;  // the rules below combine fields that must each be valid
   if (auto too_many = period_count_error(s.duration_s, s.control_period_s)) {
     errors.push_back(std::move(*too_many));

@@ -23,43 +23,35 @@ namespace hydrosteer::control {
 /// limits every few ticks, with no fault). Every gains table is held to it (bound_errors).
 inline constexpr double kMaxGainMagnitude = 1.0e12;
 
+/// True when every value of `gains` lies within its Describe<> row and every real one within
+/// kMaxGainMagnitude (the real-time form: noexcept, no allocation, the rows unrolled at compile
+/// time).
 template <class Gains>
 [[nodiscard]] bool gains_within_bounds(const Gains& gains) noexcept {
-  for (const auto& row : Describe<Gains>::fields) {
-    const double value = gains.*(row.member);
-    if (!row.bounds.contains(value) || !(std::abs(value) <= kMaxGainMagnitude)) return false;
-  }
-  if constexpr (requires { Describe<Gains>::int_fields; }) {
-    for (const auto& row : Describe<Gains>::int_fields) {
-      const auto value = gains.*(row.member);
-      if (value < row.lower || value > row.upper) return false;
+  bool ok = fields_within_bounds(gains);
+  for_each_field<Gains>([&](const auto& row) {
+    if constexpr (requires { row.bounds; }) {
+      ok = ok && std::abs(gains.*(row.member)) <= kMaxGainMagnitude;
     }
-  }
-  return true;
+  });
+  return ok;
 }
 
-/// Every value of `gains` outside its Describe<> row's bounds (keys are the gains' own keys).
+/// Every value of `gains` outside its Describe<> row's bounds, in row order, then every real one
+/// beyond kMaxGainMagnitude (keys are the gains' own keys).
 template <class Gains>
 [[nodiscard]] std::vector<FieldError> bound_errors(const Gains& gains) {
-  std::vector<FieldError> errors = validate_fields(gains, Describe<Gains>::fields);
-  for (const auto& row : Describe<Gains>::fields) {
-    const double value = gains.*(row.member);
-    if (row.bounds.contains(value) && !(std::abs(value) <= kMaxGainMagnitude)) {
-      errors.push_back({std::string(row.key), value,
-                        fmt::format("{} must be at most {:g} {} (no gain is meant beyond that)",
-                                    row.key, kMaxGainMagnitude, row.unit)});
-    }
-  }
-  if constexpr (requires { Describe<Gains>::int_fields; }) {
-    for (const auto& row : Describe<Gains>::int_fields) {
-      const auto value = gains.*(row.member);
-      if (value < row.lower || value > row.upper) {
-        errors.push_back({std::string(row.key), static_cast<double>(value),
-                          std::string(row.key) + " must lie in [" + std::to_string(row.lower) +
-                              ", " + std::to_string(row.upper) + "]"});
+  std::vector<FieldError> errors = validate_fields(gains);
+  for_each_field<Gains>([&](const auto& row) {
+    if constexpr (requires { row.bounds; }) {
+      const double value = gains.*(row.member);
+      if (row.bounds.contains(value) && !(std::abs(value) <= kMaxGainMagnitude)) {
+        errors.push_back({std::string(row.key), value,
+                          fmt::format("{} must be at most {:g} {} (no gain is meant beyond that)",
+                                      row.key, kMaxGainMagnitude, row.unit)});
       }
     }
-  }
+  });
   return errors;
 }
 

@@ -89,7 +89,4 @@ struct ScenarioOverride {
 void override_controller(sim::Scenario& scenario, std::string_view type_name,
                          std::string_view origin = "--controller");
 
-/// The controller type names hydrosteer knows (the `type` values of [controller]).
-[[nodiscard]] std::vector<std::string_view> controller_type_names();
-
 }  // namespace hydrosteer::io
