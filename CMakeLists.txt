@@ -120,6 +120,7 @@ add_subdirectory(src/cvode)     # hydrosteer::cvode     + sim, SUNDIALS
 add_subdirectory(src/rt)        # hydrosteer::rt        + sim, threads (the real-time runtime)
                                 # hydrosteer::hil       + rt, libsodium (HIL link, plant server)
                                 # hydrosteer::comedi    + rt, comedilib (DAQ backend)
+                                # hydrosteer::panel     + rt, civetweb (browser panel)
 add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
 add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json;
                                 # the .mat plug-in libhydrosteer_matio.so links matio
@@ -132,7 +133,7 @@ add_library(hydrosteer INTERFACE)
 add_library(hydrosteer::hydrosteer ALIAS hydrosteer)
 target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control hydrosteer_sim
                                            hydrosteer_cvode hydrosteer_rt hydrosteer_hil
-                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_io
+                                           hydrosteer_comedi hydrosteer_panel hydrosteer_analysis hydrosteer_io
                                            hydrosteer_campaign hydrosteer_app)
 set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
 

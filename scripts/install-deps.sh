@@ -10,6 +10,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libfuzzer-14-dev
   libsodium-dev libcomedi-dev
+  libcivetweb-dev libjs-dygraphs  # the browser panel: HTTP + WebSocket server, the page's plots
+  chromium chromium-driver python3-selenium  # the panel's browser test (headless Chromium)
   libsqlite3-dev sqlite3
   python3-numpy python3-scipy python3-matplotlib python3-dev pybind11-dev
   cmark cmark-gfm

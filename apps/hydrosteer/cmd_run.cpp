@@ -81,6 +81,14 @@ void register_run(CLI::App& app) {
                   "comedi: the rig file (device, channels, ranges, calibration), e.g. "
                   "rigs/paper_pci1723.toml");
   cmd->add_option("--socket", r.socket, "Listen for `hydrosteer ctl` on this Unix-domain socket path");
+  cmd->add_option("--panel", r.panel,
+                  "Serve the live browser panel on HOST:PORT (127.0.0.1 only unless "
+                  "--panel-allow-remote; port 0: any free); prints its URL with the token");
+  cmd->add_flag("--panel-allow-remote", r.panel_allow_remote,
+                "Let --panel bind an address other than 127.0.0.1 (anyone reaching it with the "
+                "token can change gains and stop the loop)");
+  cmd->add_option("--panel-token-file", r.panel_token_file,
+                  "Where the panel's token is written, mode 0600 (default OUT/panel.token)");
   cmd->add_option("--fault", r.faults,
                   "Inject a fault: KIND[:key=value,...], e.g. "
                   "sensor_nan:channel=position,start_s=2,duration_s=0.1 (repeatable; kinds and "

@@ -7,7 +7,7 @@ hydrosteer_add_component(app
   simulate.cpp check.cpp check_gains.cpp tune.cpp reproduce.cpp campaign.cpp run.cpp
   plant_server.cpp)
 target_link_libraries(hydrosteer_app PUBLIC hydrosteer_campaign hydrosteer_io hydrosteer_analysis
-                                            hydrosteer_rt hydrosteer_hil hydrosteer_comedi
+                                            hydrosteer_rt hydrosteer_hil hydrosteer_comedi hydrosteer_panel
                       PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 
 # The Python scripts the pipelines run (python/*.py, e.g. reproduce's make_report.py) sit at one

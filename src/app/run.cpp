@@ -10,6 +10,7 @@
 
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/metrics.hpp"
+#include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/comedi_rig.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/gains_file.hpp"
@@ -20,6 +21,7 @@
 #include "hydrosteer/rt/hil_backend.hpp"
 #include "hydrosteer/rt/key_file.hpp"
 #include "hydrosteer/rt/log_convert.hpp"
+#include "hydrosteer/rt/panel.hpp"
 #include "hydrosteer/rt/sim_backend.hpp"
 #include "hydrosteer/version.hpp"
 
@@ -144,6 +146,42 @@ std::string log_header(const RunRequest& request, const io::RuntimeConfig& confi
   return header.dump();
 }
 
+/// The browser panel of the run (--panel), or none: what the page shows about the run (backend,
+/// controller, the valve's voltage limit, the starting gains, the faults it may inject).
+std::shared_ptr<rt::SessionObserver> make_panel(const RunRequest& request,
+                                                const io::RuntimeConfig& config,
+                                                const control::AnyController& controller,
+                                                std::int64_t last_tick) {
+  if (request.panel.empty()) return nullptr;
+  rt::PanelOptions options;
+  try {
+    options.address = rt::parse_panel_address(request.panel, request.panel_allow_remote);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError({"--panel"}, "", e.what());
+  }
+  options.token_file =
+      request.panel_token_file.empty() ? request.out_dir / "panel.token" : request.panel_token_file;
+  const sim::Scenario& scenario = config.scenario;
+  nlohmann::json faults = nlohmann::json::array();
+  for (const auto& f : config.faults) {
+    faults.push_back({{"name", f.name},
+                      {"kind", std::string(rt::fault_kind_name(f.kind))},
+                      {"start_s", f.start_s},
+                      {"duration_s", f.duration_s}});
+  }
+  options.description = {
+      {"backend", request.backend},
+      {"controller", std::string(control::type_name(controller))},
+      {"scenario", scenario.name},
+      {"period_s", scenario.simulation.control_period_s},
+      {"last_tick", last_tick},
+      {"max_control_voltage_V", scenario.plant.valve.max_control_voltage_V},
+      {"gains", nlohmann::json::parse(analysis::gains_json({scenario.controller})).dump(2)},
+      {"faults", faults}};
+  options.on_listening = request.on_started;
+  return std::make_shared<rt::PanelServer>(std::move(options));
+}
+
 RunContext prepare_run(const RunRequest& request) {
   io::RuntimeConfig config = load_config(request);
   const sim::Scenario& scenario = config.scenario;
@@ -191,6 +229,7 @@ RunContext prepare_run(const RunRequest& request) {
     return validate_gains(text, source, running_type, assembly);
   };
   s.on_warning = request.on_warning;
+  s.observer = make_panel(request, c, context.controller, last_tick);
   s.header_json = log_header(request, c, context.controller);
   s.on_started = [&request, line = run_started_text(r)] {
     if (request.on_started) request.on_started(line);

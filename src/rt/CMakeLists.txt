@@ -26,3 +26,14 @@ target_link_libraries(hydrosteer_hil PUBLIC hydrosteer_rt PRIVATE PkgConfig::SOD
 
 hydrosteer_add_component(comedi comedi_backend.cpp)
 target_link_libraries(hydrosteer_comedi PUBLIC hydrosteer_rt PRIVATE PkgConfig::COMEDI)
+
+#   hydrosteer::panel   the browser instrument panel of a running loop (rt/panel.hpp): civetweb
+#                       (HTTP + WebSocket, Debian libcivetweb-dev); the page's plots are
+#                       dygraphs (libjs-dygraphs), read from /usr/share/javascript at run time.
+# Debian 12's civetweb-config.cmake cannot be used (it names /usr/bin/civetweb, which no package
+# installs) and there is no civetweb.pc: the header and the library are found directly.
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
+find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
+hydrosteer_add_component(panel panel_server.cpp panel_page.cpp)
+target_include_directories(hydrosteer_panel SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(hydrosteer_panel PUBLIC hydrosteer_rt PRIVATE ${CIVETWEB_LIBRARY})

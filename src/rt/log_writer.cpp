@@ -70,6 +70,7 @@ std::size_t LogWriter::drain() {
   }
   while (records_.try_pop(record)) {
     write_frame(kRecordTag, &record, sizeof(record));
+    if (tap_ != nullptr && record.tick % tap_stride_ == 0) (void)tap_->try_push(record);
     wakeup_.add(record.wake_ns - record.due_ns);
     tet_.add(record.end_ns - record.wake_ns);
     controller_.add(record.controller_ns);
@@ -140,6 +141,12 @@ RunStatistics LogWriter::statistics() const {
 std::vector<LogEvent> LogWriter::events() const {
   std::lock_guard lock(mutex_);
   return event_list_;
+}
+
+std::vector<LogEvent> LogWriter::events_since(std::size_t first) const {
+  std::lock_guard lock(mutex_);
+  if (first >= event_list_.size()) return {};
+  return {event_list_.begin() + static_cast<std::ptrdiff_t>(first), event_list_.end()};
 }
 
 std::string LogWriter::error() const {

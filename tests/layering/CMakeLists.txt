@@ -3,7 +3,7 @@
 # src/rt holds three components (rt, hil, comedi): their source lists, as the build has them,
 # tell the check which rt/ files are the link's and the DAQ's.
 set(_sublayers)
-foreach(component IN ITEMS hil comedi)
+foreach(component IN ITEMS hil comedi panel)
   get_target_property(_sources hydrosteer_${component} SOURCES)
   list(JOIN _sources "," _joined)
   list(APPEND _sublayers --sublayer "rt/${component}=${_joined}")

@@ -2,7 +2,7 @@
 """Fails when a file includes a hydrosteer header from a layer above its own.
 
 Layer order (docs/architecture.md, "Layers"):
-    model < control < sim < {cvode, rt < {hil, comedi}} < analysis < io < campaign < app < apps
+    model < control < sim < {cvode, rt < {hil, comedi, panel}} < analysis < io < campaign < app < apps
 cvode (the CVODE reference integrator) and rt (the real-time runtime) both stand on sim and
 not on each other; hil (the HIL link, libsodium) and comedi (the DAQ backend, comedilib) stand
 on rt and not on each other; analysis uses cvode, not rt; io (formats and files; it loads rt's
@@ -35,12 +35,13 @@ ALLOWED = {
     "rt": {"model", "control", "sim", "rt"},
     "hil": {"model", "control", "sim", "rt", "hil"},
     "comedi": {"model", "control", "sim", "rt", "comedi"},
+    "panel": {"model", "control", "sim", "rt", "panel"},
     "analysis": {"model", "control", "sim", "cvode", "analysis"},
     "io": {"model", "control", "sim", "cvode", "rt", "analysis", "io"},
     "campaign": {"model", "control", "sim", "cvode", "rt", "analysis", "io", "campaign"},
-    "app": {"model", "control", "sim", "cvode", "rt", "hil", "comedi", "analysis", "io",
+    "app": {"model", "control", "sim", "cvode", "rt", "hil", "comedi", "panel", "analysis", "io",
             "campaign", "app"},
-    "apps": {"analysis", "io", "rt", "hil", "comedi", "campaign", "app"},
+    "apps": {"analysis", "io", "rt", "hil", "comedi", "panel", "campaign", "app"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]hydrosteer/([A-Za-z_]+)/([^">]+)[">]')
 SUFFIXES = {".hpp", ".h", ".cpp", ".cc", ".ipp"}

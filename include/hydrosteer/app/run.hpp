@@ -43,9 +43,16 @@ struct RunRequest {
   double hil_reply_window = 0.5;   ///< control periods a tick waits for the plant (lockstep)
   // comedi backend
   std::filesystem::path rig;       ///< rig file (channels, ranges, calibration)
+  // the browser panel (rt/panel.hpp; docs/realtime.md "The browser panel")
+  std::string panel;               ///< HOST:PORT to serve it on (port 0: any free); empty: none
+  bool panel_allow_remote = false; ///< allow a HOST other than 127.0.0.1
+  /// Where the panel's token goes (mode 0600, removed when the run ends); empty:
+  /// OUT/panel.token.
+  std::filesystem::path panel_token_file;
   /// SIGINT and SIGTERM stop the loop cleanly while it runs (rt::StopOnSignals).
   bool stop_on_signals = true;
-  /// Called once the loop runs (and the socket listens): backend, controller, period, ticks.
+  /// Called once the loop runs (and the socket listens): backend, controller, period, ticks;
+  /// before it, with --panel, once with the panel's "panel      http://...?token=..." line.
   std::function<void(const std::string&)> on_started = {};
   /// Each refused OS option (SCHED_FIFO, mlockall, ...), from the loop thread.
   std::function<void(const std::string&)> on_warning = {};

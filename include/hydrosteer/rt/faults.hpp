@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -136,7 +137,20 @@ class FaultInjector {
  public:
   /// Holds the schedule (throws std::invalid_argument for more than kMaxFaults entries).
   FaultInjector(H& hardware, std::vector<FaultSpec> faults, double period_s)
-      : hardware_(hardware), faults_(std::move(faults)), windows_(fault_windows(faults_, period_s)) {}
+      : hardware_(hardware), faults_(std::move(faults)), windows_(fault_windows(faults_, period_s)) {
+    for (const FaultWindow& w : windows_) {
+      lengths_.push_back(w.end_tick == kUntilTheEnd ? kUntilTheEnd : w.end_tick - w.first_tick);
+    }
+  }
+
+  /// On-demand injection (`ctl trigger-fault`, the panel): a new value of `trigger`
+  /// ((serial << 8) | index) restarts fault `index`'s window at the tick that reads it, for its
+  /// duration_s. A [faults] entry whose start_s lies beyond the run is thus injected only on
+  /// demand. Requests arriving within one tick coalesce into the last. Set before activate().
+  void watch_triggers(const std::atomic<std::uint64_t>& trigger) noexcept {
+    trigger_ = &trigger;
+    trigger_seen_ = trigger.load(std::memory_order_relaxed);
+  }
 
   /// Configures the backend, then refuses (std::invalid_argument) a fault that needs the
   /// backend when the backend cannot apply it.
@@ -228,7 +242,19 @@ class FaultInjector {
     return m.position_m;
   }
 
+  void take_trigger(std::int64_t tick) noexcept {
+    if (trigger_ == nullptr) return;
+    const std::uint64_t request = trigger_->load(std::memory_order_relaxed);
+    if (request == trigger_seen_) return;
+    trigger_seen_ = request;
+    const std::size_t index = static_cast<std::size_t>(request & 0xffu);
+    if (index >= windows_.size()) return;
+    windows_[index].first_tick = tick;
+    windows_[index].end_tick = lengths_[index] == kUntilTheEnd ? kUntilTheEnd : tick + lengths_[index];
+  }
+
   void update_active(std::int64_t tick) noexcept {
+    take_trigger(tick);
     std::uint32_t now = 0;
     for (std::size_t i = 0; i < windows_.size(); ++i) {
       if (tick >= windows_[i].first_tick && tick < windows_[i].end_tick) now |= 1u << i;
@@ -271,6 +297,10 @@ class FaultInjector {
   H& hardware_;
   std::vector<FaultSpec> faults_;
   std::vector<FaultWindow> windows_;
+  static constexpr std::int64_t kUntilTheEnd = std::numeric_limits<std::int64_t>::max();
+  std::vector<std::int64_t> lengths_;  ///< each window's length in ticks (or kUntilTheEnd)
+  const std::atomic<std::uint64_t>* trigger_ = nullptr;
+  std::uint64_t trigger_seen_ = 0;
   std::uint32_t active_ = 0;
   control::Measurement held_{};
   std::array<control::Measurement, kMaxFaults> onset_{};

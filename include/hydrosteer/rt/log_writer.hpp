@@ -63,6 +63,14 @@ class LogWriter {
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
 
+  /// Hands every `stride`-th record (tick % stride == 0) to `tap` as well, for a live view
+  /// (the browser panel): a full tap refuses the record and only the view misses it. Call
+  /// before start(); the tap's consumer is the viewer's thread.
+  void set_record_tap(SpscRing<LogRecord>& tap, std::int64_t stride) noexcept {
+    tap_ = &tap;
+    tap_stride_ = stride < 1 ? 1 : stride;
+  }
+
   /// Starts the writer thread.
   void start();
   /// Call after the producer has stopped: drains both rings, flushes and closes the file,
@@ -73,6 +81,8 @@ class LogWriter {
   [[nodiscard]] RunStatistics statistics() const;
   /// Every event written so far (copy).
   [[nodiscard]] std::vector<LogEvent> events() const;
+  /// The events written after the first `first` of them (copy): a viewer's increment.
+  [[nodiscard]] std::vector<LogEvent> events_since(std::size_t first) const;
   [[nodiscard]] std::string error() const;
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 
@@ -89,6 +99,8 @@ class LogWriter {
   std::vector<char> buffer_;
   std::thread thread_;
   std::atomic<bool> finishing_{false};
+  SpscRing<LogRecord>* tap_ = nullptr;
+  std::int64_t tap_stride_ = 1;
 
   mutable std::mutex mutex_;  // guards everything below (the writer is not real-time)
   LatencyHistogram wakeup_, jitter_, tet_, controller_;

@@ -70,6 +70,9 @@ struct LoopControl {
   std::atomic<bool> stop{false};  ///< set by a signal handler or `ctl stop`
   std::atomic<std::uint32_t> stop_reason{0};  ///< StopReason of the request
   std::atomic<std::uint32_t> clear_fault_requests{0};  ///< incremented by `ctl clear-fault`
+  /// `ctl trigger-fault` (and the panel's button): (serial << 8) | index of the [faults] entry
+  /// to start now; the fault injector reads it at the next tick (a new serial is a new request).
+  std::atomic<std::uint64_t> fault_trigger{0};
   GainMailbox<GainsRequest> gains;
   // Published by the loop for `ctl stats` (relaxed: monotonic counters, read for display).
   std::atomic<std::int64_t> ticks{0};

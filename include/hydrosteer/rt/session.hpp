@@ -13,8 +13,11 @@
 #include <chrono>
 #include <cstddef>
 #include <filesystem>
+#include <cmath>
 #include <functional>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -28,6 +31,7 @@
 #include "hydrosteer/rt/log_writer.hpp"
 #include "hydrosteer/rt/loop.hpp"
 #include "hydrosteer/rt/realtime_setup.hpp"
+#include "hydrosteer/rt/session_observer.hpp"
 #include "hydrosteer/rt/supervisor.hpp"
 
 namespace hydrosteer::rt {
@@ -50,6 +54,8 @@ struct SessionConfig {
   std::function<void(const std::string&)> on_warning;
   /// Called once the loop runs and the socket listens (e.g. to print "running").
   std::function<void()> on_started;
+  /// A non-real-time observer (the browser panel, rt/panel.hpp), or none.
+  std::shared_ptr<SessionObserver> observer;
 };
 
 struct SessionResult {
@@ -93,9 +99,10 @@ class ControlHandler {
           .dump();
     }
     if (command == "set-gains") return set_gains(request).dump();
+    if (command == "trigger-fault") return trigger_fault(request).dump();
     return json{{"ok", false},
                 {"message", "unknown command '" + command +
-                                "'; valid: stats, set-gains, clear-fault, stop"}}
+                                "'; valid: stats, set-gains, clear-fault, stop, trigger-fault"}}
         .dump();
   }
 
@@ -126,6 +133,33 @@ class ControlHandler {
             {"wakeup_latency_us", pct(s.wakeup_latency)},
             {"period_jitter_us", pct(s.period_jitter)},
             {"tet_us", pct(s.tet)}};
+  }
+
+  /// {"command": "trigger-fault", "fault": NAME}: starts the [faults] entry NAME now, for its
+  /// duration_s (FaultInjector::watch_triggers).
+  nlohmann::json trigger_fault(const nlohmann::json& request) {
+    const auto* name = request.contains("fault") ? request["fault"].get_ptr<const std::string*>()
+                                                 : nullptr;
+    std::string valid;
+    for (const auto& f : config_.faults) valid += (valid.empty() ? "" : ", ") + f.name;
+    if (config_.faults.empty()) {
+      return {{"ok", false},
+              {"message", "this run was started without faults: nothing to inject (start it "
+                          "with --fault KIND:...,start_s=S; a start beyond the run's end makes "
+                          "it on-demand only)"}};
+    }
+    for (std::size_t i = 0; i < config_.faults.size(); ++i) {
+      if (name == nullptr || config_.faults[i].name != *name) continue;
+      std::lock_guard lock(mutex_);
+      ++trigger_serial_;
+      control_.fault_trigger.store((trigger_serial_ << 8) | i, std::memory_order_relaxed);
+      return {{"ok", true},
+              {"message", "fault '" + *name + "' (" +
+                              std::string(fault_kind_name(config_.faults[i].kind)) +
+                              ") injected at the next tick"}};
+    }
+    return {{"ok", false},
+            {"message", "no fault named '" + (name ? *name : std::string()) + "'; valid: " + valid}};
   }
 
   nlohmann::json set_gains(const nlohmann::json& request) {
@@ -159,7 +193,16 @@ class ControlHandler {
   const SessionConfig& config_;
   mutable std::mutex mutex_;
   std::uint32_t sequence_ = 0;
+  std::uint64_t trigger_serial_ = 0;
   std::vector<GainChange> changes_;
+};
+
+/// Stops the observer on every way out of run_session.
+struct StopObserver {
+  SessionObserver* observer = nullptr;
+  ~StopObserver() {
+    if (observer != nullptr) observer->stop();
+  }
 };
 }  // namespace detail
 
@@ -171,6 +214,7 @@ SessionResult run_session(H& backend, C& controller, const sim::Reference& refer
   // Configure-time work first: a refused fault, a bad setting, an absent device or peer throws
   // here, before anything is created on disk.
   FaultInjector<H> hardware(backend, config.faults, config.loop.period_s);
+  hardware.watch_triggers(control.fault_trigger);
   hardware.configure();
   Supervisor supervisor(config.supervisor, config.plant, config.loop.period_s,
                         hardware.safe_voltage());
@@ -192,9 +236,24 @@ SessionResult run_session(H& backend, C& controller, const sim::Reference& refer
   if (!config.control_socket.empty()) {
     server.emplace(config.control_socket, [&handler](const std::string& line) { return handler(line); });
   }
+  std::optional<SpscRing<LogRecord>> scope;
+  std::int64_t scope_stride = 1;
+  if (config.observer) {
+    scope.emplace(kScopeTapRecords);
+    scope_stride = std::max<std::int64_t>(
+        1, std::llround(1.0 / (config.observer->scope_rate_Hz() * config.loop.period_s)));
+    writer.set_record_tap(*scope, scope_stride);
+  }
   SessionResult result;
   writer.start();
   if (server) server->start();
+  detail::StopObserver stop_observer;
+  if (config.observer) {
+    config.observer->start(SessionView{control, writer, *scope, scope_stride,
+                                       config.loop.period_s, config.loop.last_tick, config.faults,
+                                       [&handler](const std::string& line) { return handler(line); }});
+    stop_observer.observer = config.observer.get();
+  }
   if (config.on_started) config.on_started();
   std::thread loop_thread([&] {
     result.realtime = apply_realtime_options(config.realtime);
@@ -225,6 +284,7 @@ SessionResult run_session(H& backend, C& controller, const sim::Reference& refer
     log_applied(result.loop.last_tick);
   }
   if (server) server->stop();
+  if (config.observer) config.observer->stop();
   result.log_ok = writer.finish();
   result.log_error = writer.error();
   result.stats = writer.statistics();
