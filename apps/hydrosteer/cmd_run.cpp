@@ -87,6 +87,8 @@ void register_run(CLI::App& app) {
   cmd->add_flag("--panel-allow-remote", r.panel_allow_remote,
                 "Let --panel bind an address other than 127.0.0.1 (anyone reaching it with the "
                 "token can change gains and stop the loop)");
+  cmd->add_option("--panel-wait", r.panel_wait_s,
+                  "Wait up to this many s for a browser to open the panel before the loop starts");
   cmd->add_option("--panel-token-file", r.panel_token_file,
                   "Where the panel's token is written, mode 0600 (default OUT/panel.token)");
   cmd->add_option("--fault", r.faults,

@@ -159,6 +159,10 @@ std::shared_ptr<rt::SessionObserver> make_panel(const RunRequest& request,
   } catch (const std::invalid_argument& e) {
     throw io::InputError({"--panel"}, "", e.what());
   }
+  if (!(request.panel_wait_s >= 0.0 && request.panel_wait_s <= 3600.0)) {
+    throw io::InputError({"--panel-wait"}, "", "must lie in [0, 3600] s");
+  }
+  options.wait_for_client_s = request.panel_wait_s;
   options.token_file =
       request.panel_token_file.empty() ? request.out_dir / "panel.token" : request.panel_token_file;
   const sim::Scenario& scenario = config.scenario;

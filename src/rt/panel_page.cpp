@@ -35,7 +35,7 @@ button { margin: 2px 4px 2px 0; }
 <body>
 <h1>hydrosteer panel &mdash; <span id="run-title"></span> &mdash; <span id="run-state">connecting</span></h1>
 <div id="layout"><div>
- <div class="box"><h2>Scope (last 10 s) &mdash; t = <span id="scope-t">0</span> s, <span id="samples">0</span> samples, <span id="updates">0</span> updates
+ <div class="box"><h2>Scope (last 10 s) &mdash; t = <span id="scope-t">0</span> s, <span id="samples">0</span> samples, <span id="updates">0</span> updates, <span id="draws">0</span> redraws
   <button id="pause">pause</button><button id="follow">follow (reset zoom)</button>
   <span style="font-size:11px">drag to zoom, double-click to reset</span></h2>
   <div id="plot-position" class="plot"></div><div id="legend-position" class="legend"></div>
@@ -67,9 +67,9 @@ button { margin: 2px 4px 2px 0; }
 <script>
 "use strict";
 const TOKEN = "{{TOKEN}}";
-const WINDOW_S = 10, KEEP_S = 30;
+const WINDOW_S = 10, KEEP_S = 10;
 const rows = [];          // [tick, t, r, y, e, u_cmd, u_written, u_applied, p1, p2, pL] (SI)
-let description = {}, paused = false, following = true, graphs = null, lastTick = -1, updates = 0;
+let description = {}, paused = false, following = true, graphs = null, lastTick = -1, updates = 0, draws = 0, drawPending = false;
 const pendingGains = {};  // sequence -> text sent, until the loop's event names its tick
 const earlyOutcomes = {}; // sequence -> the loop's event, when it came before the POST's answer
 const $ = (id) => document.getElementById(id);
@@ -110,8 +110,17 @@ function makeGraphs() {
   };
 }
 
+// Messages only store data; the plots are redrawn once per animation frame at most, so a
+// slow redraw never makes the page fall behind the stream.
 function redraw() {
+  if (drawPending) return;
+  drawPending = true;
+  requestAnimationFrame(() => { drawPending = false; draw(); });
+}
+
+function draw() {
   if (!graphs || paused || rows.length === 0) return;
+  $("draws").textContent = ++draws;
   const pos = [], volt = [], pres = [];
   for (const r of rows) {
     pos.push([r[1], r[2] * 1e3, r[3] * 1e3, r[4] * 1e6]);

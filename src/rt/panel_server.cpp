@@ -31,9 +31,9 @@ constexpr const char* kDygraphsDir = "/usr/share/javascript/dygraphs";  // Debia
 constexpr std::size_t kTokenBytes = 32;
 constexpr long long kMaxPostBytes = 64 * 1024;      ///< a gains file is a few hundred bytes
 constexpr std::size_t kMaxClientMessageBytes = 1024;  ///< the page only sends {"type":"ping"}
-constexpr std::size_t kMaxEventsPerMessage = 200;   ///< an overrun storm cannot flood a client
 constexpr std::size_t kHelloEvents = 1000;          ///< the history a new client gets
 constexpr int kHttpWorkersBeyondClients = 4;        ///< worker threads for plain requests
+constexpr int kMaxCatchUpPushes = 5;  ///< pushes the thread may send back to back after a delay
 
 std::string hex_token() {
   unsigned char bytes[kTokenBytes];
@@ -171,6 +171,7 @@ struct PanelServer::State {
     bool greeted = false;
   };
   std::mutex clients_mutex;
+  std::condition_variable client_arrived;
   std::vector<Client> clients;
   int reserved = 0;  ///< accepted at connect, counted until closed
 
@@ -309,15 +310,35 @@ struct PanelServer::State {
       const double newest = history.back()[1].get<double>();
       while (history.front()[1].get<double>() < newest - owner.options_.history_s) history.pop_front();
     }
+    // Every event, except that the overruns of one push become one line (a loaded host can
+    // overrun thousands of times; the count is in the statistics): a latch or a gain change
+    // is never crowded out.
     nlohmann::json new_events = nlohmann::json::array();
-    for (const LogEvent& e : view.writer.events_since(events_seen)) {
-      ++events_seen;
-      const std::string text = event_text(e);
-      if (text.empty()) continue;
-      nlohmann::json row{{"tick", e.tick}, {"kind", event_kind(e.kind)}, {"code", e.code}, {"text", text}};
-      if (new_events.size() < kMaxEventsPerMessage) new_events.push_back(row);
+    std::int64_t overruns = 0, first_overrun = -1, last_overrun = -1;
+    const auto add = [&](nlohmann::json row) {
+      new_events.push_back(row);
       events.push_back(std::move(row));
       if (events.size() > kHelloEvents) events.erase(events.begin());
+    };
+    for (const LogEvent& e : view.writer.events_since(events_seen)) {
+      ++events_seen;
+      if (e.kind == EventKind::kOverrun) {
+        if (overruns++ == 0) first_overrun = e.tick;
+        last_overrun = e.tick;
+        continue;
+      }
+      const std::string text = event_text(e);
+      if (text.empty()) continue;
+      add({{"tick", e.tick}, {"kind", event_kind(e.kind)}, {"code", e.code}, {"text", text}});
+    }
+    if (overruns > 0) {
+      add({{"tick", first_overrun},
+           {"kind", "overrun"},
+           {"code", 0},
+           {"text", overruns == 1 ? std::string("overrun")
+                                  : std::to_string(overruns) + " overruns, ticks " +
+                                        std::to_string(first_overrun) + ".." +
+                                        std::to_string(last_overrun)}});
     }
     const nlohmann::json stats = statistics();
     std::string update;
@@ -357,9 +378,12 @@ struct PanelServer::State {
       lock.unlock();
       push_once();
       lock.lock();
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(interval);
+      const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(interval);
+      next += step;
+      // An absolute schedule keeps the rate through short delays; after a long one (more than
+      // kMaxCatchUpPushes behind) it starts afresh rather than burst.
       const auto now = std::chrono::steady_clock::now();
-      if (next < now) next = now;  // a delayed thread does not burst to catch up
+      if (now - next > kMaxCatchUpPushes * step) next = now;
       wake.wait_until(lock, next, [this] { return stopping; });
     }
     lock.unlock();
@@ -474,8 +498,11 @@ struct PanelServer::State {
     return 0;
   }
   void ws_ready(mg_connection* conn) {
-    std::lock_guard lock(clients_mutex);
-    clients.push_back({conn, false});
+    {
+      std::lock_guard lock(clients_mutex);
+      clients.push_back({conn, false});
+    }
+    client_arrived.notify_all();
   }
   int ws_data(int bits, const char* data, std::size_t size) {
     const int opcode = bits & 0x0f;
@@ -511,6 +538,9 @@ PanelServer::PanelServer(PanelOptions options) : options_(std::move(options)) {
   }
   if (!(options_.scope_rate_Hz >= 1.0 && options_.scope_rate_Hz <= 2000.0)) {
     throw std::invalid_argument("panel: scope_rate_Hz must lie in [1, 2000]");
+  }
+  if (!(options_.wait_for_client_s >= 0.0 && options_.wait_for_client_s <= 3600.0)) {
+    throw std::invalid_argument("panel: --panel-wait must lie in [0, 3600] s");
   }
   if (!(options_.history_s > 0.0 && options_.history_s <= 60.0)) {
     throw std::invalid_argument("panel: history_s must lie in (0, 60]");
@@ -596,6 +626,11 @@ void PanelServer::start(const SessionView& view) {
                           (options_.token_file.empty()
                                ? std::string()
                                : " (token also in " + options_.token_file.string() + ", mode 0600)"));
+  }
+  if (options_.wait_for_client_s > 0.0) {
+    std::unique_lock lock(s->clients_mutex);
+    (void)s->client_arrived.wait_for(lock, std::chrono::duration<double>(options_.wait_for_client_s),
+                                     [s] { return !s->clients.empty(); });
   }
 }
 

@@ -33,6 +33,13 @@ if(TARGET hydrosteer_cli)
   # Exit 2, nothing created.
   add_test(NAME cli.run_options_are_checked_by_the_runtime_table
            COMMAND sh -c "rm -rf '${out}/opts'; for a in '--fifo-priority 100' '--cpu 5000' '--overrun-policy bogus' '--duration 0.0015'; do '${cli}' run $a --out '${out}/opts' 2>'${out}.opts.err'; code=$?; cat '${out}.opts.err'; test $code -eq 2 || exit 1; test ! -e '${out}/opts' || exit 1; done; '${cli}' run --fifo-priority 100 2>&1 | grep -q '^error: --fifo-priority: runtime.fifo_priority: 100 is out of range: must be an integer in \\[0, 99\\]' && '${cli}' run --cpu 5000 2>&1 | grep -q 'runtime.cpu: 5000 is out of range: must be an integer in \\[-1, 1023\\]' && '${cli}' run --overrun-policy bogus 2>&1 | grep -q \"runtime.overrun_policy: 'bogus' is not a valid choice; valid: continue, skip, stop_safely\" && '${cli}' run --duration 0.0015 --set simulation.control_period_s=0.001 2>&1 | grep -q '^error: --duration: 0.0015 s is not a whole number of control periods'")
+  # The panel in headless Chromium (Selenium): scope, gains, fault, clear, stop, token; its
+  # screenshot is the artefact panel_browser/panel_screenshot.png. Exit 77: Chromium absent.
+  add_test(NAME panel.browser_drives_a_running_loop
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/panel_browser_test.py ${cli}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/panel_browser)
+  set_tests_properties(panel.browser_drives_a_running_loop PROPERTIES TIMEOUT 400
+                       SKIP_RETURN_CODE 77)
   add_test(NAME cli.ctl_talks_to_a_running_loop
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ctl_cli_test.sh ${cli} ${out}/ctl)
 # The lockstep HIL run through the command line equals `simulate` bit for bit (plant-server on

@@ -402,9 +402,9 @@ TEST(PanelServer, TheWebSocketStreamsTheScopeAtTwentyUpdatesASecondOrMore) {
   }
   const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GE(updates / elapsed_s, 20.0) << updates << " updates in " << elapsed_s << " s";
-  // 200 samples a second of a 1 kHz loop: every 5th tick.
+  // 100 samples a second of a 1 kHz loop: every 10th tick.
   EXPECT_GT(last_tick - first_tick, 1000);
-  EXPECT_GT(samples, 200u);
+  EXPECT_GT(samples, 150u);
   ::close(ws.fd);
 }
 

@@ -46,6 +46,7 @@ struct RunRequest {
   // the browser panel (rt/panel.hpp; docs/realtime.md "The browser panel")
   std::string panel;               ///< HOST:PORT to serve it on (port 0: any free); empty: none
   bool panel_allow_remote = false; ///< allow a HOST other than 127.0.0.1
+  double panel_wait_s = 0.0;       ///< wait up to this long for a browser before the loop starts
   /// Where the panel's token goes (mode 0600, removed when the run ends); empty:
   /// OUT/panel.token.
   std::filesystem::path panel_token_file;

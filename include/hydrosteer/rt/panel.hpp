@@ -57,9 +57,16 @@ struct PanelOptions {
   /// the token is only printed.
   std::filesystem::path token_file;
   int max_clients = 4;             ///< WebSocket clients at once
-  double push_rate_Hz = 25.0;      ///< updates a second to each client (>= 20: the scope)
-  double scope_rate_Hz = 200.0;    ///< samples a second in the scope
+  /// Updates a second to each client: 30, so that a host that delays the push thread now and
+  /// then still delivers the scope's 20 a second.
+  double push_rate_Hz = 30.0;
+  /// Samples a second in the scope: 1000 points in its 10 s, about one per pixel of the plot,
+  /// which a browser redraws 25 times a second on a loaded 2-core host.
+  double scope_rate_Hz = 100.0;
   double history_s = 10.0;         ///< the scope's window (a new client gets this much)
+  /// Before the loop starts, wait this long for a browser to connect (0: not at all), so the
+  /// page sees the run from its first tick (`--panel-wait`).
+  double wait_for_client_s = 0.0;
   /// What the page shows about the run: backend, controller, limits, the starting gains, ...
   nlohmann::json description = nlohmann::json::object();
   /// Called once it listens with "panel      http://HOST:PORT/?token=... (token in FILE)".
