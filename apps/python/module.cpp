@@ -537,7 +537,9 @@ PYBIND11_MODULE(_hydrosteer, m) {
          const std::string& backend, double duration_s, const std::vector<std::string>& faults,
          const std::string& overrun_policy, const std::string& connect,
          const std::filesystem::path& key, const std::string& hil_mode,
-         const std::filesystem::path& rig, const std::filesystem::path& socket, bool mat73) {
+         const std::filesystem::path& rig, const std::filesystem::path& socket, bool mat73,
+         const std::string& panel, bool panel_allow_remote, double panel_wait_s,
+         const std::filesystem::path& panel_token_file) {
         app::RunRequest request;
         request.config = config;
         request.overrides = overrides_of(overrides);
@@ -553,6 +555,14 @@ PYBIND11_MODULE(_hydrosteer, m) {
         request.rig = rig;
         request.socket = socket;
         request.mat_version = mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
+        request.panel = panel;
+        request.panel_allow_remote = panel_allow_remote;
+        request.panel_wait_s = panel_wait_s;
+        request.panel_token_file = panel_token_file;
+        std::string panel_line;
+        request.on_started = [&panel_line](const std::string& line) {
+          if (line.rfind("panel", 0) == 0) panel_line = line;
+        };
         const app::RunResult r = without_gil([&] { return app::run_realtime(request); });
         const rt::SessionResult& session = r.session;
         py::dict d;
@@ -568,10 +578,12 @@ PYBIND11_MODULE(_hydrosteer, m) {
         d["stop_time_s"] = r.stop_time_s;
         d["files"] = path_strings(r.files);
         d["text"] = r.outputs_written ? app::run_text(r) : std::string();
+        d["panel"] = panel_line;  // "panel      http://...?token=...", or ""
         return d;
       },
       py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("controller"),
       py::arg("backend"), py::arg("duration_s"), py::arg("faults"), py::arg("overrun_policy"),
       py::arg("connect"), py::arg("key"), py::arg("hil_mode"), py::arg("rig"), py::arg("socket"),
-      py::arg("mat73"));
+      py::arg("mat73"), py::arg("panel"), py::arg("panel_allow_remote"), py::arg("panel_wait_s"),
+      py::arg("panel_token_file"));
 }

@@ -95,6 +95,19 @@ class RunRealtimeTest(unittest.TestCase):
             self.assertIn("chanel", str(raised.exception))
             self.assertFalse(out.exists())
 
+    def test_the_panel_option_serves_the_run_and_its_token_dies_with_it(self):
+        with scratch() as tmp:
+            out = pathlib.Path(tmp) / "panel"
+            result = hydrosteer.run_realtime(RUN_1S, out=out, panel="127.0.0.1:0")
+            self.assertEqual(result["exit_code"], hydrosteer.EXIT_CODES["ok"], result)
+            self.assertRegex(result["panel"], r"^panel +http://127\.0\.0\.1:\d+/\?token=[0-9a-f]{64} ")
+            self.assertFalse((out / "panel.token").exists())  # removed when the run ended
+            with self.assertRaises(hydrosteer.InputError) as raised:
+                hydrosteer.run_realtime(RUN_1S, out=pathlib.Path(tmp) / "remote",
+                                        panel="0.0.0.0:0")
+            self.assertIn("--panel-allow-remote", str(raised.exception))
+            self.assertFalse((pathlib.Path(tmp) / "remote").exists())
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -318,15 +318,21 @@ def campaign_report(directory, out=None, thresholds=None, worst=10, svg=False,
 
 def run_realtime(config=None, out="out/run", controller=None, backend="sim", duration_s=None,
                  overrides=None, faults=(), overrun_policy=None, connect=None, key=None,
-                 hil_mode="free", rig=None, socket=None, mat73=False):
+                 hil_mode="free", rig=None, socket=None, mat73=False, panel=None,
+                 panel_allow_remote=False, panel_wait_s=0.0, panel_token_file=None):
     """`hydrosteer run`: the scenario's controller (None: "nominal") in the fixed-rate
     real-time loop against a backend (sim, hil, comedi), supervised and logged; writes
     out/trace.csv, trace.mat, summary.json (as simulate), rt_stats.json, rt_trace.csv and
     rt_log.bin. duration_s None: the scenario's; 0: until stopped (SIGINT stops the loop cleanly
     while it runs). faults: `--fault` texts ("sensor_nan:channel=position,start_s=2"). Returns
-    {"exit_code", "ticks_run", "overruns", "records_lost", "stop_reason", "files", "text", ...}."""
+    {"exit_code", "ticks_run", "overruns", "records_lost", "stop_reason", "files", "text", ...}.
+    panel: "127.0.0.1:PORT" serves the live browser panel while it runs (`--panel`; its token
+    goes to panel_token_file, default out/panel.token, mode 0600, while the run lasts);
+    panel_wait_s: wait that long for a browser before the loop starts."""
     return _core.run_realtime(_path(config), _assignments(overrides), os.fspath(out),
                               controller or "", backend,
                               -1.0 if duration_s is None else float(duration_s), list(faults),
                               overrun_policy or "", connect or "", _path(key), hil_mode,
-                              _path(rig), _path(socket), mat73)
+                              _path(rig), _path(socket), mat73, panel or "",
+                              bool(panel_allow_remote), float(panel_wait_s),
+                              _path(panel_token_file))
