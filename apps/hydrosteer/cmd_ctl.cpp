@@ -15,6 +15,7 @@ namespace {
 struct CtlOptions {
   std::string socket;
   std::string gains_file;
+  std::string fault;
 };
 
 ExitCode send(const std::string& socket, const nlohmann::json& request) {
@@ -47,7 +48,8 @@ ExitCode send(const std::string& socket, const nlohmann::json& request) {
 void register_ctl(CLI::App& app) {
   auto options = std::make_shared<CtlOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "ctl", "Control a running `hydrosteer run --socket PATH`: set-gains, stats, clear-fault, stop");
+      "ctl", "Control a running `hydrosteer run --socket PATH`: set-gains, stats, clear-fault, "
+             "trigger-fault, stop");
   cmd->add_option("--socket", options->socket, "The run's control socket")->required();
   cmd->require_subcommand(1);
   CLI::App* set_gains = cmd->add_subcommand(
@@ -74,6 +76,14 @@ void register_ctl(CLI::App& app) {
   });
   cmd->add_subcommand("clear-fault", "Clear the supervisor's latched fault")->callback([options] {
     finish(send(options->socket, {{"command", "clear-fault"}}));
+  });
+  CLI::App* trigger = cmd->add_subcommand(
+      "trigger-fault",
+      "Inject now, for its duration_s, a fault the run was started with (--fault or [faults]; "
+      "a start_s beyond the run's end makes it on-demand only)");
+  trigger->add_option("NAME", options->fault, "The fault's name (cli_1, ... for --fault)")->required();
+  trigger->callback([options] {
+    finish(send(options->socket, {{"command", "trigger-fault"}, {"fault", options->fault}}));
   });
   cmd->add_subcommand("stop", "Stop the loop cleanly (valve safe, log finished)")->callback([options] {
     finish(send(options->socket, {{"command", "stop"}}));
