@@ -506,12 +506,13 @@ TEST(PanelServer, MalformedFramesAndAConnectionStormLeaveTheLoopAndItsLogIntact)
 }
 
 TEST(PanelFaultTrigger, AnOnDemandFaultStartsAtTheTickThatReadsItAndAllocatesNothing) {
-  const sim::Scenario scenario = testing::nominal_scenario(0.3);
+  const sim::Scenario scenario = testing::nominal_scenario(0.4);
   const double period = scenario.simulation.control_period_s;
   SimBackend backend(testing::make_simulator(scenario));
-  // Scheduled far beyond the run: only the trigger starts it (for its 20 ms).
+  // Scheduled far beyond the run: only the trigger starts it (for its 50 ms, longer than the
+  // supervisor's ride-through of bad samples: it latches, and the count covers that too).
   FaultInjector<SimBackend> hardware(
-      backend, {{"nan", SensorNanFault{SensorChannel::kPosition}, 1.0e6, 0.02}}, period);
+      backend, {{"nan", SensorNanFault{SensorChannel::kPosition}, 1.0e6, 0.05}}, period);
   LoopControl control;
   hardware.watch_triggers(control.fault_trigger);
   hardware.configure();
@@ -523,15 +524,16 @@ TEST(PanelFaultTrigger, AnOnDemandFaultStartsAtTheTickThatReadsItAndAllocatesNot
   SpscRing<LogRecord> records(1024);
   SpscRing<LogEvent> events(64);
   std::thread trigger([&] {
-    while (control.ticks.load() < 100) std::this_thread::sleep_for(1ms);
+    while (control.ticks.load() < 100) std::this_thread::sleep_for(1ms);  // ends by tick 250
     control.fault_trigger.store((1u << 8) | 0u);
   });
+  const sim::Reference reference = testing::make_reference(scenario);  // allocates: before
   LoopResult result;
   std::size_t allocations = 0;
   {
     hydrosteer::testing::AllocationScope scope;
-    result = run_loop(hardware, controller, testing::make_reference(scenario), supervisor,
-                      LogSink{records, events}, control, {period, 300, OverrunPolicy::kContinue});
+    result = run_loop(hardware, controller, reference, supervisor,
+                      LogSink{records, events}, control, {period, 400, OverrunPolicy::kContinue});
     allocations = scope.allocations();
   }
   trigger.join();
@@ -546,7 +548,8 @@ TEST(PanelFaultTrigger, AnOnDemandFaultStartsAtTheTickThatReadsItAndAllocatesNot
     }
   }
   ASSERT_GE(first, 100);
-  EXPECT_EQ(last - first + 1, 20);  // 20 ms at 1 kHz
+  ASSERT_LT(first, 350) << "the trigger thread came too late to see the whole window";
+  EXPECT_EQ(last - first + 1, 50);  // 50 ms at 1 kHz
   EXPECT_EQ(result.supervisor_state, SupervisorState::kSafe);  // the NaN latched
 }
 
