@@ -46,6 +46,14 @@ void register_plant_server(CLI::App& app) {
                   "End a session after this many seconds without a command")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--panel", r.panel,
+                  "Serve the plant side's browser panel on HOST:PORT (the plant's state and the "
+                  "link; no actions; 127.0.0.1 only unless --panel-allow-remote; port 0: any "
+                  "free); prints its URL with the token");
+  cmd->add_flag("--panel-allow-remote", r.panel_allow_remote,
+                "Let --panel bind an address other than 127.0.0.1");
+  cmd->add_option("--panel-token-file", r.panel_token_file,
+                  "Where the panel's token is written, mode 0600 (default plant_panel.token)");
   cmd->add_option("--drop-packets", o->drop_packets,
                   "Fault: drop the measurements of COUNT ticks from tick START")
       ->expected(2)
@@ -77,6 +85,9 @@ void register_plant_server(CLI::App& app) {
                                "listening     {} (lockstep or free, as the controller asks)\n",
                                scenario, period_s, periods, endpoint)
                 << std::flush;
+    };
+    request.on_panel_listening = [](const std::string& line) {
+      std::cout << line << "\n" << std::flush;
     };
     const app::PlantServerResult result = call_pipeline([&] { return app::serve_plant(request); });
     const rt::PlantServerStats& s = result.stats;

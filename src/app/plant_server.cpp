@@ -1,6 +1,7 @@
 #include "hydrosteer/app/plant_server.hpp"
 
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -8,6 +9,7 @@
 #include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/rt/key_file.hpp"
+#include "hydrosteer/rt/panel.hpp"
 
 namespace hydrosteer::app {
 
@@ -45,6 +47,27 @@ PlantServerResult serve_plant(const PlantServerRequest& request) {
       const std::filesystem::path temporary = request.port_file.string() + ".tmp";
       std::ofstream(temporary) << bound.port() << "\n";
       std::filesystem::rename(temporary, request.port_file);
+    }
+    // The panel is declared after the server, so it stops before the feed it reads goes.
+    std::optional<rt::PanelServer> panel;
+    if (!request.panel.empty()) {
+      rt::PanelOptions panel_options;
+      try {
+        panel_options.address = rt::parse_panel_address(request.panel, request.panel_allow_remote);
+      } catch (const std::invalid_argument& e) {
+        throw io::InputError({"--panel"}, "", e.what());
+      }
+      panel_options.token_file =
+          request.panel_token_file.empty() ? "plant_panel.token" : request.panel_token_file;
+      panel_options.description = {{"side", "plant"},
+                                   {"scenario", scenario.name},
+                                   {"period_s", scenario.simulation.control_period_s},
+                                   {"periods", simulator.period_count()},
+                                   {"listen", bound.describe()},
+                                   {"max_control_voltage_V", scenario.plant.valve.max_control_voltage_V}};
+      panel_options.on_listening = request.on_panel_listening;
+      panel.emplace(std::move(panel_options));
+      panel->start(server.feed());
     }
     const std::atomic<bool> never{false};
     server.serve(request.stop != nullptr ? *request.stop : never);

@@ -1,4 +1,5 @@
-// The browser panel's page (rt/panel.hpp): one HTML file with its script, served by the panel
+// The browser panel's page (rt/panel.hpp): one HTML file with its script, for both sides (the
+// hello's description.side: "plant" for `plant-server --panel`, else the controller's run), served by the panel
 // with the session's token put in for {{TOKEN}}. The plots are dygraphs (Debian
 // libjs-dygraphs), which the panel serves from the installed files: nothing comes from the
 // internet. The page changes nothing by itself: every action is a POST the loop's control
@@ -43,7 +44,11 @@ button { margin: 2px 4px 2px 0; }
   <div id="plot-pressure" class="plot"></div><div id="legend-pressure" class="legend"></div>
  </div>
 </div><div>
- <div class="box"><h2>Supervisor</h2>
+ <div class="box" id="plant-box" style="display:none"><h2>Plant (true state at the tick it stands at)</h2>
+  <table id="plant"></table>
+  <p style="font-size:11px">The plant side's panel has no actions: it shows the plant and the link.
+  plant-server stops on SIGINT / SIGTERM or after --max-sessions sessions.</p></div>
+ <div class="box" id="sv-box"><h2>Supervisor</h2>
   state <span id="sv-state">?</span> <span id="sv-reason"></span> <span id="sv-tick"></span><br>
   <button id="clear-fault">clear fault</button> <button id="stop">stop the run</button>
   <span id="action-status"></span>
@@ -52,12 +57,12 @@ button { margin: 2px 4px 2px 0; }
   <h2>Events (faults, gains, overruns) with their ticks</h2><div id="events"></div>
  </div>
  <div class="box" id="link-box" style="display:none"><h2>HIL link</h2><table id="link"></table></div>
- <div class="box"><h2>Loop statistics</h2>
+ <div class="box" id="stats-box"><h2>Loop statistics</h2>
   <table><tr><td>ticks</td><td id="ticks">0</td><td>overruns</td><td id="overruns">0</td></tr>
   <tr><td>records lost</td><td id="records-lost">0</td><td>dropped samples</td><td id="dropped">0</td></tr></table>
   <table id="latency"><tr><th>&micro;s</th><th>p50</th><th>p99</th><th>p99.9</th><th>max</th></tr></table>
  </div>
- <div class="box"><h2>Gains of the running controller (<span id="controller"></span>)</h2>
+ <div class="box" id="gains-box"><h2>Gains of the running controller (<span id="controller"></span>)</h2>
   running (as the loop accepted them):<pre id="gains-running" style="font-size:11px;max-height:90px;overflow:auto"></pre>
   <textarea id="gain-text" spellcheck="false"></textarea><br>
   <button id="gain-apply">apply (ctl set-gains)</button> <span id="gain-status"></span>
@@ -69,7 +74,7 @@ button { margin: 2px 4px 2px 0; }
 const TOKEN = "{{TOKEN}}";
 const WINDOW_S = 10, KEEP_S = 10;
 const rows = [];          // [tick, t, r, y, e, u_cmd, u_written, u_applied, p1, p2, pL] (SI)
-let description = {}, paused = false, following = true, graphs = null, lastTick = -1, updates = 0, draws = 0, drawPending = false;
+let description = {}, plantSide = false, paused = false, following = true, graphs = null, lastTick = -1, updates = 0, draws = 0, drawPending = false;
 const pendingGains = {};  // sequence -> text sent, until the loop's event names its tick
 const earlyOutcomes = {}; // sequence -> the loop's event, when it came before the POST's answer
 const $ = (id) => document.getElementById(id);
@@ -86,6 +91,22 @@ function makeGraphs() {
     xlabel: "t [s]", labelsSeparateLines: false, legend: "always",
     zoomCallback: (lo, hi) => { following = false; } };
   const limit = description.max_control_voltage_V;
+  if (plantSide) {  // rows [tick, t, x, v, u_applied, p1, p2, pL, F_load] (SI)
+    graphs = {
+      position: new Dygraph($("plot-position"), [[0, null, null]], Object.assign({}, common, {
+        labels: ["t", "position [mm]", "velocity [mm/s]"], ylabel: "position [mm]",
+        y2label: "velocity [mm/s]", labelsDiv: $("legend-position"),
+        series: { "velocity [mm/s]": { axis: "y2" } }, colors: ["#06c", "#c60"] })),
+      voltage: new Dygraph($("plot-voltage"), [[0, null, null]], Object.assign({}, common, {
+        labels: ["t", "applied [V]", "load force [kN]"], ylabel: "applied valve voltage [V]",
+        y2label: "load force [kN]", labelsDiv: $("legend-voltage"),
+        series: { "load force [kN]": { axis: "y2" } }, colors: ["#00c", "#555"] })),
+      pressure: new Dygraph($("plot-pressure"), [[0, null, null, null]], Object.assign({}, common, {
+        labels: ["t", "p1 [MPa]", "p2 [MPa]", "load p1-p2 [MPa]"], ylabel: "pressure [MPa]",
+        labelsDiv: $("legend-pressure"), colors: ["#a0a", "#0aa", "#333"] })),
+    };
+    return;
+  }
   graphs = {
     position: new Dygraph($("plot-position"), [[0, null, null, null]], Object.assign({}, common, {
       labels: ["t", "reference [mm]", "position [mm]", "error [\u00b5m]"], ylabel: "position [mm]",
@@ -123,6 +144,11 @@ function draw() {
   $("draws").textContent = ++draws;
   const pos = [], volt = [], pres = [];
   for (const r of rows) {
+    if (plantSide) {
+      pos.push([r[1], r[2] * 1e3, r[3] * 1e3]); volt.push([r[1], r[4], r[8] * 1e-3]);
+      pres.push([r[1], r[5] * 1e-6, r[6] * 1e-6, r[7] * 1e-6]);
+      continue;
+    }
     pos.push([r[1], r[2] * 1e3, r[3] * 1e3, r[4] * 1e6]);
     volt.push([r[1], r[5], r[6], r[7]]);
     pres.push([r[1], r[8] * 1e-6, r[9] * 1e-6, r[10] * 1e-6]);
@@ -173,7 +199,22 @@ function gainOutcome(e) {
   delete pendingGains[e.code];
 }
 
+function showTable(table, entries) {
+  table.innerHTML = "";
+  for (const [k, v] of entries) {
+    const row = table.insertRow(); row.insertCell().textContent = k.replace(/_/g, " ");
+    row.insertCell().textContent = v === null ? "-" : (typeof v === "number" && !Number.isInteger(v) ? v.toPrecision(6) : v);
+  }
+}
+
 function showStats(s) {
+  if (plantSide) {
+    showTable($("plant"), Object.entries(s.plant));
+    showTable($("link"), [["session", s.session.state], ["peer", s.session.peer || "-"],
+      ["sessions", s.session.sessions], ["tick", s.ticks + " of " + s.session.period_count]]
+      .concat(Object.entries(s.link)));
+    return;
+  }
   $("ticks").textContent = s.ticks; $("overruns").textContent = s.overruns;
   $("records-lost").textContent = s.records_lost; $("dropped").textContent = s.dropped_samples;
   const sv = s.supervisor, state = $("sv-state");
@@ -198,7 +239,8 @@ function showStats(s) {
 }
 
 function addSamples(samples) {
-  for (const r of samples) { if (r[0] > lastTick) { rows.push(r); lastTick = r[0]; } }
+  for (const r of samples) { if (plantSide && r[0] < lastTick) { rows.length = 0; lastTick = -1; }  // a new plant session
+    if (r[0] > lastTick) { rows.push(r); lastTick = r[0]; } }
   if (rows.length === 0) return;
   const tEnd = rows[rows.length - 1][1];
   let drop = 0;
@@ -210,6 +252,16 @@ function addSamples(samples) {
 
 function hello(m) {
   description = m.description || {};
+  plantSide = description.side === "plant";
+  if (plantSide) {
+    document.title = "hydrosteer plant panel";
+    $("run-title").textContent = "plant side, " + (description.scenario || "") + ", T_c = " + description.period_s +
+      " s, listening on " + (description.listen || "");
+    for (const id of ["sv-box", "stats-box", "gains-box"]) $(id).style.display = "none";
+    $("plant-box").style.display = ""; $("link-box").style.display = "";
+    makeGraphs();
+    return;
+  }
   $("run-title").textContent = (description.backend || "") + " backend, " + (description.controller || "") +
     ", T = " + description.period_s + " s" + (description.scenario ? ", " + description.scenario : "");
   $("controller").textContent = description.controller || "";

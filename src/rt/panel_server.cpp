@@ -159,7 +159,8 @@ PanelAddress parse_panel_address(std::string_view text, bool allow_remote) {
 /// Shared by civetweb's worker threads (requests, WebSocket callbacks) and the push thread.
 struct PanelServer::State {
   PanelServer& owner;
-  SessionView view;
+  std::optional<SessionView> view;  ///< the controller side (run --panel)
+  const PlantFeed* plant = nullptr;  ///< or the plant side (plant-server --panel)
   std::string page;
   std::string dygraph_js;
   std::string dygraph_css;
@@ -181,12 +182,18 @@ struct PanelServer::State {
   std::size_t events_seen = 0;
   LinkCounters last_link;
   std::uint32_t last_stale_ticks = 0;
+  std::int64_t last_plant_tick = -1;      ///< plant: the tick of the last scope row
+  std::uint64_t last_plant_sessions = 0;  ///< plant: sessions begun at the last push
+  std::uint8_t last_plant_state = 0;      ///< plant: PlantSessionState at the last push
+  std::mutex latest_mutex;
+  std::string latest_stats;  ///< the last push's statistics, for GET /state.json
   std::thread pusher;
   std::mutex wake_mutex;
   std::condition_variable wake;
   bool stopping = false;
 
   State(PanelServer& o, const SessionView& v) : owner(o), view(v) {}
+  State(PanelServer& o, const PlantFeed& f) : owner(o), plant(&f) {}
 
   bool host_allowed(std::string_view host) const {
     for (const auto& h : allowed_hosts) {
@@ -220,7 +227,7 @@ struct PanelServer::State {
       case EventKind::kFaultInjected:
       case EventKind::kFaultInjectionEnded: {
         const std::string name =
-            e.code < view.faults.size() ? view.faults[e.code].name : std::to_string(e.code);
+            e.code < view->faults.size() ? view->faults[e.code].name : std::to_string(e.code);
         return "injected fault '" + name +
                (e.kind == EventKind::kFaultInjected ? "' started" : "' ended");
       }
@@ -253,20 +260,20 @@ struct PanelServer::State {
   nlohmann::json sample_row(const LogRecord& r) const {
     const double p1 = r.measurement.pressure1_Pa;
     const double p2 = r.measurement.pressure2_Pa;
-    return nlohmann::json::array({r.tick, static_cast<double>(r.tick) * view.period_s,
+    return nlohmann::json::array({r.tick, static_cast<double>(r.tick) * view->period_s,
                                   r.reference.position_m, r.measurement.position_m,
                                   r.reference.position_m - r.measurement.position_m, r.command_V,
                                   r.written_V, r.applied_V, p1, p2, p1 - p2});
   }
 
   nlohmann::json statistics() const {
-    const RunStatistics s = view.writer.statistics();
-    const LoopControl& c = view.control;
+    const RunStatistics s = view->writer.statistics();
+    const LoopControl& c = view->control;
     const auto state = static_cast<SupervisorState>(c.supervisor_state.load(std::memory_order_relaxed));
     const std::uint32_t reason = c.supervisor_reason.load(std::memory_order_relaxed);
     const std::int64_t ticks = c.ticks.load(std::memory_order_relaxed);
     return {{"ticks", ticks},
-            {"time_s", static_cast<double>(ticks) * view.period_s},
+            {"time_s", static_cast<double>(ticks) * view->period_s},
             {"overruns", c.overruns.load(std::memory_order_relaxed)},
             {"records_lost", c.records_lost.load(std::memory_order_relaxed)},
             {"dropped_samples", c.dropped_samples.load(std::memory_order_relaxed)},
@@ -298,29 +305,126 @@ struct PanelServer::State {
   /// to the others.
   void push_once() {
     nlohmann::json fresh = nlohmann::json::array();
+    nlohmann::json new_events = nlohmann::json::array();
+    const auto add = [&](nlohmann::json row) {
+      new_events.push_back(row);
+      events.push_back(std::move(row));
+      if (events.size() > kHelloEvents) events.erase(events.begin());
+    };
+    if (plant != nullptr) {
+      collect_plant(fresh, add);
+    } else {
+      collect_session(fresh, add);
+    }
+    const nlohmann::json stats = plant != nullptr ? plant_statistics() : statistics();
+    {
+      std::lock_guard lock(latest_mutex);
+      latest_stats = stats.dump();
+    }
+    send(fresh, new_events, stats);
+  }
+
+  /// The plant side's statistics: its session, its state and the link's counters.
+  nlohmann::json plant_statistics() const {
+    constexpr auto relaxed = std::memory_order_relaxed;
+    const PlantFeed& f = *plant;
+    const std::uint32_t ip = f.peer_ipv4.load(relaxed);
+    const std::int64_t tick = f.tick.load(relaxed);
+    const double p1 = f.pressure1_Pa.load(relaxed);
+    const double p2 = f.pressure2_Pa.load(relaxed);
+    const std::string peer = ip == 0 ? std::string()
+                                     : std::to_string(ip >> 24) + "." + std::to_string((ip >> 16) & 0xff) +
+                                           "." + std::to_string((ip >> 8) & 0xff) + "." +
+                                           std::to_string(ip & 0xff) + ":" +
+                                           std::to_string(f.peer_port.load(relaxed));
+    return {{"ticks", tick},
+            {"time_s", static_cast<double>(tick) * f.period_s},
+            {"session",
+             {{"state", plant_session_state_name(
+                            static_cast<PlantSessionState>(f.session_state.load(relaxed)))},
+              {"peer", peer},
+              {"sessions", f.sessions.load(relaxed)},
+              {"period_count", f.period_count.load(relaxed)}}},
+            {"plant",
+             {{"position_m", f.position_m.load(relaxed)},
+              {"velocity_m_per_s", f.velocity_m_per_s.load(relaxed)},
+              {"pressure1_Pa", p1},
+              {"pressure2_Pa", p2},
+              {"load_pressure_Pa", p1 - p2},
+              {"applied_voltage_V", f.applied_voltage_V.load(relaxed)},
+              {"load_force_N", f.load_force_N.load(relaxed)}}},
+            {"link",
+             {{"received", f.packets_received.load(relaxed)},
+              {"sent", f.packets_sent.load(relaxed)},
+              {"rejected", f.packets_rejected.load(relaxed)},
+              {"dropped", f.packets_dropped.load(relaxed)},
+              {"late", f.commands_late.load(relaxed)},
+              {"commands_applied", f.commands_applied.load(relaxed)},
+              {"periods_without_command", f.periods_without_command.load(relaxed)},
+              {"periods_stepped", f.periods_stepped.load(relaxed)},
+              {"plant_stops", f.plant_stops.load(relaxed)}}}};
+  }
+
+  /// The plant side: one scope row per push when the plant moved on (rows [tick, t_s,
+  /// position_m, velocity_m_per_s, applied_V, pressure1_Pa, pressure2_Pa, load_pressure_Pa,
+  /// load_force_N]), an event when its session changes state.
+  template <class Add>
+  void collect_plant(nlohmann::json& fresh, const Add& add) {
+    constexpr auto relaxed = std::memory_order_relaxed;
+    const PlantFeed& f = *plant;
+    const std::uint64_t sessions = f.sessions.load(relaxed);
+    const auto state = f.session_state.load(relaxed);
+    const std::int64_t tick = f.tick.load(relaxed);
+    if (sessions != last_plant_sessions) {
+      history.clear();  // a new session starts its ticks at 0
+      last_plant_tick = -1;
+    }
+    if (state != last_plant_state || sessions != last_plant_sessions) {
+      add({{"tick", tick},
+           {"kind", "session"},
+           {"code", state},
+           {"text", "session " + std::to_string(sessions) + ": " +
+                        plant_session_state_name(static_cast<PlantSessionState>(state))}});
+      last_plant_state = state;
+      last_plant_sessions = sessions;
+    }
+    if (tick == last_plant_tick || sessions == 0) return;
+    last_plant_tick = tick;
+    const double p1 = f.pressure1_Pa.load(relaxed);
+    const double p2 = f.pressure2_Pa.load(relaxed);
+    nlohmann::json row = nlohmann::json::array(
+        {tick, static_cast<double>(tick) * f.period_s, f.position_m.load(relaxed),
+         f.velocity_m_per_s.load(relaxed), f.applied_voltage_V.load(relaxed), p1, p2, p1 - p2,
+         f.load_force_N.load(relaxed)});
+    fresh.push_back(row);
+    history.push_back(std::move(row));
+    trim_history();
+  }
+
+  void trim_history() {
+    if (!history.empty()) {
+      const double newest = history.back()[1].get<double>();
+      while (history.front()[1].get<double>() < newest - owner.options_.history_s) history.pop_front();
+    }
+  }
+
+  /// The controller side: the tap's records and the writer's events.
+  template <class Add>
+  void collect_session(nlohmann::json& fresh, const Add& add) {
     LogRecord record;
-    while (view.scope.try_pop(record)) {
+    while (view->scope.try_pop(record)) {
       nlohmann::json row = sample_row(record);
       fresh.push_back(row);
       history.push_back(std::move(row));
       last_link = record.link;
       last_stale_ticks = record.stale_ticks;
     }
-    if (!history.empty()) {
-      const double newest = history.back()[1].get<double>();
-      while (history.front()[1].get<double>() < newest - owner.options_.history_s) history.pop_front();
-    }
+    trim_history();
     // Every event, except that the overruns of one push become one line (a loaded host can
     // overrun thousands of times; the count is in the statistics): a latch or a gain change
     // is never crowded out.
-    nlohmann::json new_events = nlohmann::json::array();
     std::int64_t overruns = 0, first_overrun = -1, last_overrun = -1;
-    const auto add = [&](nlohmann::json row) {
-      new_events.push_back(row);
-      events.push_back(std::move(row));
-      if (events.size() > kHelloEvents) events.erase(events.begin());
-    };
-    for (const LogEvent& e : view.writer.events_since(events_seen)) {
+    for (const LogEvent& e : view->writer.events_since(events_seen)) {
       ++events_seen;
       if (e.kind == EventKind::kOverrun) {
         if (overruns++ == 0) first_overrun = e.tick;
@@ -340,7 +444,11 @@ struct PanelServer::State {
                                         std::to_string(first_overrun) + ".." +
                                         std::to_string(last_overrun)}});
     }
-    const nlohmann::json stats = statistics();
+  }
+
+  /// Sends hello to new clients and the update to the others.
+  void send(const nlohmann::json& fresh, const nlohmann::json& new_events,
+            const nlohmann::json& stats) {
     std::string update;
     std::string hello;
     std::lock_guard lock(clients_mutex);
@@ -426,6 +534,11 @@ struct PanelServer::State {
                                                      : "wrong token");
     }
     if (!same_origin(conn)) return refuse_with(conn, 403, "cross-origin request refused");
+    if (plant != nullptr) {
+      return refuse_with(conn, 404,
+                         "the plant side's panel has no actions (it only shows the plant and the "
+                         "link; stop plant-server with SIGINT or SIGTERM)");
+    }
     if (header_or_empty(conn, "Content-Type").substr(0, 16) != "application/json") {
       return refuse_with(conn, 415, "the body must be application/json");
     }
@@ -458,7 +571,7 @@ struct PanelServer::State {
       return refuse_with(conn, 404,
                          "unknown action; valid: set-gains, clear-fault, stop, trigger-fault");
     }
-    return reply(conn, 200, "application/json", view.request(line.dump()));
+    return reply(conn, 200, "application/json", view->request(line.dump()));
   }
 
   int handle(mg_connection* conn) {
@@ -475,6 +588,14 @@ struct PanelServer::State {
       return refuse_with(conn, 403, "unexpected Host header");
     }
     if (uri == "/") return reply(conn, 200, "text/html; charset=utf-8", page);
+    if (uri == "/state.json") {
+      std::string text;
+      {
+        std::lock_guard lock(latest_mutex);
+        text = latest_stats;
+      }
+      return reply(conn, 200, "application/json", text.empty() ? "{}" : text);
+    }
     if (uri == "/dygraph.min.js") return reply(conn, 200, "text/javascript", dygraph_js);
     if (uri == "/dygraph.min.css") return reply(conn, 200, "text/css", dygraph_css);
     return refuse_with(conn, 404, "no such page");
@@ -553,8 +674,11 @@ std::string PanelServer::url() const {
   return "http://" + options_.address.host + ":" + std::to_string(port_) + "/?token=" + token_;
 }
 
-void PanelServer::start(const SessionView& view) {
-  auto state = std::make_unique<State>(*this, view);
+void PanelServer::start(const SessionView& view) { serve(std::make_unique<State>(*this, view)); }
+
+void PanelServer::start(const PlantFeed& feed) { serve(std::make_unique<State>(*this, feed)); }
+
+void PanelServer::serve(std::unique_ptr<State> state) {
   const std::filesystem::path dygraphs(kDygraphsDir);
   state->dygraph_js = read_file(dygraphs / "dygraph.min.js");
   state->dygraph_css = read_file(dygraphs / "dygraph.min.css");

@@ -1,5 +1,7 @@
 #include "hydrosteer/rt/plant_server.hpp"
 
+#include <arpa/inet.h>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -41,6 +43,7 @@ PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,
   }
   if (options.max_sessions < 0) throw std::invalid_argument("plant-server: max_sessions >= 0");
   validate(options.faults, simulator.settings().control_period_s);
+  feed_.period_s = simulator.settings().control_period_s;
 }
 
 void PlantServer::serve(const std::atomic<bool>& stop) {
@@ -70,7 +73,40 @@ void PlantServer::serve(const std::atomic<bool>& stop) {
     // Every instant that is due (several after a stall: the schedule is absolute, no drift).
     while (phase_ == Phase::kFree && now >= next_free_due_ns()) free_tick(now);
     if (phase_ != Phase::kIdle && now - last_activity_ns_ > idle_ns) end_session();
+    publish_feed();
   }
+  publish_feed();
+}
+
+void PlantServer::publish_feed() noexcept {
+  constexpr auto relaxed = std::memory_order_relaxed;
+  const PlantSessionState state = phase_ == Phase::kLockstep ? PlantSessionState::kLockstep
+                                  : phase_ == Phase::kFree   ? PlantSessionState::kFree
+                                  : phase_ == Phase::kComplete ? PlantSessionState::kComplete
+                                                               : PlantSessionState::kIdle;
+  feed_.session_state.store(static_cast<std::uint8_t>(state), relaxed);
+  feed_.peer_ipv4.store(ntohl(peer_.address.sin_addr.s_addr), relaxed);
+  feed_.peer_port.store(ntohs(peer_.address.sin_port), relaxed);
+  feed_.sessions.store(stats_.sessions, relaxed);
+  feed_.tick.store(tick_, relaxed);
+  feed_.period_count.store(period_count_, relaxed);
+  const model::PlantState& x = stepper_.state();
+  feed_.position_m.store(x.position(), relaxed);
+  feed_.velocity_m_per_s.store(x.velocity(), relaxed);
+  feed_.pressure1_Pa.store(x.pressure1(), relaxed);
+  feed_.pressure2_Pa.store(x.pressure2(), relaxed);
+  feed_.applied_voltage_V.store(held_voltage_V_, relaxed);
+  feed_.load_force_N.store(sample_.disturbance.force_N, relaxed);
+  const PacketCounters& packets = link_.counters();
+  feed_.packets_received.store(packets.accepted, relaxed);
+  feed_.packets_sent.store(packets.sent, relaxed);
+  feed_.packets_rejected.store(packets.rejected_total(), relaxed);
+  feed_.packets_dropped.store(transmitter_.counters().dropped, relaxed);
+  feed_.commands_applied.store(stats_.commands_applied, relaxed);
+  feed_.commands_late.store(stats_.commands_late, relaxed);
+  feed_.periods_without_command.store(stats_.periods_without_command, relaxed);
+  feed_.periods_stepped.store(stats_.periods_stepped, relaxed);
+  feed_.plant_stops.store(stats_.plant_stops, relaxed);
 }
 
 std::int64_t PlantServer::next_free_due_ns() const noexcept {

@@ -16,7 +16,8 @@ hydrosteer_add_test_suite(rt_tests spsc_ring_test.cpp latency_histogram_test.cpp
 
 # The browser panel's server (hydrosteer::panel, civetweb) against a real session: token,
 # loopback and POST rules, the stream's rate, malformed frames and a connection storm.
-hydrosteer_add_test_suite(rt_panel_tests panel_test.cpp COMPONENTS hydrosteer::panel)
+# The plant side's panel (plant-server --panel) against a lockstep HIL session (hydrosteer::hil).
+hydrosteer_add_test_suite(rt_panel_tests panel_test.cpp COMPONENTS hydrosteer::panel hydrosteer::hil)
 
 # End-to-end through the binary: `run` on the sim backend writes simulate's trace byte for byte;
 # a bad --fault exits 2 and creates nothing; `ctl` against a running loop.

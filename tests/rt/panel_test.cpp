@@ -3,7 +3,9 @@
 // 0600 file), loopback by default, actions only as same-origin POST with the token, the
 // WebSocket stream (>= 20 updates a second), and that 1000 malformed WebSocket frames and 100
 // concurrent connection attempts leave the loop's tick count and its log intact. The on-demand
-// fault trigger the panel's button uses allocates nothing on the tick.
+// fault trigger the panel's button uses allocates nothing on the tick. The plant side's panel
+// (plant-server --panel) against a lockstep HIL session on loopback: the same rules, the
+// plant's values move, its counters match the session's, and it has no actions.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -22,7 +24,9 @@
 
 #include "hydrosteer/control/pid.hpp"
 #include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/rt/hil_backend.hpp"
 #include "hydrosteer/rt/panel.hpp"
+#include "hydrosteer/rt/plant_server.hpp"
 #include "hydrosteer/rt/session.hpp"
 #include "hydrosteer/rt/sim_backend.hpp"
 #include "rt_test_support.hpp"
@@ -551,6 +555,168 @@ TEST(PanelFaultTrigger, AnOnDemandFaultStartsAtTheTickThatReadsItAndAllocatesNot
   ASSERT_LT(first, 350) << "the trigger thread came too late to see the whole window";
   EXPECT_EQ(last - first + 1, 50);  // 50 ms at 1 kHz
   EXPECT_EQ(result.supervisor_state, SupervisorState::kSafe);  // the NaN latched
+}
+
+/// GET /state.json with the token: the last push's statistics.
+json plant_state(int port, const std::string& token) {
+  const HttpReply reply = http(port, "GET", "/state.json?token=" + token);
+  EXPECT_EQ(reply.status, 200) << reply.head;
+  return json::parse(reply.body, nullptr, false);
+}
+
+/// plant_state once its "ticks" reads `ticks` and its session `state` (the push thread runs at
+/// 30 Hz; a loaded host may delay it): bounded at 10 s, then the last reading.
+json plant_state_at(int port, const std::string& token, std::int64_t ticks, const char* state) {
+  json reading;
+  for (int i = 0; i < 1000; ++i) {
+    reading = plant_state(port, token);
+    if (reading.is_object() && reading.contains("ticks") && reading.at("ticks") == ticks &&
+        reading.at("session").at("state") == state) {
+      break;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  return reading;
+}
+
+TEST(PlantPanel, ShowsThePlantAndTheLinkOfALockstepSessionWithTheSameRulesAndNoActions) {
+  const sim::Scenario scenario = testing::nominal_scenario(1.0);  // 1000 periods of 1 ms
+  const double period = scenario.simulation.control_period_s;
+  const std::int64_t periods = std::llround(scenario.simulation.duration_s / period);
+  testing::TempDir dir;
+  const PreSharedKey key = generate_key();
+  sim::Simulator simulator = make_plant_simulator(scenario);
+  PlantServer server(simulator, key, PlantServerOptions{parse_endpoint("127.0.0.1:0"), 2.0, 1, {}});
+  PanelOptions options;
+  options.token_file = dir.path() / "plant_panel.token";
+  options.description = {{"side", "plant"}, {"scenario", scenario.name}, {"period_s", period}};
+  PanelServer panel(options);
+  panel.start(server.feed());
+  const int port = panel.port();
+  const std::string token = panel.token();
+  ASSERT_GT(port, 0);
+  EXPECT_EQ(listening_address(port), "0100007F");  // 127.0.0.1 only
+  struct stat st {};
+  ASSERT_EQ(::stat(options.token_file.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] { server.serve(stop); });
+
+  // The token: none 401, wrong 403, on the page, the state and the WebSocket.
+  const std::string wrong(64, '0');
+  for (const char* path : {"/", "/state.json"}) {
+    EXPECT_EQ(http(port, "GET", path).status, 401) << path;
+    EXPECT_EQ(http(port, "GET", std::string(path) + "?token=" + wrong).status, 403) << path;
+  }
+  EXPECT_EQ(ws_open(port, "").fd, -1);
+  EXPECT_EQ(ws_open(port, wrong).fd, -1);
+  const HttpReply page = http(port, "GET", "/?token=" + token);
+  EXPECT_EQ(page.status, 200);
+  EXPECT_NE(page.body.find("The plant side's panel has no actions"), std::string::npos);
+  // POST only, with the token, and even then no action exists on the plant side.
+  const std::string post_headers = "X-Hydrosteer-Token: " + token +
+                                   "\r\nContent-Type: application/json\r\nOrigin: http://127.0.0.1:" +
+                                   std::to_string(port) + "\r\n";
+  EXPECT_EQ(http(port, "GET", "/api/stop?token=" + token).status, 405);
+  EXPECT_EQ(http(port, "POST", "/api/stop", "Content-Type: application/json\r\n", "{}").status, 401);
+  EXPECT_EQ(http(port, "POST", "/api/stop", post_headers, "{}").status, 404);
+  EXPECT_EQ(http(port, "POST", "/api/stop",
+                 "X-Hydrosteer-Token: " + token + "\r\nContent-Type: application/json\r\n"
+                 "Origin: http://evil.example\r\n", "{}").status, 403);
+  const json idle = plant_state(port, token);
+  EXPECT_EQ(idle.at("session").at("state"), "idle");
+  EXPECT_EQ(idle.at("link").at("received"), 0);
+
+  // A lockstep session, a proportional controller on the controller's side.
+  HilBackendOptions o;
+  o.plant = server.local_endpoint();
+  o.mode = HilMode::kLockstep;
+  o.control_period_s = period;
+  o.period_count = periods;
+  o.reply_window_periods = 1000.0;  // this shared host may stall the plant for milliseconds
+  HilBackend hil(key, o);
+  bring_up(hil);
+  control::Proportional controller({}, period);
+  const sim::Reference reference = testing::make_reference(scenario);
+  WebSocket ws;
+  json middle_reading;
+  double last_position_m = 0.0;
+  for (std::int64_t k = 0; k <= periods; ++k) {
+    const ReadResult r = hil.read(k);
+    ASSERT_EQ(r.flags, kHardwareOk) << "tick " << k;
+    last_position_m = hil.read_measurement().true_state[0];
+    const double t = static_cast<double>(k) * period;
+    ASSERT_EQ(hil.write(k, controller.update(r.measurement, sim::evaluate(reference, t)).voltage_V).flags,
+              kHardwareOk);
+    if (k == periods / 2) {
+      // Mid-run (the plant waits for the next command: nothing moves while we look).
+      middle_reading = plant_state_at(port, token, k + 1, "lockstep");
+      ws = ws_open(port, token, "Origin: http://127.0.0.1:" + std::to_string(port) + "\r\n");
+      ASSERT_NE(ws.fd, -1);
+    }
+  }
+  hil.close();
+  // The session ends with the goodbye; serve() returns after its one session (bounded).
+  for (int i = 0; i < 1000 && server.feed().session_state.load() != 0; ++i) std::this_thread::sleep_for(10ms);
+  stop = true;
+  serving.join();
+  const json end = plant_state_at(port, token, periods, "idle");
+  const json& middle = middle_reading;
+
+  // Mid-run the page showed the live session and a plant that had moved.
+  EXPECT_EQ(middle.at("session").at("state"), "lockstep");
+  EXPECT_EQ(middle.at("session").at("sessions"), 1);
+  EXPECT_EQ(middle.at("session").at("period_count"), periods);
+  EXPECT_EQ(middle.at("ticks"), periods / 2 + 1);
+  EXPECT_EQ(middle.at("session").at("peer").dump().rfind("\"127.0.0.1:", 0), 0u) << middle.dump();
+  EXPECT_GT(std::abs(middle.at("plant").at("position_m").get<double>()), 1e-4) << middle.dump();
+  EXPECT_NE(middle.at("plant").at("applied_voltage_V").get<double>(), 0.0);
+  EXPECT_GT(middle.at("plant").at("pressure1_Pa").get<double>(), 1e5);
+  EXPECT_DOUBLE_EQ(middle.at("plant").at("load_pressure_Pa").get<double>(),
+                   middle.at("plant").at("pressure1_Pa").get<double>() - middle.at("plant").at("pressure2_Pa").get<double>());
+  // At the end: the plant's own counters, the session's length, the controller's last reading.
+  const PacketCounters& packets = server.packet_counters();
+  EXPECT_EQ(end.at("ticks"), periods);
+  EXPECT_EQ(end.at("session").at("sessions"), 1);
+  EXPECT_EQ(end.at("link").at("received"), packets.accepted);
+  EXPECT_EQ(end.at("link").at("sent"), packets.sent);
+  EXPECT_EQ(end.at("link").at("rejected"), 0);
+  EXPECT_EQ(end.at("link").at("dropped"), 0);
+  EXPECT_EQ(end.at("link").at("late"), server.stats().commands_late);
+  EXPECT_EQ(end.at("link").at("commands_applied"), periods + 1);  // every command the controller wrote
+  EXPECT_EQ(end.at("link").at("periods_stepped"), periods);
+  EXPECT_EQ(end.at("link").at("periods_without_command"), 0);
+  // Every measurement the controller accepted was one the plant sent (the handshake's answers too).
+  EXPECT_GE(packets.sent, hil.packet_counters().accepted);
+  EXPECT_GE(hil.packet_counters().accepted, static_cast<std::uint64_t>(periods + 1));
+  EXPECT_EQ(end.at("plant").at("position_m").get<double>(), last_position_m);  // the state of instant K
+  EXPECT_NE(end.at("plant").at("position_m").get<double>(), middle.at("plant").at("position_m").get<double>());
+
+  // The WebSocket (opened mid-run): a hello with the plant's description, then rows of the
+  // plant's scope whose ticks advance.
+  const json hello = json::parse(ws_read(ws), nullptr, false);
+  ASSERT_TRUE(hello.is_object() && hello.contains("type"));
+  ASSERT_EQ(hello.at("type"), "hello") << hello.dump();
+  EXPECT_EQ(hello.at("description").at("side"), "plant");
+  std::int64_t first_tick = -1, last_tick = -1;
+  for (const auto& row : hello.at("samples")) {
+    ASSERT_EQ(row.size(), 9u);  // [tick, t, x, v, u_applied, p1, p2, pL, F_load]
+    if (first_tick < 0) first_tick = row[0].get<std::int64_t>();
+    last_tick = row[0].get<std::int64_t>();
+  }
+  for (int i = 0; i < 100 && last_tick < periods; ++i) {
+    const json update = json::parse(ws_read(ws), nullptr, false);
+    ASSERT_TRUE(update.is_object());
+    for (const auto& row : update.at("samples")) {
+      EXPECT_GT(row[0].get<std::int64_t>(), last_tick);
+      last_tick = row[0].get<std::int64_t>();
+    }
+  }
+  EXPECT_EQ(last_tick, periods);
+  EXPECT_LT(first_tick, periods);
+  ::close(ws.fd);
+  panel.stop();
+  EXPECT_FALSE(std::filesystem::exists(options.token_file));  // the token dies with the server
 }
 
 }  // namespace

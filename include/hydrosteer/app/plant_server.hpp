@@ -26,6 +26,14 @@ struct PlantServerRequest {
   double idle_timeout_s = 1.0;   ///< end a session after this long without a command
   rt::LinkFaultSpec faults;      ///< packet faults (drop, corrupt, replay, delay)
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to stop serving
+  // the plant side's browser panel (rt/panel.hpp; docs/realtime.md "The plant side's panel")
+  std::string panel;               ///< HOST:PORT to serve it on (port 0: any free); empty: none
+  bool panel_allow_remote = false; ///< allow a HOST other than 127.0.0.1
+  /// Where the panel's token goes (mode 0600, removed when serving ends); empty:
+  /// plant_panel.token in the current directory.
+  std::filesystem::path panel_token_file;
+  /// Called once the panel listens, with its "panel      http://...?token=..." line.
+  std::function<void(const std::string&)> on_panel_listening = {};
   /// Called once listening: the scenario, its period and period count, the bound endpoint.
   std::function<void(const std::string& scenario, double period_s, std::int64_t periods,
                      const std::string& endpoint)>

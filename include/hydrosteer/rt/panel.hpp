@@ -25,7 +25,14 @@
 /// 10 s of samples, every event so far), then "update" at `push_rate_Hz` with the new samples
 /// (rows [tick, t_s, reference_m, position_m, error_m, command_V, written_V, applied_V,
 /// pressure1_Pa, pressure2_Pa, load_pressure_Pa]), the statistics, the supervisor, the link
-/// counters and the new events.
+/// counters and the new events. GET /state.json (with the token) answers the last push's
+/// statistics, for scripts and tests.
+///
+/// The plant side (`plant-server --panel`, start(const PlantFeed&)) is the same server and the
+/// same page (the hello's description has "side": "plant"): its rows are [tick, t_s,
+/// position_m, velocity_m_per_s, applied_V, pressure1_Pa, pressure2_Pa, load_pressure_Pa,
+/// load_force_N], its statistics the plant's session, state and link counters; it has no
+/// actions.
 
 #include <atomic>
 #include <cstdint>
@@ -37,6 +44,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hydrosteer/rt/plant_feed.hpp"
 #include "hydrosteer/rt/session_observer.hpp"
 
 namespace hydrosteer::rt {
@@ -85,6 +93,11 @@ class PanelServer final : public SessionObserver {
   /// Binds, makes the token, writes the token file, starts the server and the push thread.
   /// Throws std::runtime_error if the address cannot be bound or the page's files are missing.
   void start(const SessionView& view) override;
+  /// The plant side's panel (`plant-server --panel`): the same server and page, showing the
+  /// plant's state and the link from `feed` (read at push_rate_Hz; the scope gets a row per push
+  /// when the plant moved on), with no actions (every POST /api/... is 404 after the token,
+  /// method and origin checks). `feed` must outlive stop().
+  void start(const PlantFeed& feed);
   void stop() noexcept override;
 
   [[nodiscard]] int port() const noexcept { return port_; }
@@ -100,6 +113,7 @@ class PanelServer final : public SessionObserver {
   struct State;  ///< the server's threads' shared state (panel_server.cpp)
 
  private:
+  void serve(std::unique_ptr<State> state);
   PanelOptions options_;
   std::unique_ptr<State> state_;
   int port_ = 0;

@@ -35,6 +35,7 @@
 #include "hydrosteer/model/plant_state.hpp"
 #include "hydrosteer/rt/key_file.hpp"
 #include "hydrosteer/rt/link_faults.hpp"
+#include "hydrosteer/rt/plant_feed.hpp"
 #include "hydrosteer/rt/secure_link.hpp"
 #include "hydrosteer/rt/udp_socket.hpp"
 #include "hydrosteer/sim/assembly.hpp"
@@ -91,6 +92,9 @@ class PlantServer {
   [[nodiscard]] const LinkFaultCounters& fault_counters() const noexcept {
     return transmitter_.counters();
   }
+  /// The plant's state and the link's counters for the plant side's panel (plant_feed.hpp),
+  /// stored by serve()'s thread after every pass of its loop; safe to read from any thread.
+  [[nodiscard]] const PlantFeed& feed() const noexcept { return feed_; }
 
  private:
   enum class Phase { kIdle, kLockstep, kFree, kComplete };
@@ -107,6 +111,8 @@ class PlantServer {
   bool step_period(double voltage_V) noexcept;
   void send_measurement(std::int64_t tick, std::uint32_t flags, std::int64_t now_ns) noexcept;
   void free_tick(std::int64_t now_ns) noexcept;
+  /// Stores the session, the plant's state and the counters into feed_ (relaxed atomics).
+  void publish_feed() noexcept;
   /// Free mode: when instant tick_ + 1 is due (INT64_MAX before the first command aligned t0).
   [[nodiscard]] std::int64_t next_free_due_ns() const noexcept;
 
@@ -151,6 +157,7 @@ class PlantServer {
   bool fresh_command_ = false;                ///< free: a command arrived since the last tick
   double pending_voltage_V_ = 0.0;            ///< free: the newest command's D/A output
   std::int64_t pending_tick_ = -1;
+  PlantFeed feed_;
 };
 
 }  // namespace hydrosteer::rt
