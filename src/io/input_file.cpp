@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -25,6 +26,11 @@ class FileDescriptor {
   FileDescriptor(const FileDescriptor&) = delete;
   FileDescriptor& operator=(const FileDescriptor&) = delete;
   [[nodiscard]] int get() const noexcept { return fd_; }
+  [[nodiscard]] int release() noexcept {
+    const int fd = fd_;
+    fd_ = -1;
+    return fd;
+  }
 
  private:
   int fd_;
@@ -145,7 +151,11 @@ std::string printable(std::string_view text, std::size_t max_chars) {
   return out;
 }
 
-void require_text(std::string_view content, const std::string& source, std::string_view what) {
+namespace {
+
+/// The checks on a file's beginning: well-known binary formats and UTF-16 without a mark.
+void require_not_binary(std::string_view content, const std::string& source,
+                        std::string_view what) {
   if (const auto binary = known_binary(content); !binary.empty()) {
     throw InputError({source}, "", fmt::format("not a {}: this is {}", what, binary));
   }
@@ -155,20 +165,33 @@ void require_text(std::string_view content, const std::string& source, std::stri
                                  "it as UTF-8",
                                  what));
   }
+}
+
+/// Every byte of `content` is UTF-8 text without control bytes; `first_line` is the line
+/// `content` starts on and `first_offset` its byte offset in the file (for the messages).
+void require_text_bytes(std::string_view content, const std::string& source,
+                        std::string_view what, std::uint32_t first_line,
+                        std::uintmax_t first_offset) {
+  const auto where = [&](std::size_t i) {
+    SourcePosition at = position_of(content, i, source);
+    at.line += first_line - 1;
+    return at;
+  };
   for (std::size_t i = 0; i < content.size();) {
     const auto byte = static_cast<unsigned char>(content[i]);
     if (byte == 0) {
-      throw InputError(position_of(content, i, source), "",
-                       fmt::format("not a {}: binary data (a NUL byte at byte offset {})", what, i));
+      throw InputError(where(i), "",
+                       fmt::format("not a {}: binary data (a NUL byte at byte offset {})", what,
+                                   first_offset + i));
     }
     if (byte < 0x20 && byte != '\t' && byte != '\n' && byte != '\r' && byte != '\f' &&
         byte != '\v') {
-      throw InputError(position_of(content, i, source), "",
+      throw InputError(where(i), "",
                        fmt::format("not a {}: binary data (control byte 0x{:02X})", what, byte));
     }
     const std::size_t length = utf8_sequence(content, i);
     if (length == 0) {
-      throw InputError(position_of(content, i, source), "",
+      throw InputError(where(i), "",
                        fmt::format("not a {}: not UTF-8 text (byte 0x{:02X}); save it as UTF-8",
                                    what, byte));
     }
@@ -176,18 +199,21 @@ void require_text(std::string_view content, const std::string& source, std::stri
   }
 }
 
-std::string read_text_file(const std::filesystem::path& file, std::string_view what,
-                           std::size_t max_bytes) {
+/// Opens `file` for reading after checking it is a regular file; returns the descriptor and
+/// its size.
+int open_regular_file(const std::filesystem::path& file, std::string_view what,
+                      std::uintmax_t& size) {
   const std::string name = file.string();
   // O_NONBLOCK: opening a FIFO must not wait for a writer; the type is checked right after.
-  const FileDescriptor fd(::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
-  if (fd.get() < 0) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
     const int error = errno;
     if (error == ENOENT) throw InputError({name}, "", fmt::format("cannot read {}: no such file", what));
     throw InputError({name}, "", fmt::format("cannot read {}: {}", what, std::strerror(error)));
   }
+  FileDescriptor guard(fd);
   struct stat info {};
-  if (::fstat(fd.get(), &info) != 0) {
+  if (::fstat(fd, &info) != 0) {
     throw InputError({name}, "", fmt::format("cannot read {}: {}", what, std::strerror(errno)));
   }
   if (!S_ISREG(info.st_mode)) {
@@ -195,32 +221,133 @@ std::string read_text_file(const std::filesystem::path& file, std::string_view w
                      fmt::format("cannot read {}: it is {}; give a regular file", what,
                                  kind_of(info.st_mode)));
   }
-  const auto too_large = [&](std::string_view size) {
+  size = static_cast<std::uintmax_t>(info.st_size);
+  return guard.release();
+}
+
+/// read(2) that retries on EINTR; throws InputError on failure.
+std::size_t read_some(int fd, char* into, std::size_t bytes, const std::string& name,
+                      std::string_view what) {
+  while (true) {
+    const ssize_t got = ::read(fd, into, bytes);
+    if (got >= 0) return static_cast<std::size_t>(got);
+    if (errno == EINTR) continue;
+    throw InputError({name}, "", fmt::format("cannot read {}: {}", what, std::strerror(errno)));
+  }
+}
+
+}  // namespace
+
+void require_text(std::string_view content, const std::string& source, std::string_view what) {
+  require_not_binary(content, source, what);
+  require_text_bytes(content, source, what, 1, 0);
+}
+
+std::string read_text_file(const std::filesystem::path& file, std::string_view what,
+                           std::size_t max_bytes) {
+  const std::string name = file.string();
+  std::uintmax_t size = 0;
+  const FileDescriptor fd(open_regular_file(file, what, size));
+  const auto too_large = [&](std::string_view size_text_) {
     return InputError({name}, "",
-                      fmt::format("{} is too large: {}; the limit is {}", what, size,
+                      fmt::format("{} is too large: {}; the limit is {}", what, size_text_,
                                   size_text(max_bytes)));
   };
-  if (static_cast<std::uintmax_t>(info.st_size) > max_bytes) {
-    throw too_large(size_text(static_cast<std::size_t>(info.st_size)));
-  }
+  if (size > max_bytes) throw too_large(size_text(static_cast<std::size_t>(size)));
   std::string content;
-  content.reserve(static_cast<std::size_t>(info.st_size));
+  content.reserve(static_cast<std::size_t>(size));
   char buffer[1 << 16];
   while (true) {
-    const ssize_t got = ::read(fd.get(), buffer, sizeof buffer);
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      throw InputError({name}, "", fmt::format("cannot read {}: {}", what, std::strerror(errno)));
-    }
+    const std::size_t got = read_some(fd.get(), buffer, sizeof buffer, name, what);
     if (got == 0) break;
-    if (content.size() + static_cast<std::size_t>(got) > max_bytes) {
+    if (content.size() + got > max_bytes) {
       throw too_large("more than the limit (it grew while being read)");
     }
-    content.append(buffer, static_cast<std::size_t>(got));
+    content.append(buffer, got);
   }
   if (starts_with(content, "\xEF\xBB\xBF")) content.erase(0, 3);  // UTF-8 byte-order mark
   require_text(content, name, what);
   return content;
+}
+
+// --- TextLineReader ---------------------------------------------------------------------------
+
+namespace {
+constexpr std::size_t kBlockBytes = std::size_t{1} << 16;
+}  // namespace
+
+TextLineReader::TextLineReader(const std::filesystem::path& file, std::string_view what)
+    : name_(file.string()), what_(what) {
+  fd_ = open_regular_file(file, what, file_bytes_);
+}
+
+TextLineReader::~TextLineReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool TextLineReader::fill() {
+  if (end_of_file_) return false;
+  // Keep the unconsumed tail, then append one block.
+  buffer_.erase(0, start_);
+  start_ = 0;
+  const std::size_t old_size = buffer_.size();
+  buffer_.resize(old_size + kBlockBytes);
+  const std::size_t got = read_some(fd_, buffer_.data() + old_size, kBlockBytes, name_, what_);
+  buffer_.resize(old_size + got);
+  if (got == 0) {
+    end_of_file_ = true;
+    return false;
+  }
+  if (first_block_) {
+    first_block_ = false;
+    if (starts_with(buffer_, "\xEF\xBB\xBF")) {  // UTF-8 byte-order mark
+      start_ = 3;
+      consumed_ = 3;
+    }
+    require_not_binary(std::string_view(buffer_).substr(start_), name_, what_);
+  }
+  return true;
+}
+
+bool TextLineReader::next(std::string_view& line) {
+  const auto too_long = [&] {
+    return InputError({name_, line_number_ + 1}, "",
+                      fmt::format("not a {}: a line longer than {} (binary data or a file "
+                                  "without line breaks)",
+                                  what_, size_text(kMaxTextLineBytes)));
+  };
+  // Hands out buffer_[start_, stop) and consumes it up to `next_start`.
+  const auto emit = [&](std::size_t stop, std::size_t next_start) {
+    if (stop - start_ > kMaxTextLineBytes) throw too_long();
+    if (line_number_ == std::numeric_limits<std::uint32_t>::max()) {
+      throw InputError({name_, line_number_}, "",
+                       fmt::format("{} has more than {} lines", what_, line_number_));
+    }
+    line = std::string_view(buffer_).substr(start_, stop - start_);
+    ++line_number_;
+    require_text_bytes(line, name_, what_, line_number_, consumed_);
+    consumed_ += next_start - start_;
+    start_ = next_start;
+    return true;
+  };
+  std::size_t searched = start_;
+  while (true) {
+    const std::size_t newline = buffer_.find('\n', searched);
+    // A NUL byte is reported where it is, not after a megabyte of binary data without a '\n'.
+    const std::size_t stop = newline == std::string::npos ? buffer_.size() : newline;
+    if (std::memchr(buffer_.data() + searched, '\0', stop - searched) != nullptr) {
+      require_text_bytes(std::string_view(buffer_).substr(start_, stop - start_), name_, what_,
+                         line_number_ + 1, consumed_);
+    }
+    if (newline != std::string::npos) return emit(newline, newline + 1);
+    const std::size_t pending = buffer_.size() - start_;
+    if (pending > kMaxTextLineBytes) throw too_long();
+    if (!fill()) {
+      if (buffer_.size() == start_) return false;
+      return emit(buffer_.size(), buffer_.size());  // a last line without '\n'
+    }
+    searched = start_ + pending;  // fill() moved the pending bytes to start_
+  }
 }
 
 }  // namespace hydrosteer::io

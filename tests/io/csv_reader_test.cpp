@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <iomanip>
 
 #include <gtest/gtest.h>
 
@@ -118,12 +119,19 @@ TEST(CsvReader, InputThatNeverEndsIsRefusedBeforeReading) {
   EXPECT_TRUE(has(e, "it is a FIFO")) << e;
   e = error_of(dir.path());
   EXPECT_TRUE(has(e, "it is a directory")) << e;
-  // A sparse file larger than the limit: refused from its size, without reading 65 MiB.
+  // A sparse file of 1 GiB, NUL bytes after a comment and a header: refused as binary at its
+  // third line, after one 64 KiB block, never read whole.
   const auto huge = dir.path() / "huge.csv";
-  std::ofstream(huge) << "a,b\n";
-  std::filesystem::resize_file(huge, kMaxCsvFileBytes + 1);
+  std::ofstream(huge) << "# " << std::string(398, '-') << "\na,b\n";
+  std::filesystem::resize_file(huge, std::uintmax_t{1} << 30);
   e = error_of(huge);
-  EXPECT_TRUE(has(e, "CSV file is too large: 64 MiB; the limit is 64 MiB")) << e;
+  EXPECT_TRUE(has(e, "huge.csv:3:1: not a CSV file: binary data (a NUL byte at byte offset 405)"))
+      << e;
+  // One endless line (no line break) is refused once it passes the line limit.
+  const auto endless = dir.path() / "endless.csv";
+  std::ofstream(endless) << std::string(kMaxTextLineBytes + 10, '1');
+  e = error_of(endless);
+  EXPECT_TRUE(has(e, "endless.csv:1: not a CSV file: a line longer than 1 MiB")) << e;
   // A unix socket.
   const auto socket_path = dir.path() / "s.csv";
   const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
@@ -135,6 +143,94 @@ TEST(CsvReader, InputThatNeverEndsIsRefusedBeforeReading) {
   e = error_of(socket_path);
   ::close(fd);
   EXPECT_TRUE(has(e, "cannot read CSV file")) << e;
+}
+
+// --- issue 22 item 22: a CSV is a stream; memory, not the file's size, is what is bounded ------
+
+TEST(CsvStream, AFileLargerThanTheFormer64MiBCapIsReadWhole) {
+  testing::TempDir dir;
+  const auto file = dir.path() / "long.csv";
+  constexpr int kRows = 5'000'000;  // about 70 MB: beyond the 64 MiB the reader used to refuse
+  {
+    std::ofstream out(file);
+    out << "# a long log\ntime_s,a,b\n";
+    // Rows of one length (as a logger writes them), so the first rows tell the file's length.
+    for (int i = 0; i < kRows; ++i) {
+      out << std::setw(7) << std::setfill('0') << i << ',' << (i % 7) << ".5," << -(i % 3) << '\n';
+    }
+  }
+  ASSERT_GT(std::filesystem::file_size(file), std::uintmax_t{64} << 20);
+  CsvReadOptions options;
+  options.columns = {"b"};  // the time column is kept with it
+  const CsvTable table = read_csv(file, options);
+  ASSERT_EQ(table.header, (std::vector<std::string>{"time_s", "b"}));
+  ASSERT_EQ(table.columns[0].size(), static_cast<std::size_t>(kRows));
+  EXPECT_EQ(table.columns[0].back(), kRows - 1.0);
+  EXPECT_EQ(table.columns[1][kRows - 1], -((kRows - 1) % 3) + 0.0);
+  EXPECT_EQ(table.row_lines.back(), static_cast<std::uint32_t>(kRows + 2));
+  // Reserved once from the file's size: not a doubling's slack.
+  EXPECT_LT(static_cast<double>(table.columns[0].capacity()), 1.03 * kRows);
+}
+
+TEST(CsvStream, MemoryBudgetRefusesFromTheFileSizeBeforeReadingItAll) {
+  testing::TempDir dir;
+  const auto file = dir.path() / "log.csv";
+  {
+    std::ofstream out(file);
+    out << "t_s,x\n";
+    for (int i = 0; i < 100'000; ++i) out << i * 1e-3 << ",0.25\n";
+  }
+  CsvReadOptions options;
+  options.max_bytes = 200'000.0;  // 100 000 rows x 2 columns need 2 MB
+  try {
+    (void)read_csv(file, options);
+    FAIL() << "a table beyond its memory budget was read";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    // Refused at data row 1024 (line 1025), from the size: about 100 000 rows.
+    EXPECT_NE(what.find("log.csv:1025: keeping 2 column(s) of "), std::string::npos) << what;
+    EXPECT_NE(what.find("rows for the file's size needs 2."), std::string::npos) << what;
+    EXPECT_NE(what.find("more than the budget of 195 KiB"), std::string::npos) << what;
+  }
+  // The same budget reached by the rows themselves (text: no size to estimate from).
+  std::string text = "t_s,x\n";
+  for (int i = 0; i < 20'000; ++i) text += std::to_string(i) + ",1\n";
+  try {
+    (void)parse_csv(text, "text.csv", options);
+    FAIL() << "a table beyond its memory budget was parsed";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("keeping 2 column(s) of"), std::string::npos) << what;
+  }
+  options.max_bytes = 3.0e6;
+  EXPECT_EQ(read_csv(file, options).columns[1].size(), 100'000u);
+}
+
+TEST(CsvStream, KeepsOnlyTheNamedColumnsAndChecksTheNamedTimeColumn) {
+  testing::TempDir dir;
+  const std::string name = (dir.path() / "input.csv").string();
+  CsvReadOptions options;
+  options.columns = {"p"};
+  options.time_column = "clock";
+  // A column not kept is not parsed (a log may carry text columns beside the numbers).
+  const CsvTable table = read_csv(write(dir, "clock,status,p\n0,ok,1\n0.5,late,2\n"), options);
+  EXPECT_EQ(table.header, (std::vector<std::string>{"clock", "p"}));
+  EXPECT_EQ(table.columns[1], (std::vector<double>{1, 2}));
+  const auto message = [&](const std::string& text) {
+    try {
+      (void)read_csv(write(dir, text), options);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("clock,p\n0,1\n0,2\n"),
+            name + ":3:1: clock: time must increase strictly from row to row: 0 s follows 0 s");
+  EXPECT_EQ(message("clock,p\n0,1\n1,\n"),
+            name + ":3:3: p: empty cell: every row needs a finite number in every column");
+  EXPECT_EQ(message("time,p\n0,1\n"), name + ":1: no column 'clock' columns: time, p");
+  EXPECT_EQ(message("clock,q\n0,1\n"),
+            name + ":1: no column 'p'; did you mean 'q'? columns: clock, q");
 }
 
 TEST(CsvReader, ProfileMustCoverTheRunOnItsDeclaredGrid) {

@@ -3,11 +3,14 @@
 /// Reads numeric CSV files (sampled references, force profiles, traces written by
 /// csv_writer.hpp). Format: a header row of distinct column names, then rows of finite numbers
 /// separated by commas; blank lines and lines starting with '#' are ignored. A time column
-/// (named `time_s`, `time`, `t_s` or `t`) must increase strictly. The file is read through
-/// io::read_text_file: a regular UTF-8 file of at most kMaxCsvFileBytes; anything else (a
-/// FIFO, /dev/zero, UTF-16, a binary, a TOML file given as CSV) is reported as what it is and
-/// never echoed raw. Any problem throws io::InputError naming file:line:column, the column and
-/// what would be valid.
+/// (named `time_s`, `time`, `t_s` or `t`, or the one CsvReadOptions names) must increase
+/// strictly. A file is read as a stream (io::TextLineReader: a regular UTF-8 file; anything
+/// else, a FIFO, /dev/zero, UTF-16, a binary, a TOML file given as CSV, is reported as what it
+/// is and never echoed raw), so its length is not limited: what is limited is the memory of the
+/// values kept, 8 bytes per value and 4 per row (the row's line number), against a budget
+/// (by default the trace memory budget, min(2 GiB, half the physical memory): a rig log of
+/// three hours at 1 kHz with six columns is 10.8 million rows, 562 MB). Any problem throws
+/// io::InputError naming file:line:column, the column and what would be valid.
 
 #include <cstddef>
 #include <cstdint>
@@ -34,11 +37,33 @@ struct CsvTable {
   [[nodiscard]] std::size_t time_column() const noexcept;
 };
 
-/// Parses CSV text; `source` names it in errors. Checks the content is text (require_text).
-[[nodiscard]] CsvTable parse_csv(std::string_view text, const std::string& source);
+/// What a read keeps and may cost.
+struct CsvReadOptions {
+  /// Keep only these columns (empty: every column), each of which must be in the header (an
+  /// unknown name is an error that lists the header and suggests the nearest name), and the
+  /// time column.
+  std::vector<std::string> columns;
+  /// The column whose values must increase strictly; empty: the first of time_s, time, t_s, t
+  /// in the header. Checked whether it is kept or not.
+  std::string time_column;
+  /// Memory the kept values may take, bytes (8 per value, 4 per row); 0: the trace memory
+  /// budget (io::trace_memory_budget_bytes). A file that needs more is refused at the row
+  /// that reaches the budget, or earlier, from its size, once 1024 rows show the row length.
+  double max_bytes = 0.0;
+};
 
-/// Reads every column of `file`.
-[[nodiscard]] CsvTable read_csv(const std::filesystem::path& file);
+/// Parses CSV text; `source` names it in errors. Checks the content is text (require_text).
+[[nodiscard]] CsvTable parse_csv(std::string_view text, const std::string& source,
+                                 const CsvReadOptions& options = {});
+
+/// Reads `file` as a stream (every column, or those `options` names).
+[[nodiscard]] CsvTable read_csv(const std::filesystem::path& file,
+                                const CsvReadOptions& options = {});
+
+/// 8 bytes per kept value and 4 per row: what a table of `rows` x `columns` costs here.
+[[nodiscard]] constexpr double csv_table_bytes(double rows, double columns) noexcept {
+  return rows * (8.0 * columns + 4.0);
+}
 
 /// Reads the column called `column`; an unknown name is an error that lists the header (and
 /// suggests the nearest name).
