@@ -8,7 +8,7 @@
 
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/input_file.hpp"
-#include "hydrosteer/io/run_budget.hpp"
+#include "hydrosteer/analysis/preflight.hpp"
 #include "load_context.hpp"
 
 namespace hydrosteer::io {
@@ -107,7 +107,7 @@ class CsvBuilder {
       : source_(std::move(source)),
         options_(options),
         file_bytes_(file_bytes),
-        max_bytes_(options.max_bytes > 0.0 ? options.max_bytes : trace_memory_budget_bytes()) {}
+        max_bytes_(options.max_bytes > 0.0 ? options.max_bytes : analysis::trace_memory_budget_bytes()) {}
 
   void line(std::string_view line, std::uint32_t number, std::uintmax_t consumed) {
     last_line_number_ = number;

@@ -47,7 +47,7 @@ struct CsvReadOptions {
   /// in the header. Checked whether it is kept or not.
   std::string time_column;
   /// Memory the kept values may take, bytes (8 per value, 4 per row); 0: the trace memory
-  /// budget (io::trace_memory_budget_bytes). A file that needs more is refused at the row
+  /// budget (analysis::trace_memory_budget_bytes). A file that needs more is refused at the row
   /// that reaches the budget, or earlier, from its size, once 1024 rows show the row length.
   double max_bytes = 0.0;
 };
