@@ -8,7 +8,7 @@ hydrosteer_add_component(io
   error.cpp input_file.cpp load_context.cpp config.cpp csv_reader.cpp atomic_file.cpp
   csv_writer.cpp mat_writer.cpp mat_file.cpp summary.cpp run_outputs.cpp
   scenario_toml.cpp gains_file.cpp parameter_docs.cpp comedi_rig.cpp
-  runtime_config.cpp plugin_loader.cpp)
+  runtime_config.cpp plugin_loader.cpp identify_table.cpp experiment_log.cpp)
 target_link_libraries(hydrosteer_io PUBLIC hydrosteer_analysis hydrosteer_rt ${CMAKE_DL_LIBS}
   PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 

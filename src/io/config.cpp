@@ -17,6 +17,7 @@
 #include "hydrosteer/sim/scenario.hpp"
 #include "hydrosteer/sim/scenario_tables.hpp"
 #include "hydrosteer/model/parameters.hpp"
+#include "identify_table.hpp"
 #include "runtime_tables.hpp"
 #include "table_loader.hpp"
 
@@ -27,8 +28,10 @@ namespace {
 using detail::LoadContext;
 
 // The runtime's top-level tables ([runtime], [supervisor], [faults.NAME]) are validated here
-// too (runtime_config.cpp), so one file drives both `simulate` (which ignores them) and `run`.
-const std::vector<std::string_view> kRuntimeSections{"runtime", "supervisor", "faults"};
+// too (runtime_config.cpp), so one file drives both `simulate` (which ignores them) and `run`;
+// so is [identify] (identify_table.cpp), which only identify and validate use.
+const std::vector<std::string_view> kRuntimeSections{"runtime", "supervisor", "faults",
+                                                     "identify"};
 
 const toml::table& require_table(const toml::node& node, const LoadContext& ctx,
                                  const std::string& path) {
@@ -217,6 +220,7 @@ sim::Scenario load_document(const toml::table& root, LoadContext& ctx,
     resolve_reference_csv(scenario.open_loop_input.voltage, base_dir, ctx, "open_loop",
                           scenario.simulation.duration_s, inputs.open_loop_voltage);
   }
+  detail::load_identify_table(root, ctx, scenario);
   const auto errors = sim::validate(scenario);
   if (!errors.empty()) {
     std::string message = errors.front().message;

@@ -140,6 +140,24 @@ std::vector<Section> all_sections() {
   const sim::Scenario defaults;
   DocWalk walk;
   describe_nodes(walk, defaults, sim::tables::scenario_tables(), "");
+  // [identify]: read by identify and identify validate only (identify_table.cpp).
+  const sim::IdentifySpec identify;
+  walk.sections.push_back(describe("[identify]", identify));
+  walk.sections.push_back(describe("[identify.columns]", identify.columns));
+  walk.sections.push_back(describe("[identify.units]", identify.units));
+  std::vector<std::string> free;
+  for (const auto& p : sim::kIdentifiableParameters) {
+    free.push_back(fmt::format("`{}` ({}: {:g} to {:g}{})", p.key, p.what, p.lower, p.upper,
+                               p.relative ? " times the rig file's value" : ""));
+  }
+  walk.sections.push_back(Section{
+      "[identify.free]", {},
+      fmt::format("The parameters to estimate, one `KEY = [LO, HI]` each (the search interval "
+                  "in the key's unit; the rig file's value is where the fit starts), or `KEY = "
+                  "[]` for the default interval. KEY is a numeric scenario key or `{}` (the "
+                  "sensors' common delay, in control periods). Default intervals: {}; any other "
+                  "numeric key needs its bounds.",
+                  sim::kLatencyKey, fmt::join(free, ", "))});
   return std::move(walk.sections);
 }
 

@@ -95,6 +95,41 @@ void check_output_directory(const std::filesystem::path& directory,
   }
 }
 
+std::vector<std::filesystem::path> write_output_files(const std::filesystem::path& directory,
+                                                      const std::vector<ExtraOutput>& files) {
+  std::vector<std::string> names;
+  for (const auto& f : files) names.push_back(f.file_name);
+  check_output_directory(directory, names);
+  std::vector<std::filesystem::path> created;
+  for (const auto& d : missing_directories(directory)) {
+    std::error_code ec;
+    std::filesystem::create_directory(d, ec);
+    if (ec) {
+      remove_created(created);
+      throw OutputError(fmt::format("cannot create directory {}: {}", d.string(), ec.message()));
+    }
+    created.push_back(d);
+  }
+  std::vector<std::filesystem::path> paths;
+  try {
+    AtomicFileSet set;
+    for (const auto& f : files) {
+      const std::filesystem::path destination = directory / f.file_name;
+      const std::filesystem::path temporary = set.add(destination);
+      std::ofstream out(temporary, std::ios::binary);
+      out << f.content;
+      out.close();
+      if (!out) throw OutputError(fmt::format("cannot write {}", destination.string()));
+      paths.push_back(destination);
+    }
+    set.commit();
+  } catch (...) {
+    remove_created(created);
+    throw;
+  }
+  return paths;
+}
+
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const analysis::RunOutcome& outcome,

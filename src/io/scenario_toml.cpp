@@ -209,6 +209,27 @@ void render(std::string& out, const TextTable& table, const std::string& path) {
   for (const auto& [name, sub] : table.tables) render(out, sub, sim::tables::join(path, name));
 }
 
+/// [identify] with its sub-tables; [identify.free] as `KEY = [LO, HI]` lines (a bare dotted
+/// key, which TOML reads back as nested tables: identify_table.cpp joins them again).
+TextTable identify_table(const sim::IdentifySpec& spec) {
+  const sim::IdentifySpec defaults;
+  TextTable out = to_table(spec, defaults);
+  out.tables.push_back({"columns", to_table(spec.columns, defaults.columns)});
+  out.tables.push_back({"units", to_table(spec.units, defaults.units)});
+  TextTable free;
+  for (const auto& p : spec.free) {
+    const std::string value =
+        p.has_bounds() ? fmt::format("[{}, {}]", toml_float(p.lower), toml_float(p.upper)) : "[]";
+    const auto* known = sim::identifiable_parameter(p.key);
+    std::string doc = known != nullptr ? std::string(known->what) : "a scenario key";
+    doc += p.has_bounds() ? ": estimated within [LO, HI], in the key's unit"
+                          : ": estimated within its default interval";
+    free.keys.push_back({p.key, value, doc, "(not free)"});
+  }
+  out.tables.push_back({"free", std::move(free)});
+  return out;
+}
+
 }  // namespace
 
 toml::table detail::scenario_to_table(const sim::Scenario& s) {
@@ -217,7 +238,8 @@ toml::table detail::scenario_to_table(const sim::Scenario& s) {
 }
 
 std::string scenario_to_toml(const sim::Scenario& s) {
-  const TextTable root = detail::write_scenario<TomlEmitter>(s);
+  TextTable root = detail::write_scenario<TomlEmitter>(s);
+  if (s.identify) root.tables.push_back({"identify", identify_table(*s.identify)});
   std::vector<std::string> changed;
   collect_changed(root, "", changed);
   std::string out;

@@ -104,6 +104,9 @@ std::vector<FieldError> validate(const Scenario& s) {
                                     s.disturbance.on_s, s.disturbance.off_s, sim.duration_s)});
     }
   }
+  if (s.identify) {
+    for (auto& e : validate_identify(s)) errors.push_back(std::move(e));
+  }
   if (!s.open_loop) {
     // The controller's own rules at the scenario's control period, as its constructor
     // checks them.

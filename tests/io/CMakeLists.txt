@@ -2,7 +2,7 @@ hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
   writers_test.cpp docs_test.cpp robustness_test.cpp
   gains_file_test.cpp scenario_tables_test.cpp scenario_toml_test.cpp
-  overrides_test.cpp)
+  overrides_test.cpp identify_table_test.cpp)
 # writers_test.cpp writes value trees through io's private mat_file.hpp (the matio plug-in).
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 # The writer tests read the .mat files back with matio and parse JSON themselves; the scenario

@@ -41,6 +41,13 @@ struct ExtraOutput {
 void check_output_directory(const std::filesystem::path& directory,
                             const std::vector<std::string>& file_names);
 
+/// Creates `directory` if needed and writes `files` into it as one all-or-nothing set (the
+/// pipelines' text outputs: identify's identified.toml and identification.json, ...); returns
+/// their paths. Throws io::OutputError, and leaves the directory as it was, if any cannot be
+/// written.
+std::vector<std::filesystem::path> write_output_files(const std::filesystem::path& directory,
+                                                      const std::vector<ExtraOutput>& files);
+
 /// Creates `directory` if needed and writes the files of `traces` and summary.json (and `extra`,
 /// in the same all-or-nothing set; summary.json with `preflight`'s findings if given); returns
 /// their paths. trace.csv starts with trace_comment, trace.mat holds the settings struct.

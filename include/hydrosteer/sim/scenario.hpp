@@ -15,6 +15,7 @@
 
 #include "hydrosteer/control/controller_config.hpp"
 #include "hydrosteer/model/parameters.hpp"
+#include "hydrosteer/sim/identify_spec.hpp"
 #include "hydrosteer/sim/reference.hpp"
 #include "hydrosteer/sim/sensors.hpp"
 #include "hydrosteer/sim/simulator.hpp"
@@ -88,6 +89,9 @@ struct Scenario {
   std::optional<model::PlantParameters> design_plant;
   bool open_loop = false;
   OpenLoopSpec open_loop_input;
+  /// `[identify]`: how logs of this rig are read and replayed and what is estimated from them
+  /// (identify, identify validate). Absent: the scenario is no rig file.
+  std::optional<IdentifySpec> identify;
 };
 
 /// Every rule a scenario must satisfy beyond each field's own bounds, including the rules its
