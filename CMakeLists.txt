@@ -121,6 +121,8 @@ add_subdirectory(src/rt)        # hydrosteer::rt        + sim, threads (the real
                                 # hydrosteer::hil       + rt, libsodium (HIL link, plant server)
                                 # hydrosteer::comedi    + rt, comedilib (DAQ backend)
 add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
+add_subdirectory(src/identify)  # hydrosteer::identify  + analysis, Ceres, FFTW (system
+                                # identification on in-memory logs)
 add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json;
                                 # the .mat plug-in libhydrosteer_matio.so links matio
 add_subdirectory(src/campaign)  # hydrosteer::campaign  + io, SQLite, toml++; the MPI plug-in
@@ -132,8 +134,8 @@ add_library(hydrosteer INTERFACE)
 add_library(hydrosteer::hydrosteer ALIAS hydrosteer)
 target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control hydrosteer_sim
                                            hydrosteer_cvode hydrosteer_rt hydrosteer_hil
-                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_io
-                                           hydrosteer_campaign hydrosteer_app)
+                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_identify
+                                           hydrosteer_io hydrosteer_campaign hydrosteer_app)
 set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
 
 # --- the API reference from the headers (Doxygen, Debian's doxygen; no Graphviz) ----------------

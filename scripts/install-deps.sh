@@ -15,6 +15,7 @@ packages=(
   cmark cmark-gfm
   doxygen
   libopenmpi-dev openmpi-bin  # MPI campaigns (the plug-in and mpirun; docs/campaigns.md)
+  libceres-dev libfftw3-dev  # identify: least squares (Ceres) and the command's spectrum (FFTW)
 )
 
 # One dpkg-query call for the whole list (tens of ms): apt runs only when something is missing,

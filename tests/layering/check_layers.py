@@ -2,12 +2,14 @@
 """Fails when a file includes a hydrosteer header from a layer above its own.
 
 Layer order (docs/architecture.md, "Layers"):
-    model < control < sim < {cvode, rt < {hil, comedi}} < analysis < io < campaign < app < apps
+    model < control < sim < {cvode, rt < {hil, comedi}} < analysis < {identify, io} < campaign
+    < app < apps
 cvode (the CVODE reference integrator) and rt (the real-time runtime) both stand on sim and
 not on each other; hil (the HIL link, libsodium) and comedi (the DAQ backend, comedilib) stand
 on rt and not on each other; analysis uses cvode, not rt; io (formats and files; it loads rt's
 configuration) uses cvode and rt but neither hil nor comedi, and no pipeline: neither campaign
-nor app. campaign (config, sampling, runner, engines, store) stands on io and analysis; app (the
+nor app; identify (system identification on in-memory logs) stands on analysis and not on io.
+campaign (config, sampling, runner, engines, store) stands on io and analysis; app (the
 pipelines) on everything below it, hil and comedi included. apps (the CLI and the Python
 module) use app and the layers whose types app's requests and results carry (campaign, io,
 analysis, rt); they do not reach past them into model, control or sim.
@@ -36,11 +38,12 @@ ALLOWED = {
     "hil": {"model", "control", "sim", "rt", "hil"},
     "comedi": {"model", "control", "sim", "rt", "comedi"},
     "analysis": {"model", "control", "sim", "cvode", "analysis"},
+    "identify": {"model", "control", "sim", "cvode", "analysis", "identify"},
     "io": {"model", "control", "sim", "cvode", "rt", "analysis", "io"},
     "campaign": {"model", "control", "sim", "cvode", "rt", "analysis", "io", "campaign"},
-    "app": {"model", "control", "sim", "cvode", "rt", "hil", "comedi", "analysis", "io",
-            "campaign", "app"},
-    "apps": {"analysis", "io", "rt", "hil", "comedi", "campaign", "app"},
+    "app": {"model", "control", "sim", "cvode", "rt", "hil", "comedi", "analysis", "identify",
+            "io", "campaign", "app"},
+    "apps": {"analysis", "identify", "io", "rt", "hil", "comedi", "campaign", "app"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]hydrosteer/([A-Za-z_]+)/([^">]+)[">]')
 SUFFIXES = {".hpp", ".h", ".cpp", ".cc", ".ipp"}
