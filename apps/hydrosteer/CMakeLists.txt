@@ -3,7 +3,7 @@ add_executable(hydrosteer_cli main.cpp cmd_simulate.cpp cmd_check.cpp cmd_params
                cmd_tune.cpp cmd_reproduce.cpp cmd_check_gains.cpp
                cmd_keygen.cpp cmd_plant_server.cpp cmd_run.cpp cmd_ctl.cpp realtime_run.cpp
                script_path.cpp cmd_plot.cpp python_script.cpp scenario_options.cpp
-               cmd_campaign.cpp cmd_campaign_report.cpp)
+               cmd_campaign.cpp cmd_campaign_report.cpp cmd_identify.cpp cmd_excite.cpp)
 set_target_properties(hydrosteer_cli PROPERTIES OUTPUT_NAME hydrosteer)
 # One executable for every subcommand, so it links every component (hydrosteer::hydrosteer:
 # the offline layers and the runtime with its HIL link and DAQ backend).

@@ -57,5 +57,7 @@ void register_compare(CLI::App& app);    // cmd_plot.cpp (table and figure of se
 /// themselves to it via app.get_subcommand("campaign"), so register_campaign comes first.
 void register_campaign(CLI::App& app);
 void register_campaign_report(CLI::App& app);  // cmd_campaign_report.cpp: `campaign report`
+void register_identify(CLI::App& app);  // cmd_identify.cpp: `identify`, `identify validate`
+void register_excite(CLI::App& app);    // cmd_excite.cpp: an identification experiment
 
 }  // namespace hydrosteer::cli

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_compare(app);
   hydrosteer::cli::register_campaign(app);  // before any `campaign <sub>` registration
   hydrosteer::cli::register_campaign_report(app);
+  hydrosteer::cli::register_identify(app);  // `identify` and `identify validate`
+  hydrosteer::cli::register_excite(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,101 @@
+#pragma once
+/// \file
+/// The identification pipelines (docs/identification.md): `identify` (a rig log and a rig file
+/// to a model of the rig, with intervals and findings), `identify validate` (a model replayed
+/// on another log, with the fit per signal). One function each, a request and a result, no
+/// printing. Invalid input (the rig file, the log, an --out that cannot take the outputs) is
+/// thrown as io::InputError or io::OutputError before anything is written; the outputs are
+/// written as one set (all or none).
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hydrosteer/app/exit_code.hpp"
+#include "hydrosteer/identify/estimator.hpp"
+#include "hydrosteer/identify/excitation.hpp"
+#include "hydrosteer/io/config.hpp"
+
+namespace hydrosteer::app {
+
+/// What `identify` writes into --out.
+inline constexpr std::string_view kIdentifiedScenarioFile = "identified.toml";
+inline constexpr std::string_view kIdentificationFile = "identification.json";
+inline constexpr std::string_view kFitDataFile = "fit.csv";  ///< what fit.png/.svg draw
+/// What `identify validate` writes.
+inline constexpr std::string_view kValidationFile = "validation.json";
+inline constexpr std::string_view kValidationDataFile = "validation.csv";
+
+/// `--free KEY` or `--free KEY=LO:HI` as the override of the rig file's [identify.free] it
+/// stands for (`identify.free.KEY = []` or `= [LO, HI]`). Throws io::InputError for text that
+/// is neither.
+[[nodiscard]] io::ScenarioOverride free_override(std::string_view text);
+
+struct IdentifyRequest {
+  std::filesystem::path log;       ///< the rig's log (CSV)
+  std::string rig;                 ///< the rig file: a scenario with an [identify] table
+  std::filesystem::path out_dir;   ///< created if missing
+  /// --set and --free (free_override), applied to the rig file in order.
+  std::vector<io::ScenarioOverride> overrides;
+  identify::EstimatorSettings settings;
+  /// Memory the log's values may take (0: the trace memory budget).
+  double log_memory_budget_bytes = 0.0;
+};
+
+struct IdentifyResult {
+  ExitCode exit_code = ExitCode::kOk;  ///< kRunFailed: nothing to identify (a finding says why)
+  std::string text;                    ///< what to print: estimates, fits, files
+  std::vector<std::string> warnings;   ///< the findings, one line each ("warning: ...")
+  std::string document;                ///< identification.json's content
+  std::vector<std::filesystem::path> files;
+};
+
+/// Throws io::InputError / io::OutputError (nothing written) for invalid input.
+[[nodiscard]] IdentifyResult identify(const IdentifyRequest& request);
+
+struct ValidateRequest {
+  std::string model;               ///< an identified.toml (any scenario with [identify])
+  std::filesystem::path log;       ///< another log of the rig
+  std::filesystem::path out_dir;
+  std::vector<io::ScenarioOverride> overrides;
+  double log_memory_budget_bytes = 0.0;
+};
+
+struct ValidateResult {
+  ExitCode exit_code = ExitCode::kOk;  ///< kRunFailed: the replay diverged
+  std::string text;
+  std::vector<identify::SignalFit> fits;
+  std::vector<std::string> warnings;   ///< "warning: ..." lines (a replay that diverged)
+  std::string document;                ///< validation.json's content
+  std::vector<std::filesystem::path> files;
+};
+
+/// Throws io::InputError / io::OutputError (nothing written) for invalid input.
+[[nodiscard]] ValidateResult validate_model(const ValidateRequest& request);
+
+struct ExciteRequest {
+  std::string rig;                 ///< the rig file (with [controller] and [identify])
+  std::filesystem::path out;       ///< FILE.toml; its reference goes to FILE.reference.csv
+  std::vector<io::ScenarioOverride> overrides;
+  identify::ExcitationSettings settings;
+};
+
+struct ExciteResult {
+  ExitCode exit_code = ExitCode::kOk;
+  std::string text;
+  identify::ExcitationDesign design;
+  std::vector<std::string> warnings;
+  std::vector<std::filesystem::path> files;
+};
+
+/// Designs an identification experiment for the rig (identify/excitation.hpp) and writes it as
+/// a scenario that `hydrosteer run` (or `simulate`) executes: the rig file with the multisine
+/// as its reference (a CSV profile beside it), the experiment's duration, and an [identify]
+/// table that reads the run's trace.csv as it is (hydrosteer's column names, gauge pressures,
+/// identify.duration_s the experiment's, so a run cut short is refused). Throws io::InputError
+/// / io::OutputError (nothing written).
+[[nodiscard]] ExciteResult excite(const ExciteRequest& request);
+
+}  // namespace hydrosteer::app
