@@ -30,6 +30,7 @@ add_subdirectory(control)
 add_subdirectory(sim)
 add_subdirectory(io)
 add_subdirectory(analysis)
+add_subdirectory(identify)  # system identification: rig A, the own plant, bad logs
 add_subdirectory(campaign)  # campaigns: sampling, file, store, runner, engines, kill -9, ranks
 add_subdirectory(app)       # the pipelines (simulate's run path)
 add_subdirectory(bit_identity)  # shipped scenarios and reproduce --quick: the golden bytes
