@@ -42,25 +42,19 @@ void register_excite(CLI::App& app) {
                   "Valve, stroke and force utilisation the amplitude may reach")
       ->check(CLI::Range(0.05, 1.0))
       ->capture_default_str();
-  cmd->footer(kExitCodeHelp);
+  cmd->footer(app::exit_code_help());
   cmd->callback([o] {
-    try {
+    const app::ExciteResult result = call_pipeline([&] {
       app::ExciteRequest request;
       request.rig = o->rig;
       request.out = o->out;
       request.overrides = parse_overrides(o->sets);
       request.settings = o->settings;
-      const app::ExciteResult result = app::excite(request);
-      std::cout << result.text;
-      finish(app::exit_status(result.exit_code));
-    } catch (const CLI::RuntimeError&) {
-      throw;
-    } catch (const std::exception& e) {
-      const app::ExitCode failure = app::exit_code_for(e);
-      std::cerr << (failure == app::ExitCode::kInvalidInput ? "error: " : "internal error: ")
-                << e.what() << "\n";
-      finish(app::exit_status(failure));
-    }
+      return app::excite(request);
+    });
+    for (const auto& w : result.warnings) std::cerr << w << "\n";
+    std::cout << result.text;
+    finish(result.exit_code);
   });
 }
 

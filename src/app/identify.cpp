@@ -130,6 +130,30 @@ void take_experiment(sim::Scenario& s, const std::filesystem::path& log_file,
   s.simulation.duration_s = log.duration_s();
 }
 
+/// Draws `kind` ("fit", "validation") of `dir` with python/plot_identification.py when asked;
+/// the figures' paths join `files`. A script that fails leaves the data written and says so.
+/// The script is located before any work (figure_script), so a missing one costs no fit.
+std::filesystem::path figure_script(bool figures, const PythonScripts& scripts) {
+  return figures ? script_path("plot_identification.py", scripts.dir) : std::filesystem::path{};
+}
+
+void draw(const std::filesystem::path& script, const PythonScripts& scripts, const char* kind,
+          const std::filesystem::path& dir, ExitCode& code, std::vector<std::string>& warnings,
+          std::vector<std::filesystem::path>& files) {
+  if (script.empty()) return;
+  const ExitCode drawn =
+      script_exit_code(run_python_script(scripts.python, script, {kind, dir.string()}));
+  if (drawn != ExitCode::kOk) {
+    warnings.push_back(fmt::format("warning: {} failed ({}): the data are written, the figure "
+                                   "is not",
+                                   script.string(), kind));
+    if (code == ExitCode::kOk) code = drawn;
+    return;
+  }
+  files.push_back(dir / fmt::format("{}.png", kind));
+  files.push_back(dir / fmt::format("{}.svg", kind));
+}
+
 }  // namespace
 
 io::ScenarioOverride free_override(std::string_view text) {
@@ -159,6 +183,7 @@ IdentifyResult identify(const IdentifyRequest& request) {
   const std::vector<std::string> names{std::string(kIdentifiedScenarioFile),
                                        std::string(kIdentificationFile), std::string(kFitDataFile)};
   io::check_output_directory(request.out_dir, names);  // before any work
+  const std::filesystem::path script = figure_script(request.figures, request.scripts);
   const sim::Scenario rig = load_rig(request.rig, request.overrides);
   const sim::ExperimentLog log =
       io::read_experiment_log(request.log, rig, request.log_memory_budget_bytes);
@@ -243,6 +268,8 @@ IdentifyResult identify(const IdentifyRequest& request) {
   const std::string toml = io::scenario_to_toml(identified);
   result.files = io::write_output_files(
       request.out_dir, {{names[0], toml}, {names[1], result.document}, {names[2], fit_csv(log, replayed)}});
+  draw(script, request.scripts, "fit", request.out_dir, result.exit_code,
+       result.warnings, result.files);
 
   std::string text = fmt::format("identify   {} on rig {}\n", request.log.string(), request.rig);
   text += fmt::format("fit        {} segments of {} samples, {} residuals, cost {:.6g}, s^2 = {:.4g}, "
@@ -266,6 +293,7 @@ ValidateResult validate_model(const ValidateRequest& request) {
   const std::vector<std::string> names{std::string(kValidationFile),
                                        std::string(kValidationDataFile)};
   io::check_output_directory(request.out_dir, names);
+  const std::filesystem::path script = figure_script(request.figures, request.scripts);
   const sim::Scenario model = load_rig(request.model, request.overrides);
   const sim::ExperimentLog log =
       io::read_experiment_log(request.log, model, request.log_memory_budget_bytes);
@@ -294,6 +322,8 @@ ValidateResult validate_model(const ValidateRequest& request) {
   result.document = doc.dump(2) + "\n";
   result.files = io::write_output_files(
       request.out_dir, {{names[0], result.document}, {names[1], fit_csv(log, replayed)}});
+  draw(script, request.scripts, "validation", request.out_dir, result.exit_code,
+       result.warnings, result.files);
   std::string text = fmt::format("validate   {} on {} ({} replay, {})\n", request.model,
                                  request.log.string(), doc["replay"].get<std::string>(),
                                  sim::to_string(replayed.status));

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hydrosteer/app/exit_code.hpp"
+#include "hydrosteer/app/python_script.hpp"
 #include "hydrosteer/identify/estimator.hpp"
 #include "hydrosteer/identify/excitation.hpp"
 #include "hydrosteer/io/config.hpp"
@@ -42,10 +43,14 @@ struct IdentifyRequest {
   identify::EstimatorSettings settings;
   /// Memory the log's values may take (0: the trace memory budget).
   double log_memory_budget_bytes = 0.0;
+  bool figures = true;     ///< draw fit.png and fit.svg (python/plot_identification.py)
+  PythonScripts scripts;   ///< where plot_identification.py is and what runs it
 };
 
 struct IdentifyResult {
-  ExitCode exit_code = ExitCode::kOk;  ///< kRunFailed: nothing to identify (a finding says why)
+  /// kRunFailed: nothing to identify (a finding says why); the figure script's failure
+  /// (app::script_exit_code; the data are written).
+  ExitCode exit_code = ExitCode::kOk;
   std::string text;                    ///< what to print: estimates, fits, files
   std::vector<std::string> warnings;   ///< the findings, one line each ("warning: ...")
   std::string document;                ///< identification.json's content
@@ -61,10 +66,12 @@ struct ValidateRequest {
   std::filesystem::path out_dir;
   std::vector<io::ScenarioOverride> overrides;
   double log_memory_budget_bytes = 0.0;
+  bool figures = true;     ///< draw validation.png and .svg (python/plot_identification.py)
+  PythonScripts scripts;
 };
 
 struct ValidateResult {
-  ExitCode exit_code = ExitCode::kOk;  ///< kRunFailed: the replay diverged
+  ExitCode exit_code = ExitCode::kOk;  ///< kRunFailed: the replay diverged; or the figure's failure
   std::string text;
   std::vector<identify::SignalFit> fits;
   std::vector<std::string> warnings;   ///< "warning: ..." lines (a replay that diverged)

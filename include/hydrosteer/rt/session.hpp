@@ -9,6 +9,8 @@
 /// is created (the log file's directory included); output errors (no log file, socket in use)
 /// throw before the loop starts.
 
+#include <bit>
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -143,7 +145,7 @@ class ControlHandler {
               {"sequence", change.sequence},
               {"message", "gains for '" + change.type +
                               "' validated; applied at the next tick boundary"}};
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::exception& e) {  // invalid_argument, a loader's InputError, ...
       change.outcome = std::string("rejected: ") + e.what();
       changes_.push_back(change);
       return {{"ok", false},
@@ -203,6 +205,25 @@ SessionResult run_session(H& backend, C& controller, const sim::Reference& refer
                            LogSink{records, events}, control, config.loop);
   });
   loop_thread.join();
+  // The backend's end of the run before the log closes: a HIL plant's final packet reports the
+  // last command's D/A output, which a free-running link knows only now.
+  hardware.deactivate();
+  if constexpr (requires { { backend.applied_voltage(std::int64_t{0}) } -> std::convertible_to<double>; }) {
+    // Off the loop now: wait for room in the ring rather than lose a report (bounded: the
+    // writer drains it every 2 ms; 10 s at most in all).
+    const auto log_applied = [&](std::int64_t tick) {
+      const double applied = backend.applied_voltage(tick);
+      if (tick < 0 || applied != applied) return;  // NaN: not known
+      const LogEvent e{tick, EventKind::kAppliedVoltage, 0, std::bit_cast<std::int64_t>(applied)};
+      for (int attempt = 0; attempt < 10000 && !events.try_push(e); ++attempt) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    };
+    if constexpr (requires { backend.late_applied_reports(); }) {
+      for (const std::int64_t tick : backend.late_applied_reports()) log_applied(tick);
+    }
+    log_applied(result.loop.last_tick);
+  }
   if (server) server->stop();
   result.log_ok = writer.finish();
   result.log_error = writer.error();

@@ -11,7 +11,12 @@
 ///   5. record tick k (state, reference, measurement, command, u_k, F_L(t_k), controller signals)
 ///   6. hold u_k and integrate the plant over [t_k, t_k+1] in N_k sub-steps (N, or more when the
 ///      adaptive rule asks for it), the external force evaluated at every integrator stage;
-///      project the state (cavitation, spool travel) after each sub-step
+///      project the state (cavitation, spool travel) after each sub-step. With an actuator
+///      delay (ActuatorParameters::delay_s) the valve holds the delayed commands instead: the
+///      period is integrated in two segments split at the switch instant when the delay has a
+///      fraction of a period. A sensor channel with a fractional delay has the state at its tap
+///      instant recorded on the way (Sensors::record_tap; docs/model.md, "Sensor and actuator
+///      latency").
 ///   7. check the state: a non-finite or diverging state stops the run, reporting the time and
 ///      the state; what was recorded so far is kept
 /// After the last period the final instant t_K = duration is sampled and recorded (1-5) too.
@@ -25,7 +30,9 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "hydrosteer/control/controller.hpp"
 #include "hydrosteer/model/plant.hpp"
@@ -57,6 +64,22 @@ struct SimulationSettings {
   double initial_position_m = 0.0;   ///< the piston starts at rest here, chambers at p_s/2
 };
 
+/// The control periods K = round(duration_s / control_period_s) of a run when its duration is
+/// a whole number of them (to 1e-6 K: the same configured times may reach here by different
+/// arithmetic), at least one and at most 2^53 (k T_c stays exact); nullopt otherwise. The one
+/// "whole number of periods" rule: the Simulator, sim::validate and `run --duration` read it.
+[[nodiscard]] std::optional<std::int64_t> whole_periods(double duration_s,
+                                                        double control_period_s) noexcept;
+
+/// Every rule on a run's settings and its D/A stage, in one place: each field's bounds from
+/// its table (Describe<SimulationSettings>, Describe<ActuatorParameters>), a whole number of
+/// control periods (whole_periods), max_plant_substeps >= plant_substeps when adaptive, and a
+/// non-empty D/A range. Keys are dotted TOML paths ("simulation.duration_s"); empty: valid.
+/// The Simulator's constructor throws the first; sim::validate(Scenario), which the loader
+/// reports with file:line, includes them all.
+[[nodiscard]] std::vector<FieldError> validate(const SimulationSettings& settings,
+                                               const ActuatorParameters& actuator);
+
 /// Everything that happened at one control instant, handed to the observer.
 struct TickRecord {
   std::int64_t index;
@@ -75,7 +98,9 @@ struct NullObserver {
   void on_tick(const TickRecord&, std::span<const double>) noexcept {}
 };
 
-enum class RunStatus { kCompleted, kNonFiniteState, kDiverged, kIntegratorFailure };
+/// How a run ended. The simulator returns the first four; kInterrupted is the real-time
+/// runtime's: a run stopped before its planned end (a signal, `ctl stop`, the overrun policy).
+enum class RunStatus { kCompleted, kNonFiniteState, kDiverged, kIntegratorFailure, kInterrupted };
 
 struct RunResult {
   RunStatus status = RunStatus::kCompleted;
@@ -181,20 +206,30 @@ class Simulator {
     return actuate(command_V, actuator_);
   }
 
-  /// Integrates `state` over one control period [t_k, t_k+1] with the held voltage: the
-  /// integration a stepper's advance does, without its state check. Public for open-loop
-  /// tools, benchmarks and tests that drive the plant's integration alone.
+  /// Integrates `state` over one control period [t_k, t_k+1] with `voltage_V` held at the
+  /// valve from t_k: the integration a stepper's advance does, without its state check and
+  /// without the actuator's delay line (sensor taps are recorded as by advance). Public for
+  /// open-loop tools, benchmarks and tests that drive the plant's integration alone.
   [[nodiscard]] bool advance_plant(model::PlantState& state, std::int64_t k,
                                    double voltage_V) noexcept;
 
   /// Runs a Stepper::advance_together takes stage by stage together (more: each alone).
   static constexpr std::size_t kMaxLockstepRuns = 16;
 
-  /// The sensor chain's memory (delay lines, low-pass states; Sensors::read_memory), which the
-  /// sampled-loop analysis (analysis/sampled_loop.hpp) treats as part of the loop's state.
-  [[nodiscard]] std::size_t sensor_memory_size() const noexcept { return sensors_.memory_size(); }
-  void read_sensor_memory(std::span<double> out) const noexcept { sensors_.read_memory(out); }
-  void write_sensor_memory(std::span<const double> in) noexcept { sensors_.write_memory(in); }
+  /// The I/O chain's memory, which the sampled-loop analysis (analysis/sampled_loop.hpp)
+  /// treats as part of the loop's state: the sensors' (delay lines, taps, low-pass states;
+  /// Sensors::read_memory), then the actuator's delay line (ActuatorDelayLine::read_memory).
+  [[nodiscard]] std::size_t sensor_memory_size() const noexcept {
+    return sensors_.memory_size() + actuator_delay_.memory_size();
+  }
+  void read_sensor_memory(std::span<double> out) const noexcept;
+  void write_sensor_memory(std::span<const double> in) noexcept;
+  /// True when a sensor channel or the actuator is delayed by a fraction of a period, or the
+  /// actuator by whole periods: a step then does more than hold u_k over one integration (and
+  /// steps alone in Stepper::advance_together).
+  [[nodiscard]] bool delays_inside_period() const noexcept {
+    return sensors_.has_taps() || !actuator_delay_.immediate();
+  }
 
   /// Sub-steps used for the period starting in `state` with the held voltage (N_k above).
   [[nodiscard]] int substeps_for(const model::PlantState& state, double voltage_V) const noexcept;
@@ -207,10 +242,36 @@ class Simulator {
   [[nodiscard]] model::PlantState start() noexcept;
   /// Steps 1-2 of tick k on the true state: sensors and reference at t_k = k T_c.
   [[nodiscard]] Sample sample(std::int64_t k, const model::PlantState& state) noexcept;
-  /// Steps 6-7: hold `voltage_V` over [t_k, t_k+1] and check the new state. kCompleted when
-  /// the state is good; otherwise why the run must stop (`state` is then the offending one).
-  [[nodiscard]] RunStatus step(model::PlantState& state, std::int64_t k,
+  /// Steps 6-7: enter `voltage_V` (u_k, the D/A output of tick k) into the actuator's delay
+  /// line, integrate [t_k, t_k+1] with what the valve holds then (u_k itself without an
+  /// actuator delay) and check the new state, the plant model (and the force, the integrator)
+  /// taken from `source`: this simulator, or a simulator of the same rig with other plant
+  /// parameters (the runtime's supply_loss fault), while the delay line and the sensors' taps
+  /// stay this simulator's. kCompleted when the state is good; otherwise why the run must stop
+  /// (`state` is then the offending one). Steps come in tick order from start().
+  [[nodiscard]] RunStatus step(Simulator& source, model::PlantState& state, std::int64_t k,
                                double voltage_V) noexcept;
+  /// The integration of [t_k, t_k+1] with what the valve holds (one segment, or two split at
+  /// the actuator's switch instant), recording the sensors' taps; `source` as for step.
+  [[nodiscard]] bool integrate_delayed(Simulator& source, model::PlantState& state,
+                                       std::int64_t k,
+                                       const ActuatorDelayLine::Held& held) noexcept;
+  /// The fixed-step integration of [t_k + begin_s, t_k + end_s] with `voltage_V` held.
+  void integrate_segment(Simulator& source, model::PlantState& state, std::int64_t k,
+                         double begin_s, double end_s, double voltage_V) noexcept;
+  /// The same with CVODE, stopping at each tap instant inside the segment.
+  [[nodiscard]] bool integrate_segment_cvode(Simulator& source, model::PlantState& state,
+                                             std::int64_t k, double begin_s, double end_s,
+                                             double voltage_V) noexcept;
+  /// Records the taps of the sub-step [t0, t0 + h] (offsets (offset_s, offset_end_s] into the
+  /// period) from its end states and slopes: cubic Hermite interpolation, RK4's dense output.
+  void record_taps(double offset_s, double offset_end_s, double h, const model::PlantState& x0,
+                   const model::PlantState& f0, const model::PlantState& x1,
+                   const model::PlantState& f1) noexcept;
+
+  /// advance_plant of a rig without sensor taps: the period lane (or CVODE) with `voltage_V`.
+  [[nodiscard]] bool advance_plant_immediate(model::PlantState& state, std::int64_t k,
+                                             double voltage_V) noexcept;
 
   /// One period [t_k, t_k+1] of one run's explicit (rk4 or euler) integration.
   struct PeriodLane {
@@ -251,6 +312,7 @@ class Simulator {
   Disturbance disturbance_;
   Sensors sensors_;
   ActuatorParameters actuator_;
+  ActuatorDelayLine actuator_delay_;
   SimulationSettings settings_;
   DivergenceLimits limits_;
   std::int64_t periods_;
