@@ -729,9 +729,8 @@ IdentificationResult estimate(const sim::Scenario& rig_in, const ExperimentLog& 
   result.identified = rig_in;
   free.apply(theta_hat, result.identified);
   if (free.latency_index) {
-    // The sensors delay by whole periods here: the estimate is written rounded (the
-    // fractional value is in the parameter's estimate).
-    sim::set_latency_periods(result.identified, std::round(free.latency_periods(theta_hat)));
+    // Whole periods as the sensors' delay_samples, the fraction as their delay_s.
+    sim::set_latency_periods(result.identified, free.latency_periods(theta_hat));
   }
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();

@@ -51,28 +51,39 @@ constexpr std::array<ChannelParameters SensorParameters::*, 3> kLatencyChannels{
 }  // namespace
 
 double latency_periods(const Scenario& scenario) {
-  const int first = (scenario.sensors.*kLatencyChannels[0]).delay_samples;
+  // Whole periods (delay_samples) plus the fraction inside one (delay_s, sensors.hpp).
+  const auto periods = [&](const ChannelParameters& c) {
+    return static_cast<double>(c.delay_samples) + c.delay_s / scenario.simulation.control_period_s;
+  };
+  const ChannelParameters& first = scenario.sensors.*kLatencyChannels[0];
   for (const auto channel : kLatencyChannels) {
-    if ((scenario.sensors.*channel).delay_samples != first) {
+    const ChannelParameters& c = scenario.sensors.*channel;
+    if (c.delay_samples != first.delay_samples || c.delay_s != first.delay_s) {
       throw std::invalid_argument(fmt::format(
-          "{} needs one delay on every sensor channel; sensors.position.delay_samples = {}, "
-          "sensors.pressure1.delay_samples = {}, sensors.pressure2.delay_samples = {}",
-          kLatencyKey, scenario.sensors.position.delay_samples,
-          scenario.sensors.pressure1.delay_samples, scenario.sensors.pressure2.delay_samples));
+          "{} needs one delay on every sensor channel; sensors.position: {} periods + {:g} s, "
+          "sensors.pressure1: {} + {:g} s, sensors.pressure2: {} + {:g} s",
+          kLatencyKey, scenario.sensors.position.delay_samples, scenario.sensors.position.delay_s,
+          scenario.sensors.pressure1.delay_samples, scenario.sensors.pressure1.delay_s,
+          scenario.sensors.pressure2.delay_samples, scenario.sensors.pressure2.delay_s));
     }
   }
-  return static_cast<double>(first);
+  return periods(first);
 }
 
 void set_latency_periods(Scenario& scenario, double periods) {
   constexpr double kMaxDelay = 10000.0;  // Describe<ChannelParameters>'s delay_samples bound
-  if (!(periods >= 0.0) || periods > kMaxDelay || periods != std::round(periods)) {
+  if (!(periods >= 0.0) || periods > kMaxDelay) {
     throw std::invalid_argument(fmt::format(
-        "{} = {:g}: the sensors delay by whole control periods (0 to {:g})", kLatencyKey,
+        "{} = {:g}: the sensors' delay must lie within 0 to {:g} control periods", kLatencyKey,
         periods, kMaxDelay));
   }
+  // Whole periods in delay_samples, the fraction of one in delay_s (the sensors' delay line
+  // reads between samples for it).
+  const double whole = std::floor(periods);
+  const double fraction_s = (periods - whole) * scenario.simulation.control_period_s;
   for (const auto channel : kLatencyChannels) {
-    (scenario.sensors.*channel).delay_samples = static_cast<int>(periods);
+    (scenario.sensors.*channel).delay_samples = static_cast<int>(whole);
+    (scenario.sensors.*channel).delay_s = fraction_s;
   }
 }
 

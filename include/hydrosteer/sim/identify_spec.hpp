@@ -162,11 +162,12 @@ struct ResolvedFreeParameter {
 /// sim::validate calls it for a scenario that has the table.
 [[nodiscard]] std::vector<FieldError> validate_identify(const Scenario& scenario);
 
-/// Sets the I/O latency of `scenario`'s sensors (every channel) to `periods` control periods.
-/// Throws std::invalid_argument for a value that is not a whole number of periods within
-/// the channels' bounds.
+/// Sets the I/O latency of `scenario`'s sensors (every channel) to `periods` control periods:
+/// the whole ones as delay_samples, the fraction of one as delay_s. Throws
+/// std::invalid_argument for a value outside the channels' bounds.
 void set_latency_periods(Scenario& scenario, double periods);
-/// The sensors' common delay in periods (throws std::invalid_argument when they differ).
+/// The sensors' common delay in periods, delay_samples + delay_s / T (throws
+/// std::invalid_argument when the channels differ).
 [[nodiscard]] double latency_periods(const Scenario& scenario);
 
 }  // namespace hydrosteer::sim
