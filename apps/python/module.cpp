@@ -22,6 +22,7 @@
 #include "hydrosteer/analysis/batch.hpp"
 #include "hydrosteer/app/campaign.hpp"
 #include "hydrosteer/app/check_gains.hpp"
+#include "hydrosteer/app/identify.hpp"
 #include "hydrosteer/app/preflight.hpp"
 #include "hydrosteer/app/reproduce.hpp"
 #include "hydrosteer/app/run.hpp"
@@ -529,6 +530,87 @@ PYBIND11_MODULE(_hydrosteer, m) {
       },
       py::arg("dir"), py::arg("out"), py::arg("thresholds"), py::arg("worst"), py::arg("svg"),
       py::arg("python"), py::arg("python_dir"));
+
+  m.def(
+      "identify",
+      [](const std::filesystem::path& log, const std::string& rig, const std::filesystem::path& out,
+         const std::vector<std::string>& overrides, const std::vector<std::string>& frees,
+         int threads, bool figures, const std::string& python,
+         const std::filesystem::path& python_dir) {
+        app::IdentifyRequest request;
+        request.log = log;
+        request.rig = rig;
+        request.out_dir = out;
+        request.overrides = overrides_of(overrides);
+        for (const auto& f : frees) request.overrides.push_back(app::free_override(f));
+        request.settings.threads = threads;
+        request.figures = figures;
+        request.scripts = {python, python_dir};
+        const app::IdentifyResult r = without_gil([&] { return app::identify(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.exit_code);
+        d["document"] = r.document;
+        d["warnings"] = r.warnings;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.text;
+        return d;
+      },
+      py::arg("log"), py::arg("rig"), py::arg("out"), py::arg("overrides"), py::arg("frees"),
+      py::arg("threads"), py::arg("figures"), py::arg("python"), py::arg("python_dir"));
+  m.def(
+      "validate_model",
+      [](const std::string& model, const std::filesystem::path& log,
+         const std::filesystem::path& out, const std::vector<std::string>& overrides,
+         bool figures, const std::string& python, const std::filesystem::path& python_dir) {
+        app::ValidateRequest request;
+        request.model = model;
+        request.log = log;
+        request.out_dir = out;
+        request.overrides = overrides_of(overrides);
+        request.figures = figures;
+        request.scripts = {python, python_dir};
+        const app::ValidateResult r = without_gil([&] { return app::validate_model(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.exit_code);
+        d["document"] = r.document;
+        d["warnings"] = r.warnings;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.text;
+        return d;
+      },
+      py::arg("model"), py::arg("log"), py::arg("out"), py::arg("overrides"), py::arg("figures"),
+      py::arg("python"), py::arg("python_dir"));
+  m.def(
+      "excite",
+      [](const std::string& rig, const std::filesystem::path& out,
+         const std::vector<std::string>& overrides, double duration_s, int lines,
+         double min_frequency_Hz, double max_frequency_Hz, std::uint64_t seed,
+         double utilisation) {
+        app::ExciteRequest request;
+        request.rig = rig;
+        request.out = out;
+        request.overrides = overrides_of(overrides);
+        request.settings.duration_s = duration_s;
+        request.settings.lines = lines;
+        request.settings.min_frequency_Hz = min_frequency_Hz;
+        request.settings.max_frequency_Hz = max_frequency_Hz;
+        request.settings.seed = seed;
+        request.settings.utilisation = utilisation;
+        const app::ExciteResult r = without_gil([&] { return app::excite(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.exit_code);
+        d["crest_factor"] = r.design.crest_factor;
+        d["peak_m"] = r.design.peak_m;
+        d["rms_m"] = r.design.rms_m;
+        d["peak_command_V"] = r.design.peak_command_V;
+        d["warnings"] = r.warnings;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.text;
+        return d;
+      },
+      py::arg("rig"), py::arg("out"), py::arg("overrides"), py::arg("duration_s"),
+      py::arg("lines"), py::arg("min_frequency_Hz"), py::arg("max_frequency_Hz"),
+      py::arg("seed"), py::arg("utilisation"));
 
   m.def(
       "run_realtime",

@@ -25,7 +25,8 @@ from . import _hydrosteer as _core
 
 __all__ = ["InputError", "OutputError", "Scenario", "Result", "load", "run", "run_batch", "check",
            "simulate", "check_gains", "tune", "reproduce", "export_scenarios", "campaign",
-           "campaign_replay", "campaign_report", "run_realtime", "EXIT_CODES",
+           "campaign_replay", "campaign_report", "run_realtime", "identify", "validate_model",
+           "excite", "EXIT_CODES",
            "builtin_scenarios", "controller_types", "unit_of", "__version__", "git_commit"]
 
 # The command line's exit codes (app::ExitCode), by name: every pipeline's result has one.
@@ -314,6 +315,62 @@ def campaign_report(directory, out=None, thresholds=None, worst=10, svg=False,
     texts = [f"{metric}={value!r}" for metric, value in (thresholds or {}).items()]
     return _core.campaign_report(os.fspath(directory), _path(out), texts, worst, svg, python,
                                  _path(python_dir) or _script_dir())
+
+
+def _free_texts(free):
+    """{"plant.load.mass_kg": (60, 140), "plant.fluid.bulk_modulus_Pa": None} -> the `--free`
+    texts ["plant.load.mass_kg=60:140", "plant.fluid.bulk_modulus_Pa"] (None: the key's default
+    interval); a list of keys frees each with its default interval."""
+    if free is None:
+        return []
+    if not isinstance(free, dict):
+        return [str(key) for key in free]
+    texts = []
+    for key, bounds in free.items():
+        if bounds is None:
+            texts.append(str(key))
+        else:
+            lo, hi = bounds
+            texts.append(f"{key}={float(lo)!r}:{float(hi)!r}")
+    return texts
+
+
+def _with_document(result):
+    result["document"] = json.loads(result["document"]) if result["document"] else None
+    return result
+
+
+def identify(log, rig, out="out/identify", overrides=None, free=None, threads=2, figures=True,
+             python="/usr/bin/python3", python_dir=None):
+    """`hydrosteer identify`: estimates the rig file's [identify.free] parameters (plus `free`,
+    as --free) from `log`; writes out/identified.toml, identification.json, fit.csv and (figures)
+    fit.png/.svg. Returns {"exit_code", "document" (identification.json as a dict, None when
+    nothing was written), "warnings", "files", "text" (what the CLI prints)}."""
+    scripts = _path(python_dir) or (_script_dir() if figures else "")
+    return _with_document(_core.identify(os.fspath(log), os.fspath(rig), os.fspath(out),
+                                         _assignments(overrides), _free_texts(free), threads,
+                                         figures, python, scripts))
+
+
+def validate_model(model, log, out="out/validate", overrides=None, figures=True,
+                   python="/usr/bin/python3", python_dir=None):
+    """`hydrosteer identify validate`: replays `log`'s experiment on `model` (identify's
+    identified.toml); writes out/validation.json, validation.csv and (figures)
+    validation.png/.svg. Returns {"exit_code", "document" (validation.json as a dict: "signals"
+    with fit_percent per signal), "warnings", "files", "text"}."""
+    scripts = _path(python_dir) or (_script_dir() if figures else "")
+    return _with_document(_core.validate_model(os.fspath(model), os.fspath(log), os.fspath(out),
+                                               _assignments(overrides), figures, python,
+                                               scripts))
+
+
+def excite(rig, out="excitation.toml", duration_s=30.0, overrides=None, lines=24,
+           min_frequency_Hz=0.0, max_frequency_Hz=0.0, seed=1, utilisation=0.8):
+    """`hydrosteer excite`: an identification experiment for the rig, written as the scenario
+    `out` (its reference beside it). Returns {"exit_code", "crest_factor", "peak_m", "rms_m",
+    "peak_command_V", "files", "text", "warnings"}."""
+    return _core.excite(os.fspath(rig), os.fspath(out), _assignments(overrides), duration_s,
+                        lines, min_frequency_Hz, max_frequency_Hz, seed, utilisation)
 
 
 def run_realtime(config=None, out="out/run", controller=None, backend="sim", duration_s=None,
