@@ -12,7 +12,8 @@ add_executable(hydrosteer_bench
   trace_bench.cpp
   hil_bench.cpp
   campaign_bench.cpp
-  campaign_store_bench.cpp)
+  campaign_store_bench.cpp
+  identify_bench.cpp)
 target_include_directories(hydrosteer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # campaign_bench.cpp loads a shipped campaign file.
 target_compile_definitions(hydrosteer_bench PRIVATE
