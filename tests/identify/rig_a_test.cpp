@@ -26,6 +26,7 @@ TEST(RigA, IdentifiedOnTrainReproducesValidWithinTheNoiseCaps) {
   request.log = rig_a_log("train");
   request.rig = rig_a_file().string();
   request.out_dir = dir.path() / "identified";
+  request.figures = false;  // the data only: the figures are python/plot_identification.py's
   const app::IdentifyResult identified = app::identify(request);
   fmt::print("{}", identified.text);
   for (const auto& w : identified.warnings) fmt::print("{}\n", w);
@@ -36,6 +37,7 @@ TEST(RigA, IdentifiedOnTrainReproducesValidWithinTheNoiseCaps) {
   validate.model = (request.out_dir / app::kIdentifiedScenarioFile).string();
   validate.log = rig_a_log("valid");
   validate.out_dir = dir.path() / "validated";
+  validate.figures = false;
   const app::ValidateResult validated = app::validate_model(validate);
   fmt::print("{}", validated.text);
   ASSERT_EQ(validated.exit_code, app::ExitCode::kOk);
