@@ -33,6 +33,12 @@ void FreeParameters::apply(std::span<const double> theta, sim::Scenario& scenari
   for (std::size_t i = 0; i < continuous.size(); ++i) {
     if (!continuous[i].latency) continuous[i].field.ref(scenario) = continuous[i].value(theta[i]);
   }
+  // The plant requires static (Stribeck) friction >= Coulomb friction (model::validate), a
+  // relation between two parameters that Ceres' box bounds cannot state: an iterate below it
+  // is projected onto it (static = Coulomb: no Stribeck peak). Refusing it instead would
+  // reject every step that reaches the relation and end the fit there (Ceres: FAILURE).
+  auto& load = scenario.plant.load;
+  load.static_friction_N = std::max(load.static_friction_N, load.coulomb_friction_N);
 }
 
 double FreeParameters::latency_periods(std::span<const double> theta) const {
