@@ -15,7 +15,9 @@ packages=(
   cmark cmark-gfm
   doxygen
   libopenmpi-dev openmpi-bin  # MPI campaigns (the plug-in and mpirun; docs/campaigns.md)
-  libceres-dev libfftw3-dev  # identify: least squares (Ceres) and the command's spectrum (FFTW)
+  libfftw3-dev                # frequency response (analysis) and identify: the FFT (private)
+  libceres-dev                # identify: the least squares (Ceres Solver, private)
+  octave octave-control       # the MATLAB-compatible client test of the exported models
 )
 
 # One dpkg-query call for the whole list (tens of ms): apt runs only when something is missing,
