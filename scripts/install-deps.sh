@@ -17,7 +17,8 @@ packages=(
   cmark cmark-gfm
   doxygen
   libopenmpi-dev openmpi-bin  # MPI campaigns (the plug-in and mpirun; docs/campaigns.md)
-  libfftw3-dev                # frequency response: the FFT (analysis, private)
+  libfftw3-dev                # frequency response (analysis) and identify: the FFT (private)
+  libceres-dev                # identify: the least squares (Ceres Solver, private)
   octave octave-control       # the MATLAB-compatible client test of the exported models
 )
 

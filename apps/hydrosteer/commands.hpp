@@ -97,5 +97,7 @@ void register_freqresp(CLI::App& app);   // cmd_freqresp.cpp (frequency and step
 void register_campaign(CLI::App& app);
 void register_campaign_replay(CLI::App& app);  // cmd_campaign_replay.cpp: `campaign replay`
 void register_campaign_report(CLI::App& app);  // cmd_campaign_report.cpp: `campaign report`
+void register_identify(CLI::App& app);  // cmd_identify.cpp: `identify`, `identify validate`
+void register_excite(CLI::App& app);    // cmd_excite.cpp: an identification experiment
 
 }  // namespace hydrosteer::cli

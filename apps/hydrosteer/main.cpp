@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   hydrosteer::cli::register_campaign(app);  // before any `campaign <sub>` registration
   hydrosteer::cli::register_campaign_replay(app);
   hydrosteer::cli::register_campaign_report(app);
+  hydrosteer::cli::register_identify(app);  // `identify` and `identify validate`
+  hydrosteer::cli::register_excite(app);
 
   if (const std::string refusal = hydrosteer::cli::unknown_subcommand(app, argc, argv);
       !refusal.empty()) {

@@ -5,9 +5,11 @@
 hydrosteer_add_component(app
   exit_code.cpp scenario_source.cpp scenario_runner.cpp preflight.cpp python_script.cpp
   simulate.cpp check.cpp check_gains.cpp tune.cpp reproduce.cpp campaign.cpp run.cpp
-  plant_server.cpp freqresp.cpp)
-target_link_libraries(hydrosteer_app PUBLIC hydrosteer_campaign hydrosteer_io hydrosteer_analysis
-                                            hydrosteer_rt hydrosteer_hil hydrosteer_comedi hydrosteer_panel
+  plant_server.cpp freqresp.cpp identify.cpp)
+target_link_libraries(hydrosteer_app PUBLIC hydrosteer_campaign hydrosteer_io hydrosteer_identify
+                                            hydrosteer_analysis
+                                            hydrosteer_rt hydrosteer_hil hydrosteer_comedi
+                                            hydrosteer_panel
                       PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 
 # The Python scripts the pipelines run (python/*.py, e.g. reproduce's make_report.py) sit at one

@@ -144,6 +144,14 @@ void remove_stale_traces(const std::filesystem::path& directory,
 }
 }  // namespace
 
+std::vector<std::filesystem::path> write_output_files(const std::filesystem::path& directory,
+                                                      const std::vector<ExtraOutput>& files) {
+  std::vector<OutputFile> outputs;
+  outputs.reserve(files.size());
+  for (const auto& f : files) outputs.push_back(text_output(f.file_name, f.content));
+  return write_output_set(directory, outputs);
+}
+
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
                                                      const sim::Scenario& scenario,
                                                      const analysis::RunOutcome& outcome,
