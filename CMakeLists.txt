@@ -26,6 +26,8 @@ option(HYDROSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make test-tsan)" OFF)
 option(HYDROSTEER_FUZZ "Build the libFuzzer targets (clang; instruments everything, fuzz/)" OFF)
 option(HYDROSTEER_WERROR "Treat compiler warnings as errors (on in CI, .ci/run)" OFF)
+option(HYDROSTEER_UNITY_BUILD
+       "Compile the CLI and each test suite as a few unity files (faster cold builds)" ON)
 # The Python module (apps/python, docs/python.md) is not built in the sanitizer trees: an
 # extension instrumented with ASan/TSan cannot be loaded into Debian's uninstrumented
 # /usr/bin/python3 (the sanitizer runtime must come first in the process, i.e. LD_PRELOAD), so
@@ -39,6 +41,16 @@ option(HYDROSTEER_BUILD_PYTHON "Build the Python module hydrosteer (pybind11)"
        ${_hydrosteer_python_default})
 
 include(GNUInstallDirs)
+
+# hydrosteer_unity_build(target batch_size): the target's sources compiled `batch_size` to a
+# unity file when HYDROSTEER_UNITY_BUILD is on. For targets whose files share heavy header-only
+# code (CLI11, GoogleTest): it is parsed and optimised once per batch instead of once per file.
+function(hydrosteer_unity_build target batch_size)
+  if(HYDROSTEER_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH
+                          UNITY_BUILD_BATCH_SIZE ${batch_size})
+  endif()
+endfunction()
 
 # --- dependencies: all Debian packages, installed by scripts/install-deps.sh -------------------
 # Which component needs which is in docs/architecture.md ("Components"); a consumer that asks
@@ -121,7 +133,10 @@ add_subdirectory(src/cvode)     # hydrosteer::cvode     + sim, SUNDIALS
 add_subdirectory(src/rt)        # hydrosteer::rt        + sim, threads (the real-time runtime)
                                 # hydrosteer::hil       + rt, libsodium (HIL link, plant server)
                                 # hydrosteer::comedi    + rt, comedilib (DAQ backend)
+                                # hydrosteer::panel     + rt, civetweb (browser panel)
 add_subdirectory(src/analysis)  # hydrosteer::analysis  + sim, cvode, TBB, NLopt
+add_subdirectory(src/identify)  # hydrosteer::identify  + analysis, Ceres, FFTW (system
+                                # identification on in-memory logs)
 add_subdirectory(src/io)        # hydrosteer::io        + analysis, rt, toml++, nlohmann-json;
                                 # the .mat plug-in libhydrosteer_matio.so links matio
 add_subdirectory(src/campaign)  # hydrosteer::campaign  + io, SQLite, toml++; the MPI plug-in
@@ -133,8 +148,9 @@ add_library(hydrosteer INTERFACE)
 add_library(hydrosteer::hydrosteer ALIAS hydrosteer)
 target_link_libraries(hydrosteer INTERFACE hydrosteer_model hydrosteer_control hydrosteer_sim
                                            hydrosteer_cvode hydrosteer_rt hydrosteer_hil
-                                           hydrosteer_comedi hydrosteer_analysis hydrosteer_io
-                                           hydrosteer_campaign hydrosteer_app)
+                                           hydrosteer_comedi hydrosteer_panel hydrosteer_analysis
+                                           hydrosteer_identify hydrosteer_io hydrosteer_campaign
+                                           hydrosteer_app)
 set_target_properties(hydrosteer PROPERTIES EXPORT_NAME hydrosteer)
 
 # --- the API reference from the headers (Doxygen, Debian's doxygen; no Graphviz) ----------------
@@ -170,6 +186,18 @@ if(HYDROSTEER_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# hydrosteer_installables: every target an install(TARGETS) rule installs (the components that
+# hydrosteer::hydrosteer links, the .mat and MPI plug-ins, the CLI, the Python module), and
+# nothing else: what `make install` and `make reproduce` build (not the tests and benchmarks).
+get_target_property(_hydrosteer_components hydrosteer INTERFACE_LINK_LIBRARIES)
+add_custom_target(hydrosteer_installables)
+foreach(_target IN LISTS _hydrosteer_components ITEMS hydrosteer_matio hydrosteer_mpi
+                hydrosteer_cli hydrosteer_python)
+  if(TARGET ${_target})
+    add_dependencies(hydrosteer_installables ${_target})
+  endif()
+endforeach()
 
 # --- install and export for find_package(hydrosteer [COMPONENTS ...]) ---------------------------
 install(TARGETS hydrosteer EXPORT hydrosteerTargets)

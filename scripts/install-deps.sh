@@ -10,12 +10,15 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libfuzzer-14-dev
   libsodium-dev libcomedi-dev
+  libcivetweb-dev libjs-dygraphs  # the browser panel: HTTP + WebSocket server, the page's plots
+  chromium chromium-driver python3-selenium  # the panel's browser test (headless Chromium)
   libsqlite3-dev sqlite3
   python3-numpy python3-scipy python3-matplotlib python3-dev pybind11-dev
   cmark cmark-gfm
   doxygen
   libopenmpi-dev openmpi-bin  # MPI campaigns (the plug-in and mpirun; docs/campaigns.md)
-  libfftw3-dev                # frequency response: the FFT (analysis, private)
+  libfftw3-dev                # frequency response (analysis) and identify: the FFT (private)
+  libceres-dev                # identify: the least squares (Ceres Solver, private)
   octave octave-control       # the MATLAB-compatible client test of the exported models
 )
 

@@ -43,13 +43,38 @@ auto call_pipeline(Call&& call, std::string_view prefix = "error: ") -> decltype
   }
 }
 
+/// The check of a count or index option (a run index, --runs, --batch): digits only, in
+/// [low, high]. CLI11 alone reads "-1" into a std::size_t as 18446744073709551615 and calls
+/// "abc" "not in range"; this names what was written and what would be valid.
+inline CLI::Validator whole_number(unsigned long long low, unsigned long long high) {
+  return CLI::Validator(
+      [low, high](std::string& text) -> std::string {
+        const auto range = std::to_string(low) + " to " + std::to_string(high);
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits) return "'" + text + "' is not a whole number; valid: " + range;
+        if (text.size() == 20 && text > "18446744073709551615") {
+          return text + " is too large; valid: " + range;
+        }
+        const unsigned long long value = std::stoull(text);
+        if (value < low || value > high) return text + " is outside " + range;
+        return {};
+      },
+      "INT in [" + std::to_string(low) + " - " + std::to_string(high) + "]");
+}
+
+/// When argv's first word is not an option and names no subcommand of `app`, the error that
+/// says so ("unknown subcommand 'simulat'; did you mean 'simulate'?"); empty otherwise. CLI11
+/// alone takes the word for an extra argument and says "A subcommand is required".
+std::string unknown_subcommand(const CLI::App& app, int argc, const char* const* argv);
+
 /// Adds the scenario options every scenario-taking command shares: `--config FILE|NAME|-`
 /// and the repeatable `--set KEY=VALUE` (io::ScenarioOverride; docs/cli.md).
 void add_scenario_options(CLI::App& cmd, std::string& config, std::vector<std::string>& sets);
 /// The --set texts as overrides (io::parse_override); throws io::InputError.
 [[nodiscard]] std::vector<io::ScenarioOverride> parse_overrides(
     const std::vector<std::string>& sets);
-/// `--controller`'s help: the type names (io::controller_type_names).
+/// `--controller`'s help: the type names (control::controller_type_names).
 [[nodiscard]] std::string controller_option_help();
 
 void register_simulate(CLI::App& app);
@@ -72,5 +97,7 @@ void register_freqresp(CLI::App& app);   // cmd_freqresp.cpp (frequency and step
 void register_campaign(CLI::App& app);
 void register_campaign_replay(CLI::App& app);  // cmd_campaign_replay.cpp: `campaign replay`
 void register_campaign_report(CLI::App& app);  // cmd_campaign_report.cpp: `campaign report`
+void register_identify(CLI::App& app);  // cmd_identify.cpp: `identify`, `identify validate`
+void register_excite(CLI::App& app);    // cmd_excite.cpp: an identification experiment
 
 }  // namespace hydrosteer::cli

@@ -26,6 +26,7 @@
 #include "hydrosteer/analysis/frequency_response.hpp"
 #include "hydrosteer/app/campaign.hpp"
 #include "hydrosteer/app/check_gains.hpp"
+#include "hydrosteer/app/identify.hpp"
 #include "hydrosteer/app/preflight.hpp"
 #include "hydrosteer/app/reproduce.hpp"
 #include "hydrosteer/app/run.hpp"
@@ -64,14 +65,12 @@ struct RunRequest {
 /// result type of simulate's run, app::SimulatedRun).
 using RunRecord = app::SimulatedRun;
 
-std::string type_name(const control::ControllerConfig& config) {
-  return std::visit([](const auto& gains) { return std::string(gains.kTypeName); }, config);
-}
-
 /// The scenario's controller replaced as the request says (nothing to do without one).
 void apply_controller(sim::Scenario& scenario, const RunRequest& request) {
   if (request.gains_json.empty() && request.gains_file.empty()) {
-    if (!request.controller.empty()) io::override_controller(scenario, request.controller);
+    if (!request.controller.empty()) {
+      io::override_controller(scenario, request.controller, "controller");  // run()'s argument
+    }
     return;
   }
   const double period_s = scenario.simulation.control_period_s;
@@ -83,7 +82,7 @@ void apply_controller(sim::Scenario& scenario, const RunRequest& request) {
   const std::string source = request.gains_file.empty() ? "<gains>" : request.gains_file;
   std::string found;
   for (const auto& config : configs) {
-    const std::string name = type_name(config);
+    const std::string name(control::type_name(config));
     if (request.controller.empty() ? configs.size() == 1 : name == request.controller) {
       scenario.controller = config;
       scenario.open_loop = false;
@@ -161,22 +160,11 @@ std::vector<std::string> path_strings(const std::vector<std::filesystem::path>& 
   return out;
 }
 
-/// Every metric of a window, by the field names metrics.json uses.
+/// Every metric of a window, by the keys metrics.json uses (Describe<TrackingMetrics>).
 py::dict metrics_dict(const analysis::TrackingMetrics& m) {
   py::dict d;
-  d["samples"] = m.samples;
-  d["start_s"] = m.start_s;
-  d["end_s"] = m.end_s;
-  d["peak_abs_error_m"] = m.peak_abs_error_m;
-  d["rmse_m"] = m.rmse_m;
-  d["max_abs_reference_m"] = m.max_abs_reference_m;
-  d["nrmse"] = m.nrmse;
-  d["iae_m_s"] = m.iae_m_s;
-  d["peak_abs_command_V"] = m.peak_abs_command_V;
-  d["rms_command_V"] = m.rms_command_V;
-  d["command_total_variation_V_per_s"] = m.command_total_variation_V_per_s;
-  d["command_increment_rms_V"] = m.command_increment_rms_V;
-  d["saturated_fraction"] = m.saturated_fraction;
+  for_each_field<analysis::TrackingMetrics>(
+      [&](const auto& row) { d[py::str(std::string(row.key))] = m.*(row.member); });
   return d;
 }
 
@@ -318,8 +306,10 @@ PYBIND11_MODULE(_hydrosteer, m) {
       .def_property_readonly("source", [](const LoadedScenario& s) { return s.source; })
       .def_property_readonly("open_loop",
                              [](const LoadedScenario& s) { return s.scenario().open_loop; })
-      .def_property_readonly(
-          "controller", [](const LoadedScenario& s) { return type_name(s.scenario().controller); })
+      .def_property_readonly("controller",
+                             [](const LoadedScenario& s) {
+                               return std::string(control::type_name(s.scenario().controller));
+                             })
       .def_property_readonly("duration_s", [](const LoadedScenario& s) {
         return s.scenario().simulation.duration_s;
       })
@@ -354,7 +344,7 @@ PYBIND11_MODULE(_hydrosteer, m) {
   });
   m.def("controller_types", [] {
     std::vector<std::string> names;
-    for (const auto name : io::controller_type_names()) names.emplace_back(name);
+    for (const auto name : control::controller_type_names()) names.emplace_back(name);
     return names;
   });
 
@@ -378,7 +368,11 @@ PYBIND11_MODULE(_hydrosteer, m) {
                              [](const RunRecord& r) { return r.outcome.result.stop_time_s; })
       .def_property_readonly("controller",
                              [](const RunRecord& r) { return r.outcome.controller_name; })
-      .def_property_readonly("warnings", [](const RunRecord& r) { return r.warnings; })
+      // The list summary.json holds (io::run_warnings, the one list of a run's warnings).
+      .def_property_readonly("warnings",
+                             [](const RunRecord& r) {
+                               return io::run_warnings(r.outcome, &r.preflight);
+                             })
       .def_property_readonly("transient_s",
                              [](const RunRecord& r) { return r.outcome.metrics.transient_s; })
       .def("columns", [](const RunRecord& r) { return trace_columns(r.outcome); })
@@ -503,8 +497,17 @@ PYBIND11_MODULE(_hydrosteer, m) {
     for (std::size_t i = 0; i < tuned.size(); ++i) {
       py::dict t;
       t["label"] = labels[i];
-      t["type"] = type_name(tuned[i].gains);
+      t["type"] = std::string(control::type_name(tuned[i].gains));
       t["start_cost"] = tuned[i].start_cost;
+      py::list clamped;  // the starting gains the search box clamped (start_cost's gains)
+      for (const auto& c : tuned[i].clamped) {
+        py::dict g;
+        g["key"] = c.key;
+        g["value"] = c.value;
+        g["clamped"] = c.clamped;
+        clamped.append(g);
+      }
+      t["clamped"] = clamped;
       t["best_cost"] = tuned[i].search.best_cost;
       t["evaluations"] = tuned[i].search.evaluations;
       out.append(t);
@@ -640,13 +643,96 @@ PYBIND11_MODULE(_hydrosteer, m) {
       py::arg("python"), py::arg("python_dir"));
 
   m.def(
+      "identify",
+      [](const std::filesystem::path& log, const std::string& rig, const std::filesystem::path& out,
+         const std::vector<std::string>& overrides, const std::vector<std::string>& frees,
+         int threads, bool figures, const std::string& python,
+         const std::filesystem::path& python_dir) {
+        app::IdentifyRequest request;
+        request.log = log;
+        request.rig = rig;
+        request.out_dir = out;
+        request.overrides = overrides_of(overrides);
+        for (const auto& f : frees) request.overrides.push_back(app::free_override(f));
+        request.settings.threads = threads;
+        request.figures = figures;
+        request.scripts = {python, python_dir};
+        const app::IdentifyResult r = without_gil([&] { return app::identify(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.exit_code);
+        d["document"] = r.document;
+        d["warnings"] = r.warnings;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.text;
+        return d;
+      },
+      py::arg("log"), py::arg("rig"), py::arg("out"), py::arg("overrides"), py::arg("frees"),
+      py::arg("threads"), py::arg("figures"), py::arg("python"), py::arg("python_dir"));
+  m.def(
+      "validate_model",
+      [](const std::string& model, const std::filesystem::path& log,
+         const std::filesystem::path& out, const std::vector<std::string>& overrides,
+         bool figures, const std::string& python, const std::filesystem::path& python_dir) {
+        app::ValidateRequest request;
+        request.model = model;
+        request.log = log;
+        request.out_dir = out;
+        request.overrides = overrides_of(overrides);
+        request.figures = figures;
+        request.scripts = {python, python_dir};
+        const app::ValidateResult r = without_gil([&] { return app::validate_model(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.exit_code);
+        d["document"] = r.document;
+        d["warnings"] = r.warnings;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.text;
+        return d;
+      },
+      py::arg("model"), py::arg("log"), py::arg("out"), py::arg("overrides"), py::arg("figures"),
+      py::arg("python"), py::arg("python_dir"));
+  m.def(
+      "excite",
+      [](const std::string& rig, const std::filesystem::path& out,
+         const std::vector<std::string>& overrides, double duration_s, int lines,
+         double min_frequency_Hz, double max_frequency_Hz, std::uint64_t seed,
+         double utilisation) {
+        app::ExciteRequest request;
+        request.rig = rig;
+        request.out = out;
+        request.overrides = overrides_of(overrides);
+        request.settings.duration_s = duration_s;
+        request.settings.lines = lines;
+        request.settings.min_frequency_Hz = min_frequency_Hz;
+        request.settings.max_frequency_Hz = max_frequency_Hz;
+        request.settings.seed = seed;
+        request.settings.utilisation = utilisation;
+        const app::ExciteResult r = without_gil([&] { return app::excite(request); });
+        py::dict d;
+        d["exit_code"] = app::exit_status(r.exit_code);
+        d["crest_factor"] = r.design.crest_factor;
+        d["peak_m"] = r.design.peak_m;
+        d["rms_m"] = r.design.rms_m;
+        d["peak_command_V"] = r.design.peak_command_V;
+        d["warnings"] = r.warnings;
+        d["files"] = path_strings(r.files);
+        d["text"] = r.text;
+        return d;
+      },
+      py::arg("rig"), py::arg("out"), py::arg("overrides"), py::arg("duration_s"),
+      py::arg("lines"), py::arg("min_frequency_Hz"), py::arg("max_frequency_Hz"),
+      py::arg("seed"), py::arg("utilisation"));
+
+  m.def(
       "run_realtime",
       [](const std::string& config, const std::vector<std::string>& overrides,
          const std::filesystem::path& out, const std::string& controller,
          const std::string& backend, double duration_s, const std::vector<std::string>& faults,
          const std::string& overrun_policy, const std::string& connect,
          const std::filesystem::path& key, const std::string& hil_mode,
-         const std::filesystem::path& rig, const std::filesystem::path& socket, bool mat73) {
+         const std::filesystem::path& rig, const std::filesystem::path& socket, bool mat73,
+         const std::string& panel, bool panel_allow_remote, double panel_wait_s,
+         const std::filesystem::path& panel_token_file) {
         app::RunRequest request;
         request.config = config;
         request.overrides = overrides_of(overrides);
@@ -662,6 +748,14 @@ PYBIND11_MODULE(_hydrosteer, m) {
         request.rig = rig;
         request.socket = socket;
         request.mat_version = mat73 ? io::MatVersion::kV73 : io::MatVersion::kV5;
+        request.panel = panel;
+        request.panel_allow_remote = panel_allow_remote;
+        request.panel_wait_s = panel_wait_s;
+        request.panel_token_file = panel_token_file;
+        std::string panel_line;
+        request.on_started = [&panel_line](const std::string& line) {
+          if (line.rfind("panel", 0) == 0) panel_line = line;
+        };
         const app::RunResult r = without_gil([&] { return app::run_realtime(request); });
         const rt::SessionResult& session = r.session;
         py::dict d;
@@ -677,10 +771,12 @@ PYBIND11_MODULE(_hydrosteer, m) {
         d["stop_time_s"] = r.stop_time_s;
         d["files"] = path_strings(r.files);
         d["text"] = r.outputs_written ? app::run_text(r) : std::string();
+        d["panel"] = panel_line;  // "panel      http://...?token=...", or ""
         return d;
       },
       py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("controller"),
       py::arg("backend"), py::arg("duration_s"), py::arg("faults"), py::arg("overrun_policy"),
       py::arg("connect"), py::arg("key"), py::arg("hil_mode"), py::arg("rig"), py::arg("socket"),
-      py::arg("mat73"));
+      py::arg("mat73"), py::arg("panel"), py::arg("panel_allow_remote"), py::arg("panel_wait_s"),
+      py::arg("panel_token_file"));
 }

@@ -45,7 +45,7 @@ CheckResult check(const CheckRequest& request) {
       result.budget = analysis::scenario_budget(assembly);
     }
   } catch (const std::invalid_argument& e) {
-    throw io::InputError({scenario.name}, "", e.what());  // settings the assembly rejects
+    throw assembly_refusal(scenario, result.positions, e.what());  // settings the assembly rejects
   }
   result.code = result.report.feasible ? ExitCode::kOk : ExitCode::kRunFailed;
   return result;
@@ -92,11 +92,16 @@ std::string check_text(const CheckResult& result) {
                       d.stroke_utilisation);
   text += "\nFindings\n";
   for (const auto& line : r.findings) text += "  - " + line + "\n";
-  text += r.feasible
-              ? "\nConclusion: FEASIBLE: the actuator can follow this reference.\n"
-              : "\nConclusion: INFEASIBLE: the actuator cannot follow this reference (see the "
-                "failed findings above); a run would show a tracking error set by the valve, "
-                "not by the controller.\n";
+  if (r.feasible) {
+    text += "\nConclusion: FEASIBLE: the actuator can follow this reference.\n";
+  } else if (!r.integration_stable) {
+    text += "\nConclusion: INFEASIBLE: the plant step is too long for the plant's stiffest "
+            "mode (see the failed findings above); a run would diverge.\n";
+  } else {
+    text += "\nConclusion: INFEASIBLE: the actuator cannot follow this reference (see the "
+            "failed findings above); a run would show a tracking error set by the valve, "
+            "not by the controller.\n";
+  }
   if (result.budget) {
     text += "\nRun budget (simulate, traced run)\n" +
             describe_budget(*result.budget, &result.positions);

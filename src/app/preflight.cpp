@@ -1,6 +1,8 @@
 #include "hydrosteer/app/preflight.hpp"
 
 #include <stdexcept>
+#include <string_view>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -17,11 +19,42 @@ std::string describe_seconds(double s) {
 
 }  // namespace
 
-analysis::Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs) {
+analysis::Preflight preflight(const sim::Scenario& scenario, const sim::LoadedInputs& inputs,
+                              const io::KeyPositions* where) {
   try {
     return analysis::preflight(scenario, inputs);
+  } catch (const std::invalid_argument& e) {  // settings the assembly rejects
+    throw assembly_refusal(scenario, where != nullptr ? *where : io::KeyPositions(scenario.name),
+                           e.what());
+  }
+}
+
+io::InputError assembly_refusal(const sim::Scenario& scenario, const io::KeyPositions& where,
+                                std::string_view what) {
+  const std::string_view type = std::visit(
+      [](const auto& gains) { return std::string_view(gains.kTypeName); }, scenario.controller);
+  const bool by_controller = !scenario.open_loop && what.starts_with(type) &&
+                             what.substr(type.size()).starts_with(":");
+  if (!by_controller) {
+    return io::InputError(where.locate(""), "", std::string(what));
+  }
+  if (scenario.design_plant.has_value()) {
+    return io::InputError(where.locate("controller.design_plant"), "controller.design_plant",
+                          std::string(what));
+  }
+  return io::InputError(
+      where.locate("controller"), "controller",
+      fmt::format("{} (the controller is designed on [plant]: the scenario states no "
+                  "[controller.design_plant])",
+                  what));
+}
+
+analysis::Preflight preflight(const sim::Assembly& assembly,
+                              const analysis::BudgetKnown& budget_known) {
+  try {
+    return analysis::preflight(assembly, budget_known);
   } catch (const std::invalid_argument& e) {
-    throw io::InputError({scenario.name}, "", e.what());  // settings the assembly rejects
+    throw io::InputError({assembly.scenario().name}, "", e.what());
   }
 }
 
@@ -62,8 +95,12 @@ std::string describe_budget(const analysis::ScenarioBudget& b, const io::KeyPosi
 std::string feasibility_warning(const analysis::Preflight& p) {
   if (!p.assessed || p.feasibility.feasible) return {};
   std::string text =
-      "warning: the reference is INFEASIBLE for this plant (the finding of `hydrosteer check`); "
-      "running anyway: the tracking error will be set by the valve, not by the controller\n";
+      p.feasibility.integration_stable
+          ? "warning: the reference is INFEASIBLE for this plant (the finding of `hydrosteer "
+            "check`); running anyway: the tracking error will be set by the valve, not by the "
+            "controller\n"
+          : "warning: the plant step is too long for the plant's stiffest mode (the finding of "
+            "`hydrosteer check`); running anyway: RK4 will diverge\n";
   for (const auto& line : p.feasibility.findings) {
     if (line.rfind("FAIL", 0) == 0) text += "warning:   " + line + "\n";
   }

@@ -77,7 +77,7 @@ void tune_over_campaign(const TuneRequest& request, TuneResult& result) {
       {"mean", analysis::RobustStatistic::kMean},
       {"p95", analysis::RobustStatistic::kP95},
       {"max", analysis::RobustStatistic::kMax}};
-  const auto statistic = statistics.find(request.statistic);
+  const auto statistic = statistics.find(request.statistic.empty() ? "mean" : request.statistic);
   if (statistic == statistics.end()) {
     throw io::InputError({"--statistic"}, "",
                          fmt::format("'{}': valid: mean, p95, max", request.statistic));
@@ -97,7 +97,7 @@ void tune_over_campaign(const TuneRequest& request, TuneResult& result) {
   analysis::RunOptions options;
   options.transient_s = campaign.transient_s;
   if (!request.controller.empty()) {
-    const auto names = io::controller_type_names();
+    const auto names = control::controller_type_names();
     if (std::find(names.begin(), names.end(), request.controller) == names.end()) {
       sim::Scenario probe;
       io::override_controller(probe, request.controller);  // throws with the valid names
@@ -122,6 +122,13 @@ void tune_over_campaign(const TuneRequest& request, TuneResult& result) {
 }  // namespace
 
 TuneResult tune(const TuneRequest& request) {
+  if (request.campaign.empty() && !request.statistic.empty()) {
+    throw io::InputError({"--statistic"}, "",
+                         fmt::format("'{}' applies to robust tuning over a campaign's samples: "
+                                     "add --campaign FILE, or leave --statistic out (the "
+                                     "nominal tuning has one run per evaluation)",
+                                     request.statistic));
+  }
   TuneResult result;
   try {
     if (!request.campaign.empty() && !request.config.empty()) {
@@ -140,7 +147,7 @@ TuneResult tune(const TuneRequest& request) {
       if (request.controller.empty()) {
         throw io::InputError({"--controller"}, "",
                              "--config needs --controller TYPE (valid: " +
-                                 fmt::format("{}", fmt::join(io::controller_type_names(), ", ")) +
+                                 fmt::format("{}", fmt::join(control::controller_type_names(), ", ")) +
                                  ")");
       }
       tune_on_scenario(request, result);

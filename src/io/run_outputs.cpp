@@ -21,12 +21,35 @@ namespace {
 
 const std::vector<std::string> kRunOutputNames{"trace.csv", "trace.mat", "summary.json"};
 
+/// Whether `path` names something, if only a symbolic link that leads nowhere (a loop, a
+/// dangling link): such a path is not missing, and creating a directory there fails.
+bool names_something(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return true;
+  if (ec == std::errc::too_many_symbolic_link_levels) return true;
+  return std::filesystem::is_symlink(std::filesystem::symlink_status(path, ec));
+}
+
+/// Why `path` leads nowhere as a symbolic link ("a symbolic-link loop", "a symbolic link to
+/// X, which does not exist"), or empty.
+std::string link_problem(const std::filesystem::path& path) {
+  std::error_code ec;
+  (void)std::filesystem::status(path, ec);
+  if (ec == std::errc::too_many_symbolic_link_levels) {
+    return "a symbolic-link loop (following its links never reaches a file or directory)";
+  }
+  if (std::filesystem::is_symlink(std::filesystem::symlink_status(path, ec)) &&
+      !std::filesystem::exists(path, ec)) {
+    return fmt::format("a symbolic link to {}, which does not exist",
+                       std::filesystem::read_symlink(path, ec).string());
+  }
+  return {};
+}
+
 /// The directories of `directory` that do not exist yet, outermost first.
 std::vector<std::filesystem::path> missing_directories(const std::filesystem::path& directory) {
   std::vector<std::filesystem::path> missing;
-  std::error_code ec;
-  for (auto d = directory; !d.empty() && !std::filesystem::exists(d, ec);
-       d = d.parent_path()) {
+  for (auto d = directory; !d.empty() && !names_something(d); d = d.parent_path()) {
     missing.push_back(d);
     if (d == d.parent_path()) break;
   }
@@ -77,6 +100,11 @@ void check_output_directory(const std::filesystem::path& directory,
                                                                 : missing.front().parent_path());
   std::error_code ec;
   if (!std::filesystem::is_directory(existing, ec)) {
+    if (const std::string link = link_problem(existing); !link.empty()) {
+      throw OutputError(fmt::format("cannot write to --out {}: {} is {}; remove it or choose "
+                                    "another --out",
+                                    shown, existing.string(), link));
+    }
     const auto kind = unwritable_kind(existing);
     throw OutputError(fmt::format("cannot write to --out {}: {} is {}, not a directory", shown,
                                   existing.string(), kind.empty() ? "a file" : kind));
@@ -93,6 +121,35 @@ void check_output_directory(const std::filesystem::path& directory,
                                     (directory / name).string(), kind));
     }
   }
+}
+
+namespace {
+/// A trace file of the set (trace.csv, trace.mat) that this run did not write belongs to an
+/// earlier run into the same directory: left there, `plot` and `compare` would draw it under
+/// this run's summary (issue 22 item 15). It goes once the new set is in place; a kill just
+/// before leaves it, and plot_run.py then refuses the pair (its settings differ).
+void remove_stale_traces(const std::filesystem::path& directory,
+                         const std::vector<std::string>& written) {
+  for (const auto& name : run_output_names()) {
+    if (name == "summary.json" ||
+        std::find(written.begin(), written.end(), name) != written.end()) {
+      continue;
+    }
+    std::error_code ec;
+    const std::filesystem::path stale = directory / name;
+    if (std::filesystem::is_regular_file(std::filesystem::symlink_status(stale, ec))) {
+      std::filesystem::remove(stale, ec);
+    }
+  }
+}
+}  // namespace
+
+std::vector<std::filesystem::path> write_output_files(const std::filesystem::path& directory,
+                                                      const std::vector<ExtraOutput>& files) {
+  std::vector<OutputFile> outputs;
+  outputs.reserve(files.size());
+  for (const auto& f : files) outputs.push_back(text_output(f.file_name, f.content));
+  return write_output_set(directory, outputs);
 }
 
 std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path& directory,
@@ -116,7 +173,9 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
     }
     created.push_back(d);
   }
-  if (!outcome.trace) throw std::logic_error("write_run_outputs: the run recorded no trace");
+  if (!outcome.trace && own > 1) {  // summary.json alone needs no trace
+    throw std::logic_error("write_run_outputs: the run recorded no trace");
+  }
   std::vector<std::filesystem::path> files;
   for (const auto& name : names) files.push_back(directory / name);
   try {
@@ -156,6 +215,7 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
     remove_created(created);
     throw;
   }
+  remove_stale_traces(directory, names);
   return files;
 }
 

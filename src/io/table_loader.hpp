@@ -23,8 +23,7 @@
 
 namespace hydrosteer::io::detail {
 
-using hydrosteer::for_each_row;    // model/parameter_table.hpp
-using hydrosteer::for_each_table;
+using hydrosteer::for_each_field;  // model/parameter_table.hpp
 
 inline std::string join_path(std::string_view prefix, std::string_view key) {
   return prefix.empty() ? std::string(key) : std::string(prefix) + "." + std::string(key);
@@ -55,13 +54,11 @@ void load_table(const toml::table& table, S& out, LoadContext& ctx, std::string_
     const auto& node = entry.second;
     const std::string path = join_path(prefix, key.str());
     bool found = false;
-    for_each_table<S>([&](const auto& rows) {
-      for_each_row(rows, [&](const auto& row) {
-        if (found || row.key != key.str()) return;
-        found = true;
-        ctx.remember(path, ctx.position(key));
-        read_row(row, node, out, ctx, path);
-      });
+    for_each_field<S>([&](const auto& row) {
+      if (found || row.key != key.str()) return;
+      found = true;
+      ctx.remember(path, ctx.position(key));
+      read_row(row, node, out, ctx, path);
     });
     if (found) continue;
     bool extra = false;
@@ -71,15 +68,6 @@ void load_table(const toml::table& table, S& out, LoadContext& ctx, std::string_
     valid.insert(valid.end(), extra_keys.begin(), extra_keys.end());
     ctx.fail(ctx.position(key), path, unknown_key_message(key.str(), valid));
   }
-}
-
-/// Names of all alternatives of a variant, in order.
-template <class Variant>
-[[nodiscard]] std::vector<std::string_view> alternative_names() {
-  return [&]<std::size_t... I>(std::index_sequence<I...>) {
-    return std::vector<std::string_view>{
-        variant_name<std::variant_alternative_t<I, Variant>>()...};
-  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
 }
 
 /// Loads a variant of described structs: `selector` ("kind" or "type") names the alternative
@@ -98,7 +86,7 @@ void load_variant(const toml::table& table, Variant& out, LoadContext& ctx,
     if (s == nullptr) {
       ctx.fail(ctx.position(*node), selector_path,
                fmt::format("expected a string, one of: {}; got {}",
-                           join(alternative_names<Variant>()), type_name(*node)));
+                           join(variant_names<Variant>()), type_name(*node)));
     }
     name = s->get();
     ctx.remember(selector_path, ctx.position(*node));
@@ -119,7 +107,7 @@ void load_variant(const toml::table& table, Variant& out, LoadContext& ctx,
   }(std::make_index_sequence<std::variant_size_v<Variant>>{});
   if (!matched) {
     ctx.fail(ctx.locate(selector_path), selector_path,
-             unknown_name_message(name, alternative_names<Variant>(),
+             unknown_name_message(name, variant_names<Variant>(),
                                   "a known " + std::string(selector)));
   }
 }

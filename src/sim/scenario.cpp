@@ -104,6 +104,9 @@ std::vector<FieldError> validate(const Scenario& s) {
                                     s.disturbance.on_s, s.disturbance.off_s, sim.duration_s)});
     }
   }
+  if (s.identify) {
+    for (auto& e : validate_identify(s)) errors.push_back(std::move(e));
+  }
   if (!s.open_loop) {
     // A command limit beyond what the D/A can put out cannot be right (1e6 V was accepted).
     const double dac_range_V = std::max(std::abs(s.actuator.min_voltage_V),

@@ -1,9 +1,12 @@
 #include "hydrosteer/sim/simulator.hpp"
 
+#include "hydrosteer/model/feasibility.hpp"
+
 #include <algorithm>
 #include <array>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -34,24 +37,26 @@ std::optional<std::int64_t> whole_periods(double duration_s, double control_peri
 
 namespace {
 
-/// The rows of a struct's table the value breaks, as errors keyed "<section>.<key>".
+/// The rows of a struct's table the value breaks, as errors keyed "<section>.<key>" (`section`
+/// is the struct's table in a scenario file, sim::tables::scenario_tables()).
 template <class S>
-void check_table_bounds(std::vector<FieldError>& errors, const S& object) {
-  const std::string section(Describe<S>::section);
-  for (const auto& row : Describe<S>::fields) {
-    const double value = object.*(row.member);
-    if (!std::isfinite(value) || !row.bounds.contains(value)) {
-      errors.push_back({section + "." + std::string(row.key), value,
-                        fmt::format("{:g} is out of range: must be a finite value in {} {}",
-                                    value, row.bounds.describe(), row.unit)});
-    }
-  }
-  for_each_row(Describe<S>::int_fields, [&](const auto& row) {
-    const auto value = object.*(row.member);
-    if (std::cmp_less(value, row.lower) || std::cmp_greater(value, row.upper)) {
-      errors.push_back({section + "." + std::string(row.key), static_cast<double>(value),
-                        fmt::format("{} is out of range: must be an integer in [{}, {}]", value,
-                                    row.lower, row.upper)});
+void check_table_bounds(std::vector<FieldError>& errors, std::string_view table, const S& object) {
+  const std::string section(table);
+  for_each_field<S>([&](const auto& row) {
+    if constexpr (requires { row.bounds; }) {
+      const double value = object.*(row.member);
+      if (!std::isfinite(value) || !row.bounds.contains(value)) {
+        errors.push_back({section + "." + std::string(row.key), value,
+                          fmt::format("{:g} is out of range: must be a finite value in {} {}",
+                                      value, row.bounds.describe(), row.unit)});
+      }
+    } else if constexpr (requires { row.lower; }) {
+      const auto value = object.*(row.member);
+      if (std::cmp_less(value, row.lower) || std::cmp_greater(value, row.upper)) {
+        errors.push_back({section + "." + std::string(row.key), static_cast<double>(value),
+                          fmt::format("{} is out of range: must be an integer in [{}, {}]", value,
+                                      row.lower, row.upper)});
+      }
     }
   });
 }
@@ -60,8 +65,8 @@ void check_table_bounds(std::vector<FieldError>& errors, const S& object) {
 
 std::vector<FieldError> validate(const SimulationSettings& s, const ActuatorParameters& actuator) {
   std::vector<FieldError> errors;
-  check_table_bounds(errors, s);
-  check_table_bounds(errors, actuator);
+  check_table_bounds(errors, "simulation", s);
+  check_table_bounds(errors, "actuator", actuator);
   if (!errors.empty()) return errors;  // the rules below combine fields that must each be valid
   if (auto too_many = period_count_error(s.duration_s, s.control_period_s)) {
     errors.push_back(std::move(*too_many));
@@ -441,11 +446,14 @@ void Stepper::advance_together(std::span<Stepper* const> steppers) noexcept {
 int Simulator::substeps_for(const model::PlantState& state, double voltage_V) const noexcept {
   const int n = settings_.plant_substeps;
   if (!settings_.adaptive_substeps) return n;
-  // RK4's stability interval on the negative real axis is about 2.785; 2.5 leaves a margin.
-  constexpr double kStableStepTimesStiffness = 2.5;
+  // Every stiff mode: the pressures' (state-dependent: open edges near zero drop) and the
+  // spool's (the same in every state; an overdamped spool's fast pole). h |lambda| <= 2.5 is
+  // inside RK4's stability region for any eigenvalue in the left half-plane.
   const double stiffness =
-      plant_.pressure_stiffness_bound_per_s(state, model::PlantInput{voltage_V, 0.0});
-  const double needed = std::ceil(settings_.control_period_s * stiffness / kStableStepTimesStiffness);
+      std::max(plant_.pressure_stiffness_bound_per_s(state, model::PlantInput{voltage_V, 0.0}),
+               model::spool_stiffness_per_s(plant_.parameters().valve));
+  const double needed =
+      std::ceil(settings_.control_period_s * stiffness / model::kRk4StableStepTimesStiffness);
   if (!(needed > n)) return n;  // also catches NaN
   return needed >= settings_.max_plant_substeps ? settings_.max_plant_substeps
                                                 : static_cast<int>(needed);

@@ -34,6 +34,22 @@ if(TARGET hydrosteer_cli)
   # replay writes the run's trace and checks its metrics against the database bit for bit.
   add_test(NAME campaign.replay_is_bit_identical
            COMMAND sh -c "rm -rf '${out}/replay' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/replay/c' --quiet && '${cli}' campaign replay '${out}/replay/c' --run 13 --out '${out}/replay/r13' --trace csv > '${out}/replay.txt' && cat '${out}/replay.txt' && grep -q 'bit-identical to the stored run' '${out}/replay.txt' && test -s '${out}/replay/r13/trace.csv' && test -s '${out}/replay/r13/summary.json'")
+  # Issue 22 item 10: a database a killed writer left with a hot journal (make_hot_journal.py)
+  # is replayed, reported and resumed (without --config: the read-only open of the stored
+  # config); each was "attempt to write a readonly database" (exit 2) before.
+  add_test(NAME campaign.hot_journal_resumes_reports_and_replays
+           COMMAND sh -c "h='${out}/hot' && rm -rf \"$h\" && '${cli}' campaign --config '${here}/data/invariance.toml' --out \"$h/a\" --quiet && for d in b c d; do /usr/bin/python3 '${here}/make_hot_journal.py' \"$h/a/campaign.sqlite\" \"$h/$d/campaign.sqlite\" || exit 1; test -s \"$h/$d/campaign.sqlite-journal\" || exit 1; done && '${cli}' campaign replay \"$h/b\" --run 13 --out \"$h/r13\" --trace none && '${cli}' campaign report \"$h/c\" && test -s \"$h/c/report.md\" && '${cli}' campaign --resume --out \"$h/d\" --quiet && test ! -e \"$h/d/campaign.sqlite-journal\" && /usr/bin/python3 '${here}/compare_databases.py' \"$h/a/campaign.sqlite\" \"$h/d/campaign.sqlite\" --expect-runs 24")
+  # Issue 22 item 12: a run index or count that is not a whole number is named as written
+  # (replay --run -1 reported run 18446744073709551615; --runs abc said "not in range").
+  add_test(NAME campaign.run_indices_and_counts_must_be_whole_numbers
+           COMMAND sh -c "n='${out}/numbers' && rm -rf \"$n\" && mkdir -p \"$n\" && '${cli}' campaign replay \"$n\" --run -1 --out \"$n/r\" 2> \"$n/run.err\"; code=$?; cat \"$n/run.err\"; test $code -eq 2 && grep -q \"'-1' is not a whole number; valid: 0 to \" \"$n/run.err\" && ! grep -q 'run 18446744073709551615' \"$n/run.err\" && '${cli}' campaign --config '${here}/data/invariance.toml' --runs abc --out \"$n/c\" 2> \"$n/runs.err\"; code=$?; cat \"$n/runs.err\"; test $code -eq 2 && grep -q \"'abc' is not a whole number; valid: 1 to 100000000\" \"$n/runs.err\" && test ! -e \"$n/c\"")
+  # Issue 22 item 12: --statistic is robust tuning's; without --campaign it was ignored.
+  add_test(NAME campaign.tune_statistic_without_campaign_is_refused
+           COMMAND sh -c "t='${out}/tune_statistic' && rm -rf \"$t\" && '${cli}' tune --statistic max --evaluations 2 --duration 0.5 --quiet --out \"$t/gains.json\" 2> \"$t.err\"; code=$?; cat \"$t.err\"; test $code -eq 2 && grep -q \"'max' applies to robust tuning over a campaign's samples: add --campaign FILE\" \"$t.err\" && test ! -e \"$t\"")
+  # Issue 22 item 12: the start cost is the starting gains clamped into the search box, and
+  # tune says so (the paper PID's K_d = 0 lies below the box).
+  add_test(NAME campaign.tune_says_when_the_start_is_clamped
+           COMMAND sh -c "t='${out}/tune_clamped' && rm -rf \"$t\" && '${cli}' tune --evaluations 4 --duration 0.5 --threads 2 --quiet --out \"$t/gains.json\" > \"$t.txt\" && cat \"$t.txt\" && grep -q '^          start = the starting gains clamped into the search box: derivative_V_s_per_m 0 -> 0.001$' \"$t.txt\" && test $(grep -c 'clamped into the search box' \"$t.txt\") -eq 1")
   # An existing campaign is never overwritten: a second run into it exits 2 and keeps every row.
   add_test(NAME campaign.existing_database_is_not_overwritten
            COMMAND sh -c "rm -rf '${out}/again' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet && cp '${out}/again/campaign.sqlite' '${out}/again.before' && '${cli}' campaign --config '${here}/data/invariance.toml' --out '${out}/again' --quiet 2>'${out}/again.err'; code=$?; cat '${out}/again.err'; test $code -eq 2 && grep -q -- '--resume' '${out}/again.err' && /usr/bin/python3 '${here}/compare_databases.py' '${out}/again.before' '${out}/again/campaign.sqlite' --expect-runs 24")

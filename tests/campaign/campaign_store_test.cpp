@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -395,6 +396,98 @@ TEST(CampaignStore, ResumeContinuesAndRefusesAnotherConfig) {
       error_of([&] { (void)CampaignStore::resume(dir.path() / "none.sqlite", kSyntheticConfig); });
   EXPECT_TRUE(contains(missing, "without --resume")) << missing;
   EXPECT_EQ(check_every_stored_row(file).size(), 6U);
+}
+
+/// Leaves `copy` as a kill -9 inside a rollback-mode write transaction leaves a database: the
+/// file and its hot journal (the journal's header and the original pages written, no lock
+/// held). The transaction deletes every run, so a reader that skipped the journal would see
+/// none; `original` is rolled back and unchanged.
+void copy_with_hot_journal(const std::filesystem::path& original,
+                           const std::filesystem::path& copy) {
+  RawDatabase writer(original, SQLITE_OPEN_READWRITE);
+  ASSERT_EQ(writer.value("PRAGMA journal_mode = DELETE"), "delete");
+  ASSERT_EQ(writer.exec("PRAGMA cache_size = 1"), SQLITE_OK);  // spill: the file changes too
+  ASSERT_EQ(writer.exec("BEGIN IMMEDIATE"), SQLITE_OK);
+  ASSERT_EQ(writer.exec("DELETE FROM runs"), SQLITE_OK);
+  ASSERT_EQ(writer.exec("UPDATE campaign SET name = 'half written'"), SQLITE_OK);
+  const std::string journal = original.string() + "-journal";
+  ASSERT_TRUE(std::filesystem::exists(journal));
+  ASSERT_GT(std::filesystem::file_size(journal), 0U);
+  std::filesystem::copy_file(original, copy);
+  std::filesystem::copy_file(journal, copy.string() + "-journal");
+  ASSERT_EQ(writer.exec("ROLLBACK"), SQLITE_OK);
+}
+
+// Issue 22 item 10: a kill -9 while a campaign switched to WAL left a hot journal, and every
+// read-only open (replay, report, --resume without --config) failed with "attempt to write a
+// readonly database".
+TEST(CampaignStore, ReadOnlyOpenRollsBackAHotJournalAKilledWriterLeft) {
+  testing::TempDir dir;
+  const auto original = dir.path() / "original.sqlite";
+  { make_store(original, 10).store(synthetic_runs(0, 4)); }
+  const auto file = dir.path() / "campaign.sqlite";
+  copy_with_hot_journal(original, file);
+  {
+    const CampaignStore store = CampaignStore::open_read_only(file);
+    EXPECT_EQ(store.stored_runs(), 4U);
+    EXPECT_EQ(store.layout().name, synthetic_layout(10).name);
+    EXPECT_EQ(store.pending_runs(), (std::vector<std::size_t>{4, 5, 6, 7, 8, 9}));
+  }
+  EXPECT_FALSE(std::filesystem::exists(file.string() + "-journal"));
+  EXPECT_EQ(check_every_stored_row(file).size(), 4U);
+  // And the writer continues it.
+  {
+    CampaignStore resumed = CampaignStore::resume(file, kSyntheticConfig);
+    resumed.store(synthetic_runs(4, 10));
+  }
+  EXPECT_EQ(check_every_stored_row(file).size(), 10U);
+}
+
+// Issue 22 item 11: --resume of a database the user cannot write computed a batch of 128 runs
+// before its first store() failed. Run as another user when the test runs as root (root writes
+// a 0444 file).
+TEST(CampaignStore, ResumeRefusesAReadOnlyDatabaseBeforeAnyRun) {
+  testing::TempDir dir;
+  const auto file = dir.path() / "campaign.sqlite";
+  { make_store(file, 10).store(synthetic_runs(0, 4)); }
+  std::filesystem::permissions(file, std::filesystem::perms::owner_read |
+                                         std::filesystem::perms::group_read |
+                                         std::filesystem::perms::others_read);
+  std::filesystem::permissions(dir.path(), std::filesystem::perms::all);  // the lock file
+  const auto message_file = dir.path() / "message.txt";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    constexpr uid_t kNobody = 65534;
+    if (::geteuid() == 0 && (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0)) ::_exit(5);
+    int code = 4;  // no error at all
+    std::string message = "<no exception>";
+    try {
+      (void)CampaignStore::resume(file, kSyntheticConfig);
+    } catch (const io::OutputError& e) {
+      message = e.what();
+      code = 0;
+    } catch (const std::exception& e) {
+      message = e.what();
+      code = 3;  // another error
+    }
+    std::FILE* out = std::fopen(message_file.c_str(), "w");
+    if (out != nullptr) {
+      std::fputs(message.c_str(), out);
+      std::fclose(out);
+    }
+    ::_exit(code);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string message = read_bytes(message_file);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << message;
+  EXPECT_TRUE(contains(message, "read-only for this user (mode 0444)")) << message;
+  EXPECT_TRUE(contains(message, "chmod u+w")) << message;
+  std::filesystem::permissions(file, std::filesystem::perms::owner_write,
+                               std::filesystem::perm_options::add);
+  EXPECT_EQ(check_every_stored_row(file).size(), 4U);
 }
 
 TEST(CampaignStore, CorruptFileIsRefused) {

@@ -14,7 +14,7 @@
 namespace hydrosteer::control {
 namespace {
 
-constexpr double kPeriod = 1.0e-3;
+constexpr double kPredictorPeriod_s = 1.0e-3;
 
 ReferenceSample sine(double t, double amplitude = 0.02, double w = 2.0 * M_PI) {
   return {amplitude * std::sin(w * t), amplitude * w * std::cos(w * t),
@@ -40,23 +40,23 @@ TEST(CommandPath, PreviewIsTheTaylorSeriesToTheJerk) {
 TEST(CommandPath, TheHorizonCountsBothSidesOfTheLatency) {
   // Sample age 2 and an actuator latency of 1.4 periods: from the sample's instant the command
   // of t_k acts 3 whole periods and 0.4 of one later.
-  const CommandPath path({150.0, 0.7, 2, 1.4e-3}, kPeriod);
+  const CommandPath path({150.0, 0.7, 2, 1.4e-3}, kPredictorPeriod_s);
   EXPECT_EQ(path.whole_periods(), 3);
   EXPECT_NEAR(path.head_s(), 0.4e-3, 1e-15);
   EXPECT_EQ(path.preview_s(), 1.4e-3);
-  EXPECT_THROW(CommandPath({150.0, 0.7, 4, 4.0e-3}, kPeriod), std::invalid_argument);  // 8 > 7
-  EXPECT_THROW(CommandPath({150.0, 0.7, 0, -1.0e-3}, kPeriod), std::invalid_argument);
+  EXPECT_THROW(CommandPath({150.0, 0.7, 4, 4.0e-3}, kPredictorPeriod_s), std::invalid_argument);  // 8 > 7
+  EXPECT_THROW(CommandPath({150.0, 0.7, 0, -1.0e-3}, kPredictorPeriod_s), std::invalid_argument);
 }
 
 TEST(CommandPath, APeriodSplitAtTheSwitchIsTheExactSpoolResponse) {
   // The period with a switch at 0.3 T equals the spool integrated in two fine steps: the
   // segments' matrix exponentials against a 10 000-step RK4 of the same spool.
-  const CommandPath path({150.0, 0.7, 0, 0.3e-3}, kPeriod);
+  const CommandPath path({150.0, 0.7, 0, 0.3e-3}, kPredictorPeriod_s);
   const CommandPath::Spool x0{0.4, 30.0};
   const CommandPath::Motion m = path.period(x0, 1.0, -2.0);
   double x = x0.position_V, v = x0.rate_V_per_s, q = 0.0;
   const int n = 10000;
-  const double h = kPeriod / n, w = 150.0, z = 0.7;
+  const double h = kPredictorPeriod_s / n, w = 150.0, z = 0.7;
   const auto f = [&](double xx, double vv, double u) { return w * w * (u - xx) - 2 * z * w * vv; };
   for (int i = 0; i < n; ++i) {
     const double u = (i + 0.5) * h < 0.3e-3 ? 1.0 : -2.0;
@@ -79,14 +79,14 @@ TEST(MeasurementPredictor, OffItChangesNothing) {
   const PidGains plain;
   PidGains zero_horizon = plain;
   zero_horizon.predictor_spool_bandwidth_rad_per_s = 150.0;  // a model, but no horizon: off
-  AnyController a = make_controller(plain, model::PlantParameters{}, kPeriod);
-  AnyController b = make_controller(zero_horizon, model::PlantParameters{}, kPeriod);
+  AnyController a = make_controller(plain, model::PlantParameters{}, kPredictorPeriod_s);
+  AnyController b = make_controller(zero_horizon, model::PlantParameters{}, kPredictorPeriod_s);
   for (int k = 0; k < 2000; ++k) {
     Measurement m;
-    m.position_m = 0.01 * std::sin(3.0 * k * kPeriod);
+    m.position_m = 0.01 * std::sin(3.0 * k * kPredictorPeriod_s);
     m.pressure1_Pa = 7.6e6;
     m.pressure2_Pa = 7.4e6;
-    const ReferenceSample r = sine(k * kPeriod);
+    const ReferenceSample r = sine(k * kPredictorPeriod_s);
     const double ua = std::visit([&](auto& c) { return c.update(m, r).voltage_V; }, a);
     const double ub = std::visit([&](auto& c) { return c.update(m, r).voltage_V; }, b);
     ASSERT_EQ(ua, ub) << k;
@@ -99,18 +99,18 @@ TEST(MeasurementPredictor, CarriesThePositionAcrossTheLatencyAsTheModelPlantMove
   // must be the plant's position at t_k + D_a.
   const model::PlantParameters nominal;
   PredictorSettings s{2, 1.5e-3, 150.0, kPredictorSpoolDamping};
-  MeasurementPredictor predictor(s, nominal, kPeriod);
+  MeasurementPredictor predictor(s, nominal, kPredictorPeriod_s);
   const FlowSource flow(nominal, 0.05);
   const double b = flow.nominal_gain();
   // The truth: the same command path integrated finely, commands u_k = sin(5 t_k) V.
-  const CommandPath truth_path({150.0, kPredictorSpoolDamping, 0, 1.5e-3}, kPeriod);
+  const CommandPath truth_path({150.0, kPredictorSpoolDamping, 0, 1.5e-3}, kPredictorPeriod_s);
   CommandPath::Spool spool{};
   double y = 0.0;
   std::vector<double> positions{0.0};  // y(t_j) of the truth
   std::vector<double> commands;
   double worst = 0.0;
   for (int k = 0; k < 400; ++k) {
-    const double u = std::sin(5.0 * k * kPeriod) * 2.0;
+    const double u = std::sin(5.0 * k * kPredictorPeriod_s) * 2.0;
     // The truth over [t_k, t_k+1]: the valve holds u_{k-2} until the switch, then u_{k-1}.
     const double before = k >= 2 ? commands[static_cast<std::size_t>(k - 2)] : 0.0;
     const double after = k >= 1 ? commands[static_cast<std::size_t>(k - 1)] : 0.0;
@@ -171,7 +171,7 @@ TEST(MeasurementPredictor, LetsPidTrackOnALateRig) {
       g.predictor_latency_s = 1.5e-3;
       g.predictor_spool_bandwidth_rad_per_s = 150.0;
     }
-    AnyController controller = make_controller(g, model::PlantParameters{}, kPeriod);
+    AnyController controller = make_controller(g, model::PlantParameters{}, kPredictorPeriod_s);
     testing::TrackingRecorder recorder;
     const sim::RunResult result = sim::run_closed_loop(simulator, controller, recorder);
     EXPECT_TRUE(result.ok());
@@ -187,7 +187,7 @@ TEST(MeasurementPredictor, LetsPidTrackOnALateRig) {
 TEST(MeasurementPredictor, ALawRefusesToChangeItsPredictorOnline) {
   PidGains g;
   g.predictor_latency_s = 1.0e-3;
-  Pid pid(g, model::PlantParameters{}, kPeriod);
+  Pid pid(g, model::PlantParameters{}, kPredictorPeriod_s);
   PidGains other = g;
   other.predictor_latency_s = 2.0e-3;
   EXPECT_FALSE(pid.set_gains(other));
@@ -195,12 +195,12 @@ TEST(MeasurementPredictor, ALawRefusesToChangeItsPredictorOnline) {
   other.proportional_V_per_m *= 2.0;
   EXPECT_TRUE(pid.set_gains(other));
   // Without the nominal plant the predictor cannot be built.
-  EXPECT_THROW(Pid(g, kPeriod), std::invalid_argument);
+  EXPECT_THROW(Pid(g, kPredictorPeriod_s), std::invalid_argument);
   // A horizon beyond the history is refused with the key.
   PidGains far = g;
   far.predictor_sample_age_periods = 6;
   far.predictor_latency_s = 3.0e-3;
-  const auto errors = validate(ControllerConfig{far}, kPeriod);
+  const auto errors = validate(ControllerConfig{far}, kPredictorPeriod_s);
   ASSERT_FALSE(errors.empty());
   EXPECT_EQ(errors.front().key, "predictor_latency_s");
 }

@@ -2,7 +2,8 @@ hydrosteer_add_test_suite(io_tests
   trace_test.cpp csv_reader_test.cpp malformed_config_test.cpp round_trip_test.cpp
   writers_test.cpp docs_test.cpp robustness_test.cpp
   gains_file_test.cpp scenario_tables_test.cpp scenario_toml_test.cpp
-  overrides_test.cpp frequency_response_writers_test.cpp)
+  overrides_test.cpp frequency_response_writers_test.cpp
+  identify_table_test.cpp)
 # writers_test.cpp writes value trees through io's private mat_file.hpp (the matio plug-in).
 target_include_directories(io_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 # The writer tests read the .mat files back with matio and parse JSON themselves; the scenario
@@ -52,6 +53,14 @@ if(TARGET hydrosteer_cli)
   # check and run take --set too, with the same messages.
   add_test(NAME cli.check_and_run_take_set
            COMMAND sh -c "'${cli}' check --set plant.load.mass_kg=120 | grep -q ', --set plant.load.mass_kg=120' || exit 1; '${cli}' check --set plant.load.mas_kg=1 2>&1 | grep -q \"did you mean 'mass_kg'\" || exit 1; rm -rf '${out}/run_set'; '${cli}' run --duration 0.1 --set plant.load.mas_kg=1 --out '${out}/run_set' 2>&1 | grep -q '^error: --set plant.load.mas_kg=1: plant.load.mas_kg: unknown key' || exit 1; test ! -e '${out}/run_set'")
+  # Issue 22 item 13: a strongly damped fast spool (zeta 5 at 1500 rad/s: a pole at -14 848 1/s)
+  # is a stiff mode the sub-step rule and check count: simulate stays finite with the default
+  # sub-steps; check names the spool, and FAILs (exit 1) when adaptive sub-steps are off.
+  add_test(NAME cli.fast_overdamped_spool_is_counted_by_simulate_and_check
+           COMMAND sh -c "rm -rf '${out}/spool'; '${cli}' simulate --config nominal --set plant.valve.dynamics=second_order --set plant.valve.natural_frequency_rad_per_s=1500 --set plant.valve.damping_ratio=5 --trace none --out '${out}/spool' || exit 1; grep -q '\"status\": \"completed\"' '${out}/spool/summary.json' || exit 1; '${cli}' check --config nominal --set plant.valve.dynamics=second_order --set plant.valve.natural_frequency_rad_per_s=1500 --set plant.valve.damping_ratio=5 > '${out}.spool_ok'; code=$?; cat '${out}.spool_ok'; test $code -eq 0 && grep -q 'ok: plant step: the spool.s mode (14848 1/s)' '${out}.spool_ok' || exit 1; '${cli}' check --config nominal --set plant.valve.dynamics=second_order --set plant.valve.natural_frequency_rad_per_s=1500 --set plant.valve.damping_ratio=5 --set simulation.adaptive_substeps=false > '${out}.spool_fail'; code=$?; cat '${out}.spool_fail'; test $code -eq 1 && grep -q 'FAIL: plant step: the spool.s mode' '${out}.spool_fail' && grep -q 'Conclusion: INFEASIBLE: the plant step is too long' '${out}.spool_fail'")
+  # Issue 22 item 14: a spring load without leakage has a 1 Hz amplitude, not 0 mm.
+  add_test(NAME cli.check_spring_load_without_leakage_has_a_1Hz_amplitude
+           COMMAND sh -c "'${cli}' check --config nominal --set plant.load.stiffness_N_per_m=2e5 --set plant.cylinder.internal_leakage_m3_per_s_Pa=0 --set plant.cylinder.external_leakage_m3_per_s_Pa=0 > '${out}.spring'; cat '${out}.spring'; grep 'largest 1 Hz sine amplitude' '${out}.spring' | awk '{ exit !($6 > 30) }'")
   # --config - reads the scenario from stdin: the same summary as the file.
   add_test(NAME cli.config_stdin_equals_file
            COMMAND sh -c "rm -rf '${out}/stdin_a' '${out}/stdin_b' && '${cli}' simulate --config - --trace none --out '${out}/stdin_a' < '${nominal}' && '${cli}' simulate --config '${nominal}' --trace none --out '${out}/stdin_b' && grep -v estimated_run_time_s '${out}/stdin_a/summary.json' > '${out}.sa' && grep -v estimated_run_time_s '${out}/stdin_b/summary.json' > '${out}.sb' && cmp '${out}.sa' '${out}.sb' && printf '[plant.load]\\nmas_kg = 1\\n' | '${cli}' simulate --config - --out '${out}/stdin_c' 2>&1 | grep -q '^error: <stdin>:2:1: plant.load.mas_kg: unknown key'")
@@ -73,6 +82,10 @@ if(TARGET hydrosteer_cli)
   add_test(NAME cli.bad_argument_exits_2
            COMMAND sh -c "'${cli}' simulate --no-such-option; test $? -eq 2")
   add_test(NAME cli.help_exits_0 COMMAND ${cli} simulate --help)
+  # Issue 22 item 17: a misspelt subcommand is named, with the nearest one ("A subcommand is
+  # required" before); a word near none lists them all; exit 2 either way.
+  add_test(NAME cli.unknown_subcommand_suggests_the_nearest
+           COMMAND sh -c "'${cli}' simulat --out '${out}/never' 2>'${out}.sub.err'; code=$?; cat '${out}.sub.err'; test $code -eq 2 && grep -q \"^error: unknown subcommand 'simulat'; did you mean 'simulate'?\" '${out}.sub.err' && test ! -e '${out}/never' && '${cli}' frobnicate 2>'${out}.sub.err'; code=$?; cat '${out}.sub.err'; test $code -eq 2 && grep -q \"^error: unknown subcommand 'frobnicate'; valid: simulate, check, \" '${out}.sub.err'")
   # --version prints the release and the 40-hex-digit commit of this checkout (the test reads the
   # commit with git itself; "-dirty" when tracked files are modified), and exits 0.
   add_test(NAME cli.version_prints_release_and_commit

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -246,6 +247,49 @@ TEST_F(EarlierRun, OutputsAreNeverWrittenOverFifosSocketsOrDevices) {
             std::filesystem::file_type::socket);
   if (!have_device) GTEST_SKIP() << "device node part skipped: mknod needs root";
   (void)before;
+}
+
+// Issue 22 item 15: a run with fewer trace files than the earlier run in the same directory
+// left the earlier traces there, and `plot DIR` drew them under the new summary's title.
+TEST_F(EarlierRun, ARunWithFewerTracesRemovesTheEarlierRunsTraces) {
+  for (const auto& [traces, kept] :
+       {std::pair{io::TraceFormat::kCsv, "trace.csv"}, std::pair{io::TraceFormat::kNone, ""},
+        std::pair{io::TraceFormat::kMat, "trace.mat"}}) {
+    app::SimulateRequest request = testing::simulate_request(config_.string(), out_, "pid");
+    request.traces = traces;
+    const testing::SimulateOutcome report = testing::simulate_as_cli(request);
+    ASSERT_EQ(report.exit_code, 0) << report.text;
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(out_)) {
+      names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    std::vector<std::string> expected{"summary.json"};
+    if (*kept != '\0') expected.push_back(kept);  // sorted: summary.json first
+    EXPECT_EQ(names, expected) << "after --trace " << (*kept != '\0' ? kept : "none");
+  }
+}
+
+// Issue 22 item 20: an --out that is a symbolic-link loop said "cannot create directory ...:
+// File exists" after the run.
+TEST(OutputGuarantee, ASymbolicLinkLoopOrADanglingLinkIsNamedBeforeAnyWork) {
+  testing::TempDir dir;
+  const auto loop = dir.path() / "loop";
+  std::filesystem::create_symlink("loop", loop);
+  const auto dangling = dir.path() / "dangling";
+  std::filesystem::create_symlink("nowhere", dangling);
+  for (const auto& out : {loop, loop / "sub", dangling}) {
+    const testing::SimulateOutcome report =
+        testing::simulate_all(testing::simulate_request("", out, ""));
+    EXPECT_EQ(report.exit_code, 2) << out;
+    EXPECT_FALSE(report.result.has_value()) << out << ": it ran";
+    const std::string what = out == dangling ? "is a symbolic link to nowhere, which does not exist"
+                                             : "is a symbolic-link loop";
+    EXPECT_TRUE(contains(report.text, "cannot write to --out " + out.string() + ": ")) << report.text;
+    EXPECT_TRUE(contains(report.text, what)) << report.text;
+    EXPECT_FALSE(contains(report.text, "File exists")) << report.text;
+  }
+  EXPECT_EQ(dir.entries(), 2U);
 }
 
 TEST(OutputGuarantee, OutIsCheckedBeforeAnyWork) {

@@ -12,7 +12,9 @@ Everything is validated by the C++ loader, the same as the CLI: a bad key raises
 with its file:line:column and what would be valid; an output that cannot be written raises
 OutputError (an OSError). docs/python.md describes the API.
 """
+import difflib
 import functools
+import inspect
 import json
 import math
 import os
@@ -25,7 +27,8 @@ from . import _hydrosteer as _core
 
 __all__ = ["InputError", "OutputError", "Scenario", "Result", "load", "run", "run_batch", "check", "freqresp",
            "simulate", "check_gains", "tune", "reproduce", "export_scenarios", "campaign",
-           "campaign_replay", "campaign_report", "run_realtime", "EXIT_CODES",
+           "campaign_replay", "campaign_report", "run_realtime", "identify", "validate_model",
+           "excite", "EXIT_CODES",
            "builtin_scenarios", "controller_types", "unit_of", "__version__", "git_commit"]
 
 # The command line's exit codes (app::ExitCode), by name: every pipeline's result has one.
@@ -42,9 +45,21 @@ def load(source, overrides=None):
         scenario = _core.parse(_toml_text(source), "<dict>", os.getcwd())
     else:
         scenario = _core.load(os.fspath(source))
-    if overrides:
+    if _override_items(overrides):
         scenario = _with_overrides(scenario, overrides)
     return scenario
+
+
+def _override_items(overrides):
+    """The (dotted key, value) pairs of `overrides`, a dict: the one check of what overrides
+    may be (a list of "KEY=VALUE" texts, as --set takes, is a TypeError that says so)."""
+    if overrides is None:
+        return []
+    if not hasattr(overrides, "items"):
+        raise TypeError(f"overrides must be a dict of dotted keys to values, such as "
+                        f"{{\"plant.load.mass_kg\": 120}}; got {type(overrides).__name__} "
+                        f"{overrides!r:.80}")
+    return list(overrides.items())
 
 
 def _with_overrides(scenario, overrides):
@@ -52,8 +67,9 @@ def _with_overrides(scenario, overrides):
     Scenario.to_toml writes it), the dotted keys replaced, parsed again by the loader, so an
     override is validated exactly like a key in a file (unknown keys, bounds, cross-field rules).
     """
+    items = _override_items(overrides)
     document = tomllib.loads(scenario.to_toml())
-    for dotted, value in overrides.items():
+    for dotted, value in items:
         *tables, key = dotted.split(".")
         table = document
         for i, name in enumerate(tables):
@@ -62,7 +78,7 @@ def _with_overrides(scenario, overrides):
                 raise InputError(f"override '{dotted}': '{'.'.join(tables[:i + 1])}' is a "
                                  "value, not a table")
         table[key] = value
-    keys = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
+    keys = ", ".join(f"{k}={v!r}" for k, v in items)
     # The line numbers in an error are those of the generated text; the key path names the key.
     return _core.parse(_toml_text(document), f"<{scenario.source} with {keys}>", os.getcwd())
 
@@ -135,7 +151,7 @@ class Result:
         self.message = record.message          # how it ended, as `simulate` prints it
         self.stop_time_s = record.stop_time_s
         self.controller = record.controller    # "pid", "abc", "absmc_do", ..., "open_loop"
-        self.warnings = record.warnings        # e.g. an infeasible reference; "" if none
+        self.warnings = record.warnings        # a list, as summary["warnings"]; [] if none
         self.transient_s = record.transient_s
 
     @functools.cached_property
@@ -202,8 +218,25 @@ def run_batch(runs, threads=0):
     """Runs many in parallel on the library's thread pool (analysis::run_batch), the GIL
     released: `runs` is a list of scenarios or of dicts of run()'s arguments. threads=0: one per
     core. Results in the order of `runs`."""
-    requests = [_request(**r) if isinstance(r, dict) else _request(r) for r in runs]
+    requests = [_request(**_run_arguments(i, r)) if isinstance(r, dict) else _request(r)
+                for i, r in enumerate(runs)]
     return [Result(record) for record in _core.run_batch(requests, threads)]
+
+
+def _run_arguments(index, arguments):
+    """runs[index] of run_batch, checked against run()'s parameters (a TypeError naming the
+    entry and run()'s arguments, not a private function)."""
+    names = list(inspect.signature(run).parameters)
+    unknown = [k for k in arguments if k not in names]
+    if unknown:
+        hints = [f"'{k}' (did you mean '{near[0]}'?)" if (near := difflib.get_close_matches(
+            k, names, n=1)) else f"'{k}'" for k in unknown]
+        raise TypeError(f"run_batch(): runs[{index}] has unknown argument(s) "
+                        f"{', '.join(hints)}; run() takes {', '.join(names)}")
+    if "scenario" not in arguments:
+        raise TypeError(f"run_batch(): runs[{index}] has no 'scenario'; run() takes "
+                        f"{', '.join(names)}")
+    return arguments
 
 
 def check(scenario, overrides=None):
@@ -243,7 +276,7 @@ def freqresp(source, what="closed-loop", amplitudes=(0.05,), *, controller=None,
 def _assignments(overrides):
     """{"plant.load.mass_kg": 120} -> ["plant.load.mass_kg=120"]: the overrides as `--set` takes
     them (the C++ override reader, io::parse_override, validates them as a file's keys)."""
-    return [f"{key}={_toml_value(value)}" for key, value in (overrides or {}).items()]
+    return [f"{key}={_toml_value(value)}" for key, value in _override_items(overrides)]
 
 
 def _path(value):
@@ -298,16 +331,20 @@ def absmc_do_gain_names():
 
 
 def tune(out="out/tune/gains.json", evaluations=300, seed=1, threads=0, duration_s=6.0,
-         campaign=None, statistic="mean", config=None, controller=None, progress=None):
+         campaign=None, statistic=None, config=None, controller=None, progress=None):
     """`hydrosteer tune`: PID, ABC and ABSMC-DO tuned with the same budget on the nominal
-    scenario (or, with a campaign file, its controllers on its samples for `statistic`); writes
-    the gains file `out`. progress(stage, done, total) is called from the tuning threads.
+    scenario (or, with a campaign file, its controllers on its samples for `statistic`: "mean"
+    (the default), "p95" or "max"; refused without a campaign); writes the gains file `out`.
+    progress(stage, done, total) is called from the tuning threads.
     Returns {"exit_code", "gains_file", "controllers": [{"label", "type", "start_cost",
-    "best_cost", "evaluations"}]}. With config (a scenario file or built-in name) and
-    controller (a type: "pid", "abc", "absmc-do", "arc-leso", ...) one law is tuned on that
-    scenario; controller with a campaign tunes only the campaign's controllers of that type."""
+    "best_cost", "evaluations", "clamped"}]}: start_cost is the cost of the starting gains
+    clamped into the search box, and "clamped" lists the gains that were ({"key", "value",
+    "clamped"}; empty: start_cost is the starting gains' own). With config (a scenario file or
+    built-in name) and controller (a type: "pid", "abc", "absmc-do", "arc-leso", ...) one law is
+    tuned on that scenario; controller with a campaign tunes only the campaign's controllers of
+    that type."""
     return _core.tune(os.fspath(out), evaluations, seed, threads, duration_s, _path(campaign),
-                      statistic, os.fspath(config) if config is not None else "",
+                      statistic or "", os.fspath(config) if config is not None else "",
                       controller or "", progress)
 
 
@@ -357,17 +394,79 @@ def campaign_report(directory, out=None, thresholds=None, worst=10, svg=False,
                                  _path(python_dir) or _script_dir())
 
 
+def _free_texts(free):
+    """{"plant.load.mass_kg": (60, 140), "plant.fluid.bulk_modulus_Pa": None} -> the `--free`
+    texts ["plant.load.mass_kg=60:140", "plant.fluid.bulk_modulus_Pa"] (None: the key's default
+    interval); a list of keys frees each with its default interval."""
+    if free is None:
+        return []
+    if not isinstance(free, dict):
+        return [str(key) for key in free]
+    texts = []
+    for key, bounds in free.items():
+        if bounds is None:
+            texts.append(str(key))
+        else:
+            lo, hi = bounds
+            texts.append(f"{key}={float(lo)!r}:{float(hi)!r}")
+    return texts
+
+
+def _with_document(result):
+    result["document"] = json.loads(result["document"]) if result["document"] else None
+    return result
+
+
+def identify(log, rig, out="out/identify", overrides=None, free=None, threads=2, figures=True,
+             python="/usr/bin/python3", python_dir=None):
+    """`hydrosteer identify`: estimates the rig file's [identify.free] parameters (plus `free`,
+    as --free) from `log`; writes out/identified.toml, identification.json, fit.csv and (figures)
+    fit.png/.svg. Returns {"exit_code", "document" (identification.json as a dict, None when
+    nothing was written), "warnings", "files", "text" (what the CLI prints)}."""
+    scripts = _path(python_dir) or (_script_dir() if figures else "")
+    return _with_document(_core.identify(os.fspath(log), os.fspath(rig), os.fspath(out),
+                                         _assignments(overrides), _free_texts(free), threads,
+                                         figures, python, scripts))
+
+
+def validate_model(model, log, out="out/validate", overrides=None, figures=True,
+                   python="/usr/bin/python3", python_dir=None):
+    """`hydrosteer identify validate`: replays `log`'s experiment on `model` (identify's
+    identified.toml); writes out/validation.json, validation.csv and (figures)
+    validation.png/.svg. Returns {"exit_code", "document" (validation.json as a dict: "signals"
+    with fit_percent per signal), "warnings", "files", "text"}."""
+    scripts = _path(python_dir) or (_script_dir() if figures else "")
+    return _with_document(_core.validate_model(os.fspath(model), os.fspath(log), os.fspath(out),
+                                               _assignments(overrides), figures, python,
+                                               scripts))
+
+
+def excite(rig, out="excitation.toml", duration_s=30.0, overrides=None, lines=24,
+           min_frequency_Hz=0.0, max_frequency_Hz=0.0, seed=1, utilisation=0.8):
+    """`hydrosteer excite`: an identification experiment for the rig, written as the scenario
+    `out` (its reference beside it). Returns {"exit_code", "crest_factor", "peak_m", "rms_m",
+    "peak_command_V", "files", "text", "warnings"}."""
+    return _core.excite(os.fspath(rig), os.fspath(out), _assignments(overrides), duration_s,
+                        lines, min_frequency_Hz, max_frequency_Hz, seed, utilisation)
+
+
 def run_realtime(config=None, out="out/run", controller=None, backend="sim", duration_s=None,
                  overrides=None, faults=(), overrun_policy=None, connect=None, key=None,
-                 hil_mode="free", rig=None, socket=None, mat73=False):
+                 hil_mode="free", rig=None, socket=None, mat73=False, panel=None,
+                 panel_allow_remote=False, panel_wait_s=0.0, panel_token_file=None):
     """`hydrosteer run`: the scenario's controller (None: "nominal") in the fixed-rate
     real-time loop against a backend (sim, hil, comedi), supervised and logged; writes
     out/trace.csv, trace.mat, summary.json (as simulate), rt_stats.json, rt_trace.csv and
     rt_log.bin. duration_s None: the scenario's; 0: until stopped (SIGINT stops the loop cleanly
     while it runs). faults: `--fault` texts ("sensor_nan:channel=position,start_s=2"). Returns
-    {"exit_code", "ticks_run", "overruns", "records_lost", "stop_reason", "files", "text", ...}."""
+    {"exit_code", "ticks_run", "overruns", "records_lost", "stop_reason", "files", "text", ...}.
+    panel: "127.0.0.1:PORT" serves the live browser panel while it runs (`--panel`; its token
+    goes to panel_token_file, default out/panel.token, mode 0600, while the run lasts);
+    panel_wait_s: wait that long for a browser before the loop starts."""
     return _core.run_realtime(_path(config), _assignments(overrides), os.fspath(out),
                               controller or "", backend,
                               -1.0 if duration_s is None else float(duration_s), list(faults),
                               overrun_policy or "", connect or "", _path(key), hil_mode,
-                              _path(rig), _path(socket), mat73)
+                              _path(rig), _path(socket), mat73, panel or "",
+                              bool(panel_allow_remote), float(panel_wait_s),
+                              _path(panel_token_file))

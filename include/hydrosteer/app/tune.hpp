@@ -35,12 +35,14 @@ struct TuneRequest {
   /// A scenario (file or built-in name) to tune on instead of the nominal one: its own rig,
   /// reference, disturbance and transient; not with `campaign` (a campaign names its base).
   std::string config;
-  /// Tune only this controller type (io::controller_type_names: "pid", "abc", "absmc-do",
+  /// Tune only this controller type (control::controller_type_names: "pid", "abc", "absmc-do",
   /// "arc-leso", ...). With `config`: that type, starting from the scenario's own gains when
   /// its controller is of this type, else from the paper's (or the library's) gains; with
   /// `campaign`: the campaign's controllers of this type; alone: the nominal scenario.
   std::string controller;
-  std::string statistic = "mean";  ///< with a campaign: "mean", "p95" or "max" of the cost
+  /// With a campaign: "mean", "p95" or "max" of the cost; empty: "mean". Refused without a
+  /// campaign (the nominal tuning has one run per evaluation: no statistic to choose).
+  std::string statistic;
   StageProgress progress = {};
 };
 
@@ -51,7 +53,8 @@ struct TuneResult {
   std::filesystem::path gains_file;  ///< written
 };
 
-/// Throws io::InputError for invalid input (a bad campaign file, an unknown statistic) and
+/// Throws io::InputError for invalid input (a bad campaign file, an unknown statistic, a
+/// statistic without a campaign) and
 /// io::OutputError when the gains file cannot be written (the earlier file is kept).
 [[nodiscard]] TuneResult tune(const TuneRequest& request);
 

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <string_view>
+#include <tuple>
 #include <span>
 #include <vector>
 
@@ -100,3 +101,23 @@ class MeasurementPredictor {
                                                double control_period_s);
 
 }  // namespace hydrosteer::control
+
+namespace hydrosteer {
+
+/// The predictor_* rows, written once for every law whose gains carry them (PID, ABC,
+/// ABSMC-DO): a law's Describe<> splices `rows` into its table with std::tuple_cat (ABSMC-DO
+/// splices `model` and `sample_age` apart, where its reals and its integers stand).
+template <class S>
+struct PredictorRows {
+  static constexpr auto model = std::tuple{
+      HYDROSTEER_FIELD(predictor_latency_s, "s", {0.0, 0.1}, control::kPredictorLatencyDoc),
+      HYDROSTEER_FIELD(predictor_spool_bandwidth_rad_per_s, "rad/s", kNonNegative,
+                       control::kPredictorSpoolDoc),
+  };
+  static constexpr auto sample_age = std::tuple{
+      HYDROSTEER_FIELD(predictor_sample_age_periods, "1", 0, 7, control::kPredictorSampleAgeDoc),
+  };
+  static constexpr auto rows = std::tuple_cat(model, sample_age);
+};
+
+}  // namespace hydrosteer

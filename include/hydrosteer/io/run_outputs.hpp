@@ -56,6 +56,10 @@ std::vector<std::filesystem::path> write_output_set(const std::filesystem::path&
 void check_output_directory(const std::filesystem::path& directory,
                             const std::vector<std::string>& file_names);
 
+/// write_output_set of text files (identify's identified.toml and identification.json, ...).
+std::vector<std::filesystem::path> write_output_files(const std::filesystem::path& directory,
+                                                      const std::vector<ExtraOutput>& files);
+
 /// Creates `directory` if needed and writes the files of `traces` and summary.json (and `extra`,
 /// in the same all-or-nothing set; summary.json with `preflight`'s findings if given); returns
 /// their paths. trace.csv starts with trace_comment, trace.mat holds the settings struct.

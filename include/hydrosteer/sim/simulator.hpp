@@ -52,10 +52,12 @@ struct SimulationSettings {
   /// h > 0.875 ms; a piston stalled on an end stop with the valve open needs h < 62 us, N >= 17).
   /// See docs/model.md, "Integration step", and tests/sim/integrator_test.cpp.
   int plant_substeps = 2;
-  /// Raise N in a period whose linearised pressure dynamics need it for RK4 stability:
+  /// Raise N in a period whose stiffest mode needs it for RK4 stability:
   /// N_k = clamp(ceil(T_c * lambda_max / 2.5), plant_substeps, max_plant_substeps), with
-  /// lambda_max = Plant::pressure_stiffness_bound_per_s at t_k (open edges at zero drop). A centred
-  /// piston keeps N_k = plant_substeps; a piston stalled on an end stop with the valve open gets
+  /// lambda_max the larger of Plant::pressure_stiffness_bound_per_s at t_k (open edges at zero
+  /// drop) and the spool's model::spool_stiffness_per_s (an overdamped spool's fast pole: zeta 5
+  /// at 1500 rad/s is 14 848 1/s, N_k >= 6). A centred piston with the static or the Table 1
+  /// spool keeps N_k = plant_substeps; a piston stalled on an end stop with the valve open gets
   /// about 18 (docs/model.md, "Integration step").
   bool adaptive_substeps = true;
   int max_plant_substeps = 64;  ///< upper bound of the adaptive N_k
@@ -435,34 +437,31 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::SimulationSettings> {
   using S = sim::SimulationSettings;
-  static constexpr std::string_view section = "simulation";
-  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
-      {"duration_s", "s", &S::duration_s, {0.0, 1.0e6, true, false},
-       "Simulated time; an integer multiple of control_period_s (the paper's runs: 6 s)."},
-      {"control_period_s", "s", &S::control_period_s, {0.0, 1.0, true, false},
-       "Control period T_c (1 kHz on the paper's xPC target)."},
-      {"reference_relative_tolerance", "1", &S::reference_relative_tolerance,
-       {1.0e-14, 1.0e-2}, "Relative tolerance of the CVODE reference integrator (cvode only)."},
-      {"initial_position_m", "m", &S::initial_position_m, sim::limits::kLength,
-       "Piston position at rest at t = 0 (chambers at p_s/2); must lie inside the stroke."},
-  }};
-  static constexpr auto int_fields = std::array<IntFieldInfo<S>, 2>{{
-      {"plant_substeps", "1", &S::plant_substeps, 1, 10000,
-       "Plant integration steps N per control period (plant step h = T_c / N); the minimum when "
-       "adaptive_substeps is on."},
-      {"max_plant_substeps", "1", &S::max_plant_substeps, 1, 10000,
-       "Upper bound of the adaptive sub-step count."},
-  }};
-  static constexpr auto bool_fields = std::array<BoolFieldInfo<S>, 1>{{
-      {"adaptive_substeps", &S::adaptive_substeps,
-       "Raise the sub-step count in periods whose pressure dynamics need it for RK4 stability "
-       "(piston near an end stop with the valve open); see docs/model.md."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<S, sim::PlantIntegrator, 3>{
-          "integrator", &S::integrator, {"rk4", "euler", "cvode"},
-          "Plant integrator: 'rk4' (fixed step, default), 'euler' (first order, for "
-          "convergence studies), 'cvode' (SUNDIALS BDF, the accuracy reference)."}};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(duration_s, "s", {0.0, 1.0e6, true, false},
+                       "Simulated time; an integer multiple of control_period_s (the paper's "
+                       "runs: 6 s)."),
+      HYDROSTEER_FIELD(control_period_s, "s", {0.0, 1.0, true, false},
+                       "Control period T_c (1 kHz on the paper's xPC target)."),
+      HYDROSTEER_FIELD(reference_relative_tolerance, "1", {1.0e-14, 1.0e-2},
+                       "Relative tolerance of the CVODE reference integrator (cvode only)."),
+      HYDROSTEER_FIELD(initial_position_m, "m", sim::limits::kLength,
+                       "Piston position at rest at t = 0 (chambers at p_s/2); must lie inside the "
+                       "stroke."),
+      HYDROSTEER_FIELD(plant_substeps, "1", 1, 10000,
+                       "Plant integration steps N per control period (plant step h = T_c / N); "
+                       "the minimum when adaptive_substeps is on."),
+      HYDROSTEER_FIELD(max_plant_substeps, "1", 1, 10000,
+                       "Upper bound of the adaptive sub-step count."),
+      HYDROSTEER_FIELD(integrator, {"rk4", "euler", "cvode"},
+                       "Plant integrator: 'rk4' (fixed step, default), 'euler' (first order, for "
+                       "convergence studies), 'cvode' (SUNDIALS BDF, the accuracy reference)."),
+      HYDROSTEER_FIELD(adaptive_substeps,
+                       "Raise the sub-step count in periods whose stiffest mode needs it for "
+                       "RK4 stability (the pressures with the piston near an end stop and the "
+                       "valve open; a fast, e.g. overdamped, spool in every period); see "
+                       "docs/model.md."),
+  };
 };
 
 }  // namespace hydrosteer
