@@ -49,7 +49,7 @@ void register_tune(CLI::App& app) {
                   "Tune on this scenario (file or built-in name) instead of the nominal one; "
                   "needs --controller");
   cmd->add_option("--controller", r.controller,
-                  "Tune only this controller type (pid, abc, absmc-do, arc-leso, ...): on "
+                  "Tune only this controller type (e.g. pid or arc-leso): on "
                   "--config, on the nominal scenario, or the --campaign's controllers of it");
   cmd->add_option("--statistic", r.statistic,
                   "Only with --campaign: the statistic of the per-run cost to minimise "

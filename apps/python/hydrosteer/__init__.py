@@ -340,7 +340,7 @@ def tune(out="out/tune/gains.json", evaluations=300, seed=1, threads=0, duration
     "best_cost", "evaluations", "clamped"}]}: start_cost is the cost of the starting gains
     clamped into the search box, and "clamped" lists the gains that were ({"key", "value",
     "clamped"}; empty: start_cost is the starting gains' own). With config (a scenario file or
-    built-in name) and controller (a type: "pid", "abc", "absmc-do", "arc-leso", ...) one law is
+    built-in name) and controller (a type such as "pid" or "arc-leso") one law is
     tuned on that scenario; controller with a campaign tunes only the campaign's controllers of
     that type."""
     return _core.tune(os.fspath(out), evaluations, seed, threads, duration_s, _path(campaign),
