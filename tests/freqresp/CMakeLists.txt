@@ -1,10 +1,8 @@
 # `hydrosteer freqresp` through the binary (check_freqresp_cli.py says what each case checks).
 if(TARGET hydrosteer_cli)
-  # The rig logs live beside the source tree (/work/shared/rigdata on the development machine).
-  set(_rigdata ${PROJECT_SOURCE_DIR}/../shared/rigdata)
-  if(NOT EXISTS ${_rigdata})
-    set(_rigdata ${PROJECT_SOURCE_DIR}/../../shared/rigdata)
-  endif()
+  # Rig A's logs ship with the identification tests (tests/identify/data), so a clean clone
+  # runs the rig-log case too.
+  set(_rigdata ${PROJECT_SOURCE_DIR}/tests/identify/data)
   foreach(case valve rig_log refused)
     add_test(NAME freqresp.cli_${case}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_freqresp_cli.py

@@ -112,8 +112,8 @@ def main():
     cli, work, case = sys.argv[1], sys.argv[2], sys.argv[3]
     rigdata = sys.argv[4] if len(sys.argv) > 4 else None
     os.makedirs(work, exist_ok=True)
-    for name in ("valve", "rig_log", "refused"):
-        shutil.rmtree(os.path.join(work, name), ignore_errors=True)
+    # Only this case's folder: ctest -j runs the cases at once in the same work directory.
+    shutil.rmtree(os.path.join(work, case), ignore_errors=True)
     problems = {"valve": lambda: valve(cli, work), "rig_log": lambda: rig_log(cli, work, rigdata),
                 "refused": lambda: refused(cli, work)}[case]()
     if problems is None:

@@ -178,41 +178,37 @@ template <>
 struct Describe<sim::IdentifyColumns> {
   using S = sim::IdentifyColumns;
   static constexpr std::string_view section = "identify.columns";
-  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
-  static constexpr auto string_fields = std::array<StringFieldInfo<S>, 6>{{
-      {"time", &S::time, true, "Header of the time column (uniform steps of the control period)."},
-      {"reference", &S::reference, false,
-       "Header of the position reference column (closed-loop replay and tracking error)."},
-      {"command", &S::command, true,
-       "Header of the valve command column (the voltage written to the valve)."},
-      {"position", &S::position, true, "Header of the measured piston position column."},
-      {"pressure1", &S::pressure1, false,
-       "Header of the measured chamber 1 pressure column; empty: not logged."},
-      {"pressure2", &S::pressure2, false,
-       "Header of the measured chamber 2 pressure column; empty: not logged."},
-  }};
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(time, TextRule::kNonEmpty,
+                       "Header of the time column (uniform steps of the control period)."),
+      HYDROSTEER_FIELD(reference, TextRule::kAny,
+                       "Header of the position reference column (closed-loop replay and tracking "
+                       "error)."),
+      HYDROSTEER_FIELD(command, TextRule::kNonEmpty,
+                       "Header of the valve command column (the voltage written to the valve)."),
+      HYDROSTEER_FIELD(position, TextRule::kNonEmpty,
+                       "Header of the measured piston position column."),
+      HYDROSTEER_FIELD(pressure1, TextRule::kAny,
+                       "Header of the measured chamber 1 pressure column; empty: not logged."),
+      HYDROSTEER_FIELD(pressure2, TextRule::kAny,
+                       "Header of the measured chamber 2 pressure column; empty: not logged."),
+  };
 };
 
 template <>
 struct Describe<sim::IdentifyUnits> {
   using S = sim::IdentifyUnits;
   static constexpr std::string_view section = "identify.units";
-  static constexpr auto fields = std::array<FieldInfo<S>, 0>{};
   static constexpr std::array<std::string_view, 3> kLengthNames{"m", "mm", "um"};
   static constexpr std::array<std::string_view, 5> kPressureNames{"Pa", "kPa", "MPa", "bar",
                                                                   "psi"};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<S, sim::TimeUnit, 2>{"time", &S::time, {"s", "ms"}, "Unit of the time column."},
-      ChoiceFieldInfo<S, sim::LengthUnit, 3>{"reference", &S::reference, kLengthNames,
-                                             "Unit of the reference column."},
-      ChoiceFieldInfo<S, sim::VoltageUnit, 2>{"command", &S::command, {"V", "mV"},
-                                              "Unit of the command column."},
-      ChoiceFieldInfo<S, sim::LengthUnit, 3>{"position", &S::position, kLengthNames,
-                                             "Unit of the position column."},
-      ChoiceFieldInfo<S, sim::PressureUnit, 5>{"pressure1", &S::pressure1, kPressureNames,
-                                               "Unit of the chamber 1 pressure column."},
-      ChoiceFieldInfo<S, sim::PressureUnit, 5>{"pressure2", &S::pressure2, kPressureNames,
-                                               "Unit of the chamber 2 pressure column."},
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(time, {"s", "ms"}, "Unit of the time column."),
+      HYDROSTEER_FIELD(reference, kLengthNames, "Unit of the reference column."),
+      HYDROSTEER_FIELD(command, {"V", "mV"}, "Unit of the command column."),
+      HYDROSTEER_FIELD(position, kLengthNames, "Unit of the position column."),
+      HYDROSTEER_FIELD(pressure1, kPressureNames, "Unit of the chamber 1 pressure column."),
+      HYDROSTEER_FIELD(pressure2, kPressureNames, "Unit of the chamber 2 pressure column."),
   };
 };
 
@@ -220,30 +216,26 @@ template <>
 struct Describe<sim::IdentifySpec> {
   using S = sim::IdentifySpec;
   static constexpr std::string_view section = "identify";
-  static constexpr auto fields = std::array<FieldInfo<S>, 4>{{
-      {"atmospheric_pressure_Pa", "Pa", &S::atmospheric_pressure_Pa, {5.0e4, 1.2e5},
-       "Subtracted from absolute pressures (pressure_datum = 'absolute') to give the model's "
-       "gauge pressures."},
-      {"duration_s", "s", &S::duration_s, {0.0, 1.0e6},
-       "The experiment's length in the log from its first row; 0: the whole log. A log "
-       "shorter than a stated length is refused."},
-      {"segment_s", "s", &S::segment_s, {0.0, 10.0, true, false},
-       "Length of each shooting segment of the fit: each starts from its own estimated state "
-       "(docs/identification.md)."},
-      {"max_fitted_s", "s", &S::max_fitted_s, {0.0, 1.0e5, true, false},
-       "The most log time the fit uses; a longer log is fitted on segments spread evenly over "
-       "it (memory and run time stay bounded)."},
-  }};
-  static constexpr auto choices = std::tuple{
-      ChoiceFieldInfo<S, sim::ReplayMode, 2>{
-          "replay", &S::replay, {"closed_loop", "open_loop"},
-          "How the log's experiment is replayed by validate and the fit figure: "
-          "'closed_loop' (the scenario's [controller] on the log's reference column) or "
-          "'open_loop' (the log's command column drives the valve)."},
-      ChoiceFieldInfo<S, sim::PressureDatum, 2>{
-          "pressure_datum", &S::pressure_datum, {"gauge", "absolute"},
-          "What the log's pressures are measured against: 'gauge' (as the model) or "
-          "'absolute' (atmospheric_pressure_Pa is subtracted)."},
+  static constexpr auto fields = std::tuple{
+      HYDROSTEER_FIELD(atmospheric_pressure_Pa, "Pa", {5.0e4, 1.2e5},
+                       "Subtracted from absolute pressures (pressure_datum = 'absolute') to give "
+                       "the model's gauge pressures."),
+      HYDROSTEER_FIELD(duration_s, "s", {0.0, 1.0e6},
+                       "The experiment's length in the log from its first row; 0: the whole log. "
+                       "A log shorter than a stated length is refused."),
+      HYDROSTEER_FIELD(segment_s, "s", {0.0, 10.0, true, false},
+                       "Length of each shooting segment of the fit: each starts from its own "
+                       "estimated state (docs/identification.md)."),
+      HYDROSTEER_FIELD(max_fitted_s, "s", {0.0, 1.0e5, true, false},
+                       "The most log time the fit uses; a longer log is fitted on segments spread "
+                       "evenly over it (memory and run time stay bounded)."),
+      HYDROSTEER_FIELD(replay, {"closed_loop", "open_loop"},
+                       "How the log's experiment is replayed by validate and the fit figure: "
+                       "'closed_loop' (the scenario's [controller] on the log's reference column) "
+                       "or 'open_loop' (the log's command column drives the valve)."),
+      HYDROSTEER_FIELD(pressure_datum, {"gauge", "absolute"},
+                       "What the log's pressures are measured against: 'gauge' (as the model) or "
+                       "'absolute' (atmospheric_pressure_Pa is subtracted)."),
   };
 };
 
