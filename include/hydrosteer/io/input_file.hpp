@@ -49,8 +49,8 @@ class TextLineReader {
   TextLineReader(const TextLineReader&) = delete;
   TextLineReader& operator=(const TextLineReader&) = delete;
 
-  /// The next line without its '\n' (a '\r' before it is kept); false at the end of the file.
-  /// The view is valid until the next call.
+  /// The next line without its line feed (a carriage return before it is kept); false at the
+  /// end of the file. The view is valid until the next call.
   [[nodiscard]] bool next(std::string_view& line);
   /// 1-based number of the line `next` returned last.
   [[nodiscard]] std::uint32_t line_number() const noexcept { return line_number_; }

@@ -79,7 +79,7 @@ struct FreeParameterSpec {
 };
 
 /// The free-parameter key of the I/O latency: every sensor channel's transport delay, together,
-/// in control periods (sensors.<channel>.delay_samples). From a log only the loop's total delay
+/// in control periods (`sensors.<channel>.delay_samples`). From a log only the loop's total delay
 /// shows (a delay of the command and one of the measurements look alike), so one value sets
 /// all three channels.
 inline constexpr std::string_view kLatencyKey = "latency_periods";
