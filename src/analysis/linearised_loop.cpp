@@ -317,7 +317,8 @@ Eigen::Index StateSpaceModel::output_index(std::string_view name) const {
 }
 
 Eigen::VectorXd balancing_scale(const Eigen::MatrixXd& a) {
-  // The same sweep as the sampled-loop analysis' balance(), recording the scale.
+  // Parlett & Reinsch's sweep (LAPACK's dgebal) by powers of 2; the sampled-loop analysis'
+  // balance() applies it.
   const Eigen::Index n = a.rows();
   Eigen::MatrixXd m = a;
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);

@@ -6,6 +6,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "hydrosteer/analysis/linearised_loop.hpp"
 #include "hydrosteer/control/any_controller.hpp"
 
 namespace hydrosteer::analysis {
@@ -141,27 +142,10 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
 /// computed with absolute errors of order one, which is what a frozen spectral radius must not
 /// have.
 void balance(Eigen::MatrixXd& a) {
-  const Eigen::Index n = a.rows();
-  constexpr double kRadix = 2.0;
-  bool converged = false;
-  for (int sweep = 0; sweep < 100 && !converged; ++sweep) {
-    converged = true;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double column = a.col(i).cwiseAbs().sum() - std::abs(a(i, i));
-      const double row = a.row(i).cwiseAbs().sum() - std::abs(a(i, i));
-      if (column == 0.0 || row == 0.0) continue;
-      double f = 1.0;
-      double c = column, r = row;
-      const double total = c + r;
-      while (c < r / kRadix) { c *= kRadix; r /= kRadix; f *= kRadix; }
-      while (c >= r * kRadix) { c /= kRadix; r *= kRadix; f /= kRadix; }
-      if (c + r < 0.95 * total) {
-        converged = false;
-        a.row(i) /= f;
-        a.col(i) *= f;
-      }
-    }
-  }
+  // The sweep is balancing_scale's (linearised_loop.hpp); its factors are powers of 2, so this
+  // similarity is exact.
+  const Eigen::VectorXd scale = balancing_scale(a);
+  a = scale.cwiseInverse().asDiagonal() * a * scale.asDiagonal();
 }
 
 }  // namespace

@@ -62,6 +62,23 @@ void remove_created(const std::vector<std::filesystem::path>& created) noexcept 
   for (auto it = created.rbegin(); it != created.rend(); ++it) ::rmdir(it->c_str());
 }
 
+/// Creates the missing directories of `directory`, outermost first, and returns them (for
+/// remove_created); on a failure removes those it made and throws io::OutputError.
+std::vector<std::filesystem::path> create_missing_directories(
+    const std::filesystem::path& directory) {
+  std::vector<std::filesystem::path> created;
+  for (const auto& d : missing_directories(directory)) {
+    std::error_code ec;
+    std::filesystem::create_directory(d, ec);
+    if (ec) {
+      remove_created(created);
+      throw OutputError(fmt::format("cannot create directory {}: {}", d.string(), ec.message()));
+    }
+    created.push_back(d);
+  }
+  return created;
+}
+
 /// A writer names the temporary it wrote; the user knows the destination.
 std::string with_destination(std::string message, const std::filesystem::path& temporary,
                              const std::filesystem::path& destination) {
@@ -163,16 +180,7 @@ std::vector<std::filesystem::path> write_run_outputs(const std::filesystem::path
   const std::size_t own = names.size();
   for (const auto& e : extra) names.push_back(e.file_name);
   check_output_directory(directory, names);
-  std::vector<std::filesystem::path> created;
-  for (const auto& d : missing_directories(directory)) {
-    std::error_code ec;
-    std::filesystem::create_directory(d, ec);
-    if (ec) {
-      remove_created(created);
-      throw OutputError(fmt::format("cannot create directory {}: {}", d.string(), ec.message()));
-    }
-    created.push_back(d);
-  }
+  const std::vector<std::filesystem::path> created = create_missing_directories(directory);
   if (!outcome.trace && own > 1) {  // summary.json alone needs no trace
     throw std::logic_error("write_run_outputs: the run recorded no trace");
   }
@@ -224,16 +232,7 @@ std::vector<std::filesystem::path> write_output_set(const std::filesystem::path&
   std::vector<std::string> names;
   for (const auto& o : outputs) names.push_back(o.file_name);
   check_output_directory(directory, names);
-  std::vector<std::filesystem::path> created;
-  for (const auto& d : missing_directories(directory)) {
-    std::error_code ec;
-    std::filesystem::create_directory(d, ec);
-    if (ec) {
-      remove_created(created);
-      throw OutputError(fmt::format("cannot create directory {}: {}", d.string(), ec.message()));
-    }
-    created.push_back(d);
-  }
+  const std::vector<std::filesystem::path> created = create_missing_directories(directory);
   std::vector<std::filesystem::path> files;
   for (const auto& name : names) files.push_back(directory / name);
   try {
