@@ -6,7 +6,8 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 OUT ?= out/reproduce
 
-.PHONY: all deps configure build install test test-asan test-tsan fuzz bench reproduce docs clean
+.PHONY: all deps configure build install test test-asan test-tsan fuzz bench reproduce docs clean \
+  format format-check tidy
 
 all: build
 
@@ -38,6 +39,19 @@ install: configure
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# C++ formatting (.clang-format, clang-format-14): format-check fails on a C++ line changed since
+# the formatting base that clang-format would change, and prints the diff (.ci/run runs it
+# first); format reformats those lines. `scripts/check_format.sh --all` checks whole files.
+format-check: deps
+	scripts/check_format.sh
+format: deps
+	scripts/check_format.sh --fix
+
+# clang-tidy-14 with .clang-tidy over the library's sources (needs a configured $(BUILD_DIR) for its
+# compile_commands.json). Advisory: not part of .ci/run (about 10 s a file on this machine).
+tidy: configure
+	git ls-files 'src/*.cpp' | xargs clang-tidy-14 -p $(BUILD_DIR) --quiet
 
 # The API reference from the headers (Doxygen; any warning fails): $(BUILD_DIR)/docs/api/html.
 docs: configure

@@ -9,6 +9,7 @@ packages=(
   libsundials-dev libtbb-dev libnlopt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libfuzzer-14-dev
+  clang-format-14 clang-tidy-14  # scripts/check_format.sh (CI) and make tidy
   libsodium-dev libcomedi-dev
   libcivetweb-dev libjs-dygraphs  # the browser panel: HTTP + WebSocket server, the page's plots
   chromium chromium-driver python3-selenium  # the panel's browser test (headless Chromium)

@@ -45,6 +45,7 @@ add_subdirectory(octave)  # Octave reads the exported models and trace.mat (marg
 add_subdirectory(freqresp)  # `hydrosteer freqresp` through the binary
 add_subdirectory(campaign_report)  # `hydrosteer campaign report` on synthetic databases
 add_subdirectory(layering)  # include order of the layers, and the install/consumer test
+add_subdirectory(format)    # the C++ formatting check (scripts/check_format.sh) and its self-test
 add_subdirectory(install)   # the installed CLI (and Python module) run from a scratch prefix
 if(HYDROSTEER_BUILD_PYTHON AND HYDROSTEER_BUILD_APPS)
   add_subdirectory(python)  # the Python module, against the CLI's outputs
