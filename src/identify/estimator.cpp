@@ -27,9 +27,9 @@ using detail::FitContext;
 using detail::FreeParameters;
 using detail::SegmentModel;
 
-/// 95 % two-sided normal quantile, and the chi-square (1 degree of freedom) 95 % point.
+/// 95 % two-sided normal quantile (its square, 3.84, is the chi-square 95 % point with one degree
+/// of freedom: the rise the profile check expects at an interval's ends).
 constexpr double kZ95 = 1.959963984540054;
-constexpr double kChiSquare95 = kZ95 * kZ95;
 
 /// The segments' first plant instants: consecutive segments of L instants from instant 0,
 /// spread evenly over the log when there are more than `max_segments`.
