@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "hydrosteer/rt/supervisor.hpp"
 
 namespace hydrosteer::rt {
@@ -111,6 +113,7 @@ const char* status_text(int status) {
     case 405: return "Method Not Allowed";
     case 413: return "Payload Too Large";
     case 415: return "Unsupported Media Type";
+    case 500: return "Internal Server Error";
     default: return "Error";
   }
 }
@@ -501,20 +504,22 @@ struct PanelServer::State {
   // --- HTTP ---
   static int reply(mg_connection* conn, int status, std::string_view type, std::string_view body,
                    const char* extra_headers = "") {
-    mg_printf(conn,
-              "HTTP/1.1 %d %s\r\n"
-              "Content-Type: %.*s\r\n"
-              "Content-Length: %zu\r\n"
-              "Cache-Control: no-store\r\n"
-              "X-Content-Type-Options: nosniff\r\n"
-              "X-Frame-Options: DENY\r\n"
-              "Referrer-Policy: no-referrer\r\n"
-              "Content-Security-Policy: default-src 'self'; script-src 'self' 'unsafe-inline'; "
-              "style-src 'self' 'unsafe-inline'; connect-src 'self'; img-src 'self' data:\r\n"
-              "%s"
-              "Connection: close\r\n\r\n",
-              status, status_text(status), static_cast<int>(type.size()), type.data(), body.size(),
-              extra_headers);
+    // Formatted here, not by mg_printf: civetweb's worker threads have small stacks, and its
+    // printf path overflowed one under AddressSanitizer.
+    const std::string head = fmt::format(
+        "HTTP/1.1 {} {}\r\n"
+        "Content-Type: {}\r\n"
+        "Content-Length: {}\r\n"
+        "Cache-Control: no-store\r\n"
+        "X-Content-Type-Options: nosniff\r\n"
+        "X-Frame-Options: DENY\r\n"
+        "Referrer-Policy: no-referrer\r\n"
+        "Content-Security-Policy: default-src 'self'; script-src 'self' 'unsafe-inline'; "
+        "style-src 'self' 'unsafe-inline'; connect-src 'self'; img-src 'self' data:\r\n"
+        "{}"
+        "Connection: close\r\n\r\n",
+        status, status_text(status), type, body.size(), extra_headers);
+    mg_write(conn, head.data(), head.size());
     mg_write(conn, body.data(), body.size());
     return status;
   }
@@ -571,7 +576,23 @@ struct PanelServer::State {
       return refuse_with(conn, 404,
                          "unknown action; valid: set-gains, clear-fault, stop, trigger-fault");
     }
-    return reply(conn, 200, "application/json", view->request(line.dump()));
+    // The session's handler parses and validates (gains JSON, the assembly's checks): deeper
+    // than civetweb's small worker stacks allow (one overflowed under AddressSanitizer), so it
+    // runs on a thread of its own with the default stack while this one waits.
+    const std::string text = line.dump();
+    std::string answer;
+    bool failed = false;
+    std::thread worker([&] {
+      try {
+        answer = view->request(text);
+      } catch (const std::exception& e) {
+        failed = true;
+        answer = e.what();
+      }
+    });
+    worker.join();
+    if (failed) return refuse_with(conn, 500, answer);
+    return reply(conn, 200, "application/json", answer);
   }
 
   int handle(mg_connection* conn) {
