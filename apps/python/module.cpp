@@ -161,6 +161,19 @@ std::vector<std::string> path_strings(const std::vector<std::filesystem::path>& 
 }
 
 /// Every metric of a window, by the keys metrics.json uses (Describe<TrackingMetrics>).
+/// identify's and validate's result: its exit code, its JSON document, warnings, files and the
+/// text the CLI prints.
+template <class Result>
+py::dict document_result(const Result& r) {
+  py::dict d;
+  d["exit_code"] = app::exit_status(r.exit_code);
+  d["document"] = r.document;
+  d["warnings"] = r.warnings;
+  d["files"] = path_strings(r.files);
+  d["text"] = r.text;
+  return d;
+}
+
 py::dict metrics_dict(const analysis::TrackingMetrics& m) {
   py::dict d;
   for_each_field<analysis::TrackingMetrics>(
@@ -641,13 +654,7 @@ PYBIND11_MODULE(_hydrosteer, m) {
         request.figures = figures;
         request.scripts = {python, python_dir};
         const app::IdentifyResult r = without_gil([&] { return app::identify(request); });
-        py::dict d;
-        d["exit_code"] = app::exit_status(r.exit_code);
-        d["document"] = r.document;
-        d["warnings"] = r.warnings;
-        d["files"] = path_strings(r.files);
-        d["text"] = r.text;
-        return d;
+        return document_result(r);
       },
       py::arg("log"), py::arg("rig"), py::arg("out"), py::arg("overrides"), py::arg("frees"),
       py::arg("threads"), py::arg("figures"), py::arg("python"), py::arg("python_dir"));
@@ -664,13 +671,7 @@ PYBIND11_MODULE(_hydrosteer, m) {
         request.figures = figures;
         request.scripts = {python, python_dir};
         const app::ValidateResult r = without_gil([&] { return app::validate_model(request); });
-        py::dict d;
-        d["exit_code"] = app::exit_status(r.exit_code);
-        d["document"] = r.document;
-        d["warnings"] = r.warnings;
-        d["files"] = path_strings(r.files);
-        d["text"] = r.text;
-        return d;
+        return document_result(r);
       },
       py::arg("model"), py::arg("log"), py::arg("out"), py::arg("overrides"), py::arg("figures"),
       py::arg("python"), py::arg("python_dir"));
