@@ -177,6 +177,7 @@ namespace hydrosteer {
 template <>
 struct Describe<sim::IdentifyColumns> {
   using S = sim::IdentifyColumns;
+  static constexpr std::string_view section = "identify.columns";
   static constexpr auto fields = std::tuple{
       HYDROSTEER_FIELD(time, TextRule::kNonEmpty,
                        "Header of the time column (uniform steps of the control period)."),
@@ -197,6 +198,7 @@ struct Describe<sim::IdentifyColumns> {
 template <>
 struct Describe<sim::IdentifyUnits> {
   using S = sim::IdentifyUnits;
+  static constexpr std::string_view section = "identify.units";
   static constexpr std::array<std::string_view, 3> kLengthNames{"m", "mm", "um"};
   static constexpr std::array<std::string_view, 5> kPressureNames{"Pa", "kPa", "MPa", "bar",
                                                                   "psi"};
@@ -213,6 +215,7 @@ struct Describe<sim::IdentifyUnits> {
 template <>
 struct Describe<sim::IdentifySpec> {
   using S = sim::IdentifySpec;
+  static constexpr std::string_view section = "identify";
   static constexpr auto fields = std::tuple{
       HYDROSTEER_FIELD(atmospheric_pressure_Pa, "Pa", {5.0e4, 1.2e5},
                        "Subtracted from absolute pressures (pressure_datum = 'absolute') to give "
