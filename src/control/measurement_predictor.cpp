@@ -32,7 +32,9 @@ MeasurementPredictor::MeasurementPredictor(const PredictorSettings& settings,
                                            const model::PlantParameters& nominal,
                                            double control_period_s)
     : active_(settings.active()),
-      flow_(nominal, 0.05),
+      // Built only when on: an inactive predictor asks nothing of the design plant, so the
+      // law's own check of it (for example ABSMC-DO's g_n) is the one the user reads.
+      flow_(active_ ? std::optional<FlowSource>(std::in_place, nominal, 0.05) : std::nullopt),
       path_(path_settings(settings), control_period_s) {}
 
 void MeasurementPredictor::predict(Measurement& m, ReferenceSample& r) const noexcept {
@@ -41,7 +43,7 @@ void MeasurementPredictor::predict(Measurement& m, ReferenceSample& r) const noe
   CommandPath::Spool spool = spool_;
   const auto add = [&](const CommandPath::Motion& motion) {
     const double q = motion.integral_V_s;
-    displacement += flow_.velocity_gain(sign(q), r) * q;
+    displacement += flow_->velocity_gain(sign(q), r) * q;
     spool = motion.end;
   };
   // The command of t_k is not known yet: the horizon needs the history only when it has a

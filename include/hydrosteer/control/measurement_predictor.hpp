@@ -11,6 +11,7 @@
 /// Off (the default) it changes nothing.
 
 #include <array>
+#include <optional>
 #include <string_view>
 #include <tuple>
 #include <span>
@@ -70,8 +71,8 @@ class MeasurementPredictor {
   /// The predictor's memory in a law's state(): the spool model and the command history.
   static constexpr std::size_t kStateSize = 2 + CommandPath::kMaxHistory;
 
-  /// Throws std::invalid_argument for a latency beyond the command history or a nominal plant
-  /// without a velocity gain.
+  /// Throws std::invalid_argument for a latency beyond the command history or, when active, a
+  /// nominal plant without a velocity gain.
   MeasurementPredictor(const PredictorSettings& settings, const model::PlantParameters& nominal,
                        double control_period_s);
 
@@ -89,7 +90,7 @@ class MeasurementPredictor {
 
  private:
   bool active_ = false;
-  FlowSource flow_;
+  std::optional<FlowSource> flow_;  ///< engaged when active_
   CommandPath path_;
   CommandPath::Spool spool_;  ///< at the sample's instant
 };
