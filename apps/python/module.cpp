@@ -585,9 +585,9 @@ PYBIND11_MODULE(_hydrosteer, m) {
         return d;
       },
       py::arg("out"), py::arg("gains_file"), py::arg("cutting_load"), py::arg("evaluations"),
-      py::arg("seed"), py::arg("threads"), py::arg("quick"), py::arg("report"),
-      py::arg("python"), py::arg("python_dir"), py::arg("uncertainty"),
-      py::arg("compare_uncertainty"), py::arg("progress"));
+      py::arg("seed"), py::arg("threads"), py::arg("quick"), py::arg("report"), py::arg("python"),
+      py::arg("python_dir"), py::arg("uncertainty"), py::arg("compare_uncertainty"),
+      py::arg("progress"));
   m.def("export_scenarios", [](const std::filesystem::path& dir) {
     without_gil([&] { app::export_scenarios(dir); });
   });

@@ -103,7 +103,7 @@ RunHealth run_health(const TrackingMetrics& m) noexcept {
   const bool calm = m.command_increment_rms_V < kOscillationIncrement_V;  // false for NaN
   if (calm) return RunHealth::kHealthy;
   return m.saturated_fraction >= kLimitCycleSaturatedFraction ? RunHealth::kSaturatedLimitCycle
-                                                               : RunHealth::kOscillating;
+                                                              : RunHealth::kOscillating;
 }
 
 const char* to_string(RunHealth health) noexcept {

@@ -15,10 +15,8 @@ std::vector<RealisticController> realistic_controllers() {
                                              "predictor_latency_s"};
   const std::vector<std::string> predictor{"predictor_latency_s"};
   return {
-      {"PID", control::PidGains{}, feedforward},
-      {"PID+FF", control::PidGains{}, predictor},
-      {"ABC", control::AbcGains{}, predictor},
-      {"ABSMC-DO", control::AbsmcDoGains{}, predictor},
+      {"PID", control::PidGains{}, feedforward}, {"PID+FF", control::PidGains{}, predictor},
+      {"ABC", control::AbcGains{}, predictor},   {"ABSMC-DO", control::AbsmcDoGains{}, predictor},
       {"ARC-LESO", control::ArcLesoGains{}, {}},  // its defaults describe this rig (latency 1)
   };
 }

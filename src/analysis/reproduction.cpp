@@ -69,7 +69,8 @@ std::string controller_label(const control::ControllerConfig& config) {
         if constexpr (std::is_same_v<G, control::PidGains>) return "PID";
         else if constexpr (std::is_same_v<G, control::AbcGains>) return "ABC";
         else if constexpr (std::is_same_v<G, control::AbsmcDoGains>) return "ABSMC-DO";
-        else if constexpr (std::is_same_v<G, control::ArcLesoGains>) return "ARC-LESO";
+        else if constexpr (std::is_same_v<G, control::ArcLesoGains>)
+          return "ARC-LESO";
         else return "P";
       },
       config);

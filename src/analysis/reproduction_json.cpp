@@ -158,8 +158,8 @@ json realistic_runs_json(const std::vector<RealisticRun>& runs) {
 json tuned_json(const RealisticTuned& t) {
   json space = json::array();
   for (const auto& d : t.space) {
-    space.push_back({{"key", d.key}, {"lower", d.lower}, {"upper", d.upper},
-                     {"log_scale", d.log_scale}});
+    space.push_back(
+        {{"key", d.key}, {"lower", d.lower}, {"upper", d.upper}, {"log_scale", d.log_scale}});
   }
   json history = json::array();
   for (double x : t.tuned.search.cost_history) history.push_back(number(x));
@@ -193,16 +193,16 @@ json uncertainty_json(const Reproduction& r) {
         {"median_increment_rms_V", number(s.median_increment_rms_V)},
         {"failed_runs", s.failed_runs},
         {"unhealthy_runs", s.unhealthy_runs},
-        {"worst", {{"rig", worst.rig},
-                   {"sample", c.rigs[worst.rig].sample},
-                   {"seed", worst.seed},
-                   {"rmse_m", number(worst.metrics.rmse_m)},
-                   {"status", sim::to_string(worst.status)},
-                   {"health", to_string(worst.health)},
-                   {"parameters", worst_rig},
-                   {"replay", i < r.uncertainty_worst_replays.size()
-                                  ? json(r.uncertainty_worst_replays[i])
-                                  : json()}}}};
+        {"worst",
+         {{"rig", worst.rig},
+          {"sample", c.rigs[worst.rig].sample},
+          {"seed", worst.seed},
+          {"rmse_m", number(worst.metrics.rmse_m)},
+          {"status", sim::to_string(worst.status)},
+          {"health", to_string(worst.health)},
+          {"parameters", worst_rig},
+          {"replay", i < r.uncertainty_worst_replays.size() ? json(r.uncertainty_worst_replays[i])
+                                                            : json()}}}};
     // Every held-out run, compactly: rig, seed, RMSE, increment RMS, saturated fraction,
     // status and health (the ECDFs and the per-rig comparison read these).
     json runs = json::array();
@@ -236,42 +236,42 @@ json uncertainty_json(const Reproduction& r) {
                        {"worst_health", health}});
   }
   const auto& st = c.settings;
-  return json{
-      {"settings",
-       {{"evaluations_per_gain", st.evaluations_per_gain},
-        {"budget_rule", "evaluations = evaluations_per_gain x number of searched gains"},
-        {"search_seed", st.search_seed},
-        {"tuning_runs", c.tuning_runs},
-        {"tuning_sample", "the campaign file's own draws (common random numbers)"},
-        {"heldout_rigs", c.rigs.size()},
-        {"heldout_seeds", c.seeds},
-        {"statistic", st.statistic == RobustStatistic::kMean  ? "mean"
-                      : st.statistic == RobustStatistic::kMax ? "max"
-                                                              : "p95"},
-        {"increment_limit_V", st.cost.increment_limit_V},
-        {"transient_s", st.transient_s},
-        {"health", {{"oscillation_increment_V", kOscillationIncrement_V},
-                    {"limit_cycle_saturated_fraction", kLimitCycleSaturatedFraction}}}}},
-      {"parameter_keys", r.uncertainty_parameter_keys},
-      {"rigs", rigs},
-      {"controllers", controllers},
-      {"verdict",
-       {{"ours", c.controllers[v.ours].label},
-        {"best_worst_case_baseline", c.controllers[v.best_worst_baseline].label},
-        {"best_median_baseline", c.controllers[v.best_median_baseline].label},
-        {"worst_case_ratio", number(v.worst_ratio)},
-        {"worst_case_target", 0.5},
-        {"median_ratio", number(v.median_ratio)},
-        {"median_target", 1.0 / 3.0},
-        {"max_rig_ratio", number(v.max_rig_ratio)},
-        {"max_rig", v.max_rig},
-        {"max_rig_target", 1.2},
-        {"best_fraction", number(v.best_fraction)},
-        {"best_fraction_target", 0.95},
-        {"calm_fraction", number(v.calm_fraction)},
-        {"calm_fraction_target", 1.0},
-        {"failed_or_oscillating", v.failed_or_oscillating}}},
-      {"one_change_at_a_time", changes}};
+  return json{{"settings",
+               {{"evaluations_per_gain", st.evaluations_per_gain},
+                {"budget_rule", "evaluations = evaluations_per_gain x number of searched gains"},
+                {"search_seed", st.search_seed},
+                {"tuning_runs", c.tuning_runs},
+                {"tuning_sample", "the campaign file's own draws (common random numbers)"},
+                {"heldout_rigs", c.rigs.size()},
+                {"heldout_seeds", c.seeds},
+                {"statistic", st.statistic == RobustStatistic::kMean  ? "mean"
+                              : st.statistic == RobustStatistic::kMax ? "max"
+                                                                      : "p95"},
+                {"increment_limit_V", st.cost.increment_limit_V},
+                {"transient_s", st.transient_s},
+                {"health",
+                 {{"oscillation_increment_V", kOscillationIncrement_V},
+                  {"limit_cycle_saturated_fraction", kLimitCycleSaturatedFraction}}}}},
+              {"parameter_keys", r.uncertainty_parameter_keys},
+              {"rigs", rigs},
+              {"controllers", controllers},
+              {"verdict",
+               {{"ours", c.controllers[v.ours].label},
+                {"best_worst_case_baseline", c.controllers[v.best_worst_baseline].label},
+                {"best_median_baseline", c.controllers[v.best_median_baseline].label},
+                {"worst_case_ratio", number(v.worst_ratio)},
+                {"worst_case_target", 0.5},
+                {"median_ratio", number(v.median_ratio)},
+                {"median_target", 1.0 / 3.0},
+                {"max_rig_ratio", number(v.max_rig_ratio)},
+                {"max_rig", v.max_rig},
+                {"max_rig_target", 1.2},
+                {"best_fraction", number(v.best_fraction)},
+                {"best_fraction_target", 0.95},
+                {"calm_fraction", number(v.calm_fraction)},
+                {"calm_fraction_target", 1.0},
+                {"failed_or_oscillating", v.failed_or_oscillating}}},
+              {"one_change_at_a_time", changes}};
 }
 
 json realistic_json(const RealisticComparison& c) {

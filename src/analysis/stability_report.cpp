@@ -111,12 +111,11 @@ void absmc_do_lines(const control::AbsmcDoGains& g, GainCertificate& c, std::str
     lines.push_back(
         {"switching gain eps > |D - z2| (steady observer error, eqs. 25-28 corrected)",
          pass_if(o.switching_gain_sufficient),
-         fmt::format("{}; rho = {:.4g} m/s^4 gives |z1 - s| = {} m/s^2 ({} zone of fal), "
-                     "|z2 - D| = {} m/s^3",
-                     covers, *c.disturbance_rate_bound_m_per_s4,
-                     bound_text(o.sliding_error_m_per_s2),
-                     o.in_linear_zone ? "linear" : "nonlinear",
-                     bound_text(o.disturbance_error_m_per_s3))});
+         fmt::format(
+             "{}; rho = {:.4g} m/s^4 gives |z1 - s| = {} m/s^2 ({} zone of fal), "
+             "|z2 - D| = {} m/s^3",
+             covers, *c.disturbance_rate_bound_m_per_s4, bound_text(o.sliding_error_m_per_s2),
+             o.in_linear_zone ? "linear" : "nonlinear", bound_text(o.disturbance_error_m_per_s3))});
   } else {
     lines.push_back({"switching gain eps > |D - z2| (steady observer error, eqs. 25-28 corrected)",
                      Verdict::kNotChecked,
@@ -141,18 +140,17 @@ void absmc_do_lines(const control::AbsmcDoGains& g, GainCertificate& c, std::str
         bound_text(u.observer_sliding_gain_s2), bound_text(u.observer_disturbance_gain_s),
         bound_text(u.surface_bound_m_per_s2), bound_text(u.position_gain_s2),
         bound_text(u.position_error_bound_m));
-    CertificateLine bound{"the bound's observer assumption |z1 - s| <= delta (fal's linear zone)",
-                          u.in_linear_zone ? Verdict::kPass : Verdict::kFail,
-                          u.in_linear_zone
-                              ? fmt::format("{} <= delta = {:g} m/s^2: |e1| <= {} m",
-                                            bound_text(u.sliding_error_bound_m_per_s2),
-                                            g.fal_linear_width_m_per_s2,
-                                            bound_text(u.position_error_bound_m))
-                              : fmt::format("{} > delta = {:g} m/s^2: outside the linear "
-                                            "zone the bound above does not hold (fal's gain "
-                                            "falls, the error grows)",
-                                            bound_text(u.sliding_error_bound_m_per_s2),
-                                            g.fal_linear_width_m_per_s2)};
+    CertificateLine bound{
+        "the bound's observer assumption |z1 - s| <= delta (fal's linear zone)",
+        u.in_linear_zone ? Verdict::kPass : Verdict::kFail,
+        u.in_linear_zone
+            ? fmt::format("{} <= delta = {:g} m/s^2: |e1| <= {} m",
+                          bound_text(u.sliding_error_bound_m_per_s2), g.fal_linear_width_m_per_s2,
+                          bound_text(u.position_error_bound_m))
+            : fmt::format("{} > delta = {:g} m/s^2: outside the linear "
+                          "zone the bound above does not hold (fal's gain "
+                          "falls, the error grows)",
+                          bound_text(u.sliding_error_bound_m_per_s2), g.fal_linear_width_m_per_s2)};
     text += line_text(bound);
     lines.push_back(bound);
   } else {
@@ -358,8 +356,9 @@ SampleStability analyse_over_sample(std::span<const sim::Assembly> rigs,
     if (v.empty()) return s;
     std::sort(v.begin(), v.end());
     const double mid = 0.5 * static_cast<double>(v.size() - 1);
-    s = {v.front(), 0.5 * (v[static_cast<std::size_t>(std::floor(mid))] +
-                           v[static_cast<std::size_t>(std::ceil(mid))]),
+    s = {v.front(),
+         0.5 * (v[static_cast<std::size_t>(std::floor(mid))] +
+                v[static_cast<std::size_t>(std::ceil(mid))]),
          v.back()};
     return s;
   };

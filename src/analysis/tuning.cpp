@@ -238,8 +238,8 @@ struct Searched<control::PidGains> {
       {"integral_V_per_m_s", &G::integral_V_per_m_s, 1.0, 1.0e6, true},
       {"derivative_V_s_per_m", &G::derivative_V_s_per_m, 1.0e-3, 20.0, true},
       {"velocity_feedforward_V_s_per_m", &G::velocity_feedforward_V_s_per_m, 1.0, 1000.0, true},
-      {"acceleration_feedforward_V_s2_per_m", &G::acceleration_feedforward_V_s2_per_m, 1.0e-3,
-       10.0, true},
+      {"acceleration_feedforward_V_s2_per_m", &G::acceleration_feedforward_V_s2_per_m, 1.0e-3, 10.0,
+       true},
       {"predictor_latency_s", &G::predictor_latency_s, 0.0, kMaxSearchedLatency_s, false},
   }};
 };

@@ -44,24 +44,29 @@ std::vector<std::string> model_parameters_used(const control::ControllerConfig& 
         using G = std::decay_t<decltype(g)>;
         std::vector<std::string> uses;
         if constexpr (std::is_same_v<G, control::ArcLesoGains>) {
-          uses.push_back(fmt::format("latency: {} period(s) at the sensors, {:g} ms at the "
-                                     "actuator (its command path)",
-                                     g.latency_periods, g.actuator_latency_s * 1e3));
-          uses.push_back(fmt::format("spool {:g} rad/s, damping {:g} (its model; the extra lag "
-                                     "adapts online)",
-                                     g.spool_bandwidth_rad_per_s, g.spool_damping_ratio));
-          uses.push_back("flow gain K_v, supply pressure, piston area, mass, damping (its flow "
-                         "source)");
+          uses.push_back(
+              fmt::format("latency: {} period(s) at the sensors, {:g} ms at the "
+                          "actuator (its command path)",
+                          g.latency_periods, g.actuator_latency_s * 1e3));
+          uses.push_back(
+              fmt::format("spool {:g} rad/s, damping {:g} (its model; the extra lag "
+                          "adapts online)",
+                          g.spool_bandwidth_rad_per_s, g.spool_damping_ratio));
+          uses.push_back(
+              "flow gain K_v, supply pressure, piston area, mass, damping (its flow "
+              "source)");
           if (g.compliance_gain > 0.0) {
-            uses.push_back("chamber volumes and bulk modulus (the oil column's compliance, with "
-                           "the measured load pressure)");
+            uses.push_back(
+                "chamber volumes and bulk modulus (the oil column's compliance, with "
+                "the measured load pressure)");
           }
         } else if constexpr (requires { g.predictor_latency_s; }) {
           const control::PredictorSettings p = control::predictor_settings(g);
           if (p.active()) {
-            uses.push_back(fmt::format("latency: {} period(s) at the sensors, {:g} ms at the "
-                                       "actuator (the measurement predictor)",
-                                       p.sample_age_periods, p.actuator_latency_s * 1e3));
+            uses.push_back(
+                fmt::format("latency: {} period(s) at the sensors, {:g} ms at the "
+                            "actuator (the measurement predictor)",
+                            p.sample_age_periods, p.actuator_latency_s * 1e3));
             uses.push_back(p.spool_bandwidth_rad_per_s > 0.0
                                ? fmt::format("spool {:g} rad/s, damping {:g} (the predictor's "
                                              "model)",
@@ -246,7 +251,9 @@ void summarise(UncertaintyComparison& out) {
 
 std::vector<RigChange> one_at_a_time_changes() {
   const auto all_channels = [](sim::Scenario& s, auto&& f) {
-    for (sim::ChannelParameters* c : {&s.sensors.position, &s.sensors.pressure1, &s.sensors.pressure2}) f(*c);
+    for (sim::ChannelParameters* c :
+         {&s.sensors.position, &s.sensors.pressure1, &s.sensors.pressure2})
+      f(*c);
   };
   std::vector<RigChange> changes{
       {"none", [](sim::Scenario&) {}},
@@ -259,23 +266,23 @@ std::vector<RigChange> one_at_a_time_changes() {
        }},
   };
   for (const double w : {100.0, 200.0, 300.0}) {
-    changes.push_back({fmt::format("spool {:g} rad/s", w), [w](sim::Scenario& s) {
-                         s.plant.valve.natural_frequency_rad_per_s = w;
-                       }});
+    changes.push_back({fmt::format("spool {:g} rad/s", w),
+                       [w](sim::Scenario& s) { s.plant.valve.natural_frequency_rad_per_s = w; }});
   }
   for (const double z : {0.5, 1.0}) {
     changes.push_back({fmt::format("spool damping {:g}", z),
                        [z](sim::Scenario& s) { s.plant.valve.damping_ratio = z; }});
   }
   for (const double periods : {0.0, 2.0}) {
-    changes.push_back({fmt::format("latency {:g} periods at the actuator", periods),
-                       [periods](sim::Scenario& s) {
-                         s.actuator.delay_s = periods * s.simulation.control_period_s;
-                       }});
+    changes.push_back(
+        {fmt::format("latency {:g} periods at the actuator", periods), [periods](sim::Scenario& s) {
+           s.actuator.delay_s = periods * s.simulation.control_period_s;
+         }});
   }
-  changes.push_back({"latency +1 period at the sensors (unobservable)", [all_channels](sim::Scenario& s) {
-                       all_channels(s, [](sim::ChannelParameters& c) { c.delay_samples += 1; });
-                     }});
+  changes.push_back(
+      {"latency +1 period at the sensors (unobservable)", [all_channels](sim::Scenario& s) {
+         all_channels(s, [](sim::ChannelParameters& c) { c.delay_samples += 1; });
+       }});
   for (const double f : {0.0, 2.0}) {
     changes.push_back({fmt::format("friction x{:g}", f), [f](sim::Scenario& s) {
                          s.plant.load.coulomb_friction_N *= f;
@@ -283,27 +290,30 @@ std::vector<RigChange> one_at_a_time_changes() {
                        }});
   }
   for (const double m : {80.0, 140.0}) {
-    changes.push_back({fmt::format("mass {:g} kg", m),
-                       [m](sim::Scenario& s) { s.plant.load.mass_kg = m; }});
+    changes.push_back(
+        {fmt::format("mass {:g} kg", m), [m](sim::Scenario& s) { s.plant.load.mass_kg = m; }});
   }
   for (const double b : {0.7, 1.3}) {
     changes.push_back({fmt::format("bulk modulus {:+g} %", std::round((b - 1.0) * 100.0)),
                        [b](sim::Scenario& s) { s.plant.fluid.bulk_modulus_Pa *= b; }});
   }
-  changes.push_back({"supply -10 %", [](sim::Scenario& s) { s.plant.fluid.supply_pressure_Pa *= 0.9; }});
+  changes.push_back(
+      {"supply -10 %", [](sim::Scenario& s) { s.plant.fluid.supply_pressure_Pa *= 0.9; }});
   changes.push_back({"sensor noise x2", [all_channels](sim::Scenario& s) {
                        all_channels(s, [](sim::ChannelParameters& c) { c.noise_std *= 2.0; });
                      }});
   changes.push_back({"multisine 0.5-3 Hz, 20 mm", [](sim::Scenario& s) {
                        sim::MultiSineSpec m;
-                       if (const auto* base = std::get_if<sim::MultiSineSpec>(&s.reference)) m = *base;
+                       if (const auto* base = std::get_if<sim::MultiSineSpec>(&s.reference))
+                         m = *base;
                        m.min_frequency_Hz = 0.5;
                        m.max_frequency_Hz = 3.0;
                        m.peak_amplitude_m = 0.02;
                        s.reference = m;
                        // Rest on the reference's start (the piston starts where it is).
                        s.simulation.initial_position_m =
-                           sim::evaluate(sim::build_reference(s.reference, s.simulation.duration_s, {}), 0.0)
+                           sim::evaluate(
+                               sim::build_reference(s.reference, s.simulation.duration_s, {}), 0.0)
                                .position_m;
                      }});
   return changes;

@@ -96,10 +96,11 @@ CheckGainsResult check_gains(const CheckGainsRequest& request) {
     const campaign::CampaignRunner runner(c);
     std::vector<analysis::Experiment> rigs;
     rigs.reserve(c.plan.sample_count());
-    for (std::size_t i = 0; i < c.plan.sample_count(); ++i) rigs.push_back(runner.sample_experiment(i));
+    for (std::size_t i = 0; i < c.plan.sample_count(); ++i)
+      rigs.push_back(runner.sample_experiment(i));
     try {
-      result.over_sample = analysis::analyse_over_sample(rigs, scenario.controller,
-                                                         request.certificate.sampled);
+      result.over_sample =
+          analysis::analyse_over_sample(rigs, scenario.controller, request.certificate.sampled);
     } catch (const std::invalid_argument& e) {
       throw io::InputError({}, "", e.what());
     }

@@ -14,8 +14,8 @@
 #include "hydrosteer/campaign/runner.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/config.hpp"
-#include "hydrosteer/io/input_file.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/input_file.hpp"
 
 namespace hydrosteer::app {
 
@@ -63,10 +63,10 @@ void tune_on_scenario(const TuneRequest& request, TuneResult& result) {
   settings.seed = request.seed;
   const std::string label = analysis::controller_label(s.controller);
   const std::string stage = "tuning " + label;
-  result.tuned.push_back(analysis::tune(e, s.controller, settings, {},
-                                        [&](int done, int total, double) {
-                                          if (request.progress) request.progress(stage, done, total);
-                                        }));
+  result.tuned.push_back(
+      analysis::tune(e, s.controller, settings, {}, [&](int done, int total, double) {
+        if (request.progress) request.progress(stage, done, total);
+      }));
   result.labels.push_back(label);
 }
 
@@ -145,10 +145,10 @@ TuneResult tune(const TuneRequest& request) {
       }
     } else if (!request.controller.empty() || !request.config.empty()) {
       if (request.controller.empty()) {
-        throw io::InputError({"--controller"}, "",
-                             "--config needs --controller TYPE (valid: " +
-                                 fmt::format("{}", fmt::join(control::controller_type_names(), ", ")) +
-                                 ")");
+        throw io::InputError(
+            {"--controller"}, "",
+            "--config needs --controller TYPE (valid: " +
+                fmt::format("{}", fmt::join(control::controller_type_names(), ", ")) + ")");
       }
       tune_on_scenario(request, result);
     } else {

@@ -6,9 +6,9 @@
 #include <utility>
 
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/campaign/config.hpp"
 #include "hydrosteer/campaign/runner.hpp"
-#include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/io/error.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 
@@ -112,10 +112,10 @@ std::vector<std::string> write_uncertainty_replays(const analysis::UncertaintyCo
       ch = std::isalnum(static_cast<unsigned char>(ch)) ? static_cast<char>(std::tolower(ch)) : '_';
     }
     s.name = "uncertainty_worst_" + label;
-    s.description = fmt::format("The worst held-out run of {} over U: rig {} (draw {} of the "
-                                "held-out sample), noise seed {}, the gains tuned over U.",
-                                c.controllers[i].label, worst.rig, c.rigs[worst.rig].sample,
-                                worst.seed);
+    s.description = fmt::format(
+        "The worst held-out run of {} over U: rig {} (draw {} of the "
+        "held-out sample), noise seed {}, the gains tuned over U.",
+        c.controllers[i].label, worst.rig, c.rigs[worst.rig].sample, worst.seed);
     const std::filesystem::path file = dir / "uncertainty" / ("worst_" + label + ".toml");
     std::filesystem::create_directories(file.parent_path());
     std::ofstream out(files.add(file));

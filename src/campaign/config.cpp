@@ -61,9 +61,8 @@ const std::vector<std::string_view> kTopLevel{"campaign", "scenario", "controlle
 const std::vector<std::string_view> kCampaignKeys{"name",   "scenario",    "runs",        "seed",
                                                   "method", "transient_s", "reseed_noise"};
 const std::vector<std::string_view> kControllerKeys{"label", "type", "gains", "gains_from"};
-const std::vector<std::string_view> kParameterKeys{"distribution", "lower",    "upper",
-                                                   "mean",         "std_dev",  "relative",
-                                                   "also_scales"};
+const std::vector<std::string_view> kParameterKeys{"distribution", "lower",    "upper",      "mean",
+                                                   "std_dev",      "relative", "also_scales"};
 const std::vector<std::string_view> kGridKeys{"values", "start", "stop", "count", "spacing",
                                               "relative"};
 const std::vector<std::string_view> kStoreKeys{"metrics"};
@@ -399,7 +398,8 @@ std::string bounds_text(const sim::ScenarioField& field) {
 
 campaign::RandomParameter load_parameter(const std::string& key, const toml::table& table,
                                          const sim::Scenario& base, sim::ScenarioField& field,
-                                         std::size_t lead, std::vector<Campaign::Follower>& followers,
+                                         std::size_t lead,
+                                         std::vector<Campaign::Follower>& followers,
                                          io::detail::LoadContext& ctx) {
   const std::string prefix = fmt::format("parameters.{}", key);
   ctx.remember(prefix, ctx.position(table));
@@ -507,8 +507,8 @@ campaign::RandomParameter load_parameter(const std::string& key, const toml::tab
         reader.fail("also_scales",
                     fmt::format("{} follows {} to [{:g}, {:g}] {}, outside its admissible "
                                 "values {}",
-                                follower_key, key, std::min(a, b), std::max(a, b),
-                                f.field.unit, bounds_text(f.field)));
+                                follower_key, key, std::min(a, b), std::max(a, b), f.field.unit,
+                                bounds_text(f.field)));
       }
       followers.push_back(std::move(f));
     }
@@ -846,8 +846,9 @@ Campaign parse_document(const toml::table& root, const std::string& source_name,
       campaign.integer("seed", 0, static_cast<std::int64_t>(sim::limits::kMaxSeed)).value_or(1));
   if (options.seed) {
     if (*options.seed > sim::limits::kMaxSeed) {
-      ctx.fail(ctx.locate("campaign"), "campaign.seed",
-               fmt::format("the seed override {} exceeds {}", *options.seed, sim::limits::kMaxSeed));
+      ctx.fail(
+          ctx.locate("campaign"), "campaign.seed",
+          fmt::format("the seed override {} exceeds {}", *options.seed, sim::limits::kMaxSeed));
     }
     c.plan.seed = *options.seed;
   }

@@ -115,11 +115,11 @@ CampaignRunRecord make_run_record(const CampaignRunner& runner, std::size_t run_
     const analysis::RunHealth health = analysis::run_health(after);
     if (health != analysis::RunHealth::kHealthy) {
       record.status = "oscillating";
-      record.message = fmt::format("{}: command-increment RMS {:.3g} V (>= {:g} V), {:.1f} % of "
-                                   "the samples saturated",
-                                   analysis::to_string(health), after.command_increment_rms_V,
-                                   analysis::kOscillationIncrement_V,
-                                   100.0 * after.saturated_fraction);
+      record.message = fmt::format(
+          "{}: command-increment RMS {:.3g} V (>= {:g} V), {:.1f} % of "
+          "the samples saturated",
+          analysis::to_string(health), after.command_increment_rms_V,
+          analysis::kOscillationIncrement_V, 100.0 * after.saturated_fraction);
     }
   }
   const auto columns = stored_metrics(runner.campaign());

@@ -41,8 +41,8 @@ constexpr int kApplicationId = 0x48594453;
 /// writing through the sqlite3 CLI) before store() gives up with an io::OutputError.
 constexpr int kBusyTimeout_ms = 2000;
 /// Every row's status, as the CHECK constraint of runs.status lists them.
-constexpr std::array<std::string_view, 5> kStatuses{"completed", "diverged", "faulted",
-                                                    "rejected", "oscillating"};
+constexpr std::array<std::string_view, 5> kStatuses{"completed", "diverged", "faulted", "rejected",
+                                                    "oscillating"};
 /// The fixed columns of runs around the parameter and metric columns.
 constexpr std::array<std::string_view, 4> kLeadingColumns{"run_index", "sample_index",
                                                           "controller", "seed"};

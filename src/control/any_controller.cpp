@@ -19,21 +19,24 @@ Overloaded(F...) -> Overloaded<F...>;
 AnyController make_controller(const ControllerConfig& config,
                               const model::PlantParameters& nominal, double control_period_s,
                               const MeasurementRange& range) {
-  return std::visit(
-      Overloaded{
-          [&](const ProportionalGains& g) -> AnyController { return Proportional(g, control_period_s, range); },
-          [&](const PidGains& g) -> AnyController { return Pid(g, nominal, control_period_s, range); },
-          [&](const AbcGains& g) -> AnyController {
-            return Abc(g, nominal, control_period_s, range);
-          },
-          [&](const AbsmcDoGains& g) -> AnyController {
-            return AbsmcDo(g, nominal, control_period_s, range);
-          },
-          [&](const ArcLesoGains& g) -> AnyController {
-            return ArcLeso(g, nominal, control_period_s, range);
-          },
-      },
-      config);
+  return std::visit(Overloaded{
+                        [&](const ProportionalGains& g) -> AnyController {
+                          return Proportional(g, control_period_s, range);
+                        },
+                        [&](const PidGains& g) -> AnyController {
+                          return Pid(g, nominal, control_period_s, range);
+                        },
+                        [&](const AbcGains& g) -> AnyController {
+                          return Abc(g, nominal, control_period_s, range);
+                        },
+                        [&](const AbsmcDoGains& g) -> AnyController {
+                          return AbsmcDo(g, nominal, control_period_s, range);
+                        },
+                        [&](const ArcLesoGains& g) -> AnyController {
+                          return ArcLeso(g, nominal, control_period_s, range);
+                        },
+                    },
+                    config);
 }
 
 namespace {
@@ -50,9 +53,7 @@ std::vector<FieldError> validate(const ControllerConfig& config, double control_
   return std::visit(
       Overloaded{
           [&](const PidGains& g) { return validate(g, control_period_s); },
-          [&](const AbcGains& g) {
-            return with_predictor(validate(g), g, control_period_s);
-          },
+          [&](const AbcGains& g) { return with_predictor(validate(g), g, control_period_s); },
           [&](const AbsmcDoGains& g) {
             return with_predictor(bound_errors(g), g, control_period_s);
           },

@@ -206,18 +206,22 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     command.saturated = u != unsaturated;
     // 4. Adaptation on the desired-trajectory regressors w and w', projected onto the boxes.
     const double w0 = gains_.adaptation_velocity_m_per_s;
-    gain_estimate_ = clamp_to(gain_estimate_ + period * gains_.adaptation_rate_per_s * w *
-                                                disturbance_estimate_m_per_s_ / (w0 * w0 + w * w),
-                              gains_.min_gain_ratio, gains_.max_gain_ratio);
+    gain_estimate_ =
+        clamp_to(gain_estimate_ + period * gains_.adaptation_rate_per_s * w *
+                                      disturbance_estimate_m_per_s_ / (w0 * w0 + w * w),
+                 gains_.min_gain_ratio, gains_.max_gain_ratio);
     if (gains_.lag_adaptation_rate_per_s > 0.0) {
       const double a0 = gains_.lag_adaptation_acceleration_m_per_s2;
-      extra_lag_s_ = clamp_to(extra_lag_s_ - period * gains_.lag_adaptation_rate_per_s * w_rate *
-                                                 disturbance_estimate_m_per_s_ /
-                                                 (a0 * a0 + w_rate * w_rate),
-                              gains_.min_extra_lag_s, gains_.max_extra_lag_s);
+      extra_lag_s_ =
+          clamp_to(extra_lag_s_ - period * gains_.lag_adaptation_rate_per_s * w_rate *
+                                      disturbance_estimate_m_per_s_ / (a0 * a0 + w_rate * w_rate),
+                   gains_.min_extra_lag_s, gains_.max_extra_lag_s);
     }
-    signals_ = {error_m, position_estimate_m_, predicted_m, disturbance_estimate_m_per_s_,
-                gain_estimate_, velocity_gain_used, feedforward, feedback, unsaturated, 0.0,
+    signals_ = {error_m,        position_estimate_m_,
+                predicted_m,    disturbance_estimate_m_per_s_,
+                gain_estimate_, velocity_gain_used,
+                feedforward,    feedback,
+                unsaturated,    0.0,
                 extra_lag_s_};
   } else {
     ++dropped_samples_;  // predict through: no correction, the last command held
@@ -227,8 +231,8 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
   // 5. Advance the LESO and the spool model from the sample's instant by one period with the
   // valve voltage of that period (u itself when there is no latency), and shift the history.
   if (initialised_) {
-    const CommandPath::Motion motion = path_.period(spool_, path_.before_voltage(0, u),
-                                                    path_.after_voltage(0, u));
+    const CommandPath::Motion motion =
+        path_.period(spool_, path_.before_voltage(0, u), path_.after_voltage(0, u));
     if (command.fault == Fault::kNone) {
       position_estimate_m_ += displacement(motion, period, r);
     } else {

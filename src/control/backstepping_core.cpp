@@ -10,17 +10,17 @@
 namespace hydrosteer::control {
 
 BacksteppingCore::BacksteppingCore(const BacksteppingGains& gains,
-                                   const model::PlantParameters& nominal,
-                                   double control_period_s, const MeasurementRange& range)
+                                   const model::PlantParameters& nominal, double control_period_s,
+                                   const MeasurementRange& range)
     : model_(model::DesignModel::from(nominal)),
       period_s_(control_period_s),
       range_(range),
       estimator_(gains.state_acquisition, gains.differentiator_lipschitz_m_per_s2,
                  gains.observer_bandwidth_rad_per_s, nominal, control_period_s),
-      predictor_((throw_if_invalid("backstepping",
-                                   validate(predictor_settings(gains), control_period_s)),
-                  predictor_settings(gains)),
-                 nominal, control_period_s) {}
+      predictor_(
+          (throw_if_invalid("backstepping", validate(predictor_settings(gains), control_period_s)),
+           predictor_settings(gains)),
+          nominal, control_period_s) {}
 
 void BacksteppingCore::require_invertible_design_model(std::string_view law) const {
   if (!(model_.nominal_input_gain() > 0.0) || !is_finite(model_.nominal_input_gain())) {

@@ -101,9 +101,11 @@ CommandPath::Segment CommandPath::discretise(double duration_s) const {
   return s;
 }
 
-CommandPath::Motion CommandPath::advance(const Segment& s, const Spool& x, double u) const noexcept {
+CommandPath::Motion CommandPath::advance(const Segment& s, const Spool& x,
+                                         double u) const noexcept {
   Motion out;
-  out.integral_V_s = s.integral[0] * x.position_V + s.integral[1] * x.rate_V_per_s + s.integral_u * u;
+  out.integral_V_s =
+      s.integral[0] * x.position_V + s.integral[1] * x.rate_V_per_s + s.integral_u * u;
   const auto& f = s.phi;
   out.end = {f[0] * x.position_V + f[1] * x.rate_V_per_s + s.gamma[0] * u,
              f[2] * x.position_V + f[3] * x.rate_V_per_s + s.gamma[1] * u};
@@ -111,7 +113,8 @@ CommandPath::Motion CommandPath::advance(const Segment& s, const Spool& x, doubl
   return out;
 }
 
-CommandPath::Motion CommandPath::period(const Spool& x, double before_V, double after_V) const noexcept {
+CommandPath::Motion CommandPath::period(const Spool& x, double before_V,
+                                        double after_V) const noexcept {
   if (!(head_s_ > 0.0)) return advance(full_, x, after_V);
   const Motion first = advance(head_, x, before_V);
   Motion second = advance(tail_, first.end, after_V);
@@ -136,9 +139,9 @@ ReferenceSample preview(const ReferenceSample& r, double lead_s) noexcept {
   if (lead_s == 0.0) return r;
   const double d = lead_s;
   ReferenceSample out = r;
-  out.position_m = r.position_m + d * (r.velocity_m_per_s +
-                                       d * (0.5 * r.acceleration_m_per_s2 +
-                                            d * r.jerk_m_per_s3 / 6.0));
+  out.position_m =
+      r.position_m +
+      d * (r.velocity_m_per_s + d * (0.5 * r.acceleration_m_per_s2 + d * r.jerk_m_per_s3 / 6.0));
   out.velocity_m_per_s =
       r.velocity_m_per_s + d * (r.acceleration_m_per_s2 + 0.5 * d * r.jerk_m_per_s3);
   out.acceleration_m_per_s2 = r.acceleration_m_per_s2 + d * r.jerk_m_per_s3;

@@ -51,14 +51,17 @@ void MeasurementPredictor::predict(Measurement& m, ReferenceSample& r) const noe
   for (int p = 0; p < path_.whole_periods(); ++p) {
     add(path_.period(spool, path_.before_voltage(p, 0.0), path_.after_voltage(p, 0.0)));
   }
-  if (path_.head_s() > 0.0) add(path_.head(spool, path_.before_voltage(path_.whole_periods(), 0.0)));
+  if (path_.head_s() > 0.0)
+    add(path_.head(spool, path_.before_voltage(path_.whole_periods(), 0.0)));
   m.position_m += displacement;
   r = preview(r, path_.preview_s());
 }
 
 void MeasurementPredictor::record(double command_V, const ReferenceSample&) noexcept {
   if (!active_) return;
-  spool_ = path_.period(spool_, path_.before_voltage(0, command_V), path_.after_voltage(0, command_V)).end;
+  spool_ =
+      path_.period(spool_, path_.before_voltage(0, command_V), path_.after_voltage(0, command_V))
+          .end;
   path_.push(command_V);
 }
 

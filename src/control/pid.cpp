@@ -13,7 +13,8 @@ static_assert(ControllerLike<Pid>);
 
 std::vector<FieldError> validate(const PidGains& gains, double control_period_s) {
   std::vector<FieldError> errors = bound_errors(gains);
-  for (auto& e : validate(predictor_settings(gains), control_period_s)) errors.push_back(std::move(e));
+  for (auto& e : validate(predictor_settings(gains), control_period_s))
+    errors.push_back(std::move(e));
   if (gains.tracking_time_constant_s < control_period_s) {
     // The sampled back-calculation I += T (u_sat - u_raw) / T_t overshoots for T_t < T.
     errors.push_back({"tracking_time_constant_s", gains.tracking_time_constant_s,

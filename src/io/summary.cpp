@@ -124,17 +124,17 @@ std::string summary_json(const sim::Scenario& scenario, const analysis::RunOutco
                      {"description", scenario.description},
                      {"open_loop", scenario.open_loop}};
   out["settings"] = settings(scenario);
-  out["run"] = {{"status", sim::to_string(r.status)},
-                {"ok", r.ok()},
-                // A completed run's health (analysis::run_health): oscillating or a saturated
-                // limit cycle is said here, not hidden behind "completed".
-                {"health", r.ok() ? analysis::to_string(analysis::run_health(
-                                        outcome.metrics.after_transient))
-                                  : "failed"},
-                {"message", describe_end(r)},
-                {"stop_time_s", r.stop_time_s},
-                {"rows", run_rows(outcome)},
-                {"controller", outcome.controller_name}};
+  out["run"] = {
+      {"status", sim::to_string(r.status)},
+      {"ok", r.ok()},
+      // A completed run's health (analysis::run_health): oscillating or a saturated
+      // limit cycle is said here, not hidden behind "completed".
+      {"health", r.ok() ? analysis::to_string(analysis::run_health(outcome.metrics.after_transient))
+                        : "failed"},
+      {"message", describe_end(r)},
+      {"stop_time_s", r.stop_time_s},
+      {"rows", run_rows(outcome)},
+      {"controller", outcome.controller_name}};
   out["final_state"] = {{"position_m", finite_or_null(x.position())},
                         {"velocity_m_per_s", finite_or_null(x.velocity())},
                         {"pressure1_Pa", finite_or_null(x.pressure1())},

@@ -35,8 +35,8 @@ UncertaintyComparison three_controllers_four_rigs_two_seeds() {
       c.runs[2].push_back(o);
     }
   }
-  c.runs[1][0].status = sim::RunStatus::kDiverged;          // B fails once: counts as 1 m
-  c.runs[2][2 * 2 + 1].health = RunHealth::kOscillating;    // ours oscillates once (rig 2)
+  c.runs[1][0].status = sim::RunStatus::kDiverged;        // B fails once: counts as 1 m
+  c.runs[2][2 * 2 + 1].health = RunHealth::kOscillating;  // ours oscillates once (rig 2)
   return c;
 }
 

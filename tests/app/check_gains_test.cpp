@@ -14,7 +14,8 @@ namespace {
 
 /// The shipped uncertainty set U with a 3-rig sample (the same rigs' first draws).
 std::filesystem::path small_uncertainty_set(const std::filesystem::path& dir) {
-  std::ifstream in(testing::source_dir() / "scenarios" / "campaigns" / "realistic_uncertainty.toml");
+  std::ifstream in(testing::source_dir() / "scenarios" / "campaigns" /
+                   "realistic_uncertainty.toml");
   std::stringstream text;
   text << in.rdbuf();
   std::string s = text.str();
@@ -41,8 +42,8 @@ TEST(CheckGainsOverASample, ArcLesoMarginsAtEveryRigStatedAsStabilityOnly) {
   EXPECT_NE(text.find("Gains: position_gain_per_s = "), std::string::npos) << text;
   EXPECT_NE(text.find("over 3 rigs (stability only"), std::string::npos) << text;
   for (std::size_t i = 0; i < result.over_sample->rigs.size(); ++i) {
-    EXPECT_TRUE(result.over_sample->rigs[i].analysed) << i << ": "
-                                                      << result.over_sample->rigs[i].not_analysed_reason;
+    EXPECT_TRUE(result.over_sample->rigs[i].analysed)
+        << i << ": " << result.over_sample->rigs[i].not_analysed_reason;
   }
   // The exit code follows the rigs: any unstable frozen loop fails the check.
   if (!result.over_sample->unstable_rigs.empty()) {

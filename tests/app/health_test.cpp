@@ -57,7 +57,8 @@ TEST(RunHealth, TheTunedAbsmcDoOnA300RadPerSecondSpoolIsASaturatedLimitCycle) {
   testing::TempDir dir;
   const nlohmann::json fast = run_at_spool(dir.path(), 300.0);
   EXPECT_EQ(fast["run"]["status"], "completed");  // it ran to its end ...
-  EXPECT_EQ(fast["run"]["health"], "saturated_limit_cycle") << fast["metrics_windows"].dump(1);  // ... badly
+  EXPECT_EQ(fast["run"]["health"], "saturated_limit_cycle")
+      << fast["metrics_windows"].dump(1);  // ... badly
   const auto& after = fast["metrics_windows"]["after_transient"];
   EXPECT_GE(after["command_increment_rms_V"].get<double>(), analysis::kOscillationIncrement_V);
   EXPECT_GE(after["saturated_fraction"].get<double>(), analysis::kLimitCycleSaturatedFraction);

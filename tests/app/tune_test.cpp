@@ -65,8 +65,8 @@ TEST(Tune, ScenarioAndControllerRefusalsComeBeforeAnyRun) {
     EXPECT_NE(std::string(e.what()).find("arc-leso"), std::string::npos) << e.what();
   }
   request.controller = "arc-leso";
-  request.campaign = testing::source_dir() / "scenarios" / "campaigns" /
-                     "realistic_uncertainty.toml";
+  request.campaign =
+      testing::source_dir() / "scenarios" / "campaigns" / "realistic_uncertainty.toml";
   EXPECT_THROW((void)tune(request), io::InputError);  // --config with --campaign
   EXPECT_FALSE(std::filesystem::exists(request.out));
 }

@@ -412,7 +412,8 @@ lower = 0.0
 upper = 2.0
 relative = true
 also_scales = ["plant.load.static_friction_N"]
-)", kSource);
+)",
+                                    kSource);
   ASSERT_EQ(c.followers.size(), 1u);
   EXPECT_EQ(c.followers[0].field.key, "plant.load.static_friction_N");
   EXPECT_DOUBLE_EQ(c.followers[0].ratio, 450.0 / 300.0);
@@ -451,7 +452,8 @@ lower = 0.0
 upper = 2.0
 relative = true
 also_scales = ["plant.load.mass_kg"]
-)", "outside its admissible values");
+)",
+          "outside its admissible values");
   refused(R"([parameters."plant.load.coulomb_friction_N"]
 distribution = "uniform"
 lower = 0.5
@@ -462,19 +464,21 @@ also_scales = ["plant.load.mass_kg"]
 distribution = "uniform"
 lower = 90.0
 upper = 110.0
-)", "is sampled itself");
+)",
+          "is sampled itself");
   refused(R"([parameters."plant.load.coulomb_friction_N"]
 distribution = "uniform"
 lower = 0.0
 upper = 2.0
 relative = true
 also_scales = ["plant.load.no_such_key"]
-)", "no_such_key");
+)",
+          "no_such_key");
 }
 
 TEST(CampaignFiles, TheUncertaintySetDrawsWhatItsHeaderSays) {
-  const Campaign c =
-      load_campaign(testing::source_dir() / "scenarios" / "campaigns" / "realistic_uncertainty.toml");
+  const Campaign c = load_campaign(testing::source_dir() / "scenarios" / "campaigns" /
+                                   "realistic_uncertainty.toml");
   EXPECT_EQ(c.base.name, "realistic_uncertainty_base");
   EXPECT_EQ(c.plan.sample_count(), 24u);
   ASSERT_EQ(c.controllers.size(), 4u);

@@ -30,7 +30,8 @@ TEST(CommandPath, PreviewIsTheTaylorSeriesToTheJerk) {
     const ReferenceSample exact = sine(t + d);
     const double w4 = a * std::pow(w, 4);
     EXPECT_LE(std::abs(p.position_m - exact.position_m), w4 * std::pow(d, 4) / 24.0 + 1e-18);
-    EXPECT_LE(std::abs(p.velocity_m_per_s - exact.velocity_m_per_s), w4 * std::pow(d, 3) / 6.0 + 1e-18);
+    EXPECT_LE(std::abs(p.velocity_m_per_s - exact.velocity_m_per_s),
+              w4 * std::pow(d, 3) / 6.0 + 1e-18);
     EXPECT_LE(std::abs(p.acceleration_m_per_s2 - exact.acceleration_m_per_s2),
               w4 * d * d / 2.0 + 1e-15);
   }
@@ -44,7 +45,8 @@ TEST(CommandPath, TheHorizonCountsBothSidesOfTheLatency) {
   EXPECT_EQ(path.whole_periods(), 3);
   EXPECT_NEAR(path.head_s(), 0.4e-3, 1e-15);
   EXPECT_EQ(path.preview_s(), 1.4e-3);
-  EXPECT_THROW(CommandPath({150.0, 0.7, 4, 4.0e-3}, kPredictorPeriod_s), std::invalid_argument);  // 8 > 7
+  EXPECT_THROW(CommandPath({150.0, 0.7, 4, 4.0e-3}, kPredictorPeriod_s),
+               std::invalid_argument);  // 8 > 7
   EXPECT_THROW(CommandPath({150.0, 0.7, 0, -1.0e-3}, kPredictorPeriod_s), std::invalid_argument);
 }
 
@@ -62,8 +64,10 @@ TEST(CommandPath, APeriodSplitAtTheSwitchIsTheExactSpoolResponse) {
     const double u = (i + 0.5) * h < 0.3e-3 ? 1.0 : -2.0;
     // RK4 on (q, x, v)
     const double k1q = x, k1x = v, k1v = f(x, v, u);
-    const double k2q = x + 0.5 * h * k1x, k2x = v + 0.5 * h * k1v, k2v = f(x + 0.5 * h * k1x, v + 0.5 * h * k1v, u);
-    const double k3q = x + 0.5 * h * k2x, k3x = v + 0.5 * h * k2v, k3v = f(x + 0.5 * h * k2x, v + 0.5 * h * k2v, u);
+    const double k2q = x + 0.5 * h * k1x, k2x = v + 0.5 * h * k1v,
+                 k2v = f(x + 0.5 * h * k1x, v + 0.5 * h * k1v, u);
+    const double k3q = x + 0.5 * h * k2x, k3x = v + 0.5 * h * k2v,
+                 k3v = f(x + 0.5 * h * k2x, v + 0.5 * h * k2v, u);
     const double k4q = x + h * k3x, k4x = v + h * k3v, k4v = f(x + h * k3x, v + h * k3v, u);
     q += h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q);
     x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
@@ -165,7 +169,8 @@ TEST(MeasurementPredictor, LetsPidTrackOnALateRig) {
     sim::Simulator simulator(model::Plant(plant), sim::SineReference{0.02, 1.0, 0.0, 0.0},
                              sim::Disturbance{}, sensors, actuator, settings);
     PidGains g;
-    g.velocity_feedforward_V_s_per_m = 1.0 / FlowSource(model::PlantParameters{}, 0.05).nominal_gain();
+    g.velocity_feedforward_V_s_per_m =
+        1.0 / FlowSource(model::PlantParameters{}, 0.05).nominal_gain();
     if (predict) {
       g.predictor_sample_age_periods = 1;
       g.predictor_latency_s = 1.5e-3;

@@ -36,10 +36,14 @@ G predicted() {
   return g;
 }
 
-const ControllerConfig kConfigs[] = {ProportionalGains{},     PidGains{},
-                                     AbcGains{},              AbsmcDoGains{},
-                                     ArcLesoGains{},          predicted<PidGains>(),
-                                     predicted<AbcGains>(),   predicted<AbsmcDoGains>()};
+const ControllerConfig kConfigs[] = {ProportionalGains{},
+                                     PidGains{},
+                                     AbcGains{},
+                                     AbsmcDoGains{},
+                                     ArcLesoGains{},
+                                     predicted<PidGains>(),
+                                     predicted<AbcGains>(),
+                                     predicted<AbsmcDoGains>()};
 
 Measurement good_measurement(double t) {
   Measurement m;
@@ -145,9 +149,9 @@ TEST_P(EveryController, TenThousandUpdatesAllocateNothing) {
 }
 
 std::string controller_name(const ::testing::TestParamInfo<int>& param) {
-  static const char* const kNames[] = {"Proportional", "Pid",          "Abc",
-                                       "AbsmcDo",      "ArcLeso",      "PidPredicted",
-                                       "AbcPredicted", "AbsmcDoPredicted"};
+  static const char* const kNames[] = {
+      "Proportional", "Pid",          "Abc",          "AbsmcDo",
+      "ArcLeso",      "PidPredicted", "AbcPredicted", "AbsmcDoPredicted"};
   return kNames[param.param];
 }
 

@@ -17,9 +17,9 @@
 #include "hydrosteer/analysis/frequency_response.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/analysis/realistic_comparison.hpp"
-#include "hydrosteer/analysis/uncertainty_comparison.hpp"
 #include "hydrosteer/analysis/stability_report.hpp"
 #include "hydrosteer/analysis/tuning.hpp"
+#include "hydrosteer/analysis/uncertainty_comparison.hpp"
 
 namespace hydrosteer::analysis {
 

@@ -19,8 +19,8 @@
 /// run of the scenario with the controller; an explicit value overrides it.
 
 #include <array>
-#include <span>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -82,7 +82,7 @@ struct GainCertificate {
 /// frozen one-period loop is stable at its operating points, and its gain and delay margins
 /// there -- no tracking bound.
 struct SampleStability {
-  std::vector<SampledLoopAnalysis> rigs;  ///< per rig, in the sample's order
+  std::vector<SampledLoopAnalysis> rigs;   ///< per rig, in the sample's order
   std::vector<std::size_t> unstable_rigs;  ///< rigs whose frozen loop is unstable somewhere
   /// Over the rigs whose loop is stable: the distribution (min, median, max) of the smallest
   /// upward gain margin (dB) and of the smallest delay margin (periods).

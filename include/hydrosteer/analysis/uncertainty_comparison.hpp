@@ -40,7 +40,8 @@ struct UncertainController {
 /// The design-model parameters a controller configuration uses (what it knows of the rig),
 /// for the report and metrics.json: the measurement predictor's latency and spool, ARC-LESO's
 /// command path, the nominal plant the model-based laws are designed on.
-[[nodiscard]] std::vector<std::string> model_parameters_used(const control::ControllerConfig& config);
+[[nodiscard]] std::vector<std::string> model_parameters_used(
+    const control::ControllerConfig& config);
 
 struct UncertaintySettings {
   int evaluations_per_gain = kEvaluationsPerGain;  ///< the budget rule (tuning_budget)
@@ -53,16 +54,16 @@ struct UncertaintySettings {
 
 /// One held-out run: a rig (a draw of U) and a noise seed.
 struct UncertainRun {
-  std::size_t rig = 0;        ///< index into UncertaintyComparison::rigs
-  std::uint64_t seed = 0;     ///< its sensor-noise and random-force seed
+  std::size_t rig = 0;     ///< index into UncertaintyComparison::rigs
+  std::uint64_t seed = 0;  ///< its sensor-noise and random-force seed
   sim::RunStatus status = sim::RunStatus::kCompleted;
   RunHealth health = RunHealth::kHealthy;
-  TrackingMetrics metrics;    ///< after the transient window
+  TrackingMetrics metrics;  ///< after the transient window
 };
 
 /// A held-out rig as the caller drew it: its scenario (seeds aside) and the sampled values.
 struct UncertainRig {
-  std::size_t sample = 0;                  ///< the draw's index in the held-out campaign
+  std::size_t sample = 0;  ///< the draw's index in the held-out campaign
   sim::Scenario scenario;
   std::vector<std::pair<std::string, double>> parameters;  ///< key, value
 };
@@ -70,38 +71,38 @@ struct UncertainRig {
 /// Per controller: the statistics of the held-out RMSE (over every run) and where it is worst.
 struct UncertainSummary {
   double median_rmse_m = 0.0, p95_rmse_m = 0.0, max_rmse_m = 0.0;
-  std::size_t worst_run = 0;         ///< index into its runs
+  std::size_t worst_run = 0;  ///< index into its runs
   double median_increment_rms_V = 0.0;
-  std::size_t failed_runs = 0;       ///< not completed
-  std::size_t unhealthy_runs = 0;    ///< completed but oscillating or in a saturated limit cycle
+  std::size_t failed_runs = 0;     ///< not completed
+  std::size_t unhealthy_runs = 0;  ///< completed but oscillating or in a saturated limit cycle
 };
 
 /// The done-when criteria of issue 24 for `ours` against the baselines, rig by rig (a rig's
 /// RMSE: the mean over its seeds).
 struct UncertaintyVerdict {
-  std::size_t ours = 0;                    ///< index of our controller
-  std::size_t best_worst_baseline = 0;     ///< the baseline with the smallest worst case
-  std::size_t best_median_baseline = 0;    ///< the baseline with the smallest median
-  double worst_ratio = 0.0;   ///< our max / that baseline's max (target <= 1/2)
-  double median_ratio = 0.0;  ///< our median / that baseline's median (target <= 1/3)
-  double max_rig_ratio = 0.0; ///< max over rigs of ours / the best baseline there (<= 1.2)
-  std::size_t max_rig = 0;    ///< where
-  double best_fraction = 0.0; ///< share of rigs where ours is the best (target >= 0.95)
+  std::size_t ours = 0;                  ///< index of our controller
+  std::size_t best_worst_baseline = 0;   ///< the baseline with the smallest worst case
+  std::size_t best_median_baseline = 0;  ///< the baseline with the smallest median
+  double worst_ratio = 0.0;              ///< our max / that baseline's max (target <= 1/2)
+  double median_ratio = 0.0;             ///< our median / that baseline's median (target <= 1/3)
+  double max_rig_ratio = 0.0;  ///< max over rigs of ours / the best baseline there (<= 1.2)
+  std::size_t max_rig = 0;     ///< where
+  double best_fraction = 0.0;  ///< share of rigs where ours is the best (target >= 0.95)
   /// Share of rigs where our command-increment RMS is at most the baselines' median there.
   double calm_fraction = 0.0;
-  std::size_t failed_or_oscillating = 0;   ///< our runs that failed or were unhealthy (0)
+  std::size_t failed_or_oscillating = 0;  ///< our runs that failed or were unhealthy (0)
 };
 
 struct UncertaintyComparison {
   UncertaintySettings settings;
-  std::size_t tuning_runs = 0;               ///< size of the tuning sample
+  std::size_t tuning_runs = 0;  ///< size of the tuning sample
   std::vector<UncertainController> controllers;
-  std::vector<RealisticTuned> tuned;         ///< parallel to controllers
+  std::vector<RealisticTuned> tuned;  ///< parallel to controllers
   std::vector<UncertainRig> rigs;
-  std::vector<std::uint64_t> seeds;          ///< per rig, in order
+  std::vector<std::uint64_t> seeds;  ///< per rig, in order
   /// runs[c][r * seeds.size() + s]: controller c on rig r with seed s.
   std::vector<std::vector<UncertainRun>> runs;
-  std::vector<UncertainSummary> summaries;   ///< parallel to controllers
+  std::vector<UncertainSummary> summaries;  ///< parallel to controllers
   UncertaintyVerdict verdict;
 };
 
@@ -113,10 +114,12 @@ using UncertaintyProgress = std::function<void(const std::string&, int, int)>;
 /// computes the summaries and the verdict. `inputs` are the held-out scenarios' CSV samples
 /// (none for U). Throws std::invalid_argument for an empty sample, no seeds, or no controller
 /// marked `ours` and no baseline.
-[[nodiscard]] UncertaintyComparison compare_uncertain(
-    const UncertaintySettings& settings, std::vector<UncertainController> controllers,
-    std::span<const Experiment> tuning_sample, std::vector<UncertainRig> rigs,
-    std::vector<std::uint64_t> seeds, const UncertaintyProgress& progress = {});
+[[nodiscard]] UncertaintyComparison compare_uncertain(const UncertaintySettings& settings,
+                                                      std::vector<UncertainController> controllers,
+                                                      std::span<const Experiment> tuning_sample,
+                                                      std::vector<UncertainRig> rigs,
+                                                      std::vector<std::uint64_t> seeds,
+                                                      const UncertaintyProgress& progress = {});
 
 /// The statistics and the verdict of a comparison's runs (compare_uncertain calls it).
 void summarise(UncertaintyComparison& comparison);

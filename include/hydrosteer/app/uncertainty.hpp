@@ -23,8 +23,8 @@ namespace hydrosteer::app {
 inline constexpr std::string_view kUncertaintyCampaign = "campaigns/realistic_uncertainty.toml";
 
 struct UncertaintyRequest {
-  std::filesystem::path campaign;            ///< the uncertainty set's campaign file
-  std::size_t heldout_draws = 200;           ///< rigs of the held-out sample
+  std::filesystem::path campaign;              ///< the uncertainty set's campaign file
+  std::size_t heldout_draws = 200;             ///< rigs of the held-out sample
   std::uint64_t heldout_campaign_seed = 2424;  ///< its draws (the file's own seed: the tuning)
   std::vector<std::uint64_t> heldout_seeds{3001, 3002, 3003};  ///< noise seeds per rig
   /// One-change-at-a-time table: its seeds (the review used 2001-2003).

@@ -50,7 +50,7 @@ struct Campaign {
   struct Follower {
     std::size_t lead = 0;  ///< index into fields
     sim::ScenarioField field;
-    double ratio = 1.0;    ///< base value of this key / base value of the lead
+    double ratio = 1.0;  ///< base value of this key / base value of the lead
   };
   std::vector<Follower> followers;
   double transient_s = 0.5;  ///< metrics "after transient" start here, s

@@ -156,8 +156,7 @@ struct Describe<control::AbcGains> {
           HYDROSTEER_FIELD(parameter_bound_ratio, "1", {1.0, 1.0e3},
                            "theta2^, theta3^ stay in [r theta_n, theta_n / r] (theta_n < 0, "
                            "nominal)."),
-          HYDROSTEER_FIELD(max_abs_disturbance_m_per_s3, "m/s^3", kNonNegative,
-                           "|d^| <= d_max."),
+          HYDROSTEER_FIELD(max_abs_disturbance_m_per_s3, "m/s^3", kNonNegative, "|d^| <= d_max."),
           HYDROSTEER_FIELD(min_input_gain_ratio, "1", kPositive,
                            "Lower bound b_min > 0 of the input-gain multiplier estimate "
                            "(non-singular law)."),
@@ -176,8 +175,7 @@ struct Describe<control::AbcGains> {
                            "delta), so an e3 within the noise band |e3| <= delta adapts nothing "
                            "(0: the classical law)."),
       },
-      PredictorRows<S>::rows,
-      Shared::acquisition,
+      PredictorRows<S>::rows, Shared::acquisition,
       std::tuple{
           HYDROSTEER_FIELD(adaptation_regressor, {"state", "reference"},
                            "Regressors of the adaptation: 'state' (default: the estimated x2, x3 "

@@ -137,8 +137,7 @@ struct Describe<control::AbsmcDoGains> {
           HYDROSTEER_FIELD(boundary_layer_width_m_per_s2, "m/s^2", kPositive,
                            "Width of the boundary layer when sign_function = 'boundary_layer'."),
       },
-      Shared::estimation,
-      PredictorRows<S>::model,
+      Shared::estimation, PredictorRows<S>::model,
       std::tuple{
           HYDROSTEER_FIELD(observer_substeps, "1", 1, 64,
                            "Semi-implicit ESO sub-steps per control period (1 is stable for the "

@@ -79,8 +79,8 @@ struct ArcLesoGains {
   /// gamma_lag of the extra lag delta^; 0 keeps delta^ = 0 (the model lag as given).
   double lag_adaptation_rate_per_s = 10.0;
   double lag_adaptation_acceleration_m_per_s2 = 0.5;  ///< a_0, normalises the regressor
-  double min_extra_lag_s = -0.008;                     ///< delta_min (< 0: less lag)
-  double max_extra_lag_s = 0.015;                      ///< delta_max (> 0)
+  double min_extra_lag_s = -0.008;                    ///< delta_min (< 0: less lag)
+  double max_extra_lag_s = 0.015;                     ///< delta_max (> 0)
   /// kappa: the observer runs on z = y + kappa c_p p_L (c_p the design plant's oil-column
   /// compliance, p_L the measured load pressure); 0: on y alone.
   double compliance_gain = 1.0;
@@ -100,10 +100,17 @@ struct ArcLesoGains {
 
 class ArcLeso {
  public:
-  static constexpr std::array<std::string_view, 11> kSignalNames{
-      "e_m", "position_estimate_m", "predicted_position_m", "disturbance_estimate_m_per_s",
-      "gain_estimate", "velocity_gain_m_per_s_V", "feedforward_m_per_s", "feedback_m_per_s",
-      "unsaturated_V", "dropped_samples", "extra_lag_s"};
+  static constexpr std::array<std::string_view, 11> kSignalNames{"e_m",
+                                                                 "position_estimate_m",
+                                                                 "predicted_position_m",
+                                                                 "disturbance_estimate_m_per_s",
+                                                                 "gain_estimate",
+                                                                 "velocity_gain_m_per_s_V",
+                                                                 "feedforward_m_per_s",
+                                                                 "feedback_m_per_s",
+                                                                 "unsaturated_V",
+                                                                 "dropped_samples",
+                                                                 "extra_lag_s"};
 
   /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, delta^, the last command
   /// and the command history.
@@ -148,8 +155,8 @@ class ArcLeso {
   MeasurementRange range_;
   FlowSource flow_;
   CommandPath path_;
-  double spool_lead_s_ = 0.0;     ///< tau_v = 2 zeta_v / omega_v (0 for a static valve)
-  double spool_lead_s2_ = 0.0;    ///< sigma_v = 1 / omega_v^2
+  double spool_lead_s_ = 0.0;                ///< tau_v = 2 zeta_v / omega_v (0 for a static valve)
+  double spool_lead_s2_ = 0.0;               ///< sigma_v = 1 / omega_v^2
   double observer_gain_position_ = 0.0;      ///< l1 = 1 - p^2
   double observer_gain_disturbance_per_s_ = 0.0;  ///< l2 = (1 - p)^2 / T
 
@@ -159,10 +166,10 @@ class ArcLeso {
   Spool spool_;                              ///< spool model at the sample's instant
   double gain_estimate_ = 1.0;               ///< theta^
 
-  double extra_lag_s_ = 0.0;                 ///< delta^
+  double extra_lag_s_ = 0.0;  ///< delta^
   double filtered_load_pressure_Pa_ = 0.0;
   bool pressure_primed_ = false;
-  double load_pressure_Pa_ = 0.0;   ///< the flow gain's load pressure this period
+  double load_pressure_Pa_ = 0.0;  ///< the flow gain's load pressure this period
   double pressure_alpha_ = 0.0;
   model::CylinderParameters cylinder_{};
   double bulk_modulus_Pa_ = 0.0;

@@ -7,9 +7,9 @@
 /// floored input gain g_n(x, sgn u) both laws divide by.
 
 #include <array>
-#include <span>
 #include <concepts>
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <tuple>
 
@@ -61,7 +61,9 @@ class BacksteppingCore {
   /// The measurement predictor around the law's update: `predict` before it (the position
   /// carried to t_k + D_a, the reference previewed), `record` after it with the command sent.
   void predict(Measurement& m, ReferenceSample& r) const noexcept { predictor_.predict(m, r); }
-  void record(double command_V, const ReferenceSample& r) noexcept { predictor_.record(command_V, r); }
+  void record(double command_V, const ReferenceSample& r) noexcept {
+    predictor_.record(command_V, r);
+  }
   /// The predictor's memory (MeasurementPredictor::kStateSize values).
   void read_predictor_state(std::span<double> out) const noexcept { predictor_.read_state(out); }
   void write_predictor_state(std::span<const double> in) noexcept { predictor_.write_state(in); }

@@ -12,9 +12,9 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <tuple>
-#include <span>
 #include <vector>
 
 #include "hydrosteer/control/command_path.hpp"

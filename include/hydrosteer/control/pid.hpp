@@ -147,8 +147,7 @@ struct Describe<control::PidGains> {
                            "unfiltered)."),
           HYDROSTEER_FIELD(tracking_time_constant_s, "s", kPositive,
                            "Tracking time constant T_t of back-calculation anti-windup."),
-          HYDROSTEER_FIELD(output_limit_V, "V", kPositive,
-                           "Command limit |u| <= output_limit_V."),
+          HYDROSTEER_FIELD(output_limit_V, "V", kPositive, "Command limit |u| <= output_limit_V."),
           HYDROSTEER_FIELD(velocity_feedforward_V_s_per_m, "V*s/m", kNonNegative,
                            "Velocity feedforward K_v: adds K_v r' to the command (0: none; ideal: "
                            "1 / the valve's velocity gain)."),
