@@ -130,15 +130,12 @@ Eigen::Vector2d warm_spool(const ExperimentLog& log, const sim::Simulator& simul
     const double command =
         model::valve::saturate_command(simulator.actuate_command(log.command_V[k]), valve);
     const auto rate = [&](double, const Eigen::Vector2d& s) {
-      return Eigen::Vector2d(s[1], model::valve::spool_acceleration(s[0], s[1], command, valve));
+      const model::valve::SpoolRates r = model::valve::spool_rates(s[0], s[1], command, valve);
+      return Eigen::Vector2d(r.position_m_per_s, r.velocity_m_per_s2);
     };
     for (int j = 0; j < n; ++j) {
       x = sim::rk4_step(rate, 0.0, x, h);
-      const double travel = valve.max_spool_travel_m;
-      if (x[0] > travel || x[0] < -travel) {
-        x[0] = std::clamp(x[0], -travel, travel);
-        if (x[0] * x[1] > 0.0) x[1] = 0.0;
-      }
+      model::valve::constrain_spool(x[0], x[1], valve);
     }
   }
   return x;

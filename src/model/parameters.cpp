@@ -81,6 +81,14 @@ std::vector<FieldError> validate(const PlantParameters& p) {
                       fmt::format("load.static_friction_N must be >= coulomb_friction_N ({:g} N)",
                                   p.load.coulomb_friction_N)});
   }
+  // The static valve has no spool velocity (x_v = k_xv u): a limit there would be ignored.
+  if (p.valve.spool_velocity_limit_m_per_s > 0.0 &&
+      p.valve.dynamics != ValveDynamics::kSecondOrder) {
+    errors.push_back({"valve.spool_velocity_limit_m_per_s", p.valve.spool_velocity_limit_m_per_s,
+                      "valve.spool_velocity_limit_m_per_s needs valve.dynamics = 'second_order' "
+                      "(the static valve's spool has no velocity); set it to 0 or choose the "
+                      "second-order spool"});
+  }
   return errors;
 }
 

@@ -24,15 +24,7 @@ void Plant::constrain(PlantState& state, const PlantInput& input) const noexcept
     state.spool_velocity() = 0.0;
     return;
   }
-  // The spool hits its mechanical stop: it stays there and stops moving outwards.
-  const double limit = p.valve.max_spool_travel_m;
-  if (state.spool_position() > limit) {
-    state.spool_position() = limit;
-    if (state.spool_velocity() > 0.0) state.spool_velocity() = 0.0;
-  } else if (state.spool_position() < -limit) {
-    state.spool_position() = -limit;
-    if (state.spool_velocity() < 0.0) state.spool_velocity() = 0.0;
-  }
+  valve::constrain_spool(state.spool_position(), state.spool_velocity(), p.valve);
 }
 
 double Plant::pressure_stiffness_per_s(const PlantState& state,

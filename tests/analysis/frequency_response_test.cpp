@@ -92,10 +92,10 @@ TEST(FrequencyResponse, Table1SpoolAtFivePercentIsTheAnalyticSecondOrder) {
   EXPECT_LT(worst_deg, 0.05);
 }
 
-// The model's spool is linear below its travel (eq. 3 with the second-order lag; no flow
-// forces, no pilot-stage rate limit), so at 90 % its response is the 5 % one: the output says
-// so (a change of 0.000 dB). A real valve's large-amplitude response is lower; this test fails
-// the day the model gains such a limit, and the reported change must then be read again.
+// Without a spool velocity limit (the default, plant.valve.spool_velocity_limit_m_per_s = 0)
+// the model's spool is linear below its travel (eq. 3 with the second-order lag; no flow
+// forces), so at 90 % its response is the 5 % one: the output says so (a change of 0.000 dB).
+// With a limit the 90 % curve is lower (SpoolVelocityLimitLowersThe90PercentResponseAsTheSlewRatePredicts).
 TEST(FrequencyResponse, TheModelSpoolIsAmplitudeIndependentBelowItsTravel) {
   auto q = valve_request({0.05, 0.9});
   q.refine_crossings = false;
@@ -108,6 +108,77 @@ TEST(FrequencyResponse, TheModelSpoolIsAmplitudeIndependentBelowItsTravel) {
   // The distortion of the small amplitude is the 12-bit D/A's quantisation (4.9 mV steps on a
   // 0.5 V sine); at 90 % it is 18 times smaller.
   EXPECT_GT(r.curves[0].points[0].distortion, 5.0 * r.curves[1].points[0].distortion);
+}
+
+// The Table 1 spool with a velocity limit v_max = 0.4 m/s (valve::spool_rates). The slew-rate
+// argument: a spool sine of amplitude X at w needs the peak velocity w |G(jw)| X (G the second
+// order). Below v_max the limit never acts, so the 90 % curve is the 5 % one; above it the spool
+// slews, and any periodic x(t) with |x'| <= v_max has a fundamental of at most 4 v_max / (pi w)
+// (b_1 = (2/T) integral x sin wt dt = (2/(w T)) integral x' cos wt dt <= 4 v_max / (pi w); the
+// triangle wave attains it), so the gain is at most 4 v_max / (pi w X), and while the spool slews
+// for most of the period (w |G| X >= 1.3 v_max) it is that triangle's within 20 % (the rest is
+// the second order's turn-around). The 5 % curve (40 mm/s at most) is the analytic second
+// order's. The 90 % -3 dB frequency is below the bound's crossing f_slew = 4 v_max / (pi 2 pi X
+// 10^(-3/20)) = 17.0 Hz and within 15 % of it.
+TEST(FrequencyResponse, SpoolVelocityLimitLowersThe90PercentResponseAsTheSlewRatePredicts) {
+  sim::Scenario s = table1_spool();
+  const double v_max = 0.4;
+  s.plant.valve.spool_velocity_limit_m_per_s = v_max;
+  auto q = valve_request({0.05, 0.9});
+  q.refine_crossings = false;
+  const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+  ASSERT_EQ(r.curves.size(), 2u);
+  const ResponseCurve& small = r.curves[0];
+  const ResponseCurve& large = r.curves[1];
+  ASSERT_EQ(small.points.size(), large.points.size());
+  const double travel = s.plant.valve.max_spool_travel_m;
+  const double X = 0.9 * travel;  // the 90 % sine's spool amplitude, m
+  double worst_small_dB = 0.0, worst_below_dB = 0.0;
+  double lowest_ratio = 1.0, highest_ratio = 0.0;
+  int slewing = 0;
+  for (std::size_t i = 0; i < large.points.size(); ++i) {
+    const ResponsePoint& p5 = small.points[i];
+    const ResponsePoint& p90 = large.points[i];
+    ASSERT_TRUE(p90.settled) << p90.frequency_Hz;
+    ASSERT_DOUBLE_EQ(p5.frequency_Hz, p90.frequency_Hz);
+    const double w = 2.0 * kPi * p90.frequency_Hz;
+    worst_small_dB = std::max(worst_small_dB, std::abs(p5.gain_dB - db(spool(p5.frequency_Hz))));
+    const double needed = w * std::abs(spool(p90.frequency_Hz)) * X / v_max;  // per v_max
+    const double gain = p90.gain / r.signals.reference_gain;                  // x_v / (k_xv u)
+    const double bound = 4.0 * v_max / (kPi * w * X);
+    EXPECT_LE(gain, bound * (1.0 + 1e-6)) << p90.frequency_Hz;
+    if (needed < 0.95)
+      worst_below_dB = std::max(worst_below_dB, std::abs(p90.gain_dB - p5.gain_dB));
+    if (needed >= 1.3) {
+      ++slewing;
+      EXPECT_LT(p90.gain_dB, p5.gain_dB - 0.5) << p90.frequency_Hz;
+      lowest_ratio = std::min(lowest_ratio, gain / bound);
+      highest_ratio = std::max(highest_ratio, gain / bound);
+    }
+  }
+  const double f_slew = 4.0 * v_max / (kPi * 2.0 * kPi * X * std::pow(10.0, -3.0 / 20.0));
+  std::cout << "5 % against the analytic second order: " << worst_small_dB << " dB; 90 % against "
+            << "5 % where the sine needs < 0.95 v_max: " << worst_below_dB << " dB; where it "
+            << "needs >= 1.3 v_max (" << slewing << " points) the gain is " << lowest_ratio
+            << " to " << highest_ratio << " of the slew bound 4 v_max / (pi w X)\n";
+  print_curve(small);
+  print_curve(large);
+  std::cout << "slew estimate of the 90 % -3 dB point " << f_slew
+            << " Hz; amplitude effect: " << r.amplitude_effects.front().max_gain_change_dB
+            << " dB, -3 dB shift " << r.amplitude_effects.front().minus_3dB_shift_percent << " %\n";
+  EXPECT_LT(worst_small_dB, 0.01);
+  EXPECT_LT(worst_below_dB, 1e-3);
+  EXPECT_GE(slewing, 10);
+  EXPECT_GT(lowest_ratio, 0.8);
+  EXPECT_LE(large.features.minus_3dB_Hz, f_slew);
+  EXPECT_GT(large.features.minus_3dB_Hz, 0.85 * f_slew);
+  // The output states the difference: the largest gain change and the -3 dB frequency's shift.
+  ASSERT_EQ(r.amplitude_effects.size(), 1u);
+  const AmplitudeEffect& e = r.amplitude_effects.front();
+  EXPECT_LT(e.max_gain_change_dB, -3.0);
+  EXPECT_NEAR(e.minus_3dB_shift_percent,
+              100.0 * (large.features.minus_3dB_Hz / small.features.minus_3dB_Hz - 1.0), 1e-9);
+  EXPECT_LT(e.minus_3dB_shift_percent, -25.0);
 }
 
 // The actuator (valve, cylinder, 100 kg, open loop): its velocity response is second order

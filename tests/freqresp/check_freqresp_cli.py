@@ -6,7 +6,9 @@ Usage: check_freqresp_cli.py CLI WORK_DIR CASE [RIGDATA_DIR]
 Cases:
   valve    the issue's command: the Table 1 spool at 5 % and 90 %: -90 deg at w_n = 23.87 Hz and
            -3 dB at 24.08 Hz within 1 % (the analytic second order's, computed here), the 90 %
-           curve's change stated in freqresp.json, every output file written, the figure too
+           curve's change stated in freqresp.json, every output file written, the figure too;
+           with plant.valve.spool_velocity_limit_m_per_s = 0.4 the 5 % curve is unchanged and
+           the 90 % one lower (more than 3 dB, its -3 dB point more than 25 %)
   rig_log  the rig A train log: H1 with the coherence of each excited bin (>= 0.9 on the lines
            up to 7 Hz); skipped (77) without the log
   refused  an unmeasurable request (--to above 0.4 / T) exits 2 and writes nothing
@@ -71,6 +73,24 @@ def valve(cli, work):
                  "bode.png", "bode.svg"):
         if not os.path.getsize(os.path.join(out, name)):
             problems.append(f"{name} is empty")
+    # With a spool velocity limit (0.4 m/s) the 90 % curve is lower, the 5 % one is unchanged,
+    # and freqresp.json says by how much.
+    limited = os.path.join(work, "valve", "limited")
+    r = run(cli, ["--config", "nominal", "--what", "valve", "--set",
+                  "plant.valve.dynamics=second_order", "--set",
+                  "plant.valve.spool_velocity_limit_m_per_s=0.4", "--amplitude", "0.05", "0.9",
+                  "--no-plot", "--out", limited])
+    print(r.stdout)
+    if r.returncode != 0:
+        return problems + [f"limited: exit {r.returncode}: {r.stderr}"]
+    k = json.load(open(os.path.join(limited, "freqresp.json")))
+    if k["curves"][0]["features"] != c["features"]:
+        problems.append("the spool velocity limit changed the 5 % curve")
+    e = k["amplitude_effects"][0]
+    print(f"limited: 90 % against 5 %: {e['max_gain_change_dB']:.3f} dB, -3 dB "
+          f"{e['minus_3dB_shift_percent']:+.1f} %")
+    if not (e["max_gain_change_dB"] < -3.0 and e["minus_3dB_shift_percent"] < -25.0):
+        problems.append(f"with the limit the 90 % curve is not lower as expected: {e}")
     return problems
 
 

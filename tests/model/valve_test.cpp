@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "hydrosteer/model/design_model.hpp"
@@ -144,6 +145,74 @@ TEST(SpoolDynamics, SecondOrderSpoolSettlesAtGainTimesCommandAndSaturatesTheComm
   EXPECT_DOUBLE_EQ(valve::spool_acceleration(target, 0.0, 4.0, p.valve), 0.0);
   EXPECT_NEAR(valve::spool_acceleration(0.0, 0.0, 4.0, p.valve), 150.0 * 150.0 * target, 1e-9);
   EXPECT_NEAR(valve::spool_acceleration(0.0, 1.0, 0.0, p.valve), -2.0 * 0.7 * 150.0, 1e-12);
+}
+
+// The spool velocity limit (valve::spool_rates, constrain_spool): off (0) and below the limit
+// the rates are the second order's bit for bit; at the limit the velocity is held there while
+// the second order pushes outwards and released as soon as it pulls back.
+TEST(SpoolDynamics, VelocityLimitHoldsTheSpoolAtItsSlewRateAndIsInertBelowIt) {
+  PlantParameters p;
+  p.valve.dynamics = ValveDynamics::kSecondOrder;
+  const double x = 1.0e-3, far_command = 8.0;  // the target k_xv * 8 V = 6 mm is ahead
+  for (const double v : {0.0, 0.1, -0.25}) {
+    const valve::SpoolRates off = valve::spool_rates(x, v, far_command, p.valve);
+    EXPECT_EQ(off.position_m_per_s, v);
+    EXPECT_EQ(off.velocity_m_per_s2, valve::spool_acceleration(x, v, far_command, p.valve));
+  }
+  p.valve.spool_velocity_limit_m_per_s = 0.4;
+  const valve::SpoolRates below = valve::spool_rates(x, 0.3, far_command, p.valve);
+  EXPECT_EQ(below.position_m_per_s, 0.3);
+  EXPECT_EQ(below.velocity_m_per_s2, valve::spool_acceleration(x, 0.3, far_command, p.valve));
+  // At the limit, pushed further out: held (x_v' = v_max, v_v' = 0).
+  ASSERT_GT(valve::spool_acceleration(x, 0.4, far_command, p.valve), 0.0);
+  const valve::SpoolRates held = valve::spool_rates(x, 0.4, far_command, p.valve);
+  EXPECT_EQ(held.position_m_per_s, 0.4);
+  EXPECT_EQ(held.velocity_m_per_s2, 0.0);
+  // Beyond it (an RK4 stage may overshoot): the position still moves at v_max.
+  EXPECT_EQ(valve::spool_rates(x, 0.45, far_command, p.valve).position_m_per_s, 0.4);
+  // At the limit with the target behind: the second order decelerates it.
+  const valve::SpoolRates back = valve::spool_rates(x, 0.4, -8.0, p.valve);
+  EXPECT_LT(back.velocity_m_per_s2, 0.0);
+  EXPECT_EQ(back.velocity_m_per_s2, valve::spool_acceleration(x, 0.4, -8.0, p.valve));
+  // The negative side mirrors it.
+  EXPECT_EQ(valve::spool_rates(-x, -0.4, -far_command, p.valve).velocity_m_per_s2, 0.0);
+  EXPECT_EQ(valve::spool_rates(-x, -0.5, -far_command, p.valve).position_m_per_s, -0.4);
+  // After a step the velocity is within the limit and the position within the travel.
+  double position = 8.0e-3, velocity = 0.9;
+  valve::constrain_spool(position, velocity, p.valve);
+  EXPECT_EQ(position, p.valve.max_spool_travel_m);
+  EXPECT_EQ(velocity, 0.0);
+  position = 1.0e-3;
+  velocity = -0.9;
+  valve::constrain_spool(position, velocity, p.valve);
+  EXPECT_EQ(velocity, -0.4);
+}
+
+// A full-travel reversal of the limited spool takes at least 2 x_max / v_max: the slew.
+TEST(SpoolDynamics, VelocityLimitedPlantSpoolSlewsAtTheLimit) {
+  PlantParameters p;
+  p.valve.dynamics = ValveDynamics::kSecondOrder;
+  p.valve.spool_velocity_limit_m_per_s = 0.4;
+  const Plant plant(p);
+  PlantState s = plant.rest_state();
+  PlantInput input;
+  input.valve_command_V = 10.0;
+  const double h = 1.0e-5;
+  double fastest = 0.0;
+  for (int k = 0; k < 8000; ++k) {  // 80 ms of explicit Euler on the spool's block
+    const PlantState r = plant.derivative(s, input);
+    s.spool_position() += h * r.spool_position();
+    s.spool_velocity() += h * r.spool_velocity();
+    plant.constrain(s, input);
+    fastest = std::max(fastest, std::abs(r.spool_position()));
+  }
+  EXPECT_EQ(fastest, 0.4);
+  EXPECT_NEAR(s.spool_position(), p.valve.max_spool_travel_m, 1e-4);
+  EXPECT_TRUE(validate(p).empty());
+  p.valve.dynamics = ValveDynamics::kStatic;
+  const auto errors = validate(p);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors.front().key, "valve.spool_velocity_limit_m_per_s");
 }
 
 }  // namespace

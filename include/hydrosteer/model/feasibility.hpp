@@ -61,7 +61,10 @@ inline constexpr double kRk4RealStabilityLimit = 2.785293563;
 /// 1/s for w_n = 1500 rad/s, zeta = 5), w_n when underdamped (a complex pair of modulus w_n); 0
 /// for the static valve. The spool's dynamics do not depend on the pressures or the piston
 /// (no flow forces), so the plant's Jacobian is block-triangular and these are eigenvalues of
-/// the whole plant, the same in every state.
+/// the whole plant, the same in every state. A spool velocity limit (valve::spool_rates) only
+/// lowers this: while the velocity is held at the limit the spool block's Jacobian is
+/// [[0, 0], [0, 0]] (x_v' = +-v_max, v_v' = 0), otherwise it is the linear second order's, so
+/// the bound holds in every state with or without the limit.
 [[nodiscard]] double spool_stiffness_per_s(const ValveParameters& valve) noexcept;
 
 /// Largest h with h lambda inside classical RK4's stability region |1 + z + z^2/2 + z^3/6 +

@@ -63,6 +63,7 @@ struct ValveParameters {
   double laminar_transition_pressure_Pa = 1.0e5;
   double natural_frequency_rad_per_s = 150.0;
   double damping_ratio = 0.7;
+  double spool_velocity_limit_m_per_s = 0.0;
   ValveDynamics dynamics = ValveDynamics::kStatic;
 };
 
@@ -170,6 +171,11 @@ struct Describe<model::ValveParameters> {
       HYDROSTEER_FIELD(damping_ratio, "1", kPositive,
                        "Spool damping ratio of the second-order valve; not in the paper: typical "
                        "0.7."),
+      HYDROSTEER_FIELD(spool_velocity_limit_m_per_s, "m/s", kNonNegative,
+                       "Largest spool speed of the second-order valve (its pilot stage's flow "
+                       "saturates): a sine of spool amplitude A at f Hz above 2 pi f A > limit "
+                       "slews, so the response at 90 % input is lower than at 5 %. 0: no limit "
+                       "(the paper's linear spool); needs dynamics = 'second_order'."),
       HYDROSTEER_FIELD(dynamics, {"static", "second_order"},
                        "Spool model: 'static' (paper eq. 3, x_v = k_xv u) or 'second_order' (lag "
                        "with natural_frequency_rad_per_s and damping_ratio)."),

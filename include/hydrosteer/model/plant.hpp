@@ -114,12 +114,13 @@ inline PlantState Plant::derivative(const PlantState& state, const PlantInput& i
   rate.pressure2() = cylinder::bounded_pressure_rate(state.pressure2(), pressure.chamber2_Pa_per_s,
                                                      p.fluid.cavitation_pressure_Pa);
 
-  // Spool.
+  // Spool (second order with its velocity limit, valve::spool_rates).
   if (p.valve.dynamics == ValveDynamics::kSecondOrder) {
     const double command = valve::saturate_command(input.valve_command_V, p.valve);
-    rate.spool_position() = state.spool_velocity();
-    rate.spool_velocity() =
-        valve::spool_acceleration(state.spool_position(), state.spool_velocity(), command, p.valve);
+    const valve::SpoolRates spool_rate =
+        valve::spool_rates(state.spool_position(), state.spool_velocity(), command, p.valve);
+    rate.spool_position() = spool_rate.position_m_per_s;
+    rate.spool_velocity() = spool_rate.velocity_m_per_s2;
   }
   return rate;
 }

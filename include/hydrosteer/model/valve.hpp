@@ -101,6 +101,68 @@ struct PortFlows {
          2.0 * valve.damping_ratio * wn * spool_velocity_m_per_s;
 }
 
+/// Spool velocity the valve can reach, m/s: `spool_velocity_m_per_s` limited to
+/// +-spool_velocity_limit_m_per_s (0: no limit, the velocity passes unchanged).
+///
+/// Why a limit: the main spool of a servo or proportional valve is moved by the flow of its
+/// pilot stage (or the current of its solenoid driver) acting on the spool's end area; that
+/// flow saturates, so the spool cannot move faster than Q_pilot,max / A_spool. A sine of spool
+/// amplitude A at frequency f needs a peak velocity 2 pi f A: below the limit the valve is the
+/// linear second order, above it the spool slews and the response falls with amplitude. This
+/// is why servo-valve data sheets (ISO 10770-1 tests) print a lower frequency response at 90 %
+/// than at 5 % of the rated input (docs/model.md, "Spool velocity limit").
+[[nodiscard]] inline double limit_spool_velocity(double spool_velocity_m_per_s,
+                                                 const ValveParameters& valve) noexcept {
+  const double limit = valve.spool_velocity_limit_m_per_s;
+  if (!(limit > 0.0)) return spool_velocity_m_per_s;
+  return spool_velocity_m_per_s > limit
+             ? limit
+             : (spool_velocity_m_per_s < -limit ? -limit : spool_velocity_m_per_s);
+}
+
+/// Rates of the second-order spool's state {x_v, v_v}.
+struct SpoolRates {
+  double position_m_per_s;   ///< x_v'
+  double velocity_m_per_s2;  ///< v_v'
+};
+
+/// The spool's ODE with its velocity limit (the one place both the plant and identification's
+/// spool read it):
+///   x_v' = sat(v_v),  v_v' = w_v^2 (k_xv u - x_v) - 2 zeta w_v v_v, except that at the limit
+///   (|v_v| >= v_max) an acceleration pushing the velocity further out is zero,
+/// so the velocity state stays at the limit while the pilot stage is saturated (no wind-up) and
+/// leaves it as soon as the second order asks for less. With no limit (v_max = 0) or below it
+/// this is `spool_acceleration` exactly, the same operations in the same order.
+[[nodiscard]] inline SpoolRates spool_rates(double spool_position_m, double spool_velocity_m_per_s,
+                                            double saturated_command_V,
+                                            const ValveParameters& valve) noexcept {
+  double acceleration =
+      spool_acceleration(spool_position_m, spool_velocity_m_per_s, saturated_command_V, valve);
+  const double velocity = limit_spool_velocity(spool_velocity_m_per_s, valve);
+  const double limit = valve.spool_velocity_limit_m_per_s;
+  if (limit > 0.0 && ((spool_velocity_m_per_s >= limit && acceleration > 0.0) ||
+                      (spool_velocity_m_per_s <= -limit && acceleration < 0.0))) {
+    acceleration = 0.0;
+  }
+  return {velocity, acceleration};
+}
+
+/// Projects the second-order spool's state onto its admissible set after an integration step:
+/// at a mechanical stop (|x_v| > travel) it stays there and stops moving outwards; its velocity
+/// is within the velocity limit.
+inline void constrain_spool(double& spool_position_m, double& spool_velocity_m_per_s,
+                            const ValveParameters& valve) noexcept {
+  const double travel = valve.max_spool_travel_m;
+  if (spool_position_m > travel) {
+    spool_position_m = travel;
+    if (spool_velocity_m_per_s > 0.0) spool_velocity_m_per_s = 0.0;
+  } else if (spool_position_m < -travel) {
+    spool_position_m = -travel;
+    if (spool_velocity_m_per_s < 0.0) spool_velocity_m_per_s = 0.0;
+  }
+  spool_velocity_m_per_s = limit_spool_velocity(spool_velocity_m_per_s, valve);
+}
+
 /// Rated no-load flow of the valve at full opening with the given total valve drop, m^3/s
 /// (two edges in series, each taking half the drop).
 [[nodiscard]] inline double rated_flow_m3_per_s(const ValveParameters& valve,
