@@ -107,6 +107,13 @@ def feature_lines(data, prefix):
         lines.append(f"{prefix}nonlinear (smallest amplitude) vs linearised up to its -3 dB "
                      f"frequency: {linear['max_gain_difference_dB']:.3g} dB, "
                      f"{linear['max_phase_difference_deg']:.3g} deg")
+    agreement = data.get("model_vs_log")
+    if agreement and agreement.get("lines"):
+        lines.append(f"{prefix}model over the log on its {agreement['lines']} lines with coherence "
+                     f">= {agreement['min_coherence']:g} ({agreement['from_Hz']:.3g}-"
+                     f"{agreement['to_Hz']:.3g} Hz): largest difference "
+                     f"{agreement['max_gain_difference_dB']:.3g} dB, "
+                     f"{agreement['max_phase_difference_deg']:.3g} deg")
     return lines
 
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <stdexcept>
@@ -760,6 +761,66 @@ FrequencyResponse measure_frequency_response(const sim::Assembly& experiment,
     }
   }
   return out;
+}
+
+LogAgreement compare_with_log(const ResponseCurve& log, const ResponseCurve& model,
+                              double min_coherence) {
+  LogAgreement a;
+  a.min_coherence = min_coherence;
+  std::vector<const ResponsePoint*> curve;
+  for (const auto& p : model.points) {
+    if (std::isfinite(p.gain_dB) && std::isfinite(p.phase_deg)) curve.push_back(&p);
+  }
+  if (curve.size() < 2) return a;
+  const auto& points = log.points;
+  // The log's bins are multiples of its resolution (the smallest spacing); a bin missing from
+  // the list was not excited. A line is a bin no adjacent bin is louder than.
+  double resolution = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    resolution = std::min(resolution, points[i].frequency_Hz - points[i - 1].frequency_Hz);
+  }
+  const auto louder_neighbour = [&](std::size_t i, std::size_t j) {
+    return std::abs(points[j].frequency_Hz - points[i].frequency_Hz) <= 1.5 * resolution &&
+           points[j].input_amplitude > points[i].input_amplitude;
+  };
+  double sum_gain = 0.0, sum_phase = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const ResponsePoint& p = points[i];
+    if (!p.settled || !(p.coherence >= min_coherence) || !std::isfinite(p.gain_dB)) continue;
+    if ((i > 0 && louder_neighbour(i, i - 1)) ||
+        (i + 1 < points.size() && louder_neighbour(i, i + 1))) {
+      continue;
+    }
+    const double f = p.frequency_Hz;
+    if (f < curve.front()->frequency_Hz || f > curve.back()->frequency_Hz) continue;
+    std::size_t k = 1;
+    while (k + 1 < curve.size() && curve[k]->frequency_Hz < f) ++k;
+    const ResponsePoint& lo = *curve[k - 1];
+    const ResponsePoint& hi = *curve[k];
+    const double t =
+        hi.frequency_Hz > lo.frequency_Hz
+            ? std::log(f / lo.frequency_Hz) / std::log(hi.frequency_Hz / lo.frequency_Hz)
+            : 0.0;
+    const double gain_dB = lo.gain_dB + t * (hi.gain_dB - lo.gain_dB);
+    const double phase_deg = lo.phase_deg + t * (hi.phase_deg - lo.phase_deg);
+    const double d_gain = gain_dB - p.gain_dB;
+    // The log's unwrapped phase and the model's may differ by whole turns: the difference mod 360.
+    const double d_phase = std::remainder(phase_deg - p.phase_deg, 360.0);
+    if (a.lines == 0) a.from_Hz = f;
+    a.to_Hz = f;
+    ++a.lines;
+    a.max_gain_difference_dB =
+        a.lines == 1 ? std::abs(d_gain) : std::max(a.max_gain_difference_dB, std::abs(d_gain));
+    a.max_phase_difference_deg =
+        a.lines == 1 ? std::abs(d_phase) : std::max(a.max_phase_difference_deg, std::abs(d_phase));
+    sum_gain += d_gain * d_gain;
+    sum_phase += d_phase * d_phase;
+  }
+  if (a.lines > 0) {
+    a.rms_gain_difference_dB = std::sqrt(sum_gain / a.lines);
+    a.rms_phase_difference_deg = std::sqrt(sum_phase / a.lines);
+  }
+  return a;
 }
 
 }  // namespace hydrosteer::analysis

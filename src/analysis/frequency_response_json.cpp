@@ -87,6 +87,17 @@ std::string frequency_response_json(const FrequencyResponse& r, std::string_view
                  {"max_phase_difference_deg", number(r.linear_max_phase_difference_deg)}};
   if (r.linearised_curve) linear["curve"] = curve_json(*r.linearised_curve);
   out["linearised"] = std::move(linear);
+  if (r.model_vs_log) {
+    const LogAgreement& a = *r.model_vs_log;
+    out["model_vs_log"] = {{"min_coherence", a.min_coherence},
+                           {"lines", a.lines},
+                           {"from_Hz", number(a.from_Hz)},
+                           {"to_Hz", number(a.to_Hz)},
+                           {"max_gain_difference_dB", number(a.max_gain_difference_dB)},
+                           {"max_phase_difference_deg", number(a.max_phase_difference_deg)},
+                           {"rms_gain_difference_dB", number(a.rms_gain_difference_dB)},
+                           {"rms_phase_difference_deg", number(a.rms_phase_difference_deg)}};
+  }
   out["notes"] = r.notes;
   return out.dump(2) + "\n";
 }

@@ -124,6 +124,10 @@ SpectralEstimate estimate_h1(std::span<const double> input, std::span<const doub
       p.response = suy[k] / suu[k];
       p.coherence = syy[k] > 0.0 ? std::norm(suy[k]) / (suu[k] * syy[k]) : 0.0;
     }
+    // Amplitude of a sine on bin k: |U_k| = a L / 4 with the Hann window (its sum is L / 2).
+    const double to_amplitude = 4.0 / static_cast<double>(length);
+    p.input_amplitude = to_amplitude * std::sqrt(suu[k] / static_cast<double>(out.segments));
+    p.output_amplitude = to_amplitude * std::sqrt(syy[k] / static_cast<double>(out.segments));
     p.settled = suu[k] >= settings.excited_fraction * largest;
     p.blocks = out.segments;
     if (p.settled || !settings.excited_only) out.points.push_back(p);

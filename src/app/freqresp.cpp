@@ -1,5 +1,6 @@
 #include "hydrosteer/app/freqresp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -188,9 +189,21 @@ std::string describe(const analysis::FrequencyResponse& r) {
                         e.minus_3dB_shift_percent, e.minus_90deg_shift_percent);
   }
   if (r.linearised_curve && std::isfinite(r.linear_max_gain_difference_dB)) {
-    text += fmt::format("  nonlinear ({}) vs linearised up to its -3 dB frequency: {:.3g} dB, {:.3g} deg\n",
-                        r.curves.front().label, r.linear_max_gain_difference_dB,
-                        r.linear_max_phase_difference_deg);
+    // With a rig log the check is the model's (curves[1]) against its own linearisation.
+    const bool log = r.excitation == analysis::Excitation::kMeasuredH1 && r.curves.size() > 1;
+    text += fmt::format(
+        "  nonlinear ({}) vs linearised up to its -3 dB frequency: {:.3g} dB, {:.3g} deg\n",
+        r.curves[log ? 1 : 0].label, r.linear_max_gain_difference_dB,
+        r.linear_max_phase_difference_deg);
+  }
+  if (r.model_vs_log) {
+    const analysis::LogAgreement& a = *r.model_vs_log;
+    text += fmt::format(
+        "  model over the log on its {} lines with coherence >= {:g} ({:.4g} to {:.4g} Hz): "
+        "largest "
+        "difference {:.3g} dB, {:.3g} deg (rms {:.3g} dB, {:.3g} deg)\n",
+        a.lines, a.min_coherence, a.from_Hz, a.to_Hz, a.max_gain_difference_dB,
+        a.max_phase_difference_deg, a.rms_gain_difference_dB, a.rms_phase_difference_deg);
   }
   for (const auto& n : r.notes) text += "  note: " + n + "\n";
   return text;
@@ -236,10 +249,26 @@ FreqrespResult freqresp(const FreqrespRequest& r) {
       if (loaded) {
         // The model's sweep over the log's: same kind, the request's amplitudes.
         const analysis::Experiment x = analysis::make_experiment(loaded->scenario, loaded->inputs);
-        if (const auto errors = analysis::validate(r.measurement, loaded->scenario); !errors.empty()) {
+        // Without --from/--to the model is swept over the log's excited bins, so every line
+        // the log measured has the model's response beside it.
+        analysis::FrequencyResponseRequest sweep = r.measurement;
+        const auto& bins = response.curves.front().points;
+        const auto first =
+            std::find_if(bins.begin(), bins.end(), [](const auto& p) { return p.settled; });
+        const auto last =
+            std::find_if(bins.rbegin(), bins.rend(), [](const auto& p) { return p.settled; });
+        if (first != bins.end()) {
+          if (!std::isfinite(sweep.from_Hz)) sweep.from_Hz = first->frequency_Hz;
+          if (!std::isfinite(sweep.to_Hz)) sweep.to_Hz = last->frequency_Hz;
+        }
+        if (const auto errors = analysis::validate(sweep, loaded->scenario); !errors.empty()) {
           throw option_error(errors.front());
         }
-        analysis::FrequencyResponse model = analysis::measure_frequency_response(x, nullptr, r.measurement);
+        analysis::FrequencyResponse model = analysis::measure_frequency_response(x, nullptr, sweep);
+        if (!model.curves.empty()) {
+          response.model_vs_log =
+              analysis::compare_with_log(response.curves.front(), model.curves.front());
+        }
         for (auto& c : model.curves) {
           c.label = "model " + loaded->scenario.name + ", " + c.label;
           response.curves.push_back(std::move(c));

@@ -3,6 +3,8 @@
 // gamma^2 = |H|^2 S_uu / (|H|^2 S_uu + S_nn).
 #include "hydrosteer/analysis/spectral_estimate.hpp"
 
+#include "hydrosteer/analysis/frequency_response.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,6 +60,65 @@ TEST(SpectralEstimate, H1OfANoiseFreeFirstOrderSystemIsItsFrequencyResponse) {
   // coherence 0.9987 at worst.
   EXPECT_LT(worst, 0.01);
   EXPECT_GT(worst_coherence, 0.995);
+}
+
+// A multisine whose lines lie between bins (as rig A's do) through the first-order system:
+// Hann leakage spreads each line over its neighbour bins, the line amplitudes are read back
+// (input_amplitude), and compare_with_log takes one bin per line, so the exact response lies
+// over the estimate within 0.05 dB and 1 deg (the model is read at the bin, up to half a bin,
+// 0.12 Hz, from the line: at 1.37 Hz the phase falls by 7 deg/Hz, 0.85 deg in half a bin;
+// measured 0.63 deg), while a model with twice the corner frequency does not.
+TEST(SpectralEstimate, ModelOverALogIsComparedAtTheMultisinesLines) {
+  const std::vector<double> lines_Hz{1.37, 3.1, 7.3, 17.0, 41.0};
+  const std::size_t n = 30000;
+  std::vector<double> u(n), y(n);
+  double state = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * kT;
+    u[k] = 0.0;
+    for (std::size_t i = 0; i < lines_Hz.size(); ++i) {
+      u[k] += std::sin(2.0 * std::numbers::pi * lines_Hz[i] * t + static_cast<double>(i));
+    }
+    state = kA * state + kB * u[k];
+    y[k] = state;
+  }
+  const SpectralEstimate e = estimate_h1(u, y, kT);
+  ResponseCurve log;
+  log.points = e.points;
+  finish_points(log.points, 1.0);
+  int bins_near_a_line = 0;
+  for (const auto& p : log.points) {
+    for (const double f : lines_Hz) {
+      if (std::abs(p.frequency_Hz - f) < 0.5 * e.resolution_Hz) {
+        ++bins_near_a_line;
+        EXPECT_NEAR(p.input_amplitude, 1.0, 0.2) << f;  // Hann scalloping: at most 1.42 dB
+      }
+    }
+  }
+  EXPECT_EQ(bins_near_a_line, 5);
+  const auto model = [&](double pole) {
+    ResponseCurve c;
+    for (const double f : log_frequencies(0.5, 100.0, 400)) {
+      ResponsePoint p;
+      p.frequency_Hz = f;
+      p.response = (1.0 - pole) / (1.0 - pole * std::polar(1.0, -2.0 * std::numbers::pi * f * kT));
+      c.points.push_back(p);
+    }
+    finish_points(c.points, 1.0);
+    return c;
+  };
+  const LogAgreement exact_model = compare_with_log(log, model(kA));
+  const LogAgreement faster = compare_with_log(log, model(1.0 - 2.0 * (1.0 - kA)));
+  std::cout << e.points.size() << " excited bins, " << exact_model.lines << " lines from "
+            << exact_model.from_Hz << " to " << exact_model.to_Hz << " Hz: exact model "
+            << exact_model.max_gain_difference_dB << " dB, " << exact_model.max_phase_difference_deg
+            << " deg; twice the corner " << faster.max_gain_difference_dB << " dB, "
+            << faster.max_phase_difference_deg << " deg\n";
+  EXPECT_GT(e.points.size(), lines_Hz.size());  // the leakage bins are excited too
+  EXPECT_EQ(exact_model.lines, 5);
+  EXPECT_LT(exact_model.max_gain_difference_dB, 0.05);
+  EXPECT_LT(exact_model.max_phase_difference_deg, 1.0);
+  EXPECT_GT(faster.max_gain_difference_dB, 1.0);
 }
 
 TEST(SpectralEstimate, CoherenceIsTheSignalToNoiseRatioAndH1StaysUnbiased) {

@@ -3,11 +3,12 @@ if(TARGET hydrosteer_cli)
   # Rig A's logs ship with the identification tests (tests/identify/data), so a clean clone
   # runs the rig-log case too.
   set(_rigdata ${PROJECT_SOURCE_DIR}/tests/identify/data)
-  foreach(case valve rig_log refused)
+  foreach(case valve rig_log rig_identified refused)
     add_test(NAME freqresp.cli_${case}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_freqresp_cli.py
                      $<TARGET_FILE:hydrosteer_cli> ${CMAKE_CURRENT_BINARY_DIR}/work ${case}
                      ${_rigdata})
-    set_tests_properties(freqresp.cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+    # rig_identified runs `identify` first (about 90 s on one core).
+    set_tests_properties(freqresp.cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1500)
   endforeach()
 endif()

@@ -11,6 +11,9 @@ Cases:
            the 90 % one lower (more than 3 dB, its -3 dB point more than 25 %)
   rig_log  the rig A train log: H1 with the coherence of each excited bin (>= 0.9 on the lines
            up to 7 Hz); skipped (77) without the log
+  rig_identified  `identify` on the rig A train log, then the identified model over the log's
+           H1: within 0.5 dB and 8 degrees on the lines with coherence >= 0.9 (at least 5),
+           while the rig file's start values are not; skipped (77) without the log
   refused  an unmeasurable request (--to above 0.4 / T) exits 2 and writes nothing
 """
 import cmath
@@ -112,6 +115,51 @@ def rig_log(cli, work, rigdata):
     return [] if low and worst >= 0.9 else [f"coherence {worst} below 0.9 on the lines to 7 Hz"]
 
 
+# The identified model over the log (issue 25 with issue 23): freqresp.json's model_vs_log at
+# the log's lines with coherence >= 0.9. Measured: 6 lines 0.24-41 Hz, 0.19 dB and 6.2 deg with
+# the identified model; the rig file's start values (engineering guesses) are 4.1 dB and 13 deg
+# off, so the bound below tells a fitted model from an unfitted one.
+AGREEMENT_DB, AGREEMENT_DEG, MIN_LINES = 0.5, 8.0, 5
+
+
+def rig_identified(cli, work, rigdata):
+    log = os.path.join(rigdata or "", "rigA_train.csv")
+    rig = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "rigs",
+                       "hopsan_rigA.toml")
+    if not rigdata or not os.path.exists(log):
+        print(f"SKIPPED: no rig A log at {log}")
+        return None
+    base = os.path.join(work, "rig_identified")
+    r = subprocess.run([cli, "identify", "--log", log, "--rig", rig, "--no-figures", "--out",
+                        os.path.join(base, "id")], capture_output=True, text=True, timeout=1200)
+    print(r.stdout)
+    if r.returncode != 0:
+        return [f"identify: exit {r.returncode}: {r.stderr}"]
+    agreements = {}
+    for name, model in (("identified", os.path.join(base, "id", "identified.toml")),
+                        ("start values", rig)):
+        out = os.path.join(base, name.replace(" ", "_"))
+        r = run(cli, ["--log", log, "--time-column", "t_s", "--input-column", "reference_m",
+                      "--output-column", "position_m", "--rig", model, "--no-plot", "--out", out])
+        print(r.stdout)
+        if r.returncode != 0:
+            return [f"freqresp --rig {model}: exit {r.returncode}: {r.stderr}"]
+        agreements[name] = json.load(open(os.path.join(out, "freqresp.json")))["model_vs_log"]
+        print(f"{name}: {agreements[name]}")
+    problems = []
+    a = agreements["identified"]
+    if a["lines"] < MIN_LINES or a["min_coherence"] < 0.9:
+        problems.append(f"only {a['lines']} lines compared (coherence >= {a['min_coherence']})")
+    if a["max_gain_difference_dB"] > AGREEMENT_DB or a["max_phase_difference_deg"] > AGREEMENT_DEG:
+        problems.append(f"the identified model is off the log by {a['max_gain_difference_dB']} dB, "
+                        f"{a['max_phase_difference_deg']} deg (bound {AGREEMENT_DB} dB, "
+                        f"{AGREEMENT_DEG} deg)")
+    b = agreements["start values"]
+    if b["max_gain_difference_dB"] <= AGREEMENT_DB and b["max_phase_difference_deg"] <= AGREEMENT_DEG:
+        problems.append("the rig file's start values pass the bound too: it tells nothing")
+    return problems
+
+
 def refused(cli, work):
     out = os.path.join(work, "refused")
     r = run(cli, ["--what", "closed-loop", "--to", "450", "--out", out])
@@ -135,6 +183,7 @@ def main():
     # Only this case's folder: ctest -j runs the cases at once in the same work directory.
     shutil.rmtree(os.path.join(work, case), ignore_errors=True)
     problems = {"valve": lambda: valve(cli, work), "rig_log": lambda: rig_log(cli, work, rigdata),
+                "rig_identified": lambda: rig_identified(cli, work, rigdata),
                 "refused": lambda: refused(cli, work)}[case]()
     if problems is None:
         return SKIP

@@ -210,6 +210,27 @@ struct AmplitudeEffect {
   double minus_90deg_shift_percent = ResponseFeatures::kNaN;
 };
 
+/// How closely a model's curve lies over a rig log's H1 (`compare_with_log`): the differences
+/// model - log at the log's lines whose coherence is at least `min_coherence`.
+struct LogAgreement {
+  double min_coherence = 0.9;
+  int lines = 0;                            ///< the log's lines compared
+  double from_Hz = ResponseFeatures::kNaN;  ///< the lowest and highest line compared
+  double to_Hz = ResponseFeatures::kNaN;
+  double max_gain_difference_dB = ResponseFeatures::kNaN;    ///< largest |model - log|
+  double max_phase_difference_deg = ResponseFeatures::kNaN;  ///< largest |model - log|
+  double rms_gain_difference_dB = ResponseFeatures::kNaN;
+  double rms_phase_difference_deg = ResponseFeatures::kNaN;
+};
+
+/// The model curve (ascending frequency, interpolated linearly in log frequency: gain in dB,
+/// unwrapped phase) against the log's H1 at its lines: the excited bins (`settled`) whose input
+/// amplitude is at least both neighbours' (a line between bins leaks into its neighbours with a
+/// Hann window, and there H1 is the line's response at the line's frequency, not the bin's),
+/// with coherence >= min_coherence, inside the model's range.
+[[nodiscard]] LogAgreement compare_with_log(const ResponseCurve& log, const ResponseCurve& model,
+                                            double min_coherence = 0.9);
+
 struct FrequencyResponse {
   ResponseKind what = ResponseKind::kClosedLoop;
   Excitation excitation = Excitation::kSteppedSine;
@@ -224,6 +245,8 @@ struct FrequencyResponse {
   /// frequency (the whole range if it has none): the small-signal check.
   double linear_max_gain_difference_dB = ResponseFeatures::kNaN;
   double linear_max_phase_difference_deg = ResponseFeatures::kNaN;
+  /// With a rig log and a model (`freqresp --log --rig`): the model's first curve over the log's.
+  std::optional<LogAgreement> model_vs_log;
   std::vector<std::string> notes;         ///< what the reader must know (unsettled points, ...)
 };
 

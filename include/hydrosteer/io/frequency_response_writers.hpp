@@ -20,6 +20,9 @@
 ///                           "minus_3dB_shift_percent", "minus_90deg_shift_percent"}],
 ///    "linearised": {"available", "reason", "operating_point", "max_gain_difference_dB",
 ///                   "max_phase_difference_deg", "curve": {... as a curve}},
+///    "model_vs_log": {"min_coherence", "lines", "from_Hz", "to_Hz", "max_gain_difference_dB",
+///                     "max_phase_difference_deg", "rms_gain_difference_dB",
+///                     "rms_phase_difference_deg"}   (only with a rig log and a model),
 ///    "notes": [...]}
 /// Frequencies are in Hz and every frequency key ends in _Hz; a value that could not be
 /// determined (no -3 dB drop in the range, a failed point) is null.
