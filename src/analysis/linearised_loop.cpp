@@ -179,11 +179,34 @@ void linearise_controller_at_rest(const sim::Assembly& rest, const sim::Assembly
   C controller = prototype;
   sim::NullObserver none;
   sim::Stepper stepper = simulator.begin_run(controller);
+  std::vector<double> positions;
+  positions.push_back(stepper.state().position());
   while (stepper.tick() < k && stepper.close_loop(controller, none) &&
          stepper.advance() == sim::RunStatus::kCompleted) {
+    positions.push_back(stepper.state().position());
   }
   if (stepper.tick() != k) {
     out.not_linearised_reason = "the loop at rest failed before its operating point";
+    return;
+  }
+  // The operating point must be rest: a loop unstable at its equilibrium leaves it within the
+  // settling time (roundoff, or the drift of leaking chambers, grows into a limit cycle) and the
+  // state after settle_s is a point of that cycle, whose Jacobian describes no small-signal
+  // response (docs/frequency-response.md, "Where the linearisation is not the loop").
+  const double half_stroke_m = 0.5 * scenario.plant.cylinder.stroke_m;
+  const std::size_t window =
+      std::min(positions.size(),
+               static_cast<std::size_t>(std::llround(settings.rest_window_s / period)) + 1);
+  const auto [lowest, highest] =
+      std::minmax_element(positions.end() - static_cast<std::ptrdiff_t>(window), positions.end());
+  const double excursion_m = *highest - *lowest;
+  if (!(excursion_m <= settings.rest_tolerance * half_stroke_m)) {
+    out.not_linearised_reason = fmt::format(
+        "the loop does not stay at rest: the piston moves by {:.3g} m over the last {:g} s before "
+        "the operating point (at most {:g} of the half stroke is rest); unstable at its "
+        "equilibrium, it is in a limit cycle, so there is no small-signal response (check gains "
+        "reports the spectral radius at rest)",
+        excursion_m, settings.rest_window_s, settings.rest_tolerance);
     return;
   }
   const auto z = map.pack(stepper.state(), simulator, controller);

@@ -237,6 +237,51 @@ TEST(FrequencyResponse, ClosedLoopAtSmallAmplitudeAgreesWithTheLinearisedLoop) {
   for (const auto& p : r.curves[0].points) EXPECT_TRUE(p.settled) << p.frequency_Hz;
 }
 
+// ARC-LESO as the report runs it on the paper's rig (default gains, its model set for a static
+// valve and no latency), ideal sensors. Its adaptation law g' = gamma w d^ / (w0^2 + w^2) is
+// normalised: for a reference velocity |w| = 2 pi f A well above w0 = 0.02 m/s its rate no longer
+// falls with the amplitude, so the estimate moves under the test signal while the rest
+// linearisation (w = 0) has it frozen. Small amplitude for this law means 2 pi f A << w0: at
+// 0.025 % (20 um, 2 pi f A <= 0.28 w0 up to 45 Hz) the curves agree; at the report's 0.25 %
+// they part above 2 pi f A = w0 (16 Hz), and with the adaptation switched off they agree again
+// at 0.25 % to 62 Hz: the linearisation misses nothing but the (second-order) adaptation.
+TEST(FrequencyResponse, ArcLesoAgreesWithItsLinearisationWhereItsAdaptationIsSmall) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.sensors.ideal = true;
+  control::ArcLesoGains arc;
+  arc.spool_bandwidth_rad_per_s = 0.0;
+  arc.latency_periods = 0;
+  const auto sweep = [&](const control::ArcLesoGains& gains, double amplitude, double to_Hz) {
+    s.controller = gains;
+    FrequencyResponseRequest q;
+    q.what = ResponseKind::kClosedLoop;
+    q.amplitudes = {amplitude};
+    q.from_Hz = 0.5;
+    q.to_Hz = to_Hz;
+    q.points = 16;
+    q.refine_crossings = false;
+    q.threads = 2;
+    const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+    EXPECT_TRUE(r.linearised.linearised) << r.linearised.not_linearised_reason;
+    EXPECT_TRUE(std::isnan(r.curves[0].features.minus_3dB_Hz));  // the whole range is compared
+    std::cout << amplitude * 100.0 << " % to " << to_Hz << " Hz, adaptation "
+              << gains.adaptation_rate_per_s << " 1/s: " << r.linear_max_gain_difference_dB
+              << " dB, " << r.linear_max_phase_difference_deg << " deg\n";
+    return std::pair{r.linear_max_gain_difference_dB, r.linear_max_phase_difference_deg};
+  };
+  const auto [small_dB, small_deg] = sweep(arc, 0.00025, 45.0);
+  EXPECT_LT(small_dB, 0.5);
+  EXPECT_LT(small_deg, 5.0);
+  const auto [report_dB, report_deg] = sweep(arc, 0.0025, 62.0);
+  EXPECT_GT(report_dB, 2.0);  // the report's amplitude, where the adaptation moves
+  control::ArcLesoGains frozen = arc;
+  frozen.adaptation_rate_per_s = 0.0;
+  const auto [frozen_dB, frozen_deg] = sweep(frozen, 0.0025, 62.0);
+  EXPECT_LT(frozen_dB, 0.5);
+  EXPECT_LT(frozen_deg, 5.0);
+  (void)report_deg;
+}
+
 // The force columns of the linearised loop (the force's Taylor terms over the period) against
 // the nonlinear compliance. Ideal sensors: below the 16-bit A/D's 7.6 um step the real loop
 // cannot see a displacement, so this checks the linearisation, not the quantised loop. No

@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <numbers>
 
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/analysis/sampled_loop.hpp"
 
 namespace hydrosteer::analysis {
 namespace {
@@ -65,6 +67,37 @@ TEST(LinearisedLoop, ProportionalLoopAtRestHasTheGainInItsCommandRowAndUnitStati
   // The loop opened at the command: L = -c (zI - A + bc)^-1 b has a pole at z = 1 (the
   // valve-cylinder integrates the flow), so its gain grows without bound towards 0 Hz.
   EXPECT_GT(std::abs(command_response(loop.open_loop_at_command, "minus_command_V", 1e-3)), 1e3);
+}
+
+// A loop unstable at its equilibrium has no small-signal response: ARC-LESO with its observer
+// at 400 rad/s and its model set for the paper's rig (static valve, no latency) destabilises the
+// hydraulic resonance at null (the sampled-loop analysis at rest: rho = 1.054 per period; a
+// simulated 10 nm offset grows by the same factor), and from rest it runs into a 112 Hz, 1 mm
+// limit cycle in which the valve's opening damps the resonance. The state after settle_s is a
+// point of that cycle (the Jacobian there has rho = 0.954: a stable-looking loop that is not
+// the one at rest), so the rest linearisation refuses it and says why. With the default
+// 200 rad/s observer the same loop is stable at rest and is linearised.
+TEST(LinearisedLoop, ALoopUnstableAtRestIsNotLinearisedInItsLimitCycle) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  control::ArcLesoGains arc;
+  arc.spool_bandwidth_rad_per_s = 0.0;
+  arc.latency_periods = 0;
+  ASSERT_TRUE(linearise_at_rest(make_experiment(s), &(s.controller = arc)).linearised);
+  arc.observer_bandwidth_rad_per_s = 400.0;
+  s.controller = arc;
+  // Near rest: a 1e-12 m reference for 0.1 s (the perturbation grows 190-fold, still ~1e-10 m).
+  s.reference = sim::SineReference{1.0e-12, 1.0, 0.0, s.simulation.initial_position_m};
+  s.simulation.duration_s = 0.1;
+  const SampledLoopAnalysis a = analyse_sampled_loop(make_experiment(s), arc);
+  ASSERT_FALSE(a.points.empty());
+  double lowest = 1e9;
+  for (const auto& p : a.points) lowest = std::min(lowest, p.spectral_radius);
+  std::cout << "ARC-LESO at rest on the paper's rig: spectral radius >= " << lowest << "\n";
+  EXPECT_GT(lowest, 1.03);
+  const LinearisedLoop loop = linearise_at_rest(make_experiment(s), &s.controller);
+  std::cout << loop.not_linearised_reason << "\n";
+  EXPECT_FALSE(loop.linearised);
+  EXPECT_NE(loop.not_linearised_reason.find("does not stay at rest"), std::string::npos);
 }
 
 }  // namespace

@@ -125,6 +125,11 @@ struct LoopMargins {
 struct RestLinearisationSettings {
   double settle_s = 0.5;          ///< the rest point is the loop's state after this long at r = 0
   double relative_step = 1.0e-6;  ///< finite-difference steps, relative to each coordinate's scale
+  /// The loop is at rest if the piston moves by at most rest_tolerance times the half stroke
+  /// (0.8 um on the paper's rig, a tenth of its 16-bit A/D step) over the last rest_window_s
+  /// before the operating point; otherwise there is no linearisation (the reason says why).
+  double rest_window_s = 0.1;
+  double rest_tolerance = 1.0e-5;
   /// Each coordinate's scale is its largest magnitude along a noise-free run of this long ...
   double scale_run_s = 1.0;
   /// ... tracking a sine of this fraction of the half stroke at `scale_frequency_Hz` (open
