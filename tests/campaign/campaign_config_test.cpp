@@ -369,7 +369,9 @@ TEST(CampaignConfig, RefusesWhatTheSizesImplyTogether) {
   ASSERT_GT(axes, 70);
   const std::string big = refusal(text);
   EXPECT_NE(big.find("GiB, above the 64 GiB a campaign may write"), std::string::npos) << big;
-  EXPECT_NE(big.find("= 100000000 runs of 109 columns"), std::string::npos) << big;
+  // 111: every axis above (the plant's and the design plant's spool velocity limit among them)
+  // with the stored metrics and the run's own columns.
+  EXPECT_NE(big.find("= 100000000 runs of 111 columns"), std::string::npos) << big;
 }
 
 TEST(CampaignConfig, InlineScenarioSelectsTheDynamicValve) {
