@@ -82,7 +82,10 @@ void register_freqresp(CLI::App& app) {
       return app::freqresp(r);
     });
     std::cout << result.text << std::flush;
-    if (o->no_plot) finish(result.code);
+    if (o->no_plot) {
+      finish(result.code);  // returns only for kOk: the data are written, no figure wanted
+      return;
+    }
     std::vector<std::string> args{r.step ? "step" : "bode", "--out", o->out};
     args.push_back(o->out + (r.step ? "/step.json" : "/freqresp.json"));
     for (const auto& d : o->overlays) args.push_back(d + "/freqresp.json");

@@ -108,6 +108,8 @@ def rig_log(cli, work, rigdata):
     print(r.stdout)
     if r.returncode != 0:
         return [f"exit {r.returncode}: {r.stderr}"]
+    if os.path.exists(os.path.join(out, "bode.png")):
+        return ["--no-plot drew bode.png"]
     points = json.load(open(os.path.join(out, "freqresp.json")))["curves"][0]["points"]
     low = [p for p in points if p["frequency_Hz"] <= 7.5]
     worst = min(p["coherence"] for p in low)
