@@ -282,6 +282,56 @@ TEST(FrequencyResponse, ArcLesoAgreesWithItsLinearisationWhereItsAdaptationIsSma
   (void)report_deg;
 }
 
+// The realistic rig (second-order spool, one period of sensor latency, seal friction of 300 N
+// Coulomb / 450 N breakaway) with the PID gains the realistic protocol tunes (reproduce --quick:
+// K_p 2792 V/m, K_i 5e4 V/(m s), K_d 1e-3 V s/m). With the friction the small-signal check
+// fails (7.5 dB, 109 deg at 0.25 %): the linearisation at rest takes the tanh(v / 1 mm/s) of the
+// friction law as a damping of 3e5 N s/m, 53 times the viscous one, which the moving piston does
+// not see (the nonlinear -3 dB point moves by 1.5 % when the friction is removed, the linearised
+// one by 22 %). Without the friction the curves agree: the latency and the spool are exact in
+// the linearised loop, and friction is the whole difference.
+TEST(FrequencyResponse, RealisticRigAgreesWithItsLinearisationOnceFrictionIsRemoved) {
+  sim::Scenario s = realistic_scenario(PaperExperiment::kNoDisturbance);
+  control::PidGains pid;
+  pid.proportional_V_per_m = 2792.4683499541043;
+  pid.integral_V_per_m_s = 5.0e4;
+  pid.derivative_V_s_per_m = 1.0e-3;
+  s.controller = pid;
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kClosedLoop;
+  q.amplitudes = {0.0025};
+  q.from_Hz = 0.5;
+  q.to_Hz = 50.0;
+  q.points = 12;
+  q.refine_crossings = false;
+  q.threads = 2;
+  const auto with_friction = measure_frequency_response(make_experiment(s), nullptr, q);
+  s.plant.load.coulomb_friction_N = 0.0;
+  s.plant.load.static_friction_N = 0.0;
+  const auto without = measure_frequency_response(make_experiment(s), nullptr, q);
+  ASSERT_TRUE(with_friction.linearised.linearised)
+      << with_friction.linearised.not_linearised_reason;
+  ASSERT_TRUE(without.linearised.linearised) << without.linearised.not_linearised_reason;
+  std::cout << "realistic PID, 0.25 %: with friction "
+            << with_friction.linear_max_gain_difference_dB << " dB, "
+            << with_friction.linear_max_phase_difference_deg << " deg; without "
+            << without.linear_max_gain_difference_dB << " dB, "
+            << without.linear_max_phase_difference_deg << " deg\n";
+  print_curve(with_friction.curves[0]);
+  print_curve(*with_friction.linearised_curve);
+  print_curve(without.curves[0]);
+  print_curve(*without.linearised_curve);
+  EXPECT_GT(with_friction.linear_max_gain_difference_dB, 3.0);
+  EXPECT_LT(without.linear_max_gain_difference_dB, 0.5);
+  EXPECT_LT(without.linear_max_phase_difference_deg, 5.0);
+  // The nonlinear loop barely notices the friction at this amplitude; its linearisation does.
+  EXPECT_NEAR(with_friction.curves[0].features.minus_3dB_Hz,
+              without.curves[0].features.minus_3dB_Hz,
+              0.05 * without.curves[0].features.minus_3dB_Hz);
+  EXPECT_LT(with_friction.linearised_curve->features.minus_3dB_Hz,
+            0.9 * without.linearised_curve->features.minus_3dB_Hz);
+}
+
 // The force columns of the linearised loop (the force's Taylor terms over the period) against
 // the nonlinear compliance. Ideal sensors: below the 16-bit A/D's 7.6 um step the real loop
 // cannot see a displacement, so this checks the linearisation, not the quantised loop. No
