@@ -92,10 +92,10 @@ TEST(FrequencyResponse, Table1SpoolAtFivePercentIsTheAnalyticSecondOrder) {
   EXPECT_LT(worst_deg, 0.05);
 }
 
-// The model's spool is linear below its travel (eq. 3 with the second-order lag; no flow
-// forces, no pilot-stage rate limit), so at 90 % its response is the 5 % one: the output says
-// so (a change of 0.000 dB). A real valve's large-amplitude response is lower; this test fails
-// the day the model gains such a limit, and the reported change must then be read again.
+// Without a spool velocity limit (the default, plant.valve.spool_velocity_limit_m_per_s = 0)
+// the model's spool is linear below its travel (eq. 3 with the second-order lag; no flow
+// forces), so at 90 % its response is the 5 % one: the output says so (a change of 0.000 dB).
+// With a limit the 90 % curve is lower (SpoolVelocityLimitLowersThe90PercentResponseAsTheSlewRatePredicts).
 TEST(FrequencyResponse, TheModelSpoolIsAmplitudeIndependentBelowItsTravel) {
   auto q = valve_request({0.05, 0.9});
   q.refine_crossings = false;
@@ -108,6 +108,77 @@ TEST(FrequencyResponse, TheModelSpoolIsAmplitudeIndependentBelowItsTravel) {
   // The distortion of the small amplitude is the 12-bit D/A's quantisation (4.9 mV steps on a
   // 0.5 V sine); at 90 % it is 18 times smaller.
   EXPECT_GT(r.curves[0].points[0].distortion, 5.0 * r.curves[1].points[0].distortion);
+}
+
+// The Table 1 spool with a velocity limit v_max = 0.4 m/s (valve::spool_rates). The slew-rate
+// argument: a spool sine of amplitude X at w needs the peak velocity w |G(jw)| X (G the second
+// order). Below v_max the limit never acts, so the 90 % curve is the 5 % one; above it the spool
+// slews, and any periodic x(t) with |x'| <= v_max has a fundamental of at most 4 v_max / (pi w)
+// (b_1 = (2/T) integral x sin wt dt = (2/(w T)) integral x' cos wt dt <= 4 v_max / (pi w); the
+// triangle wave attains it), so the gain is at most 4 v_max / (pi w X), and while the spool slews
+// for most of the period (w |G| X >= 1.3 v_max) it is that triangle's within 20 % (the rest is
+// the second order's turn-around). The 5 % curve (40 mm/s at most) is the analytic second
+// order's. The 90 % -3 dB frequency is below the bound's crossing f_slew = 4 v_max / (pi 2 pi X
+// 10^(-3/20)) = 17.0 Hz and within 15 % of it.
+TEST(FrequencyResponse, SpoolVelocityLimitLowersThe90PercentResponseAsTheSlewRatePredicts) {
+  sim::Scenario s = table1_spool();
+  const double v_max = 0.4;
+  s.plant.valve.spool_velocity_limit_m_per_s = v_max;
+  auto q = valve_request({0.05, 0.9});
+  q.refine_crossings = false;
+  const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+  ASSERT_EQ(r.curves.size(), 2u);
+  const ResponseCurve& small = r.curves[0];
+  const ResponseCurve& large = r.curves[1];
+  ASSERT_EQ(small.points.size(), large.points.size());
+  const double travel = s.plant.valve.max_spool_travel_m;
+  const double X = 0.9 * travel;  // the 90 % sine's spool amplitude, m
+  double worst_small_dB = 0.0, worst_below_dB = 0.0;
+  double lowest_ratio = 1.0, highest_ratio = 0.0;
+  int slewing = 0;
+  for (std::size_t i = 0; i < large.points.size(); ++i) {
+    const ResponsePoint& p5 = small.points[i];
+    const ResponsePoint& p90 = large.points[i];
+    ASSERT_TRUE(p90.settled) << p90.frequency_Hz;
+    ASSERT_DOUBLE_EQ(p5.frequency_Hz, p90.frequency_Hz);
+    const double w = 2.0 * kPi * p90.frequency_Hz;
+    worst_small_dB = std::max(worst_small_dB, std::abs(p5.gain_dB - db(spool(p5.frequency_Hz))));
+    const double needed = w * std::abs(spool(p90.frequency_Hz)) * X / v_max;  // per v_max
+    const double gain = p90.gain / r.signals.reference_gain;                  // x_v / (k_xv u)
+    const double bound = 4.0 * v_max / (kPi * w * X);
+    EXPECT_LE(gain, bound * (1.0 + 1e-6)) << p90.frequency_Hz;
+    if (needed < 0.95)
+      worst_below_dB = std::max(worst_below_dB, std::abs(p90.gain_dB - p5.gain_dB));
+    if (needed >= 1.3) {
+      ++slewing;
+      EXPECT_LT(p90.gain_dB, p5.gain_dB - 0.5) << p90.frequency_Hz;
+      lowest_ratio = std::min(lowest_ratio, gain / bound);
+      highest_ratio = std::max(highest_ratio, gain / bound);
+    }
+  }
+  const double f_slew = 4.0 * v_max / (kPi * 2.0 * kPi * X * std::pow(10.0, -3.0 / 20.0));
+  std::cout << "5 % against the analytic second order: " << worst_small_dB << " dB; 90 % against "
+            << "5 % where the sine needs < 0.95 v_max: " << worst_below_dB << " dB; where it "
+            << "needs >= 1.3 v_max (" << slewing << " points) the gain is " << lowest_ratio
+            << " to " << highest_ratio << " of the slew bound 4 v_max / (pi w X)\n";
+  print_curve(small);
+  print_curve(large);
+  std::cout << "slew estimate of the 90 % -3 dB point " << f_slew
+            << " Hz; amplitude effect: " << r.amplitude_effects.front().max_gain_change_dB
+            << " dB, -3 dB shift " << r.amplitude_effects.front().minus_3dB_shift_percent << " %\n";
+  EXPECT_LT(worst_small_dB, 0.01);
+  EXPECT_LT(worst_below_dB, 1e-3);
+  EXPECT_GE(slewing, 10);
+  EXPECT_GT(lowest_ratio, 0.8);
+  EXPECT_LE(large.features.minus_3dB_Hz, f_slew);
+  EXPECT_GT(large.features.minus_3dB_Hz, 0.85 * f_slew);
+  // The output states the difference: the largest gain change and the -3 dB frequency's shift.
+  ASSERT_EQ(r.amplitude_effects.size(), 1u);
+  const AmplitudeEffect& e = r.amplitude_effects.front();
+  EXPECT_LT(e.max_gain_change_dB, -3.0);
+  EXPECT_NEAR(e.minus_3dB_shift_percent,
+              100.0 * (large.features.minus_3dB_Hz / small.features.minus_3dB_Hz - 1.0), 1e-9);
+  EXPECT_LT(e.minus_3dB_shift_percent, -25.0);
 }
 
 // The actuator (valve, cylinder, 100 kg, open loop): its velocity response is second order
@@ -164,6 +235,101 @@ TEST(FrequencyResponse, ClosedLoopAtSmallAmplitudeAgreesWithTheLinearisedLoop) {
   EXPECT_NEAR(r.curves[0].features.minus_3dB_Hz, r.linearised_curve->features.minus_3dB_Hz,
               0.02 * r.linearised_curve->features.minus_3dB_Hz);
   for (const auto& p : r.curves[0].points) EXPECT_TRUE(p.settled) << p.frequency_Hz;
+}
+
+// ARC-LESO as the report runs it on the paper's rig (default gains, its model set for a static
+// valve and no latency), ideal sensors. Its adaptation law g' = gamma w d^ / (w0^2 + w^2) is
+// normalised: for a reference velocity |w| = 2 pi f A well above w0 = 0.02 m/s its rate no longer
+// falls with the amplitude, so the estimate moves under the test signal while the rest
+// linearisation (w = 0) has it frozen. Small amplitude for this law means 2 pi f A << w0: at
+// 0.025 % (20 um, 2 pi f A <= 0.28 w0 up to 45 Hz) the curves agree; at the report's 0.25 %
+// they part above 2 pi f A = w0 (16 Hz), and with the adaptation switched off they agree again
+// at 0.25 % to 62 Hz: the linearisation misses nothing but the (second-order) adaptation.
+TEST(FrequencyResponse, ArcLesoAgreesWithItsLinearisationWhereItsAdaptationIsSmall) {
+  sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
+  s.sensors.ideal = true;
+  control::ArcLesoGains arc;
+  arc.spool_bandwidth_rad_per_s = 0.0;
+  arc.latency_periods = 0;
+  const auto sweep = [&](const control::ArcLesoGains& gains, double amplitude, double to_Hz) {
+    s.controller = gains;
+    FrequencyResponseRequest q;
+    q.what = ResponseKind::kClosedLoop;
+    q.amplitudes = {amplitude};
+    q.from_Hz = 0.5;
+    q.to_Hz = to_Hz;
+    q.points = 16;
+    q.refine_crossings = false;
+    q.threads = 2;
+    const auto r = measure_frequency_response(make_experiment(s), nullptr, q);
+    EXPECT_TRUE(r.linearised.linearised) << r.linearised.not_linearised_reason;
+    EXPECT_TRUE(std::isnan(r.curves[0].features.minus_3dB_Hz));  // the whole range is compared
+    std::cout << amplitude * 100.0 << " % to " << to_Hz << " Hz, adaptation "
+              << gains.adaptation_rate_per_s << " 1/s: " << r.linear_max_gain_difference_dB
+              << " dB, " << r.linear_max_phase_difference_deg << " deg\n";
+    return std::pair{r.linear_max_gain_difference_dB, r.linear_max_phase_difference_deg};
+  };
+  const auto [small_dB, small_deg] = sweep(arc, 0.00025, 45.0);
+  EXPECT_LT(small_dB, 0.5);
+  EXPECT_LT(small_deg, 5.0);
+  const auto [report_dB, report_deg] = sweep(arc, 0.0025, 62.0);
+  EXPECT_GT(report_dB, 2.0);  // the report's amplitude, where the adaptation moves
+  control::ArcLesoGains frozen = arc;
+  frozen.adaptation_rate_per_s = 0.0;
+  const auto [frozen_dB, frozen_deg] = sweep(frozen, 0.0025, 62.0);
+  EXPECT_LT(frozen_dB, 0.5);
+  EXPECT_LT(frozen_deg, 5.0);
+  (void)report_deg;
+}
+
+// The realistic rig (second-order spool, one period of sensor latency, seal friction of 300 N
+// Coulomb / 450 N breakaway) with the PID gains the realistic protocol tunes (reproduce --quick:
+// K_p 2792 V/m, K_i 5e4 V/(m s), K_d 1e-3 V s/m). With the friction the small-signal check
+// fails (7.5 dB, 109 deg at 0.25 %): the linearisation at rest takes the tanh(v / 1 mm/s) of the
+// friction law as a damping of 3e5 N s/m, 53 times the viscous one, which the moving piston does
+// not see (the nonlinear -3 dB point moves by 1.5 % when the friction is removed, the linearised
+// one by 22 %). Without the friction the curves agree: the latency and the spool are exact in
+// the linearised loop, and friction is the whole difference.
+TEST(FrequencyResponse, RealisticRigAgreesWithItsLinearisationOnceFrictionIsRemoved) {
+  sim::Scenario s = realistic_scenario(PaperExperiment::kNoDisturbance);
+  control::PidGains pid;
+  pid.proportional_V_per_m = 2792.4683499541043;
+  pid.integral_V_per_m_s = 5.0e4;
+  pid.derivative_V_s_per_m = 1.0e-3;
+  s.controller = pid;
+  FrequencyResponseRequest q;
+  q.what = ResponseKind::kClosedLoop;
+  q.amplitudes = {0.0025};
+  q.from_Hz = 0.5;
+  q.to_Hz = 50.0;
+  q.points = 12;
+  q.refine_crossings = false;
+  q.threads = 2;
+  const auto with_friction = measure_frequency_response(make_experiment(s), nullptr, q);
+  s.plant.load.coulomb_friction_N = 0.0;
+  s.plant.load.static_friction_N = 0.0;
+  const auto without = measure_frequency_response(make_experiment(s), nullptr, q);
+  ASSERT_TRUE(with_friction.linearised.linearised)
+      << with_friction.linearised.not_linearised_reason;
+  ASSERT_TRUE(without.linearised.linearised) << without.linearised.not_linearised_reason;
+  std::cout << "realistic PID, 0.25 %: with friction "
+            << with_friction.linear_max_gain_difference_dB << " dB, "
+            << with_friction.linear_max_phase_difference_deg << " deg; without "
+            << without.linear_max_gain_difference_dB << " dB, "
+            << without.linear_max_phase_difference_deg << " deg\n";
+  print_curve(with_friction.curves[0]);
+  print_curve(*with_friction.linearised_curve);
+  print_curve(without.curves[0]);
+  print_curve(*without.linearised_curve);
+  EXPECT_GT(with_friction.linear_max_gain_difference_dB, 3.0);
+  EXPECT_LT(without.linear_max_gain_difference_dB, 0.5);
+  EXPECT_LT(without.linear_max_phase_difference_deg, 5.0);
+  // The nonlinear loop barely notices the friction at this amplitude; its linearisation does.
+  EXPECT_NEAR(with_friction.curves[0].features.minus_3dB_Hz,
+              without.curves[0].features.minus_3dB_Hz,
+              0.05 * without.curves[0].features.minus_3dB_Hz);
+  EXPECT_LT(with_friction.linearised_curve->features.minus_3dB_Hz,
+            0.9 * without.linearised_curve->features.minus_3dB_Hz);
 }
 
 // The force columns of the linearised loop (the force's Taylor terms over the period) against
