@@ -9,6 +9,16 @@
 
 namespace hydrosteer::analysis {
 
+namespace {
+/// ARC-LESO's defaults describe this rig (one period of latency at the sensors, the 150 rad/s
+/// spool); the oil column's compliance from the measured load pressure is switched on here.
+control::ArcLesoGains arc_leso_for_the_realistic_rig() {
+  control::ArcLesoGains g;
+  g.compliance_gain = 1.0;
+  return g;
+}
+}  // namespace
+
 std::vector<RealisticController> realistic_controllers() {
   const std::vector<std::string> feedforward{"velocity_feedforward_V_s_per_m",
                                              "acceleration_feedforward_V_s2_per_m",
@@ -17,7 +27,7 @@ std::vector<RealisticController> realistic_controllers() {
   return {
       {"PID", control::PidGains{}, feedforward}, {"PID+FF", control::PidGains{}, predictor},
       {"ABC", control::AbcGains{}, predictor},   {"ABSMC-DO", control::AbsmcDoGains{}, predictor},
-      {"ARC-LESO", control::ArcLesoGains{}, {}},  // its defaults describe this rig (latency 1)
+      {"ARC-LESO", arc_leso_for_the_realistic_rig(), {}},
   };
 }
 

@@ -183,6 +183,7 @@ TEST(ArcLeso, TheOilColumnsComplianceFromTheMeasuredPressureTakesAForce) {
   LoopOptions o;
   o.disturbance.profile = sim::ConstantForce{1000.0};
   o.disturbance.on_s = 1.0;
+  o.gains.compliance_gain = 1.0;  // off by default
   LoopOptions blind = o;
   blind.gains.compliance_gain = 0.0;
   blind.gains.pressure_rate_bandwidth_rad_per_s = 0.0;

@@ -82,8 +82,11 @@ struct ArcLesoGains {
   double min_extra_lag_s = -0.008;                    ///< delta_min (< 0: less lag)
   double max_extra_lag_s = 0.015;                     ///< delta_max (> 0)
   /// kappa: the observer runs on z = y + kappa c_p p_L (c_p the design plant's oil-column
-  /// compliance, p_L the measured load pressure); 0: on y alone.
-  double compliance_gain = 1.0;
+  /// compliance, p_L the measured load pressure); 0 (the default): on y alone. Off by default:
+  /// on the paper's rig (no friction, little damping) the default gains with kappa = 1 ride a
+  /// saturated limit cycle (docs/controllers.md, "Made robust", part 3); the realistic and U
+  /// protocols switch it on.
+  double compliance_gain = 0.0;
   /// omega_p of the filtered load-pressure rate fed forward as kappa c_p p_L'; 0: none.
   double pressure_rate_bandwidth_rad_per_s = 300.0;
   /// w: the flow gain b at w p_L (measured) + (1 - w) p_Ld (desired); 0: desired only.
@@ -234,7 +237,8 @@ struct Describe<control::ArcLesoGains> {
                        "Upper end delta_max of the projection box of the extra lag (>= 0)."),
       HYDROSTEER_FIELD(compliance_gain, "1", {0.0, 10.0},
                        "kappa: the observer runs on z = y + kappa c_p p_L (the oil column's "
-                       "compliance from the measured load pressure); 0: on y alone."),
+                       "compliance from the measured load pressure); 0: on y alone (the default; "
+                       "1 on the realistic rig and over U)."),
       HYDROSTEER_FIELD(pressure_rate_bandwidth_rad_per_s, "rad/s", kNonNegative,
                        "Bandwidth of the filtered load-pressure rate fed forward; 0: none."),
       HYDROSTEER_FIELD(measured_pressure_weight, "1", {0.0, 1.0},
