@@ -62,7 +62,10 @@ class StatisticallyConverged : public ceres::IterationCallback {
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (!s.step_is_successful || s.iteration == 0) return ceres::SOLVER_CONTINUE;
     bounded_ = on_new_bound_() ? bounded_ + 1 : 0;
-    if (bounded_ >= 2) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (bounded_ >= 2) {
+      stopped_on_bound_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
     const double predicted = s.relative_decrease > 0.0 ? s.cost_change / s.relative_decrease
                                                        : s.cost_change;
     quiet_ = s.cost_change < kCostChange && predicted < kCostChange ? quiet_ + 1 : 0;
@@ -73,6 +76,11 @@ class StatisticallyConverged : public ceres::IterationCallback {
   std::function<bool()> on_new_bound_;
   int quiet_ = 0;
   int bounded_ = 0;
+  bool stopped_on_bound_ = false;
+
+ public:
+  /// True when the fit was stopped because a coordinate reached a bound (not converged).
+  [[nodiscard]] bool stopped_on_bound() const noexcept { return stopped_on_bound_; }
 };
 
 /// One least-squares problem: the parameter vector, the segment states, the Ceres problem over
@@ -162,8 +170,13 @@ class SegmentFit {
     options.update_state_every_iteration = true;
     ceres::Solver::Summary summary;
     ceres::Solve(options, problem_.get(), &summary);
+    stopped_on_bound_ = converged.stopped_on_bound();
     return summary;
   }
+
+  /// True when the last solve stopped on a coordinate reaching a bound: not converged, the
+  /// caller decides whether to hold it there and goes on.
+  [[nodiscard]] bool stopped_on_bound() const noexcept { return stopped_on_bound_; }
 
   /// The states of the segments (normalised), to start another fit from.
   [[nodiscard]] std::size_t state_size() const noexcept { return context_.scaling.size; }
@@ -317,6 +330,7 @@ class SegmentFit {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<std::size_t> held_;
+  bool stopped_on_bound_ = false;
 };
 
 /// The sub-step count the simulator's adaptive rule would pick for the log's stiffest row
@@ -432,7 +446,11 @@ IdentificationResult estimate(const sim::Scenario& rig_in, const ExperimentLog& 
         changed = changed || pushed_out != was_held;
       }
       changed = changed || held.size() != fit.held().size();
-      if (!changed) break;
+      // A solve stopped on a bound has not converged: with the same held set (the coordinate
+      // on the bound is pulled back inside) it goes on from there. Ending the fit then left it
+      // hundreds of chi-square units above its optimum (coverage draw 3 of
+      // docs/identification.md, latency 1.38 periods for 2: the profile check found it).
+      if (!changed && !fit.stopped_on_bound()) break;
       fit.hold(held);
       solve_once(fit);
     }
@@ -505,29 +523,46 @@ IdentificationResult estimate(const sim::Scenario& rig_in, const ExperimentLog& 
   for (Eigen::Index a = 0; a < n; ++a) {
     sigma_theta[static_cast<std::size_t>(interior[static_cast<std::size_t>(a)])] = std::sqrt(std::max(0.0, covariance(a, a)));
   }
+  // The covariance of the keys' values, G C G^T with G = d value / d theta (diagonal but for
+  // the static friction, which is Coulomb's plus the excess the fit estimates).
+  Eigen::MatrixXd slopes = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index a = 0; a < n; ++a) {
+    for (Eigen::Index b = 0; b < n; ++b) {
+      slopes(a, b) =
+          free.key_slope(theta_hat, static_cast<std::size_t>(interior[static_cast<std::size_t>(a)]),
+                         static_cast<std::size_t>(interior[static_cast<std::size_t>(b)]));
+    }
+  }
+  const Eigen::MatrixXd value_covariance = slopes * covariance * slopes.transpose();
+  std::vector<double> sigma_value(p, 0.0);
+  for (Eigen::Index a = 0; a < n; ++a) {
+    sigma_value[static_cast<std::size_t>(interior[static_cast<std::size_t>(a)])] =
+        std::sqrt(std::max(0.0, value_covariance(a, a)));
+  }
   result.correlation.assign(p, std::vector<double>(p, 0.0));
   for (std::size_t i = 0; i < p; ++i) result.correlation[i][i] = 1.0;
   for (Eigen::Index a = 0; a < n; ++a) {
     for (Eigen::Index b = 0; b < n; ++b) {
       if (a == b) continue;
-      const double denominator = std::sqrt(covariance(a, a) * covariance(b, b));
-      result.correlation[static_cast<std::size_t>(interior[static_cast<std::size_t>(a)])][static_cast<std::size_t>(interior[static_cast<std::size_t>(b)])] =
-          denominator > 0.0 ? covariance(a, b) / denominator : 0.0;
+      const double denominator = std::sqrt(value_covariance(a, a) * value_covariance(b, b));
+      result.correlation[static_cast<std::size_t>(interior[static_cast<std::size_t>(a)])]
+                        [static_cast<std::size_t>(interior[static_cast<std::size_t>(b)])] =
+          denominator > 0.0 ? value_covariance(a, b) / denominator : 0.0;
     }
   }
   for (std::size_t i = 0; i < p; ++i) {
     const ContinuousParameter& c = free.continuous[i];
     ParameterEstimate e;
-    e.key = c.resolved.key;
-    e.unit = c.resolved.unit;
+    e.key = c.key.key;
+    e.unit = c.key.unit;
     e.what = c.what;
-    e.start = c.resolved.start;
-    e.estimate = c.value(theta_hat[i]);
-    e.lower_bound = c.resolved.lower;
-    e.upper_bound = c.resolved.upper;
+    e.start = c.key.start;
+    e.estimate = free.key_value(theta_hat, i);
+    e.lower_bound = c.key.lower;
+    e.upper_bound = c.key.upper;
     e.at_bound = at_bound[i];
     e.logarithmic = c.logarithmic;
-    e.standard_error = std::abs(c.slope(theta_hat[i])) * sigma_theta[i];
+    e.standard_error = sigma_value[i];
     if (c.latency) e.what = "I/O latency";
     if (e.at_bound) {
       e.lower95 = e.upper95 = e.estimate;
@@ -543,11 +578,28 @@ IdentificationResult estimate(const sim::Scenario& rig_in, const ExperimentLog& 
 
   // --- identifiability -----------------------------------------------------------------------
   const auto key_of = [&](Eigen::Index a) {
-    return free.continuous[static_cast<std::size_t>(interior[static_cast<std::size_t>(a)])].resolved.key;
+    return free.continuous[static_cast<std::size_t>(interior[static_cast<std::size_t>(a)])].key.key;
   };
   for (std::size_t i = 0; i < p; ++i) {
     if (!at_bound[i]) continue;
     const auto& e = result.parameters[i];
+    const ContinuousParameter& c = free.continuous[i];
+    if (c.stribeck_excess) {
+      const bool none =
+          theta_hat[i] - c.theta(c.resolved.lower) < c.theta(c.resolved.upper) - theta_hat[i];
+      result.findings.push_back(
+          {"at_bound",
+           {e.key},
+           fmt::format("{} ({}) ended {} ({:g} N above the Coulomb friction; the fit estimates "
+                       "the excess static - Coulomb within [{:g}, {:g}] N): the data push it "
+                       "beyond; its value is not estimated (fix it, or free the Coulomb "
+                       "friction alone)",
+                       e.key, e.what,
+                       none ? "at the Coulomb friction: no Stribeck peak"
+                            : "at the largest excess over Coulomb its interval allows",
+                       c.value(theta_hat[i]), c.resolved.lower, c.resolved.upper)});
+      continue;
+    }
     result.findings.push_back(
         {"at_bound", {e.key},
          fmt::format("{} ({}) ended on a bound of its interval [{:g}, {:g}] {}: the data push it "
@@ -671,7 +723,7 @@ IdentificationResult estimate(const sim::Scenario& rig_in, const ExperimentLog& 
     {
       const ContinuousParameter& c = free.continuous[index];
       ProfileCheck check;
-      check.key = c.resolved.key;
+      check.key = c.key.key;
       const double lo = c.theta(c.resolved.lower), hi = c.theta(c.resolved.upper);
       const auto profile_at = [&](double theta_k) {
         const double shift = std::clamp(theta_k, lo, hi) - theta_hat[index];
@@ -700,8 +752,15 @@ IdentificationResult estimate(const sim::Scenario& rig_in, const ExperimentLog& 
         result.iterations += static_cast<std::int64_t>(summary.iterations.size());
         return rise(fit.cost(), best_cost, s2);
       };
-      check.lower = c.value(std::max(lo, theta_hat[index] - kZ95 * sigma_theta[index]));
-      check.upper = c.value(std::min(hi, theta_hat[index] + kZ95 * sigma_theta[index]));
+      // The key's values at the profile's ends (the static friction: Coulomb's estimate plus
+      // the excess held there).
+      const auto key_at = [&](double theta_k) {
+        std::vector<double> at = theta_hat;
+        at[index] = std::clamp(theta_k, lo, hi);
+        return free.key_value(at, index);
+      };
+      check.lower = key_at(theta_hat[index] - kZ95 * sigma_theta[index]);
+      check.upper = key_at(theta_hat[index] + kZ95 * sigma_theta[index]);
       check.rise_at_lower = profile_at(theta_hat[index] - kZ95 * sigma_theta[index]);
       check.rise_at_upper = profile_at(theta_hat[index] + kZ95 * sigma_theta[index]);
       constexpr double kLowestRise = 2.0, kHighestRise = 6.0;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -10,6 +12,11 @@
 #include "hydrosteer/sim/integrators.hpp"
 
 namespace hydrosteer::identify::detail {
+
+namespace {
+constexpr std::string_view kCoulombKey = "plant.load.coulomb_friction_N";
+constexpr std::string_view kStaticKey = "plant.load.static_friction_N";
+}  // namespace
 
 double ContinuousParameter::value(double theta) const {
   // Ceres keeps its iterates inside the search interval, and a finite difference at its edge
@@ -31,14 +38,33 @@ double ContinuousParameter::slope(double theta) const {
 
 void FreeParameters::apply(std::span<const double> theta, sim::Scenario& scenario) const {
   for (std::size_t i = 0; i < continuous.size(); ++i) {
-    if (!continuous[i].latency) continuous[i].field.ref(scenario) = continuous[i].value(theta[i]);
+    if (!continuous[i].latency) continuous[i].field.ref(scenario) = key_value(theta, i);
   }
-  // The plant requires static (Stribeck) friction >= Coulomb friction (model::validate), a
-  // relation between two parameters that Ceres' box bounds cannot state: an iterate below it
-  // is projected onto it (static = Coulomb: no Stribeck peak). Refusing it instead would
-  // reject every step that reaches the relation and end the fit there (Ceres: FAILURE).
+  // The plant requires static (Stribeck) friction >= Coulomb friction (model::validate). A
+  // free static friction is fitted as its excess over Coulomb (ContinuousParameter::
+  // stribeck_excess) and keeps it; a fixed one that a free Coulomb friction passes is raised to
+  // it (static = Coulomb: no Stribeck peak), as refusing the iterate would reject every step
+  // that reaches the relation and end the fit there (Ceres: FAILURE).
   auto& load = scenario.plant.load;
   load.static_friction_N = std::max(load.static_friction_N, load.coulomb_friction_N);
+}
+
+double FreeParameters::key_value(std::span<const double> theta, std::size_t i) const {
+  const ContinuousParameter& c = continuous[i];
+  if (!c.stribeck_excess) return c.value(theta[i]);
+  const double coulomb =
+      coulomb_index ? continuous[*coulomb_index].value(theta[*coulomb_index]) : fixed_coulomb_N;
+  return coulomb + c.value(theta[i]);
+}
+
+double FreeParameters::key_slope(std::span<const double> theta, std::size_t i,
+                                 std::size_t j) const {
+  const ContinuousParameter& c = continuous[i];
+  if (i == j) return c.slope(theta[i]);
+  if (c.stribeck_excess && coulomb_index && j == *coulomb_index) {
+    return continuous[j].slope(theta[j]);
+  }
+  return 0.0;
 }
 
 double FreeParameters::latency_periods(std::span<const double> theta) const {
@@ -51,13 +77,15 @@ FreeParameters resolve_free_parameters(const sim::Scenario& rig) {
   FreeParameters out;
   for (const auto& spec : rig.identify->free) {
     sim::ResolvedFreeParameter resolved = sim::resolve_free_parameter(rig, spec);
-    ContinuousParameter p{std::move(resolved), "", {}, false};
+    ContinuousParameter p{resolved, resolved, "", {}, false};
     if (spec.key == sim::kLatencyKey) {
       p.latency = true;
       out.latency_index = out.continuous.size();
     } else {
       p.field = sim::find_scenario_field(rig, spec.key);
     }
+    if (spec.key == kCoulombKey) out.coulomb_index = out.continuous.size();
+    p.stribeck_excess = spec.key == kStaticKey;
     const auto* known = sim::identifiable_parameter(spec.key);
     p.what = known != nullptr ? std::string(known->what) : spec.key;
     // A parameter bounded away from zero is estimated in log coordinates: its interval is
@@ -69,6 +97,32 @@ FreeParameters resolve_free_parameters(const sim::Scenario& rig) {
   if (out.continuous.empty()) {
     throw std::invalid_argument(
         "nothing to estimate: [identify.free] is empty (give parameters there or with --free)");
+  }
+  // The static friction's coordinate is its excess over Coulomb's: from the rig file's
+  // excess, within 0 and the largest the two intervals allow (the static friction's interval
+  // bounds static - Coulomb between its ends less Coulomb's).
+  out.fixed_coulomb_N = rig.plant.load.coulomb_friction_N;
+  for (ContinuousParameter& p : out.continuous) {
+    if (!p.stribeck_excess) continue;
+    const bool coulomb_free = out.coulomb_index.has_value();
+    const double coulomb_lower =
+        coulomb_free ? out.continuous[*out.coulomb_index].resolved.lower : out.fixed_coulomb_N;
+    const double coulomb_upper =
+        coulomb_free ? out.continuous[*out.coulomb_index].resolved.upper : out.fixed_coulomb_N;
+    p.resolved.start = p.key.start - out.fixed_coulomb_N;  // >= 0: the rig file is valid
+    p.resolved.lower = std::max(0.0, p.key.lower - coulomb_upper);
+    p.resolved.upper = p.key.upper - coulomb_lower;
+    p.resolved.admissible = Bounds{0.0, std::numeric_limits<double>::infinity()};
+    if (!(p.resolved.upper > p.resolved.lower) ||
+        !(p.resolved.start >= p.resolved.lower && p.resolved.start <= p.resolved.upper)) {
+      throw std::invalid_argument(fmt::format(
+          "{}: the interval [{:g}, {:g}] N leaves the static friction no room above the Coulomb "
+          "friction ({:g} N, interval [{:g}, {:g}] N); the fit estimates static - Coulomb: "
+          "give the static friction an upper bound above Coulomb's lower one",
+          p.key.key, p.key.lower, p.key.upper, out.fixed_coulomb_N, coulomb_lower, coulomb_upper));
+    }
+    p.logarithmic = false;  // the excess may be 0: no Stribeck peak
+    p.scale = (p.resolved.upper - p.resolved.lower) / 100.0;
   }
   out.fixed_latency_periods = sim::latency_periods(rig);
   out.max_latency_periods = out.latency_index
@@ -104,7 +158,9 @@ std::size_t spool_warmup_periods(const model::ValveParameters& valve, double con
   const double w = valve.natural_frequency_rad_per_s;
   const double z = valve.damping_ratio;
   const double slowest = z > 1.0 ? w * (z - std::sqrt(z * z - 1.0)) : z * w;
-  constexpr double kTimeConstants = 8.0;  // e^-8: 3e-4 of the start's error is left
+  // e^-16 (1e-7) of the start's error is left: a noise-free log of the realistic rig is fitted to
+  // a normalised residual 45 times smaller than with e^-8 (140, then), docs/identification.md.
+  constexpr double kTimeConstants = 16.0;
   const double periods = std::ceil(kTimeConstants / (slowest * control_period_s));
   return static_cast<std::size_t>(std::clamp(periods, 10.0, 1000.0));
 }
@@ -146,6 +202,21 @@ Eigen::Vector2d warm_spool(const ExperimentLog& log, const sim::Simulator& simul
 
 }  // namespace
 
+std::array<double, 2> SegmentModel::warmed_spool(const sim::Simulator& simulator) const {
+  const auto& valve = simulator.plant().parameters().valve;
+  const std::array<double, 5> key{valve.max_spool_travel_m, valve.max_control_voltage_V,
+                                  valve.natural_frequency_rad_per_s, valve.damping_ratio,
+                                  static_cast<double>(simulator.settings().plant_substeps)};
+  const std::lock_guard lock(spool_cache_->mutex);
+  if (!spool_cache_->valid || spool_cache_->key != key) {
+    const Eigen::Vector2d x = warm_spool(*context_->log, simulator, start_, context_->spool_warmup);
+    spool_cache_->key = key;
+    spool_cache_->spool = {x[0], x[1]};
+    spool_cache_->valid = true;
+  }
+  return spool_cache_->spool;
+}
+
 std::vector<double> SegmentModel::predict(std::span<const double> theta,
                                           std::span<const double> z) const {
   const FitContext& c = *context_;
@@ -163,7 +234,7 @@ std::vector<double> SegmentModel::predict(std::span<const double> theta,
     std::vector<double> held(n);
     states[0] = c.scaling.state(z);
     if (c.spool_warmup > 0) {
-      const Eigen::Vector2d spool = warm_spool(log, simulator, start_, c.spool_warmup);
+      const std::array<double, 2> spool = warmed_spool(simulator);
       states[0].spool_position() = spool[0];
       states[0].spool_velocity() = spool[1];
     }

@@ -4,8 +4,10 @@
 // predicts one segment's outputs from theta and the segment's normalised initial state z with
 // the simulator's own plant step, and returns the normalised residuals.
 
+#include <array>
 #include <cstddef>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
@@ -26,10 +28,20 @@ using sim::ExperimentLog;
 /// zero), theta = (p - start) / scale otherwise. The latency is one of them: the predicted
 /// measurements read the plant's trajectory that many periods before their row.
 struct ContinuousParameter {
-  sim::ResolvedFreeParameter resolved;
+  sim::ResolvedFreeParameter resolved;  ///< the coordinate's start, search interval, admissible
+  /// The key's own start and search interval, as the rig file gives them (what is reported);
+  /// the same as `resolved` except for the Stribeck excess.
+  sim::ResolvedFreeParameter key;
   std::string what;
   sim::ScenarioField field;  ///< unset (no ref) for the latency
   bool latency = false;
+  /// The static (Stribeck) friction's coordinate: its value is the excess static - Coulomb
+  /// friction, >= 0, so that the plant's rule static >= Coulomb is a box bound of the fit. Fitted
+  /// as the static friction itself, an iterate below Coulomb had to be projected onto it, where
+  /// the cost no longer depends on the coordinate: a flat region a fit could enter and never
+  /// leave (no gradient), ending with no Stribeck peak and a biased Coulomb and viscous friction
+  /// (the coverage runs of docs/identification.md found it in 8 of 13 draws).
+  bool stribeck_excess = false;
   bool logarithmic = false;
   double scale = 1.0;  ///< linear ones: (upper - lower) / 100
   [[nodiscard]] double value(double theta) const;
@@ -42,12 +54,19 @@ struct ContinuousParameter {
 struct FreeParameters {
   std::vector<ContinuousParameter> continuous;
   std::optional<std::size_t> latency_index;  ///< the latency's coordinate, when it is free
+  std::optional<std::size_t> coulomb_index;  ///< Coulomb friction's coordinate, when it is free
+  /// The Coulomb friction of the rig file, added to the Stribeck excess when it is not free.
+  double fixed_coulomb_N = 0.0;
   double fixed_latency_periods = 0.0;        ///< the rig file's latency, when it is not
   double max_latency_periods = 0.0;          ///< the largest the fit may try
   /// Writes theta into `scenario` (its free keys; not the latency, see latency_periods).
   void apply(std::span<const double> theta, sim::Scenario& scenario) const;
   /// The latency at theta, in control periods.
   [[nodiscard]] double latency_periods(std::span<const double> theta) const;
+  /// The value of coordinate i's key at theta (the static friction for the Stribeck excess).
+  [[nodiscard]] double key_value(std::span<const double> theta, std::size_t i) const;
+  /// d key_value(i) / d theta_j at theta.
+  [[nodiscard]] double key_slope(std::span<const double> theta, std::size_t i, std::size_t j) const;
 };
 
 [[nodiscard]] FreeParameters resolve_free_parameters(const sim::Scenario& rig);
@@ -100,7 +119,8 @@ struct FitContext {
 /// plant's own rates at both ends, for a fraction of a period).
 class SegmentModel {
  public:
-  SegmentModel(const FitContext* context, std::size_t start) : context_(context), start_(start) {}
+  SegmentModel(const FitContext* context, std::size_t start)
+      : context_(context), start_(start), spool_cache_(std::make_unique<SpoolCache>()) {}
   /// Ceres' dynamic functor: parameters[0] is theta, parameters[1] is z; residuals are
   /// L * outputs. False (the step is rejected) for parameters the plant refuses or a
   /// prediction that leaves the finite.
@@ -115,11 +135,24 @@ class SegmentModel {
                                             std::span<const double> z) const;
 
  private:
+  /// The spool's state at the segment's start (warm_spool) for the valve it was last computed
+  /// for: a finite difference perturbs one coordinate at a time, and only the valve's change the
+  /// spool's warm-up (4 of the 17 evaluations of a rig A Jacobian), so the others reuse it. Ceres
+  /// evaluates one residual block on one thread at a time; the mutex makes that no assumption.
+  struct SpoolCache {
+    std::mutex mutex;
+    bool valid = false;
+    std::array<double, 5> key{};  ///< travel, control voltage, frequency, damping, sub-steps
+    std::array<double, 2> spool{};
+  };
+  [[nodiscard]] std::array<double, 2> warmed_spool(const sim::Simulator& simulator) const;
+
   const FitContext* context_;
   std::size_t start_;
+  std::unique_ptr<SpoolCache> spool_cache_;
 };
 
-/// Periods of spool warm-up for `valve` (FitContext::spool_warmup): eight time constants of its
+/// Periods of spool warm-up for `valve` (FitContext::spool_warmup): sixteen time constants of its
 /// slowest mode (omega (zeta - sqrt(zeta^2 - 1)) when overdamped, zeta omega otherwise), at
 /// least 10 and at most 1000 periods; 0 for the static valve.
 [[nodiscard]] std::size_t spool_warmup_periods(const model::ValveParameters& valve,
