@@ -67,6 +67,10 @@ auto on_log(const std::filesystem::path& log, F&& f) {
 
 std::string number(double v) { return fmt::format("{:.10g}", v); }
 
+/// What kLogDerivedBytesPerRow is for, in the message of a log too long for the budget.
+constexpr std::string_view kLogDerivedWhat =
+    "the replay of the log and fit.csv's text (app::kLogDerivedBytesPerRow)";
+
 /// The log and its replay as columns, for the figures (python/plot_identification.py).
 std::string fit_csv(const sim::ExperimentLog& log, const identify::Replay& replayed) {
   std::string out =
@@ -77,6 +81,10 @@ std::string fit_csv(const sim::ExperimentLog& log, const identify::Replay& repla
   }
   out += '\n';
   const std::size_t n = std::min(log.rows(), replayed.rows);
+  // Its longest text, at once (kLogDerivedBytesPerRow counts it): a string grown by doubling
+  // would hold up to twice that while it moves.
+  out.reserve(out.size() +
+              n * static_cast<std::size_t>(kFitCsvColumns * (kMaxFitCsvValueChars + 1.0)));
   for (std::size_t i = 0; i < n; ++i) {
     const double t = log.start_s + static_cast<double>(i) * log.sample_period_s;
     const double r = log.reference_m.empty() ? std::nan("") : log.reference_m[i];
@@ -91,6 +99,18 @@ std::string fit_csv(const sim::ExperimentLog& log, const identify::Replay& repla
     out += '\n';
   }
   return out;
+}
+
+/// io::write_output_set of `small` and the fit data's text, moved in: the one copy of it that
+/// kLogDerivedBytesPerRow counts (an initializer list of files would copy it twice more).
+std::vector<std::filesystem::path> write_with_fit_data(const std::filesystem::path& directory,
+                                                       const std::vector<io::ExtraOutput>& small,
+                                                       const std::string& fit_name,
+                                                       std::string fit_text) {
+  std::vector<io::OutputFile> outputs;
+  for (const auto& f : small) outputs.push_back(io::text_output(f.file_name, f.content));
+  outputs.push_back(io::text_output(fit_name, std::move(fit_text)));
+  return io::write_output_set(directory, outputs);
 }
 
 ordered_json fits_json(const std::vector<identify::SignalFit>& fits) {
@@ -186,7 +206,8 @@ IdentifyResult identify(const IdentifyRequest& request) {
   const std::filesystem::path script = figure_script(request.figures, request.scripts);
   const sim::Scenario rig = load_rig(request.rig, request.overrides);
   const sim::ExperimentLog log =
-      io::read_experiment_log(request.log, rig, request.log_memory_budget_bytes);
+      io::read_experiment_log(request.log, rig, request.log_memory_budget_bytes,
+                              kLogDerivedBytesPerRow, std::string(kLogDerivedWhat));
   IdentifyResult result;
   if (const auto finding = constant_command(log, rig.actuator)) {
     result.exit_code = ExitCode::kRunFailed;
@@ -266,8 +287,9 @@ IdentifyResult identify(const IdentifyRequest& request) {
   result.document = doc.dump(2) + "\n";
 
   const std::string toml = io::scenario_to_toml(identified);
-  result.files = io::write_output_files(
-      request.out_dir, {{names[0], toml}, {names[1], result.document}, {names[2], fit_csv(log, replayed)}});
+  result.files =
+      write_with_fit_data(request.out_dir, {{names[0], toml}, {names[1], result.document}},
+                          names[2], fit_csv(log, replayed));
   draw(script, request.scripts, "fit", request.out_dir, result.exit_code,
        result.warnings, result.files);
 
@@ -296,7 +318,8 @@ ValidateResult validate_model(const ValidateRequest& request) {
   const std::filesystem::path script = figure_script(request.figures, request.scripts);
   const sim::Scenario model = load_rig(request.model, request.overrides);
   const sim::ExperimentLog log =
-      io::read_experiment_log(request.log, model, request.log_memory_budget_bytes);
+      io::read_experiment_log(request.log, model, request.log_memory_budget_bytes,
+                              kLogDerivedBytesPerRow, std::string(kLogDerivedWhat));
   const identify::OutputNoise noise =
       on_log(request.log, [&] { return identify::output_noise(model.sensors); });
   const identify::Replay replayed = on_log(request.log, [&] { return identify::replay(model, log); });
@@ -320,8 +343,8 @@ ValidateResult validate_model(const ValidateRequest& request) {
   doc["rows_replayed"] = replayed.rows;
   doc["signals"] = fits_json(result.fits);
   result.document = doc.dump(2) + "\n";
-  result.files = io::write_output_files(
-      request.out_dir, {{names[0], result.document}, {names[1], fit_csv(log, replayed)}});
+  result.files = write_with_fit_data(request.out_dir, {{names[0], result.document}}, names[1],
+                                     fit_csv(log, replayed));
   draw(script, request.scripts, "validation", request.out_dir, result.exit_code,
        result.warnings, result.files);
   std::string text = fmt::format("validate   {} on {} ({} replay, {})\n", request.model,

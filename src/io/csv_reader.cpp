@@ -192,7 +192,8 @@ class CsvBuilder {
     names_ = std::move(names);
     table_.columns.resize(table_.header.size());
     table_.header_line = number;
-    row_bytes_ = csv_table_bytes(1.0, static_cast<double>(table_.header.size()));
+    row_bytes_ = csv_table_bytes(1.0, static_cast<double>(table_.header.size())) +
+                 options_.derived_bytes_per_row;
     have_header_ = true;
   }
 
@@ -245,22 +246,34 @@ class CsvBuilder {
         static_cast<double>(consumed - header_consumed_) / static_cast<double>(kRowsToEstimate);
     const double expected_rows =
         static_cast<double>(file_bytes_ - header_consumed_) / bytes_per_row;
-    if (expected_rows * row_bytes_ > max_bytes_) {
+    // The estimate is the first rows' length: later rows of another length (a sign, more
+    // digits) put it a few per cent off (rig A's valid log: 20 420 rows for 20 001). Only a
+    // file clearly beyond the budget is refused now; one near it is read, and refused at the
+    // row that reaches the budget if one does.
+    constexpr double kEstimateMargin = 1.1;
+    if (expected_rows * row_bytes_ > kEstimateMargin * max_bytes_) {
       throw over_budget(number, expected_rows, "for the file's size");
     }
-    const auto rows = static_cast<std::size_t>(expected_rows * 1.01) + 16;
+    const auto rows = static_cast<std::size_t>(
+        std::min(expected_rows * 1.01 + 16.0, std::floor(max_bytes_ / row_bytes_) + 1.0));
     for (auto& column : table_.columns) column.reserve(rows);
     table_.row_lines.reserve(rows);
   }
 
   InputError over_budget(std::uint32_t number, double rows, std::string_view when) const {
+    const double kept = csv_table_bytes(1.0, static_cast<double>(table_.header.size()));
+    const std::string derived =
+        options_.derived_bytes_per_row > 0.0
+            ? fmt::format(" ({:.0f} bytes a row for the values kept and {:.0f} for {})", kept,
+                          options_.derived_bytes_per_row, options_.derived)
+            : "";
     return InputError(
         {source_, number}, "",
-        fmt::format("keeping {} column(s) of {:.0f} rows {} needs {} of memory, more than the "
-                    "budget of {} (min(2 GiB, half the physical memory)): read fewer columns or "
-                    "split the file",
-                    table_.header.size(), rows, when,
-                    sim::describe_bytes(rows * row_bytes_), sim::describe_bytes(max_bytes_)));
+        fmt::format("keeping {} column(s) of {:.0f} rows {} needs {} of memory{}, more than the "
+                    "budget of {} (min(2 GiB, half the physical memory)): at most {:.0f} rows "
+                    "fit; read fewer columns or split the file",
+                    table_.header.size(), rows, when, sim::describe_bytes(rows * row_bytes_),
+                    derived, sim::describe_bytes(max_bytes_), std::floor(max_bytes_ / row_bytes_)));
   }
 
   static constexpr std::size_t kNotKept = static_cast<std::size_t>(-1);

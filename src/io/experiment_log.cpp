@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -32,8 +33,9 @@ double median(std::vector<double> values) {
 
 }  // namespace
 
-sim::ExperimentLog read_experiment_log(const std::filesystem::path& file,
-                                            const sim::Scenario& rig, double memory_budget_bytes) {
+sim::ExperimentLog read_experiment_log(const std::filesystem::path& file, const sim::Scenario& rig,
+                                       double memory_budget_bytes, double derived_bytes_per_row,
+                                       std::string derived) {
   const sim::IdentifySpec& spec = *rig.identify;
   const std::string name = file.string();
   sim::ExperimentLog log;
@@ -56,6 +58,8 @@ sim::ExperimentLog read_experiment_log(const std::filesystem::path& file,
   options.time_column = c.time;
   for (const auto& column : columns) options.columns.push_back(*column.name);
   options.max_bytes = memory_budget_bytes;
+  options.derived_bytes_per_row = derived_bytes_per_row;
+  options.derived = std::move(derived);
   CsvTable table = read_csv(file, options);
 
   // --- time: uniform steps of the rig's control period ----------------------------------------

@@ -34,6 +34,19 @@ inline constexpr std::string_view kValidationDataFile = "validation.csv";
 /// is neither.
 [[nodiscard]] io::ScenarioOverride free_override(std::string_view text);
 
+/// The one rule of identify's and validate's memory, bytes a row of their log holds beyond its
+/// values (io::read_experiment_log counts those, 8 bytes a kept column and 4, and this with them
+/// against the budget, so a log that cannot fit is refused from its size before it is read,
+/// docs/identification.md "Long logs"): the replay's reference as the simulator takes it (the
+/// samples, their copy in the scenario and the table of r and its three derivatives: 7 x 8),
+/// its command, position and pressures (4 x 8), the fits' two difference signals (2 x 8), and
+/// the text of fit.csv / validation.csv (kFitCsvColumns values of at most kMaxFitCsvValueChars
+/// characters and a separator each).
+inline constexpr double kFitCsvColumns = 10.0;
+inline constexpr double kMaxFitCsvValueChars = 17.0;  ///< "{:.10g}": -1.234567891e-100
+inline constexpr double kLogDerivedBytesPerRow =
+    7.0 * 8.0 + 4.0 * 8.0 + 2.0 * 8.0 + kFitCsvColumns * (kMaxFitCsvValueChars + 1.0);
+
 struct IdentifyRequest {
   std::filesystem::path log;       ///< the rig's log (CSV)
   std::string rig;                 ///< the rig file: a scenario with an [identify] table

@@ -50,6 +50,11 @@ struct CsvReadOptions {
   /// budget (analysis::trace_memory_budget_bytes). A file that needs more is refused at the row
   /// that reaches the budget, or earlier, from its size, once 1024 rows show the row length.
   double max_bytes = 0.0;
+  /// Memory the caller will hold per row beyond the kept values (what it derives from each
+  /// row: a replay, an output's text), bytes, counted against the same budget; `derived` says
+  /// what it is, for the message.
+  double derived_bytes_per_row = 0.0;
+  std::string derived;
 };
 
 /// Parses CSV text; `source` names it in errors. Checks the content is text (require_text).

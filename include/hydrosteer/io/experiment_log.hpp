@@ -22,9 +22,14 @@ namespace hydrosteer::io {
 inline constexpr double kMaxSaturatedFraction = 0.5;
 
 /// Reads `file` as `rig`'s [identify] table says (rig.identify must be set). `memory_budget_bytes`
-/// bounds the values kept (0: the trace memory budget).
+/// bounds the values kept and `derived_bytes_per_row` more a row, what the caller derives from
+/// each (`derived` says what, for the message) (0: the trace memory budget): a file that cannot
+/// fit is refused once its first 1024 rows and its size show how many rows it has
+/// (io::CsvReadOptions).
 [[nodiscard]] sim::ExperimentLog read_experiment_log(const std::filesystem::path& file,
-                                                          const sim::Scenario& rig,
-                                                          double memory_budget_bytes = 0.0);
+                                                     const sim::Scenario& rig,
+                                                     double memory_budget_bytes = 0.0,
+                                                     double derived_bytes_per_row = 0.0,
+                                                     std::string derived = {});
 
 }  // namespace hydrosteer::io
