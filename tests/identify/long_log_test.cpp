@@ -22,7 +22,9 @@ namespace {
 /// The columns identify keeps of rig A's log: time, command, position, reference, p1, p2.
 constexpr double kRigAKeptColumns = 6.0;
 
-double long_log_row_bytes() { return io::csv_table_bytes(1.0, kRigAKeptColumns) + app::kLogDerivedBytesPerRow; }
+double long_log_row_bytes() {
+  return io::csv_table_bytes(1.0, kRigAKeptColumns) + app::kLogDerivedBytesPerRow;
+}
 
 /// Writes a log of `rows` rows at 1 kHz: rig A's training rows over and over, the time column
 /// rewritten (t = i ms), streamed to the file in blocks.
