@@ -33,17 +33,16 @@ TEST(OwnPlant, ANoiseFreeLogIsFittedToItsTruthFromTheRigFilesValues) {
   // The truth: each free parameter 10-25 % from the rig file's value (static friction 450 ->
   // 380 with Coulomb 300 -> 340: a Stribeck peak of 40 N against the start's 150), half a
   // period of latency against the rig file's one.
-  const std::map<std::string, double> truth{
-      {"plant.valve.max_spool_travel_m", 8.2e-3},
-      {"plant.valve.natural_frequency_rad_per_s", 125.0},
-      {"plant.valve.damping_ratio", 0.8},
-      {"plant.fluid.bulk_modulus_Pa", 8.0e8},
-      {"plant.load.mass_kg", 120.0},
-      {"plant.load.viscous_damping_N_s_per_m", 6000.0},
-      {"plant.load.coulomb_friction_N", 340.0},
-      {"plant.load.static_friction_N", 380.0},
-      {"sensors.pressure1.offset", 50000.0},
-      {"sensors.pressure2.offset", -30000.0}};
+  const std::map<std::string, double> truth{{"plant.valve.max_spool_travel_m", 8.2e-3},
+                                            {"plant.valve.natural_frequency_rad_per_s", 125.0},
+                                            {"plant.valve.damping_ratio", 0.8},
+                                            {"plant.fluid.bulk_modulus_Pa", 8.0e8},
+                                            {"plant.load.mass_kg", 120.0},
+                                            {"plant.load.viscous_damping_N_s_per_m", 6000.0},
+                                            {"plant.load.coulomb_friction_N", 340.0},
+                                            {"plant.load.static_friction_N", 380.0},
+                                            {"sensors.pressure1.offset", 50000.0},
+                                            {"sensors.pressure2.offset", -30000.0}};
   constexpr double kLatencyPeriods = 0.5;
   constexpr double kNoiseScale = 1.0e-6;
   std::vector<io::ScenarioOverride> sensors;  // what the fit must know as well: its weights
@@ -62,7 +61,8 @@ TEST(OwnPlant, ANoiseFreeLogIsFittedToItsTruthFromTheRigFilesValues) {
   for (const char* channel : {"position", "pressure1", "pressure2"}) {
     const std::string c = fmt::format("sensors.{}.", channel);
     simulate.scenario.overrides.push_back({c + "delay_samples", "0", "test"});
-    simulate.scenario.overrides.push_back({c + "delay_s", fmt::format("{:.17g}", kLatencyPeriods * 1e-3), "test"});
+    simulate.scenario.overrides.push_back(
+        {c + "delay_s", fmt::format("{:.17g}", kLatencyPeriods * 1e-3), "test"});
   }
   simulate.out_dir = dir.path() / "log";
   simulate.traces = io::TraceFormat::kCsv;
