@@ -51,6 +51,10 @@ void register_check_gains(CLI::App& app) {
     o->given.push_back(cmd->add_option("--" + std::string(names[i].name), o->values[i],
                                        std::string(names[i].help)));
   }
+  cmd->add_option("--campaign", o->request.campaign,
+                  "Also the sampled-loop analysis at every rig of this campaign's sample (e.g. "
+                  "scenarios/campaigns/realistic_uncertainty.toml): margins' distribution and "
+                  "the unstable rigs, stability only");
   CLI::Option* rate = cmd->add_option(
       "--disturbance-rate-bound", o->rate,
       "rho, the bound on |D'| (m/s^4) for the eps condition and the ultimate bound; default: "

@@ -21,6 +21,7 @@ struct ReproduceOptions {
   bool no_report = false;
   bool quiet = false;
   std::string export_scenarios;
+  bool no_uncertainty = false;
 };
 constexpr std::string_view kPrefix = "hydrosteer reproduce: ";
 }  // namespace
@@ -54,10 +55,15 @@ void register_reproduce(CLI::App& app) {
   cmd->add_flag("--no-report", o->no_report, "Write the data only; do not run the plotting");
   add_python_options(cmd, r.scripts);
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->add_option("--uncertainty", r.uncertainty,
+                  "The uncertainty set U as a campaign file (default: the shipped "
+                  "scenarios/campaigns/realistic_uncertainty.toml): every controller tuned on "
+                  "its draws, judged on 200 other draws x 3 seeds (docs/experiments.md)");
+  cmd->add_flag("--no-uncertainty", o->no_uncertainty, "Skip the comparison over U");
   cmd->add_option("--export-scenarios", o->export_scenarios,
-                  "Write the four paper scenarios and their realistic-rig versions as TOML (and the "
-                  "cutting-load CSV) into this directory and stop (how scenarios/paper_*.toml "
-                  "and scenarios/realistic_*.toml were made)");
+                  "Write the paper scenarios, their realistic-rig versions and the base of U as "
+                  "TOML (and the cutting-load CSV) into this directory and stop (how "
+                  "scenarios/paper_*.toml and scenarios/realistic_*.toml were made)");
   cmd->footer(app::exit_code_help());
   cmd->callback([o, evaluations] {
     if (!o->export_scenarios.empty()) {
@@ -68,6 +74,7 @@ void register_reproduce(CLI::App& app) {
     app::ReproduceRequest& request = o->request;
     if (evaluations->count() > 0) request.evaluations = o->evaluations;
     request.report = !o->no_report;
+    request.compare_uncertainty = !o->no_uncertainty;
     app::ReproduceResult result;
     {
       ProgressBar bar(!o->quiet);

@@ -25,7 +25,8 @@ void register_tune(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "tune",
       "Tune PID, ABC and ABSMC-DO with the same budget of cost evaluations on the nominal "
-      "scenario (paper 4.2.1): Latin hypercube + NLopt Subplex over log-scaled gain bounds, "
+      "scenario (paper 4.2.1), or one --controller (ARC-LESO included) on --config or over a "
+      "--campaign: Latin hypercube + NLopt Subplex over log-scaled gain bounds, "
       "cost = RMSE after 0.5 s with small chattering/saturation penalties "
       "(docs/experiments.md). Writes the gains as JSON for `reproduce --gains`.");
   cmd->add_option("--out", r.out, "Gains file to write (JSON)")->capture_default_str();
@@ -44,6 +45,12 @@ void register_tune(CLI::App& app) {
                   "Robust tuning: tune each controller of this campaign file on all its samples "
                   "(fixed: common random numbers) for --statistic of the cost "
                   "(docs/campaigns.md)");
+  cmd->add_option("--config", r.config,
+                  "Tune on this scenario (file or built-in name) instead of the nominal one; "
+                  "needs --controller");
+  cmd->add_option("--controller", r.controller,
+                  "Tune only this controller type (e.g. pid or arc-leso): on "
+                  "--config, on the nominal scenario, or the --campaign's controllers of it");
   cmd->add_option("--statistic", r.statistic,
                   "Only with --campaign: the statistic of the per-run cost to minimise "
                   "(default mean)")

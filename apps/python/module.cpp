@@ -454,8 +454,10 @@ PYBIND11_MODULE(_hydrosteer, m) {
          const std::string& controller, const std::string& gains_file,
          const std::vector<std::pair<std::string, double>>& absmc_do_gains,
          std::optional<double> disturbance_rate_bound, std::optional<double> min_gain_margin_dB,
-         std::optional<int> min_delay_margin_periods, std::optional<int> operating_points) {
+         std::optional<int> min_delay_margin_periods, std::optional<int> operating_points,
+         const std::filesystem::path& campaign) {
         app::CheckGainsRequest request;
+        request.campaign = campaign;
         request.scenario = {config, overrides_of(overrides), controller, gains_file};
         request.absmc_do_gains = absmc_do_gains;
         request.certificate.disturbance_rate_bound_m_per_s4 = disturbance_rate_bound;
@@ -484,11 +486,18 @@ PYBIND11_MODULE(_hydrosteer, m) {
         d["disturbance_rate_bound_m_per_s4"] = c.disturbance_rate_bound_m_per_s4;
         d["lines"] = lines;
         d["text"] = c.text;
+        if (r.over_sample) {
+          py::list unstable;
+          for (const std::size_t i : r.over_sample->unstable_rigs) unstable.append(i);
+          d["unstable_rigs"] = unstable;
+          d["gain_margin_dB"] = r.over_sample->gain_margin_dB;
+          d["delay_margin_periods"] = r.over_sample->delay_margin_periods;
+        }
         return d;
       },
       py::arg("config"), py::arg("overrides"), py::arg("controller"), py::arg("gains_file"),
       py::arg("absmc_do_gains"), py::arg("disturbance_rate_bound"), py::arg("min_gain_margin_dB"),
-      py::arg("min_delay_margin_periods"), py::arg("operating_points"));
+      py::arg("min_delay_margin_periods"), py::arg("operating_points"), py::arg("campaign"));
   m.def("absmc_do_gain_names", [] {
     std::vector<std::string> names;
     for (const auto& g : app::absmc_do_gain_names()) names.emplace_back(g.name);
@@ -522,8 +531,11 @@ PYBIND11_MODULE(_hydrosteer, m) {
       "tune",
       [tuned_list](const std::filesystem::path& out, int evaluations, std::uint64_t seed,
                    int threads, double duration_s, const std::filesystem::path& campaign,
-                   const std::string& statistic, const py::object& progress) {
+                   const std::string& statistic, const std::string& config,
+                   const std::string& controller, const py::object& progress) {
         app::TuneRequest request;
+        request.config = config;
+        request.controller = controller;
         request.out = out;
         request.evaluations = evaluations;
         request.seed = seed;
@@ -540,15 +552,19 @@ PYBIND11_MODULE(_hydrosteer, m) {
         return d;
       },
       py::arg("out"), py::arg("evaluations"), py::arg("seed"), py::arg("threads"),
-      py::arg("duration_s"), py::arg("campaign"), py::arg("statistic"), py::arg("progress"));
+      py::arg("duration_s"), py::arg("campaign"), py::arg("statistic"), py::arg("config"),
+      py::arg("controller"), py::arg("progress"));
 
   m.def(
       "reproduce",
       [](const std::filesystem::path& out, const std::filesystem::path& gains_file,
          const std::filesystem::path& cutting_load, std::optional<int> evaluations,
          std::uint64_t seed, int threads, bool quick, bool report, const std::string& python,
-         const std::filesystem::path& python_dir, const py::object& progress) {
+         const std::filesystem::path& python_dir, const std::filesystem::path& uncertainty,
+         bool compare_uncertainty, const py::object& progress) {
         app::ReproduceRequest request;
+        request.uncertainty = uncertainty;
+        request.compare_uncertainty = compare_uncertainty;
         request.out = out;
         request.gains_file = gains_file;
         request.cutting_load = cutting_load;
@@ -569,8 +585,9 @@ PYBIND11_MODULE(_hydrosteer, m) {
         return d;
       },
       py::arg("out"), py::arg("gains_file"), py::arg("cutting_load"), py::arg("evaluations"),
-      py::arg("seed"), py::arg("threads"), py::arg("quick"), py::arg("report"),
-      py::arg("python"), py::arg("python_dir"), py::arg("progress"));
+      py::arg("seed"), py::arg("threads"), py::arg("quick"), py::arg("report"), py::arg("python"),
+      py::arg("python_dir"), py::arg("uncertainty"), py::arg("compare_uncertainty"),
+      py::arg("progress"));
   m.def("export_scenarios", [](const std::filesystem::path& dir) {
     without_gil([&] { app::export_scenarios(dir); });
   });

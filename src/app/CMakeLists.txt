@@ -5,7 +5,7 @@
 hydrosteer_add_component(app
   exit_code.cpp scenario_source.cpp scenario_runner.cpp preflight.cpp python_script.cpp
   simulate.cpp check.cpp check_gains.cpp tune.cpp reproduce.cpp campaign.cpp run.cpp
-  plant_server.cpp freqresp.cpp identify.cpp)
+  plant_server.cpp freqresp.cpp uncertainty.cpp identify.cpp)
 target_link_libraries(hydrosteer_app PUBLIC hydrosteer_campaign hydrosteer_io hydrosteer_identify
                                             hydrosteer_analysis
                                             hydrosteer_rt hydrosteer_hil hydrosteer_comedi
@@ -28,6 +28,12 @@ cmake_path(NORMAL_PATH _build_script_dir)
 cmake_path(GET _build_script_dir PARENT_PATH _build_script_parent)
 file(MAKE_DIRECTORY ${_build_script_parent})
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python ${_build_script_dir} SYMBOLIC)
+# The shipped scenarios and campaign files beside the scripts, the same way: reproduce reads the
+# uncertainty set U from <share>/hydrosteer/scenarios/campaigns/realistic_uncertainty.toml.
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scenarios ${_build_script_parent}/scenarios SYMBOLIC)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hydrosteer/scenarios
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.csv")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/ DESTINATION ${HYDROSTEER_SCRIPT_INSTALL_DIR}
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 # For the Python module, which is not an executable of <prefix>/bin: the scripts' directory

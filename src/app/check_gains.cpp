@@ -1,5 +1,8 @@
 #include "hydrosteer/app/check_gains.hpp"
 
+#include "hydrosteer/campaign/config.hpp"
+#include "hydrosteer/campaign/runner.hpp"
+
 #include <array>
 #include <stdexcept>
 #include <variant>
@@ -87,6 +90,23 @@ CheckGainsResult check_gains(const CheckGainsRequest& request) {
   result.code = result.certificate.result == analysis::Verdict::kPass   ? ExitCode::kOk
                 : result.certificate.result == analysis::Verdict::kFail ? ExitCode::kRunFailed
                                                                        : ExitCode::kNotChecked;
+  if (!request.campaign.empty()) {
+    // The same controller at every rig of the campaign's sample (its plant, sensors, latency).
+    const campaign::Campaign c = campaign::load_campaign(request.campaign);
+    const campaign::CampaignRunner runner(c);
+    std::vector<analysis::Experiment> rigs;
+    rigs.reserve(c.plan.sample_count());
+    for (std::size_t i = 0; i < c.plan.sample_count(); ++i)
+      rigs.push_back(runner.sample_experiment(i));
+    try {
+      result.over_sample =
+          analysis::analyse_over_sample(rigs, scenario.controller, request.certificate.sampled);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError({}, "", e.what());
+    }
+    result.certificate.text += "\n" + result.over_sample->text;
+    if (!result.over_sample->unstable_rigs.empty()) result.code = ExitCode::kRunFailed;
+  }
   return result;
 }
 

@@ -9,6 +9,7 @@
 
 #include "hydrosteer/analysis/cutting_load.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
+#include "hydrosteer/app/uncertainty.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
 #include "hydrosteer/io/csv_reader.hpp"
 #include "hydrosteer/io/error.hpp"
@@ -41,7 +42,7 @@ void write_cutting_load(io::AtomicFileSet& files, const std::filesystem::path& f
 
 /// Traces of every run (CSV and MAT for tuned gains, MAT for the paper's), each run's true
 /// compound disturbance, metrics.json, gains_tuned.json, the synthesised cutting load.
-void write_data(const ReproduceRequest& request, const analysis::Reproduction& result,
+void write_data(const ReproduceRequest& request, analysis::Reproduction& result,
                 const analysis::ReproductionInputs& inputs) {
   const std::filesystem::path& dir = request.out;
   try {
@@ -51,6 +52,10 @@ void write_data(const ReproduceRequest& request, const analysis::Reproduction& r
     throw io::OutputError(e.what());
   }
   io::AtomicFileSet files;
+  if (result.uncertainty) {
+    // The worst held-out runs' replay scenarios, named in metrics.json.
+    result.uncertainty_worst_replays = write_uncertainty_replays(*result.uncertainty, dir, files);
+  }
   for (const auto& run : result.runs) {
     if (!run.outcome.trace) continue;
     const std::string name = trace_stem(result, run);
@@ -84,6 +89,14 @@ void write_data(const ReproduceRequest& request, const analysis::Reproduction& r
     write_cutting_load(files, dir / "inputs" / analysis::kCuttingLoadFileName, inputs.cutting_load);
   }
   files.commit();
+}
+
+/// The shipped uncertainty set: <scripts>/../scenarios/campaigns/realistic_uncertainty.toml.
+std::filesystem::path uncertainty_campaign(const ReproduceRequest& request) {
+  if (!request.uncertainty.empty()) return request.uncertainty;
+  const std::filesystem::path scripts =
+      request.scripts.dir.empty() ? script_dir() : request.scripts.dir;
+  return scripts.parent_path() / "scenarios" / std::string(kUncertaintyCampaign);
 }
 
 }  // namespace
@@ -126,6 +139,16 @@ ReproduceResult reproduce(const ReproduceRequest& request) {
   } catch (const std::invalid_argument& e) {
     throw io::InputError({}, "", e.what());
   }
+  if (request.compare_uncertainty) {
+    UncertaintyRequest u;
+    u.campaign = uncertainty_campaign(request);
+    u.quick = request.quick;
+    u.settings.threads = request.threads;
+    UncertaintyResult over = compare_over_uncertainty(u, request.progress);
+    result.reproduction.uncertainty = std::move(over.comparison);
+    result.reproduction.uncertainty_changes = std::move(over.changes);
+    result.reproduction.uncertainty_parameter_keys = std::move(over.parameter_keys);
+  }
   write_data(request, result.reproduction, inputs);
   for (const auto& run : result.reproduction.runs) result.failed_runs += run.outcome.result.ok() ? 0 : 1;
   result.metrics = dir / "metrics.json";
@@ -155,6 +178,13 @@ void export_scenarios(const std::filesystem::path& dir) {
       f << io::scenario_to_toml(s);
       if (!f) throw io::OutputError("cannot write " + s.name + ".toml");
     }
+  }
+  {
+    // The base of the uncertainty set U (scenarios/campaigns/realistic_uncertainty.toml).
+    const sim::Scenario u = analysis::realistic_uncertainty_base();
+    std::ofstream f(files.add(dir / (u.name + ".toml")));
+    f << io::scenario_to_toml(u);
+    if (!f) throw io::OutputError("cannot write " + u.name + ".toml");
   }
   write_cutting_load(files, dir / analysis::kCuttingLoadFileName, analysis::synthesise_cutting_load());
   files.commit();

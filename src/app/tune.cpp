@@ -1,17 +1,21 @@
 #include "hydrosteer/app/tune.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "hydrosteer/analysis/batch.hpp"
 #include "hydrosteer/analysis/reproduction.hpp"
 #include "hydrosteer/campaign/config.hpp"
 #include "hydrosteer/campaign/runner.hpp"
 #include "hydrosteer/io/atomic_file.hpp"
+#include "hydrosteer/io/config.hpp"
 #include "hydrosteer/io/error.hpp"
+#include "hydrosteer/io/input_file.hpp"
 
 namespace hydrosteer::app {
 
@@ -36,6 +40,34 @@ void tune_nominal(const TuneRequest& request, TuneResult& result) {
       },
       analysis::BatchOptions{request.threads});
   for (const auto& t : result.tuned) result.labels.push_back(analysis::controller_label(t.gains));
+}
+
+/// One controller type on a scenario: the user's file or built-in, or the nominal scenario.
+void tune_on_scenario(const TuneRequest& request, TuneResult& result) {
+  sim::Scenario s;
+  if (request.config.empty()) {
+    s = analysis::paper_scenario(analysis::PaperExperiment::kNoDisturbance);
+    s.simulation.duration_s = request.duration_s;
+  } else {
+    s = io::resolve_scenario(request.config, {});
+  }
+  // Start from the scenario's own gains when they are of the asked type.
+  const sim::Scenario given = s;
+  io::override_controller(s, request.controller);
+  if (!given.open_loop && given.controller.index() == s.controller.index()) {
+    s.controller = given.controller;
+  }
+  const analysis::Experiment e = analysis::make_experiment(s);
+  analysis::TuningSettings settings;
+  settings.evaluations = request.evaluations;
+  settings.seed = request.seed;
+  const std::string label = analysis::controller_label(s.controller);
+  const std::string stage = "tuning " + label;
+  result.tuned.push_back(
+      analysis::tune(e, s.controller, settings, {}, [&](int done, int total, double) {
+        if (request.progress) request.progress(stage, done, total);
+      }));
+  result.labels.push_back(label);
 }
 
 /// Robust tuning: each controller of the campaign tuned on the campaign's samples (all of
@@ -64,7 +96,19 @@ void tune_over_campaign(const TuneRequest& request, TuneResult& result) {
   settings.threads = request.threads;
   analysis::RunOptions options;
   options.transient_s = campaign.transient_s;
+  if (!request.controller.empty()) {
+    const auto names = control::controller_type_names();
+    if (std::find(names.begin(), names.end(), request.controller) == names.end()) {
+      sim::Scenario probe;
+      io::override_controller(probe, request.controller);  // throws with the valid names
+    }
+  }
   for (const auto& controller : campaign.controllers) {
+    if (!request.controller.empty()) {
+      sim::Scenario probe;
+      io::override_controller(probe, request.controller);
+      if (probe.controller.index() != controller.config.index()) continue;
+    }
     const std::string stage =
         fmt::format("tuning {} ({} samples)", controller.label, samples.size());
     result.tuned.push_back(analysis::tune_robust(
@@ -87,10 +131,28 @@ TuneResult tune(const TuneRequest& request) {
   }
   TuneResult result;
   try {
-    if (request.campaign.empty()) {
-      tune_nominal(request, result);
-    } else {
+    if (!request.campaign.empty() && !request.config.empty()) {
+      throw io::InputError({"--config"}, "",
+                           "--config and --campaign exclude each other (a campaign file names "
+                           "its own base scenario)");
+    }
+    if (!request.campaign.empty()) {
       tune_over_campaign(request, result);
+      if (result.tuned.empty()) {
+        throw io::InputError({"--controller"}, "",
+                             fmt::format("the campaign {} has no controller of type '{}'",
+                                         request.campaign.string(), request.controller));
+      }
+    } else if (!request.controller.empty() || !request.config.empty()) {
+      if (request.controller.empty()) {
+        throw io::InputError(
+            {"--controller"}, "",
+            "--config needs --controller TYPE (valid: " +
+                fmt::format("{}", fmt::join(control::controller_type_names(), ", ")) + ")");
+      }
+      tune_on_scenario(request, result);
+    } else {
+      tune_nominal(request, result);
     }
   } catch (const std::invalid_argument& e) {
     throw io::InputError({}, "", e.what());

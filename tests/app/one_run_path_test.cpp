@@ -49,8 +49,8 @@ TEST(OneRunPath, SimulateAndTheReproductionGiveBitIdenticalTracesForEveryFileAnd
   for (const auto& entry : std::filesystem::directory_iterator(scenarios_dir())) {
     if (entry.path().extension() == ".toml") files.push_back(entry.path());
   }
-  ASSERT_EQ(files.size(), 10u)
-      << "nominal, open_loop, the four paper scenarios and their four realistic versions";
+  ASSERT_EQ(files.size(), 11u) << "nominal, open_loop, the four paper scenarios, their four "
+                                  "realistic versions and the base of the uncertainty set U";
   for (const auto& file : files) {
     const std::string stem = file.stem().string();
     const analysis::Experiment experiment = reproduction_experiment(stem);

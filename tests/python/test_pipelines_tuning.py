@@ -89,7 +89,8 @@ class ReproduceTest(unittest.TestCase):
             hydrosteer.export_scenarios(b)
             names = sorted(os.listdir(a))
             self.assertEqual(names, sorted(os.listdir(b)))
-            self.assertEqual(len(names), 9)  # 4 paper, 4 realistic scenarios, the cutting load
+            # 4 paper, 4 realistic scenarios, the base of U, the cutting load
+            self.assertEqual(len(names), 10)
             for name in names:
                 same_bytes(self, a, b, name)
 

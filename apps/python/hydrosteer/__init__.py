@@ -305,13 +305,16 @@ def simulate(config=None, out="out/simulate", controller=None, gains=None, overr
 
 def check_gains(config=None, controller=None, gains=None, overrides=None,
                 disturbance_rate_bound=None, min_gain_margin_dB=None,
-                min_delay_margin_periods=None, operating_points=None, **absmc_do_gains):
+                min_delay_margin_periods=None, operating_points=None, campaign=None,
+                **absmc_do_gains):
     """`hydrosteer check gains`: the gain certificate of the scenario's controller (None: the
     paper's ABSMC-DO on 4.2.1). ABSMC-DO gains are replaced by name (k1=250, eps=0.8; the names
     of `absmc_do_gain_names()`); the margins and operating points not given keep the CLI's
     defaults. Returns {"exit_code", "result" (PASS, FAIL, NOT CHECKED),
     "lines": [{"condition", "verdict", "detail", "assumption"}], "text" (what the CLI prints),
-    ...}."""
+    ...}. With campaign (a campaign file, e.g. the uncertainty set U) also the sampled-loop
+    analysis at each rig of its sample: "unstable_rigs", "gain_margin_dB" and
+    "delay_margin_periods" (min, median, max over the stable rigs); stability only."""
     known = _core.absmc_do_gain_names()
     unknown = sorted(set(absmc_do_gains) - set(known))
     if unknown:
@@ -319,7 +322,7 @@ def check_gains(config=None, controller=None, gains=None, overrides=None,
     ordered = [(name, float(absmc_do_gains[name])) for name in known if name in absmc_do_gains]
     return _core.check_gains(_path(config), _assignments(overrides), controller or "",
                              _path(gains), ordered, disturbance_rate_bound, min_gain_margin_dB,
-                             min_delay_margin_periods, operating_points)
+                             min_delay_margin_periods, operating_points, _path(campaign))
 
 
 def absmc_do_gain_names():
@@ -328,7 +331,7 @@ def absmc_do_gain_names():
 
 
 def tune(out="out/tune/gains.json", evaluations=300, seed=1, threads=0, duration_s=6.0,
-         campaign=None, statistic=None, progress=None):
+         campaign=None, statistic=None, config=None, controller=None, progress=None):
     """`hydrosteer tune`: PID, ABC and ABSMC-DO tuned with the same budget on the nominal
     scenario (or, with a campaign file, its controllers on its samples for `statistic`: "mean"
     (the default), "p95" or "max"; refused without a campaign); writes the gains file `out`.
@@ -336,21 +339,31 @@ def tune(out="out/tune/gains.json", evaluations=300, seed=1, threads=0, duration
     Returns {"exit_code", "gains_file", "controllers": [{"label", "type", "start_cost",
     "best_cost", "evaluations", "clamped"}]}: start_cost is the cost of the starting gains
     clamped into the search box, and "clamped" lists the gains that were ({"key", "value",
-    "clamped"}; empty: start_cost is the starting gains' own)."""
+    "clamped"}; empty: start_cost is the starting gains' own). With config (a scenario file or
+    built-in name) and controller (a type such as "pid" or "arc-leso") one law is
+    tuned on that scenario; controller with a campaign tunes only the campaign's controllers of
+    that type."""
     return _core.tune(os.fspath(out), evaluations, seed, threads, duration_s, _path(campaign),
-                      statistic or "", progress)
+                      statistic or "", os.fspath(config) if config is not None else "",
+                      controller or "", progress)
 
 
 def reproduce(out="out/reproduce", gains=None, cutting_load=None, evaluations=None, seed=1,
               threads=0, quick=False, report=False, python="/usr/bin/python3", python_dir=None,
-              progress=None):
+              uncertainty=None, compare_uncertainty=True, progress=None):
     """`hydrosteer reproduce`: the paper's Section 4 end to end; writes out/metrics.json,
     gains_tuned.json, traces/ and inputs/, and with report=True the figures and out/report.md
     (python/make_report.py, found next to this package unless python_dir says where).
+    The comparison over the uncertainty set U (compare_uncertainty) reads `uncertainty`, by
+    default the shipped scenarios/campaigns/realistic_uncertainty.toml beside the scripts.
     Returns {"exit_code", "metrics", "report", "runs", "failed_runs"}."""
     scripts = _path(python_dir) or (_script_dir() if report else "")
+    if uncertainty is None and compare_uncertainty:
+        uncertainty = os.path.join(os.path.dirname(_path(python_dir) or _script_dir()),
+                                   "scenarios", "campaigns", "realistic_uncertainty.toml")
     return _core.reproduce(os.fspath(out), _path(gains), _path(cutting_load), evaluations, seed,
-                           threads, quick, report, python, scripts, progress)
+                           threads, quick, report, python, scripts, _path(uncertainty),
+                           compare_uncertainty, progress)
 
 
 def export_scenarios(directory):

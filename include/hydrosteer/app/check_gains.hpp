@@ -5,6 +5,7 @@
 /// optionally with another controller, a gains file and single ABSMC-DO gains replaced.
 
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -34,6 +35,10 @@ struct CheckGainsRequest {
   /// (names from absmc_do_gain_names; the controller must be absmc-do).
   std::vector<std::pair<std::string, double>> absmc_do_gains;
   analysis::CertificateOptions certificate;
+  /// Also the sampled-loop analysis of the same controller at every rig of this campaign's
+  /// sample (e.g. the uncertainty set U): the distribution of the gain and delay margins and
+  /// the rigs whose frozen loop is unstable -- a stability statement only. Empty: none.
+  std::filesystem::path campaign;
   /// Not empty: the linearised loop at the operating point with the smallest upper gain margin
   /// (analysis::worst_margin_loop) is written there as linearised_loop.mat (v5) and
   /// linearised_loop.json, one all-or-nothing set (docs/frequency-response.md).
@@ -45,6 +50,9 @@ struct CheckGainsResult {
   /// but one could not be checked.
   ExitCode code = ExitCode::kOk;
   analysis::GainCertificate certificate;  ///< its `text` is what the command prints
+  /// With a campaign: the analysis over its sample (its text is appended to the certificate's);
+  /// a rig whose frozen loop is unstable makes the code kRunFailed.
+  std::optional<analysis::SampleStability> over_sample;
   std::vector<std::filesystem::path> files;  ///< export_model_dir's files, as written
 };
 

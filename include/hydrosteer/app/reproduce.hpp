@@ -30,6 +30,11 @@ struct ReproduceRequest {
   bool quick = false;      ///< smoke test: 2 s runs and the smallest realistic protocol
   bool report = true;      ///< draw the figures and report.md (python/make_report.py)
   PythonScripts scripts;   ///< where make_report.py is and what runs it
+  /// The uncertainty set U as a campaign file (issue 24; docs/experiments.md, "Robust control
+  /// over U"); empty: the shipped scenarios/campaigns/realistic_uncertainty.toml beside the
+  /// scripts' directory (the installed share/hydrosteer/scenarios).
+  std::filesystem::path uncertainty;
+  bool compare_uncertainty = true;  ///< false: skip the comparison over U
   StageProgress progress = {};  ///< "tuning PID", "runs", "sensitivity", ...
 };
 
@@ -52,8 +57,8 @@ struct ReproduceResult {
 [[nodiscard]] std::string trace_stem(const analysis::Reproduction& reproduction,
                                      const analysis::ScenarioRun& run);
 
-/// `reproduce --export-scenarios DIR`: the four paper scenarios and their realistic-rig
-/// versions as TOML, and the cutting-load CSV (how scenarios/paper_*.toml and
+/// `reproduce --export-scenarios DIR`: the four paper scenarios, their realistic-rig
+/// versions and the base of the uncertainty set U as TOML, and the cutting-load CSV (how scenarios/paper_*.toml and
 /// scenarios/realistic_*.toml were made), all or nothing. Throws io::OutputError.
 void export_scenarios(const std::filesystem::path& dir);
 

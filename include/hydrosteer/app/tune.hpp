@@ -5,7 +5,9 @@
 /// scenario (4.2.1) with the same seeded optimiser (analysis/tuning.hpp), or, with a campaign
 /// file, each of the campaign's controllers is tuned on all its samples for a statistic of the
 /// cost (robust tuning, docs/campaigns.md). The gains go to a JSON file (atomically) that
-/// `reproduce --gains`, `simulate --gains` and `ctl set-gains` read.
+/// `reproduce --gains`, `simulate --gains` and `ctl set-gains` read. With a scenario (`config`)
+/// and a controller type (`controller`) any controller, ARC-LESO included, is tuned on the
+/// user's own scenario (issue 24 item 5).
 
 #include <filesystem>
 #include <functional>
@@ -30,6 +32,14 @@ struct TuneRequest {
   double duration_s = analysis::kPaperDuration_s;  ///< each nominal tuning run (not --campaign)
   /// Robust tuning over this campaign file's samples (empty: the nominal tuning).
   std::filesystem::path campaign;
+  /// A scenario (file or built-in name) to tune on instead of the nominal one: its own rig,
+  /// reference, disturbance and transient; not with `campaign` (a campaign names its base).
+  std::string config;
+  /// Tune only this controller type (control::controller_type_names: "pid", "abc", "absmc-do",
+  /// "arc-leso", ...). With `config`: that type, starting from the scenario's own gains when
+  /// its controller is of this type, else from the paper's (or the library's) gains; with
+  /// `campaign`: the campaign's controllers of this type; alone: the nominal scenario.
+  std::string controller;
   /// With a campaign: "mean", "p95" or "max" of the cost; empty: "mean". Refused without a
   /// campaign (the nominal tuning has one run per evaluation: no statistic to choose).
   std::string statistic;

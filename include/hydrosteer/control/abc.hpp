@@ -105,7 +105,8 @@ class Abc {
 
   /// The controller's memory (controller_state.hpp): the state estimator's, then theta2^
   /// (1/s^2), theta3^ (1/s), d^ (m/s^3) and b^ (1).
-  static constexpr std::size_t kStateSize = StateEstimator::kStateSize + 4;
+  static constexpr std::size_t kStateSize =
+      StateEstimator::kStateSize + 4 + MeasurementPredictor::kStateSize;
   [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
   void set_state(const std::array<double, kStateSize>& x) noexcept;
   [[nodiscard]] const model::DesignModel& design_model() const noexcept {
@@ -117,6 +118,8 @@ class Abc {
   [[nodiscard]] ProjectionBox input_gain_box() const noexcept { return input_gain_box_; }
 
  private:
+  /// The law itself, on the predicted measurement and the previewed reference.
+  [[nodiscard]] Command update_law(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] double nominal_gain(double sign_u, double load_pressure_Pa) const noexcept;
   [[nodiscard]] Estimates nominal_estimates() const noexcept;
   void restart() noexcept;  ///< reset() keeping the dropped-sample count
@@ -153,8 +156,7 @@ struct Describe<control::AbcGains> {
           HYDROSTEER_FIELD(parameter_bound_ratio, "1", {1.0, 1.0e3},
                            "theta2^, theta3^ stay in [r theta_n, theta_n / r] (theta_n < 0, "
                            "nominal)."),
-          HYDROSTEER_FIELD(max_abs_disturbance_m_per_s3, "m/s^3", kNonNegative,
-                           "|d^| <= d_max."),
+          HYDROSTEER_FIELD(max_abs_disturbance_m_per_s3, "m/s^3", kNonNegative, "|d^| <= d_max."),
           HYDROSTEER_FIELD(min_input_gain_ratio, "1", kPositive,
                            "Lower bound b_min > 0 of the input-gain multiplier estimate "
                            "(non-singular law)."),
@@ -173,7 +175,7 @@ struct Describe<control::AbcGains> {
                            "delta), so an e3 within the noise band |e3| <= delta adapts nothing "
                            "(0: the classical law)."),
       },
-      Shared::acquisition,
+      PredictorRows<S>::rows, Shared::acquisition,
       std::tuple{
           HYDROSTEER_FIELD(adaptation_regressor, {"state", "reference"},
                            "Regressors of the adaptation: 'state' (default: the estimated x2, x3 "

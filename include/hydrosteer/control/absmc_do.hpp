@@ -83,7 +83,8 @@ class AbsmcDo {
   /// The controller's memory (controller_state.hpp): the state estimator's kinematic observer
   /// {p (m), v (m/s), b (m/s^2)} and differentiator {z0 (m), z1 (m/s)}, then the ESO's
   /// {z1 (m/s^2), z2 (m/s^3)} (eqs. 22-24).
-  static constexpr std::size_t kStateSize = StateEstimator::kStateSize + 2;
+  static constexpr std::size_t kStateSize =
+      StateEstimator::kStateSize + 2 + MeasurementPredictor::kStateSize;
   [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
   void set_state(const std::array<double, kStateSize>& x) noexcept;
   /// Holds eps sgn(s) (eq. 19) at its value of the last update (controller_state.hpp); true
@@ -91,6 +92,8 @@ class AbsmcDo {
   bool hold_switching(bool hold) noexcept;
 
  private:
+  /// The law itself, on the predicted measurement and the previewed reference.
+  [[nodiscard]] Command update_law(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] double switching(double s) const noexcept;
   [[nodiscard]] double input_gain(double sign_u, double load_pressure_Pa) const noexcept;
   void restart() noexcept;  ///< reset() keeping the dropped-sample count
@@ -134,11 +137,14 @@ struct Describe<control::AbsmcDoGains> {
           HYDROSTEER_FIELD(boundary_layer_width_m_per_s2, "m/s^2", kPositive,
                            "Width of the boundary layer when sign_function = 'boundary_layer'."),
       },
-      Shared::estimation,
+      Shared::estimation, PredictorRows<S>::model,
       std::tuple{
           HYDROSTEER_FIELD(observer_substeps, "1", 1, 64,
                            "Semi-implicit ESO sub-steps per control period (1 is stable for the "
                            "paper's gains)."),
+      },
+      PredictorRows<S>::sample_age,
+      std::tuple{
           HYDROSTEER_FIELD(sign_function, {"exact", "boundary_layer"},
                            "sgn(s) in the reaching law: 'exact' (paper) or 'boundary_layer' "
                            "(saturation with boundary_layer_width_m_per_s2)."),

@@ -31,8 +31,10 @@
 #include <tuple>
 #include <vector>
 
+#include "hydrosteer/control/measurement_predictor.hpp"
 #include "hydrosteer/control/types.hpp"
 #include "hydrosteer/model/parameter_table.hpp"
+#include "hydrosteer/model/parameters.hpp"
 
 namespace hydrosteer::control {
 
@@ -49,6 +51,10 @@ struct PidGains {
   AntiWindup anti_windup = AntiWindup::kBackCalculation;
   double velocity_feedforward_V_s_per_m = 0.0;       ///< K_v on r', V s/m (0: none)
   double acceleration_feedforward_V_s2_per_m = 0.0;  ///< K_a on r'', V s^2/m (0: none)
+  // The shared measurement predictor (measurement_predictor.hpp); off by default.
+  int predictor_sample_age_periods = 0;              ///< L, periods
+  double predictor_latency_s = 0.0;                  ///< D_a, s
+  double predictor_spool_bandwidth_rad_per_s = 0.0;  ///< 0: static valve model
 };
 
 /// Every rule the gains must satisfy at control period T_c (the table's bounds, and the
@@ -62,8 +68,12 @@ class Pid {
       "error_m", "proportional_V", "integral_V", "derivative_V", "filtered_velocity_m_per_s",
       "unsaturated_V"};
 
-  /// Validates the gains (std::invalid_argument naming the field and its valid range).
+  /// Validates the gains (std::invalid_argument naming the field and its valid range). The
+  /// nominal plant is the measurement predictor's model (its velocity gain); without one
+  /// (the first form) the predictor must be off.
   Pid(const PidGains& gains, double control_period_s, const MeasurementRange& range = {});
+  Pid(const PidGains& gains, const model::PlantParameters& nominal, double control_period_s,
+      const MeasurementRange& range = {});
 
   void reset() noexcept;
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
@@ -82,20 +92,14 @@ class Pid {
   [[nodiscard]] std::int64_t dropped_samples() const noexcept { return dropped_samples_; }
 
   /// The controller's memory (controller_state.hpp): {previous position y_k-1 (m), filtered
-  /// velocity v_f (m/s), integral I (V)}.
-  static constexpr std::size_t kStateSize = 3;
-  [[nodiscard]] std::array<double, kStateSize> state() const noexcept {
-    return {previous_position_m_, filtered_velocity_m_per_s_, integral_V_};
-  }
-  void set_state(const std::array<double, kStateSize>& x) noexcept {
-    previous_position_m_ = x[0];
-    filtered_velocity_m_per_s_ = x[1];
-    integral_V_ = x[2];
-    primed_ = true;
-    preset_pending_ = false;
-  }
+  /// velocity v_f (m/s), integral I (V)}, then the measurement predictor's.
+  static constexpr std::size_t kStateSize = 3 + MeasurementPredictor::kStateSize;
+  [[nodiscard]] std::array<double, kStateSize> state() const noexcept;
+  void set_state(const std::array<double, kStateSize>& x) noexcept;
 
  private:
+  /// The law itself, on the predicted measurement and the previewed reference.
+  [[nodiscard]] Command update_law(const Measurement& m, const ReferenceSample& r) noexcept;
   [[nodiscard]] double feedforward(double reference_velocity_m_per_s,
                                    double reference_acceleration_m_per_s2) const noexcept {
     return gains_.velocity_feedforward_V_s_per_m * reference_velocity_m_per_s +
@@ -104,6 +108,7 @@ class Pid {
   PidGains gains_;
   double period_s_;
   MeasurementRange range_;
+  MeasurementPredictor predictor_;
   // state
   bool primed_ = false;
   bool preset_pending_ = false;
@@ -130,26 +135,32 @@ namespace hydrosteer {
 template <>
 struct Describe<control::PidGains> {
   using S = control::PidGains;
-  static constexpr auto fields = std::tuple{
-      HYDROSTEER_FIELD(proportional_V_per_m, "V/m", kNonNegative, "Proportional gain K_p."),
-      HYDROSTEER_FIELD(integral_V_per_m_s, "V/(m*s)", kNonNegative,
-                       "Integral gain K_i (K_p / T_i)."),
-      HYDROSTEER_FIELD(derivative_V_s_per_m, "V*s/m", kNonNegative,
-                       "Derivative gain K_d (K_p T_d), acting on the measured position."),
-      HYDROSTEER_FIELD(derivative_filter_time_constant_s, "s", kNonNegative,
-                       "Time constant T_f of the first-order derivative filter (0: unfiltered)."),
-      HYDROSTEER_FIELD(tracking_time_constant_s, "s", kPositive,
-                       "Tracking time constant T_t of back-calculation anti-windup."),
-      HYDROSTEER_FIELD(output_limit_V, "V", kPositive, "Command limit |u| <= output_limit_V."),
-      HYDROSTEER_FIELD(velocity_feedforward_V_s_per_m, "V*s/m", kNonNegative,
-                       "Velocity feedforward K_v: adds K_v r' to the command (0: none; ideal: 1 / "
-                       "the valve's velocity gain)."),
-      HYDROSTEER_FIELD(acceleration_feedforward_V_s2_per_m, "V*s^2/m", kNonNegative,
-                       "Acceleration feedforward K_a: adds K_a r'' to the command (0: none)."),
-      HYDROSTEER_FIELD(anti_windup, {"none", "conditional", "back_calculation"},
-                       "Anti-windup: 'none', 'conditional' (conditional integration / clamping) "
-                       "or 'back_calculation' (tracking with tracking_time_constant_s)."),
-  };
+  static constexpr auto fields = std::tuple_cat(
+      std::tuple{
+          HYDROSTEER_FIELD(proportional_V_per_m, "V/m", kNonNegative, "Proportional gain K_p."),
+          HYDROSTEER_FIELD(integral_V_per_m_s, "V/(m*s)", kNonNegative,
+                           "Integral gain K_i (K_p / T_i)."),
+          HYDROSTEER_FIELD(derivative_V_s_per_m, "V*s/m", kNonNegative,
+                           "Derivative gain K_d (K_p T_d), acting on the measured position."),
+          HYDROSTEER_FIELD(derivative_filter_time_constant_s, "s", kNonNegative,
+                           "Time constant T_f of the first-order derivative filter (0: "
+                           "unfiltered)."),
+          HYDROSTEER_FIELD(tracking_time_constant_s, "s", kPositive,
+                           "Tracking time constant T_t of back-calculation anti-windup."),
+          HYDROSTEER_FIELD(output_limit_V, "V", kPositive, "Command limit |u| <= output_limit_V."),
+          HYDROSTEER_FIELD(velocity_feedforward_V_s_per_m, "V*s/m", kNonNegative,
+                           "Velocity feedforward K_v: adds K_v r' to the command (0: none; ideal: "
+                           "1 / the valve's velocity gain)."),
+          HYDROSTEER_FIELD(acceleration_feedforward_V_s2_per_m, "V*s^2/m", kNonNegative,
+                           "Acceleration feedforward K_a: adds K_a r'' to the command (0: none)."),
+      },
+      PredictorRows<S>::rows,
+      std::tuple{
+          HYDROSTEER_FIELD(anti_windup, {"none", "conditional", "back_calculation"},
+                           "Anti-windup: 'none', 'conditional' (conditional integration / "
+                           "clamping) or 'back_calculation' (tracking with "
+                           "tracking_time_constant_s)."),
+      });
 };
 
 }  // namespace hydrosteer
