@@ -25,8 +25,10 @@ std::vector<RealisticController> realistic_controllers() {
                                              "predictor_latency_s"};
   const std::vector<std::string> predictor{"predictor_latency_s"};
   return {
-      {"PID", control::PidGains{}, feedforward}, {"PID+FF", control::PidGains{}, predictor},
-      {"ABC", control::AbcGains{}, predictor},   {"ABSMC-DO", control::AbsmcDoGains{}, predictor},
+      {"PID", control::PidGains{}, feedforward},
+      {"PID+FF", control::PidGains{}, predictor},
+      {"ABC", control::AbcGains{}, predictor},
+      {"ABSMC-DO", control::AbsmcDoGains{}, predictor},
       {"ARC-LESO", arc_leso_for_the_realistic_rig(), {}},
   };
 }
