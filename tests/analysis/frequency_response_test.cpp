@@ -245,12 +245,18 @@ TEST(FrequencyResponse, ClosedLoopAtSmallAmplitudeAgreesWithTheLinearisedLoop) {
 // 0.025 % (20 um, 2 pi f A <= 0.28 w0 up to 45 Hz) the curves agree; at the report's 0.25 %
 // they part above 2 pi f A = w0 (16 Hz), and with the adaptation switched off they agree again
 // at 0.25 % to 62 Hz: the linearisation misses nothing but the (second-order) adaptation.
+// The extra-lag estimate (issue 24) is a second adaptation, on the regressor w' normalised by
+// a_0 = 0.5 m/s^2: measured, at 0.025 % it leaves the curves within 0.02 dB up to 10 Hz
+// ((2 pi f)^2 A = 0.08 m/s^2) and parts them by 3.3 dB at 45 Hz (1.6 m/s^2); so the checks of
+// the gain adaptation above hold it off (lag_adaptation_rate_per_s = 0), and the last two
+// checks switch it back on.
 TEST(FrequencyResponse, ArcLesoAgreesWithItsLinearisationWhereItsAdaptationIsSmall) {
   sim::Scenario s = paper_scenario(PaperExperiment::kNoDisturbance);
   s.sensors.ideal = true;
   control::ArcLesoGains arc;
   arc.spool_bandwidth_rad_per_s = 0.0;
   arc.latency_periods = 0;
+  arc.lag_adaptation_rate_per_s = 0.0;  // switched on for the last two sweeps
   const auto sweep = [&](const control::ArcLesoGains& gains, double amplitude, double to_Hz) {
     s.controller = gains;
     FrequencyResponseRequest q;
@@ -280,6 +286,14 @@ TEST(FrequencyResponse, ArcLesoAgreesWithItsLinearisationWhereItsAdaptationIsSma
   EXPECT_LT(frozen_dB, 0.5);
   EXPECT_LT(frozen_deg, 5.0);
   (void)report_deg;
+  control::ArcLesoGains with_lag = arc;
+  with_lag.lag_adaptation_rate_per_s = control::ArcLesoGains{}.lag_adaptation_rate_per_s;
+  const auto [lag_dB, lag_deg] = sweep(with_lag, 0.00025, 10.0);
+  EXPECT_LT(lag_dB, 0.5);
+  EXPECT_LT(lag_deg, 5.0);
+  const auto [lag_fast_dB, lag_fast_deg] = sweep(with_lag, 0.00025, 45.0);
+  EXPECT_GT(lag_fast_dB, 1.0);  // above (2 pi f)^2 A = a_0 (25 Hz) the lag estimate moves
+  (void)lag_fast_deg;
 }
 
 // The realistic rig (second-order spool, one period of sensor latency, seal friction of 300 N
