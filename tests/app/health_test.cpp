@@ -12,6 +12,7 @@
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/app/simulate.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/arc_leso.hpp"
 #include "hydrosteer/io/scenario_toml.hpp"
 #include "io_test_support.hpp"
 
@@ -34,23 +35,29 @@ control::AbsmcDoGains realistic_tuned_absmc_do() {
   return g;
 }
 
-nlohmann::json run_at_spool(const std::filesystem::path& dir, double spool_rad_per_s) {
-  sim::Scenario s = analysis::realistic_scenario(analysis::PaperExperiment::kNoDisturbance);
-  s.simulation.duration_s = 2.0;
-  s.plant.valve.natural_frequency_rad_per_s = spool_rad_per_s;
-  s.controller = realistic_tuned_absmc_do();
-  const auto file = dir / ("spool_" + std::to_string(static_cast<int>(spool_rad_per_s)) + ".toml");
+/// Runs `s` as `hydrosteer simulate` runs a file (no traces) and returns its summary.json.
+nlohmann::json run_as_file(const std::filesystem::path& dir, const std::string& name,
+                           const sim::Scenario& s) {
+  const auto file = dir / (name + ".toml");
   {
     std::ofstream out(file);
     out << io::scenario_to_toml(s);
   }
-  const auto out_dir = dir / ("out_" + std::to_string(static_cast<int>(spool_rad_per_s)));
+  const auto out_dir = dir / ("out_" + name);
   auto request = testing::simulate_request(file.string(), out_dir);
   request.traces = io::TraceFormat::kNone;
   const testing::SimulateOutcome report = testing::simulate_as_cli(request);
   EXPECT_EQ(report.exit_code, 0) << report.text;
   std::ifstream in(out_dir / "summary.json");
   return nlohmann::json::parse(in);
+}
+
+nlohmann::json run_at_spool(const std::filesystem::path& dir, double spool_rad_per_s) {
+  sim::Scenario s = analysis::realistic_scenario(analysis::PaperExperiment::kNoDisturbance);
+  s.simulation.duration_s = 2.0;
+  s.plant.valve.natural_frequency_rad_per_s = spool_rad_per_s;
+  s.controller = realistic_tuned_absmc_do();
+  return run_as_file(dir, "spool_" + std::to_string(static_cast<int>(spool_rad_per_s)), s);
 }
 
 TEST(RunHealth, TheTunedAbsmcDoOnA300RadPerSecondSpoolIsASaturatedLimitCycle) {
@@ -66,6 +73,29 @@ TEST(RunHealth, TheTunedAbsmcDoOnA300RadPerSecondSpoolIsASaturatedLimitCycle) {
   const nlohmann::json nominal = run_at_spool(dir.path(), 150.0);
   EXPECT_EQ(nominal["run"]["status"], "completed");
   EXPECT_EQ(nominal["run"]["health"], "healthy") << nominal["metrics_windows"].dump(1);
+}
+
+// ARC-LESO's defaults on the paper's rig (4.2.1, its model set for the static valve and no
+// latency, as reproduce runs it): healthy, with the oil column's compliance off as it is by
+// default; with compliance_gain = 1 the same loop rides a saturated limit cycle (measured on the
+// 6 s run: 1387 um RMSE after 0.5 s against 13.4 um), which is why it is off by default.
+TEST(RunHealth, ArcLesoDefaultsAreHealthyOnThePapersRigAndTheCompliancePutsItInALimitCycle) {
+  testing::TempDir dir;
+  sim::Scenario s = analysis::paper_scenario(analysis::PaperExperiment::kNoDisturbance);
+  s.simulation.duration_s = 2.0;
+  control::ArcLesoGains arc;
+  arc.spool_bandwidth_rad_per_s = 0.0;  // static valve (eq. 3)
+  arc.latency_periods = 0;
+  s.controller = arc;
+  const nlohmann::json defaults = run_as_file(dir.path(), "arc_defaults", s);
+  EXPECT_EQ(defaults["run"]["health"], "healthy") << defaults["metrics_windows"].dump(1);
+  EXPECT_LT(defaults["metrics_windows"]["after_transient"]["rmse_m"].get<double>(), 1.0e-4);
+  arc.compliance_gain = 1.0;
+  s.controller = arc;
+  const nlohmann::json compliance = run_as_file(dir.path(), "arc_compliance", s);
+  EXPECT_EQ(compliance["run"]["status"], "completed");
+  EXPECT_EQ(compliance["run"]["health"], "saturated_limit_cycle")
+      << compliance["metrics_windows"].dump(1);
 }
 
 TEST(RunHealth, TheThresholdsSeparateTheThreeCases) {
