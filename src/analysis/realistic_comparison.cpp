@@ -111,23 +111,8 @@ RealisticComparison compare_realistic(const RealisticSettings& settings,
   RunOptions options;
   options.transient_s = settings.transient_s;
   for (const auto& c : realistic_controllers()) {
-    RealisticTuned t;
-    t.label = c.label;
-    t.held = c.held;
-    t.space = search_space(c.start, c.held);
-    t.budget = tuning_budget(t.space.size(), settings.evaluations_per_gain);
-    RobustTuningSettings robust;
-    robust.search.evaluations = t.budget;
-    robust.search.seed = settings.search_seed;
-    robust.statistic = settings.statistic;
-    robust.cost = settings.cost;
-    robust.search.held = c.held;
-    robust.threads = settings.threads;
-    const std::string stage = "realistic tuning " + c.label;
-    TuningProgress report;
-    if (progress) report = [&](int done, int total, double) { progress(stage, done, total); };
-    t.tuned = tune_robust(tuning_set, c.start, robust, options, report);
-    out.controllers.push_back(std::move(t));
+    out.controllers.push_back(tune_by_protocol(c.label, c.start, c.held, settings, tuning_set,
+                                               options, "realistic tuning ", progress));
   }
 
   // Every tuned controller on every realistic scenario, on the fresh seeds, noisy and noise-free.

@@ -116,23 +116,8 @@ UncertaintyComparison compare_uncertain(const UncertaintySettings& settings,
   RunOptions options;
   options.transient_s = settings.transient_s;
   for (const UncertainController& c : out.controllers) {
-    RealisticTuned t;
-    t.label = c.label;
-    t.held = c.held;
-    t.space = search_space(c.start, c.held);
-    t.budget = tuning_budget(t.space.size(), settings.evaluations_per_gain);
-    RobustTuningSettings robust;
-    robust.search.evaluations = t.budget;
-    robust.search.seed = settings.search_seed;
-    robust.search.held = c.held;
-    robust.statistic = settings.statistic;
-    robust.cost = settings.cost;
-    robust.threads = settings.threads;
-    const std::string stage = "U tuning " + c.label;
-    TuningProgress report;
-    if (progress) report = [&](int done, int total, double) { progress(stage, done, total); };
-    t.tuned = tune_robust(tuning_sample, c.start, robust, options, report);
-    out.tuned.push_back(std::move(t));
+    out.tuned.push_back(tune_by_protocol(c.label, c.start, c.held, settings, tuning_sample, options,
+                                         "U tuning ", progress));
   }
 
   const std::size_t n_controllers = out.controllers.size();

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -77,15 +78,45 @@ struct RealisticTuned {
   TunedController tuned;
 };
 
+/// progress(stage, done, total): "realistic tuning PID" etc., then "realistic runs".
+using RealisticProgress = std::function<void(const std::string&, int, int)>;
+
+/// One controller tuned by the comparisons' protocol (the realistic comparison's and the one
+/// over U): the gains around `start` but `held` searched, evaluations_per_gain x the searched
+/// gains (tuning_budget), tune_robust on `sample` with the settings' seed, statistic, cost and
+/// threads. `Settings` is RealisticSettings or UncertaintySettings (the same five fields).
+/// progress(stage, done, total) with stage = stage_prefix + label.
+template <class Settings>
+[[nodiscard]] RealisticTuned tune_by_protocol(
+    const std::string& label, const control::ControllerConfig& start,
+    const std::vector<std::string>& held, const Settings& settings,
+    std::span<const Experiment> sample, const RunOptions& options, const std::string& stage_prefix,
+    const RealisticProgress& progress) {
+  RealisticTuned t;
+  t.label = label;
+  t.held = held;
+  t.space = search_space(start, held);
+  t.budget = tuning_budget(t.space.size(), settings.evaluations_per_gain);
+  RobustTuningSettings robust;
+  robust.search.evaluations = t.budget;
+  robust.search.seed = settings.search_seed;
+  robust.search.held = held;
+  robust.statistic = settings.statistic;
+  robust.cost = settings.cost;
+  robust.threads = settings.threads;
+  const std::string stage = stage_prefix + label;
+  TuningProgress report;
+  if (progress) report = [&](int done, int total, double) { progress(stage, done, total); };
+  t.tuned = tune_robust(sample, start, robust, options, report);
+  return t;
+}
+
 struct RealisticComparison {
   RealisticSettings settings;
   std::vector<sim::Scenario> scenarios;  ///< the four realistic scenarios as run (seed aside)
   std::vector<RealisticTuned> controllers;
   std::vector<RealisticCell> cells;  ///< scenario-major: cells[s * controllers + c]
 };
-
-/// progress(stage, done, total): "realistic tuning PID" etc., then "realistic runs".
-using RealisticProgress = std::function<void(const std::string&, int, int)>;
 
 /// Tunes every realistic_controllers() entry and runs it on fresh seeds. `cutting_load` is the
 /// 4.2.4 record, `cutting_load_path` where it was read (recorded in the scenario). Throws
