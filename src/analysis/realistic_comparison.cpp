@@ -11,10 +11,12 @@ namespace hydrosteer::analysis {
 
 namespace {
 /// ARC-LESO's defaults describe this rig (one period of latency at the sensors, the 150 rad/s
-/// spool); the oil column's compliance from the measured load pressure is switched on here.
+/// spool); the oil column's compliance from the measured load pressure and the estimate of
+/// the pressure transducers' offset (a 1 s time constant) are switched on here.
 control::ArcLesoGains arc_leso_for_the_realistic_rig() {
   control::ArcLesoGains g;
   g.compliance_gain = 1.0;
+  g.pressure_offset_bandwidth_rad_per_s = 1.0;
   return g;
 }
 }  // namespace

@@ -60,6 +60,11 @@ std::vector<std::string> model_parameters_used(const control::ControllerConfig& 
                 "chamber volumes and bulk modulus (the oil column's compliance, with "
                 "the measured load pressure)");
           }
+          if (g.pressure_offset_bandwidth_rad_per_s > 0.0) {
+            uses.push_back(
+                "no pressure offset: it is estimated online (measured minus the design "
+                "model's desired load pressure, low-passed)");
+          }
         } else if constexpr (requires { g.predictor_latency_s; }) {
           const control::PredictorSettings p = control::predictor_settings(g);
           if (p.active()) {

@@ -65,15 +65,21 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
   // (1 - l1); a double root at p = exp(-omega_o T) gives l1 = 1 - p^2, l2 = (1 - p)^2 / T.
   cylinder_ = nominal.cylinder;
   bulk_modulus_Pa_ = nominal.fluid.bulk_modulus_Pa;
-  pressure_alpha_ = 1.0 - std::exp(-gains_.pressure_rate_bandwidth_rad_per_s * period_s_);
+  set_filter_coefficients();
   const double p = std::exp(-gains_.observer_bandwidth_rad_per_s * period_s_);
   observer_gain_position_ = 1.0 - p * p;
   observer_gain_disturbance_per_s_ = (1.0 - p) * (1.0 - p) / period_s_;
   reset();
 }
 
+void ArcLeso::set_filter_coefficients() noexcept {
+  pressure_alpha_ = 1.0 - std::exp(-gains_.pressure_rate_bandwidth_rad_per_s * period_s_);
+  offset_alpha_ = 1.0 - std::exp(-gains_.pressure_offset_bandwidth_rad_per_s * period_s_);
+}
+
 void ArcLeso::reset() noexcept {
   filtered_load_pressure_Pa_ = 0.0;
+  pressure_offset_Pa_ = 0.0;
   pressure_primed_ = false;
   load_pressure_Pa_ = 0.0;
   position_estimate_m_ = 0.0;
@@ -100,6 +106,8 @@ bool ArcLeso::set_gains(const ArcLesoGains& gains) noexcept {
     return false;
   }
   gains_ = gains;
+  set_filter_coefficients();
+  if (offset_alpha_ == 0.0) pressure_offset_Pa_ = 0.0;
   gain_estimate_ = clamp_to(gain_estimate_, gains_.min_gain_ratio, gains_.max_gain_ratio);
   extra_lag_s_ = clamp_to(extra_lag_s_, gains_.min_extra_lag_s, gains_.max_extra_lag_s);
   return true;
@@ -136,7 +144,17 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
   double u = last_command_V_;
   double velocity_gain_used = last_velocity_gain_;
   if (command.fault == Fault::kNone) {
-    const double measured_load_pressure = m.pressure1_Pa - m.pressure2_Pa;
+    // The transducers' offset: the slow part of what the measured load pressure has beyond
+    // the design model's p_Ld(r) (a constant load would land here too: the flow gain then sees
+    // it as the law with w = 0 does, and d^ takes it).
+    const double raw_load_pressure = m.pressure1_Pa - m.pressure2_Pa;
+    if (offset_alpha_ > 0.0) {
+      const double excess = raw_load_pressure - flow_.desired_load_pressure(r);
+      pressure_offset_Pa_ =
+          pressure_primed_ ? pressure_offset_Pa_ + offset_alpha_ * (excess - pressure_offset_Pa_)
+                           : excess;
+    }
+    const double measured_load_pressure = raw_load_pressure - pressure_offset_Pa_;
     const double deflection_m =
         gains_.compliance_gain > 0.0
             ? gains_.compliance_gain * compliance(m.position_m) * measured_load_pressure
@@ -222,7 +240,7 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
                 gain_estimate_, velocity_gain_used,
                 feedforward,    feedback,
                 unsaturated,    0.0,
-                extra_lag_s_};
+                extra_lag_s_,   pressure_offset_Pa_};
   } else {
     ++dropped_samples_;  // predict through: no correction, the last command held
     command.saturated = false;
@@ -260,8 +278,9 @@ std::array<double, ArcLeso::kStateSize> ArcLeso::state() const noexcept {
   s[5] = extra_lag_s_;
   s[6] = last_command_V_;
   s[7] = filtered_load_pressure_Pa_;
+  s[8] = pressure_offset_Pa_;
   const auto& h = path_.history();
-  for (std::size_t j = 0; j < h.size(); ++j) s[8 + j] = h[j];
+  for (std::size_t j = 0; j < h.size(); ++j) s[9 + j] = h[j];
   return s;
 }
 
@@ -273,9 +292,10 @@ void ArcLeso::set_state(const std::array<double, kStateSize>& s) noexcept {
   extra_lag_s_ = s[5];
   last_command_V_ = s[6];
   filtered_load_pressure_Pa_ = s[7];
+  pressure_offset_Pa_ = s[8];
   pressure_primed_ = true;
   std::array<double, CommandPath::kMaxHistory> h{};
-  for (std::size_t j = 0; j < h.size(); ++j) h[j] = s[8 + j];
+  for (std::size_t j = 0; j < h.size(); ++j) h[j] = s[9 + j];
   path_.set_history(h);
   initialised_ = true;
 }

@@ -30,6 +30,8 @@ struct LoopOptions {
   model::PlantParameters design{};  // the paper's nominal model: the spool is in the gains
   int sensor_delay = 1;
   double actuator_delay_s = 0.0;
+  double pressure1_offset_Pa = 0.0;  ///< the transducers' biases
+  double pressure2_offset_Pa = 0.0;
   sim::Disturbance disturbance{};
   ArcLesoGains gains{};  // the defaults: Table 1's spool, one period of latency
 };
@@ -39,6 +41,7 @@ struct LoopResult {
   double max_abs_error_m = 0.0;
   double final_gain_estimate = 0.0;
   double final_extra_lag_s = 0.0;
+  double final_pressure_offset_Pa = 0.0;
   bool ok = false;
 };
 
@@ -53,6 +56,8 @@ LoopResult run_loop(const LoopOptions& o) {
   }
   sensors.pressure1.min_value = sensors.pressure2.min_value = -1.0e6;
   sensors.pressure1.max_value = sensors.pressure2.max_value = 3.0e7;
+  sensors.pressure1.offset = o.pressure1_offset_Pa;
+  sensors.pressure2.offset = o.pressure2_offset_Pa;
   sim::ActuatorParameters actuator;
   actuator.delay_s = o.actuator_delay_s;
   sim::Simulator simulator(model::Plant(o.plant), sim::SineReference{0.02, 1.0, 0.0, 0.0},
@@ -67,6 +72,7 @@ LoopResult run_loop(const LoopOptions& o) {
   r.max_abs_error_m = stats.max_abs_error_m;
   r.final_gain_estimate = std::get<ArcLeso>(controller).signals()[4];
   r.final_extra_lag_s = std::get<ArcLeso>(controller).signals()[10];
+  r.final_pressure_offset_Pa = std::get<ArcLeso>(controller).signals()[11];
   return r;
 }
 
@@ -196,6 +202,34 @@ TEST(ArcLeso, TheOilColumnsComplianceFromTheMeasuredPressureTakesAForce) {
   // Measured: 1.95 against 3.28 um RMS; the peak at the step itself (34 um) is the same for
   // both (a force step is not seen before it acts).
   EXPECT_LT(reading.rms_error_m, 0.7 * position_only.rms_error_m);
+}
+
+TEST(ArcLeso, TheTransducersOffsetIsEstimatedAndKeptOutOfTheFlowGain) {
+  // Offsets of +75 / -75 kPa bias the measured load pressure by 150 kPa. The flow gain at the
+  // measured load pressure, sqrt(p_s - sgn(u) p_L), then errs by about +-0.5 % with the sign
+  // of the opening: a velocity error that reverses with the motion, which theta (one factor
+  // for both directions) cannot take. The offset estimate (the slow part of the measured minus
+  // the design model's desired load pressure, 1 rad/s) finds the 150 kPa and removes it.
+  LoopOptions o;
+  o.pressure1_offset_Pa = 75.0e3;
+  o.pressure2_offset_Pa = -75.0e3;
+  o.gains.compliance_gain = 1.0;
+  o.gains.pressure_offset_bandwidth_rad_per_s = 1.0;
+  LoopOptions biased = o;
+  biased.gains.pressure_offset_bandwidth_rad_per_s = 0.0;
+  LoopOptions unbiased = biased;
+  unbiased.pressure1_offset_Pa = unbiased.pressure2_offset_Pa = 0.0;
+  const LoopResult estimating = run_loop(o);
+  const LoopResult trusting = run_loop(biased);
+  const LoopResult reference = run_loop(unbiased);
+  ASSERT_TRUE(estimating.ok && trusting.ok && reference.ok);
+  RecordProperty("estimating_rms_um", std::to_string(estimating.rms_error_m * 1e6));
+  RecordProperty("trusting_rms_um", std::to_string(trusting.rms_error_m * 1e6));
+  RecordProperty("unbiased_rms_um", std::to_string(reference.rms_error_m * 1e6));
+  RecordProperty("offset_estimate_kPa", std::to_string(estimating.final_pressure_offset_Pa / 1e3));
+  EXPECT_NEAR(estimating.final_pressure_offset_Pa, 150.0e3, 15.0e3);
+  EXPECT_LT(estimating.rms_error_m, 0.8 * trusting.rms_error_m);
+  EXPECT_LT(estimating.rms_error_m, 1.2 * reference.rms_error_m);
 }
 
 Measurement sample(double position_m) {

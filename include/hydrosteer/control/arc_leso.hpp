@@ -91,6 +91,10 @@ struct ArcLesoGains {
   double pressure_rate_bandwidth_rad_per_s = 300.0;
   /// w: the flow gain b at w p_L (measured) + (1 - w) p_Ld (desired); 0: desired only.
   double measured_pressure_weight = 1.0;
+  /// omega_b: bandwidth of the estimate b^ of the load-pressure transducers' offset, the slow
+  /// part of (measured - desired) load pressure, removed from the measured load pressure before
+  /// the flow gain and the compliance use it; 0 (the default): no estimate, b^ = 0.
+  double pressure_offset_bandwidth_rad_per_s = 0.0;
   int latency_periods = 1;                       ///< L: age of the position sample, periods
 };
 
@@ -103,7 +107,7 @@ struct ArcLesoGains {
 
 class ArcLeso {
  public:
-  static constexpr std::array<std::string_view, 11> kSignalNames{"e_m",
+  static constexpr std::array<std::string_view, 12> kSignalNames{"e_m",
                                                                  "position_estimate_m",
                                                                  "predicted_position_m",
                                                                  "disturbance_estimate_m_per_s",
@@ -113,11 +117,12 @@ class ArcLeso {
                                                                  "feedback_m_per_s",
                                                                  "unsaturated_V",
                                                                  "dropped_samples",
-                                                                 "extra_lag_s"};
+                                                                 "extra_lag_s",
+                                                                 "pressure_offset_estimate_Pa"};
 
-  /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, delta^, the last command
-  /// and the command history.
-  static constexpr std::size_t kStateSize = 8 + CommandPath::kMaxHistory;
+  /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, delta^, the last command,
+  /// the filtered load pressure, the offset estimate b^ and the command history.
+  static constexpr std::size_t kStateSize = 9 + CommandPath::kMaxHistory;
 
   /// Validates the gains against their table and `validate`; the nominal plant gives the
   /// flow gain and the load model of p_Ld, the gains the spool model.
@@ -127,7 +132,7 @@ class ArcLeso {
 
   void reset() noexcept;
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
-  [[nodiscard]] std::array<double, 11> signals() const noexcept { return signals_; }
+  [[nodiscard]] std::array<double, 12> signals() const noexcept { return signals_; }
 
   /// Replaces the gains between updates; false (old gains kept) when out of bounds or when the
   /// latencies, the observer bandwidth or the spool model (the observer's discretisation)
@@ -148,6 +153,7 @@ class ArcLeso {
   /// (integral - delta^ change) + duration d^, b with the sign of the effective opening.
   [[nodiscard]] double displacement(const CommandPath::Motion& motion, double duration_s,
                                     const ReferenceSample& r) const noexcept;
+  void set_filter_coefficients() noexcept;
   [[nodiscard]] double gain_at(double sign_q, const ReferenceSample& r) const noexcept;
 
   /// c_p(y) = V1 V2 / (A beta (V1 + V2)), m/Pa.
@@ -174,13 +180,15 @@ class ArcLeso {
   bool pressure_primed_ = false;
   double load_pressure_Pa_ = 0.0;  ///< the flow gain's load pressure this period
   double pressure_alpha_ = 0.0;
+  double pressure_offset_Pa_ = 0.0;  ///< b^, the load-pressure transducers' offset estimate
+  double offset_alpha_ = 0.0;
   model::CylinderParameters cylinder_{};
   double bulk_modulus_Pa_ = 0.0;
   double last_command_V_ = 0.0;
   double last_velocity_gain_ = 0.0;  ///< theta^ b used for the last command, m/(s V)
   bool initialised_ = false;
   std::int64_t dropped_samples_ = 0;
-  std::array<double, 11> signals_{};
+  std::array<double, 12> signals_{};
 };
 
 }  // namespace hydrosteer::control
@@ -243,6 +251,10 @@ struct Describe<control::ArcLesoGains> {
                        "Bandwidth of the filtered load-pressure rate fed forward; 0: none."),
       HYDROSTEER_FIELD(measured_pressure_weight, "1", {0.0, 1.0},
                        "w: the flow gain at w p_L (measured) + (1 - w) p_Ld (desired)."),
+      HYDROSTEER_FIELD(pressure_offset_bandwidth_rad_per_s, "rad/s", kNonNegative,
+                       "Bandwidth of the estimate of the load-pressure offset (the slow part of "
+                       "measured - desired load pressure), removed before the flow gain and the "
+                       "compliance use the measured pressure; 0: none."),
       HYDROSTEER_FIELD(latency_periods, "1", 0, S::kMaxLatencyPeriods,
                        "Age L of the position sample in control periods (the loop's I/O latency); "
                        "the observer corrects at the sample's instant and predicts through the "
