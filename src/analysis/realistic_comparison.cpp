@@ -11,12 +11,17 @@ namespace hydrosteer::analysis {
 
 namespace {
 /// ARC-LESO's defaults describe this rig (one period of latency at the sensors, the 150 rad/s
-/// spool); the oil column's compliance from the measured load pressure and the estimate of
-/// the pressure transducers' offset (a 1 s time constant) are switched on here.
+/// spool); what it reads from the measured pressures is switched on here: the oil column's
+/// compliance, the transducers' offset, the supply pressure, the Coulomb friction and the
+/// anticipated load-pressure rate (control/arc_leso.hpp).
 control::ArcLesoGains arc_leso_for_the_realistic_rig() {
   control::ArcLesoGains g;
   g.compliance_gain = 1.0;
   g.pressure_offset_bandwidth_rad_per_s = 1.0;
+  g.supply_estimate_bandwidth_rad_per_s = 1.0;
+  g.friction_adaptation_bandwidth_rad_per_s = 3.0;
+  g.friction_smoothing_velocity_m_per_s = 0.002;
+  g.anticipated_pressure_rate_weight = 1.0;
   return g;
 }
 }  // namespace

@@ -286,7 +286,9 @@ struct Searched<control::ArcLesoGains> {
   using G = control::ArcLesoGains;
   static constexpr std::array<SearchedGain<G>, 5> gains{{
       {"position_gain_per_s", &G::position_gain_per_s, 2.0, 400.0, true},
-      {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 20.0, 2000.0, true},
+      // From 2 rad/s: the noise-limited optimum on a clean rig with 1-2x the realistic position
+      // noise is near 5 rad/s (docs/experiments.md, "Where the median is lost").
+      {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 2.0, 2000.0, true},
       {"robust_gain_m_per_s", &G::robust_gain_m_per_s, 1.0e-5, 0.05, true},
       {"adaptation_rate_per_s", &G::adaptation_rate_per_s, 1.0e-2, 50.0, true},
       {"lag_adaptation_rate_per_s", &G::lag_adaptation_rate_per_s, 0.1, 300.0, true},

@@ -65,6 +65,15 @@ std::vector<std::string> model_parameters_used(const control::ControllerConfig& 
                 "no pressure offset: it is estimated online (measured minus the design "
                 "model's desired load pressure, low-passed)");
           }
+          if (g.supply_estimate_bandwidth_rad_per_s > 0.0) {
+            uses.push_back(
+                "no supply pressure: p1 + p2 - 2 p_r estimates it online (a matched, "
+                "critically centred valve)");
+          }
+          if (g.friction_adaptation_bandwidth_rad_per_s > 0.0) {
+            uses.push_back(
+                "the design plant's Coulomb friction as the start of its online estimate");
+          }
         } else if constexpr (requires { g.predictor_latency_s; }) {
           const control::PredictorSettings p = control::predictor_settings(g);
           if (p.active()) {

@@ -64,6 +64,7 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
   // the error matrix F (I - l H) has characteristic polynomial z^2 - (2 - l1 - T l2) z +
   // (1 - l1); a double root at p = exp(-omega_o T) gives l1 = 1 - p^2, l2 = (1 - p)^2 / T.
   cylinder_ = nominal.cylinder;
+  initial_friction_N_ = nominal.load.coulomb_friction_N;
   bulk_modulus_Pa_ = nominal.fluid.bulk_modulus_Pa;
   set_filter_coefficients();
   const double p = std::exp(-gains_.observer_bandwidth_rad_per_s * period_s_);
@@ -75,11 +76,15 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
 void ArcLeso::set_filter_coefficients() noexcept {
   pressure_alpha_ = 1.0 - std::exp(-gains_.pressure_rate_bandwidth_rad_per_s * period_s_);
   offset_alpha_ = 1.0 - std::exp(-gains_.pressure_offset_bandwidth_rad_per_s * period_s_);
+  supply_alpha_ = 1.0 - std::exp(-gains_.supply_estimate_bandwidth_rad_per_s * period_s_);
+  friction_alpha_ = 1.0 - std::exp(-gains_.friction_adaptation_bandwidth_rad_per_s * period_s_);
 }
 
 void ArcLeso::reset() noexcept {
   filtered_load_pressure_Pa_ = 0.0;
   pressure_offset_Pa_ = 0.0;
+  supply_estimate_Pa_ = flow_.supply_pressure();
+  friction_estimate_N_ = initial_friction_N_;
   pressure_primed_ = false;
   load_pressure_Pa_ = 0.0;
   position_estimate_m_ = 0.0;
@@ -108,6 +113,8 @@ bool ArcLeso::set_gains(const ArcLesoGains& gains) noexcept {
   gains_ = gains;
   set_filter_coefficients();
   if (offset_alpha_ == 0.0) pressure_offset_Pa_ = 0.0;
+  if (supply_alpha_ == 0.0) supply_estimate_Pa_ = flow_.supply_pressure();
+  if (friction_alpha_ == 0.0) friction_estimate_N_ = initial_friction_N_;
   gain_estimate_ = clamp_to(gain_estimate_, gains_.min_gain_ratio, gains_.max_gain_ratio);
   extra_lag_s_ = clamp_to(extra_lag_s_, gains_.min_extra_lag_s, gains_.max_extra_lag_s);
   return true;
@@ -124,9 +131,27 @@ double ArcLeso::displacement(const CommandPath::Motion& motion, double duration_
 
 double ArcLeso::gain_at(double sign_q, const ReferenceSample& r) const noexcept {
   const double w = gains_.measured_pressure_weight;
-  if (w == 0.0) return flow_.velocity_gain(sign_q, r);
   return flow_.velocity_gain_at(
-      sign_q, w * filtered_load_pressure_Pa_ + (1.0 - w) * flow_.desired_load_pressure(r));
+      sign_q, w * filtered_load_pressure_Pa_ + (1.0 - w) * flow_.desired_load_pressure(r),
+      supply_estimate_Pa_);
+}
+
+double ArcLeso::friction_pressure(const ReferenceSample& r) const noexcept {
+  if (friction_alpha_ == 0.0) return 0.0;
+  return friction_estimate_N_ *
+         std::tanh(r.velocity_m_per_s / gains_.friction_smoothing_velocity_m_per_s) /
+         flow_.piston_area();
+}
+
+double ArcLeso::desired_pressure_rate(const ReferenceSample& r) const noexcept {
+  double rate = flow_.desired_load_pressure_rate(r);
+  if (friction_alpha_ > 0.0) {
+    const double vf = gains_.friction_smoothing_velocity_m_per_s;
+    const double t = std::tanh(r.velocity_m_per_s / vf);
+    rate +=
+        friction_estimate_N_ * (1.0 - t * t) * r.acceleration_m_per_s2 / (vf * flow_.piston_area());
+  }
+  return rate;
 }
 
 double ArcLeso::compliance(double position_m) const noexcept {
@@ -148,11 +173,33 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     // the design model's p_Ld(r) (a constant load would land here too: the flow gain then sees
     // it as the law with w = 0 does, and d^ takes it).
     const double raw_load_pressure = m.pressure1_Pa - m.pressure2_Pa;
-    if (offset_alpha_ > 0.0) {
-      const double excess = raw_load_pressure - flow_.desired_load_pressure(r);
-      pressure_offset_Pa_ =
-          pressure_primed_ ? pressure_offset_Pa_ + offset_alpha_ * (excess - pressure_offset_Pa_)
-                           : excess;
+    // The first sample primes it with what the load at rest would not explain (k_s y / A): a
+    // loop starts at rest, where p_Ld(r) of a moving reference is not yet the load pressure.
+    // With the friction model, b and F^ are one least-mean-squares fit of the residual to the
+    // regressors 1 and s(r') = tanh(r' / v_f).
+    if (offset_alpha_ > 0.0 || friction_alpha_ > 0.0) {
+      if (!pressure_primed_ && offset_alpha_ > 0.0) {
+        pressure_offset_Pa_ = raw_load_pressure - flow_.rest_load_pressure(m.position_m);
+      } else {
+        const double s =
+            friction_alpha_ > 0.0
+                ? std::tanh(r.velocity_m_per_s / gains_.friction_smoothing_velocity_m_per_s)
+                : 0.0;
+        const double residual = raw_load_pressure - flow_.desired_load_pressure(r) -
+                                pressure_offset_Pa_ - friction_pressure(r);
+        pressure_offset_Pa_ += offset_alpha_ * residual;
+        if (friction_alpha_ > 0.0) {
+          const double next =
+              friction_estimate_N_ + friction_alpha_ * s * flow_.piston_area() * residual;
+          friction_estimate_N_ = next > 0.0 ? next : 0.0;
+        }
+      }
+    }
+    if (supply_alpha_ > 0.0) {
+      const double supply = m.pressure1_Pa + m.pressure2_Pa - 2.0 * flow_.return_pressure();
+      supply_estimate_Pa_ =
+          pressure_primed_ ? supply_estimate_Pa_ + supply_alpha_ * (supply - supply_estimate_Pa_)
+                           : supply;
     }
     const double measured_load_pressure = raw_load_pressure - pressure_offset_Pa_;
     const double deflection_m =
@@ -210,8 +257,14 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     const double feedback = gains_.position_gain_per_s * error_m +
                             gains_.robust_gain_m_per_s * std::tanh(error_m / gains_.robust_width_m) -
                             disturbance_estimate_m_per_s_;
+    const double anticipated_rate =
+        gains_.anticipated_pressure_rate_weight > 0.0
+            ? gains_.anticipated_pressure_rate_weight *
+                  (desired_pressure_rate(preview(r, lead + 0.5 * period + lag)) -
+                   desired_pressure_rate(r))
+            : 0.0;
     const double compliance_rate =
-        gains_.compliance_gain * compliance(m.position_m) * pressure_rate;
+        gains_.compliance_gain * compliance(m.position_m) * (pressure_rate + anticipated_rate);
     const double velocity_command = feedforward + feedback + compliance_rate;
     velocity_gain_used = gain_estimate_ * gain_at(sign(velocity_command), target);
     const double unsaturated = velocity_command / velocity_gain_used;
@@ -235,12 +288,20 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
                                       disturbance_estimate_m_per_s_ / (a0 * a0 + w_rate * w_rate),
                    gains_.min_extra_lag_s, gains_.max_extra_lag_s);
     }
-    signals_ = {error_m,        position_estimate_m_,
-                predicted_m,    disturbance_estimate_m_per_s_,
-                gain_estimate_, velocity_gain_used,
-                feedforward,    feedback,
-                unsaturated,    0.0,
-                extra_lag_s_,   pressure_offset_Pa_};
+    signals_ = {error_m,
+                position_estimate_m_,
+                predicted_m,
+                disturbance_estimate_m_per_s_,
+                gain_estimate_,
+                velocity_gain_used,
+                feedforward,
+                feedback,
+                unsaturated,
+                0.0,
+                extra_lag_s_,
+                pressure_offset_Pa_,
+                supply_estimate_Pa_,
+                friction_estimate_N_};
   } else {
     ++dropped_samples_;  // predict through: no correction, the last command held
     command.saturated = false;
@@ -279,8 +340,10 @@ std::array<double, ArcLeso::kStateSize> ArcLeso::state() const noexcept {
   s[6] = last_command_V_;
   s[7] = filtered_load_pressure_Pa_;
   s[8] = pressure_offset_Pa_;
+  s[9] = supply_estimate_Pa_;
+  s[10] = friction_estimate_N_;
   const auto& h = path_.history();
-  for (std::size_t j = 0; j < h.size(); ++j) s[9 + j] = h[j];
+  for (std::size_t j = 0; j < h.size(); ++j) s[11 + j] = h[j];
   return s;
 }
 
@@ -293,9 +356,11 @@ void ArcLeso::set_state(const std::array<double, kStateSize>& s) noexcept {
   last_command_V_ = s[6];
   filtered_load_pressure_Pa_ = s[7];
   pressure_offset_Pa_ = s[8];
+  supply_estimate_Pa_ = s[9];
+  friction_estimate_N_ = s[10];
   pressure_primed_ = true;
   std::array<double, CommandPath::kMaxHistory> h{};
-  for (std::size_t j = 0; j < h.size(); ++j) h[j] = s[9 + j];
+  for (std::size_t j = 0; j < h.size(); ++j) h[j] = s[11 + j];
   path_.set_history(h);
   initialised_ = true;
 }

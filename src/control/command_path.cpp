@@ -17,6 +17,7 @@ FlowSource::FlowSource(const model::PlantParameters& nominal, double min_radican
   damping_N_s_per_m_ = nominal.load.viscous_damping_N_s_per_m;
   stiffness_N_per_m_ = nominal.load.stiffness_N_per_m;
   supply_pressure_Pa_ = nominal.fluid.supply_pressure_Pa - nominal.fluid.return_pressure_Pa;
+  return_pressure_Pa_ = nominal.fluid.return_pressure_Pa;
   flow_gain_per_area_ = model::load_flow_gain(nominal) / area_m2_;
   if (!(flow_gain_per_area_ > 0.0) || !(supply_pressure_Pa_ > 0.0)) {
     throw std::invalid_argument("the nominal plant has no positive velocity gain");
@@ -29,9 +30,24 @@ double FlowSource::desired_load_pressure(const ReferenceSample& r) const noexcep
          area_m2_;
 }
 
+double FlowSource::desired_load_pressure_rate(const ReferenceSample& r) const noexcept {
+  return (mass_kg_ * r.jerk_m_per_s3 + damping_N_s_per_m_ * r.acceleration_m_per_s2 +
+          stiffness_N_per_m_ * r.velocity_m_per_s) /
+         area_m2_;
+}
+
+double FlowSource::rest_load_pressure(double position_m) const noexcept {
+  return stiffness_N_per_m_ * position_m / area_m2_;
+}
+
 double FlowSource::velocity_gain_at(double sign_u, double load_pressure_Pa) const noexcept {
-  const double radicand = supply_pressure_Pa_ - sign_u * load_pressure_Pa;
-  const double floor = min_radicand_fraction_ * supply_pressure_Pa_;
+  return velocity_gain_at(sign_u, load_pressure_Pa, supply_pressure_Pa_);
+}
+
+double FlowSource::velocity_gain_at(double sign_u, double load_pressure_Pa,
+                                    double supply_pressure_Pa) const noexcept {
+  const double radicand = supply_pressure_Pa - sign_u * load_pressure_Pa;
+  const double floor = min_radicand_fraction_ * supply_pressure_Pa;
   return flow_gain_per_area_ * std::sqrt(radicand > floor ? radicand : floor);
 }
 

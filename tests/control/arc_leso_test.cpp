@@ -42,6 +42,8 @@ struct LoopResult {
   double final_gain_estimate = 0.0;
   double final_extra_lag_s = 0.0;
   double final_pressure_offset_Pa = 0.0;
+  double final_supply_estimate_Pa = 0.0;
+  double final_friction_estimate_N = 0.0;
   bool ok = false;
 };
 
@@ -73,6 +75,8 @@ LoopResult run_loop(const LoopOptions& o) {
   r.final_gain_estimate = std::get<ArcLeso>(controller).signals()[4];
   r.final_extra_lag_s = std::get<ArcLeso>(controller).signals()[10];
   r.final_pressure_offset_Pa = std::get<ArcLeso>(controller).signals()[11];
+  r.final_supply_estimate_Pa = std::get<ArcLeso>(controller).signals()[12];
+  r.final_friction_estimate_N = std::get<ArcLeso>(controller).signals()[13];
   return r;
 }
 
@@ -232,6 +236,53 @@ TEST(ArcLeso, TheTransducersOffsetIsEstimatedAndKeptOutOfTheFlowGain) {
   EXPECT_LT(estimating.rms_error_m, 1.2 * reference.rms_error_m);
 }
 
+TEST(ArcLeso, TheSupplyPressureIsReadFromTheChamberPressures) {
+  // A supply 10 % below the design's lowers the velocity gain by 5 %. With the gain
+  // adaptation off, only the supply estimate p1 + p2 - 2 p_r (a matched, critically centred
+  // valve splits the supply symmetrically) can restore it.
+  LoopOptions o;
+  o.plant.fluid.supply_pressure_Pa = 0.9 * o.design.fluid.supply_pressure_Pa;
+  o.gains.adaptation_rate_per_s = 0.0;
+  o.gains.supply_estimate_bandwidth_rad_per_s = 1.0;
+  LoopOptions design_supply = o;
+  design_supply.gains.supply_estimate_bandwidth_rad_per_s = 0.0;
+  const LoopResult reading = run_loop(o);
+  const LoopResult assuming = run_loop(design_supply);
+  ASSERT_TRUE(reading.ok && assuming.ok);
+  RecordProperty("reading_rms_um", std::to_string(reading.rms_error_m * 1e6));
+  RecordProperty("assuming_rms_um", std::to_string(assuming.rms_error_m * 1e6));
+  RecordProperty("supply_estimate_MPa", std::to_string(reading.final_supply_estimate_Pa / 1e6));
+  EXPECT_NEAR(reading.final_supply_estimate_Pa, o.plant.fluid.supply_pressure_Pa,
+              0.01 * o.plant.fluid.supply_pressure_Pa);
+  EXPECT_LT(reading.rms_error_m, 0.7 * assuming.rms_error_m);
+}
+
+TEST(ArcLeso, TheCoulombFrictionIsFittedAndItsPressureStepAnticipated) {
+  // 300 N of Coulomb friction (450 N breakaway) steps the load pressure by 2 F_c / A = 167 kPa
+  // at each reversal; the oil column gives up c_p 167 kPa = 10 um there. The friction estimate
+  // (fitted with the offset to the measured load pressure) puts the step into the desired load
+  // pressure, whose rate the compliance feedforward anticipates through the spool lag.
+  LoopOptions o;
+  o.plant.load.coulomb_friction_N = 300.0;
+  o.plant.load.static_friction_N = 450.0;
+  o.gains.compliance_gain = 1.0;
+  o.gains.pressure_offset_bandwidth_rad_per_s = 1.0;
+  o.gains.friction_adaptation_bandwidth_rad_per_s = 3.0;
+  o.gains.friction_smoothing_velocity_m_per_s = 0.002;
+  o.gains.anticipated_pressure_rate_weight = 1.0;
+  LoopOptions without = o;
+  without.gains.friction_adaptation_bandwidth_rad_per_s = 0.0;
+  without.gains.anticipated_pressure_rate_weight = 0.0;
+  const LoopResult modelled = run_loop(o);
+  const LoopResult unmodelled = run_loop(without);
+  ASSERT_TRUE(modelled.ok && unmodelled.ok);
+  RecordProperty("modelled_rms_um", std::to_string(modelled.rms_error_m * 1e6));
+  RecordProperty("unmodelled_rms_um", std::to_string(unmodelled.rms_error_m * 1e6));
+  RecordProperty("friction_estimate_N", std::to_string(modelled.final_friction_estimate_N));
+  EXPECT_NEAR(modelled.final_friction_estimate_N, 300.0, 45.0);
+  EXPECT_LT(modelled.rms_error_m, 0.8 * unmodelled.rms_error_m);
+}
+
 Measurement sample(double position_m) {
   Measurement m;
   m.position_m = position_m;
@@ -347,6 +398,20 @@ TEST(ArcLeso, StateRoundTrips) {
   const Command ca = a.update(sample(0.03), ramp(0.03));
   const Command cb = b.update(sample(0.03), ramp(0.03));
   EXPECT_EQ(ca.voltage_V, cb.voltage_V);
+}
+
+TEST(ArcLeso, TheOffsetEstimateStartsFromTheLoadAtRest) {
+  // The first sample primes the offset with the measured load pressure less k_s y / A (0 for
+  // the paper's plant): the loop starts at rest, where a moving reference's p_Ld is not yet
+  // the load pressure.
+  ArcLesoGains g = model_plant_gains();
+  g.pressure_offset_bandwidth_rad_per_s = 1.0;
+  ArcLeso c(g, model::PlantParameters{}, kPeriod);
+  Measurement m = sample(0.0);
+  m.pressure1_Pa = 7.5e6 + 40.0e3;
+  m.pressure2_Pa = 7.5e6 - 40.0e3;
+  (void)c.update(m, ramp(0.0));
+  EXPECT_DOUBLE_EQ(c.signals()[11], 80.0e3);
 }
 
 }  // namespace

@@ -95,6 +95,20 @@ struct ArcLesoGains {
   /// part of (measured - desired) load pressure, removed from the measured load pressure before
   /// the flow gain and the compliance use it; 0 (the default): no estimate, b^ = 0.
   double pressure_offset_bandwidth_rad_per_s = 0.0;
+  /// omega_s: bandwidth of the estimate of the supply pressure from the measured chamber
+  /// pressures (p_s^ - p_r = p1 + p2 - 2 p_r: a matched, critically centred valve on a double-rod
+  /// cylinder splits the supply symmetrically, p_s - p1 = p2 - p_r), used in the flow gain;
+  /// 0 (the default): the design plant's supply pressure.
+  double supply_estimate_bandwidth_rad_per_s = 0.0;
+  /// omega_f: bandwidth of the Coulomb friction estimate F^ (started at the design plant's),
+  /// fitted with the offset to the measured load pressure as p_Ld(r) + b + F^ s(r') / A,
+  /// s = tanh(r' / v_f); 0 (the default): no friction model.
+  double friction_adaptation_bandwidth_rad_per_s = 0.0;
+  double friction_smoothing_velocity_m_per_s = 0.005;  ///< v_f
+  /// w_d: the compliance feedforward anticipates the desired load pressure's rate where the
+  /// command acts (through the spool lag) instead of only following the measured rate:
+  /// kappa c_p (p_L' + w_d (p_Ld'(t + lead + lag) - p_Ld'(t))); 0 (the default): measured only.
+  double anticipated_pressure_rate_weight = 0.0;
   int latency_periods = 1;                       ///< L: age of the position sample, periods
 };
 
@@ -107,7 +121,7 @@ struct ArcLesoGains {
 
 class ArcLeso {
  public:
-  static constexpr std::array<std::string_view, 12> kSignalNames{"e_m",
+  static constexpr std::array<std::string_view, 14> kSignalNames{"e_m",
                                                                  "position_estimate_m",
                                                                  "predicted_position_m",
                                                                  "disturbance_estimate_m_per_s",
@@ -118,11 +132,14 @@ class ArcLeso {
                                                                  "unsaturated_V",
                                                                  "dropped_samples",
                                                                  "extra_lag_s",
-                                                                 "pressure_offset_estimate_Pa"};
+                                                                 "pressure_offset_estimate_Pa",
+                                                                 "supply_estimate_Pa",
+                                                                 "friction_estimate_N"};
 
   /// Number of doubles in state(): y^, d^, spool (x_v, x_v'), theta^, delta^, the last command,
-  /// the filtered load pressure, the offset estimate b^ and the command history.
-  static constexpr std::size_t kStateSize = 9 + CommandPath::kMaxHistory;
+  /// the filtered load pressure, the offset estimate b^, the supply estimate, the friction
+  /// estimate and the command history.
+  static constexpr std::size_t kStateSize = 11 + CommandPath::kMaxHistory;
 
   /// Validates the gains against their table and `validate`; the nominal plant gives the
   /// flow gain and the load model of p_Ld, the gains the spool model.
@@ -132,7 +149,7 @@ class ArcLeso {
 
   void reset() noexcept;
   [[nodiscard]] Command update(const Measurement& m, const ReferenceSample& r) noexcept;
-  [[nodiscard]] std::array<double, 12> signals() const noexcept { return signals_; }
+  [[nodiscard]] std::array<double, 14> signals() const noexcept { return signals_; }
 
   /// Replaces the gains between updates; false (old gains kept) when out of bounds or when the
   /// latencies, the observer bandwidth or the spool model (the observer's discretisation)
@@ -158,6 +175,10 @@ class ArcLeso {
 
   /// c_p(y) = V1 V2 / (A beta (V1 + V2)), m/Pa.
   [[nodiscard]] double compliance(double position_m) const noexcept;
+  /// The friction model's share of the desired load pressure, F^ s(r') / A, and the desired
+  /// load pressure's rate with it, Pa/s.
+  [[nodiscard]] double friction_pressure(const ReferenceSample& r) const noexcept;
+  [[nodiscard]] double desired_pressure_rate(const ReferenceSample& r) const noexcept;
 
   ArcLesoGains gains_;
   double period_s_;
@@ -182,13 +203,18 @@ class ArcLeso {
   double pressure_alpha_ = 0.0;
   double pressure_offset_Pa_ = 0.0;  ///< b^, the load-pressure transducers' offset estimate
   double offset_alpha_ = 0.0;
+  double supply_estimate_Pa_ = 0.0;  ///< p_s^ - p_r
+  double supply_alpha_ = 0.0;
+  double friction_estimate_N_ = 0.0;  ///< F^
+  double initial_friction_N_ = 0.0;
+  double friction_alpha_ = 0.0;
   model::CylinderParameters cylinder_{};
   double bulk_modulus_Pa_ = 0.0;
   double last_command_V_ = 0.0;
   double last_velocity_gain_ = 0.0;  ///< theta^ b used for the last command, m/(s V)
   bool initialised_ = false;
   std::int64_t dropped_samples_ = 0;
-  std::array<double, 12> signals_{};
+  std::array<double, 14> signals_{};
 };
 
 }  // namespace hydrosteer::control
@@ -255,6 +281,20 @@ struct Describe<control::ArcLesoGains> {
                        "Bandwidth of the estimate of the load-pressure offset (the slow part of "
                        "measured - desired load pressure), removed before the flow gain and the "
                        "compliance use the measured pressure; 0: none."),
+      HYDROSTEER_FIELD(supply_estimate_bandwidth_rad_per_s, "rad/s", kNonNegative,
+                       "Bandwidth of the supply-pressure estimate p1 + p2 - 2 p_r from the "
+                       "measured chamber pressures, used in the flow gain; 0: the design plant's "
+                       "supply pressure."),
+      HYDROSTEER_FIELD(friction_adaptation_bandwidth_rad_per_s, "rad/s", kNonNegative,
+                       "Bandwidth of the Coulomb friction estimate F^ in the desired load pressure "
+                       "p_Ld + F^ tanh(r' / v_f) / A, fitted to the measured load pressure; 0: no "
+                       "friction model."),
+      HYDROSTEER_FIELD(friction_smoothing_velocity_m_per_s, "m/s", kPositive,
+                       "Smoothing velocity v_f of that friction model's sign."),
+      HYDROSTEER_FIELD(anticipated_pressure_rate_weight, "1", {0.0, 1.0},
+                       "w_d: the compliance feedforward adds w_d (p_Ld'(t + lead + lag) - "
+                       "p_Ld'(t)), the desired load pressure's rate where the command acts; 0: "
+                       "the measured rate only."),
       HYDROSTEER_FIELD(latency_periods, "1", 0, S::kMaxLatencyPeriods,
                        "Age L of the position sample in control periods (the loop's I/O latency); "
                        "the observer corrects at the sample's instant and predicts through the "

@@ -38,12 +38,26 @@ class FlowSource {
   [[nodiscard]] double nominal_gain() const noexcept;
   /// b(sgn, p_L) at a given load pressure.
   [[nodiscard]] double velocity_gain_at(double sign_u, double load_pressure_Pa) const noexcept;
+  /// b(sgn, p_L) with the supply-to-return pressure difference p_s - p_r given (an estimate)
+  /// instead of the design plant's.
+  [[nodiscard]] double velocity_gain_at(double sign_u, double load_pressure_Pa,
+                                        double supply_pressure_Pa) const noexcept;
+  /// The design plant's p_s - p_r, Pa.
+  [[nodiscard]] double supply_pressure() const noexcept { return supply_pressure_Pa_; }
+  /// The design plant's return pressure p_r, Pa.
+  [[nodiscard]] double return_pressure() const noexcept { return return_pressure_Pa_; }
   /// The desired load pressure p_Ld(r) = (m r'' + B r' + k_s r) / A.
   [[nodiscard]] double desired_load_pressure(const ReferenceSample& r) const noexcept;
+  /// Its rate, (m r''' + B r'' + k_s r') / A, Pa/s.
+  [[nodiscard]] double desired_load_pressure_rate(const ReferenceSample& r) const noexcept;
+  /// The load pressure that holds the load at rest at `position_m`, k_s y / A.
+  [[nodiscard]] double rest_load_pressure(double position_m) const noexcept;
+  [[nodiscard]] double piston_area() const noexcept { return area_m2_; }
 
  private:
   double flow_gain_per_area_ = 0.0;  ///< K_v / A, m/(s V sqrt(Pa))
-  double supply_pressure_Pa_ = 0.0;
+  double supply_pressure_Pa_ = 0.0;  ///< p_s - p_r
+  double return_pressure_Pa_ = 0.0;
   double mass_kg_ = 0.0;
   double damping_N_s_per_m_ = 0.0;
   double stiffness_N_per_m_ = 0.0;

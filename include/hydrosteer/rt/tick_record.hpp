@@ -18,7 +18,7 @@
 namespace hydrosteer::rt {
 
 /// Most controller signals a record carries (the largest controller has fewer).
-inline constexpr std::size_t kMaxLoggedSignals = 12;
+inline constexpr std::size_t kMaxLoggedSignals = 16;
 
 /// What only a simulated plant knows (the sim backend and the HIL plant server fill it; a DAQ
 /// backend leaves `available` false and the trace shows NaN).
