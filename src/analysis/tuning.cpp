@@ -287,7 +287,7 @@ struct Searched<control::ArcLesoGains> {
   static constexpr std::array<SearchedGain<G>, 5> gains{{
       {"position_gain_per_s", &G::position_gain_per_s, 2.0, 400.0, true},
       // From 2 rad/s: the noise-limited optimum on a clean rig with 1-2x the realistic position
-      // noise is near 5 rad/s (docs/experiments.md, "Where the median is lost").
+      // noise is near 5 rad/s (docs/controllers.md, "Where the median is lost").
       {"observer_bandwidth_rad_per_s", &G::observer_bandwidth_rad_per_s, 2.0, 2000.0, true},
       {"robust_gain_m_per_s", &G::robust_gain_m_per_s, 1.0e-5, 0.05, true},
       {"adaptation_rate_per_s", &G::adaptation_rate_per_s, 1.0e-2, 50.0, true},
