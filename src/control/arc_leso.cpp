@@ -136,20 +136,18 @@ double ArcLeso::gain_at(double sign_q, const ReferenceSample& r) const noexcept 
       supply_estimate_Pa_);
 }
 
-double ArcLeso::friction_pressure(const ReferenceSample& r) const noexcept {
+double ArcLeso::friction_regressor(const ReferenceSample& r) const noexcept {
   if (friction_alpha_ == 0.0) return 0.0;
-  return friction_estimate_N_ *
-         std::tanh(r.velocity_m_per_s / gains_.friction_smoothing_velocity_m_per_s) /
-         flow_.piston_area();
+  return std::tanh(r.velocity_m_per_s / gains_.friction_smoothing_velocity_m_per_s);
 }
 
 double ArcLeso::desired_pressure_rate(const ReferenceSample& r) const noexcept {
   double rate = flow_.desired_load_pressure_rate(r);
   if (friction_alpha_ > 0.0) {
-    const double vf = gains_.friction_smoothing_velocity_m_per_s;
-    const double t = std::tanh(r.velocity_m_per_s / vf);
-    rate +=
-        friction_estimate_N_ * (1.0 - t * t) * r.acceleration_m_per_s2 / (vf * flow_.piston_area());
+    // d/dt of F^ s(r') / A, with s' = (1 - s^2) r'' / v_f.
+    const double s = friction_regressor(r);
+    rate += friction_estimate_N_ * (1.0 - s * s) * r.acceleration_m_per_s2 /
+            (gains_.friction_smoothing_velocity_m_per_s * flow_.piston_area());
   }
   return rate;
 }
@@ -169,24 +167,21 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
   double u = last_command_V_;
   double velocity_gain_used = last_velocity_gain_;
   if (command.fault == Fault::kNone) {
-    // The transducers' offset: the slow part of what the measured load pressure has beyond
-    // the design model's p_Ld(r) (a constant load would land here too: the flow gain then sees
-    // it as the law with w = 0 does, and d^ takes it).
+    // The transducers' offset b^ (R6): the slow part of what the measured load pressure has
+    // beyond the design model's p_Ld(r) (a constant load would land here too: the flow gain
+    // then sees it as the law with w = 0 does, and d^ takes it). The first sample primes it
+    // with what the load at rest would not explain (k_s y / A): a loop starts at rest, where
+    // p_Ld(r) of a moving reference is not yet the load pressure. With the friction model
+    // (R8), b^ and F^ are one least-mean-squares fit of the residual to the regressors 1 and s.
     const double raw_load_pressure = m.pressure1_Pa - m.pressure2_Pa;
-    // The first sample primes it with what the load at rest would not explain (k_s y / A): a
-    // loop starts at rest, where p_Ld(r) of a moving reference is not yet the load pressure.
-    // With the friction model, b and F^ are one least-mean-squares fit of the residual to the
-    // regressors 1 and s(r') = tanh(r' / v_f).
     if (offset_alpha_ > 0.0 || friction_alpha_ > 0.0) {
       if (!pressure_primed_ && offset_alpha_ > 0.0) {
         pressure_offset_Pa_ = raw_load_pressure - flow_.rest_load_pressure(m.position_m);
       } else {
-        const double s =
-            friction_alpha_ > 0.0
-                ? std::tanh(r.velocity_m_per_s / gains_.friction_smoothing_velocity_m_per_s)
-                : 0.0;
+        const double s = friction_regressor(r);
         const double residual = raw_load_pressure - flow_.desired_load_pressure(r) -
-                                pressure_offset_Pa_ - friction_pressure(r);
+                                pressure_offset_Pa_ -
+                                friction_estimate_N_ * s / flow_.piston_area();
         pressure_offset_Pa_ += offset_alpha_ * residual;
         if (friction_alpha_ > 0.0) {
           const double next =

@@ -175,9 +175,9 @@ class ArcLeso {
 
   /// c_p(y) = V1 V2 / (A beta (V1 + V2)), m/Pa.
   [[nodiscard]] double compliance(double position_m) const noexcept;
-  /// The friction model's share of the desired load pressure, F^ s(r') / A, and the desired
-  /// load pressure's rate with it, Pa/s.
-  [[nodiscard]] double friction_pressure(const ReferenceSample& r) const noexcept;
+  /// The friction model's regressor s(r') = tanh(r' / v_f) (0 with the model off), and the
+  /// desired load pressure's rate with F^ s / A in it, Pa/s.
+  [[nodiscard]] double friction_regressor(const ReferenceSample& r) const noexcept;
   [[nodiscard]] double desired_pressure_rate(const ReferenceSample& r) const noexcept;
 
   ArcLesoGains gains_;
