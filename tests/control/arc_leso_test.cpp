@@ -9,7 +9,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <limits>
+#include <numbers>
+#include <random>
 
 #include "closed_loop_support.hpp"
 #include "hydrosteer/control/arc_leso.hpp"
@@ -365,6 +368,59 @@ TEST(ArcLeso, ObserverFindsAConstantDisturbanceAtItsPlacedPole) {
     } else {
       EXPECT_GT(error, 1.0e-4);  // exp(-2.4) (1 + 2.4) = 0.3 of the initial error remains
     }
+  }
+}
+
+TEST(ArcLeso, ThePositionNoiseReachesThePistonAsEquationR9Says) {
+  // R9 (docs/controllers.md, "Where the median is lost"): with the model exact, the tracking
+  // error is H(s) n, H = [(k_p l1 + l2) s + k_p l2] / ((s + k_p)(s^2 + l1 s + l2)),
+  // l1 = 2 omega_o, l2 = omega_o^2 (about 1 between k_p and omega_o). For white noise of std
+  // sigma sampled every T its variance is sigma^2 (T / pi) int_0^{pi / T} |H(j w)|^2 dw.
+  constexpr double kSigma = 45.0e-6;  // U's median position noise
+  struct Case {
+    double position_gain_per_s, observer_bandwidth_rad_per_s;
+  };
+  for (const Case k : {Case{7.0, 30.0}, Case{40.0, 5.0}}) {
+    const double l1 = 2.0 * k.observer_bandwidth_rad_per_s;
+    const double l2 = k.observer_bandwidth_rad_per_s * k.observer_bandwidth_rad_per_s;
+    const double kp = k.position_gain_per_s;
+    constexpr int kPoints = 200000;
+    const double dw = std::numbers::pi / kPeriod / kPoints;
+    double integral = 0.0;
+    for (int i = 0; i < kPoints; ++i) {
+      const std::complex<double> s(0.0, (i + 0.5) * dw);
+      const std::complex<double> h =
+          ((kp * l1 + l2) * s + kp * l2) / ((s + kp) * (s * s + l1 * s + l2));
+      integral += std::norm(h) * dw;
+    }
+    const double predicted_rms_m = kSigma * std::sqrt(kPeriod / std::numbers::pi * integral);
+
+    ArcLesoGains g = model_plant_gains();
+    g.position_gain_per_s = kp;
+    g.observer_bandwidth_rad_per_s = k.observer_bandwidth_rad_per_s;
+    ArcLeso c(g, model::PlantParameters{}, kPeriod);
+    ModelPlant plant;
+    plant.position_m = 0.0;
+    std::mt19937_64 generator(7);
+    std::normal_distribution<double> noise(0.0, kSigma);
+    double sum_squares = 0.0;
+    int samples = 0;
+    for (int step = 0; step < 200000; ++step) {
+      const Command u = c.update(sample(plant.position_m + noise(generator)), {0.0, 0.0, 0.0, 0.0});
+      plant.advance(c, u.voltage_V);
+      if (step >= 5000) {  // after 5 s: the observer's and the loop's start has died out
+        sum_squares += plant.position_m * plant.position_m;
+        ++samples;
+      }
+    }
+    const double measured_rms_m = std::sqrt(sum_squares / samples);
+    RecordProperty("predicted_rms_um_" + std::to_string(static_cast<int>(kp)),
+                   std::to_string(predicted_rms_m * 1e6));
+    RecordProperty("measured_rms_um_" + std::to_string(static_cast<int>(kp)),
+                   std::to_string(measured_rms_m * 1e6));
+    // Measured: 5.25 against 5.17 um (7 /s, 30 rad/s), 3.42 against 3.40 um (40 /s, 5 rad/s).
+    EXPECT_NEAR(measured_rms_m, predicted_rms_m, 0.1 * predicted_rms_m)
+        << "k_p " << kp << " /s, omega_o " << k.observer_bandwidth_rad_per_s << " rad/s";
   }
 }
 
