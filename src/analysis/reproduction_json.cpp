@@ -277,25 +277,7 @@ json uncertainty_json(const Reproduction& r) {
 json realistic_json(const RealisticComparison& c) {
   const auto& st = c.settings;
   json controllers = json::array();
-  for (const auto& t : c.controllers) {
-    json space = json::array();
-    for (const auto& d : t.space) {
-      space.push_back({{"key", d.key}, {"lower", d.lower}, {"upper", d.upper},
-                       {"log_scale", d.log_scale}});
-    }
-    json history = json::array();
-    for (double x : t.tuned.search.cost_history) history.push_back(number(x));
-    controllers.push_back({{"label", t.label},
-                           {"type", detail::config_to_json(t.tuned.gains)["type"]},
-                           {"gains", detail::config_to_json(t.tuned.gains)},
-                           {"held", t.held},
-                           {"searched", space},
-                           {"budget", t.budget},
-                           {"evaluations", t.tuned.search.evaluations},
-                           {"start_cost_m", number(t.tuned.start_cost)},
-                           {"best_cost_m", number(t.tuned.search.best_cost)},
-                           {"cost_history_m", history}});
-  }
+  for (const auto& t : c.controllers) controllers.push_back(tuned_json(t));
   json scenarios = json::array();
   for (std::size_t i = 0; i < c.scenarios.size(); ++i) {
     json per_controller = json::array();
