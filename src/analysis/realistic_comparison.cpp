@@ -13,7 +13,8 @@ namespace {
 /// ARC-LESO's defaults describe this rig (one period of latency at the sensors, the 150 rad/s
 /// spool); what it reads from the measured pressures is switched on here: the oil column's
 /// compliance, the transducers' offset, the supply pressure, the Coulomb friction and the
-/// anticipated load-pressure rate (control/arc_leso.hpp).
+/// anticipated load-pressure rate (control/arc_leso.hpp); the observer's poles are split 20:1
+/// (the sample taken nearly as the position, a slow disturbance estimate).
 control::ArcLesoGains arc_leso_for_the_realistic_rig() {
   control::ArcLesoGains g;
   g.compliance_gain = 1.0;
@@ -22,6 +23,7 @@ control::ArcLesoGains arc_leso_for_the_realistic_rig() {
   g.friction_adaptation_bandwidth_rad_per_s = 3.0;
   g.friction_smoothing_velocity_m_per_s = 0.002;
   g.anticipated_pressure_rate_weight = 1.0;
+  g.observer_pole_ratio = 20.0;
   return g;
 }
 }  // namespace

@@ -62,14 +62,18 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
   }
   // Current-estimator LESO on F = [[1, T], [0, 1]] (d enters y like a velocity), H = [1, 0]:
   // the error matrix F (I - l H) has characteristic polynomial z^2 - (2 - l1 - T l2) z +
-  // (1 - l1); a double root at p = exp(-omega_o T) gives l1 = 1 - p^2, l2 = (1 - p)^2 / T.
+  // (1 - l1); roots p1, p2 give l1 = 1 - p1 p2 and l2 = (1 - p1)(1 - p2) / T. With the pole
+  // ratio rho they sit at exp(-omega_o rho T) and exp(-omega_o T / rho) (rho = 1: the double
+  // root p = exp(-omega_o T), l1 = 1 - p^2, l2 = (1 - p)^2 / T).
   cylinder_ = nominal.cylinder;
   initial_friction_N_ = nominal.load.coulomb_friction_N;
   bulk_modulus_Pa_ = nominal.fluid.bulk_modulus_Pa;
   set_filter_coefficients();
-  const double p = std::exp(-gains_.observer_bandwidth_rad_per_s * period_s_);
-  observer_gain_position_ = 1.0 - p * p;
-  observer_gain_disturbance_per_s_ = (1.0 - p) * (1.0 - p) / period_s_;
+  const double omega_T = gains_.observer_bandwidth_rad_per_s * period_s_;
+  const double fast_pole = std::exp(-omega_T * gains_.observer_pole_ratio);
+  const double slow_pole = std::exp(-omega_T / gains_.observer_pole_ratio);
+  observer_gain_position_ = 1.0 - fast_pole * slow_pole;
+  observer_gain_disturbance_per_s_ = (1.0 - fast_pole) * (1.0 - slow_pole) / period_s_;
   reset();
 }
 
@@ -105,6 +109,7 @@ bool ArcLeso::set_gains(const ArcLesoGains& gains) noexcept {
       gains.latency_periods != gains_.latency_periods ||
       gains.actuator_latency_s != gains_.actuator_latency_s ||
       gains.observer_bandwidth_rad_per_s != gains_.observer_bandwidth_rad_per_s ||
+      gains.observer_pole_ratio != gains_.observer_pole_ratio ||
       gains.spool_bandwidth_rad_per_s != gains_.spool_bandwidth_rad_per_s ||
       gains.spool_damping_ratio != gains_.spool_damping_ratio ||
       gains.min_radicand_fraction != gains_.min_radicand_fraction) {

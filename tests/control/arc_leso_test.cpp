@@ -8,11 +8,14 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "closed_loop_support.hpp"
 #include "hydrosteer/control/arc_leso.hpp"
@@ -422,6 +425,117 @@ TEST(ArcLeso, ThePositionNoiseReachesThePistonAsEquationR9Says) {
     EXPECT_NEAR(measured_rms_m, predicted_rms_m, 0.1 * predicted_rms_m)
         << "k_p " << kp << " /s, omega_o " << k.observer_bandwidth_rad_per_s << " rad/s";
   }
+}
+
+TEST(ArcLeso, TheObserversPolesSitWhereThePoleRatioPutsThem) {
+  // R10 (docs/controllers.md, "Made robust", part 9): on an exact model with a constant
+  // velocity disturbance d0 the observer's error (y - y^-, d0 - d^-) evolves on its own, by
+  // [[1 - l1 - T l2, T], [-l2, 1]], whose characteristic polynomial is z^2 - (p1 + p2) z + p1 p2
+  // with p1, p2 = exp(-omega_o rho T), exp(-omega_o T / rho). The posterior errors d0 - d^ obey
+  // the same recurrence; fitting it to the law's own estimates gives back both poles.
+  struct Case {
+    double observer_bandwidth_rad_per_s, pole_ratio;
+  };
+  for (const Case k : {Case{43.0, 1.0}, Case{300.0, 20.0}, Case{100.0, 4.0}}) {
+    ArcLesoGains g = model_plant_gains();
+    g.observer_bandwidth_rad_per_s = k.observer_bandwidth_rad_per_s;
+    g.observer_pole_ratio = k.pole_ratio;
+    ArcLeso c(g, model::PlantParameters{}, kPeriod);
+    ModelPlant plant;
+    plant.drift_m_per_s = 1.0e-3;
+    std::vector<double> error;
+    for (int step = 0; step < 6; ++step) {
+      const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
+      error.push_back(plant.drift_m_per_s - c.signals()[3]);
+      plant.advance(c, u.voltage_V);
+    }
+    // e_{k+2} = a e_{k+1} - b e_k from steps 1-4 (step 0 is the start: y^ = the sample).
+    const double det = error[2] * error[2] - error[1] * error[3];
+    const double a = (error[3] * error[2] - error[1] * error[4]) / det;
+    const double b = (error[3] * error[3] - error[2] * error[4]) / det;
+    const double omega_T = k.observer_bandwidth_rad_per_s * kPeriod;
+    const double fast = std::exp(-omega_T * k.pole_ratio);
+    const double slow = std::exp(-omega_T / k.pole_ratio);
+    EXPECT_NEAR(a, fast + slow, 1.0e-6) << "rho " << k.pole_ratio;
+    EXPECT_NEAR(b, fast * slow, 1.0e-6) << "rho " << k.pole_ratio;
+    // The next error follows from the fitted recurrence: the fit is not a tautology.
+    EXPECT_NEAR(error[5], a * error[4] - b * error[3], 1.0e-9 * plant.drift_m_per_s);
+  }
+}
+
+TEST(ArcLeso, SplitPolesPassTheNoiseTheDiscreteLoopPredicts) {
+  // R10: the law on its own model, x = (y, y^-, d^-) driven by the position noise n, is
+  // x+ = A x + B n with nu = y + n - y^-, y^ = y^- + l1 nu, d^ = d^- + l2 nu,
+  // b u = -k_p y^ - d^, y+ = y + T b u, y^-+ = y^ + T (b u + d^), d^-+ = d^. Its noise gain
+  // sqrt(sum_k (C A^k B)^2) predicts the piston's RMS for white noise. Continuous R9 cannot:
+  // the fast pole (omega_o rho = 6000 rad/s) lies beyond the Nyquist frequency.
+  constexpr double kSigma = 45.0e-6;
+  struct Case {
+    double position_gain_per_s, observer_bandwidth_rad_per_s, pole_ratio;
+  };
+  double split_rms_m = 0.0;
+  double double_root_rms_m = 0.0;
+  // The U tunings of the two observers (docs/experiments.md, "Measured over U").
+  for (const Case k : {Case{7.0, 300.0, 20.0}, Case{5.4, 43.4, 1.0}}) {
+    const double omega_T = k.observer_bandwidth_rad_per_s * kPeriod;
+    const double p1 = std::exp(-omega_T * k.pole_ratio);
+    const double p2 = std::exp(-omega_T / k.pole_ratio);
+    const double l1 = 1.0 - p1 * p2;
+    const double l2 = (1.0 - p1) * (1.0 - p2) / kPeriod;
+    const double kp = k.position_gain_per_s;
+    // Rows: y^ = [l1, 1 - l1, 0] x + l1 n; d^ = [l2, -l2, 1] x + l2 n; b u = -k_p y^ - d^.
+    const std::array<double, 3> yh{l1, 1.0 - l1, 0.0};
+    const std::array<double, 3> dh{l2, -l2, 1.0};
+    std::array<std::array<double, 3>, 3> a{};
+    std::array<double, 3> b{};
+    for (int j = 0; j < 3; ++j) {
+      const double bu = -kp * yh[j] - dh[j];
+      a[0][j] = (j == 0 ? 1.0 : 0.0) + kPeriod * bu;
+      a[1][j] = yh[j] + kPeriod * (bu + dh[j]);
+      a[2][j] = dh[j];
+    }
+    const double bu_n = -kp * l1 - l2;
+    b = {kPeriod * bu_n, l1 + kPeriod * (bu_n + l2), l2};
+    double sum_squares_gain = 0.0;
+    std::array<double, 3> x = b;
+    for (int step = 0; step < 100000; ++step) {
+      sum_squares_gain += x[0] * x[0];
+      std::array<double, 3> next{};
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) next[i] += a[i][j] * x[j];
+      }
+      x = next;
+    }
+    const double predicted_rms_m = kSigma * std::sqrt(sum_squares_gain);
+
+    ArcLesoGains g = model_plant_gains();
+    g.position_gain_per_s = kp;
+    g.observer_bandwidth_rad_per_s = k.observer_bandwidth_rad_per_s;
+    g.observer_pole_ratio = k.pole_ratio;
+    ArcLeso c(g, model::PlantParameters{}, kPeriod);
+    ModelPlant plant;
+    plant.position_m = 0.0;
+    std::mt19937_64 generator(11);
+    std::normal_distribution<double> noise(0.0, kSigma);
+    double sum_squares = 0.0;
+    int samples = 0;
+    for (int step = 0; step < 200000; ++step) {
+      const Command u = c.update(sample(plant.position_m + noise(generator)), {0.0, 0.0, 0.0, 0.0});
+      plant.advance(c, u.voltage_V);
+      if (step >= 5000) {
+        sum_squares += plant.position_m * plant.position_m;
+        ++samples;
+      }
+    }
+    const double measured_rms_m = std::sqrt(sum_squares / samples);
+    const std::string tag = k.pole_ratio > 1.0 ? "split" : "double_root";
+    RecordProperty("predicted_rms_um_" + tag, std::to_string(predicted_rms_m * 1e6));
+    RecordProperty("measured_rms_um_" + tag, std::to_string(measured_rms_m * 1e6));
+    EXPECT_NEAR(measured_rms_m, predicted_rms_m, 0.05 * predicted_rms_m) << tag;
+    (k.pole_ratio > 1.0 ? split_rms_m : double_root_rms_m) = measured_rms_m;
+  }
+  // At the gains each observer's U tuning picks, the split one passes less of the noise.
+  EXPECT_LT(split_rms_m, double_root_rms_m);
 }
 
 TEST(ArcLeso, InvalidGainsAreRefusedWithTheirRule) {

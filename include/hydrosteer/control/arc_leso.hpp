@@ -19,8 +19,9 @@
 /// theta^ b (x_v - delta^ x_v')) absorbs what the spool and the latency really are.
 ///
 /// Per period:
-///  1. a linear extended-state observer (LESO) of (y, d), bandwidth-parameterised (a double
-///     pole at exp(-omega_o T)), corrected with the position sample at the sample's instant;
+///  1. a linear extended-state observer (LESO) of (y, d), bandwidth-parameterised (poles at
+///     exp(-omega_o rho T) and exp(-omega_o T / rho); rho = 1: a double pole), corrected with
+///     the position sample at the sample's instant;
 ///  2. a Smith-type prediction of y from the sample's instant to t_k + D_a, when the command
 ///     about to be computed reaches the valve, through the commands sent since (the model's
 ///     velocity with theta^ and delta^);
@@ -59,7 +60,12 @@ struct ArcLesoGains {
   /// Largest latency the Smith prediction holds commands for (the history is a fixed array).
   static constexpr int kMaxLatencyPeriods = 4;
   double position_gain_per_s = 60.0;             ///< k_p
-  double observer_bandwidth_rad_per_s = 200.0;   ///< omega_o: LESO double pole exp(-omega_o T)
+  double observer_bandwidth_rad_per_s = 200.0;   ///< omega_o: geometric mean of the LESO poles
+  /// rho: the LESO's poles sit at exp(-omega_o rho T) and exp(-omega_o T / rho); 1 (the
+  /// default): a double pole at exp(-omega_o T). rho >> 1 takes the sample nearly as the
+  /// position (l1 -> 1) and lets the disturbance follow the innovation at omega_o / rho
+  /// (docs/controllers.md, "Made robust", part 9).
+  double observer_pole_ratio = 1.0;
   double robust_gain_m_per_s = 0.0;              ///< k_r of the smooth robust term
   double robust_width_m = 1.0e-4;                ///< eps of tanh(e / eps)
   double adaptation_rate_per_s = 2.0;            ///< gamma
@@ -185,10 +191,10 @@ class ArcLeso {
   MeasurementRange range_;
   FlowSource flow_;
   CommandPath path_;
-  double spool_lead_s_ = 0.0;                ///< tau_v = 2 zeta_v / omega_v (0 for a static valve)
-  double spool_lead_s2_ = 0.0;               ///< sigma_v = 1 / omega_v^2
-  double observer_gain_position_ = 0.0;      ///< l1 = 1 - p^2
-  double observer_gain_disturbance_per_s_ = 0.0;  ///< l2 = (1 - p)^2 / T
+  double spool_lead_s_ = 0.0;            ///< tau_v = 2 zeta_v / omega_v (0 for a static valve)
+  double spool_lead_s2_ = 0.0;           ///< sigma_v = 1 / omega_v^2
+  double observer_gain_position_ = 0.0;  ///< l1 = 1 - p1 p2
+  double observer_gain_disturbance_per_s_ = 0.0;  ///< l2 = (1 - p1)(1 - p2) / T
 
   // State (reset() restores it).
   double position_estimate_m_ = 0.0;         ///< y^ at the sample's instant (prior)
@@ -229,7 +235,12 @@ struct Describe<control::ArcLesoGains> {
                        "Feedback gain k_p on the predicted position error: the loop's crossover."),
       HYDROSTEER_FIELD(observer_bandwidth_rad_per_s, "rad/s", kPositive,
                        "LESO bandwidth omega_o: the (position, disturbance) observer's double "
-                       "pole sits at exp(-omega_o T)."),
+                       "pole sits at exp(-omega_o T) (with observer_pole_ratio rho: the "
+                       "geometric mean of its poles exp(-omega_o rho T), exp(-omega_o T / rho))."),
+      HYDROSTEER_FIELD(observer_pole_ratio, "1", {1.0, 1.0e3},
+                       "rho: the LESO's poles at exp(-omega_o rho T) and exp(-omega_o T / rho); 1: "
+                       "a double pole. rho >> 1: the sample is taken nearly as the position, the "
+                       "disturbance estimate follows the innovation at omega_o / rho."),
       HYDROSTEER_FIELD(robust_gain_m_per_s, "m/s", kNonNegative,
                        "Amplitude k_r of the smooth robust term k_r tanh(e / eps); 0 disables "
                        "it."),
