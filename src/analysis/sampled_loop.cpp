@@ -1,6 +1,7 @@
 #include "hydrosteer/analysis/sampled_loop.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <type_traits>
@@ -57,6 +58,44 @@ OperatingPointResult analyse_point(const LoopJacobian& loop, const SampledLoopSe
   return r;
 }
 
+/// The controller's state entries that are adaptive estimates (C::kAdaptiveStates), none when
+/// it declares none.
+template <class C>
+constexpr auto adaptive_states() {
+  if constexpr (requires { C::kAdaptiveStates; }) {
+    return C::kAdaptiveStates;
+  } else {
+    return std::array<std::size_t, 0>{};
+  }
+}
+
+/// `loop` without the coordinates `held` (rows and columns): the map with them frozen as
+/// parameters. A gradient adaptation of two estimates driven by one error signal (ARC-LESO's
+/// theta^ and delta^, both integrators of d^) has, at any frozen point, a combination of them
+/// that the map leaves unchanged, and one on a regressor that vanishes there (F^ on s(r') at a
+/// reversal) does not move: eigenvalues 1 that are not modes of the loop (over time the
+/// regressors turn and the estimates are identified; docs/controllers.md, "What `hydrosteer
+/// check gains` finds for it"). Frozen, they shift the operating point only.
+/// `kept` gets the indices of `loop` that remain.
+LoopJacobian without_coordinates(const LoopJacobian& loop, const std::vector<Eigen::Index>& held,
+                                 std::vector<Eigen::Index>* kept) {
+  const Eigen::Index n = loop.j.rows();
+  kept->clear();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (std::find(held.begin(), held.end(), i) == held.end()) kept->push_back(i);
+  }
+  const auto k = static_cast<Eigen::Index>(kept->size());
+  LoopJacobian out{Eigen::MatrixXd(k, k), Eigen::VectorXd(k), Eigen::RowVectorXd(k)};
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const Eigen::Index ra = (*kept)[static_cast<std::size_t>(a)];
+    out.b[a] = loop.b[ra];
+    out.c[a] = loop.c[ra];
+    for (Eigen::Index b = 0; b < k; ++b)
+      out.j(a, b) = loop.j(ra, (*kept)[static_cast<std::size_t>(b)]);
+  }
+  return out;
+}
+
 template <control::ControllerWithState C>
 void analyse_controller(const sim::Assembly& experiment, const C& prototype,
                         const SampledLoopSettings& settings, SampledLoopAnalysis& out) {
@@ -64,6 +103,11 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
   out.plant_states = SampledLoopMap<C>::kPlantStates;
   out.sensor_states = map.sensor_states();
   out.controller_states = C::kStateSize;
+  std::vector<Eigen::Index> frozen;
+  for (const std::size_t i : adaptive_states<C>()) {
+    frozen.push_back(
+        static_cast<Eigen::Index>(SampledLoopMap<C>::kPlantStates + map.sensor_states() + i));
+  }
 
   // The noise-free run, tick by tick as Simulator::run does it, with the loop's state taken
   // just before the ticks of the grid.
@@ -114,8 +158,25 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
     const LoopJacobian full = map.jacobian(k, z, steps, input_step_V, &held, &saturated);
     any_held = any_held || held;
     std::size_t dropped = 0;
+    std::vector<Eigen::Index> active;
+    const LoopJacobian live = drop_inert_coordinates(full, &dropped, &active);
+    // Held as parameters: the declared adaptive estimates, and every coordinate the map keeps
+    // constant (z_i+ = z_i, nothing enters it) that still enters the loop (an estimate
+    // switched off: its value is a parameter of the map, its eigenvalue 1 not a mode).
+    std::vector<Eigen::Index> parameters;
+    for (Eigen::Index a = 0; a < static_cast<Eigen::Index>(active.size()); ++a) {
+      const Eigen::Index i = active[static_cast<std::size_t>(a)];
+      bool constant = std::abs(live.j(a, a) - 1.0) < 1.0e-6 && live.b[a] == 0.0;
+      for (Eigen::Index r = 0; constant && r < live.j.cols(); ++r) {
+        if (r != a && live.j(a, r) != 0.0) constant = false;
+      }
+      if (constant || std::find(frozen.begin(), frozen.end(), i) != frozen.end())
+        parameters.push_back(a);
+    }
+    out.frozen_parameter_states = std::max(out.frozen_parameter_states, parameters.size());
     std::vector<Eigen::Index> kept;
-    LoopJacobian loop = drop_inert_coordinates(full, &dropped, &kept);
+    LoopJacobian loop = without_coordinates(live, parameters, &kept);
+    for (Eigen::Index& i : kept) i = active[static_cast<std::size_t>(i)];
     out.inert_states = std::max(out.inert_states, dropped);
     OperatingPointResult r = analyse_point(loop, settings);
     r.tick = k;

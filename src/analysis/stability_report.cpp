@@ -210,6 +210,12 @@ void sampled_lines(const CertificateOptions& options, GainCertificate& c, std::s
         "of a noise-free run ({} at t = {:g} s)\n",
         a.plant_states, a.sensor_states, a.controller_states, a.inert_states, a.points.size(),
         sim::to_string(a.run_status), a.run_stop_time_s);
+    if (a.frozen_parameter_states > 0) {
+      text += fmt::format(
+          "  {} state(s) held as parameters (adaptive estimates and constants the loop reads: a "
+          "frozen-parameter linearisation, their eigenvalue 1 is not a mode)\n",
+          a.frozen_parameter_states);
+    }
     text += a.held_switching.empty()
                 ? "  no discontinuous term held\n"
                 : fmt::format("  held at its operating-point value while differencing: {} "

@@ -7,6 +7,7 @@
 #include "hydrosteer/analysis/experiment.hpp"
 #include "hydrosteer/analysis/paper_scenarios.hpp"
 #include "hydrosteer/control/absmc_do.hpp"
+#include "hydrosteer/control/arc_leso.hpp"
 #include "hydrosteer/control/measurement_predictor.hpp"
 #include "hydrosteer/control/proportional.hpp"
 
@@ -177,6 +178,28 @@ TEST(SampledLoop, PaperGainsAt500HzAreUnstableAsTheSimulationIs) {
   EXPECT_GT(a.worst_spectral_radius, 1.02);
   EXPECT_TRUE(std::isnan(a.min_gain_margin_upper_dB));
   EXPECT_GT(rmse_noise_free(s, control::AbsmcDoGains{}), 3e-3);
+}
+
+// ARC-LESO adapts theta^ (regressor w) and delta^ (regressor w') from the one d^, and F^ on
+// s(r'): at a frozen point a combination of theta^ and delta^ is conserved (eigenvalue exactly
+// 1: measured 1 to twelve digits, left eigenvector -0.0675 theta^ - delta^, the ratio of the
+// two adaptation gains at t = 0.194 s), which counted as an unstable mode at every point and
+// hid every margin. Held as parameters (ControllerWithState's kAdaptiveStates), the default
+// gains on the realistic 4.2.1 rig without the Stribeck dip give what the loop has: a spectral
+// radius below 1 everywhere, +3.95 dB up and a 4-period delay margin
+// (docs/controllers.md, "What `hydrosteer check gains` finds for it").
+TEST(SampledLoop, ArcLesosAdaptiveEstimatesAreHeldAsParametersOfTheFrozenMap) {
+  sim::Scenario s = realistic_scenario(PaperExperiment::kNoDisturbance);
+  s.plant.load.static_friction_N = s.plant.load.coulomb_friction_N;  // no Stribeck dip
+  const Experiment x = make_experiment(s);
+  const SampledLoopAnalysis a = analyse_sampled_loop(x, control::ArcLesoGains{});
+  ASSERT_TRUE(a.analysed) << a.not_analysed_reason;
+  EXPECT_EQ(a.frozen_parameter_states, control::ArcLeso::kAdaptiveStates.size());
+  EXPECT_EQ(a.unstable_points, 0u);
+  EXPECT_LT(a.worst_spectral_radius, 1.0);
+  EXPECT_GT(a.min_gain_margin_upper_dB, 3.0);
+  EXPECT_LT(a.min_gain_margin_upper_dB, 5.0);
+  EXPECT_EQ(a.min_delay_margin_periods, 4);
 }
 
 TEST(SampledLoop, MarginsOfAKnownScalarLoop) {

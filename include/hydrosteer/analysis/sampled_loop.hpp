@@ -123,6 +123,11 @@ struct SampledLoopAnalysis {
   double actuator_delay_periods = 0.0;  ///< the actuator's delay_s / T
   bool dynamic_valve = false;
   std::size_t plant_states = 0, sensor_states = 0, controller_states = 0, inert_states = 0;
+  /// Coordinates held as parameters of the frozen map (largest count over the points): the
+  /// controller's adaptive estimates (its kAdaptiveStates, e.g. ARC-LESO's theta^, delta^,
+  /// F^) and every coordinate the map keeps constant that still enters the loop (an estimate
+  /// switched off). A frozen-parameter linearisation; inert coordinates are not counted here.
+  std::size_t frozen_parameter_states = 0;
   /// Held discontinuous term, e.g. "eps sgn(s) (eq. 19)"; empty when none was held.
   std::string held_switching;
   sim::RunStatus run_status = sim::RunStatus::kCompleted;  ///< of the noise-free run

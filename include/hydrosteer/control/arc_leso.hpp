@@ -146,6 +146,11 @@ class ArcLeso {
   /// the filtered load pressure, the offset estimate b^, the supply estimate, the friction
   /// estimate and the command history.
   static constexpr std::size_t kStateSize = 11 + CommandPath::kMaxHistory;
+  /// The state() entries adapted along reference regressors that can vanish or share one
+  /// error (theta^ on w, delta^ on w', F^ on s(r')): the sampled-loop analysis holds them as
+  /// parameters of its frozen map (analysis/sampled_loop.hpp). The offset and supply
+  /// estimates (regressor 1: low-pass filters) stay in it.
+  static constexpr std::array<std::size_t, 3> kAdaptiveStates{4, 5, 10};
 
   /// Validates the gains against their table and `validate`; the nominal plant gives the
   /// flow gain and the load model of p_Ld, the gains the spool model.
