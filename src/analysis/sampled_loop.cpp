@@ -69,6 +69,30 @@ constexpr auto adaptive_states() {
   }
 }
 
+/// The map restricted to the coordinates `keep` (rows, columns, input and command entries).
+LoopJacobian restricted_to(const LoopJacobian& loop, const std::vector<Eigen::Index>& keep) {
+  const auto k = static_cast<Eigen::Index>(keep.size());
+  LoopJacobian out{Eigen::MatrixXd(k, k), Eigen::VectorXd(k), Eigen::RowVectorXd(k)};
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const Eigen::Index ra = keep[static_cast<std::size_t>(a)];
+    out.b[a] = loop.b[ra];
+    out.c[a] = loop.c[ra];
+    for (Eigen::Index b = 0; b < k; ++b)
+      out.j(a, b) = loop.j(ra, keep[static_cast<std::size_t>(b)]);
+  }
+  return out;
+}
+
+/// z_i+ = z_i (to rounding of the difference quotient) and nothing, no other coordinate nor
+/// the input, enters it: the map holds z_i constant.
+bool held_constant(const LoopJacobian& loop, Eigen::Index i) {
+  if (!(std::abs(loop.j(i, i) - 1.0) < 1.0e-6) || loop.b[i] != 0.0) return false;
+  for (Eigen::Index r = 0; r < loop.j.cols(); ++r) {
+    if (r != i && loop.j(i, r) != 0.0) return false;
+  }
+  return true;
+}
+
 /// `loop` without the coordinates `held` (rows and columns): the map with them frozen as
 /// parameters. A gradient adaptation of two estimates driven by one error signal (ARC-LESO's
 /// theta^ and delta^, both integrators of d^) has, at any frozen point, a combination of them
@@ -79,21 +103,11 @@ constexpr auto adaptive_states() {
 /// `kept` gets the indices of `loop` that remain.
 LoopJacobian without_coordinates(const LoopJacobian& loop, const std::vector<Eigen::Index>& held,
                                  std::vector<Eigen::Index>* kept) {
-  const Eigen::Index n = loop.j.rows();
   kept->clear();
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = 0; i < loop.j.rows(); ++i) {
     if (std::find(held.begin(), held.end(), i) == held.end()) kept->push_back(i);
   }
-  const auto k = static_cast<Eigen::Index>(kept->size());
-  LoopJacobian out{Eigen::MatrixXd(k, k), Eigen::VectorXd(k), Eigen::RowVectorXd(k)};
-  for (Eigen::Index a = 0; a < k; ++a) {
-    const Eigen::Index ra = (*kept)[static_cast<std::size_t>(a)];
-    out.b[a] = loop.b[ra];
-    out.c[a] = loop.c[ra];
-    for (Eigen::Index b = 0; b < k; ++b)
-      out.j(a, b) = loop.j(ra, (*kept)[static_cast<std::size_t>(b)]);
-  }
-  return out;
+  return restricted_to(loop, *kept);
 }
 
 template <control::ControllerWithState C>
@@ -166,12 +180,9 @@ void analyse_controller(const sim::Assembly& experiment, const C& prototype,
     std::vector<Eigen::Index> parameters;
     for (Eigen::Index a = 0; a < static_cast<Eigen::Index>(active.size()); ++a) {
       const Eigen::Index i = active[static_cast<std::size_t>(a)];
-      bool constant = std::abs(live.j(a, a) - 1.0) < 1.0e-6 && live.b[a] == 0.0;
-      for (Eigen::Index r = 0; constant && r < live.j.cols(); ++r) {
-        if (r != a && live.j(a, r) != 0.0) constant = false;
-      }
-      if (constant || std::find(frozen.begin(), frozen.end(), i) != frozen.end())
+      if (held_constant(live, a) || std::find(frozen.begin(), frozen.end(), i) != frozen.end()) {
         parameters.push_back(a);
+      }
     }
     out.frozen_parameter_states = std::max(out.frozen_parameter_states, parameters.size());
     std::vector<Eigen::Index> kept;
@@ -246,26 +257,16 @@ LoopJacobian drop_inert_coordinates(const LoopJacobian& loop, std::size_t* dropp
   const Eigen::Index n = loop.j.rows();
   std::vector<Eigen::Index> keep;
   for (Eigen::Index i = 0; i < n; ++i) {
-    // Inert: z_i+ = z_i (to rounding of the difference quotient) and z_i enters nothing else,
-    // nor the command, nor does anything (the input included) enter it.
-    bool inert = std::abs(loop.j(i, i) - 1.0) < 1.0e-6 && loop.b[i] == 0.0 && loop.c[i] == 0.0;
+    // Inert: held constant, and z_i enters nothing else, nor the command.
+    bool inert = held_constant(loop, i) && loop.c[i] == 0.0;
     for (Eigen::Index r = 0; inert && r < n; ++r) {
-      if (r != i && (loop.j(r, i) != 0.0 || loop.j(i, r) != 0.0)) inert = false;
+      if (r != i && loop.j(r, i) != 0.0) inert = false;
     }
     if (!inert) keep.push_back(i);
   }
   if (dropped != nullptr) *dropped = static_cast<std::size_t>(n) - keep.size();
   if (kept != nullptr) *kept = keep;
-  const auto k = static_cast<Eigen::Index>(keep.size());
-  LoopJacobian out{Eigen::MatrixXd(k, k), Eigen::VectorXd(k), Eigen::RowVectorXd(k)};
-  for (Eigen::Index a = 0; a < k; ++a) {
-    out.b[a] = loop.b[keep[static_cast<std::size_t>(a)]];
-    out.c[a] = loop.c[keep[static_cast<std::size_t>(a)]];
-    for (Eigen::Index b = 0; b < k; ++b) {
-      out.j(a, b) = loop.j(keep[static_cast<std::size_t>(a)], keep[static_cast<std::size_t>(b)]);
-    }
-  }
-  return out;
+  return restricted_to(loop, keep);
 }
 
 std::vector<std::string> loop_state_names(std::size_t sensor_states,

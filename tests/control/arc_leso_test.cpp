@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -374,6 +375,28 @@ TEST(ArcLeso, ObserverFindsAConstantDisturbanceAtItsPlacedPole) {
   }
 }
 
+/// The law with `g` on its own model (ModelPlant), the reference at rest and white position
+/// noise of std `sigma_m` (seeded): the piston's RMS over 195 s, after 5 s in which the
+/// observer's and the loop's start dies out.
+double piston_rms_under_position_noise(const ArcLesoGains& g, double sigma_m, std::uint64_t seed) {
+  ArcLeso c(g, model::PlantParameters{}, kPeriod);
+  ModelPlant plant;
+  plant.position_m = 0.0;
+  std::mt19937_64 generator(seed);
+  std::normal_distribution<double> noise(0.0, sigma_m);
+  double sum_squares = 0.0;
+  int samples = 0;
+  for (int step = 0; step < 200000; ++step) {
+    const Command u = c.update(sample(plant.position_m + noise(generator)), {0.0, 0.0, 0.0, 0.0});
+    plant.advance(c, u.voltage_V);
+    if (step >= 5000) {
+      sum_squares += plant.position_m * plant.position_m;
+      ++samples;
+    }
+  }
+  return std::sqrt(sum_squares / samples);
+}
+
 TEST(ArcLeso, ThePositionNoiseReachesThePistonAsEquationR9Says) {
   // R9 (docs/controllers.md, "Where the median is lost"): with the model exact, the tracking
   // error is H(s) n, H = [(k_p l1 + l2) s + k_p l2] / ((s + k_p)(s^2 + l1 s + l2)),
@@ -401,22 +424,7 @@ TEST(ArcLeso, ThePositionNoiseReachesThePistonAsEquationR9Says) {
     ArcLesoGains g = model_plant_gains();
     g.position_gain_per_s = kp;
     g.observer_bandwidth_rad_per_s = k.observer_bandwidth_rad_per_s;
-    ArcLeso c(g, model::PlantParameters{}, kPeriod);
-    ModelPlant plant;
-    plant.position_m = 0.0;
-    std::mt19937_64 generator(7);
-    std::normal_distribution<double> noise(0.0, kSigma);
-    double sum_squares = 0.0;
-    int samples = 0;
-    for (int step = 0; step < 200000; ++step) {
-      const Command u = c.update(sample(plant.position_m + noise(generator)), {0.0, 0.0, 0.0, 0.0});
-      plant.advance(c, u.voltage_V);
-      if (step >= 5000) {  // after 5 s: the observer's and the loop's start has died out
-        sum_squares += plant.position_m * plant.position_m;
-        ++samples;
-      }
-    }
-    const double measured_rms_m = std::sqrt(sum_squares / samples);
+    const double measured_rms_m = piston_rms_under_position_noise(g, kSigma, 7);
     RecordProperty("predicted_rms_um_" + std::to_string(static_cast<int>(kp)),
                    std::to_string(predicted_rms_m * 1e6));
     RecordProperty("measured_rms_um_" + std::to_string(static_cast<int>(kp)),
@@ -512,22 +520,7 @@ TEST(ArcLeso, SplitPolesPassTheNoiseTheDiscreteLoopPredicts) {
     g.position_gain_per_s = kp;
     g.observer_bandwidth_rad_per_s = k.observer_bandwidth_rad_per_s;
     g.observer_pole_ratio = k.pole_ratio;
-    ArcLeso c(g, model::PlantParameters{}, kPeriod);
-    ModelPlant plant;
-    plant.position_m = 0.0;
-    std::mt19937_64 generator(11);
-    std::normal_distribution<double> noise(0.0, kSigma);
-    double sum_squares = 0.0;
-    int samples = 0;
-    for (int step = 0; step < 200000; ++step) {
-      const Command u = c.update(sample(plant.position_m + noise(generator)), {0.0, 0.0, 0.0, 0.0});
-      plant.advance(c, u.voltage_V);
-      if (step >= 5000) {
-        sum_squares += plant.position_m * plant.position_m;
-        ++samples;
-      }
-    }
-    const double measured_rms_m = std::sqrt(sum_squares / samples);
+    const double measured_rms_m = piston_rms_under_position_noise(g, kSigma, 11);
     const std::string tag = k.pole_ratio > 1.0 ? "split" : "double_root";
     RecordProperty("predicted_rms_um_" + tag, std::to_string(predicted_rms_m * 1e6));
     RecordProperty("measured_rms_um_" + tag, std::to_string(measured_rms_m * 1e6));
