@@ -14,7 +14,8 @@ namespace {
 /// spool); what it reads from the measured pressures is switched on here: the oil column's
 /// compliance, the transducers' offset, the supply pressure, the Coulomb friction and the
 /// anticipated load-pressure rate (control/arc_leso.hpp); the observer's poles are split 20:1
-/// (the sample taken nearly as the position, a slow disturbance estimate).
+/// (the sample taken nearly as the position, a slow disturbance estimate); the loop starts 3
+/// times wider and narrows over 2 s (the acquisition phase).
 control::ArcLesoGains arc_leso_for_the_realistic_rig() {
   control::ArcLesoGains g;
   g.compliance_gain = 1.0;
@@ -24,6 +25,8 @@ control::ArcLesoGains arc_leso_for_the_realistic_rig() {
   g.friction_smoothing_velocity_m_per_s = 0.002;
   g.anticipated_pressure_rate_weight = 1.0;
   g.observer_pole_ratio = 20.0;
+  g.acquisition_gain_ratio = 3.0;
+  g.acquisition_time_s = 2.0;
   return g;
 }
 }  // namespace

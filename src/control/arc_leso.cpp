@@ -1,6 +1,7 @@
 #include "hydrosteer/control/arc_leso.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -69,12 +70,26 @@ ArcLeso::ArcLeso(const ArcLesoGains& gains, const model::PlantParameters& nomina
   initial_friction_N_ = nominal.load.coulomb_friction_N;
   bulk_modulus_Pa_ = nominal.fluid.bulk_modulus_Pa;
   set_filter_coefficients();
-  const double omega_T = gains_.observer_bandwidth_rad_per_s * period_s_;
+  reset();
+}
+
+void ArcLeso::set_observer_gains(double factor) noexcept {
+  observer_factor_ = factor;
+  const double omega_T = factor * gains_.observer_bandwidth_rad_per_s * period_s_;
   const double fast_pole = std::exp(-omega_T * gains_.observer_pole_ratio);
   const double slow_pole = std::exp(-omega_T / gains_.observer_pole_ratio);
   observer_gain_position_ = 1.0 - fast_pole * slow_pole;
   observer_gain_disturbance_per_s_ = (1.0 - fast_pole) * (1.0 - slow_pole) / period_s_;
-  reset();
+}
+
+double ArcLeso::acquisition_factor() const noexcept {
+  const double a = gains_.acquisition_gain_ratio;
+  if (!(a > 1.0)) return 1.0;
+  const double x =
+      static_cast<double>(periods_since_start_) * period_s_ / gains_.acquisition_time_s;
+  if (!(x < 1.0)) return 1.0;
+  const double smoothstep = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+  return a + (1.0 - a) * smoothstep;
 }
 
 void ArcLeso::set_filter_coefficients() noexcept {
@@ -100,6 +115,8 @@ void ArcLeso::reset() noexcept {
   last_velocity_gain_ = flow_.nominal_gain();
   path_.reset();
   initialised_ = false;
+  periods_since_start_ = 0;
+  set_observer_gains(acquisition_factor());
   dropped_samples_ = 0;
   signals_.fill(0.0);
 }
@@ -223,6 +240,8 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
       position_estimate_m_ = flow_position_m;
       initialised_ = true;
     }
+    const double acquisition = acquisition_factor();
+    if (acquisition != observer_factor_) set_observer_gains(acquisition);
     // 1. Correct the LESO at the sample's instant t_k - L T.
     const double innovation = flow_position_m - position_estimate_m_;
     position_estimate_m_ += observer_gain_position_ * innovation;
@@ -254,9 +273,10 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     const double lag2 = spool_lead_s2_ + extra_lag_s_ * (spool_lead_s_ + extra_lag_s_);
     const double feedforward = w + lag * w_rate + lag2 * r.jerk_m_per_s3;
     const double error_m = target.position_m - (predicted_m - deflection_m);
-    const double feedback = gains_.position_gain_per_s * error_m +
-                            gains_.robust_gain_m_per_s * std::tanh(error_m / gains_.robust_width_m) -
-                            disturbance_estimate_m_per_s_;
+    const double feedback =
+        acquisition * gains_.position_gain_per_s * error_m +
+        gains_.robust_gain_m_per_s * std::tanh(error_m / gains_.robust_width_m) -
+        disturbance_estimate_m_per_s_;
     const double anticipated_rate =
         gains_.anticipated_pressure_rate_weight > 0.0
             ? gains_.anticipated_pressure_rate_weight *
@@ -278,13 +298,13 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
     // 4. Adaptation on the desired-trajectory regressors w and w', projected onto the boxes.
     const double w0 = gains_.adaptation_velocity_m_per_s;
     gain_estimate_ =
-        clamp_to(gain_estimate_ + period * gains_.adaptation_rate_per_s * w *
+        clamp_to(gain_estimate_ + period * acquisition * gains_.adaptation_rate_per_s * w *
                                       disturbance_estimate_m_per_s_ / (w0 * w0 + w * w),
                  gains_.min_gain_ratio, gains_.max_gain_ratio);
     if (gains_.lag_adaptation_rate_per_s > 0.0) {
       const double a0 = gains_.lag_adaptation_acceleration_m_per_s2;
       extra_lag_s_ =
-          clamp_to(extra_lag_s_ - period * gains_.lag_adaptation_rate_per_s * w_rate *
+          clamp_to(extra_lag_s_ - period * acquisition * gains_.lag_adaptation_rate_per_s * w_rate *
                                       disturbance_estimate_m_per_s_ / (a0 * a0 + w_rate * w_rate),
                    gains_.min_extra_lag_s, gains_.max_extra_lag_s);
     }
@@ -321,6 +341,7 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
       position_estimate_m_ += velocity_gain_used * q + period * disturbance_estimate_m_per_s_;
     }
     spool_ = motion.end;
+    ++periods_since_start_;
   }
   path_.push(u);
   last_command_V_ = u;
@@ -363,6 +384,10 @@ void ArcLeso::set_state(const std::array<double, kStateSize>& s) noexcept {
   for (std::size_t j = 0; j < h.size(); ++j) h[j] = s[11 + j];
   path_.set_history(h);
   initialised_ = true;
+  // A restored loop has finished its acquisition phase (the frozen-map analysis linearises the
+  // tracking loop).
+  periods_since_start_ = std::numeric_limits<std::int64_t>::max() / 2;
+  set_observer_gains(1.0);
 }
 
 }  // namespace hydrosteer::control

@@ -531,6 +531,147 @@ TEST(ArcLeso, SplitPolesPassTheNoiseTheDiscreteLoopPredicts) {
   EXPECT_LT(split_rms_m, double_root_rms_m);
 }
 
+TEST(ArcLeso, AcquisitionStartsWideAndEndsAsTheNarrowLoop) {
+  // Part 10 of "Made robust" (docs/controllers.md): with acquisition ratio a the loop starts
+  // with a k_p, a omega_o (and a times the adaptation rates) and narrows to k_p, omega_o over
+  // tau_a. Three claims, each on the law's own model.
+  ArcLesoGains narrow = model_plant_gains();
+  narrow.position_gain_per_s = 3.0;
+  narrow.observer_bandwidth_rad_per_s = 200.0;
+  narrow.observer_pole_ratio = 20.0;
+  ArcLesoGains acquiring = narrow;
+  acquiring.acquisition_gain_ratio = 3.0;
+  acquiring.acquisition_time_s = 2.0;
+  ArcLesoGains wide = narrow;
+  wide.position_gain_per_s = 9.0;
+  wide.observer_bandwidth_rad_per_s = 600.0;
+
+  // 1. At the start the observer's poles are those of 3 omega_o: the recurrence of the
+  // disturbance-estimate error (as in TheObserversPolesSitWhereThePoleRatioPutsThem) over the
+  // first 6 ms, when the smoothstep has moved the factor by less than 1e-5.
+  {
+    // Poles that a 6-step fit resolves (omega_o 100 rad/s, rho 4: 0.30 and 0.93 at 3 omega_o).
+    ArcLesoGains resolved = acquiring;
+    resolved.observer_bandwidth_rad_per_s = 100.0;
+    resolved.observer_pole_ratio = 4.0;
+    ArcLeso c(resolved, model::PlantParameters{}, kPeriod);
+    ModelPlant plant;
+    plant.drift_m_per_s = 1.0e-3;
+    std::vector<double> error;
+    for (int step = 0; step < 6; ++step) {
+      const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
+      error.push_back(plant.drift_m_per_s - c.signals()[3]);
+      plant.advance(c, u.voltage_V);
+    }
+    const double det = error[2] * error[2] - error[1] * error[3];
+    const double a = (error[3] * error[2] - error[1] * error[4]) / det;
+    const double b = (error[3] * error[3] - error[2] * error[4]) / det;
+    const double omega_T = 3.0 * resolved.observer_bandwidth_rad_per_s * kPeriod;
+    EXPECT_NEAR(a, std::exp(-omega_T * 4.0) + std::exp(-omega_T / 4.0), 1.0e-5);
+    EXPECT_NEAR(b, std::exp(-omega_T * 4.0) * std::exp(-omega_T / 4.0), 1.0e-5);
+    // omega_o itself would give 0.67 + 0.975 = 1.645 and 0.65.
+    EXPECT_GT(std::abs(a - (std::exp(-0.4) + std::exp(-0.025))), 0.1);
+  }
+
+  // 1b. At the start the acquiring law is the wide law with the adaptation rates a times
+  // too: theta^ and delta^ move as the wide law's over the first 20 ms (the smoothstep's
+  // factor within 1e-4 of a), three times faster than the narrow law's would.
+  {
+    ArcLesoGains adapting_narrow = narrow;
+    adapting_narrow.adaptation_rate_per_s = 5.0;
+    adapting_narrow.lag_adaptation_rate_per_s = 10.0;
+    ArcLesoGains adapting_acquiring = adapting_narrow;
+    adapting_acquiring.acquisition_gain_ratio = 3.0;
+    adapting_acquiring.acquisition_time_s = 2.0;
+    ArcLesoGains adapting_wide = wide;
+    adapting_wide.adaptation_rate_per_s = 15.0;
+    adapting_wide.lag_adaptation_rate_per_s = 30.0;
+    const auto estimates_after = [](const ArcLesoGains& g) {
+      ArcLeso c(g, model::PlantParameters{}, kPeriod);
+      ModelPlant plant;
+      plant.drift_m_per_s = 2.0e-3;
+      for (int step = 0; step < 20; ++step) {
+        const double t = step * kPeriod;
+        constexpr double kAcceleration = 0.5;  // m/s^2: w and w' both nonzero
+        const Command u =
+            c.update(sample(plant.position_m),
+                     {0.5 * kAcceleration * t * t, kAcceleration * t, kAcceleration, 0.0});
+        plant.advance(c, u.voltage_V);
+      }
+      return std::pair{c.signals()[4] - 1.0, c.signals()[10]};
+    };
+    const auto [theta_wide, delta_wide] = estimates_after(adapting_wide);
+    const auto [theta_acquiring, delta_acquiring] = estimates_after(adapting_acquiring);
+    const auto [theta_narrow, delta_narrow] = estimates_after(adapting_narrow);
+    ASSERT_GT(std::abs(theta_wide), 1.0e-7);
+    ASSERT_GT(std::abs(delta_wide), 1.0e-9);
+    EXPECT_NEAR(theta_acquiring, theta_wide, 1.0e-3 * std::abs(theta_wide));
+    EXPECT_NEAR(delta_acquiring, delta_wide, 1.0e-3 * std::abs(delta_wide));
+    EXPECT_GT(std::abs(theta_wide - theta_narrow), 0.3 * std::abs(theta_wide));
+  }
+
+  // 2. It pulls in a start error as the wide loop does and, after tau_a, is the narrow loop:
+  // the same noise sequence gives the same piston (the difference decays on the narrow loop's
+  // own dynamics), which passes less noise than the wide one.
+  constexpr double kSigma = 45.0e-6;
+  constexpr int kSteps = 7000;
+  struct Run {
+    double error_at_half_s_m = 0.0;
+    std::vector<double> piston_m;
+  };
+  const auto run = [&](const ArcLesoGains& g, double sigma_m) {
+    ArcLeso c(g, model::PlantParameters{}, kPeriod);
+    ModelPlant plant;
+    plant.position_m = -1.0e-3;  // a 1 mm start error
+    plant.drift_m_per_s = 2.0e-3;
+    std::mt19937_64 generator(5);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    Run out;
+    for (int step = 0; step < kSteps; ++step) {
+      const Command u =
+          c.update(sample(plant.position_m + sigma_m * noise(generator)), {0.0, 0.0, 0.0, 0.0});
+      plant.advance(c, u.voltage_V);
+      if (step == 499) out.error_at_half_s_m = std::abs(plant.position_m);
+      out.piston_m.push_back(plant.position_m);
+    }
+    return out;
+  };
+  const Run clean_narrow = run(narrow, 0.0);
+  const Run clean_acquiring = run(acquiring, 0.0);
+  const Run clean_wide = run(wide, 0.0);
+  RecordProperty("start_error_at_0_5_s_um_narrow",
+                 std::to_string(clean_narrow.error_at_half_s_m * 1e6));
+  RecordProperty("start_error_at_0_5_s_um_acquiring",
+                 std::to_string(clean_acquiring.error_at_half_s_m * 1e6));
+  RecordProperty("start_error_at_0_5_s_um_wide",
+                 std::to_string(clean_wide.error_at_half_s_m * 1e6));
+  EXPECT_LT(clean_acquiring.error_at_half_s_m, 0.2 * clean_narrow.error_at_half_s_m);
+
+  const Run noisy_narrow = run(narrow, kSigma);
+  const Run noisy_acquiring = run(acquiring, kSigma);
+  const Run noisy_wide = run(wide, kSigma);
+  const auto rms_after = [](const std::vector<double>& x, int from) {
+    double sum = 0.0;
+    for (std::size_t k = from; k < x.size(); ++k) sum += x[k] * x[k];
+    return std::sqrt(sum / static_cast<double>(x.size() - from));
+  };
+  const auto rms_difference_after = [](const std::vector<double>& x, const std::vector<double>& y,
+                                       int from) {
+    double sum = 0.0;
+    for (std::size_t k = from; k < x.size(); ++k) sum += (x[k] - y[k]) * (x[k] - y[k]);
+    return std::sqrt(sum / static_cast<double>(x.size() - from));
+  };
+  constexpr int kAfterAcquisition = 4000;  // tau_a + 2 s
+  const double narrow_rms_m = rms_after(noisy_narrow.piston_m, kAfterAcquisition);
+  const double wide_rms_m = rms_after(noisy_wide.piston_m, kAfterAcquisition);
+  RecordProperty("noise_rms_um_narrow", std::to_string(narrow_rms_m * 1e6));
+  RecordProperty("noise_rms_um_wide", std::to_string(wide_rms_m * 1e6));
+  EXPECT_LT(
+      rms_difference_after(noisy_acquiring.piston_m, noisy_narrow.piston_m, kAfterAcquisition),
+      1.0e-3 * narrow_rms_m);
+  EXPECT_LT(narrow_rms_m, 0.75 * wide_rms_m);
+}
+
 TEST(ArcLeso, InvalidGainsAreRefusedWithTheirRule) {
   ArcLesoGains g;
   g.max_gain_ratio = 1.0;

@@ -36,6 +36,21 @@ G predicted() {
   return g;
 }
 
+/// ARC-LESO as the realistic and U protocols run it: the pressure-read parts, split poles and
+/// the acquisition phase (its observer gains recomputed every period while it narrows).
+ArcLesoGains arc_leso_acquiring() {
+  ArcLesoGains g;
+  g.compliance_gain = 1.0;
+  g.pressure_offset_bandwidth_rad_per_s = 1.0;
+  g.supply_estimate_bandwidth_rad_per_s = 1.0;
+  g.friction_adaptation_bandwidth_rad_per_s = 3.0;
+  g.anticipated_pressure_rate_weight = 1.0;
+  g.observer_pole_ratio = 20.0;
+  g.acquisition_gain_ratio = 3.0;
+  g.acquisition_time_s = 2.0;
+  return g;
+}
+
 const ControllerConfig kConfigs[] = {ProportionalGains{},
                                      PidGains{},
                                      AbcGains{},
@@ -43,7 +58,8 @@ const ControllerConfig kConfigs[] = {ProportionalGains{},
                                      ArcLesoGains{},
                                      predicted<PidGains>(),
                                      predicted<AbcGains>(),
-                                     predicted<AbsmcDoGains>()};
+                                     predicted<AbsmcDoGains>(),
+                                     arc_leso_acquiring()};
 
 Measurement good_measurement(double t) {
   Measurement m;
@@ -150,12 +166,15 @@ TEST_P(EveryController, TenThousandUpdatesAllocateNothing) {
 
 std::string controller_name(const ::testing::TestParamInfo<int>& param) {
   static const char* const kNames[] = {
-      "Proportional", "Pid",          "Abc",          "AbsmcDo",
-      "ArcLeso",      "PidPredicted", "AbcPredicted", "AbsmcDoPredicted"};
+      "Proportional",    "Pid",          "Abc",          "AbsmcDo",
+      "ArcLeso",         "PidPredicted", "AbcPredicted", "AbsmcDoPredicted",
+      "ArcLesoAcquiring"};
   return kNames[param.param];
 }
 
-INSTANTIATE_TEST_SUITE_P(Controllers, EveryController, ::testing::Range(0, 8), controller_name);
+INSTANTIATE_TEST_SUITE_P(Controllers, EveryController,
+                         ::testing::Range(0, static_cast<int>(std::size(kConfigs))),
+                         controller_name);
 
 TEST(ControllerConstruction, InvalidGainsNameTheFieldAndTheRange) {
   AbsmcDoGains bad;

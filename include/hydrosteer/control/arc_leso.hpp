@@ -115,6 +115,14 @@ struct ArcLesoGains {
   /// command acts (through the spool lag) instead of only following the measured rate:
   /// kappa c_p (p_L' + w_d (p_Ld'(t + lead + lag) - p_Ld'(t))); 0 (the default): measured only.
   double anticipated_pressure_rate_weight = 0.0;
+  /// a: acquisition. The loop starts with a times k_p, omega_o and the two adaptation rates
+  /// (gamma, gamma_delta) and narrows them to their own values over the first tau_a
+  /// (`acquisition_time_s`) along the quintic smoothstep: a wide loop to pull in the start's
+  /// error and to adapt theta^ and delta^, a narrow one to pass less of the position noise
+  /// after (a tracking loop's acquisition and tracking bandwidths; docs/controllers.md, "Made
+  /// robust", part 10). 1 (the default): the gains as they are from the start.
+  double acquisition_gain_ratio = 1.0;
+  double acquisition_time_s = 1.0;               ///< tau_a, s
   int latency_periods = 1;                       ///< L: age of the position sample, periods
 };
 
@@ -182,6 +190,10 @@ class ArcLeso {
   [[nodiscard]] double displacement(const CommandPath::Motion& motion, double duration_s,
                                     const ReferenceSample& r) const noexcept;
   void set_filter_coefficients() noexcept;
+  /// l1, l2 of the LESO at bandwidth factor omega_o with the gains' pole ratio.
+  void set_observer_gains(double factor) noexcept;
+  /// The acquisition phase's factor on k_p and omega_o now: a at the start, 1 after tau_a.
+  [[nodiscard]] double acquisition_factor() const noexcept;
   [[nodiscard]] double gain_at(double sign_q, const ReferenceSample& r) const noexcept;
 
   /// c_p(y) = V1 V2 / (A beta (V1 + V2)), m/Pa.
@@ -200,6 +212,7 @@ class ArcLeso {
   double spool_lead_s2_ = 0.0;           ///< sigma_v = 1 / omega_v^2
   double observer_gain_position_ = 0.0;  ///< l1 = 1 - p1 p2
   double observer_gain_disturbance_per_s_ = 0.0;  ///< l2 = (1 - p1)(1 - p2) / T
+  double observer_factor_ = 1.0;  ///< the bandwidth factor l1 and l2 were computed for
 
   // State (reset() restores it).
   double position_estimate_m_ = 0.0;         ///< y^ at the sample's instant (prior)
@@ -224,6 +237,8 @@ class ArcLeso {
   double last_command_V_ = 0.0;
   double last_velocity_gain_ = 0.0;  ///< theta^ b used for the last command, m/(s V)
   bool initialised_ = false;
+  /// Periods since the loop started (the acquisition phase's clock: time = periods T).
+  std::int64_t periods_since_start_ = 0;
   std::int64_t dropped_samples_ = 0;
   std::array<double, 14> signals_{};
 };
@@ -311,6 +326,12 @@ struct Describe<control::ArcLesoGains> {
                        "w_d: the compliance feedforward adds w_d (p_Ld'(t + lead + lag) - "
                        "p_Ld'(t)), the desired load pressure's rate where the command acts; 0: "
                        "the measured rate only."),
+      HYDROSTEER_FIELD(acquisition_gain_ratio, "1", {1.0, 100.0},
+                       "a: the loop starts with a times k_p, omega_o and both adaptation rates "
+                       "and narrows to the gains themselves over acquisition_time_s (quintic "
+                       "smoothstep); 1: no acquisition phase."),
+      HYDROSTEER_FIELD(acquisition_time_s, "s", kPositive,
+                       "tau_a: duration of the acquisition phase's narrowing."),
       HYDROSTEER_FIELD(latency_periods, "1", 0, S::kMaxLatencyPeriods,
                        "Age L of the position sample in control periods (the loop's I/O latency); "
                        "the observer corrects at the sample's instant and predicts through the "
