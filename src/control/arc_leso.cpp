@@ -240,6 +240,8 @@ Command ArcLeso::update(const Measurement& m, const ReferenceSample& r) noexcept
       position_estimate_m_ = flow_position_m;
       initialised_ = true;
     }
+    // 0. The acquisition phase (R11): g k_p, g omega_o and g times the adaptation rates, the
+    // observer's l1 and l2 recomputed while g moves (two exponentials, bounded time).
     const double acquisition = acquisition_factor();
     if (acquisition != observer_factor_) set_observer_gains(acquisition);
     // 1. Correct the LESO at the sample's instant t_k - L T.

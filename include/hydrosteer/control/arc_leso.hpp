@@ -192,7 +192,8 @@ class ArcLeso {
   void set_filter_coefficients() noexcept;
   /// l1, l2 of the LESO at bandwidth factor omega_o with the gains' pole ratio.
   void set_observer_gains(double factor) noexcept;
-  /// The acquisition phase's factor on k_p and omega_o now: a at the start, 1 after tau_a.
+  /// The acquisition phase's factor g (R11) on k_p, omega_o and the adaptation rates now: a at
+  /// the start, 1 from tau_a on.
   [[nodiscard]] double acquisition_factor() const noexcept;
   [[nodiscard]] double gain_at(double sign_q, const ReferenceSample& r) const noexcept;
 
