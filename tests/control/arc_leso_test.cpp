@@ -435,6 +435,32 @@ TEST(ArcLeso, ThePositionNoiseReachesThePistonAsEquationR9Says) {
   }
 }
 
+/// The recurrence e_{k+2} = sum e_{k+1} - product e_k fitted to the law's own disturbance-
+/// estimate error e = d0 - d^ over its first 6 periods on the exact model with a constant
+/// velocity disturbance d0 = 1 mm/s, and how far the 6th error is from what the fit predicts.
+struct ObserverRecurrence {
+  double pole_sum = 0.0, pole_product = 0.0, next_error_residual_m_per_s = 0.0;
+};
+ObserverRecurrence fitted_observer_recurrence(const ArcLesoGains& g) {
+  ArcLeso c(g, model::PlantParameters{}, kPeriod);
+  ModelPlant plant;
+  plant.drift_m_per_s = 1.0e-3;
+  std::vector<double> error;
+  for (int step = 0; step < 6; ++step) {
+    const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
+    error.push_back(plant.drift_m_per_s - c.signals()[3]);
+    plant.advance(c, u.voltage_V);
+  }
+  // From steps 1-4 (step 0 is the start: y^ = the sample).
+  const double det = error[2] * error[2] - error[1] * error[3];
+  ObserverRecurrence fit;
+  fit.pole_sum = (error[3] * error[2] - error[1] * error[4]) / det;
+  fit.pole_product = (error[3] * error[3] - error[2] * error[4]) / det;
+  fit.next_error_residual_m_per_s =
+      error[5] - (fit.pole_sum * error[4] - fit.pole_product * error[3]);
+  return fit;
+}
+
 TEST(ArcLeso, TheObserversPolesSitWhereThePoleRatioPutsThem) {
   // R10 (docs/controllers.md, "Made robust", part 9): on an exact model with a constant
   // velocity disturbance d0 the observer's error (y - y^-, d0 - d^-) evolves on its own, by
@@ -448,26 +474,14 @@ TEST(ArcLeso, TheObserversPolesSitWhereThePoleRatioPutsThem) {
     ArcLesoGains g = model_plant_gains();
     g.observer_bandwidth_rad_per_s = k.observer_bandwidth_rad_per_s;
     g.observer_pole_ratio = k.pole_ratio;
-    ArcLeso c(g, model::PlantParameters{}, kPeriod);
-    ModelPlant plant;
-    plant.drift_m_per_s = 1.0e-3;
-    std::vector<double> error;
-    for (int step = 0; step < 6; ++step) {
-      const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
-      error.push_back(plant.drift_m_per_s - c.signals()[3]);
-      plant.advance(c, u.voltage_V);
-    }
-    // e_{k+2} = a e_{k+1} - b e_k from steps 1-4 (step 0 is the start: y^ = the sample).
-    const double det = error[2] * error[2] - error[1] * error[3];
-    const double a = (error[3] * error[2] - error[1] * error[4]) / det;
-    const double b = (error[3] * error[3] - error[2] * error[4]) / det;
+    const ObserverRecurrence fit = fitted_observer_recurrence(g);
     const double omega_T = k.observer_bandwidth_rad_per_s * kPeriod;
     const double fast = std::exp(-omega_T * k.pole_ratio);
     const double slow = std::exp(-omega_T / k.pole_ratio);
-    EXPECT_NEAR(a, fast + slow, 1.0e-6) << "rho " << k.pole_ratio;
-    EXPECT_NEAR(b, fast * slow, 1.0e-6) << "rho " << k.pole_ratio;
+    EXPECT_NEAR(fit.pole_sum, fast + slow, 1.0e-6) << "rho " << k.pole_ratio;
+    EXPECT_NEAR(fit.pole_product, fast * slow, 1.0e-6) << "rho " << k.pole_ratio;
     // The next error follows from the fitted recurrence: the fit is not a tautology.
-    EXPECT_NEAR(error[5], a * error[4] - b * error[3], 1.0e-9 * plant.drift_m_per_s);
+    EXPECT_NEAR(fit.next_error_residual_m_per_s, 0.0, 1.0e-9 * 1.0e-3);
   }
 }
 
@@ -554,23 +568,12 @@ TEST(ArcLeso, AcquisitionStartsWideAndEndsAsTheNarrowLoop) {
     ArcLesoGains resolved = acquiring;
     resolved.observer_bandwidth_rad_per_s = 100.0;
     resolved.observer_pole_ratio = 4.0;
-    ArcLeso c(resolved, model::PlantParameters{}, kPeriod);
-    ModelPlant plant;
-    plant.drift_m_per_s = 1.0e-3;
-    std::vector<double> error;
-    for (int step = 0; step < 6; ++step) {
-      const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
-      error.push_back(plant.drift_m_per_s - c.signals()[3]);
-      plant.advance(c, u.voltage_V);
-    }
-    const double det = error[2] * error[2] - error[1] * error[3];
-    const double a = (error[3] * error[2] - error[1] * error[4]) / det;
-    const double b = (error[3] * error[3] - error[2] * error[4]) / det;
+    const ObserverRecurrence fit = fitted_observer_recurrence(resolved);
     const double omega_T = 3.0 * resolved.observer_bandwidth_rad_per_s * kPeriod;
-    EXPECT_NEAR(a, std::exp(-omega_T * 4.0) + std::exp(-omega_T / 4.0), 1.0e-5);
-    EXPECT_NEAR(b, std::exp(-omega_T * 4.0) * std::exp(-omega_T / 4.0), 1.0e-5);
+    EXPECT_NEAR(fit.pole_sum, std::exp(-omega_T * 4.0) + std::exp(-omega_T / 4.0), 1.0e-5);
+    EXPECT_NEAR(fit.pole_product, std::exp(-omega_T * 4.0) * std::exp(-omega_T / 4.0), 1.0e-5);
     // omega_o itself would give 0.67 + 0.975 = 1.645 and 0.65.
-    EXPECT_GT(std::abs(a - (std::exp(-0.4) + std::exp(-0.025))), 0.1);
+    EXPECT_GT(std::abs(fit.pole_sum - (std::exp(-0.4) + std::exp(-0.025))), 0.1);
   }
 
   // 1b. At the start the acquiring law is the wide law with the adaptation rates a times

@@ -6,11 +6,13 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "hydrosteer/analysis/realistic_comparison.hpp"
 #include "hydrosteer/control/any_controller.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -36,19 +38,14 @@ G predicted() {
   return g;
 }
 
-/// ARC-LESO as the realistic and U protocols run it: the pressure-read parts, split poles and
-/// the acquisition phase (its observer gains recomputed every period while it narrows).
-ArcLesoGains arc_leso_acquiring() {
-  ArcLesoGains g;
-  g.compliance_gain = 1.0;
-  g.pressure_offset_bandwidth_rad_per_s = 1.0;
-  g.supply_estimate_bandwidth_rad_per_s = 1.0;
-  g.friction_adaptation_bandwidth_rad_per_s = 3.0;
-  g.anticipated_pressure_rate_weight = 1.0;
-  g.observer_pole_ratio = 20.0;
-  g.acquisition_gain_ratio = 3.0;
-  g.acquisition_time_s = 2.0;
-  return g;
+/// ARC-LESO as the realistic protocol runs it (analysis::realistic_controllers: the
+/// pressure-read parts, split poles and the acquisition phase, its observer gains recomputed
+/// every period while it narrows).
+ControllerConfig arc_leso_of_the_realistic_protocol() {
+  for (const analysis::RealisticController& c : analysis::realistic_controllers()) {
+    if (c.label == "ARC-LESO") return c.start;
+  }
+  throw std::logic_error("analysis::realistic_controllers() has no ARC-LESO");
 }
 
 const ControllerConfig kConfigs[] = {ProportionalGains{},
@@ -59,7 +56,7 @@ const ControllerConfig kConfigs[] = {ProportionalGains{},
                                      predicted<PidGains>(),
                                      predicted<AbcGains>(),
                                      predicted<AbsmcDoGains>(),
-                                     arc_leso_acquiring()};
+                                     arc_leso_of_the_realistic_protocol()};
 
 Measurement good_measurement(double t) {
   Measurement m;

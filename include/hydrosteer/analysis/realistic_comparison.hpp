@@ -30,7 +30,8 @@ struct RealisticController {
   std::vector<std::string> held;
 };
 
-/// The controllers of the realistic comparison, in table order: PID, PID+FF, ABC, ABSMC-DO.
+/// The controllers of the realistic comparison, in table order: PID, PID+FF, ABC, ABSMC-DO,
+/// ARC-LESO.
 /// Adding a controller to the comparison is one line here.
 [[nodiscard]] std::vector<RealisticController> realistic_controllers();
 
