@@ -172,11 +172,15 @@ TEST(HilLink, ADeadPlantServerEndsTheRunOnTimeWithoutBusyWaiting) {
   EXPECT_GE(latched_tick(run.session, &reason), 0);
   EXPECT_EQ(reason, static_cast<std::uint32_t>(kReasonLinkLoss));
   EXPECT_EQ(run.log.records.back().written_V, 0.0);
-  // Waiting, not spinning: the loop's thread used a small part of its wall time (a busy wait
-  // takes all of a core it gets: at least its fair share, ~18 % with 10 runnable threads here).
+  // Waiting, not spinning: the loop's thread used a small part of its wall time. Its own work
+  // (controller, sealing, the stale tick's handling) is 6-15 % of the wall time at 1 kHz, about
+  // as with the plant alive (measured, Release and ASan+UBSan, the machine idle and with both
+  // cores kept busy); a busy wait for the reply (UdpSocket::wait_readable polling with a zero
+  // timeout until its deadline, tried as a mutation) takes 36-42 %, idle or loaded. The bound
+  // sits between the two.
   const double cpu_fraction = static_cast<double>(run.session.loop.cpu_time_ns) /
                               static_cast<double>(run.session.loop.wall_time_ns);
-  EXPECT_LT(cpu_fraction, 0.10) << "loop thread CPU " << cpu_fraction * 100 << " % of wall";
+  EXPECT_LT(cpu_fraction, 0.25) << "loop thread CPU " << cpu_fraction * 100 << " % of wall";
   std::printf("[ dead plant ] 2 s lockstep run, plant killed at 0.5 s: ended after %.3f s, loop "
               "CPU %.1f %% of wall\n",
               run.wall_s, cpu_fraction * 100.0);
