@@ -435,16 +435,47 @@ TEST(ArcLeso, ThePositionNoiseReachesThePistonAsEquationR9Says) {
   }
 }
 
+TEST(ArcLeso, TheKalmanFloorOfTheMedianSectionIsTheFiltersSteadyVariance) {
+  // docs/controllers.md, "Where the median is lost", "A floor for any law on this sensor": a
+  // Kalman filter for the position with the disturbance velocity d a random walk of intensity
+  // q ((m/s)^2/s) and white position noise of std sigma sampled every T has the steady
+  // position-error variance P = sqrt(2) q^(1/4) r^(3/4), r = sigma^2 T. Checked against the
+  // sampled filter's own Riccati recursion (x+ = x + T d, d+ = d + w, var w = q T; y = x + n),
+  // at U's median noise and the q the section quotes (3.6-3.8 um with the force, 3.1 without).
+  constexpr double kSigma = 45.0e-6;
+  struct Case {
+    double q, floor_m;
+  };
+  for (const Case k : {Case{0.913e-9, 3.63e-6}, Case{1.31e-9, 3.80e-6}, Case{0.26e-9, 3.10e-6}}) {
+    double p11 = 1.0e-6, p12 = 0.0, p22 = 1.0e-6;  // posterior covariance of (x, d)
+    for (int step = 0; step < 200000; ++step) {
+      const double m11 = p11 + 2.0 * kPeriod * p12 + kPeriod * kPeriod * p22;
+      const double m12 = p12 + kPeriod * p22;
+      const double m22 = p22 + k.q * kPeriod;
+      const double gain_x = m11 / (m11 + kSigma * kSigma);
+      const double gain_d = m12 / (m11 + kSigma * kSigma);
+      p11 = (1.0 - gain_x) * m11;
+      p12 = (1.0 - gain_x) * m12;
+      p22 = m22 - gain_d * m12;
+    }
+    const double formula =
+        std::sqrt(std::sqrt(2.0) * std::pow(k.q, 0.25) * std::pow(kSigma * kSigma * kPeriod, 0.75));
+    EXPECT_NEAR(std::sqrt(p11), formula, 0.01 * formula) << "q " << k.q;
+    EXPECT_NEAR(formula, k.floor_m, 0.01e-6) << "q " << k.q;
+  }
+}
+
 /// The recurrence e_{k+2} = sum e_{k+1} - product e_k fitted to the law's own disturbance-
 /// estimate error e = d0 - d^ over its first 6 periods on the exact model with a constant
 /// velocity disturbance d0 = 1 mm/s, and how far the 6th error is from what the fit predicts.
+constexpr double kRecurrenceDrift_m_per_s = 1.0e-3;
 struct ObserverRecurrence {
   double pole_sum = 0.0, pole_product = 0.0, next_error_residual_m_per_s = 0.0;
 };
 ObserverRecurrence fitted_observer_recurrence(const ArcLesoGains& g) {
   ArcLeso c(g, model::PlantParameters{}, kPeriod);
   ModelPlant plant;
-  plant.drift_m_per_s = 1.0e-3;
+  plant.drift_m_per_s = kRecurrenceDrift_m_per_s;
   std::vector<double> error;
   for (int step = 0; step < 6; ++step) {
     const Command u = c.update(sample(plant.position_m), {0.0, 0.0, 0.0, 0.0});
@@ -481,7 +512,7 @@ TEST(ArcLeso, TheObserversPolesSitWhereThePoleRatioPutsThem) {
     EXPECT_NEAR(fit.pole_sum, fast + slow, 1.0e-6) << "rho " << k.pole_ratio;
     EXPECT_NEAR(fit.pole_product, fast * slow, 1.0e-6) << "rho " << k.pole_ratio;
     // The next error follows from the fitted recurrence: the fit is not a tautology.
-    EXPECT_NEAR(fit.next_error_residual_m_per_s, 0.0, 1.0e-9 * 1.0e-3);
+    EXPECT_NEAR(fit.next_error_residual_m_per_s, 0.0, 1.0e-9 * kRecurrenceDrift_m_per_s);
   }
 }
 
