@@ -36,6 +36,11 @@ constexpr std::size_t kMaxClientMessageBytes = 1024;  ///< the page only sends {
 constexpr std::size_t kHelloEvents = 1000;          ///< the history a new client gets
 constexpr int kHttpWorkersBeyondClients = 4;        ///< worker threads for plain requests
 constexpr int kMaxCatchUpPushes = 5;  ///< pushes the thread may send back to back after a delay
+/// How long stop() waits for actions in flight to send their replies: a POST /api/stop ends the
+/// run, and the run's end stops this server, so without the wait that very request's answer
+/// raced civetweb's shutdown (which drops every write) and the client saw the connection close
+/// unanswered. Bounded: a client that has not sent its body by then is cut off.
+constexpr auto kActionDrainTimeout = std::chrono::seconds(2);
 
 std::string hex_token() {
   unsigned char bytes[kTokenBytes];
@@ -114,6 +119,7 @@ const char* status_text(int status) {
     case 413: return "Payload Too Large";
     case 415: return "Unsupported Media Type";
     case 500: return "Internal Server Error";
+    case 503: return "Service Unavailable";
     default: return "Error";
   }
 }
@@ -194,6 +200,10 @@ struct PanelServer::State {
   std::mutex wake_mutex;
   std::condition_variable wake;
   bool stopping = false;
+  std::mutex actions_mutex;
+  std::condition_variable action_finished;
+  int actions_in_flight = 0;
+  bool closing = false;  ///< stop() began: new actions are refused (503)
 
   State(PanelServer& o, const SessionView& v) : owner(o), view(v) {}
   State(PanelServer& o, const PlantFeed& f) : owner(o), plant(&f) {}
@@ -530,7 +540,28 @@ struct PanelServer::State {
                  nlohmann::json{{"ok", false}, {"message", why}}.dump(), extra_headers);
   }
 
+  /// Counts an action from its first byte read to its reply sent (stop() waits for none left).
+  struct ActionInFlight {
+    State& state;
+    bool admitted = false;
+    explicit ActionInFlight(State& s) : state(s) {
+      std::lock_guard lock(state.actions_mutex);
+      admitted = !state.closing;
+      if (admitted) ++state.actions_in_flight;
+    }
+    ~ActionInFlight() {
+      if (!admitted) return;
+      {
+        std::lock_guard lock(state.actions_mutex);
+        --state.actions_in_flight;
+      }
+      state.action_finished.notify_all();
+    }
+  };
+
   int handle_action(mg_connection* conn, const mg_request_info& info, std::string_view action) {
+    const ActionInFlight in_flight(*this);
+    if (!in_flight.admitted) return refuse_with(conn, 503, "the session is ending");
     if (std::strcmp(info.request_method, "POST") != 0) {
       return refuse_with(conn, 405, "actions are POST requests", "Allow: POST\r\n");
     }
@@ -787,6 +818,12 @@ void PanelServer::stop() noexcept {
   }
   state_->wake.notify_all();
   if (state_->pusher.joinable()) state_->pusher.join();
+  {
+    std::unique_lock lock(state_->actions_mutex);
+    state_->closing = true;
+    (void)state_->action_finished.wait_for(lock, kActionDrainTimeout,
+                                           [this] { return state_->actions_in_flight == 0; });
+  }
   mg_stop(state_->context);  // closes the connections, joins civetweb's threads
   if (!options_.token_file.empty()) {
     std::error_code ec;

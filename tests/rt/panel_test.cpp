@@ -378,6 +378,34 @@ TEST(PanelServer, ActionsArePostWithTheTokenFromTheSameOrigin) {
   EXPECT_TRUE(latched);
 }
 
+// POST /api/stop ends the run and the run's end stops the panel: the stop's own reply used to
+// race civetweb's shutdown, which drops every write, and the client saw the connection close
+// unanswered (once in a CI run under ASan). Made deterministic here: the action's body is held
+// back until stop() has begun, so stop() must wait for the action to reply before it shuts down.
+TEST(PanelServer, AnActionInFlightWhenThePanelStopsStillGetsItsReply) {
+  PanelRun run(0.0);
+  const int fd = connect_loopback(run.port());
+  ASSERT_GE(fd, 0);
+  send_all(fd, "POST /api/clear-fault HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(run.port()) +
+                   "\r\n" + run.post_headers(run.token()) +
+                   "Content-Length: 2\r\nConnection: close\r\n\r\n");
+  std::this_thread::sleep_for(300ms);  // the handler now waits in its read of the body
+  std::atomic<bool> stopped{false};
+  std::thread stopper([&] {
+    run.panel->stop();
+    stopped = true;
+  });
+  std::this_thread::sleep_for(300ms);
+  EXPECT_FALSE(stopped.load()) << "stop() did not wait for the action in flight";
+  send_all(fd, "{}");
+  const std::string text = read_all(fd);
+  ::close(fd);
+  stopper.join();
+  ASSERT_GT(text.size(), 12u) << "the action got no reply";
+  EXPECT_EQ(text.substr(9, 3), "200") << text;
+  EXPECT_NE(text.find("\"ok\":true"), std::string::npos) << text;
+}
+
 TEST(PanelServer, TheWebSocketStreamsTheScopeAtTwentyUpdatesASecondOrMore) {
   PanelRun run(0.0);
   WebSocket ws = ws_open(run.port(), run.token());

@@ -98,6 +98,8 @@ class PanelServer final : public SessionObserver {
   /// when the plant moved on), with no actions (every POST /api/... is 404 after the token,
   /// method and origin checks). `feed` must outlive stop().
   void start(const PlantFeed& feed);
+  /// Refuses new actions (503), lets those in flight send their replies (2 s at most: the
+  /// POST /api/stop that ended the run is answered), then closes every connection.
   void stop() noexcept override;
 
   [[nodiscard]] int port() const noexcept { return port_; }
