@@ -30,6 +30,23 @@ function(hydrosteer_add_test_suite name)
                        PROPERTIES ENVIRONMENT "HYDROSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
+# `ctest -j` starts the tests of highest COST first. A fresh clone (CI) has no timing history
+# (Testing/Temporary/CTestCostData.txt), so without a COST the longest tests start where they
+# are declared: in CI's ASan+UBSan pass the last of them (identify on rig A, 607 s) ran alone
+# at the end while the other core idled. Gives each named test of the suites discovered in this
+# directory its COST (seconds measured under ASan+UBSan; only the order counts), once ctest has
+# discovered them (ctest ignores a name that is no test: a renamed test only loses its place).
+function(hydrosteer_discovered_test_costs)
+  set(text "")
+  while(ARGN)
+    list(POP_FRONT ARGN test cost)
+    string(APPEND text "set_tests_properties(${test} PROPERTIES COST ${cost})\n")
+  endwhile()
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/discovered_test_costs.cmake)
+  file(WRITE ${file} "${text}")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
+endfunction()
+
 add_subdirectory(model)
 add_subdirectory(control)
 add_subdirectory(sim)

@@ -11,4 +11,6 @@ if(TARGET hydrosteer_cli)
     # rig_identified runs `identify` first (about 90 s on one core).
     set_tests_properties(freqresp.cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1500)
   endforeach()
+  # The longest test of the suite under ASan+UBSan (607 s): started first (tests/CMakeLists.txt).
+  set_tests_properties(freqresp.cli_rig_identified PROPERTIES COST 607)
 endif()

@@ -6,3 +6,4 @@ hydrosteer_add_test_suite(identify_tests rig_a_test.cpp bad_log_test.cpp long_lo
 target_include_directories(identify_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/io)  # io_test_support
 target_compile_definitions(identify_tests PRIVATE
   HYDROSTEER_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+hydrosteer_discovered_test_costs(RigA.IdentifiedOnTrainReproducesValidWithinTheNoiseCaps 490)
