@@ -30,22 +30,30 @@ function(hydrosteer_add_test_suite name)
                        PROPERTIES ENVIRONMENT "HYDROSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-# `ctest -j` starts the tests of highest COST first. A fresh clone (CI) has no timing history
-# (Testing/Temporary/CTestCostData.txt), so without a COST the longest tests start where they
-# are declared: in CI's ASan+UBSan pass the last of them (identify on rig A, 607 s) ran alone
-# at the end while the other core idled. Gives each named test of the suites discovered in this
-# directory its COST (seconds measured under ASan+UBSan; only the order counts), once ctest has
-# discovered them (ctest ignores a name that is no test: a renamed test only loses its place).
-function(hydrosteer_discovered_test_costs)
-  set(text "")
-  while(ARGN)
-    list(POP_FRONT ARGN test cost)
-    string(APPEND text "set_tests_properties(${test} PROPERTIES COST ${cost})\n")
-  endwhile()
-  set(file ${CMAKE_CURRENT_BINARY_DIR}/discovered_test_costs.cmake)
-  file(WRITE ${file} "${text}")
-  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
+# Properties of tests that gtest_discover_tests adds only when ctest runs: appended to an
+# include file of this directory that ctest reads after the discovered tests (ctest ignores a
+# name that is no test). hydrosteer_discovered_test_properties(TEST PROPERTY VALUE ...).
+#
+# One use: `ctest -j` starts the tests of highest COST first. A fresh clone (CI) has no timing
+# history (Testing/Temporary/CTestCostData.txt), so without a COST the longest tests start where
+# they are declared: in CI's ASan+UBSan pass the last of them (identify on rig A, 607 s) ran
+# alone at the end while the other core idled. The COSTs given are seconds measured under
+# ASan+UBSan; only their order counts.
+function(hydrosteer_discovered_test_properties test)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/discovered_test_properties.cmake)
+  get_property(included DIRECTORY PROPERTY TEST_INCLUDE_FILES)
+  if(NOT file IN_LIST included)
+    file(WRITE ${file} "")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
+  endif()
+  list(JOIN ARGN " " properties)
+  file(APPEND ${file} "set_tests_properties(${test} PROPERTIES ${properties})\n")
 endfunction()
+
+# Rig A identified once for the suite: RigA.IdentifiedOnTrainReproducesValidWithinTheNoiseCaps
+# (tests/identify) fits the train log and leaves the model here, the fixture rig_a_identified;
+# freqresp.cli_rig_identified (tests/freqresp) compares it with the log's frequency response.
+set(HYDROSTEER_RIG_A_IDENTIFIED_DIR ${CMAKE_CURRENT_BINARY_DIR}/identify/rig_a_identified)
 
 add_subdirectory(model)
 add_subdirectory(control)

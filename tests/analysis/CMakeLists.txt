@@ -32,4 +32,6 @@ endif()
 # The checker itself finds each defect it looks for in a report that has them all.
 add_test(NAME report.markdown_check_finds_defects
          COMMAND sh -c "/usr/bin/python3 '${CMAKE_CURRENT_SOURCE_DIR}/check_report_markdown.py' '${CMAKE_CURRENT_SOURCE_DIR}/data/defective_report/report.md' > '${CMAKE_CURRENT_BINARY_DIR}/defects.txt'; code=$?; cat '${CMAKE_CURRENT_BINARY_DIR}/defects.txt'; test $code -eq 1 && for d in 'report.md:4: list item not rendered' 'report.md:5: list item not rendered' 'report.md:9: table row rendered as paragraph' 'code block(s) from indented text' 'missing.png does not exist' 'shown.png has no link to figures/shown.svg' 'link figures/missing.svg does not exist' 'not_shown.png is not shown' 'Figure 2 (figures/shown.png) is not referred to'; do grep -qF \"$d\" '${CMAKE_CURRENT_BINARY_DIR}/defects.txt' || { echo \"missed: $d\"; exit 1; }; done")
-hydrosteer_discovered_test_costs(Reproduction.QuickRunIsCompleteAndBitIdenticalAcrossThreadCounts 93)
+# ctest -j starts it early (tests/CMakeLists.txt): 93 s under ASan+UBSan.
+hydrosteer_discovered_test_properties(Reproduction.QuickRunIsCompleteAndBitIdenticalAcrossThreadCounts
+  COST 93)

@@ -7,10 +7,9 @@ if(TARGET hydrosteer_cli)
     add_test(NAME freqresp.cli_${case}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_freqresp_cli.py
                      $<TARGET_FILE:hydrosteer_cli> ${CMAKE_CURRENT_BINARY_DIR}/work ${case}
-                     ${_rigdata})
-    # rig_identified runs `identify` first (about 90 s on one core).
-    set_tests_properties(freqresp.cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1500)
+                     ${_rigdata} ${HYDROSTEER_RIG_A_IDENTIFIED_DIR}/identified)
+    set_tests_properties(freqresp.cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
   endforeach()
-  # The longest test of the suite under ASan+UBSan (607 s): started first (tests/CMakeLists.txt).
-  set_tests_properties(freqresp.cli_rig_identified PROPERTIES COST 607)
+  # The model the RigA test fitted (tests/CMakeLists.txt): ctest runs that test first.
+  set_tests_properties(freqresp.cli_rig_identified PROPERTIES FIXTURES_REQUIRED rig_a_identified)
 endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """`hydrosteer freqresp` end to end (docs/frequency-response.md).
 
-Usage: check_freqresp_cli.py CLI WORK_DIR CASE [RIGDATA_DIR]
+Usage: check_freqresp_cli.py CLI WORK_DIR CASE [RIGDATA_DIR [IDENTIFIED_DIR]]
 
 Cases:
   valve    the issue's command: the Table 1 spool at 5 % and 90 %: -90 deg at w_n = 23.87 Hz and
@@ -11,9 +11,12 @@ Cases:
            the 90 % one lower (more than 3 dB, its -3 dB point more than 25 %)
   rig_log  the rig A train log: H1 with the coherence of each excited bin (>= 0.9 on the lines
            up to 7 Hz); skipped (77) without the log
-  rig_identified  `identify` on the rig A train log, then the identified model over the log's
-           H1: within 0.5 dB and 8 degrees on the lines with coherence >= 0.9 (at least 5),
-           while the rig file's start values are not; skipped (77) without the log
+  rig_identified  the model `identify` fitted to the rig A train log (IDENTIFIED_DIR: the
+           RigA.IdentifiedOnTrainReproducesValidWithinTheNoiseCaps test leaves it there, and
+           ctest runs that test first, as this case's fixture: one identification for both,
+           10 minutes under ASan+UBSan), over the log's H1: within 0.5 dB and 8 degrees on the
+           lines with coherence >= 0.9 (at least 5), while the rig file's start values are
+           not; skipped (77) without the log
   refused  an unmeasurable request (--to above 0.4 / T) exits 2 and writes nothing
 """
 import cmath
@@ -124,22 +127,20 @@ def rig_log(cli, work, rigdata):
 AGREEMENT_DB, AGREEMENT_DEG, MIN_LINES = 0.5, 8.0, 5
 
 
-def rig_identified(cli, work, rigdata):
+def rig_identified(cli, work, rigdata, identified_dir):
     log = os.path.join(rigdata or "", "rigA_train.csv")
     rig = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "rigs",
                        "hopsan_rigA.toml")
     if not rigdata or not os.path.exists(log):
         print(f"SKIPPED: no rig A log at {log}")
         return None
+    identified = os.path.join(identified_dir or "", "identified.toml")
+    if not identified_dir or not os.path.exists(identified):
+        return [f"no identified model at {identified}: the RigA test writes it (ctest runs it "
+                "first, as this case's fixture rig_a_identified)"]
     base = os.path.join(work, "rig_identified")
-    r = subprocess.run([cli, "identify", "--log", log, "--rig", rig, "--no-figures", "--out",
-                        os.path.join(base, "id")], capture_output=True, text=True, timeout=1200)
-    print(r.stdout)
-    if r.returncode != 0:
-        return [f"identify: exit {r.returncode}: {r.stderr}"]
     agreements = {}
-    for name, model in (("identified", os.path.join(base, "id", "identified.toml")),
-                        ("start values", rig)):
+    for name, model in (("identified", identified), ("start values", rig)):
         out = os.path.join(base, name.replace(" ", "_"))
         r = run(cli, ["--log", log, "--time-column", "t_s", "--input-column", "reference_m",
                       "--output-column", "position_m", "--rig", model, "--no-plot", "--out", out])
@@ -181,11 +182,12 @@ def main():
         raise SystemExit(__doc__)
     cli, work, case = sys.argv[1], sys.argv[2], sys.argv[3]
     rigdata = sys.argv[4] if len(sys.argv) > 4 else None
+    identified_dir = sys.argv[5] if len(sys.argv) > 5 else None
     os.makedirs(work, exist_ok=True)
     # Only this case's folder: ctest -j runs the cases at once in the same work directory.
     shutil.rmtree(os.path.join(work, case), ignore_errors=True)
     problems = {"valve": lambda: valve(cli, work), "rig_log": lambda: rig_log(cli, work, rigdata),
-                "rig_identified": lambda: rig_identified(cli, work, rigdata),
+                "rig_identified": lambda: rig_identified(cli, work, rigdata, identified_dir),
                 "refused": lambda: refused(cli, work)}[case]()
     if problems is None:
         return SKIP

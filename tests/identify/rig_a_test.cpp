@@ -1,6 +1,8 @@
 // Rig A (tests/identify/data: two logs of one rig made by an independent simulator, Hopsan):
 // identify on the training log, validate on the other; the fits against the caps the sensor
-// noise sets (issue 23: tracking error at least 0.95 of its cap, load pressure 0.90).
+// noise sets (issue 23: tracking error at least 0.95 of its cap, load pressure 0.90). The
+// identified model stays in HYDROSTEER_RIG_A_IDENTIFIED_DIR for freqresp.cli_rig_identified (the
+// fixture rig_a_identified, tests/CMakeLists.txt): one identification for both.
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -22,10 +24,12 @@ const identify::SignalFit& fit_of(const std::vector<identify::SignalFit>& fits,
 
 TEST(RigA, IdentifiedOnTrainReproducesValidWithinTheNoiseCaps) {
   TempDir dir;
+  const std::filesystem::path kept = HYDROSTEER_RIG_A_IDENTIFIED_DIR;
+  std::filesystem::remove_all(kept);  // never an earlier build's model for the fixture's user
   app::IdentifyRequest request;
   request.log = rig_a_log("train");
   request.rig = rig_a_file().string();
-  request.out_dir = dir.path() / "identified";
+  request.out_dir = kept / "identified";
   request.figures = false;  // the data only: the figures are python/plot_identification.py's
   const app::IdentifyResult identified = app::identify(request);
   fmt::print("{}", identified.text);
