@@ -99,7 +99,9 @@ class PanelServer final : public SessionObserver {
   /// method and origin checks). `feed` must outlive stop().
   void start(const PlantFeed& feed);
   /// Refuses new actions (503), lets those in flight send their replies (2 s at most: the
-  /// POST /api/stop that ended the run is answered), then closes every connection.
+  /// POST /api/stop that ended the run is answered), then closes every connection. Not from
+  /// one of the panel's own request handlers (it would wait out the 2 s for that very action
+  /// and then stop the server under it): the session calls it from its thread after the loop.
   void stop() noexcept override;
 
   [[nodiscard]] int port() const noexcept { return port_; }
