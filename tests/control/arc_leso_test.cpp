@@ -721,6 +721,14 @@ TEST(ArcLeso, InvalidGainsAreRefusedWithTheirRule) {
   other_spool.spool_bandwidth_rad_per_s = 100.0;
   EXPECT_FALSE(ok.set_gains(other_spool));
   EXPECT_FALSE(ok.set_gains(other_latency));
+  // The observer's poles are structure too: a step of l2 under noise leaves (l2 - l2') times the
+  // latest noise sample in d^ (docs/controllers.md, "Tried and dropped at the ninth stop").
+  ArcLesoGains other_observer;
+  other_observer.observer_bandwidth_rad_per_s = 0.5 * ArcLesoGains{}.observer_bandwidth_rad_per_s;
+  ArcLesoGains other_pole_ratio;
+  other_pole_ratio.observer_pole_ratio = 20.0;
+  EXPECT_FALSE(ok.set_gains(other_observer));
+  EXPECT_FALSE(ok.set_gains(other_pole_ratio));
   ArcLesoGains stiffer;
   stiffer.position_gain_per_s = 80.0;
   EXPECT_TRUE(ok.set_gains(stiffer));
