@@ -171,8 +171,10 @@ class ArcLeso {
   [[nodiscard]] std::array<double, 14> signals() const noexcept { return signals_; }
 
   /// Replaces the gains between updates; false (old gains kept) when out of bounds or when the
-  /// latencies, the observer bandwidth or the spool model (the observer's discretisation)
-  /// would change.
+  /// latencies, the observer's poles (bandwidth, pole ratio) or the spool model (the observer's
+  /// discretisation) would change. A step of the observer's gains under noise would also leave
+  /// part of the latest noise sample in d^ (docs/controllers.md, "Tried and dropped at the
+  /// ninth stop").
   bool set_gains(const ArcLesoGains& gains) noexcept;
   [[nodiscard]] const ArcLesoGains& gains() const noexcept { return gains_; }
   [[nodiscard]] double control_period_s() const noexcept { return period_s_; }
