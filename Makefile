@@ -60,12 +60,17 @@ docs: configure
 
 # The ASan+UBSan build uses clang: it compiles instrumented code 2-3x faster than GCC (measured on
 # src/io/config.cpp and two test files), and one clang ASan+UBSan tree serves both the suite and
-# the libFuzzer targets, so CI builds the library with ASan once. -O1 with line tables only keeps
-# the stack traces readable at a fraction of -O2 -g's compile time.
+# the libFuzzer targets, so CI builds the library with ASan once. -O2, not -O1: at -O1 clang
+# leaves Eigen's fixed-size accessors (coeff, coeffRef) as calls in the plant's derivative, which
+# made identifying rig A under ASan take 1008 s against 17.5 s in Release (RigA's test alone).
+# Measured on this 2-core machine, one tree after the other, ccache off: the build took 452 s at
+# -O1 and 470 s at -O2, the suite 852 s and 502 s (RigA 661 s and 273 s of it). The checks are
+# the same (UBSan's are inserted before the optimiser runs, ASan's on every access left); line
+# tables only keep the traces readable, inlined frames included, without -g's compile time.
 SAN_CXX ?= clang++-14
 SAN_CC ?= clang-14
 SAN_BUILD_FLAGS = -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DHYDROSTEER_BUILD_BENCH=OFF
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" -DHYDROSTEER_BUILD_BENCH=OFF
 # The ASan tree also holds the fuzz targets (HYDROSTEER_FUZZ instruments for coverage too); `make
 # fuzz` configures it with the same flags, so after `make test-asan` it only builds what is new.
 ASAN_CONFIGURE = CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(ASAN_DIR) $(call generator_for,$(ASAN_DIR)) \
