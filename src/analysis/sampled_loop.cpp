@@ -15,7 +15,6 @@ namespace hydrosteer::analysis {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Geometric scan of K from 1 towards `limit` (> 1 or < 1) in steps of `factor`, then bisection
 /// of the first crossing of rho = 1. Returns the crossing gain, or `limit` when none is found.
@@ -361,6 +360,7 @@ SampledLoopAnalysis analyse_sampled_loop(const sim::Assembly& experiment,
     out.max_gain_margin_lower_dB = std::max(out.max_gain_margin_lower_dB, p.gain_margin_lower_dB);
     out.min_delay_margin_periods = std::min(out.min_delay_margin_periods, p.delay_margin_periods);
   }
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (out.saturated_points == out.points.size()) {
     out.worst_spectral_radius = out.worst_time_s = kNaN;
     out.min_gain_margin_upper_dB = out.max_gain_margin_lower_dB = kNaN;

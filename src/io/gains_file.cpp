@@ -31,7 +31,7 @@ using detail::InputValue;
 
 /// A JSON value and the byte offset where it starts; a member of an object also keeps its key
 /// and where the key starts.
-struct Node {
+struct JsonNode {
   enum class Type : std::uint8_t {
     kNull, kBoolean, kInteger, kUnsigned, kFloat, kString, kArray, kObject
   };
@@ -44,11 +44,11 @@ struct Node {
   std::string text;          ///< kString
   std::string key;           ///< a member of an object: its key
   std::size_t key_offset = 0;
-  std::vector<Node> items;   ///< kArray elements, kObject members, in file order
+  std::vector<JsonNode> items;  ///< kArray elements, kObject members, in file order
 };
 
-Node node_of(Node::Type type, std::size_t offset = 0) {
-  Node n;
+JsonNode node_of(JsonNode::Type type, std::size_t offset = 0) {
+  JsonNode n;
   n.type = type;
   n.offset = offset;
   return n;
@@ -59,16 +59,16 @@ Node node_of(Node::Type type, std::size_t offset = 0) {
 /// are an error where they stand), so nesting costs neither memory nor time.
 constexpr std::size_t kMaxKeptDepth = 3;
 
-std::string_view type_name(const Node& node) {
+std::string_view type_name(const JsonNode& node) {
   switch (node.type) {
-    case Node::Type::kNull: return "null";
-    case Node::Type::kBoolean: return "a boolean";
-    case Node::Type::kInteger:
-    case Node::Type::kUnsigned: return "an integer";
-    case Node::Type::kFloat: return "a floating-point number";
-    case Node::Type::kString: return "a string";
-    case Node::Type::kArray: return "an array";
-    case Node::Type::kObject: return "an object";
+    case JsonNode::Type::kNull: return "null";
+    case JsonNode::Type::kBoolean: return "a boolean";
+    case JsonNode::Type::kInteger:
+    case JsonNode::Type::kUnsigned: return "an integer";
+    case JsonNode::Type::kFloat: return "a floating-point number";
+    case JsonNode::Type::kString: return "a string";
+    case JsonNode::Type::kArray: return "an array";
+    case JsonNode::Type::kObject: return "an object";
   }
   return "a value";
 }
@@ -123,7 +123,7 @@ struct ParseFailure {
   std::string message;
 };
 
-/// Builds the Node tree from nlohmann's SAX events.
+/// Builds the JsonNode tree from nlohmann's SAX events.
 class TreeBuilder {
  public:
   using json = nlohmann::json;
@@ -132,35 +132,37 @@ class TreeBuilder {
       : text_(text), consumed_(consumed) {}
 
   // --- nlohmann::json_sax interface -----------------------------------------------------------
-  bool null() { return scalar(Node{}); }
+  bool null() { return scalar(JsonNode{}); }
   bool boolean(bool value) {
-    Node n = node_of(Node::Type::kBoolean);
+    JsonNode n = node_of(JsonNode::Type::kBoolean);
     n.boolean = value;
     return scalar(std::move(n));
   }
   bool number_integer(json::number_integer_t value) {
-    Node n = node_of(Node::Type::kInteger);
+    JsonNode n = node_of(JsonNode::Type::kInteger);
     n.integer = value;
     return scalar(std::move(n));
   }
   bool number_unsigned(json::number_unsigned_t value) {
-    Node n = node_of(Node::Type::kUnsigned);
+    JsonNode n = node_of(JsonNode::Type::kUnsigned);
     n.unsigned_integer = value;
     return scalar(std::move(n));
   }
   bool number_float(json::number_float_t value, const json::string_t& /*text*/) {
-    Node n = node_of(Node::Type::kFloat);
+    JsonNode n = node_of(JsonNode::Type::kFloat);
     n.floating = value;
     return scalar(std::move(n));
   }
   bool string(json::string_t& value) {
-    Node n = node_of(Node::Type::kString);
+    JsonNode n = node_of(JsonNode::Type::kString);
     n.text = std::move(value);
     return scalar(std::move(n));
   }
-  bool binary(json::binary_t& /*value*/) { return scalar(Node{}); }  // not produced by JSON text
-  bool start_object(std::size_t /*elements*/) { return open(Node::Type::kObject); }
-  bool start_array(std::size_t /*elements*/) { return open(Node::Type::kArray); }
+  bool binary(json::binary_t& /*value*/) {
+    return scalar(JsonNode{});
+  }  // not produced by JSON text
+  bool start_object(std::size_t /*elements*/) { return open(JsonNode::Type::kObject); }
+  bool start_array(std::size_t /*elements*/) { return open(JsonNode::Type::kArray); }
   bool end_object() { return close(); }
   bool end_array() { return close(); }
   bool key(json::string_t& key) {
@@ -188,7 +190,7 @@ class TreeBuilder {
       f.offset = token_start();
       if (skip_depth_ == 0 && !frames_.empty()) {
         const Frame& frame = frames_.back();
-        f.key = frame.node->type == Node::Type::kObject
+        f.key = frame.node->type == JsonNode::Type::kObject
                     ? member_path(frame, pending_key_)
                     : fmt::format("{}[{}]", frame.path, frame.node->items.size());
       }
@@ -203,12 +205,12 @@ class TreeBuilder {
     return false;
   }
 
-  [[nodiscard]] const Node& root() const { return root_; }
+  [[nodiscard]] const JsonNode& root() const { return root_; }
   [[nodiscard]] const std::optional<ParseFailure>& failure() const { return failure_; }
 
  private:
   struct Frame {
-    Node* node;
+    JsonNode* node;
     std::string path;  ///< key path of the container ("", "controllers", "controllers[1]")
     std::unordered_map<std::string, std::size_t> keys;  ///< object: key -> offset
   };
@@ -256,13 +258,13 @@ class TreeBuilder {
   }
 
   /// Adds `node` where the parse stands (the root, an array element or an object member).
-  Node* add(Node node) {
+  JsonNode* add(JsonNode node) {
     if (frames_.empty()) {
       root_ = std::move(node);
       return &root_;
     }
-    Node& parent = *frames_.back().node;
-    if (parent.type == Node::Type::kObject) {
+    JsonNode& parent = *frames_.back().node;
+    if (parent.type == JsonNode::Type::kObject) {
       node.key = std::move(pending_key_);
       node.key_offset = pending_key_offset_;
     }
@@ -270,13 +272,13 @@ class TreeBuilder {
     return &parent.items.back();
   }
 
-  bool scalar(Node node) {
+  bool scalar(JsonNode node) {
     node.offset = token_start();
     if (skip_depth_ == 0) (void)add(std::move(node));
     return true;
   }
 
-  bool open(Node::Type type) {
+  bool open(JsonNode::Type type) {
     const std::size_t at = token_start();
     if (skip_depth_ > 0) {
       ++skip_depth_;
@@ -285,11 +287,11 @@ class TreeBuilder {
     std::string path;
     if (!frames_.empty()) {
       const Frame& parent = frames_.back();
-      path = parent.node->type == Node::Type::kObject
+      path = parent.node->type == JsonNode::Type::kObject
                  ? member_path(parent, pending_key_)
                  : fmt::format("{}[{}]", parent.path, parent.node->items.size());
     }
-    Node* node = add(node_of(type, at));
+    JsonNode* node = add(node_of(type, at));
     if (frames_.size() + 1 > kMaxKeptDepth) {
       skip_depth_ = 1;  // kept empty: an error where it stands, whatever it holds
       return true;
@@ -311,7 +313,7 @@ class TreeBuilder {
   std::string_view text_;
   const char* const* consumed_;
   std::size_t scanned_ = 0;
-  Node root_;
+  JsonNode root_;
   std::vector<Frame> frames_;
   std::size_t skip_depth_ = 0;
   std::string pending_key_;
@@ -319,31 +321,31 @@ class TreeBuilder {
   std::optional<ParseFailure> failure_;
 };
 
-InputValue input_value(const Node& node) {
+InputValue input_value(const JsonNode& node) {
   InputValue v;
   v.type_name = type_name(node);
   switch (node.type) {
-    case Node::Type::kBoolean:
+    case JsonNode::Type::kBoolean:
       v.kind = InputValue::Kind::kBoolean;
       v.boolean = node.boolean;
       break;
-    case Node::Type::kInteger:
+    case JsonNode::Type::kInteger:
       v.kind = InputValue::Kind::kInteger;
       v.integer = node.integer;
       v.number = static_cast<double>(node.integer);
       break;
-    case Node::Type::kUnsigned:
+    case JsonNode::Type::kUnsigned:
       v.kind = InputValue::Kind::kInteger;
       v.integer_fits =
           node.unsigned_integer <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
       v.integer = v.integer_fits ? static_cast<std::int64_t>(node.unsigned_integer) : 0;
       v.number = static_cast<double>(node.unsigned_integer);
       break;
-    case Node::Type::kFloat:
+    case JsonNode::Type::kFloat:
       v.kind = InputValue::Kind::kFloat;
       v.number = node.floating;
       break;
-    case Node::Type::kString:
+    case JsonNode::Type::kString:
       v.kind = InputValue::Kind::kString;
       v.text = node.text;
       break;
@@ -356,7 +358,7 @@ InputValue input_value(const Node& node) {
 constexpr std::string_view kTypeKey = "type";
 constexpr std::string_view kControllersKey = "controllers";
 
-/// Checks the Node tree against the format and the gains' tables.
+/// Checks the JsonNode tree against the format and the gains' tables.
 class GainsReader {
  public:
   GainsReader(std::string_view text, const std::string& source, double control_period_s)
@@ -367,21 +369,21 @@ class GainsReader {
     throw InputError(position_of(text_, offset, source_), key, message);
   }
 
-  std::vector<control::ControllerConfig> document(const Node& root, GainsLayout layout) const {
+  std::vector<control::ControllerConfig> document(const JsonNode& root, GainsLayout layout) const {
     const auto has = [&](std::string_view key) {
       return std::any_of(root.items.begin(), root.items.end(),
-                         [&](const Node& m) { return m.key == key; });
+                         [&](const JsonNode& m) { return m.key == key; });
     };
-    if (layout == GainsLayout::kListOrSingle && root.type == Node::Type::kObject &&
+    if (layout == GainsLayout::kListOrSingle && root.type == JsonNode::Type::kObject &&
         has(kTypeKey) && !has(kControllersKey)) {
       return {controller(root, "")};
     }
-    if (root.type != Node::Type::kObject) {
+    if (root.type != JsonNode::Type::kObject) {
       fail(root.offset, "",
            fmt::format("expected an object {{\"controllers\": [...]}}, got {}", type_name(root)));
     }
-    const Node* list = nullptr;
-    for (const Node& member : root.items) {
+    const JsonNode* list = nullptr;
+    for (const JsonNode& member : root.items) {
       if (member.key == kControllersKey) {
         list = &member;
         continue;
@@ -393,7 +395,7 @@ class GainsReader {
       fail(root.offset, std::string(kControllersKey),
            "missing: a gains file is {\"controllers\": [{\"type\": ..., ...}, ...]}");
     }
-    if (list->type != Node::Type::kArray) {
+    if (list->type != JsonNode::Type::kArray) {
       fail(list->offset, std::string(kControllersKey),
            fmt::format("expected an array of controller objects, got {}", type_name(*list)));
     }
@@ -413,21 +415,21 @@ class GainsReader {
     return path.empty() ? std::string(key) : path + "." + std::string(key);
   }
 
-  control::ControllerConfig controller(const Node& object, const std::string& path) const {
+  control::ControllerConfig controller(const JsonNode& object, const std::string& path) const {
     constexpr auto names = control::controller_type_names();
-    if (object.type != Node::Type::kObject) {
+    if (object.type != JsonNode::Type::kObject) {
       fail(object.offset, path,
            fmt::format("expected a controller object {{\"type\": ..., ...}}, got {}",
                        type_name(object)));
     }
     const auto type = std::find_if(object.items.begin(), object.items.end(),
-                                   [](const Node& m) { return m.key == kTypeKey; });
+                                   [](const JsonNode& m) { return m.key == kTypeKey; });
     const std::string type_path = member_path(path, kTypeKey);
     if (type == object.items.end()) {
       fail(object.offset, type_path,
            "missing: each controller names its law, one of: " + detail::join(names));
     }
-    if (type->type != Node::Type::kString) {
+    if (type->type != JsonNode::Type::kString) {
       fail(type->offset, type_path,
            fmt::format("expected a string, one of: {}; got {}", detail::join(names),
                        type_name(*type)));
@@ -448,7 +450,7 @@ class GainsReader {
     // the file does not set that key.
     for (const FieldError& error : control::validate(*config, period_s_)) {
       const auto given = std::find_if(object.items.begin(), object.items.end(),
-                                      [&](const Node& m) { return m.key == error.key; });
+                                      [&](const JsonNode& m) { return m.key == error.key; });
       if (given != object.items.end()) {
         fail(given->offset, member_path(path, error.key), error.message);
       }
@@ -459,9 +461,9 @@ class GainsReader {
   }
 
   template <class G>
-  G gains(const Node& object, const std::string& path) const {
+  G gains(const JsonNode& object, const std::string& path) const {
     G out{};
-    for (const Node& member : object.items) {
+    for (const JsonNode& member : object.items) {
       if (member.key == kTypeKey) continue;
       bool found = false;
       for_each_field<G>([&](const auto& row) {

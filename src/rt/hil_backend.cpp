@@ -7,10 +7,11 @@
 
 #include <fmt/format.h>
 
+#include "hydrosteer/rt/realtime_setup.hpp"
+
 namespace hydrosteer::rt {
 
 namespace {
-constexpr double kNanosecondsPerSecond = 1e9;
 /// Applied voltages remembered: the whole run, up to this many ticks (8 MB; beyond it the ring
 /// keeps the newest, which a log reads within a few ticks).
 constexpr std::size_t kMaxAppliedRing = std::size_t{1} << 20;
@@ -24,10 +25,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// D/A reports kept that came after their tick left the log records' window (preallocated;
 /// 64 Ki ticks: a minute of a 1 kHz free-running link with every report late).
 constexpr std::size_t kLateReports = std::size_t{1} << 16;
-
-std::int64_t to_ns(double seconds) noexcept {
-  return static_cast<std::int64_t>(std::llround(seconds * kNanosecondsPerSecond));
-}
 
 void validate(const HilBackendOptions& o) {
   const auto positive = [](double v, const char* what) {
@@ -61,8 +58,8 @@ HilBackend::HilBackend(const PreSharedKey& key, const HilBackendOptions& options
     : options_((validate(options), options)),
       link_(key),
       transmitter_(options.faults),
-      period_ns_(to_ns(options.control_period_s)),
-      reply_window_ns_(to_ns(options.reply_window_periods * options.control_period_s)),
+      period_ns_(seconds_to_ns(options.control_period_s)),
+      reply_window_ns_(seconds_to_ns(options.reply_window_periods * options.control_period_s)),
       ring_(kMeasurementRing, no_measurement()),
       newest_(no_measurement()),
       consumed_(no_measurement()),
@@ -76,7 +73,7 @@ void HilBackend::configure() {
 
 void HilBackend::activate() {
   if (!socket_) throw std::logic_error("hil: activate() before configure()");
-  handshake(monotonic_now_ns() + to_ns(options_.connect_timeout_s));
+  handshake(monotonic_now_ns() + seconds_to_ns(options_.connect_timeout_s));
   active_ = true;
 }
 
@@ -392,7 +389,7 @@ void HilBackend::set_fault(std::size_t, const FaultKind& kind, bool active) noex
 
 bool HilBackend::await_measurement(double timeout_s) noexcept {
   const std::int64_t before = newest_tick_;
-  const std::int64_t deadline = monotonic_now_ns() + to_ns(timeout_s);
+  const std::int64_t deadline = monotonic_now_ns() + seconds_to_ns(timeout_s);
   while (newest_tick_ == before) {
     const std::int64_t now = monotonic_now_ns();
     if (now >= deadline) return false;
@@ -409,7 +406,7 @@ void HilBackend::close() noexcept {
   if (last >= 0) {
     // Wait (bounded) for the packet that reports the last command's applied voltage.
     const std::int64_t deadline =
-        monotonic_now_ns() + std::max(reply_window_ns_, to_ns(kHilCloseWait_s));
+        monotonic_now_ns() + std::max(reply_window_ns_, seconds_to_ns(kHilCloseWait_s));
     (void)drain(monotonic_now_ns());
     while (std::isnan(applied_voltage(last)) && !plant_stopped_) {
       const std::int64_t now = monotonic_now_ns();

@@ -8,18 +8,14 @@
 
 #include <fmt/format.h>
 
+#include "hydrosteer/rt/realtime_setup.hpp"
 #include "hydrosteer/sim/assembly.hpp"
 
 namespace hydrosteer::rt {
 
 namespace {
-constexpr std::int64_t kNanosecondsPerSecond = 1'000'000'000;
 /// serve() looks at its stop flag at least this often.
 constexpr std::int64_t kStopPollNs = 50'000'000;
-
-std::int64_t to_ns(double seconds) noexcept {
-  return static_cast<std::int64_t>(std::llround(seconds * static_cast<double>(kNanosecondsPerSecond)));
-}
 }  // namespace
 
 sim::Simulator make_plant_simulator(const sim::Scenario& scenario,
@@ -36,7 +32,7 @@ PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,
       link_(key),
       options_(options),
       transmitter_(options.faults),
-      control_period_ns_(to_ns(simulator.settings().control_period_s)),
+      control_period_ns_(seconds_to_ns(simulator.settings().control_period_s)),
       stepper_(simulator, 0, model::PlantState{}) {
   if (!(options.session_idle_timeout_s > 0.0) || !std::isfinite(options.session_idle_timeout_s)) {
     throw std::invalid_argument("plant-server: the session idle timeout must be finite and > 0 s");
@@ -48,7 +44,7 @@ PlantServer::PlantServer(sim::Simulator& simulator, const PreSharedKey& key,
 
 void PlantServer::serve(const std::atomic<bool>& stop) {
   std::array<std::uint8_t, kMaxWireSize + 1> buffer{};
-  const std::int64_t idle_ns = to_ns(options_.session_idle_timeout_s);
+  const std::int64_t idle_ns = seconds_to_ns(options_.session_idle_timeout_s);
   while (!stop.load(std::memory_order_relaxed)) {
     if (options_.max_sessions > 0 && phase_ == Phase::kIdle &&
         stats_.sessions >= static_cast<std::uint64_t>(options_.max_sessions)) {
@@ -186,7 +182,7 @@ void PlantServer::on_hello(const OpenedPacket& opened, const HelloPayload& hello
   slot.controller_nonce = hello.controller_nonce;
   slot.plant_nonce = SecureLink::random_nonce();
   slot.hello = hello;
-  slot.expires_ns = now_ns + to_ns(kChallengeLifetime_s);
+  slot.expires_ns = now_ns + seconds_to_ns(kChallengeLifetime_s);
   ChallengePayload challenge{hello.controller_nonce, slot.plant_nonce};
   std::array<std::uint8_t, kMaxWireSize> out{};
   const std::size_t size = link_.seal_handshake(PacketType::kChallenge, challenge,

@@ -15,8 +15,6 @@ namespace hydrosteer::rt {
 
 namespace {
 
-constexpr std::int64_t kNsPerSecond = 1'000'000'000;
-
 std::string error_text(int error) { return std::strerror(error); }
 
 /// Touches `bytes` of stack so that the pages exist (and, after mlockall, stay) before the
@@ -100,13 +98,13 @@ RealtimeReport apply_realtime_options(const RealtimeOptions& options) {
 std::int64_t monotonic_now_ns() noexcept {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * kNsPerSecond + now.tv_nsec;
+  return static_cast<std::int64_t>(now.tv_sec) * kNanosecondsPerSecond + now.tv_nsec;
 }
 
 void sleep_until_ns(std::int64_t deadline_ns) noexcept {
   timespec deadline{};
-  deadline.tv_sec = static_cast<time_t>(deadline_ns / kNsPerSecond);
-  deadline.tv_nsec = static_cast<long>(deadline_ns % kNsPerSecond);
+  deadline.tv_sec = static_cast<time_t>(deadline_ns / kNanosecondsPerSecond);
+  deadline.tv_nsec = static_cast<long>(deadline_ns % kNanosecondsPerSecond);
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
   }
 }

@@ -4,15 +4,17 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "hydrosteer/rt/realtime_setup.hpp"
+
 namespace hydrosteer::rt {
 
 namespace {
 constexpr std::array<std::string_view, kFaultReasonCount> kReasonNames{
-    "sensor_non_finite", "sensor_out_of_range", "sensor_stuck", "sensor_rate",
-    "link_loss",         "backend",             "overrun",      "controller",
-    "position_envelope", "velocity",            "chamber_pressure", "supply_pressure",
+    "sensor_non_finite", "sensor_out_of_range", "sensor_stuck",
+    "sensor_rate",       "link_loss",           "backend",
+    "overrun",           "controller",          "position_envelope",
+    "velocity",          "chamber_pressure",    "supply_pressure",
     "link_integrity"};
-constexpr double kNsPerSecond = 1.0e9;
 
 bool finite(double x) noexcept { return control::is_finite(x); }
 }  // namespace
@@ -70,7 +72,8 @@ std::uint32_t Supervisor::violations(const SupervisorInput& in) noexcept {
       found |= kReasonLinkIntegrity;
     }
   }
-  if (static_cast<double>(in.lateness_ns) > settings_.max_stall_s * kNsPerSecond) {
+  if (static_cast<double>(in.lateness_ns) >
+      settings_.max_stall_s * static_cast<double>(kNanosecondsPerSecond)) {
     found |= kReasonOverrun;
   }
   const auto controller_fault = static_cast<control::Fault>(in.controller_fault);
