@@ -27,7 +27,7 @@ option(HYDROSTEER_TSAN "Build with ThreadSanitizer (the runtime's threads: make 
 option(HYDROSTEER_FUZZ "Build the libFuzzer targets (clang; instruments everything, fuzz/)" OFF)
 option(HYDROSTEER_WERROR "Treat compiler warnings as errors (on in CI, .ci/run)" OFF)
 option(HYDROSTEER_UNITY_BUILD
-       "Compile the CLI and each test suite as a few unity files (faster cold builds)" ON)
+       "Compile each library, the CLI and each test suite as a few unity files (faster cold builds)" ON)
 # The Python module (apps/python, docs/python.md) is not built in the sanitizer trees: an
 # extension instrumented with ASan/TSan cannot be loaded into Debian's uninstrumented
 # /usr/bin/python3 (the sanitizer runtime must come first in the process, i.e. LD_PRELOAD), so
@@ -119,6 +119,7 @@ function(hydrosteer_add_component name)
   target_link_libraries(${target}
     PRIVATE $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  hydrosteer_unity_build(${target} 4)
   install(TARGETS ${target} EXPORT hydrosteer_${name}Targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

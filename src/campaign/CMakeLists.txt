@@ -8,6 +8,9 @@
 # the MPI plug-in is found by io's plug-in loader (src/io/plugin_loader.hpp), so this component
 # sees src/io's private headers; the symbols are io's (hydrosteer::io, linked PUBLIC).
 hydrosteer_add_component(campaign sampling.cpp config.cpp runner.cpp engine.cpp mpi.cpp store.cpp)
+# store.cpp's Impl holds RAII types of its anonymous namespace (the SQLite handles); in a unity
+# file GCC's -Wsubobject-linkage takes that for a header's type, so it compiles on its own.
+set_source_files_properties(store.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(hydrosteer_campaign PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 target_link_libraries(hydrosteer_campaign PUBLIC hydrosteer_io hydrosteer_analysis ${CMAKE_DL_LIBS}
   PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
