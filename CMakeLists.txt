@@ -119,6 +119,9 @@ function(hydrosteer_add_component name)
   target_link_libraries(${target}
     PRIVATE $<BUILD_INTERFACE:hydrosteer_warnings> $<BUILD_INTERFACE:hydrosteer_sanitizers>)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  # Four of a component's files to a unity file: they share toml++, nlohmann-json, Eigen and
+  # fmt, parsed once per batch (bench/README.md, "Build"). So a component's file-local names
+  # must differ between its files.
   hydrosteer_unity_build(${target} 4)
   install(TARGETS ${target} EXPORT hydrosteer_${name}Targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
