@@ -158,9 +158,8 @@ class TreeBuilder {
     n.text = std::move(value);
     return scalar(std::move(n));
   }
-  bool binary(json::binary_t& /*value*/) {
-    return scalar(JsonNode{});
-  }  // not produced by JSON text
+  // Binary values are not produced by JSON text.
+  bool binary(json::binary_t& /*value*/) { return scalar(JsonNode{}); }
   bool start_object(std::size_t /*elements*/) { return open(JsonNode::Type::kObject); }
   bool start_array(std::size_t /*elements*/) { return open(JsonNode::Type::kArray); }
   bool end_object() { return close(); }
