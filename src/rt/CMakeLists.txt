@@ -14,7 +14,7 @@ pkg_check_modules(COMEDI REQUIRED IMPORTED_TARGET comedilib)
 find_package(Threads REQUIRED)
 
 hydrosteer_add_component(rt
-  latency_histogram.cpp realtime_setup.cpp supervisor.cpp faults.cpp sim_backend.cpp loop.cpp
+  clock.cpp latency_histogram.cpp realtime_setup.cpp supervisor.cpp faults.cpp sim_backend.cpp loop.cpp
   log_writer.cpp log_convert.cpp control_server.cpp session.cpp probe.cpp)
 # nlohmann-json is header-only but PUBLIC: rt/session.hpp includes it.
 target_link_libraries(hydrosteer_rt PUBLIC hydrosteer_sim Threads::Threads nlohmann_json::nlohmann_json)

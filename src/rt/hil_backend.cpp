@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "hydrosteer/rt/realtime_setup.hpp"
+#include "hydrosteer/rt/clock.hpp"
 
 namespace hydrosteer::rt {
 

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "hydrosteer/rt/clock.hpp"
+
 namespace hydrosteer::rt {
 
 namespace {
@@ -19,8 +21,11 @@ constexpr std::size_t kFileBufferBytes = std::size_t{1} << 20;
 
 LogWriter::LogWriter(std::filesystem::path file, const std::string& header_json,
                      SpscRing<LogRecord>& records, SpscRing<LogEvent>& events, double period_s)
-    : path_(std::move(file)), records_(records), events_(events),
-      period_ns_(static_cast<std::int64_t>(period_s * 1.0e9 + 0.5)), buffer_(kFileBufferBytes) {
+    : path_(std::move(file)),
+      records_(records),
+      events_(events),
+      period_ns_(seconds_to_ns(period_s)),
+      buffer_(kFileBufferBytes) {
   file_ = std::fopen(path_.c_str(), "wb");
   if (file_ == nullptr) {
     throw std::runtime_error("cannot create log file " + path_.string() + ": " +

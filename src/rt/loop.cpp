@@ -1,14 +1,6 @@
 #include "hydrosteer/rt/loop.hpp"
 
-#include <ctime>
-
 namespace hydrosteer::rt {
-
-std::int64_t detail::thread_cpu_time_ns() noexcept {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
 
 std::string_view policy_name(OverrunPolicy policy) noexcept {
   switch (policy) {

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "hydrosteer/rt/realtime_setup.hpp"
+#include "hydrosteer/rt/clock.hpp"
 #include "hydrosteer/sim/assembly.hpp"
 
 namespace hydrosteer::rt {

@@ -1,11 +1,13 @@
 #include "hydrosteer/rt/probe.hpp"
 
+#include "hydrosteer/rt/clock.hpp"
+
 namespace hydrosteer::rt {
 
 ProbeResult run_probe(double period_s, std::int64_t ticks, const RealtimeOptions& options) {
   ProbeResult result;
   result.realtime = apply_realtime_options(options);
-  const auto period_ns = static_cast<std::int64_t>(period_s * 1.0e9 + 0.5);
+  const auto period_ns = seconds_to_ns(period_s);
   LatencyHistogram wakeup;
   LatencyHistogram jitter;
   const std::int64_t t0 = monotonic_now_ns() + period_ns;

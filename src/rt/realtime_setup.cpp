@@ -3,7 +3,6 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
-#include <time.h>
 
 #include <cerrno>
 #include <cstdint>
@@ -93,20 +92,6 @@ RealtimeReport apply_realtime_options(const RealtimeOptions& options) {
     report.options.push_back(o);
   }
   return report;
-}
-
-std::int64_t monotonic_now_ns() noexcept {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * kNanosecondsPerSecond + now.tv_nsec;
-}
-
-void sleep_until_ns(std::int64_t deadline_ns) noexcept {
-  timespec deadline{};
-  deadline.tv_sec = static_cast<time_t>(deadline_ns / kNanosecondsPerSecond);
-  deadline.tv_nsec = static_cast<long>(deadline_ns % kNanosecondsPerSecond);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
-  }
 }
 
 }  // namespace hydrosteer::rt

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "hydrosteer/rt/realtime_setup.hpp"
+#include "hydrosteer/rt/clock.hpp"
 
 namespace hydrosteer::rt {
 

@@ -134,8 +134,7 @@ bool UdpSocket::wait_readable(std::int64_t timeout_ns) noexcept {
     pollfd entry{fd_, POLLIN, 0};
     const std::int64_t left = std::max<std::int64_t>(0, deadline - monotonic_now_ns());
     // ppoll takes nanoseconds; poll would round to milliseconds.
-    const timespec timeout{static_cast<time_t>(left / 1'000'000'000),
-                           static_cast<long>(left % 1'000'000'000)};
+    const timespec timeout = ns_to_timespec(left);
     const int ready = ::ppoll(&entry, 1, &timeout, nullptr);
     if (ready <= 0) return false;  // the time is up (or a signal: the caller looks again)
     if ((entry.revents & POLLIN) != 0) return true;

@@ -9,7 +9,7 @@ target_compile_definitions(rt_link_tests PRIVATE
 
 # The real-time loop, supervisor, fault injection, log, control socket: hydrosteer::rt alone
 # (model, control, sim, threads), so `make test-tsan` builds only those layers under TSan.
-hydrosteer_add_test_suite(rt_tests spsc_ring_test.cpp latency_histogram_test.cpp
+hydrosteer_add_test_suite(rt_tests clock_test.cpp spsc_ring_test.cpp latency_histogram_test.cpp
                           supervisor_test.cpp loop_test.cpp fault_injection_test.cpp
                           control_socket_test.cpp soak_test.cpp log_durability_test.cpp
                           COMPONENTS hydrosteer::rt)

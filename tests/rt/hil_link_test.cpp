@@ -15,6 +15,7 @@
 
 #include "hil_support.hpp"
 #include "hydrosteer/analysis/metrics.hpp"
+#include "hydrosteer/rt/clock.hpp"
 #include "hydrosteer/rt/log_convert.hpp"
 #include "rt_test_support.hpp"
 

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "hydrosteer/control/proportional.hpp"
+#include "hydrosteer/rt/clock.hpp"
 #include "hydrosteer/rt/session.hpp"
 #include "hydrosteer/rt/sim_backend.hpp"
 #include "rt_test_support.hpp"

@@ -23,6 +23,7 @@
 #include <limits>
 #include <span>
 
+#include "hydrosteer/rt/clock.hpp"
 #include "hydrosteer/rt/packet.hpp"
 
 namespace hydrosteer::rt {
@@ -94,7 +95,7 @@ class FaultyTransmitter {
         corrupt_next_ = false;
       }
       if (spec_.delay_tick >= 0 && tick == spec_.delay_tick && held_count_ == 0) {
-        release_at_ns_ = now_ns + static_cast<std::int64_t>(spec_.delay_s * 1e9);
+        release_at_ns_ = now_ns + seconds_to_ns(spec_.delay_s);
         delaying_ = true;
       }
       if (hold_ && !delaying_) {

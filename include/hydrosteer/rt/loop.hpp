@@ -37,9 +37,9 @@
 
 #include "hydrosteer/control/controller.hpp"
 #include "hydrosteer/control/controller_config.hpp"
+#include "hydrosteer/rt/clock.hpp"
 #include "hydrosteer/rt/gain_mailbox.hpp"
 #include "hydrosteer/rt/hardware.hpp"
-#include "hydrosteer/rt/realtime_setup.hpp"
 #include "hydrosteer/rt/spsc_ring.hpp"
 #include "hydrosteer/rt/supervisor.hpp"
 #include "hydrosteer/rt/tick_record.hpp"
@@ -168,9 +168,6 @@ void announce_schedule(H& hardware, std::int64_t t0_ns, std::int64_t period_ns) 
   }
 }
 
-/// CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID), ns.
-[[nodiscard]] std::int64_t thread_cpu_time_ns() noexcept;
-
 /// Hands new gains to the controller if it takes gains of that type.
 template <class C>
 [[nodiscard]] bool apply_gains(C& controller, const control::ControllerConfig& config) noexcept {
@@ -194,8 +191,7 @@ namespace loop {
 class Schedule {
  public:
   explicit Schedule(double period_s) noexcept
-      : period_ns_(static_cast<std::int64_t>(period_s * 1.0e9 + 0.5)),
-        t0_(monotonic_now_ns() + period_ns_) {}
+      : period_ns_(seconds_to_ns(period_s)), t0_(monotonic_now_ns() + period_ns_) {}
   [[nodiscard]] std::int64_t t0_ns() const noexcept { return t0_; }
   [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] std::int64_t due_ns(std::int64_t k) const noexcept { return t0_ + k * period_ns_; }
@@ -430,7 +426,7 @@ LoopResult run_loop(H& hardware, C& controller, const sim::Reference& reference,
   const loop::Schedule schedule(settings.period_s);
   loop::OverrunRule overrun(settings, schedule);
   result.t0_ns = schedule.t0_ns();
-  const std::int64_t cpu_start = detail::thread_cpu_time_ns();
+  const std::int64_t cpu_start = thread_cpu_time_ns();
   const std::int64_t wall_start = monotonic_now_ns();
   detail::announce_schedule(hardware, schedule.t0_ns(), schedule.period_ns());
   logger.event(0, EventKind::kLoopStarted, 0, schedule.t0_ns());
@@ -476,7 +472,7 @@ LoopResult run_loop(H& hardware, C& controller, const sim::Reference& reference,
   (void)hardware.write(result.last_tick + 1, hardware.safe_voltage());
   result.supervisor_state = supervisor.state();
   result.supervisor_reasons = supervisor.reasons();
-  result.cpu_time_ns = detail::thread_cpu_time_ns() - cpu_start;
+  result.cpu_time_ns = thread_cpu_time_ns() - cpu_start;
   result.wall_time_ns = monotonic_now_ns() - wall_start;
   return result;
 }

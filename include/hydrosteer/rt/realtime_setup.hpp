@@ -6,7 +6,6 @@
 /// CPU not in the allowed set) is not an error: the loop runs without it, the report says why,
 /// and the caller prints one warning per option and records it in rt_stats.json.
 
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -38,21 +37,5 @@ struct RealtimeReport {
 /// Applies `options` to the calling thread. Never throws for a refused option (see above);
 /// may allocate (it runs before the first tick).
 [[nodiscard]] RealtimeReport apply_realtime_options(const RealtimeOptions& options);
-
-/// The runtime's clock counts integer nanoseconds (CLOCK_MONOTONIC, tick records, deadlines).
-inline constexpr std::int64_t kNanosecondsPerSecond = 1'000'000'000;
-
-/// A duration in seconds as the nearest whole number of nanoseconds.
-[[nodiscard]] inline std::int64_t seconds_to_ns(double seconds) noexcept {
-  return static_cast<std::int64_t>(
-      std::llround(seconds * static_cast<double>(kNanosecondsPerSecond)));
-}
-
-/// CLOCK_MONOTONIC now, in nanoseconds.
-[[nodiscard]] std::int64_t monotonic_now_ns() noexcept;
-
-/// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (clock_nanosleep with
-/// TIMER_ABSTIME; retried after a signal interrupts it).
-void sleep_until_ns(std::int64_t deadline_ns) noexcept;
 
 }  // namespace hydrosteer::rt

@@ -12,7 +12,7 @@
 #include <span>
 #include <string>
 
-#include "hydrosteer/rt/realtime_setup.hpp"
+#include "hydrosteer/rt/clock.hpp"
 
 namespace hydrosteer::rt {
 
@@ -26,7 +26,7 @@ struct UdpEndpoint {
 /// std::invalid_argument naming what is wrong.
 [[nodiscard]] UdpEndpoint parse_endpoint(const std::string& text);
 
-// The link's timestamps use the loop's clock, rt::monotonic_now_ns (realtime_setup.hpp).
+// The link's timestamps use the loop's clock, rt::monotonic_now_ns (clock.hpp).
 
 class UdpSocket {
  public:
