@@ -94,9 +94,15 @@ if(HYDROSTEER_FUZZ)
     message(FATAL_ERROR "HYDROSTEER_FUZZ needs clang (libFuzzer): CXX=clang++-14")
   endif()
   # Coverage feedback and sanitizers in the library too; the targets link -fsanitize=fuzzer.
+  # Coverage leaves out the components and the hot numerical code no fuzz input reaches
+  # (fuzz/coverage_ignorelist.txt.in says why). Neither ninja nor ccache sees the list's
+  # contents: after editing it, rebuild the tree from scratch.
+  configure_file(fuzz/coverage_ignorelist.txt.in
+                 ${PROJECT_BINARY_DIR}/fuzz/coverage_ignorelist.txt @ONLY)
   target_compile_options(hydrosteer_sanitizers INTERFACE
     -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined)
+    -fno-sanitize-recover=undefined
+    -fsanitize-coverage-ignorelist=${PROJECT_BINARY_DIR}/fuzz/coverage_ignorelist.txt)
   target_link_options(hydrosteer_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -71,8 +71,10 @@ SAN_CXX ?= clang++-14
 SAN_CC ?= clang-14
 SAN_BUILD_FLAGS = -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" -DHYDROSTEER_BUILD_BENCH=OFF
-# The ASan tree also holds the fuzz targets (HYDROSTEER_FUZZ instruments for coverage too); `make
-# fuzz` configures it with the same flags, so after `make test-asan` it only builds what is new.
+# The ASan tree also holds the fuzz targets (HYDROSTEER_FUZZ instruments for coverage too, except
+# what fuzz/coverage_ignorelist.txt.in lists: the code no fuzz input reaches, which the suite runs
+# hot); `make fuzz` configures it with the same flags, so after `make test-asan` it only builds
+# what is new.
 ASAN_CONFIGURE = CXX=$(SAN_CXX) CC=$(SAN_CC) cmake -S . -B $(ASAN_DIR) $(call generator_for,$(ASAN_DIR)) \
   $(SAN_BUILD_FLAGS) -DHYDROSTEER_SANITIZE=ON -DHYDROSTEER_FUZZ=ON $(CMAKE_FLAGS)
 

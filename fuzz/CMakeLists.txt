@@ -1,6 +1,7 @@
-# libFuzzer targets (clang only): `make fuzz FUZZ_SECONDS=N` configures a separate build tree
-# with -DHYDROSTEER_FUZZ=ON, where the whole library is instrumented (fuzzer-no-link, ASan,
-# UBSan) and each target links -fsanitize=fuzzer. Seed corpora: the shipped files (scenarios/,
+# libFuzzer targets (clang only): `make fuzz FUZZ_SECONDS=N` builds them in the ASan+UBSan tree
+# that `make test-asan` uses (build-asan, -DHYDROSTEER_FUZZ=ON), where the library is instrumented
+# (ASan, UBSan and fuzzer-no-link's coverage, which leaves out what coverage_ignorelist.txt.in
+# lists) and each target links -fsanitize=fuzzer. Seed corpora: the shipped files (scenarios/,
 # tests/io/data/, fuzz/seeds/); see docs/cli.md, "Fuzzing".
 function(hydrosteer_add_fuzz_target name source)
   add_executable(${name} ${source})
