@@ -21,9 +21,8 @@ TEST(Clock, SecondsToNanosecondsRoundsToTheNearest) {
 }
 
 TEST(Clock, TimespecConversionsAreInverse) {
-  for (const std::int64_t ns :
-       {std::int64_t{0}, std::int64_t{999'999'999}, kNanosecondsPerSecond,
-        std::int64_t{86'400} * kNanosecondsPerSecond + 123}) {
+  for (const std::int64_t ns : {std::int64_t{0}, std::int64_t{999'999'999}, kNanosecondsPerSecond,
+                                std::int64_t{86'400} * kNanosecondsPerSecond + 123}) {
     const timespec t = ns_to_timespec(ns);
     EXPECT_GE(t.tv_nsec, 0);
     EXPECT_LT(t.tv_nsec, kNanosecondsPerSecond);
