@@ -182,14 +182,15 @@ if(HYDROSTEER_BUILD_PYTHON)
   add_subdirectory(apps/python)
 endif()
 
-if(HYDROSTEER_FUZZ)
-  add_subdirectory(fuzz)
-endif()
-
 if(HYDROSTEER_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+# After enable_testing(): fuzz/ adds a test of what its targets link (with the tests enabled).
+if(HYDROSTEER_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(HYDROSTEER_BUILD_BENCH)

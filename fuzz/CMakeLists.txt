@@ -19,3 +19,13 @@ endfunction()
 hydrosteer_add_fuzz_target(fuzz_scenario_toml scenario_toml_fuzz.cpp)
 hydrosteer_add_fuzz_target(fuzz_csv csv_fuzz.cpp)
 hydrosteer_add_fuzz_target(fuzz_gains_json gains_json_fuzz.cpp)
+
+# coverage_ignorelist.txt.in leaves out identify, campaign and app by file, which is safe only
+# while no fuzz target links them: an inline function compiled both there and in a linked
+# component could otherwise reach a target as the uninstrumented copy. This fails when one does.
+if(HYDROSTEER_BUILD_TESTS)
+  foreach(target IN ITEMS fuzz_scenario_toml fuzz_csv fuzz_gains_json)
+    add_test(NAME fuzz.${target}_links_none_of_the_code_left_without_coverage
+             COMMAND sh -c "! '${CMAKE_NM}' -C '$<TARGET_FILE:${target}>' | grep -E 'hydrosteer::(identify|campaign|app)::'")
+  endforeach()
+endif()
