@@ -22,10 +22,13 @@ hydrosteer_add_fuzz_target(fuzz_gains_json gains_json_fuzz.cpp)
 
 # coverage_ignorelist.txt.in leaves out identify, campaign and app by file, which is safe only
 # while no fuzz target links them: an inline function compiled both there and in a linked
-# component could otherwise reach a target as the uninstrumented copy. This fails when one does.
+# component could otherwise reach a target as the uninstrumented copy. This fails when one does,
+# and when nm cannot list the target (the symbols go to a file first: in a pipe, nm's failure
+# would be lost and an empty listing would pass).
 if(HYDROSTEER_BUILD_TESTS)
   foreach(target IN ITEMS fuzz_scenario_toml fuzz_csv fuzz_gains_json)
+    set(symbols ${CMAKE_CURRENT_BINARY_DIR}/${target}.symbols)
     add_test(NAME fuzz.${target}_links_none_of_the_code_left_without_coverage
-             COMMAND sh -c "! '${CMAKE_NM}' -C '$<TARGET_FILE:${target}>' | grep -E 'hydrosteer::(identify|campaign|app)::'")
+             COMMAND sh -c "'${CMAKE_NM}' -C '$<TARGET_FILE:${target}>' > '${symbols}' && grep -q 'LLVMFuzzerTestOneInput' '${symbols}' && ! grep -E 'hydrosteer::(identify|campaign|app)::' '${symbols}'")
   endforeach()
 endif()

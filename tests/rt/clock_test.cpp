@@ -9,7 +9,7 @@ namespace {
 
 // Every period, deadline and timeout in the runtime passes through seconds_to_ns: it gives the
 // nearest nanosecond, where a cast would truncate (a period of 2/3 ms is 666666.67 ns: a cast
-// makes it 666666 ns, and the loop would drift a nanosecond every three periods).
+// makes it 666666 ns, and the loop's deadlines would drift 2 ns early every three periods).
 TEST(Clock, SecondsToNanosecondsRoundsToTheNearest) {
   EXPECT_EQ(seconds_to_ns(1.0e-3), 1'000'000);
   EXPECT_EQ(seconds_to_ns(0.3), 300'000'000);
